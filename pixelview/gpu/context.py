@@ -1,0 +1,173 @@
+"""The OpenGL context, what it can do, and who owns which GPU object.
+
+A ``GPU`` is created once (headless through EGL, or around a window's context) and passed
+explicitly to every pass; nothing in pixelview reaches a global context.
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from ..errors import GPUError
+from .shaders import ShaderLibrary
+
+_BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
+
+
+class ResourceTracker:
+    """Counts the bytes of the textures and buffers alive on one GPU, by owner."""
+
+    def __init__(self) -> None:
+        self._live: dict[int, tuple[str, int]] = {}
+
+    def add(self, obj, owner: str, nbytes: int) -> None:
+        self._live[id(obj)] = (owner, int(nbytes))
+
+    def remove(self, obj) -> None:
+        self._live.pop(id(obj), None)
+
+    @property
+    def bytes(self) -> int:
+        return sum(n for _, n in self._live.values())
+
+    @property
+    def count(self) -> int:
+        return len(self._live)
+
+    def by_owner(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for owner, n in self._live.values():
+            out[owner] = out.get(owner, 0) + n
+        return out
+
+
+class Resources:
+    """The GPU objects of one owner (a pass, a scene upload). ``release()`` frees them all.
+
+    Every texture, framebuffer, buffer and vertex array a pass creates goes through one of these,
+    so that a resize or a model change releases exactly what it created.
+    """
+
+    def __init__(self, gpu: "GPU", owner: str) -> None:
+        self.gpu = gpu
+        self.owner = owner
+        self._objs: list = []
+
+    def _keep(self, obj, nbytes: int = 0):
+        self._objs.append(obj)
+        if nbytes:
+            self.gpu.tracker.add(obj, self.owner, nbytes)
+        return obj
+
+    def texture(self, size, components: int, dtype: str = "f1", data=None, *,
+                filter=moderngl.NEAREST, internal_format=None) -> moderngl.Texture:
+        w, h = int(size[0]), int(size[1])
+        tex = self.gpu.ctx.texture((w, h), components, data=data, dtype=dtype,
+                                   internal_format=internal_format)
+        tex.filter = (filter, filter)
+        tex.repeat_x = False
+        tex.repeat_y = False
+        return self._keep(tex, w * h * components * _BYTES[dtype])
+
+    def depth_texture(self, size) -> moderngl.Texture:
+        tex = self.gpu.ctx.depth_texture((int(size[0]), int(size[1])))
+        return self._keep(tex, int(size[0]) * int(size[1]) * 4)
+
+    def buffer(self, data=None, reserve: int = 0, dynamic: bool = False) -> moderngl.Buffer:
+        buf = self.gpu.ctx.buffer(data, reserve=reserve, dynamic=dynamic)
+        return self._keep(buf, buf.size)
+
+    def framebuffer(self, color_attachments=(), depth_attachment=None) -> moderngl.Framebuffer:
+        return self._keep(self.gpu.ctx.framebuffer(color_attachments, depth_attachment))
+
+    def vertex_array(self, program, content, index_buffer=None) -> moderngl.VertexArray:
+        return self._keep(self.gpu.ctx.vertex_array(program, content, index_buffer=index_buffer))
+
+    def query(self, **kw) -> moderngl.Query:
+        return self._keep(self.gpu.ctx.query(**kw))
+
+    def release(self, obj=None) -> None:
+        """Release one object, or (no argument) everything this owner holds."""
+        objs = [obj] if obj is not None else list(reversed(self._objs))
+        for o in objs:
+            self.gpu.tracker.remove(o)
+            o.release()
+            self._objs.remove(o)
+
+    def __len__(self) -> int:
+        return len(self._objs)
+
+
+class GPU:
+    """An OpenGL context and its capabilities.
+
+    ``max_version`` caps the GL version the chain may use (e.g. 330 forces the OpenGL 3.3 core
+    path, as on macOS, on a context that could do more): shaders are then compiled as GLSL 330
+    and no compute shader is used.
+    """
+
+    def __init__(self, ctx: moderngl.Context, max_version: int | None = None,
+                 own_context: bool = False) -> None:
+        if ctx.version_code < 330:
+            raise GPUError(f"OpenGL 3.3 core is needed, this context is {ctx.version_code}")
+        self.ctx = ctx
+        self.version = min(ctx.version_code, max_version or ctx.version_code)
+        self.tracker = ResourceTracker()
+        self.shaders = ShaderLibrary(self)
+        self._own = own_context
+
+    @classmethod
+    def headless(cls, max_version: int | None = None) -> "GPU":
+        """A standalone context through EGL (no display needed)."""
+        errors = []
+        for kw in ({"backend": "egl"}, {}):
+            try:
+                ctx = moderngl.create_context(standalone=True, require=330, **kw)
+                return cls(ctx, max_version=max_version, own_context=True)
+            except Exception as e:  # noqa: BLE001 - reported below as one line
+                errors.append(f"{kw.get('backend', 'default')}: {str(e).splitlines()[0]}")
+        raise GPUError("no OpenGL 3.3 context: " + "; ".join(errors))
+
+    @property
+    def compute(self) -> bool:
+        """Compute shaders and SSBOs (OpenGL 4.3)."""
+        return self.version >= 430
+
+    @property
+    def glsl_version(self) -> int:
+        return 430 if self.compute else 330
+
+    def resources(self, owner: str) -> Resources:
+        return Resources(self, owner)
+
+    def info(self) -> dict:
+        i = self.ctx.info
+        return {"renderer": i.get("GL_RENDERER", "?"), "vendor": i.get("GL_VENDOR", "?"),
+                "version": i.get("GL_VERSION", "?"), "used_version": self.version}
+
+    def check_error(self, where: str = "") -> None:
+        err = self.ctx.error
+        if err != "GL_NO_ERROR":
+            raise GPUError(f"OpenGL error {err} {where}".strip())
+
+    def finish(self) -> None:
+        self.ctx.finish()
+
+    def release(self) -> None:
+        self.shaders.release()
+        if self._own:
+            self.ctx.release()
+
+
+def read_texture(tex: moderngl.Texture, components: int | None = None,
+                 dtype: str | None = None) -> np.ndarray:
+    """Read a chain texture back as a numpy array (H x W [x C]); row 0 = image top."""
+    comps = components or tex.components
+    dt = dtype or tex.dtype
+    np_dt = {"f1": np.uint8, "f2": np.float16, "f4": np.float32, "u1": np.uint8, "u2": np.uint16,
+             "u4": np.uint32, "i4": np.int32}[dt]
+    raw = tex.read(alignment=1)
+    arr = np.frombuffer(raw, dtype=np_dt).reshape(tex.height, tex.width, tex.components)
+    arr = arr[..., :comps]
+    return arr[..., 0] if comps == 1 else arr

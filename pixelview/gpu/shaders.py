@@ -1,0 +1,103 @@
+"""Shaders are files, loaded by name.
+
+``shaders/`` (top level of the repository; shipped inside the wheel as ``pixelview/shaders``)
+holds one GLSL file per stage and shared includes under ``shaders/common/``. Files carry no
+``#version`` line: the library writes the version the context uses, then the defines, then the
+file with its ``#include "name"`` lines resolved (once each). A missing file or include fails
+loudly. Programs are cached by (files, defines) and released with the library.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import moderngl
+
+from ..errors import GPUError
+
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.M)
+
+
+def shader_dir() -> Path:
+    """The installed shaders (wheel) or the repository's ``shaders/`` (source checkout)."""
+    here = Path(__file__).resolve().parent.parent
+    for cand in (here / "shaders", here.parent / "shaders"):
+        if cand.is_dir():
+            return cand
+    raise GPUError(f"shader folder not found beside {here}")
+
+
+def load_source(name: str, root: Path | None = None) -> str:
+    """The text of shader ``name`` with every include resolved (each file included once)."""
+    root = root or shader_dir()
+    seen: set[str] = set()
+
+    def expand(n: str, chain: tuple[str, ...]) -> str:
+        path = root / n
+        if not path.is_file():
+            via = f" (included from {chain[-1]})" if chain else ""
+            raise GPUError(f"shader {n!r} not found in {root}{via}")
+        if n in seen:
+            return f"// {n} already included\n"
+        seen.add(n)
+        text = path.read_text(encoding="utf-8")
+        return _INCLUDE.sub(lambda m: expand(m.group(1), chain + (n,)), text)
+
+    return expand(name, ())
+
+
+def assemble(name: str, version: int, defines: dict | None = None,
+             root: Path | None = None) -> str:
+    """The full source: ``#version``, the defines, then the file with includes resolved."""
+    lines = [f"#version {version} core" if version >= 330 else f"#version {version}"]
+    lines.append(f"#define GLSL_VERSION {version}")
+    for k, v in sorted((defines or {}).items()):
+        if not re.fullmatch(r"[A-Z_][A-Z0-9_]*", k):
+            raise GPUError(f"bad shader define name {k!r}")
+        if v is False or v is None:
+            continue
+        lines.append(f"#define {k}" if v is True else f"#define {k} {v}")
+    lines.append(f"#line 1")
+    return "\n".join(lines) + "\n" + load_source(name, root)
+
+
+class ShaderLibrary:
+    """Compiles and caches the programs of one GPU."""
+
+    def __init__(self, gpu) -> None:
+        self.gpu = gpu
+        self._cache: dict[tuple, object] = {}
+
+    def program(self, vertex: str, fragment: str, defines: dict | None = None,
+                **kw) -> moderngl.Program:
+        key = ("p", vertex, fragment, tuple(sorted((defines or {}).items())),
+               tuple(sorted(kw.items())))
+        if key not in self._cache:
+            v = self.gpu.glsl_version
+            try:
+                self._cache[key] = self.gpu.ctx.program(
+                    vertex_shader=assemble(vertex, v, defines),
+                    fragment_shader=assemble(fragment, v, defines), **kw)
+            except moderngl.Error as e:
+                raise GPUError(f"compiling {vertex} + {fragment}: {e}") from None
+        return self._cache[key]
+
+    def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
+        if not self.gpu.compute:
+            raise GPUError(f"{name} needs compute shaders (OpenGL 4.3)")
+        key = ("c", name, tuple(sorted((defines or {}).items())))
+        if key not in self._cache:
+            try:
+                self._cache[key] = self.gpu.ctx.compute_shader(assemble(name, 430, defines))
+            except moderngl.Error as e:
+                raise GPUError(f"compiling {name}: {e}") from None
+        return self._cache[key]
+
+    def release(self) -> None:
+        for p in self._cache.values():
+            p.release()
+        self._cache.clear()
+
+    def __len__(self) -> int:
+        return len(self._cache)

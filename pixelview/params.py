@@ -1,0 +1,278 @@
+"""The one parameter schema of pixelview.
+
+Every parameter of the chain is defined once, here: one dataclass per stage. Each field carries
+its default (the dataclass default), its range or choices, its help text and its command-line
+name in the field metadata. The CLI (``pixelview.cli``), the viewer panel, the shader uniforms
+(each pass reads its dataclass) and the float64 reference (``pixelview.reference``) all read these
+classes; nothing else defines a default.
+
+Equation numbers refer to the paper (Hou et al. 2023; ``docs/algorithm.md``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Iterator
+
+from .errors import ParamError
+
+
+def P(default: Any, doc: str, *, lo: float | None = None, hi: float | None = None,
+      choices: tuple | None = None, cli: str | None = None, step: float | None = None,
+      log: bool = False, group: str | None = None) -> Any:
+    """A parameter field: default plus metadata read by the CLI, the panel and the docs.
+
+    ``lo``/``hi`` bound numeric values (inclusive); ``choices`` lists the allowed values;
+    ``cli`` overrides the option name (default ``--field-name``); ``log`` asks the panel for a
+    logarithmic slider.
+    """
+    meta = {"doc": doc, "lo": lo, "hi": hi, "choices": choices, "cli": cli, "step": step,
+            "log": log, "group": group}
+    if isinstance(default, (list, tuple)):
+        value = tuple(default)
+        return field(default_factory=lambda: value, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+class Params:
+    """Mixin: validation, iteration over fields, dict round trip."""
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    @classmethod
+    def fields(cls) -> Iterator[dataclasses.Field]:
+        yield from dataclasses.fields(cls)
+
+    def validate(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            m = f.metadata
+            if m.get("choices") is not None and v not in m["choices"]:
+                raise ParamError(f"{self.stage}.{f.name} must be one of "
+                                 f"{', '.join(map(str, m['choices']))}, not {v!r}")
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                if v != v or v in (float("inf"), float("-inf")):
+                    raise ParamError(f"{self.stage}.{f.name} must be finite, not {v!r}")
+                if m.get("lo") is not None and v < m["lo"]:
+                    raise ParamError(f"{self.stage}.{f.name} must be >= {m['lo']}, not {v!r}")
+                if m.get("hi") is not None and v > m["hi"]:
+                    raise ParamError(f"{self.stage}.{f.name} must be <= {m['hi']}, not {v!r}")
+            if isinstance(v, tuple):
+                for x in v:
+                    if isinstance(x, float) and (x != x or abs(x) == float("inf")):
+                        raise ParamError(f"{self.stage}.{f.name} must be finite, not {v!r}")
+        self._check()
+
+    def _check(self) -> None:
+        """Cross-field checks of a stage; override."""
+
+    @property
+    def stage(self) -> str:
+        return type(self).__name__.removesuffix("Params").lower()
+
+    def to_dict(self) -> dict:
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict):
+        known = {f.name: f for f in dataclasses.fields(cls)}
+        kwargs = {}
+        for k, v in d.items():
+            if k not in known:
+                raise ParamError(f"unknown parameter {cls.__name__}.{k}")
+            if isinstance(v, list):
+                v = tuple(v)
+            kwargs[k] = v
+        return cls(**kwargs)
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class LightingParams(Params):
+    """Section 3.1: Lambert diffuse with scatter sqrt(N) (eq. 1), Blinn-Phong specular with
+    occlusion M and sharpness beta (eq. 2, 3), summed over the lights (3.1.4)."""
+
+    N: float = P(0.8, "scatter control N of eq. 1 (diffuse scales by sqrt(N); paper: 0.5..1)",
+                 lo=0.0, hi=4.0, cli="--N", step=0.01)
+    I: float = P(1.0, "diffuse intensity I of eq. 1, as the irradiance one light gives the scene "
+                 "centre (the light's intensity is I * d^2 for a light at distance d)",
+                 lo=0.0, hi=100.0, cli="--intensity", step=0.01)
+    Ks: float = P(0.4, "specular coefficient Ks of eq. 2", lo=0.0, hi=10.0, cli="--Ks", step=0.01)
+    M: float = P(1.0, "occlusion (masking) factor M of eq. 2", lo=0.0, hi=1.0, cli="--M",
+                 step=0.01)
+    beta: float = P(32.0, "specular sharpness beta of eq. 2", lo=0.0, hi=1024.0, cli="--beta",
+                    log=True)
+    Ip: float = P(1.0, "specular light intensity Ip of eq. 2", lo=0.0, hi=100.0, cli="--Ip",
+                  step=0.01)
+    lights: int = P(2, "number of point lights, placed automatically around the scene",
+                    lo=1, hi=128, cli="--lights")
+    normalize: bool = P(True, "divide I and Ip by the light count, so adding lights does not "
+                        "blow the image out")
+    half_lambert: bool = P(False, "half-Lambert wrap ((0.5 cos(theta) + 0.5)^2) instead of "
+                           "cos(theta) in eq. 1 (the paper's cartoon alternative)")
+    ambient: float = P(0.06, "ambient term, ambient * kd (not in the paper; 0 = off)",
+                       lo=0.0, hi=1.0, step=0.01)
+    alpha: str = P("normal", "angle alpha of eq. 2: 'normal' = between N and H (Blinn-Phong), "
+                   "'view' = between V and H (the paper's literal text)",
+                   choices=("normal", "view"), cli="--alpha")
+    resolution: str = P("full", "where lighting is evaluated: 'full' = every pixel (the paper), "
+                        "'block' = one sample per pixel block (fast path)",
+                        choices=("full", "block"), cli="--lighting-resolution")
+
+
+@dataclass(frozen=True)
+class EdgeParams(Params):
+    """Section 3.2: greyscale, Gaussian (eq. 6, 7), Sobel (eq. 4, 5), non-maximum suppression,
+    double threshold and hysteresis (Canny), sub-pixel refinement (eq. 8)."""
+
+    source: str = P("image", "edge source: 'image' = Canny on the lit image (the paper), "
+                    "'geometry' = depth/normal/object-ID discontinuities, 'both', 'none'",
+                    choices=("image", "geometry", "both", "none"), cli="--edges")
+    blur_size: int = P(3, "Gaussian kernel size (odd; 3 = eq. 6; 1 = no blur)", lo=1, hi=15,
+                       cli="--blur-size")
+    sigma: float = P(1.0, "Gaussian sigma of eq. 7", lo=0.1, hi=10.0, cli="--sigma", step=0.01)
+    low: float = P(40.0, "Canny low threshold, in the units of OpenCV's "
+                   "cv2.Canny(img8, low, high, L2gradient=True)", lo=0.0, hi=2000.0,
+                   cli="--canny-low")
+    high: float = P(100.0, "Canny high threshold (OpenCV units)", lo=0.0, hi=2000.0,
+                    cli="--canny-high")
+    canny_8bit: bool = P(False, "round the blurred greyscale to 8 bits before Sobel, as "
+                         "OpenCV's 8-bit Canny input is", cli="--canny-8bit")
+    hysteresis_passes: int = P(0, "hysteresis: 0 = exact (the flood fill from strong pixels); "
+                               "n > 0 = at most n 3x3 growth passes (a speed knob)",
+                               lo=0, hi=100000, cli="--hysteresis-passes")
+    subpixel: bool = P(True, "sub-pixel refinement of edge positions (eq. 8, 3-point Lagrange)")
+    depth_threshold: float = P(0.02, "geometry edges: relative depth jump that makes an edge",
+                               lo=0.0, hi=10.0, cli="--depth-threshold", step=0.001)
+    normal_threshold: float = P(45.0, "geometry edges: normal angle (degrees) that makes an "
+                                "edge", lo=0.0, hi=180.0, cli="--normal-threshold")
+    object_ids: bool = P(True, "geometry edges: an object-ID change makes an edge",
+                         cli="--object-id-edges")
+    resolution: str = P("full", "where Canny runs: 'full' = screen pixels (the paper), 'block' = "
+                        "on the pixelated grid (fast path)", choices=("full", "block"),
+                        cli="--edge-resolution")
+
+    def _check(self) -> None:
+        if self.blur_size % 2 != 1:
+            raise ParamError(f"edge.blur_size must be odd, not {self.blur_size}")
+
+
+@dataclass(frozen=True)
+class PixelateParams(Params):
+    """PixelSize blocks and outlines on the block grid."""
+
+    pixel_size: int = P(4, "PixelSize: block edge in screen pixels", lo=1, hi=64,
+                        cli="--pixel-size")
+    mode: str = P("center", "block colour: 'center' sample, 'average' of the block (in linear "
+                  "light), 'edge_aware' = average of the pixels connected to the centre without "
+                  "crossing an edge", choices=("center", "average", "edge_aware"),
+                  cli="--pixel-mode")
+    outline: bool = P(True, "draw outlines on the block grid from the edges")
+    outline_width: int = P(1, "outline width in blocks", lo=1, hi=8, cli="--outline-width")
+    outline_color: tuple = P((0.07, 0.05, 0.09), "outline colour (sRGB, 0..1)",
+                             cli="--outline-color")
+
+    def _check(self) -> None:
+        if len(self.outline_color) != 3 or any(not (0.0 <= c <= 1.0) for c in self.outline_color):
+            raise ParamError("pixelate.outline_color must be three numbers in 0..1")
+
+
+@dataclass(frozen=True)
+class DitherParams(Params):
+    """Section 3.3: ordered dither with the 8x8 matrix of eq. 10, index eq. 11, luminance eq. 9."""
+
+    mode: str = P("bayer", "'bayer' = ordered dither between the two nearest levels or palette "
+                  "colours; 'paper' = the paper's literal step 8, max(f, Color*X), then step 9's "
+                  "mix; 'none' = plain quantisation", choices=("bayer", "paper", "none"),
+                  cli="--dither")
+    dither_size: int = P(1, "DitherSize: dither cell edge in blocks", lo=1, hi=64,
+                         cli="--dither-size")
+    levels: int = P(4, "quantisation levels per channel (evenly spaced in sRGB codes)", lo=2,
+                    hi=256, cli="--levels")
+    palette: str = P("", "palette name or .hex/.gpl file; overrides levels ('' = none)",
+                     cli="--palette")
+    X: float = P(0.6, "paper mode: the dither constant X of step 8", lo=0.0, hi=1.0, cli="--X",
+                 step=0.01)
+    strength: float = P(1.0, "paper mode: step 9's linear mix of the dithered and the pixelated "
+                        "image", lo=0.0, hi=1.0, cli="--dither-strength", step=0.01)
+
+
+@dataclass(frozen=True)
+class CameraParams(Params):
+    """Orbit camera fitted to the scene bounds."""
+
+    yaw: float = P(35.0, "orbit yaw in degrees", lo=-3600.0, hi=3600.0, cli="--yaw")
+    pitch: float = P(20.0, "orbit pitch in degrees", lo=-89.9, hi=89.9, cli="--pitch")
+    distance: float = P(1.0, "camera distance as a multiple of the fitted distance", lo=0.01,
+                        hi=1000.0, cli="--distance", log=True)
+    fov: float = P(35.0, "vertical field of view in degrees (perspective)", lo=1.0, hi=150.0,
+                   cli="--fov")
+    projection: str = P("perspective", "projection", choices=("perspective", "orthographic"),
+                        cli="--projection")
+
+
+@dataclass(frozen=True)
+class OutputParams(Params):
+    """Render target and background."""
+
+    size: tuple = P((1280, 720), "render size W x H in pixels", cli="--size")
+    background: tuple = P((0.16, 0.17, 0.22), "background colour (sRGB, 0..1)",
+                          cli="--background")
+    transparent: bool = P(False, "transparent background (alpha 0 where no geometry)")
+
+    def _check(self) -> None:
+        if len(self.size) != 2 or any(int(s) != s or s < 1 or s > 16384 for s in self.size):
+            raise ParamError(f"output.size must be two integers in 1..16384, not {self.size}")
+        if len(self.background) != 3 or any(not (0.0 <= c <= 1.0) for c in self.background):
+            raise ParamError("output.background must be three numbers in 0..1")
+
+
+STAGES = {
+    "lighting": LightingParams,
+    "edge": EdgeParams,
+    "pixelate": PixelateParams,
+    "dither": DitherParams,
+    "camera": CameraParams,
+    "output": OutputParams,
+}
+
+
+@dataclass(frozen=True)
+class ChainParams:
+    """All stages together: what a frame, a preset or a screenshot's metadata holds."""
+
+    lighting: LightingParams = field(default_factory=LightingParams)
+    edge: EdgeParams = field(default_factory=EdgeParams)
+    pixelate: PixelateParams = field(default_factory=PixelateParams)
+    dither: DitherParams = field(default_factory=DitherParams)
+    camera: CameraParams = field(default_factory=CameraParams)
+    output: OutputParams = field(default_factory=OutputParams)
+
+    def to_dict(self) -> dict:
+        return {name: getattr(self, name).to_dict() for name in STAGES}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ChainParams":
+        kwargs = {}
+        for k, v in d.items():
+            if k not in STAGES:
+                raise ParamError(f"unknown parameter group {k!r}")
+            if not isinstance(v, dict):
+                raise ParamError(f"parameter group {k!r} must be a mapping")
+            kwargs[k] = STAGES[k].from_dict(v)
+        return cls(**kwargs)
+
+    def replace(self, **stages) -> "ChainParams":
+        return dataclasses.replace(self, **stages)
+
+    def set(self, stage: str, **changes) -> "ChainParams":
+        """A copy with fields of one stage changed: ``p.set('lighting', N=0.5)``."""
+        return dataclasses.replace(self, **{stage: getattr(self, stage).replace(**changes)})

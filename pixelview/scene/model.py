@@ -1,0 +1,106 @@
+"""The scene as the renderer sees it: a flat list of draw items with world transforms.
+
+This is the contract between the loader (``pixelview.scene.load``) and the GPU upload
+(``pixelview.passes.scene_gpu``). Everything here is plain numpy, no GL.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Material:
+    """A material reduced to what the chain uses.
+
+    ``base_color`` is a linear RGBA factor (glTF baseColorFactor, OBJ Kd + d). ``texture`` is an
+    ``H x W x 4`` uint8 array, **sRGB-encoded**, row 0 = the top row of the image file, or None.
+    UVs follow the OpenGL/OBJ convention: v = 0 is the *bottom* row of the image (trimesh's
+    convention; glTF UVs are flipped by trimesh on load).
+    """
+
+    name: str = "default"
+    base_color: tuple = (0.8, 0.8, 0.8, 1.0)
+    texture: np.ndarray | None = None
+    double_sided: bool = True
+    alpha_mode: str = "OPAQUE"  # OPAQUE | MASK | BLEND (BLEND is drawn as OPAQUE)
+    alpha_cutoff: float = 0.5
+
+
+@dataclass
+class DrawItem:
+    """One mesh with one material and its world transform.
+
+    ``positions`` (n x 3 float32) are local coordinates *re-centred* on the mesh's bounding-box
+    centre; ``transform`` (4 x 4 float64, column vectors: ``world = T @ [p, 1]``) includes that
+    offset, so ``T @ positions`` gives true world coordinates even far from the origin.
+    ``normals`` (n x 3 float32, unit length or zero) are always present (computed when the file
+    has none). ``uvs`` (n x 2 float32) and ``colors`` (n x 4 float32, linear RGBA) are None when
+    the mesh lacks them. ``indices`` is m x 3 uint32, every index < n, counter-clockwise front
+    faces in local space (a transform with negative determinant flips the winding; the renderer
+    handles that, not the loader).
+    """
+
+    name: str
+    positions: np.ndarray
+    normals: np.ndarray
+    indices: np.ndarray
+    transform: np.ndarray
+    material: Material = field(default_factory=Material)
+    uvs: np.ndarray | None = None
+    colors: np.ndarray | None = None
+    object_id: int = 1
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+    @property
+    def mirrored(self) -> bool:
+        """True when the transform flips handedness (negative scale): winding must flip."""
+        return bool(np.linalg.det(self.transform[:3, :3]) < 0.0)
+
+    def world_bounds(self) -> np.ndarray:
+        """2 x 3 float64 world-space AABB of the item's vertices (transform applied)."""
+        lo = self.positions.min(axis=0).astype(np.float64)
+        hi = self.positions.max(axis=0).astype(np.float64)
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        w = corners @ self.transform.T
+        return np.stack([w[:, :3].min(axis=0), w[:, :3].max(axis=0)])
+
+
+@dataclass
+class Scene:
+    """What a model file became. ``warnings`` lists what was dropped or repaired, one line each
+    (missing texture, NaN vertices dropped, ...); the viewer and the CLI show them."""
+
+    items: list
+    source: str = ""
+    warnings: list = field(default_factory=list)
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(i.triangle_count for i in self.items)
+
+    @property
+    def vertex_count(self) -> int:
+        return sum(int(i.positions.shape[0]) for i in self.items)
+
+    def bounds(self) -> np.ndarray:
+        """2 x 3 float64 world AABB of all items. A scene with no items has unit bounds."""
+        if not self.items:
+            return np.array([[-0.5, -0.5, -0.5], [0.5, 0.5, 0.5]])
+        b = np.array([i.world_bounds() for i in self.items])
+        return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
+
+    def center_radius(self) -> tuple[np.ndarray, float]:
+        """Bounding-sphere centre (float64) and radius (> 0 even for a flat or point scene)."""
+        b = self.bounds()
+        c = 0.5 * (b[0] + b[1])
+        r = 0.5 * float(np.linalg.norm(b[1] - b[0]))
+        if not np.isfinite(r) or r <= 0.0:
+            r = max(1e-30, float(np.abs(c).max()) * 1e-7, 1e-12)
+        return c, r
