@@ -217,6 +217,10 @@ class CameraParams(Params):
                    cli="--fov")
     projection: str = P("perspective", "projection", choices=("perspective", "orthographic"),
                         cli="--projection")
+    pan_x: float = P(0.0, "pan of the orbit target along the view's right axis, in scene radii",
+                     lo=-1e6, hi=1e6, cli="--pan-x", step=0.01)
+    pan_y: float = P(0.0, "pan of the orbit target along the view's up axis, in scene radii",
+                     lo=-1e6, hi=1e6, cli="--pan-y", step=0.01)
 
 
 @dataclass(frozen=True)
