@@ -1,0 +1,100 @@
+"""What every pass shares: owned render targets and a fullscreen fragment program.
+
+A pass owns its output textures (``Target``), re-creates them only when the size changes, and
+releases them in ``release()``. ``Fullscreen`` draws one fragment shader over a target; samplers
+are bound by name to consecutive texture units.
+"""
+
+from __future__ import annotations
+
+import moderngl
+
+from ..gpu.context import GPU, Resources
+
+
+class Target:
+    """One owned texture (+ framebuffer), re-allocated when size or format changes."""
+
+    def __init__(self, res: Resources, components: int, dtype: str,
+                 internal_format: int | None = None) -> None:
+        self.res = res
+        self.components = components
+        self.dtype = dtype
+        self.internal_format = internal_format
+        self.texture: moderngl.Texture | None = None
+        self.fbo: moderngl.Framebuffer | None = None
+
+    def ensure(self, size: tuple[int, int]) -> moderngl.Texture:
+        size = (int(size[0]), int(size[1]))
+        if self.texture is not None and self.texture.size == size:
+            return self.texture
+        self.free()
+        self.texture = self.res.texture(size, self.components, self.dtype,
+                                        internal_format=self.internal_format)
+        self.fbo = self.res.framebuffer([self.texture])
+        return self.texture
+
+    def free(self) -> None:
+        if self.fbo is not None:
+            self.res.release(self.fbo)
+            self.fbo = None
+        if self.texture is not None:
+            self.res.release(self.texture)
+            self.texture = None
+
+    @property
+    def size(self) -> tuple[int, int] | None:
+        return None if self.texture is None else self.texture.size
+
+
+class Fullscreen:
+    """A fragment shader drawn over a whole target (one triangle, no vertex buffer)."""
+
+    def __init__(self, gpu: GPU, res: Resources, fragment: str, defines: dict | None = None,
+                 vertex: str = "common/fullscreen.vert") -> None:
+        self.gpu = gpu
+        self.program = gpu.shaders.program(vertex, fragment, defines)
+        self.vao = res.vertex_array(self.program, [])
+
+    def set(self, name: str, value) -> None:
+        """Set a uniform if the program uses it (unused uniforms are optimised away)."""
+        if name in self.program:
+            member = self.program[name]
+            if member.array_length > 1 and member.dimension == 1:
+                # arrays: the linker may drop trailing unused elements
+                member.value = tuple(value)[:member.array_length]
+            else:
+                member.value = value
+
+    def draw(self, fbo: moderngl.Framebuffer, textures: dict | None = None,
+             uniforms: dict | None = None, viewport=None) -> None:
+        for unit, (name, tex) in enumerate((textures or {}).items()):
+            tex.use(unit)
+            self.set(name, unit)
+        for k, v in (uniforms or {}).items():
+            self.set(k, v)
+        fbo.use()
+        fbo.viewport = viewport or (0, 0) + fbo.size
+        self.vao.render(moderngl.TRIANGLES, vertices=3)
+
+
+class Pass:
+    """Base: a named owner of GPU objects."""
+
+    name = "pass"
+
+    def __init__(self, gpu: GPU) -> None:
+        self.gpu = gpu
+        self.res = gpu.resources(self.name)
+        self._fullscreen: dict = {}
+
+    def fullscreen(self, fragment: str, defines: dict | None = None) -> Fullscreen:
+        """The (cached) fullscreen program of ``fragment`` with ``defines``."""
+        key = (fragment, tuple(sorted((defines or {}).items())))
+        if key not in self._fullscreen:
+            self._fullscreen[key] = Fullscreen(self.gpu, self.res, fragment, defines)
+        return self._fullscreen[key]
+
+    def release(self) -> None:
+        self.res.release()
+        self._fullscreen.clear()

@@ -1,0 +1,44 @@
+"""Stage 10: outlines over the dithered blocks, then the W x H final image."""
+
+from __future__ import annotations
+
+from ..params import OutputParams, PixelateParams
+from .base import Pass, Target
+
+
+class CompositePass(Pass):
+    """On the block grid: outline blocks (dilated by width - 1) take the outline colour."""
+
+    name = "composite"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 4, "f1")
+
+    def render(self, dithered, outline, pix: PixelateParams, output: OutputParams):
+        self.out.ensure(dithered.size)
+        tex = {"u_dithered": dithered}
+        if outline is not None:
+            tex["u_outline"] = outline
+        self.fullscreen("composite.frag").draw(self.out.fbo, tex, {
+            "u_has_outline": outline is not None,
+            "u_radius": pix.outline_width - 1,
+            "u_outline_color": tuple(pix.outline_color),
+            "u_transparent": output.transparent,
+        })
+        return self.out.texture
+
+
+class UpscalePass(Pass):
+    """Nearest-neighbour: pixel (x, y) takes block (x // P, y // P)."""
+
+    name = "upscale"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 4, "f1")
+
+    def render(self, blocks, size, P: int):
+        self.out.ensure(size)
+        self.fullscreen("upscale.frag").draw(self.out.fbo, {"u_blocks": blocks}, {"u_P": P})
+        return self.out.texture

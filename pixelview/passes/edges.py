@@ -1,0 +1,364 @@
+"""Stages 3-7b: Gaussian blur, Sobel, non-maximum suppression and double threshold, hysteresis,
+sub-pixel refinement (paper 3.2; eq. 4-8), and geometry edges from the G-buffer.
+
+``EdgeDetector.run`` chains them over a greyscale texture and returns the stage textures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from ..params import EdgeParams
+from .base import Pass, Target
+
+
+
+def gaussian_weights(size: int, sigma: float) -> np.ndarray:
+    """Eq. (7) sampled at integer offsets 0..size//2 and normalised as a 1-D kernel (float64).
+
+    The 2-D kernel of eq. (6) is the outer product of this kernel with itself.
+    """
+    r = size // 2
+    x = np.arange(-r, r + 1, dtype=np.float64)
+    g = np.exp(-(x * x) / (2.0 * sigma * sigma))
+    g /= g.sum()
+    return g[r:]
+
+
+class BlurPass(Pass):
+    """Eq. (6)/(7): one 2-D pass over the (2R+1)^2 window, R compiled in."""
+
+    name = "blur"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f4")
+
+    def render(self, gray: moderngl.Texture, params: EdgeParams) -> moderngl.Texture:
+        self.out.ensure(gray.size)
+        r = params.blur_size // 2
+        weights = tuple(float(x) for x in gaussian_weights(params.blur_size, params.sigma))
+        fs = self.fullscreen("blur.frag", {"BLUR_R": r, "ROUND8": params.canny_8bit})
+        fs.draw(self.out.fbo, {"u_src": gray}, {"u_weight": weights})
+        return self.out.texture
+
+
+class SobelPass(Pass):
+    """Eq. (4) and (5): gradients (RG32F) and magnitude (R32F)."""
+
+    name = "sobel"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.grad = Target(self.res, 2, "f4")
+        self.magnitude = Target(self.res, 1, "f4")
+        self._fbo = None
+
+    def render(self, blur: moderngl.Texture) -> None:
+        size = blur.size
+        if self.grad.size != size:
+            self.grad.ensure(size)
+            self.magnitude.ensure(size)
+            if self._fbo is not None:
+                self.res.release(self._fbo)
+            self._fbo = self.res.framebuffer([self.grad.texture, self.magnitude.texture])
+        self.fullscreen("sobel.frag").draw(self._fbo, {"u_blur": blur})
+
+
+class NMSPass(Pass):
+    """Non-maximum suppression and the double threshold (OpenCV's rules)."""
+
+    name = "nms"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.nms = Target(self.res, 1, "f4")
+        self.cls = Target(self.res, 1, "f1")
+        self._fbo = None
+
+    def render(self, grad: moderngl.Texture, magnitude: moderngl.Texture,
+               params: EdgeParams, candidates: "CandidateList | None" = None) -> None:
+        """With ``candidates`` (compute path) the pass also appends every candidate pixel to
+        the list that exact hysteresis runs over."""
+        size = grad.size
+        if self.nms.size != size:
+            self.nms.ensure(size)
+            self.cls.ensure(size)
+            if self._fbo is not None:
+                self.res.release(self._fbo)
+            self._fbo = self.res.framebuffer([self.nms.texture, self.cls.texture])
+        low, high = sorted((params.low, params.high))
+        # OpenCV: thresholds are squared for L2 gradients (capped at 32767 first) and floored.
+        low2 = math.floor(min(low, 32767.0) ** 2)
+        high2 = math.floor(min(high, 32767.0) ** 2)
+        if candidates is not None:
+            candidates.reset(size)
+        fs = self.fullscreen("nms.frag", {"INTEGER": params.canny_8bit,
+                                          "LIST": candidates is not None})
+        fs.draw(self._fbo, {"u_grad": grad, "u_magnitude": magnitude},
+                {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2})
+
+
+class CandidateList:
+    """The buffers of the compute path's exact hysteresis: the candidate list the NMS pass
+    appends to, pixel -> slot, union-find labels and strong-root flags (docs/algorithm.md,
+    stage 6). Sized for the worst case (every pixel a candidate)."""
+
+    def __init__(self, res) -> None:
+        self.res = res
+        self.counts = res.buffer(reserve=32)
+        self.cand = self.slot = self.labels = self.strong = None
+        self._n = 0
+
+    def reset(self, size) -> None:
+        n = int(size[0]) * int(size[1])
+        if n != self._n:
+            for b in (self.cand, self.slot, self.labels, self.strong):
+                if b is not None:
+                    self.res.release(b)
+            self.cand, self.slot, self.labels, self.strong = (
+                self.res.buffer(reserve=4 * n) for _ in range(4))
+            self._n = n
+        self.counts.clear()
+        self.slot.clear(chunk=b"\xff\xff\xff\xff")
+        self.strong.clear()
+        self.bind()
+
+    def bind(self) -> None:
+        for i, b in enumerate((self.counts, self.cand, self.slot, self.labels, self.strong)):
+            b.bind_to_storage_buffer(i)
+
+    def read_counts(self) -> tuple[int, int]:
+        c = np.frombuffer(self.counts.read(8), np.uint32)
+        return int(c[0]), int(c[1])
+
+
+class HysteresisPass(Pass):
+    """Stage 6. Exact by default: on GL 4.3, union-find over the candidate list (compute), whose
+    last pass also scatters the sub-pixel offsets and the outline blocks of the edge pixels; on
+    GL 3.3, 3x3 growth passes until an occlusion query counts no change.
+    ``hysteresis_passes = n > 0`` runs exactly n growth passes instead (a speed knob)."""
+
+    name = "hysteresis"
+    CHECK_EVERY = 8  # growth passes between two occlusion-query checks (GL 3.3 exact path)
+    GL_R8, GL_RG32F = 0x8229, 0x8230
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.ping = Target(self.res, 1, "f1")
+        self.pong = Target(self.res, 1, "f1")
+        self.subpixel = Target(self.res, 2, "f4")
+        self.candidates = CandidateList(self.res) if gpu.compute else None
+        self.query = self.res.query(samples=True)
+        self.last_passes = 0  # growth passes of the last exact GL 3.3 run
+
+    def uses_list(self, params: EdgeParams) -> bool:
+        return self.candidates is not None and params.hysteresis_passes == 0
+
+    def render_list(self, grad, magnitude, params: EdgeParams, outline=None, P: int = 1,
+                    write_subpixel: bool = False):
+        """The compute path, after ``NMSPass.render(..., candidates)``. ``outline`` (a block-grid
+        R8 target) receives the outline blocks for PixelSize ``P``. Returns (edges, subpixel)."""
+        size = grad.size
+        w, h = size
+        edges = self.ping.ensure(size)
+        self.ping.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        cl = self.candidates
+        cl.bind()
+        ctx = self.gpu.ctx
+        ctx.memory_barrier()
+        args = self.gpu.shaders.compute("hysteresis_args.comp")
+        args["u_which"].value = 0
+        args.run(1)
+        ctx.memory_barrier()
+        merge = self.gpu.shaders.compute("hysteresis_merge.comp")
+        merge["u_size"].value = size
+        merge.run_indirect(cl.counts, 8)
+        ctx.memory_barrier()
+        self.gpu.shaders.compute("hysteresis_resolve.comp").run_indirect(cl.counts, 8)
+        ctx.memory_barrier()
+        defines = {"OUTLINE": outline is not None, "WRITE_SUBPIXEL": write_subpixel,
+                   "NO_SUBPIXEL": not params.subpixel}
+        out = self.gpu.shaders.compute("hysteresis_output.comp", defines)
+        edges.bind_to_image(0, read=False, write=True, format=self.GL_R8)
+        if outline is not None:
+            outline.fbo.clear(0.0, 0.0, 0.0, 0.0)
+            outline.texture.bind_to_image(1, read=False, write=True, format=self.GL_R8)
+            out["u_P"].value = P
+            out["u_blocks"].value = outline.texture.size
+        sub = None
+        if write_subpixel:
+            sub = self.subpixel.ensure(size)
+            self.subpixel.fbo.clear(0.0, 0.0, 0.0, 0.0)
+            sub.bind_to_image(2, read=False, write=True, format=self.GL_RG32F)
+        grad.use(0)
+        magnitude.use(1)
+        for name, unit in (("u_grad", 0), ("u_magnitude", 1)):
+            if name in out:
+                out[name].value = unit
+        out["u_size"].value = size
+        out.run_indirect(cl.counts, 8)
+        ctx.memory_barrier()
+        return edges, sub
+
+    def render_grow(self, cls: moderngl.Texture, params: EdgeParams) -> moderngl.Texture:
+        """Growth passes from the strong pixels: exact (until no change) or capped."""
+        size = cls.size
+        self.ping.ensure(size)
+        self.pong.ensure(size)
+        seed = self.fullscreen("hysteresis_seed.frag")
+        grow = self.fullscreen("hysteresis_grow.frag")
+        self.ping.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self.pong.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        seed.draw(self.ping.fbo, {"u_class": cls})
+        src, dst = self.ping, self.pong
+        max_passes = params.hysteresis_passes
+        exact = max_passes == 0
+        limit = max_passes if not exact else 1 << 30
+        last_count = -1
+        done = 0
+        while done < limit:
+            check = exact and (done + 1) % self.CHECK_EVERY == 0
+            if check:
+                with self.query:
+                    grow.draw(dst.fbo, {"u_class": cls, "u_prev": src.texture})
+            else:
+                grow.draw(dst.fbo, {"u_class": cls, "u_prev": src.texture})
+            done += 1
+            src, dst = dst, src
+            if check:
+                count = self.query.samples
+                if count == last_count:
+                    break
+                last_count = count
+        self.last_passes = done
+        return src.texture
+
+
+class SubpixelPass(Pass):
+    """Eq. (8): the 3-point Lagrange fit along the gradient's dominant axis."""
+
+    name = "subpixel"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 2, "f4")
+
+    def render(self, edges, grad, magnitude) -> moderngl.Texture:
+        self.out.ensure(edges.size)
+        self.fullscreen("subpixel.frag").draw(
+            self.out.fbo, {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude})
+        return self.out.texture
+
+
+class GeometryEdgePass(Pass):
+    """Stage 7b: depth, normal and object-id discontinuities of the G-buffer."""
+
+    name = "geometry_edges"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f1")
+
+    def render(self, normal_depth, ids, params: EdgeParams) -> moderngl.Texture:
+        self.out.ensure(normal_depth.size)
+        self.fullscreen("geometry_edges.frag").draw(
+            self.out.fbo, {"u_normal_depth": normal_depth, "u_id": ids}, {
+                "u_depth_threshold": params.depth_threshold,
+                "u_cos_normal": math.cos(math.radians(params.normal_threshold)),
+                "u_use_ids": params.object_ids,
+            })
+        return self.out.texture
+
+
+class CombinePass(Pass):
+    """Union of the image and geometry edge maps (``edge.source = both``)."""
+
+    name = "edge_union"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f1")
+
+    def render(self, a, b) -> moderngl.Texture:
+        self.out.ensure(a.size)
+        self.fullscreen("edge_union.frag").draw(self.out.fbo, {"u_a": a, "u_b": b})
+        return self.out.texture
+
+
+@dataclass
+class EdgeResult:
+    """The textures of the edge stages of one frame (None where a stage did not run)."""
+
+    blur: moderngl.Texture | None = None
+    grad: moderngl.Texture | None = None
+    magnitude: moderngl.Texture | None = None
+    nms: moderngl.Texture | None = None
+    image_edges: moderngl.Texture | None = None
+    geometry_edges: moderngl.Texture | None = None
+    edges: moderngl.Texture | None = None
+    subpixel: moderngl.Texture | None = None
+    outline: moderngl.Texture | None = None   # block-grid outline mask, when scattered here
+
+
+class EdgeDetector:
+    """Runs the edge stages that ``EdgeParams.source`` asks for; the others cost nothing."""
+
+    def __init__(self, gpu) -> None:
+        self.blur = BlurPass(gpu)
+        self.sobel = SobelPass(gpu)
+        self.nms = NMSPass(gpu)
+        self.hysteresis = HysteresisPass(gpu)
+        self.subpixel = SubpixelPass(gpu)
+        self.geometry = GeometryEdgePass(gpu)
+        self.union = CombinePass(gpu)
+        self.passes = (self.blur, self.sobel, self.nms, self.hysteresis, self.subpixel,
+                       self.geometry, self.union)
+
+    def run(self, gray, params: EdgeParams, gbuffer=None, tick=None, outline=None,
+            P: int = 1, want_subpixel: bool = False) -> EdgeResult:
+        """``gray``: the 0..255 greyscale texture; ``gbuffer``: (normal_depth, ids) textures for
+        geometry edges; ``outline``: a block-grid Target that the compute path fills with the
+        outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set);
+        ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
+        after each pass (timing)."""
+        tick = tick or (lambda name: None)
+        r = EdgeResult()
+        if params.source in ("image", "both"):
+            r.blur = self.blur.render(gray, params)
+            tick("blur")
+            self.sobel.render(r.blur)
+            r.grad, r.magnitude = self.sobel.grad.texture, self.sobel.magnitude.texture
+            tick("sobel")
+            use_list = self.hysteresis.uses_list(params)
+            self.nms.render(r.grad, r.magnitude, params,
+                            self.hysteresis.candidates if use_list else None)
+            r.nms = self.nms.nms.texture
+            tick("nms")
+            if use_list:
+                r.image_edges, r.subpixel = self.hysteresis.render_list(
+                    r.grad, r.magnitude, params, outline, P, want_subpixel)
+                if outline is not None:
+                    r.outline = outline.texture
+            else:
+                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params)
+            tick("hysteresis")
+            if r.subpixel is None and (want_subpixel or not use_list) and params.subpixel:
+                r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude)
+                tick("subpixel")
+        if params.source in ("geometry", "both") and gbuffer is not None:
+            r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params)
+            tick("geometry_edges")
+        if r.image_edges is not None and r.geometry_edges is not None:
+            r.edges = self.union.render(r.image_edges, r.geometry_edges)
+        else:
+            r.edges = r.image_edges if r.image_edges is not None else r.geometry_edges
+        return r
+
+    def release(self) -> None:
+        for p in self.passes:
+            p.release()

@@ -1,0 +1,136 @@
+"""Stages 0-2: scene -> G-buffer -> lighting (paper 3.1) -> display colour and greyscale.
+
+``GBufferPass`` rasterises the scene once (albedo, view-space normal + linear depth, object id);
+``LightingPass`` evaluates eq. 1-3 per G-buffer sample and writes the display colour ``C`` and
+``gray = 255 mean(C)``. At block resolution (``lighting.resolution = block``) the G-buffer has one
+sample per block, placed on the block's centre pixel (``Camera.raster_proj``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+import numpy as np
+
+from ..params import LightingParams
+from ..scene.camera import Camera
+from ..scene.lights import Lights
+from .base import Pass, Target
+from .scene_gpu import GL_SRGB8_ALPHA8, SceneGPU
+
+GL_FRAMEBUFFER_SRGB = 0x8DB9
+
+MAX_LIGHTS = 128
+
+
+class GBufferPass(Pass):
+    name = "gbuffer"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.albedo = None
+        self.normal_depth = None
+        self.ids = None
+        self.depth = None
+        self.fbo = None
+        self._size = None
+
+    def _ensure(self, size) -> None:
+        if self._size == size:
+            return
+        for obj in (self.fbo, self.albedo, self.normal_depth, self.ids, self.depth):
+            if obj is not None:
+                self.res.release(obj)
+        self.albedo = self.res.texture(size, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
+        self.normal_depth = self.res.texture(size, 4, "f4")
+        self.ids = self.res.texture(size, 1, "f4")
+        self.depth = self.res.depth_texture(size)
+        self.fbo = self.res.framebuffer([self.albedo, self.normal_depth, self.ids], self.depth)
+        self._size = size
+
+    def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
+               block: int = 1) -> tuple[int, int]:
+        """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid."""
+        w, h = full_size
+        size = (-(-w // block), -(-h // block))
+        self._ensure(size)
+        ctx = self.gpu.ctx
+        self.fbo.use()
+        self.fbo.viewport = (0, 0) + size
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        if scene is not None:
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+            scene.draw(camera, camera.raster_proj(w, h, block))
+            ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
+            ctx.disable(moderngl.DEPTH_TEST)
+        return size
+
+
+class LightingPass(Pass):
+    name = "lighting"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        # C, stored as sRGB codes in GL_SRGB8_ALPHA8 (written raw: GL_FRAMEBUFFER_SRGB is off
+        # here), so fetches decode to linear light in hardware (pixelation averages for free)
+        self.color = Target(self.res, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
+        self.gray = Target(self.res, 1, "f4")
+        self.lit = Target(self.res, 4, "f4")
+        self._fbo = None
+        self._fbo_key = None
+        self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
+
+    def _targets(self, size, write_lit: bool):
+        self.color.ensure(size)
+        self.gray.ensure(size)
+        atts = [self.color.texture, self.gray.texture]
+        if write_lit:
+            atts.append(self.lit.ensure(size))
+        key = tuple(id(a) for a in atts)
+        if key != self._fbo_key:
+            if self._fbo is not None:
+                self.res.release(self._fbo)
+            self._fbo = self.res.framebuffer(atts)
+            self._fbo_key = key
+        return self._fbo
+
+    def upload_lights(self, lights: Lights, camera: Camera) -> None:
+        n = len(lights)
+        data = np.zeros((MAX_LIGHTS * 2, 4), np.float32)
+        vpos = camera.to_view(lights.positions)
+        data[0:2 * n:2, :3] = vpos
+        data[0:2 * n:2, 3] = lights.I
+        data[1:2 * n:2, 0] = lights.Ip
+        self.ubo.write(data.tobytes())
+
+    def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
+               full_size: tuple[int, int], block: int, background: tuple,
+               write_lit: bool = False) -> None:
+        size = gbuf.albedo.size
+        fbo = self._targets(size, write_lit)
+        self.upload_lights(lights, camera)
+        fs = self.fullscreen("lighting.frag", {"WRITE_LIT": write_lit,
+                                               "LIGHT_COUNT": len(lights)})
+        if camera.ortho:
+            half = (camera.half_width, camera.half_height)
+        else:
+            t = math.tan(math.radians(camera.fovy) / 2.0)
+            half = (t * camera.aspect, t)
+        fs.program["Lights"].binding = 0
+        self.ubo.bind_to_uniform_block(0)
+        fs.draw(fbo, {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth}, {
+            "u_full_size": (float(full_size[0]), float(full_size[1])),
+            "u_grid": (float(block), float(block // 2)) if block > 1 else (1.0, 0.0),
+            "u_half_extent": half,
+            "u_ortho": camera.ortho,
+            "u_background": tuple(background),
+            "u_r2_min": (1e-6 * camera.scene_radius) ** 2,
+            "u_sqrt_N": math.sqrt(params.N),
+            "u_Ks_M": params.Ks * params.M,
+            "u_beta": float(params.beta),
+            "u_ambient": params.ambient,
+            "u_half_lambert": params.half_lambert,
+            "u_alpha_view": params.alpha == "view",
+        })

@@ -1,0 +1,54 @@
+"""Stage 8: PixelSize blocks (block colour by centre, linear-light average or edge-aware average)
+and the outline mask on the block grid from the refined edge points."""
+
+from __future__ import annotations
+
+import moderngl
+
+from ..params import PixelateParams
+from .base import Pass, Target
+
+
+def block_grid(size: tuple[int, int], P: int) -> tuple[int, int]:
+    """ceil(W/P) x ceil(H/P): partial blocks at the right and bottom borders."""
+    return (-(-size[0] // P), -(-size[1] // P))
+
+
+class PixelatePass(Pass):
+    name = "pixelate"
+    MODES = {"center": "MODE_CENTER", "average": "MODE_AVERAGE", "edge_aware": "MODE_EDGE_AWARE"}
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 4, "f4")
+
+    def render(self, color: moderngl.Texture, edges: moderngl.Texture | None,
+               params: PixelateParams, P: int | None = None) -> moderngl.Texture:
+        P = P or params.pixel_size
+        mode = params.mode if (params.mode != "edge_aware" or edges is not None) else "average"
+        self.out.ensure(block_grid(color.size, P))
+        tex = {"u_color": color}
+        if mode == "edge_aware":
+            tex["u_edges"] = edges
+        self.fullscreen("pixelate.frag", {self.MODES[mode]: True, "PIXEL_P": P}).draw(
+            self.out.fbo, tex, {"u_full_size": color.size})
+        return self.out.texture
+
+
+class OutlinePass(Pass):
+    name = "outline"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f1")
+
+    def render(self, edges: moderngl.Texture, subpixel: moderngl.Texture | None,
+               P: int) -> moderngl.Texture:
+        blocks = block_grid(edges.size, P)
+        self.out.ensure(blocks)
+        tex = {"u_edges": edges}
+        if subpixel is not None:
+            tex["u_subpixel"] = subpixel
+        self.fullscreen("outline.frag", {"HAS_SUBPIXEL": subpixel is not None}).draw(
+            self.out.fbo, tex, {"u_P": P, "u_full_size": edges.size, "u_blocks": blocks})
+        return self.out.texture

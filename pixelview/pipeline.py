@@ -1,0 +1,309 @@
+"""The chain: the ordered passes, what runs for which parameters, per-pass timing.
+
+``Pipeline.render(params)`` draws the current scene through every stage and returns a ``Frame``
+whose textures stay valid until the next call. ``Pipeline.stylize(image, params)`` runs the post
+chain (edges, pixelation, dither) on a 2-D image. Only the stages the parameters switch on run.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from .errors import ParamError
+from .gpu.context import GPU, read_texture
+from .params import ChainParams
+from .passes.base import Pass, Target
+from .passes.composite import CompositePass, UpscalePass
+from .passes.dither import DitherPass
+from .passes.edges import EdgeDetector
+from .passes.lighting import GBufferPass, LightingPass
+from .passes.pixelate import OutlinePass, PixelatePass, block_grid
+from .passes.scene_gpu import GL_SRGB8_ALPHA8, SceneGPU
+from .scene.camera import Camera, fit_camera
+from .scene.lights import Lights, place_lights
+from .scene.model import Scene
+
+STAGE_NAMES = ("lit", "depth", "normal", "gray", "blur", "gx", "gy", "magnitude", "nms", "edges",
+               "subpixel", "pixelated", "dithered", "final")
+
+
+@dataclass
+class Frame:
+    """One rendered frame: the stage textures (valid until the next render), timings, stats."""
+
+    size: tuple[int, int]
+    pixel_size: int
+    textures: dict = field(default_factory=dict)   # stage name -> (texture, reader)
+    timings: dict = field(default_factory=dict)    # ms per pass, CPU wall around ctx.finish()
+    triangles: int = 0
+    lights: int = 0
+    camera: Camera | None = None
+    light_set: Lights | None = None
+
+    @property
+    def final(self) -> moderngl.Texture:
+        return self.textures["final"][0]
+
+    @property
+    def stages(self) -> tuple[str, ...]:
+        return tuple(self.textures)
+
+    def stage_texture(self, name: str) -> moderngl.Texture:
+        if name not in self.textures:
+            raise KeyError(f"stage {name!r} did not run in this frame "
+                           f"(ran: {', '.join(self.textures)})")
+        return self.textures[name][0]
+
+    def read(self, name: str) -> np.ndarray:
+        """The stage as float32, y-down, in the units of docs/algorithm.md."""
+        tex, reader = self.textures[name] if name in self.textures else (None, None)
+        if tex is None:
+            raise KeyError(f"stage {name!r} did not run in this frame "
+                           f"(ran: {', '.join(self.textures)})")
+        return reader(tex)
+
+
+def _rgb(t):
+    return read_texture(t)[..., :3].astype(np.float32)
+
+
+def _chan(i):
+    return lambda t: read_texture(t)[..., i].astype(np.float32)
+
+
+def _float(t):
+    return read_texture(t).astype(np.float32)
+
+
+def _unorm(t):
+    return read_texture(t).astype(np.float32) / 255.0
+
+
+def _unorm_rgb(t):
+    return read_texture(t)[..., :3].astype(np.float32) / 255.0
+
+
+def _edge(t):
+    return (read_texture(t) > 127).astype(np.float32)
+
+
+class _ImageInput(Pass):
+    """A 2-D image as the chain's display colour, plus its greyscale (stylize)."""
+
+    name = "image_input"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.color = Target(self.res, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
+        self.codes = Target(self.res, 4, "f4")
+        self.gray = Target(self.res, 1, "f4")
+
+    def upload(self, rgba: np.ndarray) -> None:
+        """``rgba``: H x W x 4 float sRGB in 0..1 (alpha = coverage)."""
+        h, w = rgba.shape[:2]
+        codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+        self.color.ensure((w, h)).write(codes.tobytes())
+        self.codes.ensure((w, h)).write((codes.astype(np.float32) / 255.0).tobytes())
+        self.gray_of(self.codes.texture, self.gray)
+
+    def gray_of(self, color, target: Target) -> moderngl.Texture:
+        target.ensure(color.size)
+        self.fullscreen("gray.frag").draw(target.fbo, {"u_color": color})
+        return target.texture
+
+
+class Pipeline:
+    """Owns every pass and the scene upload; passed a GPU explicitly."""
+
+    stage_names = STAGE_NAMES
+
+    def __init__(self, gpu: GPU) -> None:
+        self.gpu = gpu
+        self.gbuffer = GBufferPass(gpu)
+        self.lighting = LightingPass(gpu)
+        self.edges = EdgeDetector(gpu)
+        self.block_edges = EdgeDetector(gpu)
+        self.pixelate = PixelatePass(gpu)
+        self.outline = OutlinePass(gpu)
+        self.geometry_outline = OutlinePass(gpu)
+        self.dither = DitherPass(gpu)
+        self.composite = CompositePass(gpu)
+        self.upscale = UpscalePass(gpu)
+        self.image_input = _ImageInput(gpu)
+        self.block_gray = Target(self.image_input.res, 1, "f4")
+        self.scene: SceneGPU | None = None
+        self.timing = False
+        self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
+
+    # -- scene ------------------------------------------------------------------------------
+    def set_scene(self, scene: Scene) -> None:
+        """Upload ``scene`` (on the render thread) and release the previous one. On failure the
+        previous scene stays."""
+        new = SceneGPU(self.gpu, scene)
+        if self.scene is not None:
+            self.scene.release()
+        self.scene = new
+
+    # -- frames -----------------------------------------------------------------------------
+    def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:
+        """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
+        and the sub-pixel offsets too)."""
+        if self.scene is None:
+            raise ParamError("no scene loaded")
+        w, h = params.output.size
+        P = params.pixelate.pixel_size
+        center, radius = self.scene.center, self.scene.radius
+        camera = fit_camera(params.camera, center, radius, (w, h))
+        lights = place_lights(params.lighting, center, radius)
+        block_light = params.lighting.resolution == "block"
+        frame = Frame(size=(w, h), pixel_size=P, triangles=self.scene.triangle_count,
+                      lights=len(lights), camera=camera, light_set=lights)
+        tick = self._ticker(frame, timing)
+        self.want_subpixel = dump or self.want_subpixel
+        self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
+        tick("gbuffer")
+        self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h),
+                             P if block_light else 1, params.output.background, write_lit=dump)
+        tick("lighting")
+        t = frame.textures
+        if dump:
+            t["lit"] = (self.lighting.lit.texture, _rgb)
+        t["depth"] = (self.gbuffer.normal_depth, _chan(3))
+        t["normal"] = (self.gbuffer.normal_depth, _rgb)
+        t["ids"] = (self.gbuffer.ids, _float)
+        t["albedo"] = (self.gbuffer.albedo, _unorm)
+        t["color"] = (self.lighting.color.texture, _unorm)
+        gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
+        self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
+                   pre_pixelated=block_light, tick=tick)
+        return frame
+
+    def stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None = None) -> Frame:
+        """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
+        img = np.asarray(image)
+        if img.ndim == 2:
+            img = np.repeat(img[..., None], 3, axis=2)
+        if img.dtype == np.uint8:
+            img = img.astype(np.float32) / 255.0
+        img = np.nan_to_num(np.clip(img.astype(np.float32), 0.0, 1.0), nan=0.0)
+        if img.shape[2] == 3:
+            img = np.concatenate([img, np.ones(img.shape[:2] + (1,), np.float32)], axis=2)
+        if params.edge.source in ("geometry", "both"):
+            raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
+                             "depth or normals (use --edges image)")
+        h, w = img.shape[:2]
+        params = params.set("output", size=(w, h))
+        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size)
+        tick = self._ticker(frame, timing)
+        self.image_input.upload(img)
+        tick("upload")
+        frame.textures["color"] = (self.image_input.color.texture, _unorm)
+        self._post(frame, self.image_input.color.texture, self.image_input.gray.texture, None,
+                   params, pre_pixelated=False, tick=tick)
+        return frame
+
+    def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams,
+              pre_pixelated: bool, tick) -> None:
+        """Stages 2-10 from the display colour and its greyscale."""
+        ep, pp = params.edge, params.pixelate
+        P = pp.pixel_size
+        t = frame.textures
+        t["gray"] = (gray, _float)
+        block_edges = pre_pixelated or ep.resolution == "block"
+        outline = None
+        if not block_edges:
+            want_outline = pp.outline and ep.source in ("image", "both")
+            if want_outline:
+                self.outline.out.ensure(block_grid(frame.size, P))
+            r = self.edges.run(gray, ep, gbuffer, tick,
+                               outline=self.outline.out if want_outline else None, P=P,
+                               want_subpixel=self.want_subpixel)
+            self._edge_stages(t, r)
+            pixelated = self.pixelate.render(color, r.edges, pp)
+            tick("pixelate")
+            if pp.outline and r.edges is not None:
+                if r.outline is None:          # GL 3.3 path: gather over the edge map
+                    outline = self.outline.render(r.edges, r.subpixel, P)
+                else:                          # compute path: scattered by the hysteresis
+                    outline = r.outline
+                    if r.geometry_edges is not None:
+                        g = self.geometry_outline.render(r.geometry_edges, None, P)
+                        outline = self.edges.union.render(outline, g)
+                tick("outline")
+        else:
+            if pre_pixelated:
+                pixelated = color
+                bgray = gray
+            else:
+                pixelated = self.pixelate.render(color, None, pp)
+                tick("pixelate")
+                bgray = self.image_input.gray_of(pixelated, self.block_gray)
+                tick("gray")
+            image_ep = ep.replace(source="image") if ep.source == "both" else ep
+            block_gb = gbuffer if pre_pixelated else None
+            r = self.block_edges.run(bgray, image_ep if not pre_pixelated else ep, block_gb,
+                                     tick)
+            self._edge_stages(t, r)
+            if pp.outline and r.edges is not None:
+                outline = self.outline.render(r.edges, None, 1)
+            if pp.outline and not pre_pixelated and ep.source in ("geometry", "both") \
+                    and gbuffer is not None:
+                g = self.edges.geometry.render(gbuffer[0], gbuffer[1], ep)
+                gmask = self.geometry_outline.render(g, None, P)
+                outline = gmask if outline is None else self.edges.union.render(outline, gmask)
+            tick("outline")
+        t["pixelated"] = (pixelated, _rgb)
+        if outline is not None:
+            t["outline"] = (outline, _edge)
+        dithered = self.dither.render(pixelated, params.dither)
+        t["dithered"] = (dithered, _unorm_rgb)
+        tick("dither")
+        blocks = self.composite.render(dithered, outline, pp, params.output)
+        t["final_blocks"] = (blocks, _unorm)
+        final = self.upscale.render(blocks, frame.size, P)
+        t["final"] = (final, _unorm)
+        tick("final")
+
+    @staticmethod
+    def _edge_stages(t: dict, r) -> None:
+        if r.blur is not None:
+            t["blur"] = (r.blur, _float)
+            t["gx"] = (r.grad, _chan(0))
+            t["gy"] = (r.grad, _chan(1))
+            t["magnitude"] = (r.magnitude, _float)
+            t["nms"] = (r.nms, _float)
+        if r.geometry_edges is not None:
+            t["geometry_edges"] = (r.geometry_edges, _edge)
+        if r.edges is not None:
+            t["edges"] = (r.edges, _edge)
+        if r.subpixel is not None:
+            t["subpixel"] = (r.subpixel, _float)
+
+    def _ticker(self, frame: Frame, timing: bool | None):
+        on = self.timing if timing is None else timing
+        if not on:
+            return lambda name: None
+        self.gpu.finish()
+        last = [time.perf_counter()]
+
+        def tick(name: str) -> None:
+            self.gpu.finish()
+            now = time.perf_counter()
+            frame.timings[name] = frame.timings.get(name, 0.0) + (now - last[0]) * 1e3
+            last[0] = now
+        return tick
+
+    def release(self) -> None:
+        if self.scene is not None:
+            self.scene.release()
+            self.scene = None
+        for p in (self.gbuffer, self.lighting, self.pixelate, self.outline,
+                  self.geometry_outline, self.dither, self.composite, self.upscale,
+                  self.image_input):
+            p.release()
+        self.edges.release()
+        self.block_edges.release()

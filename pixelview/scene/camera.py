@@ -1,0 +1,142 @@
+"""Orbit camera fitted to the scene bounds, all in float64.
+
+Matrices use column vectors (``clip = proj @ view @ [p, 1]``). The view matrix is composed with
+each item's world transform in float64 and only the product is cast to float32 (camera-relative
+rendering), so a scene far from the origin loses no precision. Near and far are fitted to the
+scene's bounding sphere as seen from the eye, which keeps the far/near ratio small at every scale
+from 1e-6 to 1e7 units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import CameraParams
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    f = target - eye
+    f = f / np.linalg.norm(f)
+    s = np.cross(f, up)
+    if np.linalg.norm(s) < 1e-12:  # looking straight along up
+        s = np.cross(f, np.array([0.0, 0.0, 1.0]))
+    s = s / np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fovy_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    t = 1.0 / math.tan(math.radians(fovy_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = t / aspect
+    m[1, 1] = t
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.ndarray:
+    m = np.eye(4)
+    m[0, 0] = 1.0 / half_w
+    m[1, 1] = 1.0 / half_h
+    m[2, 2] = -2.0 / (far - near)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A resolved camera for one frame: matrices and the numbers the shaders need."""
+
+    view: np.ndarray          # 4x4 float64, world -> view
+    proj: np.ndarray          # 4x4 float64, view -> clip (OpenGL convention, y up)
+    eye: np.ndarray           # world position of the eye
+    target: np.ndarray
+    near: float
+    far: float
+    ortho: bool
+    fovy: float               # degrees (perspective)
+    half_height: float        # view-space half height at distance 1 (persp) or absolute (ortho)
+    aspect: float             # W / H
+    scene_center: np.ndarray
+    scene_radius: float
+
+    @property
+    def half_width(self) -> float:
+        return self.half_height * self.aspect
+
+    def to_view(self, p: np.ndarray) -> np.ndarray:
+        """World points (n x 3) -> view space (n x 3), float64."""
+        p = np.atleast_2d(np.asarray(p, dtype=np.float64))
+        return p @ self.view[:3, :3].T + self.view[:3, 3]
+
+    def model_view(self, transform: np.ndarray) -> np.ndarray:
+        return self.view @ transform
+
+    def raster_proj(self, width: int, height: int, block: int = 1) -> np.ndarray:
+        """The projection for rasterising into a chain texture (row 0 = image top).
+
+        Flips y (so texture row 0 is the top of the image). With ``block = P > 1`` it maps the
+        full ``width x height`` frame onto a ``ceil(W/P) x ceil(H/P)`` target so that block
+        ``(bx, by)`` samples exactly the full-resolution pixel ``(bx P + P//2, by P + P//2)``
+        (the centre sample of ``docs/algorithm.md``, stage 8).
+        """
+        flip = np.diag([1.0, -1.0, 1.0, 1.0])
+        m = flip @ self.proj
+        if block > 1:
+            s = np.eye(4)
+            for axis, n in ((0, width), (1, height)):
+                nb = -(-n // block)
+                a = n / (block * nb)
+                shift = block // 2 + 0.5 - block / 2.0   # full-res pixels
+                s[axis, axis] = a
+                s[axis, 3] = a - 1.0 - 2.0 * shift / (block * nb)
+            m = s @ m
+        return m
+
+
+def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
+               size: tuple[int, int]) -> Camera:
+    """The orbit camera of ``params`` around a scene with bounding sphere (center, radius)."""
+    w, h = size
+    aspect = w / h
+    center = np.asarray(center, dtype=np.float64)
+    radius = float(radius)
+    yaw, pitch = math.radians(params.yaw), math.radians(params.pitch)
+    back = np.array([math.cos(pitch) * math.sin(yaw), math.sin(pitch),
+                     math.cos(pitch) * math.cos(yaw)])
+    world_up = np.array([0.0, 1.0, 0.0])
+    right = np.cross(world_up, back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    target = center + radius * (params.pan_x * right + params.pan_y * up)
+    if params.projection == "perspective":
+        half = math.tan(math.radians(params.fov) / 2.0)
+        fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
+        dist = fit * params.distance
+        eye = target + dist * back
+        d_center = float(np.linalg.norm(center - eye))
+        far = d_center + 1.05 * radius
+        near = max(d_center - 1.05 * radius, far * 1e-4)
+        proj = perspective(params.fov, aspect, near, far)
+        ortho = False
+    else:
+        half = radius * params.distance / min(1.0, aspect)
+        dist = 3.0 * radius
+        eye = target + dist * back
+        d_center = float(np.linalg.norm(center - eye))
+        far = d_center + 1.05 * radius
+        near = max(d_center - 1.05 * radius, far * 1e-4)
+        proj = orthographic(half * aspect, half, near, far)
+        ortho = True
+    view = look_at(eye, target, world_up)
+    return Camera(view=view, proj=proj, eye=eye, target=target, near=near, far=far, ortho=ortho,
+                  fovy=params.fov, half_height=half, aspect=aspect, scene_center=center,
+                  scene_radius=radius)

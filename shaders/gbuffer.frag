@@ -1,0 +1,40 @@
+// Stage 0: albedo (kd, stored sRGB-encoded in 8 bits; alpha), view-space unit normal facing the camera, linear depth
+// and object id (docs/algorithm.md).
+in vec3 v_normal;
+in float v_depth;
+#ifdef HAS_UV
+in vec2 v_uv;
+#endif
+#ifdef HAS_COLOR
+in vec4 v_color;
+#endif
+uniform vec4 u_base_color;    // linear
+#ifdef HAS_TEXTURE
+uniform sampler2D u_texture;  // GL_SRGB8_ALPHA8: sampled values are linear
+#endif
+uniform float u_alpha_cutoff; // < 0: opaque
+uniform float u_object_id;
+
+layout(location = 0) out vec4 o_albedo;
+layout(location = 1) out vec4 o_normal_depth;
+layout(location = 2) out vec4 o_id;
+
+void main() {
+    vec4 kd = u_base_color;
+#ifdef HAS_TEXTURE
+    kd *= texture(u_texture, v_uv);
+#endif
+#ifdef HAS_COLOR
+    kd *= v_color;
+#endif
+    if (kd.a < u_alpha_cutoff) discard;
+    vec3 n = v_normal;
+    float len2 = dot(n, n);
+    // normalize() is undefined for a zero vector (GLSL 4.60, 8.5): keep 0, lighting uses v.
+    n = len2 > 1e-30 ? n * inversesqrt(len2) : vec3(0.0);
+    if (!gl_FrontFacing) n = -n;   // back faces of double-sided surfaces light like front faces
+    // the albedo target is GL_SRGB8_ALPHA8 with GL_FRAMEBUFFER_SRGB on: the store encodes
+    o_albedo = vec4(clamp(kd.rgb, 0.0, 1.0), clamp(kd.a, 0.0, 1.0));
+    o_normal_depth = vec4(n, v_depth);
+    o_id = vec4(u_object_id, 0.0, 0.0, 0.0);
+}

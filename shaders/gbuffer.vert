@@ -1,0 +1,30 @@
+// Stage 0: scene -> G-buffer. Positions go through the float64-composed model-view matrix (cast to
+// float32 once per draw), so the GPU only ever sees camera-relative coordinates.
+in vec3 in_position;
+in vec3 in_normal;
+#ifdef HAS_UV
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
+#ifdef HAS_COLOR
+in vec4 in_color;
+out vec4 v_color;
+#endif
+uniform mat4 u_model_view;
+uniform mat3 u_normal_matrix;
+uniform mat4 u_proj;          // includes the y flip (row 0 = top) and the block-grid mapping
+out vec3 v_normal;
+out float v_depth;
+
+void main() {
+    vec4 p = u_model_view * vec4(in_position, 1.0);
+    v_normal = u_normal_matrix * in_normal;
+    v_depth = -p.z;
+#ifdef HAS_UV
+    v_uv = in_uv;
+#endif
+#ifdef HAS_COLOR
+    v_color = in_color;
+#endif
+    gl_Position = u_proj * p;
+}

@@ -1,0 +1,87 @@
+// Stage 1: lighting (paper 3.1), deferred: one fragment per G-buffer sample.
+//   eq. (1)  Ld = sqrt(N) * kd * (I / r^2) * cos(theta)
+//   eq. (3)  H  = (l + v) / |l + v|
+//   eq. (2)  Ls = M * Ks * Ip * cos(alpha)^beta
+//   3.1.4    lit = ambient * kd + sum_i (Ld_i + Ls_i)
+// Then stage 2: the display colour C = srgb_encode(clamp(lit)) and gray = 255 * mean(C).
+#include "common/srgb.glsl"
+#include "common/pixel.glsl"
+
+uniform sampler2D u_albedo;     // GL_SRGB8_ALPHA8: fetches decode to linear kd
+uniform sampler2D u_normal_depth;
+uniform vec2 u_full_size;       // W, H of the full-resolution frame
+uniform vec2 u_grid;            // sample pixel = frag * u_grid.x + u_grid.y (block path: P, P//2)
+uniform vec2 u_half_extent;     // tan(fov/2) * (aspect, 1) (perspective) or half width/height
+uniform bool u_ortho;
+uniform vec3 u_background;      // sRGB
+uniform float u_r2_min;         // (1e-6 * scene radius)^2: r = 0 stays finite
+uniform float u_sqrt_N;
+uniform float u_Ks_M;           // Ks * M
+uniform float u_beta;
+uniform float u_ambient;
+uniform bool u_half_lambert;
+uniform bool u_alpha_view;      // cos(alpha) = v.H (the paper's text) instead of n.H
+
+layout(std140) uniform Lights {
+    vec4 u_light[256];          // [2i] = (view-space position, I_i), [2i+1].x = Ip_i
+};
+
+layout(location = 0) out vec4 o_color;   // C (sRGB codes, into an sRGB8 texture), alpha = coverage
+layout(location = 1) out vec4 o_gray;    // 255 * mean(C)
+#ifdef WRITE_LIT
+layout(location = 2) out vec4 o_lit;     // linear radiance, alpha = coverage
+#endif
+
+vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
+    vec3 L = u_ambient * kd;
+    for (int i = 0; i < LIGHT_COUNT; ++i) {   // compile-time count: llvmpipe unrolls it
+        vec4 a = u_light[2 * i];
+        float Ip = u_light[2 * i + 1].x;
+        vec3 l = a.xyz - p;
+        float rr = dot(l, l);
+        float r = sqrt(rr);
+        vec3 lh = r > 0.0 ? l / r : n;                 // normalize(0) is undefined (8.5)
+        float ndl = dot(n, lh);
+        float c = u_half_lambert ? (0.5 * ndl + 0.5) * (0.5 * ndl + 0.5) : max(ndl, 0.0);
+        L += u_sqrt_N * kd * (a.w / max(rr, u_r2_min)) * c;            // eq. (1)
+        if (ndl > 0.0) {
+            vec3 hv = lh + v;
+            float hl = length(hv);
+            vec3 H = hl > 1e-6 ? hv / hl : n;                          // eq. (3), l + v = 0
+            float ca = max(dot(u_alpha_view ? v : n, H), 0.0);
+            // pow(x, y) is undefined for x = 0, y <= 0 (8.2): pow(0, 0) = 1, pow(0, y>0) = 0
+            float s = u_beta == 0.0 ? 1.0 : (ca > 0.0 ? pow(ca, u_beta) : 0.0);
+            L += vec3(u_Ks_M * Ip * s);                               // eq. (2)
+        }
+    }
+    return L;
+}
+
+void main() {
+    ivec2 q = frag_pixel();
+    vec4 nd = texelFetch(u_normal_depth, q, 0);
+    float z = nd.w;
+    vec3 C;
+    float cover = z > 0.0 ? 1.0 : 0.0;
+    vec3 lit = vec3(0.0);
+    if (z > 0.0) {
+        vec2 pix = vec2(q) * u_grid.x + u_grid.y;
+        vec2 ndc = vec2((pix.x + 0.5) / u_full_size.x * 2.0 - 1.0,
+                        1.0 - (pix.y + 0.5) / u_full_size.y * 2.0);
+        vec3 p = u_ortho ? vec3(ndc * u_half_extent, -z) : vec3(ndc * u_half_extent * z, -z);
+        vec3 v = u_ortho ? vec3(0.0, 0.0, 1.0) : -p / length(p);
+        vec3 n = nd.xyz;
+        float nn = dot(n, n);
+        n = nn > 1e-12 ? n * inversesqrt(nn) : v;        // a zero normal faces the eye
+        vec3 kd = texelFetch(u_albedo, q, 0).rgb;
+        lit = shade(kd, n, p, v);
+        C = srgb_encode(clamp(lit, 0.0, 1.0));
+    } else {
+        C = u_background;
+    }
+    o_color = vec4(C, cover);
+    o_gray = vec4(255.0 * (C.r + C.g + C.b) / 3.0, 0.0, 0.0, 0.0);
+#ifdef WRITE_LIT
+    o_lit = vec4(lit, cover);
+#endif
+}
