@@ -1,0 +1,133 @@
+"""Stage 0 (position reconstruction) and stage 1 (lighting, paper section 3.1) in float64.
+
+``shade`` implements eq. (1) (Lambert diffuse with scatter control sqrt(N), or half-Lambert),
+eq. (3) (half vector), eq. (2) (Blinn-Phong specular with occlusion M) and 3.1.4 (ambient plus
+the sum over lights), with every guard of ``docs/algorithm.md`` (Decision (guards)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..params import LightingParams
+
+#: below this length a vector counts as zero (``normalize`` undefined, GLSL 4.60 8.5)
+ZERO_LENGTH = 1e-12
+
+
+def reconstruct_positions(depth, fov_y_deg: float, aspect: float,
+                          ortho_half_height: float | None = None) -> np.ndarray:
+    """View-space positions (H x W x 3) of the pixels from linear depth ``z`` (stage 0).
+
+    ``ndc = ((x + 0.5) / W * 2 - 1, 1 - (y + 0.5) / H * 2)`` (y-down image, row 0 at the top);
+    perspective: ``p = (ndc.x tan(fovx/2) z, ndc.y tan(fovy/2) z, -z)`` with
+    ``tan(fovx/2) = aspect * tan(fovy/2)``; orthographic (``ortho_half_height`` given):
+    ``p = (ndc.x * aspect * half_height, ndc.y * half_height, -z)``. ``aspect`` is W / H of the
+    viewport. Background pixels (``z = 0``) get ``(0, 0, 0)`` in perspective.
+    """
+    z = np.asarray(depth, dtype=np.float64)
+    H, W = z.shape
+    ndc_x = (np.arange(W, dtype=np.float64) + 0.5) / W * 2.0 - 1.0
+    ndc_y = 1.0 - (np.arange(H, dtype=np.float64) + 0.5) / H * 2.0
+    nx = np.broadcast_to(ndc_x[None, :], (H, W))
+    ny = np.broadcast_to(ndc_y[:, None], (H, W))
+    p = np.empty((H, W, 3), dtype=np.float64)
+    if ortho_half_height is None:
+        ty = math.tan(math.radians(fov_y_deg) / 2.0)
+        tx = aspect * ty
+        p[..., 0] = nx * tx * z
+        p[..., 1] = ny * ty * z
+    else:
+        hh = float(ortho_half_height)
+        p[..., 0] = nx * (aspect * hh)
+        p[..., 1] = ny * hh
+    p[..., 2] = -z
+    return p
+
+
+def _normalize(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """``v / |v|``; where ``|v| < ZERO_LENGTH`` or ``v`` is not finite, ``fallback``."""
+    n = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    ok = np.isfinite(n) & (n >= ZERO_LENGTH)
+    safe = np.where(ok, n, 1.0)
+    return np.where(ok, v / safe, fallback)
+
+
+def _pow_guarded(base: np.ndarray, beta: float) -> np.ndarray:
+    """``base^beta`` with the base clamped to >= 0, ``pow(x, 0) = 1`` (also for x = 0) and
+    ``pow(0, beta > 0) = 0`` (GLSL 4.60 8.2 leaves these undefined)."""
+    b = np.maximum(base, 0.0)
+    if beta == 0.0:
+        return np.ones_like(b)
+    return np.where(b > 0.0, np.power(np.where(b > 0.0, b, 1.0), beta), 0.0)
+
+
+def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
+          params: LightingParams, ortho: bool, scene_radius: float) -> np.ndarray:
+    """Linear radiance ``lit`` (H x W x 3, not clamped) of every pixel (stage 1).
+
+    Inputs: ``albedo_lin`` H x W x 3 linear kd; ``normal`` H x W x 3 view-space shading normals
+    (normalised here; a zero or non-finite normal uses ``v^``); ``position`` H x W x 3 view-space
+    points; ``coverage`` H x W bool (False = background, lit 0); ``light_pos`` (n, 3) view-space
+    light positions; ``light_I``, ``light_Ip`` (n,) the per-light intensities already scaled by
+    the caller (``I * d_i^2 / n``, ``Ip / n``); ``ortho`` picks ``v^ = (0, 0, 1)``;
+    ``scene_radius`` sets the ``r^2`` clamp ``(1e-6 * scene_radius)^2``.
+
+    Per light ``i``: ``l = q_i - p``, ``l^ = l / |l|`` (``n`` when ``|l| = 0``),
+    ``r^2 = max(|l|^2, (1e-6 R)^2)``;
+    eq. (1) ``Ld = sqrt(N) kd (I_i / r^2) max(n.l^, 0)`` (half-Lambert: ``(0.5 n.l^ + 0.5)^2``);
+    eq. (3) ``H = normalize(l^ + v^)`` (``n`` when ``l^ + v^ = 0``);
+    eq. (2) ``Ls = M Ks Ip_i cos(alpha)^beta``, ``cos(alpha) = max(n.H, 0)`` (alpha 'normal') or
+    ``max(v^.H, 0)`` ('view'), and ``Ls = 0`` where ``n.l^ <= 0``;
+    3.1.4 ``lit = ambient kd + sum_i (Ld + Ls)``, specular white.
+    """
+    kd = np.asarray(albedo_lin, dtype=np.float64)
+    p = np.asarray(position, dtype=np.float64)
+    cov = np.asarray(coverage, dtype=bool)
+    qs = np.asarray(light_pos, dtype=np.float64).reshape(-1, 3)
+    Is = np.asarray(light_I, dtype=np.float64).reshape(-1)
+    Ips = np.asarray(light_Ip, dtype=np.float64).reshape(-1)
+    if not (len(qs) == len(Is) == len(Ips)):
+        raise ValueError("light_pos, light_I and light_Ip must have one entry per light")
+
+    if ortho:
+        v = np.broadcast_to(np.array([0.0, 0.0, 1.0]), p.shape)
+    else:
+        v = _normalize(-p, np.array([0.0, 0.0, 1.0]))
+    n = _normalize(np.asarray(normal, dtype=np.float64), v)
+
+    r2_min = (1e-6 * float(scene_radius)) ** 2
+    sqrtN = math.sqrt(params.N)
+    lit = params.ambient * kd
+    for q, I_i, Ip_i in zip(qs, Is, Ips):
+        l = q - p
+        r2 = np.sum(l * l, axis=-1)
+        l_hat = _normalize(l, n)
+        ndl = np.sum(n * l_hat, axis=-1)
+        if params.half_lambert:
+            cos_t = (0.5 * ndl + 0.5) ** 2
+        else:
+            cos_t = np.maximum(ndl, 0.0)
+        Ld = sqrtN * kd * (I_i / np.maximum(r2, r2_min) * cos_t)[..., None]
+        h = _normalize(l_hat + v, n)
+        if params.alpha == "normal":
+            cos_a = np.maximum(np.sum(n * h, axis=-1), 0.0)
+        else:
+            cos_a = np.maximum(np.sum(v * h, axis=-1), 0.0)
+        Ls = params.M * params.Ks * Ip_i * _pow_guarded(cos_a, float(params.beta))
+        Ls = np.where(ndl > 0.0, Ls, 0.0)
+        lit = lit + Ld + Ls[..., None]
+    return np.where(cov[..., None], lit, 0.0)
+
+
+def light_intensities(light_pos_world, scene_center, params: LightingParams):
+    """Per-light ``(I_i, Ip_i)`` of the spec: ``I_i = I d_i^2 / n``, ``Ip_i = Ip / n``, ``d_i`` the
+    light's distance to the scene centre, ``n`` the light count with ``lighting.normalize``
+    (else 1)."""
+    q = np.asarray(light_pos_world, dtype=np.float64).reshape(-1, 3)
+    c = np.asarray(scene_center, dtype=np.float64).reshape(3)
+    d2 = np.sum((q - c) ** 2, axis=-1)
+    count = len(q) if params.normalize else 1
+    return params.I * d2 / count, np.full(len(q), params.Ip / count)
