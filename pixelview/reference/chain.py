@@ -1,0 +1,109 @@
+"""The post chain of ``docs/algorithm.md`` (stages 2-10) in float64, every stage returned.
+
+``post_chain(C, params)`` takes the display image ``C`` (H x W x 3 sRGB 0..1, background already
+filled in) and returns the dict of stages: full-resolution ``gray, blur, gx, gy, magnitude, nms,
+edges, subpixel`` (H x W [x 2]); block-grid ``pixelated, dithered, outline`` (nby x nbx [x 3]);
+and ``final`` (H x W x 4 float RGBA, sRGB).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from ..params import ChainParams
+from .dither import dither
+from .edges import canny, geometry_edges, grayscale
+from .pixelate import block_colors, block_grid, expand_blocks, outline_mask
+
+
+def _geometry(geometry, params):
+    if geometry is None:
+        raise ValueError(f"edge.source={params.edge.source!r} needs geometry=dict(depth=, "
+                         "normal=, ids=)")
+    return geometry_edges(geometry["depth"], geometry["normal"], geometry.get("ids"),
+                          params.edge)
+
+
+def _final(dithered, outline, params, coverage, W, H):
+    g = block_grid(W, H, params.pixelate.pixel_size)
+    oc = np.asarray(params.pixelate.outline_color, dtype=np.float64)
+    blocks = np.where(outline[..., None], oc, dithered)
+    out = np.ones((H, W, 4), dtype=np.float64)
+    out[..., :3] = expand_blocks(blocks, W, H, g.P)
+    if params.output.transparent and coverage is not None:
+        cov = np.asarray(coverage, dtype=np.float64)
+        alpha = cov[g.cy[:, None], g.cx[None, :]]
+        out[..., 3] = expand_blocks(alpha, W, H, g.P)
+    return out
+
+
+def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
+    """Run stages 2-10 on the display image ``C``.
+
+    ``coverage`` (H x W bool) gives the alpha of ``final`` with ``output.transparent``;
+    ``geometry = dict(depth=, normal=, ids=)`` (the G-buffer) is needed for ``edge.source``
+    'geometry' and 'both'. The Canny stages are always computed from the image; ``edges`` and
+    ``subpixel`` are those of ``edge.source`` (geometry edges have offset 0; 'both' is the union,
+    a Canny pixel keeping its offset; 'none' has no edges and no outlines).
+
+    Fast paths: ``edge.resolution = 'block'`` (or ``lighting.resolution = 'block'``, which implies
+    it and ``center`` block colours) pixelates first, without edges (so ``edge_aware`` = average),
+    then runs Canny on the block image: the Canny stages, ``edges`` and ``subpixel`` are then
+    nby x nbx, each edge block (and each block holding a geometry edge pixel) is an outline block.
+    """
+    C = np.asarray(C, dtype=np.float64)
+    H, W = C.shape[:2]
+    pp = params.pixelate
+    src = params.edge.source
+    block_lighting = params.lighting.resolution == "block"
+    if block_lighting and pp.mode != "center":
+        pp = pp.replace(mode="center")
+    out: dict = {}
+
+    if params.edge.resolution == "block" or block_lighting:
+        pixelated = block_colors(C, None, pp)
+        gray = grayscale(pixelated)
+        st = canny(gray, params.edge)
+        out.update(gray=gray, **st)
+        nby, nbx = gray.shape
+        edges = np.zeros((nby, nbx), dtype=bool)
+        if src in ("image", "both"):
+            edges |= st["edges"]
+        if src in ("geometry", "both"):
+            ge = _geometry(geometry, params)
+            edges |= outline_mask(ge, None, pp.pixel_size, W, H, 1)
+        out["edges"] = edges
+        out["subpixel"] = np.zeros((nby, nbx, 2))
+        outline = edges.copy() if (pp.outline and src != "none") else np.zeros_like(edges)
+        if pp.outline_width > 1 and outline.any():
+            r = pp.outline_width - 1
+            outline = ndimage.binary_dilation(outline, structure=np.ones((2 * r + 1,) * 2, bool))
+    else:
+        gray = grayscale(C)
+        st = canny(gray, params.edge)
+        out.update(gray=gray, **st)
+        edges = np.zeros((H, W), dtype=bool)
+        sp = np.zeros((H, W, 2))
+        ge = None
+        if src in ("image", "both"):
+            edges |= st["edges"]
+            sp = st["subpixel"]
+        if src in ("geometry", "both"):
+            ge = _geometry(geometry, params)
+            edges |= ge
+        out["edges"] = edges
+        out["subpixel"] = sp
+        pixelated = block_colors(C, edges, pp)
+        g = block_grid(W, H, pp.pixel_size)
+        outline = np.zeros((g.nby, g.nbx), dtype=bool)
+        if pp.outline and src != "none":
+            if src in ("image", "both"):
+                outline |= outline_mask(st["edges"], sp, pp.pixel_size, W, H, pp.outline_width)
+            if ge is not None:
+                outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
+
+    dithered = dither(pixelated, params.dither)
+    out.update(pixelated=pixelated, dithered=dithered, outline=outline,
+               final=_final(dithered, outline, params, coverage, W, H))
+    return out
