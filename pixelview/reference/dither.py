@@ -25,6 +25,8 @@ BAYER_PAPER = np.array([
 ], dtype=np.int64)
 
 _W = np.asarray(LUMA, dtype=np.float64)
+#: squared (eq. 9-weighted, linear) distances closer than this to the nearest segment's tie
+SEGMENT_TIE = 1e-6
 _CHUNK = 4096
 
 
@@ -84,8 +86,10 @@ def _nearest_level_float(v: np.ndarray, levels: int) -> np.ndarray:
 def _palette_pick(c_lin: np.ndarray, pal_lin: np.ndarray):
     """For ``M x 3`` linear colours: ``p1`` (nearest palette index, eq. 9-weighted squared
     distance in linear RGB), ``p2`` (the other index whose segment ``[p1, p2]`` passes nearest)
-    and ``f`` (the clamped projection on that segment), all in the weighted metric. Ties: the
-    lowest index. A one-colour palette gives ``p2 = p1``, ``f = 0``."""
+    and ``f`` (the clamped projection on that segment), all in the weighted metric. Segments
+    within ``SEGMENT_TIE`` of the nearest are equally near: the one with the nearest ``p2`` to
+    ``p1`` wins (collinear colours, e.g. greys, put ``lin(C)`` on several segments). Remaining
+    ties: the lowest index. A one-colour palette gives ``p2 = p1``, ``f = 0``."""
     n = len(pal_lin)
     M = len(c_lin)
     p1 = np.empty(M, dtype=np.int64)
@@ -106,7 +110,10 @@ def _palette_pick(c_lin: np.ndarray, pal_lin: np.ndarray):
         seg = np.sum(_W * r * r, axis=-1)
         if n > 1:
             seg[np.arange(len(c)), i1] = np.inf
-        i2 = np.argmin(seg, axis=1)
+        # collinear palette colours (greys) give several segments through lin(C): those within
+        # SEGMENT_TIE of the nearest count as equally near, and the shortest of them wins
+        near = seg <= np.min(seg, axis=1, keepdims=True) + SEGMENT_TIE
+        i2 = np.argmin(np.where(near, vv, np.inf), axis=1)
         if n == 1:
             i2 = i1
         p1[s:s + chunk], p2[s:s + chunk] = i1, i2

@@ -55,6 +55,7 @@ def halfplane_coverage(W: int, H: int, line: Line) -> np.ndarray:
         return np.clip(d + 0.5, 0.0, 1.0) * np.ones((H, W))
     s, t = (a + b) / 2.0, abs(a - b) / 2.0
     cov = (_ramp2(d + s) - _ramp2(d + t) - _ramp2(d - t) + _ramp2(d - s)) / (a * b)
+    cov = np.where(d >= s, 1.0, np.where(d <= -s, 0.0, cov))   # exact outside the ramp
     return np.clip(cov, 0.0, 1.0)
 
 
