@@ -130,7 +130,8 @@ def _bfs(cand, strong):
                                                  (4, (25, 70), 0.35)])
 def test_hysteresis_equals_bfs_flood_fill(seed, shape, density):
     rng = np.random.default_rng(seed)
-    v = np.where(rng.random(shape) < density, rng.uniform(50, 100, shape), rng.uniform(0, 50, shape))
+    v = np.where(rng.random(shape) < density, rng.uniform(50, 100, shape),
+                 rng.uniform(0, 50, shape))
     low, high = 50.0, 95.0
     got = E.hysteresis(v, low, high)
     want = _bfs(v > low, v > high)

@@ -24,7 +24,9 @@ class Line:
 
     def signed_distance(self, x, y) -> np.ndarray:
         """Signed perpendicular distance of points to the line (> 0 on the bright side)."""
-        return self.nx * np.asarray(x, dtype=np.float64) + self.ny * np.asarray(y, dtype=np.float64) - self.c
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        return self.nx * x + self.ny * y - self.c
 
 
 def edge_line(W: int, H: int, angle_deg: float, offset: float = 0.0) -> Line:
