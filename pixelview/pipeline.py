@@ -22,7 +22,7 @@ from .passes.dither import DitherPass
 from .passes.edges import EdgeDetector
 from .passes.lighting import GBufferPass, LightingPass
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
-from .passes.scene_gpu import GL_SRGB8_ALPHA8, SceneGPU
+from .passes.scene_gpu import SceneGPU
 from .scene.camera import Camera, fit_camera
 from .scene.lights import Lights, place_lights
 from .scene.model import Scene
@@ -43,6 +43,7 @@ class Frame:
     lights: int = 0
     camera: Camera | None = None
     light_set: Lights | None = None
+    gpu: GPU | None = None
 
     @property
     def final(self) -> moderngl.Texture:
@@ -64,7 +65,10 @@ class Frame:
         if tex is None:
             raise KeyError(f"stage {name!r} did not run in this frame "
                            f"(ran: {', '.join(self.textures)})")
-        return reader(tex)
+        if self.gpu is None:
+            return reader(tex)
+        with self.gpu.activate():
+            return reader(tex)
 
 
 def _rgb(t):
@@ -98,8 +102,7 @@ class _ImageInput(Pass):
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
-        self.color = Target(self.res, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
-        self.codes = Target(self.res, 4, "f4")
+        self.color = Target(self.res, 4, "f1")     # 8-bit sRGB codes, as the lighting writes C
         self.gray = Target(self.res, 1, "f4")
 
     def upload(self, rgba: np.ndarray) -> None:
@@ -107,8 +110,7 @@ class _ImageInput(Pass):
         h, w = rgba.shape[:2]
         codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
         self.color.ensure((w, h)).write(codes.tobytes())
-        self.codes.ensure((w, h)).write((codes.astype(np.float32) / 255.0).tobytes())
-        self.gray_of(self.codes.texture, self.gray)
+        self.gray_of(self.color.texture, self.gray)
 
     def gray_of(self, color, target: Target) -> moderngl.Texture:
         target.ensure(color.size)
@@ -143,13 +145,23 @@ class Pipeline:
     def set_scene(self, scene: Scene) -> None:
         """Upload ``scene`` (on the render thread) and release the previous one. On failure the
         previous scene stays."""
-        new = SceneGPU(self.gpu, scene)
-        if self.scene is not None:
-            self.scene.release()
-        self.scene = new
+        with self.gpu.activate():
+            new = SceneGPU(self.gpu, scene)
+            if self.scene is not None:
+                self.scene.release()
+            self.scene = new
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:
+        with self.gpu.activate():
+            return self._render(params, dump, timing)
+
+    def stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None = None) -> Frame:
+        """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
+        with self.gpu.activate():
+            return self._stylize(image, params, timing)
+
+    def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
         """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
         and the sub-pixel offsets too)."""
         if self.scene is None:
@@ -161,7 +173,7 @@ class Pipeline:
         lights = place_lights(params.lighting, center, radius)
         block_light = params.lighting.resolution == "block"
         frame = Frame(size=(w, h), pixel_size=P, triangles=self.scene.triangle_count,
-                      lights=len(lights), camera=camera, light_set=lights)
+                      lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
         tick = self._ticker(frame, timing)
         self.want_subpixel = dump or self.want_subpixel
         self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
@@ -182,8 +194,7 @@ class Pipeline:
                    pre_pixelated=block_light, tick=tick)
         return frame
 
-    def stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None = None) -> Frame:
-        """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
+    def _stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None) -> Frame:
         img = np.asarray(image)
         if img.ndim == 2:
             img = np.repeat(img[..., None], 3, axis=2)
@@ -197,7 +208,7 @@ class Pipeline:
                              "depth or normals (use --edges image)")
         h, w = img.shape[:2]
         params = params.set("output", size=(w, h))
-        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size)
+        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu)
         tick = self._ticker(frame, timing)
         self.image_input.upload(img)
         tick("upload")
@@ -298,6 +309,10 @@ class Pipeline:
         return tick
 
     def release(self) -> None:
+        with self.gpu.activate():
+            self._release()
+
+    def _release(self) -> None:
         if self.scene is not None:
             self.scene.release()
             self.scene = None

@@ -1,12 +1,14 @@
 // Stage 9: ordered dither on the block grid (paper 3.3; eq. 9, 10, 11). The block colour is first
-// quantised to 8-bit codes, so every decision is a function of codes: levels go through a
+// quantised to 8-bit codes, so the decisions are functions of codes: levels go through a
 // 256-entry table (lo, hi, k, nearest) computed in float64 on the CPU, which makes the dither
 // bit-exact against the reference. MODE_BAYER / MODE_NONE / MODE_PAPER; PALETTE for a palette.
+// Background blocks (coverage 0) keep the background colour: no pattern over empty space.
 #include "common/srgb.glsl"
 #include "common/bayer.glsl"
 uniform sampler2D u_block;      // pixelated C (sRGB), alpha = coverage
 uniform sampler2D u_lut;        // 256 x 1: (lo, hi, k, nearest) per code, levels mode
 uniform int u_dither_size;
+uniform int u_levels;
 #ifdef PALETTE
 uniform sampler2D u_palette;    // n x 2: row 0 = sRGB, row 1 = linear
 uniform int u_palette_size;
@@ -32,25 +34,43 @@ int nearest_palette(vec3 lin) {
     }
     return best;
 }
-// The two palette colours bracketing lin: p1 nearest, p2 the partner whose segment passes nearest;
-// returns (p1, p2) and the mix count k = floor(64 f + 0.5).
+// p1 = the nearest palette colour, p2 = the partner whose segment passes nearest (segments within
+// 1e-6 of the nearest tie: the shortest, then the lowest index), k = floor(64 f + 0.5).
 ivec3 palette_pair(vec3 lin) {
     int p1 = nearest_palette(lin);
     vec3 a = pal_lin(p1);
-    int p2 = p1;
-    float bd = 1e30, bf = 0.0;
+    float bd = 1e30;
     for (int i = 0; i < u_palette_size; ++i) {
-        if (i == p1) continue;
         vec3 ab = pal_lin(i) - a;
         float len2 = wdist2(ab);
-        if (len2 <= 0.0) continue;
+        if (i == p1 || len2 <= 0.0) continue;
+        float f = clamp(dot((lin - a) * ab, LUMA) / len2, 0.0, 1.0);
+        bd = min(bd, wdist2(lin - (a + f * ab)));
+    }
+    int p2 = p1;
+    float blen = 1e30, bf = 0.0;
+    for (int i = 0; i < u_palette_size; ++i) {
+        vec3 ab = pal_lin(i) - a;
+        float len2 = wdist2(ab);
+        if (i == p1 || len2 <= 0.0) continue;
         float f = clamp(dot((lin - a) * ab, LUMA) / len2, 0.0, 1.0);
         float d = wdist2(lin - (a + f * ab));
-        if (d < bd) { bd = d; p2 = i; bf = f; }
+        if (d <= bd + 1e-6 && len2 < blen) { blen = len2; p2 = i; bf = f; }
     }
     return ivec3(p1, p2, int(floor(64.0 * bf + 0.5)));
 }
 #endif
+
+// The level nearest to an sRGB value in linear light (upper only where f > 0.5).
+float nearest_level(float v) {
+    float n = float(u_levels - 1);
+    v = clamp(v, 0.0, 1.0);
+    float j = clamp(floor(v * n), 0.0, n - 1.0);
+    float lo = j / n, hi = (j + 1.0) / n;
+    float dlo = srgb_decode(vec3(lo)).r, dhi = srgb_decode(vec3(hi)).r;
+    float f = (srgb_decode(vec3(v)).r - dlo) / (dhi - dlo);
+    return f > 0.5 ? hi : lo;
+}
 
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
@@ -59,19 +79,19 @@ void main() {
     int m = bayer_entry(b, u_dither_size);
     vec3 outc;
 #if defined(MODE_PAPER)
-    // steps 5-9: f = the eq. (9) luminance dithered to the levels; d = max(f, Color * X);
-    // out = mix(Color, d, strength), then the nearest level / palette colour.
-    vec3 Cs = code / 255.0;
-    float ycode = floor(dot(Cs, LUMA) * 255.0 + 0.5);
+    // steps 5-9: f = the eq. (9) luminance (a code, integer arithmetic) dithered to the levels;
+    // d = max(f, Color * X); out = mix(Color, d, strength); then the nearest level / colour.
+    ivec3 qi = ivec3(code);
+    float ycode = float((299 * qi.r + 587 * qi.g + 114 * qi.b + 500) / 1000);
     vec4 t = lut(ycode);
     float f = m <= int(t.z) ? t.y : t.x;
+    vec3 Cs = code / 255.0;
     vec3 d = max(vec3(f), Cs * u_X);
-    vec3 mixed = mix(Cs, d, u_strength);
+    vec3 mixed = (1.0 - u_strength) * Cs + u_strength * d;
 #ifdef PALETTE
-    outc = pal_srgb(nearest_palette(srgb_decode(mixed)));
+    outc = pal_srgb(nearest_palette(srgb_decode(clamp(mixed, 0.0, 1.0))));
 #else
-    vec3 mc = floor(clamp(mixed, 0.0, 1.0) * 255.0 + 0.5);
-    outc = vec3(lut(mc.r).w, lut(mc.g).w, lut(mc.b).w);
+    outc = vec3(nearest_level(mixed.r), nearest_level(mixed.g), nearest_level(mixed.b));
 #endif
 #elif defined(PALETTE)
     vec3 lin = srgb_decode(code / 255.0);
@@ -89,5 +109,7 @@ void main() {
     outc = vec3(m <= int(r.z) ? r.y : r.x, m <= int(g.z) ? g.y : g.x, m <= int(bl.z) ? bl.y : bl.x);
 #endif
 #endif
-    o_color = vec4(outc, src.a);
+    // exact codes (a level such as 127.5 / 255 rounds half up, as the reference's codes do)
+    outc = floor(outc * 255.0 + 0.5) / 255.0;
+    o_color = vec4(src.a > 0.0 ? outc : src.rgb, src.a);
 }

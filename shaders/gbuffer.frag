@@ -1,5 +1,6 @@
 // Stage 0: albedo (kd, stored sRGB-encoded in 8 bits; alpha), view-space unit normal facing the camera, linear depth
 // and object id (docs/algorithm.md).
+#include "common/srgb.glsl"
 in vec3 v_normal;
 in float v_depth;
 #ifdef HAS_UV
@@ -33,8 +34,7 @@ void main() {
     // normalize() is undefined for a zero vector (GLSL 4.60, 8.5): keep 0, lighting uses v.
     n = len2 > 1e-30 ? n * inversesqrt(len2) : vec3(0.0);
     if (!gl_FrontFacing) n = -n;   // back faces of double-sided surfaces light like front faces
-    // the albedo target is GL_SRGB8_ALPHA8 with GL_FRAMEBUFFER_SRGB on: the store encodes
-    o_albedo = vec4(clamp(kd.rgb, 0.0, 1.0), clamp(kd.a, 0.0, 1.0));
+    o_albedo = vec4(to_codes(srgb_encode(kd.rgb)), clamp(kd.a, 0.0, 1.0));
     o_normal_depth = vec4(n, v_depth);
     o_id = vec4(u_object_id, 0.0, 0.0, 0.0);
 }

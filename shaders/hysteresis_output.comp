@@ -4,6 +4,7 @@
 // block), as scatters: their cost follows the edge count, not the screen.
 layout(local_size_x = 64) in;
 #include "common/candidates.glsl"
+#include "common/subpixel.glsl"
 layout(r8, binding = 0) writeonly uniform image2D u_edges;
 #ifdef OUTLINE
 layout(r8, binding = 1) writeonly uniform image2D u_outline;
@@ -25,14 +26,13 @@ void main() {
     imageStore(u_edges, p, vec4(1.0));
     atomicAdd(counts[1], 1u);
 #if defined(OUTLINE) || defined(WRITE_SUBPIXEL)
-    // eq. (8): the parabola through the magnitude at -1, 0, +1 along the dominant axis
+    // eq. (8): the parabola along the dominant axis, centred on the peak
     vec2 g = texelFetch(u_grad, p, 0).rg;
     ivec2 axis = abs(g.x) >= abs(g.y) ? ivec2(1, 0) : ivec2(0, 1);
-    float a = texelFetch(u_magnitude, clamp(p - axis, ivec2(0), u_size - 1), 0).r;
-    float b = texelFetch(u_magnitude, p, 0).r;
-    float c = texelFetch(u_magnitude, clamp(p + axis, ivec2(0), u_size - 1), 0).r;
-    float den = a - 2.0 * b + c;
-    float t = den < -1e-6 * max(b, 1.0) ? clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+    float m[5];
+    for (int i = 0; i < 5; ++i)
+        m[i] = texelFetch(u_magnitude, clamp(p + (i - 2) * axis, ivec2(0), u_size - 1), 0).r;
+    float t = subpixel_offset(m[0], m[1], m[2], m[3], m[4]);
 #ifdef NO_SUBPIXEL
     t = 0.0;
 #endif

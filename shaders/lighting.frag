@@ -3,11 +3,12 @@
 //   eq. (3)  H  = (l + v) / |l + v|
 //   eq. (2)  Ls = M * Ks * Ip * cos(alpha)^beta
 //   3.1.4    lit = ambient * kd + sum_i (Ld_i + Ls_i)
-// Then stage 2: the display colour C = srgb_encode(clamp(lit)) and gray = 255 * mean(C).
+// Then stage 2: the display image C = the 8-bit codes of srgb_encode(clamp(lit)), and gray =
+// the mean of its codes.
 #include "common/srgb.glsl"
 #include "common/pixel.glsl"
 
-uniform sampler2D u_albedo;     // GL_SRGB8_ALPHA8: fetches decode to linear kd
+uniform sampler2D u_albedo;     // sRGB codes of kd
 uniform sampler2D u_normal_depth;
 uniform vec2 u_full_size;       // W, H of the full-resolution frame
 uniform vec2 u_grid;            // sample pixel = frag * u_grid.x + u_grid.y (block path: P, P//2)
@@ -26,11 +27,25 @@ layout(std140) uniform Lights {
     vec4 u_light[256];          // [2i] = (view-space position, I_i), [2i+1].x = Ip_i
 };
 
-layout(location = 0) out vec4 o_color;   // C (sRGB codes, into an sRGB8 texture), alpha = coverage
-layout(location = 1) out vec4 o_gray;    // 255 * mean(C)
+layout(location = 0) out vec4 o_color;   // C: 8-bit sRGB codes (RGBA8), alpha = coverage
+layout(location = 1) out vec4 o_gray;    // the mean of C's codes (0..255)
 #ifdef WRITE_LIT
 layout(location = 2) out vec4 o_lit;     // linear radiance, alpha = coverage
 #endif
+
+// cos(alpha)^beta for unit a (n or v) and H. A high beta magnifies the float32 rounding of a.H
+// beta-fold near a.H = 1; there 1 - cos = d = |a - H|^2 / 2 is computed without cancellation and
+// ln(1 - d) by its series, so the power keeps ~1e-6 relative accuracy even at beta = 1024.
+// pow(x, y) is undefined for x = 0, y <= 0 (GLSL 8.2): 0^0 = 1 and 0^(beta > 0) = 0 here.
+float spec_power(vec3 a, vec3 H) {
+    vec3 dv = a - H;
+    float d = 0.5 * dot(dv, dv);
+    float c = dot(a, H);
+    float ln_series = -(d + d * d * (0.5 + d * (1.0 / 3.0 + d * (0.25 + d * 0.2))));
+    float ln_c = d < 0.0625 ? ln_series : log(max(c, 1e-30));
+    float s = exp(u_beta * ln_c);
+    return u_beta == 0.0 ? 1.0 : (c > 0.0 ? s : 0.0);
+}
 
 vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
     vec3 L = u_ambient * kd;
@@ -40,18 +55,15 @@ vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
         vec3 l = a.xyz - p;
         float rr = dot(l, l);
         float r = sqrt(rr);
-        vec3 lh = r > 0.0 ? l / r : n;                 // normalize(0) is undefined (8.5)
+        vec3 lh = r > 1e-12 ? l / r : n;               // normalize(0) is undefined (8.5)
         float ndl = dot(n, lh);
         float c = u_half_lambert ? (0.5 * ndl + 0.5) * (0.5 * ndl + 0.5) : max(ndl, 0.0);
         L += u_sqrt_N * kd * (a.w / max(rr, u_r2_min)) * c;            // eq. (1)
         if (ndl > 0.0) {
             vec3 hv = lh + v;
             float hl = length(hv);
-            vec3 H = hl > 1e-6 ? hv / hl : n;                          // eq. (3), l + v = 0
-            float ca = max(dot(u_alpha_view ? v : n, H), 0.0);
-            // pow(x, y) is undefined for x = 0, y <= 0 (8.2): pow(0, 0) = 1, pow(0, y>0) = 0
-            float s = u_beta == 0.0 ? 1.0 : (ca > 0.0 ? pow(ca, u_beta) : 0.0);
-            L += vec3(u_Ks_M * Ip * s);                               // eq. (2)
+            vec3 H = hl > 1e-12 ? hv / hl : n;                         // eq. (3), l + v = 0
+            L += vec3(u_Ks_M * Ip * spec_power(u_alpha_view ? v : n, H));  // eq. (2)
         }
     }
     return L;
@@ -72,12 +84,12 @@ void main() {
         vec3 v = u_ortho ? vec3(0.0, 0.0, 1.0) : -p / length(p);
         vec3 n = nd.xyz;
         float nn = dot(n, n);
-        n = nn > 1e-12 ? n * inversesqrt(nn) : v;        // a zero normal faces the eye
-        vec3 kd = texelFetch(u_albedo, q, 0).rgb;
+        n = nn > 1e-24 ? n * inversesqrt(nn) : v;        // a zero normal faces the eye
+        vec3 kd = decode_codes(texelFetch(u_albedo, q, 0).rgb);
         lit = shade(kd, n, p, v);
-        C = srgb_encode(clamp(lit, 0.0, 1.0));
+        C = to_codes(srgb_encode(lit));
     } else {
-        C = u_background;
+        C = to_codes(u_background);
     }
     o_color = vec4(C, cover);
     o_gray = vec4(255.0 * (C.r + C.g + C.b) / 3.0, 0.0, 0.0, 0.0);

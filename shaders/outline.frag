@@ -1,6 +1,6 @@
 // Stage 8, outlines: a block is an outline block if it holds the refined point (x + dx, y + dy) of
-// an edge pixel: floor((x + dx + 0.5) / P) = bx (clamped to the grid). |dx| <= 0.5, so only the
-// block's pixels and the ring one pixel above and left of it can land in it.
+// an edge pixel: floor((x + dx + 0.5) / P) = bx (clamped to the grid). |dx| <= 1.5, so only the
+// block's pixels, two pixels above and left of it and one below and right can land in it.
 #include "common/blocks.glsl"
 uniform sampler2D u_edges;
 #ifdef HAS_SUBPIXEL
@@ -10,7 +10,7 @@ uniform ivec2 u_blocks;
 out vec4 o_outline;
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
-    ivec2 o = max(block_origin(b) - 1, ivec2(0)), e = block_end(b);
+    ivec2 o = max(block_origin(b) - 2, ivec2(0)), e = min(block_end(b) + 1, u_full_size);
     bool hit = false;
     for (int y = o.y; y < e.y && !hit; ++y)
         for (int x = o.x; x < e.x; ++x) {

@@ -1,7 +1,7 @@
 // Stage 8: one fragment per block. Block colour by MODE_CENTER (the centre pixel), MODE_AVERAGE
 // (mean in linear light) or MODE_EDGE_AWARE (mean in linear light of the pixels 4-connected to
 // the centre through non-edge pixels of the block: never mixes two sides of an edge).
-// u_color is an sRGB8 texture: fetches are linear light. Alpha = coverage of the centre pixel.
+// u_color holds 8-bit sRGB codes, decoded exactly by table. Alpha = coverage of the centre pixel.
 // PIXEL_P = PixelSize (compile-time: llvmpipe unrolls the block loops).
 #include "common/srgb.glsl"
 #define u_P PIXEL_P
@@ -32,7 +32,7 @@ void main() {
         for (int x = 0; x < u_P; ++x) {
             ivec2 q = o + ivec2(x, y);
             float inside = float(all(lessThan(q, e)));
-            s += inside * texelFetch(u_color, min(q, u_full_size - 1), 0).rgb;
+            s += inside * decode_codes(texelFetch(u_color, min(q, u_full_size - 1), 0).rgb);
         }
     vec2 n = vec2(e - o);
     o_block = vec4(srgb_encode(s / (n.x * n.y)), center.a);
@@ -60,7 +60,7 @@ void main() {
         mask[y] = uvec2(0u);
     }
     if (seed.x < 0) {
-        o_block = vec4(srgb_encode(center.rgb), center.a);
+        o_block = center;
         return;
     }
     mask[seed.y] = bit64(seed.x);
@@ -81,11 +81,11 @@ void main() {
     for (int y = 0; y < u_P; ++y)
         for (int x = 0; x < u_P; ++x) {
             float on = test64(mask[y], x) ? 1.0 : 0.0;
-            s += on * texelFetch(u_color, min(o + ivec2(x, y), u_full_size - 1), 0).rgb;
+            s += on * decode_codes(texelFetch(u_color, min(o + ivec2(x, y), u_full_size - 1), 0).rgb);
             count += on;
         }
     o_block = vec4(srgb_encode(s / count), center.a);
 #else
-    o_block = vec4(srgb_encode(center.rgb), center.a);
+    o_block = center;
 #endif
 }

@@ -1,22 +1,19 @@
-// Stage 7: sub-pixel refinement, eq. (8) with n = 2: the Lagrange parabola through the magnitude
-// at -1, 0, +1 along the dominant axis of the gradient peaks at t = 0.5 (a - c) / (a - 2b + c).
-// Guards: no peak or a zero denominator -> t = 0; t is clamped to [-0.5, 0.5]. Replicate border.
-#define WIN_R 1
-#include "common/window.glsl"
+// Stage 7: sub-pixel refinement, eq. (8) (common/subpixel.glsl), for the edge pixels of the GL 3.3
+// path (the compute path does it in hysteresis_output.comp). Replicate border.
+#include "common/subpixel.glsl"
 uniform sampler2D u_edges;      // image (Canny) edges only: geometry edges keep offset 0
 uniform sampler2D u_grad;
 uniform sampler2D u_magnitude;
 out vec4 o_offset;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    load_window(u_magnitude, p);
+    ivec2 size = textureSize(u_magnitude, 0);
     vec2 g = texelFetch(u_grad, p, 0).rg;
-    bool xaxis = abs(g.x) >= abs(g.y);
-    float a = xaxis ? WIN(-1, 0) : WIN(0, -1);
-    float b = WIN(0, 0);
-    float c = xaxis ? WIN(1, 0) : WIN(0, 1);
-    float den = a - 2.0 * b + c;
-    float t = den < -1e-6 * max(b, 1.0) ? clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+    ivec2 axis = abs(g.x) >= abs(g.y) ? ivec2(1, 0) : ivec2(0, 1);
+    float m[5];
+    for (int k = 0; k < 5; ++k)
+        m[k] = texelFetch(u_magnitude, clamp(p + (k - 2) * axis, ivec2(0), size - 1), 0).r;
+    float t = subpixel_offset(m[0], m[1], m[2], m[3], m[4]);
     float on = texelFetch(u_edges, p, 0).r > 0.5 ? 1.0 : 0.0;
-    o_offset = vec4(on * (xaxis ? vec2(t, 0.0) : vec2(0.0, t)), 0.0, 0.0);
+    o_offset = vec4(on * vec2(axis) * t, 0.0, 0.0);
 }

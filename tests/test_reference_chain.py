@@ -44,10 +44,15 @@ def test_stage_shapes_and_final_colours():
             blk = r["final"][by * 4:(by + 1) * 4, bx * 4:(bx + 1) * 4, :3]
             want = oc if r["outline"][by, bx] else r["dithered"][by, bx]
             assert np.all(blk == want)
-    # dithered values are levels
+    # dithered values are levels where the block centre is covered; background blocks keep
+    # their colour's 8-bit code (no pattern over empty space)
     L = p.dither.levels
     d = r["dithered"]
-    assert np.array_equal(d, np.rint(d * (L - 1)) / (L - 1))
+    fg = cov[np.minimum(np.arange(8) * 4 + 2, H - 1)][:, np.minimum(np.arange(10) * 4 + 2, W - 1)]
+    assert fg.any() and (~fg).any()
+    assert np.array_equal(d[fg], np.rint(d[fg] * (L - 1)) / (L - 1))
+    codes = np.floor(r["pixelated"] * 255 + 0.5) / 255
+    assert np.array_equal(d[~fg], codes[~fg])
 
 
 def test_outline_blocks_follow_the_disk_rim():

@@ -40,7 +40,7 @@ def test_straight_edge_levels_and_line():
 
 @pytest.fixture(scope="module")
 def rows():
-    return S.study(n_offsets=16, size=40, seed=7, rules=("spec", "spec8", "peak"))
+    return S.study(n_offsets=16, size=40, seed=7, rules=("spec", "spec8", "axis3"))
 
 
 def test_study_covers_the_required_angles(rows):
@@ -52,27 +52,21 @@ def test_study_covers_the_required_angles(rows):
 
 
 def test_spec_rule_accuracy_over_the_angles(rows):
-    mae = [r["spec_mae"] for r in rows]
-    assert np.mean(mae) <= 0.05
+    """The issue's targets: mean |error| over the angles <= 0.05 px, |bias| <= 0.01 px; the
+    peak-centred rule does better at every single angle."""
+    assert np.mean([r["spec_mae"] for r in rows]) <= 0.05
     assert max(abs(r["spec_bias"]) for r in rows) <= 0.01
     assert np.mean([r["spec8_mae"] for r in rows]) <= 0.05
     assert max(abs(r["spec8_bias"]) for r in rows) <= 0.01
-    # outside OpenCV's diagonal NMS sector (22.5..67.5 deg) every angle is within 0.02 px
     for r in rows:
-        if r["angle"] <= 22.5 or r["angle"] >= 67.5:
-            assert r["spec_mae"] <= 0.02, r
+        assert r["spec_mae"] <= 0.025, r
+        assert r["spec_max"] <= 0.05, r
 
 
-def test_spec_rule_limit_in_the_diagonal_sector(rows):
-    """What docs/subpixel.md reports: inside the diagonal sector OpenCV keeps pixels that are
-    not the maximum along the dominant axis; the clamp at 0.5 then misplaces them."""
+def test_axis3_rule_limit_in_the_diagonal_sector(rows):
+    """Why stage 7 centres the parabola on the peak: inside OpenCV's diagonal NMS sector
+    (22.5..67.5 deg) NMS keeps pixels that are not the maximum along the dominant axis, and the
+    3-sample fit around them, clamped at 0.5, misplaces them."""
     diag = [r for r in rows if 25 < r["angle"] < 65]
-    assert diag and max(r["spec_mae"] for r in diag) > 0.05
-    assert all(r["peak_mae"] < r["spec_mae"] for r in diag)
-
-
-def test_peak_centred_alternative_reaches_the_target_at_every_angle(rows):
-    for r in rows:
-        assert r["peak_mae"] <= 0.025, r
-        assert abs(r["peak_bias"]) <= 0.01, r
-        assert r["peak_max"] <= 0.05, r
+    assert diag and max(r["axis3_mae"] for r in diag) > 0.05
+    assert all(r["spec_mae"] < r["axis3_mae"] for r in diag)

@@ -15,6 +15,14 @@ from .shaders import ShaderLibrary
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
 
 
+class _NullContext:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
 class ResourceTracker:
     """Counts the bytes of the textures and buffers alive on one GPU, by owner."""
 
@@ -92,7 +100,8 @@ class Resources:
         objs = [obj] if obj is not None else list(reversed(self._objs))
         for o in objs:
             self.gpu.tracker.remove(o)
-            o.release()
+            if hasattr(o, "release"):   # moderngl Query objects have no release()
+                o.release()
             self._objs.remove(o)
 
     def __len__(self) -> int:
@@ -116,6 +125,8 @@ class GPU:
         self.tracker = ResourceTracker()
         self.shaders = ShaderLibrary(self)
         self._own = own_context
+        self._shared = Resources(self, "shared")
+        self._srgb_lut = None
 
     @classmethod
     def headless(cls, max_version: int | None = None) -> "GPU":
@@ -138,8 +149,28 @@ class GPU:
     def glsl_version(self) -> int:
         return 430 if self.compute else 330
 
+    def activate(self):
+        """Make this context current (a context manager; restores the previous one on exit).
+
+        Several standalone contexts can live in one process (e.g. a GL 4.5 and a forced GL 3.3
+        one in the tests); GL calls go to the current one, so every entry point of the chain
+        activates its GPU. A window's context is always current: nothing to do then."""
+        return self.ctx if self._own else _NullContext()
+
     def resources(self, owner: str) -> Resources:
         return Resources(self, owner)
+
+    def srgb_decode_lut(self) -> moderngl.Texture:
+        """256 x 1 R32F: srgb_decode(q / 255) for every 8-bit code q, computed in float64.
+
+        Hardware sRGB decoding is not exact (llvmpipe's is off by up to 1.2e-3), so the chain
+        stores colours as 8-bit codes and decodes them through this table (common/srgb.glsl)."""
+        if self._srgb_lut is None:
+            c = np.arange(256, dtype=np.float64) / 255.0
+            lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+            self._srgb_lut = self._shared.texture((256, 1), 1, "f4",
+                                                  data=lin.astype(np.float32).tobytes())
+        return self._srgb_lut
 
     def info(self) -> dict:
         i = self.ctx.info
@@ -155,7 +186,10 @@ class GPU:
         self.ctx.finish()
 
     def release(self) -> None:
-        self.shaders.release()
+        with self.activate():
+            self._shared.release()
+            self._srgb_lut = None
+            self.shaders.release()
         if self._own:
             self.ctx.release()
 

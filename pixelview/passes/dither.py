@@ -19,21 +19,24 @@ def _decode(c: np.ndarray) -> np.ndarray:
 
 
 def level_table(levels: int) -> np.ndarray:
-    """256 x 4 float32: for each 8-bit code, (lo, hi, k, nearest) of docs/algorithm.md stage 9.
+    """256 x 4 float32: for each 8-bit code ``q``, (lo, hi, k, nearest) of docs/algorithm.md
+    stage 9, computed in float64.
 
-    ``lo <= C <= hi`` are the neighbouring levels (evenly spaced in sRGB codes), ``k`` =
-    floor(64 f + 0.5) with ``f`` the position of C between them in linear light, and ``nearest``
-    is ``hi`` if f >= 0.5 else ``lo``.
+    Levels are ``j / (L - 1)``, evenly spaced in sRGB codes; the lower level of ``q`` is
+    ``j = q (L - 1) // 255`` (integers), ``f`` the position of ``q / 255`` between ``lo`` and
+    ``hi`` in linear light (0 on a level), ``k = floor(64 f + 0.5)``, and ``nearest`` is ``hi``
+    where ``f > 0.5``, else ``lo``.
     """
     n = levels - 1
-    c = np.arange(256, dtype=np.float64) / 255.0
-    j = np.minimum(np.floor(c * n), n - 1)
+    q = np.arange(256, dtype=np.int64)
+    j = (q * n) // 255
+    on_level = (q * n) % 255 == 0
     lo = j / n
-    hi = (j + 1) / n
+    hi = np.minimum(j + 1, n) / n
     span = _decode(hi) - _decode(lo)
-    f = (_decode(c) - _decode(lo)) / span
+    f = np.where(on_level, 0.0, (_decode(q / 255.0) - _decode(lo)) / np.where(on_level, 1.0, span))
     k = np.floor(64.0 * f + 0.5)
-    nearest = np.where(f >= 0.5, hi, lo)
+    nearest = np.where(f > 0.5, hi, lo)
     return np.stack([lo, hi, k, nearest], axis=1).astype(np.float32)
 
 
@@ -82,7 +85,7 @@ class DitherPass(Pass):
         defines = {self.MODES[params.mode]: True, "PALETTE": self.palette is not None}
         tex = {"u_block": block, "u_lut": self.lut}
         uni = {"u_dither_size": params.dither_size, "u_X": params.X,
-               "u_strength": params.strength}
+               "u_strength": params.strength, "u_levels": params.levels}
         if self.palette is not None:
             tex["u_palette"] = self.palette_tex
             uni["u_palette_size"] = int(self.palette.shape[0])

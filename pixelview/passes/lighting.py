@@ -17,9 +17,7 @@ from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target
-from .scene_gpu import GL_SRGB8_ALPHA8, SceneGPU
-
-GL_FRAMEBUFFER_SRGB = 0x8DB9
+from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
 
@@ -42,7 +40,7 @@ class GBufferPass(Pass):
         for obj in (self.fbo, self.albedo, self.normal_depth, self.ids, self.depth):
             if obj is not None:
                 self.res.release(obj)
-        self.albedo = self.res.texture(size, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
+        self.albedo = self.res.texture(size, 4, "f1")   # sRGB codes
         self.normal_depth = self.res.texture(size, 4, "f4")
         self.ids = self.res.texture(size, 1, "f4")
         self.depth = self.res.depth_texture(size)
@@ -61,9 +59,7 @@ class GBufferPass(Pass):
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
             scene.draw(camera, camera.raster_proj(w, h, block))
-            ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 
@@ -73,9 +69,7 @@ class LightingPass(Pass):
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
-        # C, stored as sRGB codes in GL_SRGB8_ALPHA8 (written raw: GL_FRAMEBUFFER_SRGB is off
-        # here), so fetches decode to linear light in hardware (pixelation averages for free)
-        self.color = Target(self.res, 4, "f1", internal_format=GL_SRGB8_ALPHA8)
+        self.color = Target(self.res, 4, "f1")    # C: the 8-bit display image (sRGB codes)
         self.gray = Target(self.res, 1, "f4")
         self.lit = Target(self.res, 4, "f4")
         self._fbo = None
@@ -120,7 +114,8 @@ class LightingPass(Pass):
             half = (t * camera.aspect, t)
         fs.program["Lights"].binding = 0
         self.ubo.bind_to_uniform_block(0)
-        fs.draw(fbo, {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth}, {
+        fs.draw(fbo, {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
+                      "u_srgb_lut": self.gpu.srgb_decode_lut()}, {
             "u_full_size": (float(full_size[0]), float(full_size[1])),
             "u_grid": (float(block), float(block // 2)) if block > 1 else (1.0, 0.0),
             "u_half_extent": half,

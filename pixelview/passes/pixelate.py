@@ -27,7 +27,7 @@ class PixelatePass(Pass):
         P = P or params.pixel_size
         mode = params.mode if (params.mode != "edge_aware" or edges is not None) else "average"
         self.out.ensure(block_grid(color.size, P))
-        tex = {"u_color": color}
+        tex = {"u_color": color, "u_srgb_lut": self.gpu.srgb_decode_lut()}
         if mode == "edge_aware":
             tex["u_edges"] = edges
         self.fullscreen("pixelate.frag", {self.MODES[mode]: True, "PIXEL_P": P}).draw(

@@ -33,15 +33,25 @@ def _final(dithered, outline, params, coverage, W, H):
     out[..., :3] = expand_blocks(blocks, W, H, g.P)
     if params.output.transparent and coverage is not None:
         cov = np.asarray(coverage, dtype=np.float64)
-        alpha = cov[g.cy[:, None], g.cx[None, :]]
+        alpha = np.maximum(cov[g.cy[:, None], g.cx[None, :]], outline.astype(np.float64))
         out[..., 3] = expand_blocks(alpha, W, H, g.P)
     return out
+
+
+def block_coverage(coverage, W, H, P):
+    """Coverage of each block's centre pixel (nby x nbx bool); all True without coverage."""
+    g = block_grid(W, H, P)
+    if coverage is None:
+        return np.ones((g.nby, g.nbx), dtype=bool)
+    return np.asarray(coverage, dtype=bool)[g.cy[:, None], g.cx[None, :]]
 
 
 def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
     """Run stages 2-10 on the display image ``C``.
 
-    ``coverage`` (H x W bool) gives the alpha of ``final`` with ``output.transparent``;
+    ``coverage`` (H x W bool, None = all covered): blocks whose centre pixel is background are
+    not dithered (they keep their colour's code), and with ``output.transparent`` it gives the
+    alpha of ``final`` (outline blocks are opaque);
     ``geometry = dict(depth=, normal=, ids=)`` (the G-buffer) is needed for ``edge.source``
     'geometry' and 'both'. The Canny stages are always computed from the image; ``edges`` and
     ``subpixel`` are those of ``edge.source`` (geometry edges have offset 0; 'both' is the union,
@@ -104,6 +114,10 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
                 outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
 
     dithered = dither(pixelated, params.dither)
+    # background blocks (centre not covered) keep their colour: no pattern over empty space
+    bg = ~block_coverage(coverage, W, H, pp.pixel_size)
+    codes = np.floor(np.clip(pixelated, 0.0, 1.0) * 255.0 + 0.5) / 255.0
+    dithered = np.where(bg[..., None], codes, dithered)
     out.update(pixelated=pixelated, dithered=dithered, outline=outline,
                final=_final(dithered, outline, params, coverage, W, H))
     return out

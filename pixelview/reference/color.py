@@ -31,12 +31,12 @@ def srgb_decode(x) -> np.ndarray:
 
 
 def display_image(lit, coverage=None, background=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """Stage 2: ``C = srgb_encode(clamp(lit, 0, 1))`` where geometry covers the pixel,
-    ``background`` (sRGB) elsewhere. ``lit`` is H x W x 3 linear radiance; ``coverage`` an H x W
-    bool mask (None = everywhere)."""
+    """Stage 2: the 8-bit display image, ``C = floor(255 srgb_encode(clamp(lit, 0, 1)) + 0.5) /
+    255`` where geometry covers the pixel, the codes of ``background`` (sRGB) elsewhere. ``lit``
+    is H x W x 3 linear radiance; ``coverage`` an H x W bool mask (None = everywhere)."""
     lit = np.asarray(lit, dtype=np.float64)
     C = srgb_encode(np.clip(lit, 0.0, 1.0))
     if coverage is not None:
         cov = np.asarray(coverage, dtype=bool)
         C = np.where(cov[..., None], C, np.asarray(background, dtype=np.float64))
-    return C
+    return np.floor(np.clip(C, 0.0, 1.0) * 255.0 + 0.5) / 255.0

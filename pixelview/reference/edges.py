@@ -191,23 +191,51 @@ def hysteresis(nms_or_mag, low: float, high: float, passes: int = 0,
 
 
 def subpixel(gx, gy, mag, edges) -> np.ndarray:
-    """Stage 7, eq. (8) with n = 2: for each edge pixel, the vertex of the Lagrange parabola
-    through ``a = m(-1), b = m(0), c = m(+1)`` along the dominant gradient axis (x if
-    ``|gx| >= |gy|``, else y): ``t = 0.5 (a - c) / (a - 2b + c)``; ``t = 0`` when
-    ``a - 2b + c >= -1e-6 max(b, 1)``; ``t`` clamped to [-0.5, 0.5]. Returns H x W x 2
-    ``(dx, dy)``: ``(t, 0)`` or ``(0, t)``; ``(0, 0)`` off edges. Replicate border."""
+    """Stage 7, eq. (8) with n = 2, peak-centred along the dominant gradient axis (x if
+    ``|gx| >= |gy|``, else y). With the magnitudes ``m(-2) .. m(+2)`` along that axis: if a
+    neighbour is the larger one (``m(-1) > m(0)`` and ``m(-1) >= m(+1)``, or ``m(+1) > m(0)`` and
+    ``m(+1) > m(-1)``), the Lagrange parabola is fitted through that neighbour and its two
+    neighbours and its vertex taken relative to the pixel (so ``t`` lies in [-1.5, 1.5]);
+    otherwise through ``m(-1), m(0), m(+1)``. Each vertex is
+    ``t = 0.5 (a - c) / (a - 2b + c)``, ``0`` when ``a - 2b + c >= -1e-6 max(b, 1)``, clamped to
+    [-0.5, 0.5] around its centre. Returns H x W x 2 ``(dx, dy)``: ``(t, 0)`` or ``(0, t)``;
+    ``(0, 0)`` off edges. Replicate border."""
+    gx = np.asarray(gx, dtype=np.float64)
+    gy = np.asarray(gy, dtype=np.float64)
+    m = np.asarray(mag, dtype=np.float64)
+    H, W = m.shape
+    p = np.pad(m, 2, mode="edge")
+    xaxis = np.abs(gx) >= np.abs(gy)
+
+    def at(k):
+        return np.where(xaxis, p[2:H + 2, 2 + k:W + 2 + k], p[2 + k:H + 2 + k, 2:W + 2])
+
+    a2, a, b, c, c2 = at(-2), at(-1), at(0), at(1), at(2)
+    t = parabola_vertex(a, b, c)
+    t = np.where((a > b) & (a >= c), parabola_vertex(a2, a, b) - 1.0, t)
+    t = np.where((c > b) & (c > a), parabola_vertex(b, c, c2) + 1.0, t)
+    t = np.where(np.asarray(edges, dtype=bool), t, 0.0)
+    out = np.zeros((H, W, 2), dtype=np.float64)
+    out[..., 0] = np.where(xaxis, t, 0.0)
+    out[..., 1] = np.where(xaxis, 0.0, t)
+    return out
+
+
+def subpixel_axis3(gx, gy, mag, edges) -> np.ndarray:
+    """The first reading of eq. (8), kept for the accuracy study: the parabola through
+    ``m(-1), m(0), m(+1)`` along the dominant axis only (``t`` in [-0.5, 0.5]). Less accurate
+    between 22.5 and 67.5 degrees, where OpenCV's diagonal NMS keeps pixels beside the peak
+    (``docs/subpixel.md``)."""
     gx = np.asarray(gx, dtype=np.float64)
     gy = np.asarray(gy, dtype=np.float64)
     m = np.asarray(mag, dtype=np.float64)
     e = np.asarray(edges, dtype=bool)
-    H, W = m.shape
     p = np.pad(m, 1, mode="edge")
     xaxis = np.abs(gx) >= np.abs(gy)
     a = np.where(xaxis, p[1:-1, :-2], p[:-2, 1:-1])
     c = np.where(xaxis, p[1:-1, 2:], p[2:, 1:-1])
-    t = parabola_vertex(a, m, c)
-    t = np.where(e, t, 0.0)
-    out = np.zeros((H, W, 2), dtype=np.float64)
+    t = np.where(e, parabola_vertex(a, m, c), 0.0)
+    out = np.zeros(m.shape + (2,), dtype=np.float64)
     out[..., 0] = np.where(xaxis, t, 0.0)
     out[..., 1] = np.where(xaxis, 0.0, t)
     return out

@@ -8,13 +8,13 @@ signed perpendicular distance of its refined point ``(x + dx, y + dy)`` to the t
 
 Rules compared:
 
-- ``spec``: ``edges.subpixel``, the rule of ``docs/algorithm.md`` stage 7 (3 samples along the
-  dominant axis, vertex clamped to [-0.5, 0.5]);
+- ``spec``: ``edges.subpixel``, the rule of ``docs/algorithm.md`` stage 7: the parabola along
+  the dominant axis, centred on the neighbour when that neighbour's magnitude is larger (an
+  edge pixel that OpenCV's diagonal NMS keeps although it is not the maximum along the axis),
+  so the offset may reach 1.5;
 - ``spec8``: the same with ``edge.canny_8bit`` (the blur rounded to 8 bits);
-- ``peak``: :func:`subpixel_peak_centred`, NOT the spec: the same parabola, but centred on the
-  neighbour along the dominant axis when that neighbour's magnitude is larger (an edge pixel
-  that OpenCV's diagonal NMS keeps although it is not the maximum along the axis), so the
-  offset may reach 1.5.
+- ``axis3``: ``edges.subpixel_axis3``, the first reading: 3 samples around the pixel only,
+  vertex clamped to [-0.5, 0.5].
 
 Run ``python -m pixelview.reference.subpixel_study`` (``--help`` for the options).
 """
@@ -29,7 +29,7 @@ import numpy as np
 
 from ..params import EdgeParams
 from .color import srgb_decode, srgb_encode
-from .edges import canny, parabola_vertex
+from .edges import canny, subpixel_axis3
 from .synthetic import edge_line, halfplane_coverage
 
 #: angles of the edge normal in degrees: axis, diagonal, the NMS sector borders and irrational
@@ -38,32 +38,6 @@ DEFAULT_ANGLES = (0.0, 5 * math.sqrt(2), 10.0, 22.5, 10 * math.e, 10 * math.pi, 
                   180 / math.pi, 45 * math.sqrt(2), 67.5, 80.0, 90.0)
 MARGIN = 4
 LEVELS = (64.0, 192.0)
-
-
-def subpixel_peak_centred(gx, gy, mag, edges) -> np.ndarray:
-    """Alternative to eq. (8)'s rule (not the spec): along the dominant axis, if a neighbour's
-    magnitude exceeds the pixel's, fit the parabola through that neighbour and its two
-    neighbours and return the vertex relative to the pixel (in [-1.5, 1.5]); else as the spec.
-    Replicate border; H x W x 2."""
-    gx = np.asarray(gx, dtype=np.float64)
-    gy = np.asarray(gy, dtype=np.float64)
-    m = np.asarray(mag, dtype=np.float64)
-    H, W = m.shape
-    p = np.pad(m, 2, mode="edge")
-    xaxis = np.abs(gx) >= np.abs(gy)
-
-    def at(k):
-        return np.where(xaxis, p[2:H + 2, 2 + k:W + 2 + k], p[2 + k:H + 2 + k, 2:W + 2])
-
-    a2, a, b, c, c2 = at(-2), at(-1), at(0), at(1), at(2)
-    t = parabola_vertex(a, b, c)
-    t = np.where((a > b) & (a >= c), parabola_vertex(a2, a, b) - 1.0, t)
-    t = np.where((c > b) & (c > a), parabola_vertex(b, c, c2) + 1.0, t)
-    t = np.where(np.asarray(edges, dtype=bool), t, 0.0)
-    out = np.zeros((H, W, 2))
-    out[..., 0] = np.where(xaxis, t, 0.0)
-    out[..., 1] = np.where(xaxis, 0.0, t)
-    return out
 
 
 def edge_image(size: int, angle: float, offset: float, profile: str = "grey"):
@@ -90,7 +64,7 @@ def errors(angle: float, offsets, size: int = 48, rule: str = "spec", profile: s
         img, line = edge_image(size, angle, float(off), profile)
         st = canny(img, p)
         e = st["edges"]
-        sp = st["subpixel"] if rule != "peak" else subpixel_peak_centred(
+        sp = st["subpixel"] if rule != "axis3" else subpixel_axis3(
             st["gx"], st["gy"], st["magnitude"], e)
         ys, xs = np.nonzero(e)
         keep = ((xs >= MARGIN) & (xs < size - MARGIN) & (ys >= MARGIN) & (ys < size - MARGIN))
@@ -106,7 +80,7 @@ def offsets_for(n: int, seed: int) -> np.ndarray:
 
 
 def study(angles=DEFAULT_ANGLES, n_offsets: int = 32, size: int = 48, seed: int = 2023,
-          rules=("spec", "spec8", "peak"), profile: str = "grey") -> list[dict]:
+          rules=("spec", "spec8", "axis3"), profile: str = "grey") -> list[dict]:
     """One row per angle: ``n`` (edge points of the first rule) and per rule ``<rule>_mae``
     (mean |error|), ``<rule>_bias`` (mean signed error), ``<rule>_max``."""
     offs = offsets_for(n_offsets, seed)
@@ -149,7 +123,7 @@ def main(argv=None) -> int:
     ap.add_argument("--size", type=int, default=48, help="image size (default 48)")
     ap.add_argument("--seed", type=int, default=2023)
     ap.add_argument("--profile", choices=("grey", "srgb"), default="grey")
-    ap.add_argument("--rules", default="spec,spec8,peak")
+    ap.add_argument("--rules", default="spec,spec8,axis3")
     a = ap.parse_args(argv)
     rules = tuple(a.rules.split(","))
     rows = study(n_offsets=a.offsets, size=a.size, seed=a.seed, rules=rules, profile=a.profile)

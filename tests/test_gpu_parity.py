@@ -1,0 +1,207 @@
+"""Every GPU stage against the float64 reference (pixelview.reference), with the tolerances of
+tests/tolerances.py. Each stage is fed the GPU's own input of that stage (read back from float
+targets), so a stage is judged on its own arithmetic, not on its predecessors' float ties."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pixelview.params import ChainParams
+from pixelview.reference import dither as rdither
+from pixelview.reference import edges as redges
+from pixelview.reference import lighting as rlight
+from pixelview.reference import pixelate as rpix
+from pixelview.reference.color import srgb_decode
+
+from scenes import primitive_scene
+from tolerances import check
+
+SIZE = (320, 200)
+
+
+def assert_ok(result):
+    ok, msg = result
+    assert ok, msg
+
+
+def reference_lit(frame, params: ChainParams) -> np.ndarray:
+    """Stage 1 in float64 from the frame's own G-buffer (albedo codes, normals, depth)."""
+    cam = frame.camera
+    depth = frame.read("depth").astype(np.float64)
+    normal = frame.read("normal").astype(np.float64)
+    albedo = srgb_decode(frame.read("albedo")[..., :3].astype(np.float64))
+    w, h = frame.size
+    if cam.ortho:
+        pos = rlight.reconstruct_positions(depth, cam.fovy, w / h, ortho_half_height=cam.half_height)
+    else:
+        pos = rlight.reconstruct_positions(depth, cam.fovy, w / h)
+    lights = frame.light_set
+    return rlight.shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions), lights.I,
+                        lights.Ip, params.lighting, cam.ortho, cam.scene_radius)
+
+
+LIGHTING_CASES = {
+    "default": {},
+    "half_lambert": {"half_lambert": True},
+    "alpha_view": {"alpha": "view"},
+    "eight_lights_unnormalised": {"lights": 8, "normalize": False, "I": 0.3},
+    "beta_zero": {"beta": 0.0},
+    "sharp_beta": {"beta": 512.0, "Ks": 2.0},
+    "scatter": {"N": 0.5, "ambient": 0.0, "M": 0.3},
+}
+
+
+@pytest.fixture(scope="module")
+def primitives(pipeline):
+    pipeline.set_scene(primitive_scene())
+    return pipeline
+
+
+@pytest.mark.parametrize("case", sorted(LIGHTING_CASES))
+def test_lighting_matches_reference(primitives, case):
+    p = ChainParams().set("output", size=SIZE).set("lighting", **LIGHTING_CASES[case])
+    f = primitives.render(p, dump=True)
+    lit = f.read("lit").astype(np.float64)
+    ref = reference_lit(f, p)
+    assert (f.read("depth") > 0).mean() > 0.1           # the scene covers the frame
+    assert np.isfinite(lit).all()
+    assert_ok(check("lighting", lit, ref))
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+def test_lighting_matches_reference_for_both_projections(primitives, projection):
+    p = ChainParams().set("output", size=SIZE).set("camera", projection=projection, yaw=-60,
+                                                   pitch=35)
+    f = primitives.render(p, dump=True)
+    assert_ok(check("lighting", f.read("lit"), reference_lit(f, p)))
+
+
+def post_parity(frame, params: ChainParams):
+    """Stages 2-9 of a frame against the reference, each from the GPU's input of that stage."""
+    C = frame.read("color")[..., :3].astype(np.float64)
+    cov = frame.read("color")[..., 3] > 0.5
+    ep = params.edge
+    assert_ok(check("gray", frame.read("gray"), redges.grayscale(C)))
+    gray = frame.read("gray").astype(np.float64)
+    blur = redges.gaussian_blur(gray, ep.blur_size, ep.sigma, round8=ep.canny_8bit)
+    assert_ok(check("blur", frame.read("blur"), blur))
+    gblur = frame.read("blur").astype(np.float64)
+    gx, gy = redges.sobel(gblur)
+    assert_ok(check("gx", frame.read("gx"), gx))
+    assert_ok(check("gy", frame.read("gy"), gy))
+    mag = redges.magnitude(gx, gy)
+    assert_ok(check("magnitude", frame.read("magnitude"), mag))
+    Ggx, Ggy, Gmag = (frame.read(k).astype(np.float64) for k in ("gx", "gy", "magnitude"))
+    nms = redges.nms(Ggx, Ggy, Gmag, ep.low, ep.high, integer=ep.canny_8bit)
+    assert_ok(check("nms", frame.read("nms"), nms))
+    edges = redges.hysteresis(frame.read("nms").astype(np.float64), ep.low, ep.high,
+                              integer=ep.canny_8bit)
+    gedges = frame.read("edges") > 0.5
+    assert_ok(check("edges", gedges, edges))
+    assert gedges.sum() > 50, "the case must have edges to compare"
+    sp = redges.subpixel(Ggx, Ggy, Gmag, gedges) if ep.subpixel else np.zeros(gedges.shape + (2,))
+    assert_ok(check("subpixel", frame.read("subpixel"), sp, mask=gedges))
+    pp = params.pixelate
+    pix = rpix.block_colors(C, gedges, pp)
+    gpix = frame.read("pixelated").astype(np.float64)
+    assert_ok(check("pixelated", gpix, pix))
+    W, H = frame.size
+    if "outline" in frame.stages:
+        # a refined point within float32 rounding of a block boundary may land on either side:
+        # the GPU mask must lie between those of the points nudged 1e-4 px either way
+        gsp = frame.read("subpixel").astype(np.float64)
+        axis = np.where(np.abs(Ggx) >= np.abs(Ggy), 0, 1)
+        masks = []
+        for nudge in (-1e-4, 0.0, 1e-4):
+            s2 = gsp.copy()
+            s2[..., 0] += np.where(axis == 0, nudge, 0.0)
+            s2[..., 1] += np.where(axis == 1, nudge, 0.0)
+            masks.append(rpix.outline_mask(gedges, s2, pp.pixel_size, W, H, 1))
+        lo, hi = masks[0] & masks[1] & masks[2], masks[0] | masks[1] | masks[2]
+        got = frame.read("outline") > 0.5
+        assert np.all(got >= lo) and np.all(got <= hi), "outline blocks off the refined points"
+        assert np.array_equal(got[lo == hi], masks[1][lo == hi])
+    # dither: bit-exact on the GPU's own block colours; background blocks keep their code
+    g = rpix.block_grid(W, H, pp.pixel_size)
+    fg = cov[g.cy[:, None], g.cx[None, :]]
+    ref_d = rdither.dither(gpix, params.dither)
+    codes = np.floor(np.clip(gpix, 0, 1) * 255 + 0.5)
+    want = np.where(fg[..., None], np.floor(ref_d * 255 + 0.5), codes)
+    got = np.rint(frame.read("dithered").astype(np.float64) * 255)
+    assert_ok(check("dithered", got, want))
+
+
+POST_CASES = {
+    "default": {},
+    "canny_8bit": {"edge": {"canny_8bit": True}},
+    "blur5_sigma1.4": {"edge": {"blur_size": 5, "sigma": 1.4, "low": 20, "high": 50}},
+    "average_p3": {"pixelate": {"mode": "average", "pixel_size": 3}},
+    "edge_aware_p5": {"pixelate": {"mode": "edge_aware", "pixel_size": 5}},
+    "levels2_dither2": {"dither": {"levels": 2, "dither_size": 2}},
+    "palette_pico8": {"dither": {"palette": "pico8"}},
+    "paper_mode": {"dither": {"mode": "paper", "X": 0.5, "strength": 0.8}},
+    "no_dither": {"dither": {"mode": "none", "levels": 6}},
+    "no_subpixel_wide_outline": {"edge": {"subpixel": False},
+                                 "pixelate": {"outline_width": 2}},
+}
+
+
+def with_changes(base: ChainParams, changes: dict) -> ChainParams:
+    for stage, kv in changes.items():
+        base = base.set(stage, **kv)
+    return base
+
+
+@pytest.mark.parametrize("case", sorted(POST_CASES))
+def test_post_chain_matches_reference_on_a_render(primitives, case):
+    p = with_changes(ChainParams().set("output", size=SIZE), POST_CASES[case])
+    f = primitives.render(p, dump=True)
+    post_parity(f, p)
+
+
+def random_image(rng, w, h):
+    """Smooth random blobs plus hard-edged rectangles plus a little noise: natural-ish edges."""
+    yy, xx = np.mgrid[0:h, 0:w]
+    img = np.zeros((h, w, 3))
+    for _ in range(6):
+        cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(8, 40)
+        img += rng.uniform(0, 0.5, 3) * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * r * r))[..., None]
+    for _ in range(8):
+        x0, y0 = rng.integers(0, w - 8), rng.integers(0, h - 8)
+        img[y0:y0 + rng.integers(4, 40), x0:x0 + rng.integers(4, 40)] = rng.uniform(0, 1, 3)
+    img += rng.normal(0, 0.01, img.shape)
+    return (np.clip(img, 0, 1) * 255 + 0.5).astype(np.uint8)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("case", ["default", "canny_8bit", "edge_aware_p5", "palette_pico8"])
+def test_post_chain_matches_reference_on_random_images(pipeline, seed, case):
+    rng = np.random.default_rng(seed)
+    img = random_image(rng, int(rng.integers(60, 200)), int(rng.integers(60, 160)))
+    p = with_changes(ChainParams(), POST_CASES[case])
+    f = pipeline.stylize(img, p)
+    pipeline.want_subpixel = True
+    f = pipeline.stylize(img, p)
+    pipeline.want_subpixel = False
+    assert np.array_equal(np.rint(f.read("color")[..., :3] * 255), img)
+    post_parity(f, p)
+
+
+def test_gl33_path_equals_compute_path(pipeline, pipeline33):
+    """The forced OpenGL 3.3 path (growth hysteresis, gathers by texelFetch, outline gather)
+    gives the same frame as the compute path."""
+    scene = primitive_scene()
+    pipeline.set_scene(scene)
+    pipeline33.set_scene(scene)
+    p = ChainParams().set("output", size=SIZE)
+    a = pipeline.render(p, dump=True)
+    b = pipeline33.render(p, dump=True)
+    for k in ("lit", "gray", "blur", "magnitude"):
+        np.testing.assert_allclose(a.read(k), b.read(k), rtol=0, atol=1e-4, err_msg=k)
+    assert np.array_equal(a.read("edges"), b.read("edges"))
+    np.testing.assert_allclose(a.read("subpixel"), b.read("subpixel"), atol=1e-5)
+    assert np.array_equal(a.read("outline"), b.read("outline"))
+    assert np.array_equal(a.read("final"), b.read("final"))
+    assert pipeline33.edges.hysteresis.last_passes > 0
+    assert not pipeline33.gpu.compute and pipeline.gpu.compute
