@@ -1,0 +1,371 @@
+"""The viewer without its window: chain, parameters, loading, camera input, ImGui, screenshots.
+
+``ViewerCore`` is what ``app.ViewerApp`` (the moderngl-window ``WindowConfig``) forwards its
+events to, and what the headless soak test drives with an offscreen framebuffer: the same code
+in both. Window events arrive in window pixels with the origin top-left, mouse buttons as
+ImGui numbers them (0 left, 1 right, 2 middle), keys as pyglet key names.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import moderngl
+from imgui_bundle import imgui, implot
+
+from ..errors import PixelviewError
+from ..params import ChainParams
+from . import camera_control as cam_ctl
+from .blit import ScreenBlit, fit_rect
+from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
+from .imgui_renderer import ImGuiInput, ImGuiRenderer
+from .loader import BackgroundLoader, error_line
+from .overlay import FrameStats, draw_overlay
+from .panel import WIDTH as PANEL_WIDTH, Panel
+from .presets import load_preset, save_preset, save_screenshot
+from .shortcuts import draw_help, find as find_shortcut
+from . import ui
+
+CLEAR = (0.06, 0.06, 0.08)
+
+
+@dataclass
+class ViewerOptions:
+    model: str | None = None
+    screenshot_dir: str = "screenshots"
+    render_size: tuple[int, int] | None = None  # None: follow the window
+    scale: int = 1                              # window pixels per render pixel (follow mode)
+    window_size: tuple[int, int] = (1280, 720)
+    state_file: str | None = None
+    frames: int = 0                             # quit after this many frames (0: never)
+    max_fps: float = 60.0
+    demo: bool = False
+    params: ChainParams | None = None
+
+
+def rss_bytes() -> int:
+    """Resident set size of this process (psutil where installed, else /proc)."""
+    try:
+        import psutil
+    except ImportError:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    return int(psutil.Process().memory_info().rss)
+
+
+class ViewerCore:
+    def __init__(self, gpu, pipeline, load_fn, options: ViewerOptions) -> None:
+        self.gpu, self.pipeline, self.options = gpu, pipeline, options
+        self.imgui_ctx = imgui.create_context()
+        self.implot_ctx = implot.create_context()
+        io = imgui.get_io()
+        io.set_ini_filename("")
+        io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
+        self.input = ImGuiInput()
+        self.renderer = ImGuiRenderer(gpu)
+        self.blit = ScreenBlit(gpu)
+        self.loader = BackgroundLoader(load_fn)
+        self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
+        self.params = options.params or ChainParams()
+        if options.render_size:
+            self.params = self.params.set("output", size=tuple(options.render_size))
+        self.stage = "final"
+        self.frame = None
+        self.model: str | None = None
+        self.model_info = ""
+        self.error: str | None = None
+        self.message: tuple[str, float] | None = None  # (text, shown until)
+        self.last_screenshot: str | None = None
+        self.show_panel = self.show_overlay = True
+        self.show_help = False
+        self.quit_requested = False
+        self.fullscreen_requested = False
+        self._pending: set[str] = set()
+        self._drag: int | None = None
+        self.menu_height = 19.0  # measured each frame by ui.menu_bar
+        self.window_size = self.fb_size = tuple(options.window_size)
+        self.resize(options.window_size, options.window_size)
+        if options.model:
+            self.open(options.model)
+
+    # -- events -----------------------------------------------------------------------------
+    def resize(self, size, fb_size) -> None:
+        self.window_size = (max(1, int(size[0])), max(1, int(size[1])))
+        self.fb_size = (max(1, int(fb_size[0])), max(1, int(fb_size[1])))
+        self.input.resize(self.window_size, self.fb_size)
+
+    def mouse_move(self, x, y) -> None:
+        self.input.mouse_pos(x, y)
+
+    def mouse_press(self, x, y, button: int) -> None:
+        self.input.mouse_pos(x, y)
+        self.input.mouse_button(button, True)
+        if self._drag is None and not self.input.wants_mouse:
+            self._drag = button
+
+    def mouse_release(self, x, y, button: int) -> None:
+        self.input.mouse_pos(x, y)
+        self.input.mouse_button(button, False)
+        if self._drag == button:
+            self._drag = None
+
+    def mouse_drag(self, x, y, dx, dy) -> None:
+        self.input.mouse_pos(x, y)
+        if self._drag == 0:
+            self._set_camera(cam_ctl.orbit(self.params.camera, dx, dy))
+        elif self._drag in (1, 2):
+            self._set_camera(cam_ctl.pan(self.params.camera, dx, dy, self.window_size[1]))
+
+    def scroll(self, dx, dy) -> None:
+        self.input.wheel(dx, dy)
+        if not self.input.wants_mouse and dy:
+            self._set_camera(cam_ctl.zoom(self.params.camera, dy))
+
+    def key(self, name: str, down: bool, ctrl: bool = False, shift: bool = False) -> None:
+        self.input.key(name, down)
+        if down and not imgui.get_io().want_text_input:
+            s = find_shortcut(name, ctrl, shift)
+            if s is not None:
+                self.do(s.action)
+
+    def text(self, chars: str) -> None:
+        self.input.text(chars)
+
+    def drop(self, paths) -> None:
+        """Files dropped on the window: the first one is loaded (a .json/.png as a preset)."""
+        for p in paths:
+            p = os.fspath(p)
+            if p.lower().endswith(PRESET_EXTENSIONS):
+                self.load_preset(p)
+            else:
+                self.open(p)
+            break
+
+    # -- actions ----------------------------------------------------------------------------
+    def _set_camera(self, cam) -> None:
+        self.params = self.params.replace(camera=cam)
+
+    def do(self, action: str) -> None:
+        """Run a named action (shortcuts, menu items and buttons all come here)."""
+        p = self.params
+        if action == "toggle_help":
+            self.show_help = not self.show_help
+        elif action == "toggle_panel":
+            self.show_panel = not self.show_panel
+        elif action == "toggle_overlay":
+            self.show_overlay = not self.show_overlay
+        elif action == "reset_view":
+            self._set_camera(cam_ctl.reset(p.camera))
+        elif action == "defaults":
+            self.params = ChainParams().replace(output=p.output)
+        elif action in ("screenshot", "save_preset_path", "load_preset_path"):
+            self._pending.add(action)
+        elif action == "open_model":
+            self.browser.open("model", MODEL_EXTENSIONS)
+        elif action == "load_preset":
+            self.browser.open("preset", PRESET_EXTENSIONS)
+        elif action == "save_preset":
+            self.browser.open("preset", (".json",), save=True, name="preset.json")
+        elif action in ("next_stage", "prev_stage"):
+            names = list(self.pipeline.stage_names)
+            i = names.index(self.stage) if self.stage in names else len(names) - 1
+            self.stage = names[(i + (1 if action == "next_stage" else -1)) % len(names)]
+        elif action in ("pixel_size_up", "pixel_size_down"):
+            self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1, 1, 64)
+        elif action in ("lights_up", "lights_down"):
+            self._step("lighting", "lights", 1 if action.endswith("up") else -1, 1, 128)
+        elif action == "fullscreen":
+            self.fullscreen_requested = True
+        elif action == "escape":
+            if self.browser.is_open:
+                self.browser.close()
+            elif self.show_help:
+                self.show_help = False
+            else:
+                self.quit_requested = True
+        elif action == "quit":
+            self.quit_requested = True
+
+    def _step(self, stage: str, name: str, delta: int, lo: int, hi: int) -> None:
+        v = getattr(getattr(self.params, stage), name)
+        self.params = self.params.set(stage, **{name: min(hi, max(lo, v + delta))})
+
+    def open(self, path) -> None:
+        """Start parsing a model off the render thread; the current model stays meanwhile."""
+        self.loader.request(path)
+
+    def load_preset(self, path) -> None:
+        try:
+            loaded = load_preset(path)
+        except PixelviewError as e:
+            self.show_error(str(e))
+            return
+        if not self.options.render_size:  # the render size follows the window, not the preset
+            loaded = loaded.set("output", size=self.params.output.size)
+        self.params = loaded
+        self.say(f"preset loaded from {path}")
+
+    def show_error(self, text: str) -> None:
+        self.error = text
+        print(f"pixelview: error: {text}", flush=True)
+
+    def say(self, text: str, seconds: float = 8.0) -> None:
+        self.message = (text, time.perf_counter() + seconds)
+        print(f"pixelview: {text}", flush=True)
+
+    # -- one frame ----------------------------------------------------------------------------
+    def view_rect(self) -> tuple[int, int, int, int]:
+        """The part of the framebuffer the image goes in, ``(x, y, w, h)`` from its bottom-left:
+        right of the panel, below the menu bar."""
+        sx = self.fb_size[0] / self.window_size[0]
+        sy = self.fb_size[1] / self.window_size[1]
+        left = int(PANEL_WIDTH * sx) if self.show_panel else 0
+        top = int(self.menu_height * sy)
+        return left, 0, max(1, self.fb_size[0] - left), max(1, self.fb_size[1] - top)
+
+    def render_size(self) -> tuple[int, int]:
+        if self.options.render_size:
+            return tuple(int(v) for v in self.params.output.size)
+        k = max(1, int(self.options.scale))
+        _, _, w, h = self.view_rect()
+        return max(1, w // k), max(1, h // k)
+
+    def _poll_loader(self) -> None:
+        result = self.loader.poll()
+        if result is None:
+            return
+        if not result.ok:
+            self.show_error(result.error)
+            return
+        try:
+            self.pipeline.set_scene(result.scene)  # the GPU upload, on the render thread
+        except PixelviewError as e:
+            self.show_error(error_line(result.path, e))
+            return
+        self.model = result.path
+        tris = getattr(result.scene, "triangle_count", 0)
+        self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
+        self.error = None
+        self.say(f"loaded {result.path} ({tris:,} triangles, {result.seconds:.2f} s)", 4.0)
+        for w in getattr(result.scene, "warnings", []) or []:
+            print(f"pixelview: warning: {w}", flush=True)
+
+    def render(self, target: moderngl.Framebuffer, dt: float) -> None:
+        """Render the chain and the UI into ``target`` (sized ``fb_size``)."""
+        self.stats.tick()
+        self._poll_loader()
+        size = self.render_size()
+        if tuple(self.params.output.size) != size:
+            self.params = self.params.set("output", size=size)
+        try:
+            self.frame = self.pipeline.render(self.params)
+        except PixelviewError as e:
+            self.frame = None
+            self.show_error(str(e))
+        target.use()
+        target.viewport = (0, 0) + self.fb_size
+        target.clear(*CLEAR, 1.0)
+        if self.frame is not None:
+            self._draw_stage(target)
+        self._run_pending()
+        self._ui(dt)
+        self.renderer.render(imgui.get_draw_data(), target)
+
+    def _draw_stage(self, target) -> None:
+        name = self.stage if self.stage in self.pipeline.stage_names else "final"
+        try:
+            tex = self.frame.final if name == "final" else self.frame.stage_texture(name)
+        except (KeyError, PixelviewError) as e:
+            self.show_error(f"stage {name}: {e}")
+            self.stage, tex = "final", self.frame.final
+        rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
+        vx, vy, vw, vh = self.view_rect()
+        x, y, w, h = fit_rect(tex.size, (vw, vh))
+        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng):
+            self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
+            self.stage = "final"
+
+    def _run_pending(self) -> None:
+        pending, self._pending = self._pending, set()
+        if "screenshot" in pending:
+            self.screenshot()
+        if "save_preset_path" in pending:
+            self.save_preset(self.panel.preset_path)
+        if "load_preset_path" in pending:
+            self.load_preset(self.panel.preset_path)
+
+    def screenshot(self) -> Path | None:
+        if self.frame is None:
+            self.show_error("no frame to save")
+            return None
+        try:
+            path = save_screenshot(self.frame.read("final"), self.params,
+                                   self.options.screenshot_dir, self.panel.screenshot_scale)
+        except (OSError, PixelviewError) as e:
+            self.show_error(f"screenshot: {e}")
+            return None
+        self.last_screenshot = str(path.resolve())
+        self.say(f"screenshot saved to {self.last_screenshot}", 12.0)
+        return path
+
+    def save_preset(self, path) -> None:
+        try:
+            out = save_preset(path, self.params)
+        except OSError as e:
+            self.show_error(f"preset {path}: {e.strerror or e}")
+            return
+        self.say(f"preset saved to {out.resolve()}")
+
+    def _ui(self, dt: float) -> None:
+        io = imgui.get_io()
+        io.delta_time = max(dt, 1e-4)
+        imgui.new_frame()
+        top = self.menu_height = ui.menu_bar(self)
+        if self.show_panel:
+            result = self.panel.draw(self.params, self.stage, self.pipeline.stage_names,
+                                     top=top, height=self.window_size[1] - top,
+                                     editable_size=bool(self.options.render_size))
+            self.params, self.stage = result.params, result.stage
+            for a in result.actions:
+                self.do(a)
+        if self.show_overlay:
+            draw_overlay(self.stats, self.frame, self.window_size, self.gpu.tracker.bytes,
+                         top=top)
+        self.show_help = draw_help(self.show_help)
+        picked = self.browser.draw()
+        if picked is not None:
+            purpose, path = picked
+            if purpose == "model":
+                self.open(path)
+            elif self.browser.save:
+                self.save_preset(path)
+            else:
+                self.load_preset(path)
+        ui.banners(self, left=PANEL_WIDTH if self.show_panel else 0)
+        imgui.render()
+
+    # -- state for tests and logs ---------------------------------------------------------
+    def state(self) -> dict:
+        return {
+            "frames": self.stats.frames, "fps": self.stats.fps, "params": self.params.to_dict(),
+            "stage": self.stage, "model": self.model, "model_info": self.model_info,
+            "loading": self.loader.busy, "error": self.error,
+            "message": self.message[0] if self.message else None,
+            "last_screenshot": self.last_screenshot, "window_size": list(self.window_size),
+            "framebuffer_size": list(self.fb_size),
+            "render_size": list(self.frame.size) if self.frame else None,
+            "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
+            "rss": rss_bytes(),
+            "imgui_textures": self.renderer.texture_count,
+            "widgets": {k: list(v) for k, v in self.panel.rects.items()},
+        }
+
+    def release(self) -> None:
+        self.loader.close()
+        self.renderer.release()
+        self.blit.release()
+        implot.destroy_context(self.implot_ctx)
+        imgui.destroy_context(self.imgui_ctx)

@@ -1,0 +1,100 @@
+"""Model loading off the render thread.
+
+``BackgroundLoader.request(path)`` parses on a worker thread (``load_fn(path) -> Scene``);
+``poll()``, called by the render loop once a frame, hands back the finished result, so the GPU
+upload (``pipeline.set_scene``) happens on the render thread. One parse runs at a time; asking
+again while one runs queues the newest path (older queued ones are dropped).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from ..errors import PixelviewError
+
+
+@dataclass
+class LoadResult:
+    path: str
+    scene: Any = None
+    error: str | None = None
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def error_line(path, exc: BaseException) -> str:
+    """One line naming the file and the cause; pixelview's errors already are one line."""
+    if isinstance(exc, PixelviewError):
+        return str(exc)
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return f"{os.path.basename(os.fspath(path))}: {type(exc).__name__}: {text}"
+
+
+class BackgroundLoader:
+    def __init__(self, load_fn: Callable[[str], Any]) -> None:
+        self.load_fn = load_fn
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pixelview-load")
+        self._lock = threading.Lock()
+        self._running: tuple[str, Future] | None = None
+        self._queued: str | None = None
+        self._started = 0.0
+
+    def _parse(self, path: str) -> LoadResult:
+        t0 = time.perf_counter()
+        try:
+            scene = self.load_fn(path)
+        except Exception as e:  # noqa: BLE001 - reported to the user as one line
+            return LoadResult(path, error=error_line(path, e), seconds=time.perf_counter() - t0)
+        return LoadResult(path, scene=scene, seconds=time.perf_counter() - t0)
+
+    def request(self, path) -> None:
+        path = os.fspath(path)
+        with self._lock:
+            if self._running is None:
+                self._start(path)
+            else:
+                self._queued = path
+
+    def _start(self, path: str) -> None:
+        self._started = time.perf_counter()
+        self._running = (path, self._pool.submit(self._parse, path))
+
+    def poll(self) -> LoadResult | None:
+        """The finished load, if one finished since the last call (else None)."""
+        with self._lock:
+            if self._running is None or not self._running[1].done():
+                return None
+            result = self._running[1].result()
+            self._running = None
+            if self._queued is not None:
+                self._start(self._queued)
+                self._queued = None
+            return result
+
+    @property
+    def busy(self) -> str | None:
+        """The path being parsed, or None."""
+        with self._lock:
+            return self._running[0] if self._running else None
+
+    @property
+    def elapsed(self) -> float:
+        return time.perf_counter() - self._started if self.busy else 0.0
+
+    def wait(self, timeout: float = 30.0) -> None:
+        """Block until the running parse is done (its result still comes from ``poll``)."""
+        with self._lock:
+            running = self._running
+        if running is not None:
+            running[1].result(timeout=timeout)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)

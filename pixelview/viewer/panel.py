@@ -1,0 +1,181 @@
+"""The parameter panel, generated from the dataclasses of ``pixelview.params``.
+
+Every field of every stage gets a widget chosen from its type and metadata: a checkbox for a
+bool, a combo for ``choices``, a colour editor for a 3-tuple in 0..1, a (log) slider for a number
+with ``lo``/``hi`` (a drag field where the range is too wide for a slider), a text field for a
+free string. The parameters users asked for by name sit at the top. Nothing here lists a
+parameter by hand except that top row; a new field in ``params.py`` shows up by itself.
+
+``Panel.draw`` returns the new ``ChainParams`` and the actions the user asked for (buttons), and
+records each widget's screen rectangle in ``rects`` (the window tests click them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from imgui_bundle import imgui
+
+from ..errors import ParamError
+from ..params import STAGES, ChainParams
+
+# (stage, field, label): the parameters asked for by name, at the top of the panel
+TOP = (("lighting", "N", "N"), ("lighting", "M", "M"), ("lighting", "beta", "beta"),
+       ("pixelate", "pixel_size", "PixelSize"), ("dither", "dither_size", "DitherSize"),
+       ("lighting", "lights", "lights"))
+SLIDER_SPAN = 10000.0  # wider ranges get a drag field: a slider pixel would jump too far
+WIDTH = 360
+ERROR_COLOR = (1.0, 0.45, 0.4, 1.0)
+
+
+@dataclasses.dataclass
+class PanelResult:
+    params: ChainParams
+    stage: str
+    actions: set
+
+
+def _format(f: dataclasses.Field) -> str:
+    step = f.metadata.get("step")
+    if step:
+        decimals = max(0, min(6, -int(math.floor(math.log10(step)))))
+        return f"%.{decimals}f"
+    return "%.3f" if f.metadata.get("log") else "%.2f"
+
+
+def _tooltip(doc: str) -> None:
+    if doc:
+        imgui.set_item_tooltip(doc.replace("%", "%%"))
+
+
+def field_widget(label: str, f: dataclasses.Field, value, editable_size: bool = True):
+    """One widget for one field; returns (changed, new value)."""
+    m = f.metadata
+    lo, hi = m.get("lo"), m.get("hi")
+    if isinstance(value, bool):
+        return imgui.checkbox(label, value)
+    if m.get("choices") is not None:
+        items = [str(c) for c in m["choices"]]
+        changed, idx = imgui.combo(label, items.index(str(value)), items)
+        return changed, m["choices"][idx]
+    if isinstance(value, tuple) and len(value) == 3 and all(0.0 <= v <= 1.0 for v in value):
+        changed, col = imgui.color_edit3(label, [float(v) for v in value])
+        return changed, tuple(round(min(1.0, max(0.0, c)), 6) for c in col)
+    if isinstance(value, tuple) and len(value) == 2:
+        if not editable_size:
+            imgui.text(f"{f.name}: {value[0]} x {value[1]} (follows the window)")
+            return False, value
+        changed, v = imgui.input_int2(label, [int(x) for x in value])
+        return changed, tuple(max(1, int(x)) for x in v)
+    if isinstance(value, str):
+        return imgui.input_text(label, value)
+    if isinstance(value, int):
+        if lo is not None and hi is not None and hi - lo <= 1000:
+            return imgui.slider_int(label, value, int(lo), int(hi))
+        return imgui.drag_int(label, value, 1.0, int(lo or 0), int(hi or 0))
+    if isinstance(value, float):
+        if m.get("log") and lo is not None and hi is not None:
+            return imgui.slider_float(label, value, float(lo), float(hi), _format(f),
+                                      imgui.SliderFlags_.logarithmic)
+        if lo is not None and hi is not None and hi - lo <= SLIDER_SPAN:
+            return imgui.slider_float(label, value, float(lo), float(hi), _format(f))
+        speed = float(m.get("step") or 0.01)
+        return imgui.drag_float(label, value, speed, float(lo or 0), float(hi or 0), _format(f))
+    imgui.text(f"{f.name}: {value!r}")
+    return False, value
+
+
+class Panel:
+    def __init__(self) -> None:
+        self.rects: dict[str, tuple[float, float, float, float]] = {}
+        self.errors: dict[str, str] = {}
+        self.preset_path = "preset.json"
+        self.screenshot_scale = 1
+        self.stage_range = [0.0, 1.0]
+
+    def _field(self, params: ChainParams, stage: str, f, label: str, key: str,
+               editable_size: bool) -> ChainParams:
+        value = getattr(getattr(params, stage), f.name)
+        changed, new = field_widget(f"{label}##{key}", f, value, editable_size)
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        self.rects[key] = (lo.x, lo.y, hi.x, hi.y)
+        _tooltip(f.metadata.get("doc", ""))
+        if changed and new != value:
+            try:
+                params = params.set(stage, **{f.name: new})
+                self.errors.pop(key, None)
+            except ParamError as e:
+                self.errors[key] = str(e)
+        if key in self.errors:
+            imgui.text_colored(ERROR_COLOR, self.errors[key])
+        return params
+
+    def draw(self, params: ChainParams, stage: str, stage_names, *, top: float,
+             height: float, editable_size: bool) -> PanelResult:
+        actions: set[str] = set()
+        imgui.set_next_window_pos((0, top), imgui.Cond_.always)
+        imgui.set_next_window_size((WIDTH, height), imgui.Cond_.always)
+        flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | \
+            imgui.WindowFlags_.no_collapse
+        visible, _ = imgui.begin("Parameters", None, flags)
+        if visible:
+            imgui.push_item_width(150)
+            fields = {s: {f.name: f for f in cls.fields()} for s, cls in STAGES.items()}
+            for s, name, label in TOP:
+                params = self._field(params, s, fields[s][name], label, f"top.{name}",
+                                     editable_size)
+            stage = self._stage_combo(stage, stage_names)
+            if imgui.button("Reset all to defaults"):
+                actions.add("defaults")
+            imgui.same_line()
+            if imgui.button("Reset view (R)"):
+                actions.add("reset_view")
+            imgui.separator()
+            for s, cls in STAGES.items():
+                if imgui.collapsing_header(f"{s}##stage"):
+                    for f in cls.fields():
+                        params = self._field(params, s, f, f.name, f"{s}.{f.name}",
+                                             editable_size)
+                    if imgui.small_button(f"defaults##{s}"):
+                        params = params.replace(**{s: cls()})
+            imgui.separator()
+            actions |= self._files()
+            imgui.pop_item_width()
+        imgui.end()
+        return PanelResult(params, stage, actions)
+
+    def _stage_combo(self, stage: str, stage_names) -> str:
+        names = list(stage_names)
+        idx = names.index(stage) if stage in names else len(names) - 1
+        changed, idx = imgui.combo("stage view##stage_view", idx, names)
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        self.rects["stage_view"] = (lo.x, lo.y, hi.x, hi.y)
+        _tooltip("which intermediate stage of the chain the window shows (V / Shift+V)")
+        if names[idx] != "final":
+            _, self.stage_range = imgui.drag_float2("value range##stage_range",
+                                                    self.stage_range, 0.01)
+            _tooltip("stage values mapped to black..white")
+        return names[idx]
+
+    def _files(self) -> set[str]:
+        actions = set()
+        if imgui.button("Screenshot (F12)"):
+            actions.add("screenshot")
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        self.rects["screenshot"] = (lo.x, lo.y, hi.x, hi.y)
+        imgui.same_line()
+        imgui.push_item_width(80)
+        _, self.screenshot_scale = imgui.slider_int("upscale##shot", self.screenshot_scale, 1, 8)
+        imgui.pop_item_width()
+        _tooltip("nearest-neighbour integer upscale of the screenshot")
+        _, self.preset_path = imgui.input_text("preset##path", self.preset_path)
+        if imgui.button("Save preset"):
+            actions.add("save_preset_path")
+        imgui.same_line()
+        if imgui.button("Load preset"):
+            actions.add("load_preset_path")
+        imgui.same_line()
+        if imgui.button("Browse..."):
+            actions.add("load_preset")
+        return actions

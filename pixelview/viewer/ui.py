@@ -1,0 +1,110 @@
+"""The menu bar and the message banners (errors, where a screenshot went, the load spinner)."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+from imgui_bundle import imgui
+
+from .shortcuts import SHORTCUTS
+
+ERROR_BG = (0.55, 0.08, 0.08, 0.92)
+INFO_BG = (0.10, 0.30, 0.18, 0.92)
+
+
+def _label(action: str) -> str:
+    return next((s.label for s in SHORTCUTS if s.action == action), "")
+
+
+def menu_bar(core) -> float:
+    """Draw the main menu; returns its height (the panel starts below it)."""
+    if not imgui.begin_main_menu_bar():
+        return 0.0
+    if imgui.begin_menu("File"):
+        for text, action in (("Open model...", "open_model"), ("Load preset...", "load_preset"),
+                             ("Save preset...", "save_preset"), ("Screenshot", "screenshot")):
+            if imgui.menu_item(text, _label(action), False)[0]:
+                core.do(action)
+        imgui.separator()
+        if imgui.menu_item("Quit", "Esc", False)[0]:
+            core.do("quit")
+        imgui.end_menu()
+    if imgui.begin_menu("View"):
+        for text, action, on in (("Parameter panel", "toggle_panel", core.show_panel),
+                                 ("Statistics", "toggle_overlay", core.show_overlay),
+                                 ("Help sheet", "toggle_help", core.show_help)):
+            if imgui.menu_item(text, _label(action), on)[0]:
+                core.do(action)
+        if imgui.menu_item("Reset view", _label("reset_view"), False)[0]:
+            core.do("reset_view")
+        if imgui.begin_menu("Stage"):
+            for name in core.pipeline.stage_names:
+                if imgui.menu_item(name, "", core.stage == name)[0]:
+                    core.stage = name
+            imgui.end_menu()
+        imgui.end_menu()
+    if imgui.menu_item("Help (H)", "", core.show_help)[0]:
+        core.do("toggle_help")
+    if core.model_info:
+        imgui.same_line(imgui.get_window_width() - imgui.calc_text_size(core.model_info).x - 16)
+        imgui.text_disabled(core.model_info)
+    height = imgui.get_window_height()
+    imgui.end_main_menu_bar()
+    return height
+
+
+def _banner(name: str, text: str, bg, x: float, y: float, width: float) -> bool:
+    """A one-line banner at (x, y); returns False when its close button was pressed."""
+    imgui.set_next_window_pos((x, y), imgui.Cond_.always, (0.0, 1.0))
+    imgui.set_next_window_size((width, 0), imgui.Cond_.always)
+    imgui.push_style_color(imgui.Col_.window_bg, bg)
+    flags = (imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.no_move
+             | imgui.WindowFlags_.no_saved_settings | imgui.WindowFlags_.no_focus_on_appearing)
+    keep = True
+    if imgui.begin(name, None, flags)[0]:
+        imgui.text_wrapped(text)
+        imgui.same_line()
+        if imgui.small_button(f"x##{name}"):
+            keep = False
+    imgui.end()
+    imgui.pop_style_color()
+    return keep
+
+
+def _spinner(label: str) -> None:
+    draw = imgui.get_window_draw_list()
+    p = imgui.get_cursor_screen_pos()
+    r, t = 8.0, time.perf_counter()
+    for i in range(8):
+        a = t * 6.0 - i * math.pi / 4
+        alpha = 1.0 - i / 8.0
+        col = imgui.get_color_u32((1.0, 1.0, 1.0, alpha))
+        draw.add_circle_filled((p.x + r + math.cos(a) * r, p.y + r + math.sin(a) * r), 2.2, col)
+    imgui.dummy((2 * r + 4, 2 * r))
+    imgui.same_line()
+    imgui.text(label)
+
+
+def banners(core, left: float) -> None:
+    w, h = core.window_size
+    y = h - 8.0
+    width = max(200.0, w - left - 16.0)
+    if core.error:
+        if not _banner("##error", f"Error: {core.error}", ERROR_BG, left + 8, y, width):
+            core.error = None
+        y -= 44
+    if core.message is not None:
+        text, until = core.message
+        if time.perf_counter() > until or not _banner("##info", text, INFO_BG, left + 8, y,
+                                                      width):
+            core.message = None
+    busy = core.loader.busy
+    if busy:
+        imgui.set_next_window_pos((left + (w - left) * 0.5, 60), imgui.Cond_.always, (0.5, 0.0))
+        flags = (imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.always_auto_resize
+                 | imgui.WindowFlags_.no_saved_settings | imgui.WindowFlags_.no_inputs)
+        if imgui.begin("##loading", None, flags)[0]:
+            _spinner(f"loading {Path(busy).name}  {core.loader.elapsed:.1f} s")
+        imgui.end()

@@ -1,0 +1,22 @@
+// Draws a chain texture into the viewport (pixelview/viewer/blit.py). Chain textures store the
+// image top in row 0, so FLIP_Y reads row 0 at the top of the viewport. The sampler is set to
+// nearest by the caller. Values are mapped from value_range to 0..1 (for float stages), one- and
+// two-channel textures are shown as grey and red-green.
+uniform sampler2D tex;
+uniform int channels;
+uniform vec2 value_range;
+uniform bool flip_y;
+in vec2 uv;
+out vec4 frag_color;
+
+void main() {
+    vec2 t = vec2(uv.x, flip_y ? 1.0 - uv.y : uv.y);
+    vec4 v = texture(tex, t);
+    vec3 c = (v.rgb - value_range.x) / max(value_range.y - value_range.x, 1e-20);
+    if (channels == 1) {
+        c = c.rrr;
+    } else if (channels == 2) {
+        c = vec3(c.rg, 0.0);
+    }
+    frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+}
