@@ -360,6 +360,8 @@ class ViewerCore:
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
             "rss": rss_bytes(),
             "imgui_textures": self.renderer.texture_count,
+            "show_help": self.show_help, "dialog": self.browser.purpose,
+            "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
             "widgets": {k: list(v) for k, v in self.panel.rects.items()},
         }
 

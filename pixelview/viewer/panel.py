@@ -93,13 +93,19 @@ class Panel:
         self.preset_path = "preset.json"
         self.screenshot_scale = 1
         self.stage_range = [0.0, 1.0]
+        self.expand_all = False  # open every stage group (tests, --expand-panel)
+
+    def _record(self, key: str, label_right: bool = True) -> None:
+        """The last widget's frame (without the label on its right), in window pixels."""
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        x1 = min(hi.x, lo.x + imgui.calc_item_width()) if label_right else hi.x
+        self.rects[key] = (lo.x, lo.y, x1, hi.y)
 
     def _field(self, params: ChainParams, stage: str, f, label: str, key: str,
                editable_size: bool) -> ChainParams:
         value = getattr(getattr(params, stage), f.name)
         changed, new = field_widget(f"{label}##{key}", f, value, editable_size)
-        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-        self.rects[key] = (lo.x, lo.y, hi.x, hi.y)
+        self._record(key)
         _tooltip(f.metadata.get("doc", ""))
         if changed and new != value:
             try:
@@ -133,6 +139,8 @@ class Panel:
                 actions.add("reset_view")
             imgui.separator()
             for s, cls in STAGES.items():
+                if self.expand_all:
+                    imgui.set_next_item_open(True, imgui.Cond_.always)
                 if imgui.collapsing_header(f"{s}##stage"):
                     for f in cls.fields():
                         params = self._field(params, s, f, f.name, f"{s}.{f.name}",
@@ -149,8 +157,7 @@ class Panel:
         names = list(stage_names)
         idx = names.index(stage) if stage in names else len(names) - 1
         changed, idx = imgui.combo("stage view##stage_view", idx, names)
-        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-        self.rects["stage_view"] = (lo.x, lo.y, hi.x, hi.y)
+        self._record("stage_view")
         _tooltip("which intermediate stage of the chain the window shows (V / Shift+V)")
         if names[idx] != "final":
             _, self.stage_range = imgui.drag_float2("value range##stage_range",
@@ -162,8 +169,7 @@ class Panel:
         actions = set()
         if imgui.button("Screenshot (F12)"):
             actions.add("screenshot")
-        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-        self.rects["screenshot"] = (lo.x, lo.y, hi.x, hi.y)
+        self._record("screenshot", label_right=False)
         imgui.same_line()
         imgui.push_item_width(80)
         _, self.screenshot_scale = imgui.slider_int("upscale##shot", self.screenshot_scale, 1, 8)
