@@ -84,7 +84,10 @@ class ViewerCore:
         self.quit_requested = False
         self.fullscreen_requested = False
         self._pending: set[str] = set()
-        self._drag: int | None = None
+        self._drag: int | None = None    # the button that drags the camera
+        self._press: int | None = None   # a press not yet routed (see mouse_press)
+        self._held = [0.0, 0.0]          # drag motion while the press is not yet routed
+        self._wheel = 0.0                # wheel notches not yet routed
         self.menu_height = 19.0  # measured each frame by ui.menu_bar
         self.window_size = self.fb_size = tuple(options.window_size)
         self.resize(options.window_size, options.window_size)
@@ -100,29 +103,53 @@ class ViewerCore:
     def mouse_move(self, x, y) -> None:
         self.input.mouse_pos(x, y)
 
+    # Whether a press or a wheel turn belongs to ImGui or to the camera is decided after
+    # ImGui's next new_frame() has seen it (io.want_capture_mouse is only right then: the pointer
+    # may have moved onto the panel in the same batch of events); until then it is held.
     def mouse_press(self, x, y, button: int) -> None:
         self.input.mouse_pos(x, y)
         self.input.mouse_button(button, True)
-        if self._drag is None and not self.input.wants_mouse:
-            self._drag = button
+        if self._drag is None and self._press is None:
+            self._press, self._held = button, [0.0, 0.0]
 
     def mouse_release(self, x, y, button: int) -> None:
         self.input.mouse_pos(x, y)
         self.input.mouse_button(button, False)
         if self._drag == button:
             self._drag = None
+        if self._press == button:  # pressed and released within one frame: a click
+            self._press = None
 
     def mouse_drag(self, x, y, dx, dy) -> None:
         self.input.mouse_pos(x, y)
-        if self._drag == 0:
+        if self._press is not None:
+            self._held[0] += dx
+            self._held[1] += dy
+        else:
+            self._move_camera(self._drag, dx, dy)
+
+    def _move_camera(self, button, dx, dy) -> None:
+        if button == 0:
             self._set_camera(cam_ctl.orbit(self.params.camera, dx, dy))
-        elif self._drag in (1, 2):
+        elif button in (1, 2):
             self._set_camera(cam_ctl.pan(self.params.camera, dx, dy, self.window_size[1]))
 
     def scroll(self, dx, dy) -> None:
         self.input.wheel(dx, dy)
-        if not self.input.wants_mouse and dy:
-            self._set_camera(cam_ctl.zoom(self.params.camera, dy))
+        self._wheel += dy
+
+    def _route_pointer(self) -> None:
+        """After new_frame: give held presses and wheel turns to the camera unless ImGui took
+        them."""
+        captured = self.input.wants_mouse
+        if self._press is not None:
+            if not captured:
+                self._drag = self._press
+                self._move_camera(self._drag, *self._held)
+            self._press = None
+        if self._wheel and not captured:
+            self._set_camera(cam_ctl.zoom(self.params.camera, self._wheel))
+        self._wheel = 0.0
 
     def key(self, name: str, down: bool, ctrl: bool = False, shift: bool = False) -> None:
         self.input.key(name, down)
@@ -323,6 +350,7 @@ class ViewerCore:
         io = imgui.get_io()
         io.delta_time = max(dt, 1e-4)
         imgui.new_frame()
+        self._route_pointer()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
             result = self.panel.draw(self.params, self.stage, self.pipeline.stage_names,
@@ -363,6 +391,7 @@ class ViewerCore:
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
             "widgets": {k: list(v) for k, v in self.panel.rects.items()},
+            "dialog_widgets": {k: list(v) for k, v in self.browser.rects.items()},
         }
 
     def release(self) -> None:

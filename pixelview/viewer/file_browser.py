@@ -25,6 +25,7 @@ class FileBrowser:
         self.name = ""
         self.error = ""
         self._entries: list[tuple[str, bool]] | None = None
+        self.rects: dict[str, tuple[float, float, float, float]] = {}  # widgets, for automation
 
     @property
     def is_open(self) -> bool:
@@ -37,6 +38,7 @@ class FileBrowser:
 
     def close(self) -> None:
         self.purpose = None
+        self.rects = {}
 
     def _list(self) -> list[tuple[str, bool]]:
         if self._entries is None:
@@ -52,6 +54,10 @@ class FileBrowser:
 
     def _cd(self, path: Path) -> None:
         self.dir, self._entries = path.resolve(), None
+
+    def _record(self, key: str) -> None:
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        self.rects[key] = (lo.x, lo.y, hi.x, hi.y)
 
     def draw(self) -> tuple[str, str] | None:
         if self.purpose is None:
@@ -89,8 +95,10 @@ class FileBrowser:
                             picked = str(self.dir / name)
             imgui.end_child()
             _, self.name = imgui.input_text("file name", self.name)
+            self._record("file_name")
             if imgui.button("Save" if self.save else "Open") and self.name:
                 picked = str(self.dir / self.name)
+            self._record("ok")
             imgui.same_line()
             if imgui.button("Cancel"):
                 keep = False

@@ -184,4 +184,5 @@ class Panel:
         imgui.same_line()
         if imgui.button("Browse..."):
             actions.add("load_preset")
+        self._record("browse", label_right=False)
         return actions
