@@ -236,3 +236,11 @@ def test_imgui_renderer_follows_the_texture_protocol(headless_viewer):
     assert (big.max(axis=2) > 200).mean() > 0.02  # large light text on the dark panel
     r.release()
     assert "imgui" not in v.gpu.tracker.by_owner()
+
+
+def test_docs_list_every_shortcut():
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "viewer.md").read_text()
+    for s in SHORTCUTS:
+        assert f"`{s.label}`" in doc, f"docs/viewer.md does not list {s.label} ({s.doc})"

@@ -247,5 +247,32 @@ def _xdnd_source(target: int, x: int, y: int, paths, timeout: float = 15.0) -> N
     xlib.XCloseDisplay(dpy)
 
 
+def docs_screenshot(out: str, model: str | None = None) -> None:
+    """Regenerate docs/images/viewer.png: the viewer on a private Xvfb, a model dropped on it
+    through XDND, the window cut from an X screenshot of the whole screen."""
+    import tempfile
+
+    server = Xvfb()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            v = ViewerProcess(server.display, Path(tmp), window_size=(1280, 720))
+            try:
+                v.find_window()
+                if model:
+                    xdnd_drop(server.display, v.window, 800, 400, [model])
+                    v.wait(lambda s: s["model"] is not None, 60, "the model")
+                xdotool(server.display, "mousemove", 1279, 799)
+                time.sleep(5.0)  # the load message fades, the frame-time plot fills
+                v.wait_frames(5)
+                x, y, w, h = v.geometry()
+                grab_screen(server.display).crop((x, y, x + w, y + h)).save(out)
+            finally:
+                v.stop()
+    finally:
+        server.stop()
+
+
 if __name__ == "__main__" and len(sys.argv) > 1 and sys.argv[1] == "drop":
     _xdnd_source(int(sys.argv[2], 0), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5:])
+elif __name__ == "__main__" and len(sys.argv) > 1 and sys.argv[1] == "docs-screenshot":
+    docs_screenshot(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)
