@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+STATE_EVERY = 5  # pixelview.viewer.app.STATE_EVERY: frames between two state-file writes
 SCREEN = (1280, 800)
 
 
@@ -127,7 +128,9 @@ class ViewerProcess:
                              f"\nlog:\n{self.log()}")
 
     def wait_frames(self, n: int, timeout: float = 60.0) -> dict:
-        start = (self.state() or {}).get("frames", 0)
+        """The state after at least ``n`` frames more have run. The file is written every
+        ``STATE_EVERY`` frames, so the frame count read now may be that many frames old."""
+        start = (self.state() or {}).get("frames", 0) + STATE_EVERY
         return self.wait(lambda s: s["frames"] >= start + n, timeout, f"{n} frames")
 
     def find_window(self) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import time
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -89,7 +90,6 @@ class ViewerCore:
         self._held = [0.0, 0.0]          # drag motion while the press is not yet routed
         self._wheel = 0.0                # wheel notches not yet routed
         self.menu_height = 19.0  # measured each frame by ui.menu_bar
-        self.window_size = self.fb_size = tuple(options.window_size)
         self.resize(options.window_size, options.window_size)
         if options.model:
             self.open(options.model)
@@ -269,7 +269,8 @@ class ViewerCore:
             return
         try:
             self.pipeline.set_scene(result.scene)  # the GPU upload, on the render thread
-        except PixelviewError as e:
+        except Exception as e:  # noqa: BLE001 - the window stays up and says why
+            traceback.print_exc()
             self.show_error(error_line(result.path, e))
             return
         self.model = result.path

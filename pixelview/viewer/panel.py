@@ -46,7 +46,7 @@ def _format(f: dataclasses.Field) -> str:
 
 def _tooltip(doc: str) -> None:
     if doc:
-        imgui.set_item_tooltip(doc.replace("%", "%%"))
+        imgui.set_item_tooltip(doc)  # the bindings pass text through "%s": no escaping
 
 
 def field_widget(label: str, f: dataclasses.Field, value, editable_size: bool = True):
