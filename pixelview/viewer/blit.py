@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import moderngl
 
-_CHANNELS_OK = {"f1", "f2", "f4"}  # what a sampler2D can read; integer textures cannot
+_SAMPLEABLE = {"f1", "f2", "f4"}  # what a sampler2D can read; integer textures cannot
 
 
 def fit_rect(image_size, area_size) -> tuple[int, int, int, int]:
@@ -38,7 +38,7 @@ class ScreenBlit:
              value_range=(0.0, 1.0), flip_y: bool = True) -> bool:
         """Draw ``tex`` into ``rect`` of ``framebuffer``. False (nothing drawn) for a texture a
         float sampler cannot read (integer formats)."""
-        if tex.dtype not in _CHANNELS_OK:
+        if tex.dtype not in _SAMPLEABLE:
             return False
         old_filter = tex.filter
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)

@@ -13,8 +13,7 @@ textures. A renderer that sets ``io.backend_flags |= RendererHasTextures`` recei
   ``set_status(destroyed)``.
 
 Draw commands then name their texture by ``ImTextureID``; here that is the moderngl texture's GL
-name (``glo``). User textures (a chain stage shown in a panel) are registered with
-``register_texture`` and drawn with ``imgui.image(imgui.ImTextureRef(id), size)``.
+name (``glo``).
 
 ``ImGuiInput`` forwards the window's events (mouse, wheel, keys by pyglet key name, text, resize)
 to ``ImGuiIO``. Everything GL goes through the ``GPU`` passed in; nothing here reaches a global.
@@ -46,7 +45,6 @@ class ImGuiRenderer:
         self.res = gpu.resources("imgui")
         self.program = gpu.shaders.program("viewer/imgui.vert", "viewer/imgui.frag")
         self._textures: dict[int, moderngl.Texture] = {}  # ImTextureID -> texture
-        self._owned: set[int] = set()  # ids of textures ImGui asked for (font atlas pages)
         self._vbo = self._ibo = self._vao = None
         self._vbo_cap = self._ibo_cap = 0
         io = imgui.get_io()
@@ -57,19 +55,10 @@ class ImGuiRenderer:
         pio.renderer_texture_max_height = max_size
 
     # -- textures -------------------------------------------------------------------------
-    def register_texture(self, tex: moderngl.Texture) -> int:
-        """An ImTextureID for a texture the caller owns (shown with ``imgui.image``)."""
-        self._textures[tex.glo] = tex
-        return tex.glo
-
-    def unregister_texture(self, tex_id: int) -> None:
-        if tex_id not in self._owned:
-            self._textures.pop(tex_id, None)
-
     @property
     def texture_count(self) -> int:
         """ImGui-owned textures alive on the GPU (the font atlas pages)."""
-        return len(self._owned)
+        return len(self._textures)
 
     def update_textures(self, textures) -> None:
         """Apply the create/update/destroy requests of ``ImDrawData.textures``."""
@@ -91,7 +80,6 @@ class ImGuiRenderer:
         gl_tex = self.res.texture((tex.width, tex.height), 4, data=self._pixels(tex).tobytes(),
                                   filter=moderngl.LINEAR)
         self._textures[gl_tex.glo] = gl_tex
-        self._owned.add(gl_tex.glo)
         tex.set_tex_id(gl_tex.glo)
         tex.set_status(imgui.ImTextureStatus.ok)
 
@@ -105,7 +93,6 @@ class ImGuiRenderer:
 
     def _destroy(self, tex) -> None:
         gl_tex = self._textures.pop(tex.tex_id, None)
-        self._owned.discard(tex.tex_id)
         if gl_tex is not None:
             self.res.release(gl_tex)
         tex.set_tex_id(0)
@@ -169,7 +156,7 @@ class ImGuiRenderer:
                 continue
             tex = self._textures.get(cmd.tex_ref.get_tex_id())
             if tex is None:
-                continue  # a user texture that was unregistered: skip rather than draw garbage
+                continue  # not ours (destroyed, or a foreign id): skip rather than draw garbage
             tex.use(0)
             self.ctx.scissor = (int(x0), int(fb_h - y1), int(x1 - x0), int(y1 - y0))
             # ImGui's vertex offsets stay 0: RendererHasVtxOffset is not set (16-bit-safe lists)
@@ -180,11 +167,10 @@ class ImGuiRenderer:
         re-creates them."""
         if imgui.get_current_context() is not None:
             for tex in imgui.get_platform_io().textures:
-                if tex.tex_id in self._owned:
+                if tex.tex_id in self._textures:
                     tex.set_tex_id(0)
                     tex.set_status(imgui.ImTextureStatus.destroyed)
         self._textures.clear()
-        self._owned.clear()
         self.res.release()
         self._vao = self._vbo = self._ibo = None
         self._vbo_cap = self._ibo_cap = 0
@@ -212,7 +198,7 @@ _KEYS = {
     "RWINDOWS": "right_super", "LMETA": "left_super", "RMETA": "right_super",
 }
 _KEYS.update({c: c.lower() for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZ"})
-_KEYS.update({f"_{d}": chr(ord("0") + d) for d in range(10)})
+_KEYS.update({f"_{d}": f"_{d}" for d in range(10)})
 _KEYS.update({f"F{d}": f"f{d}" for d in range(1, 13)})
 _KEYS.update({f"NUM_{d}": f"keypad{d}" for d in range(10)})
 _MODS = {"LCTRL": "mod_ctrl", "RCTRL": "mod_ctrl", "LSHIFT": "mod_shift", "RSHIFT": "mod_shift",
@@ -223,11 +209,7 @@ _MODS = {"LCTRL": "mod_ctrl", "RCTRL": "mod_ctrl", "LSHIFT": "mod_shift", "RSHIF
 def imgui_key(name: str):
     """The ImGui key of a pyglet key name, or None."""
     attr = _KEYS.get(name)
-    if attr is None:
-        return None
-    if attr.isdigit():
-        attr = "_" + attr
-    return getattr(imgui.Key, attr, None) or getattr(imgui.Key, attr.lstrip("_"), None)
+    return None if attr is None else getattr(imgui.Key, attr, None)
 
 
 class ImGuiInput:
@@ -265,13 +247,6 @@ class ImGuiInput:
             if ch.isprintable():
                 self.io.add_input_character(ord(ch))
 
-    def focus(self, focused: bool) -> None:
-        self.io.add_focus_event(focused)
-
     @property
     def wants_mouse(self) -> bool:
         return bool(self.io.want_capture_mouse)
-
-    @property
-    def wants_keyboard(self) -> bool:
-        return bool(self.io.want_capture_keyboard)
