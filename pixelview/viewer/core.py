@@ -187,7 +187,7 @@ class ViewerCore:
         elif action == "reset_view":
             self._set_camera(cam_ctl.reset(p.camera))
         elif action == "defaults":
-            self.params = ChainParams().replace(output=p.output)
+            self.params = ChainParams().set("output", size=p.output.size)
         elif action in ("screenshot", "save_preset_path", "load_preset_path"):
             self._pending.add(action)
         elif action == "open_model":
@@ -201,9 +201,9 @@ class ViewerCore:
             i = names.index(self.stage) if self.stage in names else len(names) - 1
             self.stage = names[(i + (1 if action == "next_stage" else -1)) % len(names)]
         elif action in ("pixel_size_up", "pixel_size_down"):
-            self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1, 1, 64)
+            self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
         elif action in ("lights_up", "lights_down"):
-            self._step("lighting", "lights", 1 if action.endswith("up") else -1, 1, 128)
+            self._step("lighting", "lights", 1 if action.endswith("up") else -1)
         elif action == "fullscreen":
             self.fullscreen_requested = True
         elif action == "escape":
@@ -216,9 +216,12 @@ class ViewerCore:
         elif action == "quit":
             self.quit_requested = True
 
-    def _step(self, stage: str, name: str, delta: int, lo: int, hi: int) -> None:
-        v = getattr(getattr(self.params, stage), name)
-        self.params = self.params.set(stage, **{name: min(hi, max(lo, v + delta))})
+    def _step(self, stage: str, name: str, delta: int) -> None:
+        """One step of an integer parameter, kept inside the schema's lo..hi."""
+        group = getattr(self.params, stage)
+        m = next(f for f in group.fields() if f.name == name).metadata
+        v = min(m["hi"], max(m["lo"], getattr(group, name) + delta))
+        self.params = self.params.set(stage, **{name: v})
 
     def open(self, path) -> None:
         """Start parsing a model off the render thread; the current model stays meanwhile."""
