@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 from pixelview.viewer.core import rss_bytes
-from test_viewer_units import CUBE
 
 FRAMES = 2000
 WARMUP = 400
@@ -38,13 +37,13 @@ CHANGES = (  # (stage, field, values to draw from)
 
 
 @pytest.mark.slow
-def test_soak_memory_stays_flat(headless_viewer, tmp_path):
+def test_soak_memory_stays_flat(headless_viewer, tmp_path, cube_obj):
     v = headless_viewer(size=BASE, screenshot_dir=str(tmp_path / "shots"))
     models = []
     for i in range(LOADS):
         if i % 2 == 0:
             p = tmp_path / f"model{i}.obj"
-            p.write_text(CUBE)
+            p.write_text(cube_obj)
         else:
             p = tmp_path / f"broken{i}.glb"
             p.write_bytes(b"glTF\x02\x00\x00\x00" + bytes(range(40)))

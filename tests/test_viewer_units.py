@@ -21,11 +21,6 @@ from pixelview.viewer.loader import BackgroundLoader
 from pixelview.viewer.presets import PNG_KEY, load_preset, save_preset, save_screenshot
 from pixelview.viewer.shortcuts import SHORTCUTS
 
-CUBE = "\n".join(["v 0 0 0", "v 1 0 0", "v 1 1 0", "v 0 1 0", "v 0 0 1", "v 1 0 1", "v 1 1 1",
-                  "v 0 1 1", "f 1 3 2", "f 1 4 3", "f 5 6 7", "f 5 7 8", "f 1 2 6", "f 1 6 5",
-                  "f 2 3 7", "f 2 7 6", "f 3 4 8", "f 3 8 7", "f 4 1 5", "f 4 5 8"]) + "\n"
-
-
 def test_fit_rect_integer_scale_centred_and_shrink():
     assert fit_rect((100, 50), (100, 50)) == (0, 0, 100, 50)
     assert fit_rect((100, 50), (350, 170)) == (25, 10, 300, 150)  # 3x, centred
@@ -104,10 +99,10 @@ def test_loader_parses_off_the_calling_thread_and_reports_one_line(tmp_path):
         loader.close()
 
 
-def test_demo_loader_reads_obj_and_rejects_garbage(tmp_path):
+def test_demo_loader_reads_obj_and_rejects_garbage(tmp_path, cube_obj):
     from pixelview.viewer.demo_chain import load_demo_scene
 
-    (tmp_path / "cube.obj").write_text(CUBE)
+    (tmp_path / "cube.obj").write_text(cube_obj)
     scene = load_demo_scene(tmp_path / "cube.obj")
     assert scene.triangle_count == 12
     (tmp_path / "bad.glb").write_bytes(b"\x00garbage")
@@ -196,9 +191,9 @@ def test_stage_view_draws_each_stage(headless_viewer):
     assert len({im.tobytes() for im in images.values()}) == len(images)
 
 
-def test_drop_loads_models_and_presets(headless_viewer, tmp_path):
+def test_drop_loads_models_and_presets(headless_viewer, tmp_path, cube_obj):
     v = headless_viewer(size=(480, 320))
-    (tmp_path / "cube.obj").write_text(CUBE)
+    (tmp_path / "cube.obj").write_text(cube_obj)
     save_preset(tmp_path / "p.json", ChainParams().set("lighting", lights=5))
     v.frame()
     v.core.drop([tmp_path / "p.json"])

@@ -16,19 +16,22 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import xvfb
 from pixelview.params import ChainParams
-from test_viewer_units import CUBE
+
+try:
+    from . import xvfb  # tests/ as a package
+except ImportError:
+    import xvfb
 
 pytestmark = [pytest.mark.window, pytest.mark.slow]
 WINDOW = (1024, 640)
 
 
 @pytest.fixture(scope="module")
-def viewer(x_display, tmp_path_factory):
+def viewer(x_display, tmp_path_factory, cube_obj):
     tmp = tmp_path_factory.mktemp("viewer")
-    (tmp / "cube.obj").write_text(CUBE)
-    (tmp / "other.obj").write_text(CUBE)
+    (tmp / "cube.obj").write_text(cube_obj)
+    (tmp / "other.obj").write_text(cube_obj)
     (tmp / "bad.glb").write_bytes(b"glTF\x02\x00\x00\x00garbage")
     v = xvfb.ViewerProcess(x_display, tmp, window_size=WINDOW)
     try:
