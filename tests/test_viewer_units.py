@@ -239,3 +239,17 @@ def test_docs_list_every_shortcut():
     doc = (Path(__file__).resolve().parent.parent / "docs" / "viewer.md").read_text()
     for s in SHORTCUTS:
         assert f"`{s.label}`" in doc, f"docs/viewer.md does not list {s.label} ({s.doc})"
+
+
+def test_screenshot_button_writes_the_png_and_says_where(headless_viewer, tmp_path):
+    v = headless_viewer(size=(800, 500), screenshot_dir=str(tmp_path / "shots"))
+    v.frame(2)
+    x0, y0, x1, y1 = v.core.panel.rects["screenshot"]
+    v.click((x0 + x1) / 2, (y0 + y1) / 2)
+    v.frame()  # the shot is taken after the next chain render, so image and params agree
+    shots = list((tmp_path / "shots").glob("pixelview-*.png"))
+    assert len(shots) == 1 and v.core.last_screenshot == str(shots[0].resolve())
+    assert v.core.message[0] == f"screenshot saved to {shots[0].resolve()}"
+    with Image.open(shots[0]) as im:
+        assert im.size == v.core.frame.size
+        assert ChainParams.from_dict(json.loads(im.text[PNG_KEY])) == v.core.params
