@@ -1,12 +1,115 @@
 """Shared fixtures: one headless GPU per session (EGL, llvmpipe here), a forced OpenGL 3.3 one,
-and a check that no test leaves a GL error behind."""
+a check that no test leaves a GL error behind, and the window fixtures of the viewer tests
+(an X display, tests/xvfb.py)."""
 
 from __future__ import annotations
+
+import os
+import subprocess
 
 import pytest
 
 from pixelview.gpu.context import GPU
 from pixelview.pipeline import Pipeline
+try:
+    from . import xvfb  # tests/ as a package
+except ImportError:
+    import xvfb
+
+CUBE_OBJ = "\n".join([
+    "v 0 0 0", "v 1 0 0", "v 1 1 0", "v 0 1 0", "v 0 0 1", "v 1 0 1", "v 1 1 1", "v 0 1 1",
+    "f 1 3 2", "f 1 4 3", "f 5 6 7", "f 5 7 8", "f 1 2 6", "f 1 6 5", "f 2 3 7", "f 2 7 6",
+    "f 3 4 8", "f 3 8 7", "f 4 1 5", "f 4 5 8"]) + "\n"
+
+
+@pytest.fixture(scope="session")
+def cube_obj() -> str:
+    """The text of a 12-triangle OBJ cube."""
+    return CUBE_OBJ
+
+
+def _display_works(display: str) -> bool:
+    try:
+        return subprocess.run(["xdotool", "getdisplaygeometry"], env=xvfb.env_for(display),
+                              capture_output=True, timeout=10).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+@pytest.fixture(scope="session")
+def x_display():
+    """DISPLAY if one is set and answers, else a private Xvfb started here (installed through
+    scripts/setup-system when missing). Skips only when no Xvfb can be had."""
+    if os.environ.get("DISPLAY") and _display_works(os.environ["DISPLAY"]):
+        yield os.environ["DISPLAY"]
+        return
+    try:
+        server = xvfb.Xvfb()
+    except xvfb.NoDisplay as e:
+        pytest.skip(str(e))
+    try:
+        yield server.display
+    finally:
+        server.stop()
+
+
+class HeadlessViewer:
+    """The viewer's ``ViewerCore`` (the code the window runs) on an EGL context, drawing into an
+    offscreen framebuffer of the window's size instead of a window."""
+
+    def __init__(self, size=(800, 500), **options) -> None:
+        from pixelview.gpu.context import GPU
+        from pixelview.viewer.core import ViewerCore, ViewerOptions
+        from pixelview.viewer.demo_chain import DemoChain, load_demo_scene
+
+        self.gpu = GPU.headless()
+        self.size = tuple(size)
+        self.target_res = self.gpu.resources("test window")
+        self.target_tex = self.target_res.texture(self.size, 4)
+        self.target = self.target_res.framebuffer([self.target_tex])
+        self.chain = DemoChain(self.gpu)
+        self.core = ViewerCore(self.gpu, self.chain, load_demo_scene,
+                               ViewerOptions(window_size=self.size, **options))
+
+    def frame(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.core.render(self.target, 1 / 60)
+
+    def pixels(self):
+        """The 'window' as H x W x 3 uint8, row 0 = top (as an X screenshot would be)."""
+        import numpy as np
+
+        raw = self.target.read(components=3, alignment=1)
+        return np.frombuffer(raw, np.uint8).reshape(self.size[1], self.size[0], 3)[::-1]
+
+    def click(self, x: float, y: float, button: int = 0) -> None:
+        self.core.mouse_move(x, y)
+        self.frame()
+        self.core.mouse_press(x, y, button)
+        self.frame()
+        self.core.mouse_release(x, y, button)
+        self.frame()
+
+    def release(self) -> None:
+        self.core.release()
+        self.chain.release()
+        self.target_res.release()
+        self.gpu.release()
+
+
+@pytest.fixture
+def headless_viewer():
+    made = []
+
+    def make(**kw):
+        v = HeadlessViewer(**kw)
+        made.append(v)
+        return v
+
+    yield make
+    for v in made:
+        v.release()
+
 
 
 @pytest.fixture(scope="session")
