@@ -158,5 +158,9 @@ def test_display_image_clamps_and_fills_background():
     lit = np.array([[[2.0, -1.0, 0.5], [0.2, 0.2, 0.2]]])
     cov = np.array([[True, False]])
     C = display_image(lit, cov, (0.1, 0.2, 0.3))
-    np.testing.assert_allclose(C[0, 0], [1.0, 0.0, srgb_encode(0.5)], atol=1e-15)
-    np.testing.assert_allclose(C[0, 1], [0.1, 0.2, 0.3], atol=0)
+    # the 8-bit display image: codes of the encoded, clamped radiance / of the background
+    np.testing.assert_allclose(C[0, 0], [1.0, 0.0, np.floor(255 * srgb_encode(0.5) + 0.5) / 255],
+                               atol=1e-15)
+    np.testing.assert_allclose(C[0, 1], np.floor(255 * np.array([0.1, 0.2, 0.3]) + 0.5) / 255,
+                               atol=1e-15)
+    assert np.array_equal(C * 255, np.rint(C * 255))

@@ -18,7 +18,7 @@ from pixelview.params import STAGES, CameraParams, ChainParams
 from pixelview.viewer import camera_control as cc
 from pixelview.viewer.blit import fit_rect
 from pixelview.viewer.loader import BackgroundLoader
-from pixelview.viewer.presets import PNG_KEY, load_preset, save_preset, save_screenshot
+from pixelview.presets import PNG_KEY, load_preset, save_preset, save_screenshot
 from pixelview.viewer.shortcuts import SHORTCUTS
 
 def test_fit_rect_integer_scale_centred_and_shrink():

@@ -24,7 +24,7 @@ from moderngl_window.timers.clock import Timer
 from ..errors import PixelviewError
 from ..gpu.context import GPU
 from .core import ViewerCore, ViewerOptions
-from .presets import load_preset
+from ..presets import load_preset
 
 STATE_EVERY = 5  # frames between two writes of --state-file
 MGLW_BUTTONS = {1: 0, 2: 1, 3: 2}  # moderngl-window (left, right, middle) -> ImGui numbering

@@ -26,7 +26,7 @@ from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
-from .presets import load_preset, save_preset, save_screenshot
+from ..presets import load_preset, save_preset, save_screenshot
 from .shortcuts import draw_help, find as find_shortcut
 from . import ui
 

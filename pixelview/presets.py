@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LoadError, ParamError
-from ..params import ChainParams
+from .errors import LoadError, ParamError
+from .params import ChainParams
 
 PNG_KEY = "pixelview"
 
@@ -27,12 +27,8 @@ def screenshot_name(now: _dt.datetime | None = None) -> str:
 
 def save_screenshot(image: np.ndarray, params: ChainParams, directory, scale: int = 1,
                     name: str | None = None) -> Path:
-    """Write ``image`` (H x W x 3|4 uint8, row 0 = top) as PNG with the parameters inside.
-    Returns the path written."""
-    from PIL import Image, PngImagePlugin
-
-    if scale < 1 or int(scale) != scale:
-        raise ParamError(f"screenshot scale must be a positive integer, not {scale!r}")
+    """Write ``image`` (H x W x 3|4 uint8, row 0 = top) as PNG with the parameters inside, under
+    a timestamped name in ``directory``. Returns the path written."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / (name or screenshot_name())
@@ -40,13 +36,30 @@ def save_screenshot(image: np.ndarray, params: ChainParams, directory, scale: in
     while path.exists():  # two shots in one millisecond
         path = directory / f"{path.stem.rsplit('~', 1)[0]}~{n}.png"
         n += 1
+    return write_png(path, image, params, scale)
+
+
+def write_png(path, image: np.ndarray, params: ChainParams | None, scale: int = 1,
+              extra: dict | None = None) -> Path:
+    """Write ``image`` (H x W x 3|4 uint8, row 0 = top) to ``path`` as PNG, with the
+    parameters as JSON under the text key ``pixelview`` (and ``extra`` text chunks). The file
+    appears whole or not at all (written beside it, then renamed)."""
+    from PIL import Image, PngImagePlugin
+
+    if scale < 1 or int(scale) != scale:
+        raise ParamError(f"scale must be a positive integer, not {scale!r}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     img = Image.fromarray(np.ascontiguousarray(image))
     if scale > 1:
         img = img.resize((img.width * scale, img.height * scale), Image.NEAREST)
     info = PngImagePlugin.PngInfo()
-    info.add_text(PNG_KEY, json.dumps(params.to_dict(), sort_keys=True))
+    if params is not None:
+        info.add_text(PNG_KEY, json.dumps(params.to_dict(), sort_keys=True))
+    for k, v in (extra or {}).items():
+        info.add_text(k, v)
     info.add_text("Software", "pixelview")
-    tmp = path.with_suffix(".png.part")
+    tmp = path.with_name(path.name + ".part")
     img.save(tmp, format="PNG", pnginfo=info)
     os.replace(tmp, path)
     return path

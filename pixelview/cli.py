@@ -1,0 +1,121 @@
+"""pixelview's command line: argument parsing, then library calls, nothing else.
+
+    pixelview [MODEL]                     the viewer (the bundled scene without MODEL)
+    pixelview render MODEL -o OUT.png     headless render through the whole chain
+    pixelview stylize IMAGE -o OUT.png    the post chain (edges, pixelation, dither) on an image
+
+Bad input ends in one line on stderr and a non-zero exit, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Sequence
+
+from .errors import PixelviewError
+from .params import ChainParams
+from .params_cli import add_param_arguments, params_from_args
+
+COMMANDS = ("view", "render", "stylize", "bench", "sprites")
+
+
+def _common(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("input", metavar=what.upper(), help=f"the {what} file")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png",
+                   help="the final image (PNG, with every parameter embedded as PNG text)")
+    p.add_argument("--scale", type=int, default=1,
+                   help="integer nearest-neighbour upscale of the written image")
+    p.add_argument("--preset", metavar="FILE",
+                   help="start from the parameters of a .json preset or a pixelview PNG")
+    p.add_argument("--dump-stages", metavar="DIR",
+                   help="write every stage as float32 .npy and .png into DIR")
+    p.add_argument("--gl-version", type=int, choices=(330, 430), default=None,
+                   help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
+    p.add_argument("--timing", action="store_true",
+                   help="print the time of each pass (CPU wall time around ctx.finish())")
+    add_param_arguments(p, None if what == "model" else
+                        ("edge", "pixelate", "dither", "output"))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="pixelview", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.add_parser("view", help="open the viewer (default)", add_help=False)
+    _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
+    _common(sub.add_parser("stylize", help="pixelate and dither a 2-D image"), "image")
+    return p
+
+
+def _params(args) -> ChainParams:
+    from .presets import load_preset
+
+    base = load_preset(args.preset) if args.preset else ChainParams()
+    return params_from_args(args, base)
+
+
+def _run_chain(args) -> int:
+    from . import headless
+    from .gpu.context import GPU
+    from .presets import write_png
+
+    params = _params(args)
+    gpu = GPU.headless(max_version=args.gl_version)
+    dump = args.dump_stages is not None
+    if args.command == "render":
+        result = headless.render_file(args.input, params, gpu=gpu, timing=args.timing, dump=dump)
+    else:
+        result = headless.stylize_file(args.input, params, gpu=gpu, timing=args.timing,
+                                       dump=dump)
+        params = params.set("output", size=result.frame.size)   # the image's own size
+    with result:
+        for w in result.warnings:
+            print(f"pixelview: warning: {w}", file=sys.stderr)
+        image = result.image if params.output.transparent else result.image[..., :3]
+        path = write_png(args.output, image, params, scale=args.scale)
+        if dump:
+            headless.dump_stages(result.frame, args.dump_stages)
+        if args.timing:
+            for name, ms in result.frame.timings.items():
+                print(f"{name:16s} {ms:8.2f} ms")
+            print(f"{'total':16s} {sum(result.frame.timings.values()):8.2f} ms "
+                  "(CPU wall time around ctx.finish())")
+        h, w = result.image.shape[:2]
+        print(f"wrote {path} ({w}x{h}, pixel size {params.pixelate.pixel_size})")
+    gpu.release()
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help"):
+        argv = ["view"] + argv
+    try:
+        if argv[0] == "view":
+            from .viewer.app import run_viewer
+            return run_viewer(argv[1:])
+        if argv[0] in ("bench", "sprites"):
+            from importlib import import_module
+            return import_module(f".{argv[0]}", __package__).main(argv[1:])
+        args = build_parser().parse_args(argv)
+        return _run_chain(args)
+    except PixelviewError as e:
+        print(f"pixelview: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        print(f"pixelview: error: {where}{e.strerror or e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    except Exception as e:  # noqa: BLE001 - one line for users, the traceback on request
+        if os.environ.get("PIXELVIEW_DEBUG"):
+            raise
+        print(f"pixelview: internal error: {type(e).__name__}: {e} "
+              "(set PIXELVIEW_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
