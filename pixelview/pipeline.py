@@ -260,7 +260,7 @@ class Pipeline:
                                      tick)
             self._edge_stages(t, r)
             if pp.outline and r.edges is not None:
-                outline = self.outline.render(r.edges, None, 1)
+                outline = r.edges      # on the block grid each edge block is an outline block
             if pp.outline and not pre_pixelated and ep.source in ("geometry", "both") \
                     and gbuffer is not None:
                 g = self.edges.geometry.render(gbuffer[0], gbuffer[1], ep)

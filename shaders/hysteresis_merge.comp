@@ -10,11 +10,12 @@ void main() {
     uint pix = cand[k] & ~STRONG_BIT;
     int x = int(pix) % u_size.x, y = int(pix) / u_size.x;
     uint w = uint(u_size.x);
-    if (x > 0 && slot[pix - 1u] != NONE) uf_union(k, slot[pix - 1u]);
+    // slot[] holds list index + 1 (0 = not a candidate: the buffer is cleared to zero)
+    if (x > 0 && slot[pix - 1u] != 0u) uf_union(k, slot[pix - 1u] - 1u);
     if (y > 0) {
         uint up = pix - w;
-        if (slot[up] != NONE) uf_union(k, slot[up]);
-        if (x > 0 && slot[up - 1u] != NONE) uf_union(k, slot[up - 1u]);
-        if (x + 1 < u_size.x && slot[up + 1u] != NONE) uf_union(k, slot[up + 1u]);
+        if (slot[up] != 0u) uf_union(k, slot[up] - 1u);
+        if (x > 0 && slot[up - 1u] != 0u) uf_union(k, slot[up - 1u] - 1u);
+        if (x + 1 < u_size.x && slot[up + 1u] != 0u) uf_union(k, slot[up + 1u] - 1u);
     }
 }

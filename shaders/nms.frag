@@ -65,7 +65,7 @@ void main() {
         uint pix = uint(p.y * size.x + p.x);
         uint k = atomicAdd(counts[0], 1u);
         cand[k] = pix | (strong ? STRONG_BIT : 0u);
-        slot[pix] = k;
+        slot[pix] = k + 1u;
         L[k] = k;
     }
 #endif

@@ -1,7 +1,8 @@
 // Stage 10: the final W x H image, each pixel its block's colour (nearest neighbour).
+// PIXEL_P = PixelSize, compile-time: a division by a constant is a multiply and a shift, where
+// llvmpipe scalarises an integer division by a uniform (12 ms vs 3 ms at 1280x720).
 uniform sampler2D u_blocks;
-uniform int u_P;
 out vec4 o_color;
 void main() {
-    o_color = texelFetch(u_blocks, ivec2(gl_FragCoord.xy) / u_P, 0);
+    o_color = texelFetch(u_blocks, ivec2(gl_FragCoord.xy) / PIXEL_P, 0);
 }

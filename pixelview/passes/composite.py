@@ -20,9 +20,8 @@ class CompositePass(Pass):
         tex = {"u_dithered": dithered}
         if outline is not None:
             tex["u_outline"] = outline
-        self.fullscreen("composite.frag").draw(self.out.fbo, tex, {
-            "u_has_outline": outline is not None,
-            "u_radius": pix.outline_width - 1,
+        defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": pix.outline_width - 1}
+        self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, {
             "u_outline_color": tuple(pix.outline_color),
             "u_transparent": output.transparent,
         })
@@ -40,5 +39,5 @@ class UpscalePass(Pass):
 
     def render(self, blocks, size, P: int):
         self.out.ensure(size)
-        self.fullscreen("upscale.frag").draw(self.out.fbo, {"u_blocks": blocks}, {"u_P": P})
+        self.fullscreen("upscale.frag", {"PIXEL_P": int(P)}).draw(self.out.fbo, {"u_blocks": blocks})
         return self.out.texture

@@ -123,8 +123,10 @@ class CandidateList:
             self.cand, self.slot, self.labels, self.strong = (
                 self.res.buffer(reserve=4 * n) for _ in range(4))
             self._n = n
+        # zero clears only: a clear with a chunk pattern is built on the CPU by moderngl (11 ms
+        # for 1280x720 where a zero clear takes 0.13 ms), so slot[] stores list index + 1
         self.counts.clear()
-        self.slot.clear(chunk=b"\xff\xff\xff\xff")
+        self.slot.clear()
         self.strong.clear()
         self.bind()
 
