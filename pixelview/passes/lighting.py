@@ -76,19 +76,29 @@ class LightingPass(Pass):
         self._fbo_key = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
 
-    def _targets(self, size, write_lit: bool):
+    def _targets(self, size, write_lit: bool, depth):
         self.color.ensure(size)
         self.gray.ensure(size)
         atts = [self.color.texture, self.gray.texture]
         if write_lit:
             atts.append(self.lit.ensure(size))
-        key = tuple(id(a) for a in atts)
+        key = tuple(id(a) for a in atts) + (id(depth),)
         if key != self._fbo_key:
             if self._fbo is not None:
                 self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer(atts)
+            self._fbo = self.res.framebuffer(atts, depth)
             self._fbo_key = key
         return self._fbo
+
+    def _clear_background(self, background: tuple, write_lit: bool) -> None:
+        """Background pixels are not shaded (depth test): they keep these clear values, the
+        ones lighting.frag would write there (C = the background's codes, coverage 0)."""
+        codes = np.floor(np.clip(np.asarray(background, np.float64), 0.0, 1.0) * 255.0 + 0.5)
+        C = codes / 255.0
+        self.color.fbo.clear(float(C[0]), float(C[1]), float(C[2]), 0.0)
+        self.gray.fbo.clear(float(255.0 * C.sum() / 3.0), 0.0, 0.0, 0.0)
+        if write_lit:
+            self.lit.fbo.clear(0.0, 0.0, 0.0, 0.0)
 
     def upload_lights(self, lights: Lights, camera: Camera) -> None:
         n = len(lights)
@@ -103,9 +113,10 @@ class LightingPass(Pass):
                full_size: tuple[int, int], block: int, background: tuple,
                write_lit: bool = False) -> None:
         size = gbuf.albedo.size
-        fbo = self._targets(size, write_lit)
+        fbo = self._targets(size, write_lit, gbuf.depth)
+        self._clear_background(background, write_lit)
         self.upload_lights(lights, camera)
-        fs = self.fullscreen("lighting.frag", {"WRITE_LIT": write_lit,
+        fs = self.fullscreen("lighting.frag", {"WRITE_LIT": write_lit, "DEPTH_FAR": True,
                                                "LIGHT_COUNT": len(lights)})
         if camera.ortho:
             half = (camera.half_width, camera.half_height)
@@ -114,6 +125,10 @@ class LightingPass(Pass):
             half = (t * camera.aspect, t)
         fs.program["Lights"].binding = 0
         self.ubo.bind_to_uniform_block(0)
+        ctx = self.gpu.ctx
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = ">"           # covered pixels only: their depth is < 1 (the clear)
+        fbo.depth_mask = False
         fs.draw(fbo, {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
                       "u_srgb_lut": self.gpu.srgb_decode_lut()}, {
             "u_full_size": (float(full_size[0]), float(full_size[1])),
@@ -129,3 +144,5 @@ class LightingPass(Pass):
             "u_half_lambert": params.half_lambert,
             "u_alpha_view": params.alpha == "view",
         })
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST)
