@@ -164,15 +164,17 @@ class Pipeline:
     def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
         """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
         and the sub-pixel offsets too)."""
-        if self.scene is None:
-            raise ParamError("no scene loaded")
         w, h = params.output.size
         P = params.pixelate.pixel_size
-        center, radius = self.scene.center, self.scene.radius
+        if self.scene is not None:
+            center, radius = self.scene.center, self.scene.radius
+        else:   # no model yet: a frame of background
+            center, radius = np.zeros(3), 1.0
         camera = fit_camera(params.camera, center, radius, (w, h))
         lights = place_lights(params.lighting, center, radius)
         block_light = params.lighting.resolution == "block"
-        frame = Frame(size=(w, h), pixel_size=P, triangles=self.scene.triangle_count,
+        frame = Frame(size=(w, h), pixel_size=P,
+                      triangles=self.scene.triangle_count if self.scene else 0,
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
         tick = self._ticker(frame, timing)
         self.want_subpixel = dump or self.want_subpixel

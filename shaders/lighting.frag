@@ -15,7 +15,7 @@ uniform vec2 u_grid;            // sample pixel = frag * u_grid.x + u_grid.y (bl
 uniform vec2 u_half_extent;     // tan(fov/2) * (aspect, 1) (perspective) or half width/height
 uniform bool u_ortho;
 uniform vec3 u_background;      // sRGB
-uniform float u_r2_min;         // (1e-6 * scene radius)^2: r = 0 stays finite
+uniform float u_r2_min;         // (1e-3 * scene radius)^2: r = 0 stays finite
 uniform float u_sqrt_N;
 uniform float u_Ks_M;           // Ks * M
 uniform float u_beta;
@@ -55,14 +55,15 @@ vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
         vec3 l = a.xyz - p;
         float rr = dot(l, l);
         float r = sqrt(rr);
-        vec3 lh = r > 1e-12 ? l / r : n;               // normalize(0) is undefined (8.5)
+        // normalize(0) is undefined (8.5); within the clamp radius the light is at the surface
+        vec3 lh = rr > u_r2_min ? l / r : n;
         float ndl = dot(n, lh);
         float c = u_half_lambert ? (0.5 * ndl + 0.5) * (0.5 * ndl + 0.5) : max(ndl, 0.0);
         L += u_sqrt_N * kd * (a.w / max(rr, u_r2_min)) * c;            // eq. (1)
         if (ndl > 0.0) {
             vec3 hv = lh + v;
             float hl = length(hv);
-            vec3 H = hl > 1e-12 ? hv / hl : n;                         // eq. (3), l + v = 0
+            vec3 H = hl > 1e-4 ? hv / hl : n;   // eq. (3); l + v = 0: a shorter sum is rounding noise
             L += vec3(u_Ks_M * Ip * spec_power(u_alpha_view ? v : n, H));  // eq. (2)
         }
     }

@@ -64,7 +64,7 @@ def test_guards_are_finite_and_follow_the_spec():
     # light exactly on the surface: r^2 clamped, l^ = n
     lit = one(np.ones(3), (0, 0, 1), (0, 0, -2), (0, 0, -2), I=1.0, params=P, R=10.0)
     assert np.all(np.isfinite(lit))
-    np.testing.assert_allclose(lit, 1.0 / (1e-6 * 10.0) ** 2 + 1.0, rtol=1e-12)
+    np.testing.assert_allclose(lit, 1.0 / (1e-3 * 10.0) ** 2 + 1.0, rtol=1e-12)
     # l + v = 0 (light straight behind the point seen from the eye), back-facing normal so
     # that n.l > 0: H = n, cos(alpha) = 1
     lit = one(np.zeros(3), (0, 0, -1), (0, 0, -2), (0, 0, -3), Ip=1.0, params=P)

@@ -4,6 +4,9 @@ Each entry says how far a GPU stage (read back from a float target) may be from 
 reference of ``pixelview.reference`` and in what sense:
 
 - ``abs``: ``max |gpu - ref| <= tol``;
+- ``absrel``: ``|gpu - ref| <= tol * max(1, |ref|)`` per value: absolute on the display range,
+  relative above it (linear radiance can be far above 1, e.g. near a light, where float32 holds
+  only ~7 significant digits);
 - ``rel``: ``max |gpu - ref| <= tol * max(1, max |ref|)`` (relative to the stage's scale: grey
   values are 0..255, gradients up to ~1442);
 - ``edge_fraction``: the number of differing edge pixels ``<= tol * max(1, ref edge count)``
@@ -17,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 TOLERANCES: dict[str, tuple[str, float]] = {
-    "lighting": ("abs", 1e-5),
+    "lighting": ("absrel", 1e-5),
     "display": ("abs", 1e-5),
     "gray": ("rel", 1e-5),
     "blur": ("rel", 1e-5),
@@ -44,6 +47,11 @@ def check(stage: str, gpu, ref, mask=None) -> tuple[bool, str]:
     if kind == "abs":
         err = float(np.max(np.abs(g - r))) if g.size else 0.0
         return err <= tol, f"{stage}: max abs error {err:.3g} (tolerance {tol:g})"
+    if kind == "absrel":
+        err = np.abs(g - r) / np.maximum(1.0, np.abs(r)) if g.size else np.zeros(1)
+        worst = float(err.max())
+        return worst <= tol, (f"{stage}: max error {worst:.3g} (tolerance {tol:g}, absolute up "
+                              "to 1, relative above)")
     if kind == "rel":
         scale = max(1.0, float(np.max(np.abs(r)))) if r.size else 1.0
         err = float(np.max(np.abs(g - r))) if g.size else 0.0

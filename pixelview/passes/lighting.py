@@ -121,7 +121,7 @@ class LightingPass(Pass):
             "u_half_extent": half,
             "u_ortho": camera.ortho,
             "u_background": tuple(background),
-            "u_r2_min": (1e-6 * camera.scene_radius) ** 2,
+            "u_r2_min": (1e-3 * camera.scene_radius) ** 2,
             "u_sqrt_N": math.sqrt(params.N),
             "u_Ks_M": params.Ks * params.M,
             "u_beta": float(params.beta),

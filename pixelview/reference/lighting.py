@@ -73,12 +73,12 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
     points; ``coverage`` H x W bool (False = background, lit 0); ``light_pos`` (n, 3) view-space
     light positions; ``light_I``, ``light_Ip`` (n,) the per-light intensities already scaled by
     the caller (``I * d_i^2 / n``, ``Ip / n``); ``ortho`` picks ``v^ = (0, 0, 1)``;
-    ``scene_radius`` sets the ``r^2`` clamp ``(1e-6 * scene_radius)^2``.
+    ``scene_radius`` sets the ``r^2`` clamp ``(1e-3 * scene_radius)^2``.
 
-    Per light ``i``: ``l = q_i - p``, ``l^ = l / |l|`` (``n`` when ``|l| = 0``),
-    ``r^2 = max(|l|^2, (1e-6 R)^2)``;
+    Per light ``i``: ``l = q_i - p``, ``l^ = l / |l|`` (``n`` when ``|l|^2 <= (1e-3 R)^2``),
+    ``r^2 = max(|l|^2, (1e-3 R)^2)``;
     eq. (1) ``Ld = sqrt(N) kd (I_i / r^2) max(n.l^, 0)`` (half-Lambert: ``(0.5 n.l^ + 0.5)^2``);
-    eq. (3) ``H = normalize(l^ + v^)`` (``n`` when ``l^ + v^ = 0``);
+    eq. (3) ``H = normalize(l^ + v^)`` (``n`` when ``|l^ + v^| <= 1e-4``);
     eq. (2) ``Ls = M Ks Ip_i cos(alpha)^beta``, ``cos(alpha) = max(n.H, 0)`` (alpha 'normal') or
     ``max(v^.H, 0)`` ('view'), and ``Ls = 0`` where ``n.l^ <= 0``;
     3.1.4 ``lit = ambient kd + sum_i (Ld + Ls)``, specular white.
@@ -98,20 +98,24 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
         v = _normalize(-p, np.array([0.0, 0.0, 1.0]))
     n = _normalize(np.asarray(normal, dtype=np.float64), v)
 
-    r2_min = (1e-6 * float(scene_radius)) ** 2
+    r2_min = (1e-3 * float(scene_radius)) ** 2
     sqrtN = math.sqrt(params.N)
     lit = params.ambient * kd
     for q, I_i, Ip_i in zip(qs, Is, Ips):
         l = q - p
         r2 = np.sum(l * l, axis=-1)
-        l_hat = _normalize(l, n)
+        # within the clamp radius the light is at the surface: its direction is the normal
+        l_hat = np.where((r2 > r2_min)[..., None], _normalize(l, n), n)
         ndl = np.sum(n * l_hat, axis=-1)
         if params.half_lambert:
             cos_t = (0.5 * ndl + 0.5) ** 2
         else:
             cos_t = np.maximum(ndl, 0.0)
         Ld = sqrtN * kd * (I_i / np.maximum(r2, r2_min) * cos_t)[..., None]
-        h = _normalize(l_hat + v, n)
+        # eq. (3); where l^ + v^ is shorter than 1e-4 its direction is float32 rounding noise
+        hv = l_hat + v
+        hl = np.sqrt(np.sum(hv * hv, axis=-1, keepdims=True))
+        h = np.where(hl > 1e-4, hv / np.where(hl > 0, hl, 1.0), n)
         if params.alpha == "normal":
             cos_a = np.maximum(np.sum(n * h, axis=-1), 0.0)
         else:
