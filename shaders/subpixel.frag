@@ -15,5 +15,8 @@ void main() {
         m[k] = texelFetch(u_magnitude, clamp(p + (k - 2) * axis, ivec2(0), size - 1), 0).r;
     float t = subpixel_offset(m[0], m[1], m[2], m[3], m[4]);
     float on = texelFetch(u_edges, p, 0).r > 0.5 ? 1.0 : 0.0;
+#ifdef DISABLED
+    on = 0.0;   // edge.subpixel off: every offset is 0
+#endif
     o_offset = vec4(on * vec2(axis) * t, 0.0, 0.0);
 }

@@ -77,7 +77,7 @@ def test_lighting_matches_reference_for_both_projections(primitives, projection)
     assert_ok(check("lighting", f.read("lit"), reference_lit(f, p)))
 
 
-def post_parity(frame, params: ChainParams):
+def post_parity(frame, params: ChainParams, need_edges: bool = True):
     """Stages 2-9 of a frame against the reference, each from the GPU's input of that stage."""
     C = frame.read("color")[..., :3].astype(np.float64)
     cov = frame.read("color")[..., 3] > 0.5
@@ -96,10 +96,11 @@ def post_parity(frame, params: ChainParams):
     nms = redges.nms(Ggx, Ggy, Gmag, ep.low, ep.high, integer=ep.canny_8bit)
     assert_ok(check("nms", frame.read("nms"), nms))
     edges = redges.hysteresis(frame.read("nms").astype(np.float64), ep.low, ep.high,
-                              integer=ep.canny_8bit)
+                              passes=ep.hysteresis_passes, integer=ep.canny_8bit)
     gedges = frame.read("edges") > 0.5
     assert_ok(check("edges", gedges, edges))
-    assert gedges.sum() > 50, "the case must have edges to compare"
+    if need_edges:
+        assert gedges.sum() > 50, "the case must have edges to compare"
     sp = redges.subpixel(Ggx, Ggy, Gmag, gedges) if ep.subpixel else np.zeros(gedges.shape + (2,))
     assert_ok(check("subpixel", frame.read("subpixel"), sp, mask=gedges))
     pp = params.pixelate

@@ -60,9 +60,11 @@ class Fullscreen:
         """Set a uniform if the program uses it (unused uniforms are optimised away)."""
         if name in self.program:
             member = self.program[name]
-            if member.array_length > 1 and member.dimension == 1:
-                # arrays: the linker may drop trailing unused elements
-                member.value = tuple(value)[:member.array_length]
+            if member.dimension == 1 and isinstance(value, (list, tuple)):
+                # a float array: the linker may drop trailing unused elements, and a
+                # one-element array takes a plain number
+                value = tuple(value)[:member.array_length]
+                member.value = value if member.array_length > 1 else value[0]
             else:
                 member.value = value
 

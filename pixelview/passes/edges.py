@@ -248,9 +248,9 @@ class SubpixelPass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 2, "f4")
 
-    def render(self, edges, grad, magnitude) -> moderngl.Texture:
+    def render(self, edges, grad, magnitude, enabled: bool = True) -> moderngl.Texture:
         self.out.ensure(edges.size)
-        self.fullscreen("subpixel.frag").draw(
+        self.fullscreen("subpixel.frag", {"DISABLED": not enabled}).draw(
             self.out.fbo, {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude})
         return self.out.texture
 
@@ -347,8 +347,10 @@ class EdgeDetector:
             else:
                 r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params)
             tick("hysteresis")
-            if r.subpixel is None and (want_subpixel or not use_list) and params.subpixel:
-                r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude)
+            if r.subpixel is None and ((want_subpixel or not use_list) and params.subpixel
+                                       or want_subpixel):
+                r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude,
+                                                  enabled=params.subpixel)
                 tick("subpixel")
         if params.source in ("geometry", "both") and gbuffer is not None:
             r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params)
