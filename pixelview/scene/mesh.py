@@ -1,0 +1,301 @@
+"""From raw triangles to a clean :class:`~pixelview.scene.model.DrawItem`.
+
+Every reader (glTF, OBJ, PLY/STL) produces :class:`MeshPart` objects in float64; :func:`finalize`
+applies the same cleanup to all of them:
+
+1. triangles with an index outside ``0..n-1`` are dropped (counted);
+2. triangles touching a NaN/Inf vertex are dropped (counted);
+3. zero-area triangles are dropped (counted): repeated indices, or corners so nearly collinear
+   that ``|e1 x e2| <= 1e-10 |e1| |e2|``;
+4. vertices no triangle uses are removed (not a warning: they never render);
+5. normals: the file's, where present and usable (a zero or NaN normal is replaced by the
+   angle-weighted average of the face normals at that vertex, counted); otherwise computed by
+   :func:`crease_normals` (smooth across edges flatter than :data:`CREASE_ANGLE_DEG`, split at
+   sharper ones);
+6. vertices are re-centred on their bounding-box centre in float64 and only then cast to float32;
+   the centre is folded into the float64 transform.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from .model import DrawItem, Material
+
+#: Dihedral angle above which an edge is sharp: the normals split there (flat shading on each
+#: side). 40 degrees keeps a decimated bunny smooth and a CAD part's 45/90 degree edges crisp.
+CREASE_ANGLE_DEG = 40.0
+
+
+@dataclass
+class MeshPart:
+    """A reader's output: one mesh, one material, float64 positions (local) and a transform."""
+
+    name: str
+    positions: np.ndarray            # n x 3 float64
+    faces: np.ndarray                # m x 3 int64 (may still hold bad indices)
+    transform: np.ndarray            # 4 x 4 float64
+    material: Material
+    normals: np.ndarray | None = None    # n x 3
+    uvs: np.ndarray | None = None        # n x 2, OpenGL convention (v = 0 bottom)
+    colors: np.ndarray | None = None     # n x 4 linear RGBA
+
+
+def finalize(part: MeshPart, ctx) -> DrawItem | None:
+    """The cleaned :class:`DrawItem`, or None (with a warning) when no triangle is left."""
+    label = f"mesh '{part.name}'"
+    pos = np.asarray(part.positions, dtype=np.float64).reshape(-1, 3)
+    n = pos.shape[0]
+    faces = np.asarray(part.faces).reshape(-1, 3)
+    if faces.dtype.kind not in "iu":
+        faces = faces.astype(np.int64)
+    faces = faces.astype(np.int64, copy=False)
+    m0 = faces.shape[0]
+    if m0 == 0 or n == 0:
+        ctx.warn(f"{label}: no triangles, skipped")
+        return None
+
+    bad = (faces < 0).any(axis=1) | (faces >= n).any(axis=1)
+    if bad.any():
+        ctx.warn(f"{label}: dropped {int(bad.sum())} of {m0} triangles with vertex indices out "
+                 f"of range (0..{n - 1})")
+        faces = faces[~bad]
+
+    finite = np.isfinite(pos).all(axis=1)
+    if not finite.all() and faces.size:
+        touch = ~finite[faces].all(axis=1)
+        if touch.any():
+            ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
+                     f"{int((~finite).sum())} NaN/Inf vertices")
+            faces = faces[~touch]
+
+    if faces.size:
+        degen = _zero_area(pos, faces)
+        if degen.any():
+            ctx.warn(f"{label}: dropped {int(degen.sum())} zero-area triangles")
+            faces = faces[~degen]
+
+    if faces.shape[0] == 0:
+        ctx.warn(f"{label}: no triangles left after cleanup, skipped")
+        return None
+
+    # compact: keep only referenced vertices, in their original order
+    used = np.zeros(n, dtype=bool)
+    used[faces] = True
+    keep = np.flatnonzero(used)
+    remap = np.full(n, -1, dtype=np.int64)
+    remap[keep] = np.arange(keep.size)
+    faces = remap[faces]
+    pos = pos[keep]
+    normals = _take(part.normals, keep, 3)
+    uvs = _take(part.uvs, keep, 2)
+    colors = _take(part.colors, keep, 4)
+
+    # normals
+    if normals is not None:
+        normals = np.asarray(normals, dtype=np.float64)
+        length = np.linalg.norm(normals, axis=1)
+        ok = np.isfinite(length) & (length > 1e-12)
+        normals = np.where(ok[:, None], normals / np.where(ok, length, 1.0)[:, None], 0.0)
+        if not ok.all():
+            if ok.any():
+                smooth = vertex_normals(pos, faces)
+                normals[~ok] = smooth[~ok]
+                ctx.warn(f"{label}: repaired {int((~ok).sum())} zero/NaN normals")
+            else:
+                normals = None  # all unusable: compute as if absent
+                ctx.warn(f"{label}: all {ok.size} normals zero/NaN, recomputed")
+    if normals is None:
+        src, normals, faces = crease_normals(pos, faces,
+                                             keep_vertices=uvs is not None or colors is not None)
+        pos = pos[src]
+        uvs = None if uvs is None else uvs[src]
+        colors = None if colors is None else colors[src]
+
+    if uvs is not None:
+        uvs = np.asarray(uvs, dtype=np.float64)
+        if not np.isfinite(uvs).all():
+            ctx.warn(f"{label}: {int((~np.isfinite(uvs)).any(axis=1).sum())} NaN/Inf UVs set "
+                     "to 0")
+            uvs = np.where(np.isfinite(uvs), uvs, 0.0)
+    if colors is not None:
+        colors = np.clip(np.nan_to_num(np.asarray(colors, dtype=np.float64), nan=1.0), 0.0, 1.0)
+
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    shift = np.eye(4)
+    shift[:3, 3] = centre
+    transform = np.asarray(part.transform, dtype=np.float64) @ shift
+    return DrawItem(
+        name=part.name,
+        positions=np.ascontiguousarray((pos - centre).astype(np.float32)),
+        normals=np.ascontiguousarray(normals.astype(np.float32)),
+        indices=np.ascontiguousarray(faces.astype(np.uint32)),
+        transform=transform,
+        material=part.material,
+        uvs=None if uvs is None else np.ascontiguousarray(uvs.astype(np.float32)),
+        colors=None if colors is None else np.ascontiguousarray(colors.astype(np.float32)),
+    )
+
+
+def _take(a, keep, width):
+    if a is None:
+        return None
+    a = np.asarray(a)
+    return a.reshape(-1, width)[keep]
+
+
+def _zero_area(pos, faces):
+    """Mask of triangles with a repeated index or (numerically) collinear corners."""
+    rep = ((faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
+           | (faces[:, 0] == faces[:, 2]))
+    p0 = pos[faces[:, 0]]
+    e1 = pos[faces[:, 1]] - p0
+    e2 = pos[faces[:, 2]] - p0
+    cross = np.linalg.norm(np.cross(e1, e2), axis=1)
+    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+    return rep | ~(cross > 1e-10 * scale) | ~np.isfinite(cross)
+
+
+def _face_geometry(pos, faces):
+    """Unit face normals (m x 3) and corner angles (m x 3) in radians."""
+    p = pos[faces]                                   # m x 3 x 3
+    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    ln = np.linalg.norm(fn, axis=1)
+    fu = fn / np.where(ln > 0, ln, 1.0)[:, None]
+    ang = np.empty(faces.shape, dtype=np.float64)
+    for k in range(3):
+        a = p[:, (k + 1) % 3] - p[:, k]
+        b = p[:, (k + 2) % 3] - p[:, k]
+        # atan2(|a x b|, a.b) is accurate for tiny and obtuse angles alike
+        ang[:, k] = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1),
+                               np.einsum("ij,ij->i", a, b))
+    return fu, ang
+
+
+def _normalize_rows(v):
+    ln = np.linalg.norm(v, axis=1)
+    return v / np.where(ln > 0, ln, 1.0)[:, None]
+
+
+def vertex_normals(pos, faces) -> np.ndarray:
+    """Smooth per-vertex normals: angle-weighted mean of the adjacent face normals."""
+    fu, ang = _face_geometry(pos, faces)
+    flat = faces.ravel()
+    w = (ang[:, :, None] * fu[:, None, :]).reshape(-1, 3)
+    out = np.stack([np.bincount(flat, weights=w[:, c], minlength=pos.shape[0])
+                    for c in range(3)], axis=1)
+    return _normalize_rows(out)
+
+
+def weld(pos) -> tuple[np.ndarray, int]:
+    """Ids that are equal exactly where positions are equal (-0.0 == 0.0), and their count."""
+    p = np.asarray(pos, dtype=np.float64) + 0.0
+    order = np.lexsort((p[:, 2], p[:, 1], p[:, 0]))
+    sp = p[order]
+    new = np.ones(len(p), dtype=bool)
+    new[1:] = (sp[1:] != sp[:-1]).any(axis=1)
+    gid = np.cumsum(new) - 1
+    wid = np.empty(len(p), dtype=np.int64)
+    wid[order] = gid
+    return wid, int(gid[-1]) + 1 if len(p) else 0
+
+
+def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertices: bool = True):
+    """Normals that are smooth across flat edges and split at sharp ones.
+
+    Corners (face, vertex) meeting at one position are joined when their faces share an edge
+    whose dihedral angle is below ``angle_deg`` (an edge used by exactly two faces; edges of
+    three or more faces are sharp). Each connected group of corners becomes one vertex with the
+    angle-weighted mean normal of its faces. Positions are compared exactly, so a triangle soup
+    (STL) and vertices split only for UV seams smooth as one surface.
+
+    ``keep_vertices``: output vertices keep the source vertices apart (needed when they carry
+    UVs or colours); False merges corners by position and normal group only (a triangle soup
+    then becomes an indexed mesh).
+
+    Returns ``(src, normals, faces)``: ``src`` the source vertex of each output vertex (vertices
+    are duplicated where a crease passes), unit ``normals`` (k x 3) and the re-indexed faces.
+    """
+    m = faces.shape[0]
+    fu, ang = _face_geometry(pos, faces)
+    wid, nw = weld(pos)
+    fw = wid[faces]                                    # m x 3 welded ids
+    corner = np.arange(3 * m, dtype=np.int64).reshape(m, 3)
+
+    # every directed edge (slot k -> k+1) of every face, keyed by its unordered welded ends
+    a = fw.ravel()
+    b = fw[:, [1, 2, 0]].ravel()
+    ca = corner.ravel()
+    cb = corner[:, [1, 2, 0]].ravel()
+    swap = a > b
+    lo = np.where(swap, b, a)
+    hi = np.where(swap, a, b)
+    clo = np.where(swap, cb, ca)                       # corner at the lower welded id
+    chi = np.where(swap, ca, cb)
+    key = lo * np.int64(nw) + hi
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    start = np.ones(ks.size, dtype=bool)
+    start[1:] = ks[1:] != ks[:-1]
+    gstart = np.flatnonzero(start)
+    gsize = np.diff(np.append(gstart, ks.size))
+    pair = gstart[gsize == 2]                          # manifold edges
+    e1, e2 = order[pair], order[pair + 1]
+    f1, f2 = e1 // 3, e2 // 3
+    cos_thr = np.cos(np.radians(angle_deg))
+    smooth = np.einsum("ij,ij->i", fu[f1], fu[f2]) >= cos_thr
+    e1, e2 = e1[smooth], e2[smooth]
+    rows = np.concatenate([clo[e1], chi[e1]])
+    cols = np.concatenate([clo[e2], chi[e2]])
+    graph = coo_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(3 * m, 3 * m))
+    ncomp, label = connected_components(graph, directed=False)
+
+    w = (ang[:, :, None] * fu[:, None, :]).reshape(-1, 3)
+    cn = np.stack([np.bincount(label, weights=w[:, c], minlength=ncomp) for c in range(3)],
+                  axis=1)
+    cn = _normalize_rows(cn)
+
+    # output vertex = (source vertex, corner group): keeps UV/colour seams of the source
+    if keep_vertices:
+        vkey = faces.ravel().astype(np.int64) * np.int64(ncomp) + label
+    else:
+        vkey = label.astype(np.int64)
+    uniq, first, inverse = np.unique(vkey, return_index=True, return_inverse=True)
+    src = faces.ravel()[first]
+    normals = cn[label[first]]
+    # a group whose faces cancel out (very rare) takes its first face's normal
+    zero = ~(np.abs(normals).sum(axis=1) > 0)
+    if zero.any():
+        normals[zero] = fu[first[zero] // 3]
+    return src, normals, inverse.reshape(m, 3).astype(np.int64)
+
+
+def fan_triangulate(faces: np.ndarray) -> np.ndarray:
+    """m x k polygons (k >= 3) -> triangles (0, i, i+1); anything else -> no triangles."""
+    if faces.ndim != 2 or faces.shape[1] < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    k = faces.shape[1]
+    if k == 3:
+        return faces
+    tris = [faces[:, [0, i, i + 1]] for i in range(1, k - 1)]
+    return np.stack(tris, axis=1).reshape(-1, 3)
+
+
+def srgb_to_linear(c: np.ndarray, n: int):
+    """n x 3/4 sRGB colours (uint8, or floats 0..1; floats above 1 read as 0..255) -> n x 4
+    linear float RGBA (alpha kept linear), or None when the shape does not fit ``n``."""
+    if c.ndim != 2 or c.shape[0] != n or c.shape[1] not in (3, 4):
+        return None
+    f = c.astype(np.float64)
+    if c.dtype.kind in "iu" or np.nanmax(f, initial=0) > 1.0:
+        f = f / 255.0
+    f = np.nan_to_num(f, nan=1.0)
+    rgb = np.clip(f[:, :3], 0, 1)
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    a = np.clip(f[:, 3:4], 0, 1) if c.shape[1] == 4 else np.ones((n, 1))
+    return np.hstack([lin, a])
