@@ -137,7 +137,8 @@ def _parse_glb(ctx, data: bytes):
     if length < 20:
         ctx.fail(f"GLB length {length} leaves no room for a JSON chunk")
     off, chunks = 12, []
-    while off + 8 <= length:
+    # the JSON chunk, then the BIN chunk; what follows a BIN chunk is not read
+    while off + 8 <= length and not any(t == CHUNK_BIN for t, _ in chunks[1:]):
         clen, ctype = struct.unpack_from("<II", data, off)
         if clen > length - off - 8:
             ctx.fail(f"GLB chunk {len(chunks)} claims {clen} bytes but only {length - off - 8} "

@@ -51,6 +51,11 @@ def decode_texture(data: bytes, what: str, ctx) -> np.ndarray | None:
             ctx.texture_pixels += w * h
             im.load()
             arr = _to_rgba8(im)
+    except Image.DecompressionBombError:
+        # Pillow refuses headers over 2 x Image.MAX_IMAGE_PIXELS itself, before any decoding
+        ctx.warn(f"{what}: image header claims over {2 * (Image.MAX_IMAGE_PIXELS or 0) // 10**6}"
+                 " Mpx (a decompression bomb); not decoded, rendered untextured")
+        return None
     except Exception as e:  # Pillow raises many types on corrupt data
         msg = " ".join(str(e).split())[:120]
         ctx.warn(f"{what}: cannot decode image ({type(e).__name__}: {msg}), rendered untextured")

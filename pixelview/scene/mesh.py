@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .model import DrawItem, Material
@@ -149,6 +149,19 @@ def _take(a, keep, width):
     return a.reshape(-1, width)[keep]
 
 
+def _cross(a, b):
+    """Row-wise cross product of two n x 3 arrays (faster than np.cross for this shape)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _norm(a):
+    return np.sqrt(np.einsum("ij,ij->i", a, a))
+
+
 def _zero_area(pos, faces):
     """Mask of triangles with a repeated index or (numerically) collinear corners."""
     rep = ((faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
@@ -156,24 +169,24 @@ def _zero_area(pos, faces):
     p0 = pos[faces[:, 0]]
     e1 = pos[faces[:, 1]] - p0
     e2 = pos[faces[:, 2]] - p0
-    cross = np.linalg.norm(np.cross(e1, e2), axis=1)
-    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+    cross = _norm(_cross(e1, e2))
+    scale = _norm(e1) * _norm(e2)
     return rep | ~(cross > 1e-10 * scale) | ~np.isfinite(cross)
 
 
 def _face_geometry(pos, faces):
     """Unit face normals (m x 3) and corner angles (m x 3) in radians."""
-    p = pos[faces]                                   # m x 3 x 3
-    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    ln = np.linalg.norm(fn, axis=1)
+    p0, p1, p2 = pos[faces[:, 0]], pos[faces[:, 1]], pos[faces[:, 2]]
+    e01, e12, e20 = p1 - p0, p2 - p1, p0 - p2
+    fn = _cross(e01, -e20)
+    ln = _norm(fn)
     fu = fn / np.where(ln > 0, ln, 1.0)[:, None]
+    # |a x b| is twice the triangle's area at every corner: atan2(2A, a.b) is accurate for
+    # tiny and obtuse angles alike
     ang = np.empty(faces.shape, dtype=np.float64)
-    for k in range(3):
-        a = p[:, (k + 1) % 3] - p[:, k]
-        b = p[:, (k + 2) % 3] - p[:, k]
-        # atan2(|a x b|, a.b) is accurate for tiny and obtuse angles alike
-        ang[:, k] = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1),
-                               np.einsum("ij,ij->i", a, b))
+    ang[:, 0] = np.arctan2(ln, -np.einsum("ij,ij->i", e01, e20))
+    ang[:, 1] = np.arctan2(ln, -np.einsum("ij,ij->i", e12, e01))
+    ang[:, 2] = np.arctan2(ln, -np.einsum("ij,ij->i", e20, e12))
     return fu, ang
 
 
@@ -252,7 +265,7 @@ def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertice
     e1, e2 = e1[smooth], e2[smooth]
     rows = np.concatenate([clo[e1], chi[e1]])
     cols = np.concatenate([clo[e2], chi[e2]])
-    graph = coo_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(3 * m, 3 * m))
+    graph = csr_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(3 * m, 3 * m))
     ncomp, label = connected_components(graph, directed=False)
 
     w = (ang[:, :, None] * fu[:, None, :]).reshape(-1, 3)
@@ -260,19 +273,23 @@ def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertice
                   axis=1)
     cn = _normalize_rows(cn)
 
-    # output vertex = (source vertex, corner group): keeps UV/colour seams of the source
-    if keep_vertices:
-        vkey = faces.ravel().astype(np.int64) * np.int64(ncomp) + label
+    # output vertex = (source vertex, corner group): keeps UV/colour seams of the source.
+    # Usually a group holds corners of one source vertex only, and the group id is the key.
+    src_corner = faces.ravel().astype(np.int64)
+    rep = np.empty(ncomp, dtype=np.int64)
+    rep[label] = np.arange(3 * m, dtype=np.int64)    # some corner of each group
+    if not keep_vertices or (src_corner[rep][label] == src_corner).all():
+        first, inverse = rep, label
     else:
-        vkey = label.astype(np.int64)
-    uniq, first, inverse = np.unique(vkey, return_index=True, return_inverse=True)
-    src = faces.ravel()[first]
+        vkey = src_corner * np.int64(ncomp) + label
+        _, first, inverse = np.unique(vkey, return_index=True, return_inverse=True)
+    src = src_corner[first]
     normals = cn[label[first]]
     # a group whose faces cancel out (very rare) takes its first face's normal
     zero = ~(np.abs(normals).sum(axis=1) > 0)
     if zero.any():
         normals[zero] = fu[first[zero] // 3]
-    return src, normals, inverse.reshape(m, 3).astype(np.int64)
+    return src, normals, inverse.reshape(m, 3).astype(np.int64, copy=False)
 
 
 def fan_triangulate(faces: np.ndarray) -> np.ndarray:

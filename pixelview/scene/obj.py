@@ -35,10 +35,12 @@ from .text import decode_text
 
 _MTL_NAME = "__pixelview__.mtl"
 _NOT_NUMBER_LINE = re.compile(r"(?m)^(v[tn]?) ([^\n]*[^0-9eE.+\- \n][^\n]*)$")
+_MSVC_ANY = re.compile(r"(?i)#(?:IND|INF|QNAN|SNAN|NAN)")
 _MSVC_INF = re.compile(r"(?i)(?<![\w.#])([-+]?)\d*\.?\d*#INF\w*")
 _MSVC_NAN = re.compile(r"(?i)(?<![\w.#])[-+]?\d*\.?\d*#(?:IND|QNAN|SNAN|NAN)\w*")
-_NEG_INDEX = re.compile(r"(?m)^f [^\n]*(?:^|[ /])-\d")
-_ZERO_INDEX = re.compile(r"(?m)^f (?:[^\n]*[ /])?0+(?=[ /\n]|$)")
+# a face line holding a '-' (negative, i.e. relative, index) or an index that is 0
+_NEG_INDEX = re.compile(r"(?m)^f [^-\n]*-")
+_ZERO_INDEX = re.compile(r"(?m)^f [^\n]*?(?<![0-9])0+(?![0-9.])")
 # map_Kd options and their argument counts (MTL spec)
 _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
                 "-imfchan": 1, "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
@@ -77,13 +79,24 @@ def read_obj(ctx, data: bytes) -> list:
 
 
 def _canonical(text: str) -> str:
-    text = re.sub(r"[ \t\f\v]+", " ", text)
-    # MSVC's printf spellings of NaN/Inf (1.#IND, -1.#INF, 1.#QNAN) before '#' starts comments
-    text = _MSVC_INF.sub(lambda m: f"{m.group(1)}inf", text)
-    text = _MSVC_NAN.sub("nan", text)
-    text = re.sub(r"#[^\n]*", "", text)
-    text = re.sub(r"(?m)^ | $", "", text)
-    text = re.sub(r"(?m)^mtllib\b[^\n]*\n?", "", text)
+    """Each substitution runs only when its trigger is present (large files stay fast)."""
+    if "\t" in text or "\f" in text or "\v" in text:
+        text = re.sub(r"[\t\f\v]", " ", text)
+    if "#" in text:
+        # MSVC's printf spellings of NaN/Inf (1.#IND, -1.#INF, 1.#QNAN) before '#' starts
+        # comments
+        if _MSVC_ANY.search(text):
+            text = _MSVC_INF.sub(lambda m: f"{m.group(1)}inf", text)
+            text = _MSVC_NAN.sub("nan", text)
+        text = re.sub(r"#[^\n]*", "", text)
+    if "  " in text:
+        text = re.sub(r" {2,}", " ", text)
+    if "\n " in text or text.startswith(" "):
+        text = re.sub(r"(?m)^ ", "", text)
+    if " \n" in text or text.endswith(" "):
+        text = re.sub(r" +(?=\n|$)", "", text)
+    if "mtllib" in text:
+        text = re.sub(r"(?m)^mtllib\b[^\n]*\n?", "", text)
     return _NOT_NUMBER_LINE.sub(_fix_number_line, text)
 
 
