@@ -189,7 +189,7 @@ def test_bufferless_position_is_zeros(tmp_path):
     del tree["accessors"][0]["bufferView"]
     write_glb(p, tree, binary)
     load_error(p, "zero-area")
-    tree["accessors"][0]["count"] = 10**8
+    tree["accessors"][0]["count"] = 10**7
     write_glb(p, tree, binary)
     load_error(p, "without a bufferView")
     tree["accessors"][0]["count"] = 10**9

@@ -33,7 +33,7 @@ SUPPORTED_REQUIRED = frozenset({
 #: Largest number of elements one accessor may have (2**28: 4 GiB of float32 VEC4).
 MAX_COUNT = 1 << 28
 #: Largest bufferless (all-zero) accessor, which costs memory without costing file bytes.
-MAX_ZERO_COUNT = 1 << 24
+MAX_ZERO_COUNT = 1 << 22
 
 
 class Bad(Exception):
