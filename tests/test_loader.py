@@ -3,6 +3,11 @@ ordinary generated files: geometry, transforms, materials, UVs, normals, the def
 
 from __future__ import annotations
 
+import subprocess
+import shutil
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -455,3 +460,19 @@ def test_default_scene():
     # curved and flat surfaces: the sphere is smooth, the ground and cube are flat
     flat = {i.name: _flat_fraction(i) for i in s.items}
     assert flat["sphere"] < 0.05 and flat["cube"] == 1.0 and flat["ground"] == 1.0
+
+
+def test_default_scene_path_in_wheel_layout(tmp_path):
+    """Installed as a wheel, the assets live in pixelview/assets (pyproject force-include)."""
+    repo = Path(__file__).resolve().parent.parent
+    site = tmp_path / "site"
+    shutil.copytree(repo / "pixelview", site / "pixelview",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    (site / "pixelview" / "assets").mkdir()
+    shutil.copy(repo / "assets" / "default_scene.glb", site / "pixelview" / "assets")
+    out = subprocess.run(
+        [sys.executable, "-c", "from pixelview.scene.default import default_scene_path as p; "
+         "print(p())"], cwd=tmp_path, env={"PYTHONPATH": str(site)}, capture_output=True,
+        text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert Path(out.stdout.strip()) == site / "pixelview" / "assets" / "default_scene.glb"

@@ -478,10 +478,14 @@ def test_obj_encodings(tmp_path, encoding):
     assert load_scene(p).triangle_count == 1
 
 
-def test_obj_points_only(tmp_path):
+def test_obj_points_only_and_lines(tmp_path):
     p = tmp_path / "pts.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
-    load_error(p, "nothing to render")
+    load_error(p, "nothing to render", "3 points and no faces")
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n")
+    s = load_scene(p)
+    assert s.triangle_count == 1
+    warned(s, "line (l) and point (p) elements are not drawn")
 
 
 def test_obj_vertex_colors_linear(tmp_path):

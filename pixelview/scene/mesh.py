@@ -238,39 +238,50 @@ def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertice
     fu, ang = _face_geometry(pos, faces)
     wid, nw = weld(pos)
     fw = wid[faces]                                    # m x 3 welded ids
-    corner = np.arange(3 * m, dtype=np.int64).reshape(m, 3)
+    del wid
+    cdt = np.int32 if 3 * m < 2**31 else np.int64      # corner ids (memory: 1.6M tris)
 
-    # every directed edge (slot k -> k+1) of every face, keyed by its unordered welded ends
+    # every directed edge (slot k -> k+1) of every face, keyed by its unordered welded ends;
+    # ``clo``/``chi``: the corner at the edge's lower / higher welded id
     a = fw.ravel()
     b = fw[:, [1, 2, 0]].ravel()
-    ca = corner.ravel()
-    cb = corner[:, [1, 2, 0]].ravel()
+    del fw
+    ca = np.arange(3 * m, dtype=cdt)
+    cb = ca.reshape(m, 3)[:, [1, 2, 0]].ravel()
     swap = a > b
-    lo = np.where(swap, b, a)
-    hi = np.where(swap, a, b)
-    clo = np.where(swap, cb, ca)                       # corner at the lower welded id
+    key = np.where(swap, b, a) * np.int64(nw) + np.where(swap, a, b)
+    del a, b
+    clo = np.where(swap, cb, ca)
     chi = np.where(swap, ca, cb)
-    key = lo * np.int64(nw) + hi
-    order = np.argsort(key, kind="stable")
+    del ca, cb, swap
+    order = np.argsort(key, kind="stable").astype(cdt)
     ks = key[order]
+    del key
     start = np.ones(ks.size, dtype=bool)
     start[1:] = ks[1:] != ks[:-1]
+    del ks
     gstart = np.flatnonzero(start)
-    gsize = np.diff(np.append(gstart, ks.size))
+    del start
+    gsize = np.diff(np.append(gstart, 3 * m))
     pair = gstart[gsize == 2]                          # manifold edges
+    del gstart, gsize
     e1, e2 = order[pair], order[pair + 1]
-    f1, f2 = e1 // 3, e2 // 3
+    del order, pair
     cos_thr = np.cos(np.radians(angle_deg))
-    smooth = np.einsum("ij,ij->i", fu[f1], fu[f2]) >= cos_thr
+    smooth = np.einsum("ij,ij->i", fu[e1 // 3], fu[e2 // 3]) >= cos_thr
     e1, e2 = e1[smooth], e2[smooth]
     rows = np.concatenate([clo[e1], chi[e1]])
     cols = np.concatenate([clo[e2], chi[e2]])
+    del clo, chi, e1, e2, smooth
     graph = csr_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(3 * m, 3 * m))
+    del rows, cols
     ncomp, label = connected_components(graph, directed=False)
+    del graph
 
-    w = (ang[:, :, None] * fu[:, None, :]).reshape(-1, 3)
-    cn = np.stack([np.bincount(label, weights=w[:, c], minlength=ncomp) for c in range(3)],
-                  axis=1)
+    angf = ang.ravel()
+    cn = np.stack([np.bincount(label, weights=angf * np.repeat(fu[:, c], 3), minlength=ncomp)
+                   for c in range(3)], axis=1)
+    del angf
     cn = _normalize_rows(cn)
 
     # output vertex = (source vertex, corner group): keeps UV/colour seams of the source.

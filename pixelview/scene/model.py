@@ -18,7 +18,8 @@ class Material:
     ``base_color`` is a linear RGBA factor (glTF baseColorFactor, OBJ Kd + d). ``texture`` is an
     ``H x W x 4`` uint8 array, **sRGB-encoded**, row 0 = the top row of the image file, or None.
     UVs follow the OpenGL/OBJ convention: v = 0 is the *bottom* row of the image (trimesh's
-    convention; glTF UVs are flipped by trimesh on load).
+    convention; glTF UVs, whose v = 0 is the top, are flipped by the loader: ``v = 1 - v``, after
+    any KHR_texture_transform).
     """
 
     name: str = "default"

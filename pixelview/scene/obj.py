@@ -59,6 +59,8 @@ def read_obj(ctx, data: bytes) -> list:
     for name in used:
         if name not in mtl and libs:
             ctx.warn(f"material '{name}' is not defined in the material library; default used")
+    if re.search(r"(?m)^[lp] ", text):
+        ctx.warn("OBJ line (l) and point (p) elements are not drawn")
     if _NEG_INDEX.search(text) or _ZERO_INDEX.search(text):
         text = _absolute_faces(ctx, text)
     try:
