@@ -50,14 +50,14 @@ def read_obj(ctx, data: bytes) -> list:
     text = decode_text(data).replace("\\\n", " ")
     libs = re.findall(r"(?m)^[ \t]*mtllib[ \t]+([^\n#]*)", text)
     text = _canonical(text)
-    mtl = _read_libraries(ctx, [lib.strip() for lib in libs if lib.strip()])
+    mtl, loaded = _read_libraries(ctx, [lib.strip() for lib in libs if lib.strip()])
     used = sorted({" ".join(n.split()) for n in re.findall(r"(?m)^usemtl ([^\n]+)$", text)})
     if used and not libs:
         shown = ", ".join(used[:4]) + (", ..." if len(used) > 4 else "")
         ctx.warn(f"faces use materials ({shown}) but the file names no material library; "
                  "default material used")
     for name in used:
-        if name not in mtl and libs:
+        if name not in mtl and loaded:
             ctx.warn(f"material '{name}' is not defined in the material library; default used")
     if re.search(r"(?m)^[lp] ", text):
         ctx.warn("OBJ line (l) and point (p) elements are not drawn")
@@ -211,8 +211,10 @@ def _OneFile(text):  # noqa: N802 - a factory that keeps trimesh's import lazy
 # -- MTL --------------------------------------------------------------------------------------
 
 def _read_libraries(ctx, libs: list) -> dict:
-    """{material name: {Kd, d, map_Kd}} from every mtllib (first definition of a name wins)."""
+    """({material name: {kd, d, tr, map_kd}}, number of libraries read) from every mtllib (the
+    first definition of a name wins)."""
     out: dict = {}
+    loaded = 0
     for lib in libs:
         names = [lib]
         try:
@@ -226,9 +228,10 @@ def _read_libraries(ctx, libs: list) -> dict:
             except ResolveError as e:
                 ctx.warn(f"material library {e.describe(name)}; default material used")
                 continue
+            loaded += 1
             for k, v in _parse_mtl(decode_text(raw)).items():
                 out.setdefault(k, v)
-    return out
+    return out, loaded
 
 
 def _parse_mtl(text: str) -> dict:
