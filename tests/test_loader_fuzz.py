@@ -32,7 +32,7 @@ SCALE = float(os.environ.get("PIXELVIEW_FUZZ_SCALE", "4"))
 ROOT = Path(__file__).resolve().parent.parent
 
 WORKER = textwrap.dedent("""
-    import sys, traceback
+    import re, sys, traceback
     import numpy as np
     sys.path.insert(0, sys.argv[1])
     from pixelview.errors import LoadError
@@ -61,7 +61,12 @@ WORKER = textwrap.dedent("""
             out = "OK"
         except LoadError as e:
             msg = str(e)
-            out = "LE" if "\\n" not in msg and msg.split(": ", 1)[0] else "BADMSG " + msg
+            if "\\n" in msg or not msg.split(": ", 1)[0]:
+                out = "BADMSG " + msg
+            elif re.search(r"cannot read \\(\\w+:", msg):
+                out = "LECATCH " + msg   # converted by load_scene's catch-all
+            else:
+                out = "LE"
         except BaseException as e:
             tb = traceback.format_exc().replace("\\n", " | ")[-600:]
             out = f"BAD {type(e).__name__}: {tb}"
@@ -314,6 +319,11 @@ def test_fuzz_only_load_errors(tmp_path):
             res = worker.run(idx, path, PER_CASE_S)
             kind = res.split(" ", 1)[0]
             outcomes[kind] = outcomes.get(kind, 0) + 1
+            # glTF is read by pixelview's own code: every refusal must have its own message;
+            # a catch-all conversion there means a check is missing. OBJ/PLY/STL parse errors
+            # come from trimesh and are expected to go through the catch-all.
+            if kind == "LECATCH" and path.suffix.lower() not in (".gltf", ".glb"):
+                continue
             if kind not in ("OK", "LE"):
                 failures.append(f"{path.relative_to(tmp_path)}: {res[:700]}")
                 if kind in ("HANG", "CRASH"):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gltf import MAX_COUNT, MAX_ZERO_COUNT, Bad, Doc, hkey
+from .gltf import MAX_COUNT, MAX_ZERO_COUNT, Bad, Doc, hkey, is_int
 
 # componentType -> (dtype, divisor for normalised values, signed)
 COMPONENTS = {
@@ -76,7 +76,7 @@ def read_accessor(doc: Doc, index, what: str, *, types=("SCALAR", "VEC2", "VEC3"
     if ctype not in components:
         raise Bad(f"{aw}: componentType {ctype} not allowed here")
     atype = a.get("type")
-    if atype not in WIDTH or atype not in types:
+    if not isinstance(atype, str) or atype not in WIDTH or atype not in types:
         raise Bad(f"{aw}: type {atype!r} not allowed here (expected {'/'.join(types)})")
     dtype, div = COMPONENTS[ctype]
     width = WIDTH[atype]
@@ -168,8 +168,9 @@ def decode_draco(doc: Doc, ext: dict, attributes: dict, what: str):
             acc = attributes.get(sem)
             try:
                 a = doc.item("accessors", acc, f"{what} {sem}")
-                if a.get("normalized") is True:
-                    div = COMPONENTS.get(a.get("componentType"), (None, None))[1]
+                ct = a.get("componentType")
+                if a.get("normalized") is True and is_int(ct):
+                    div = COMPONENTS.get(int(ct), (None, None))[1]
             except Bad:
                 pass
             arr = arr.astype(np.float64) / div if div else arr.astype(np.float64)

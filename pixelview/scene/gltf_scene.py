@@ -118,7 +118,7 @@ def _instances(doc: Doc) -> list:
 
 
 def _node_matrix(node: dict, what: str) -> np.ndarray:
-    if "matrix" in node:
+    if node.get("matrix") is not None:
         m = np.array(Doc.numbers(node, "matrix", 16, None, what), dtype=np.float64)
         return m.reshape(4, 4).T  # column-major
     t = Doc.numbers(node, "translation", 3, (0, 0, 0), what)

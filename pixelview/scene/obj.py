@@ -6,8 +6,10 @@ trimesh's OBJ parser is fast but brittle, so the text it sees is first made regu
 - line continuations joined, tabs and repeated blanks collapsed, indentation and comments removed;
 - vertex tokens that are not numbers (``1.#IND``, ``-1.#INF``, ``garbage``) read as NaN/Inf (the
   faces touching them are then dropped by :func:`~pixelview.scene.mesh.finalize`);
-- when a face uses negative (relative) or zero indices, or trimesh fails on an index, every face
-  line is rewritten with absolute indices, and faces with an invalid index are dropped (counted);
+- when a face uses negative (relative) or zero indices, or trimesh fails on the text, every
+  line is regularised (:func:`_careful_text`): vertex lines get a fixed number of numbers, face
+  lines absolute indices (faces with an invalid index dropped, counted), unknown statements are
+  dropped; then trimesh parses it again;
 - ``mtllib`` lines are replaced by one synthetic library that names every ``usemtl`` material,
   so trimesh splits the faces by material and reports each part's material name, but never
   reads a file. The real ``.mtl`` files and their textures are read here, through the
@@ -61,23 +63,36 @@ def read_obj(ctx, data: bytes) -> list:
             ctx.warn(f"material '{name}' is not defined in the material library; default used")
     if re.search(r"(?m)^[lp] ", text):
         ctx.warn("OBJ line (l) and point (p) elements are not drawn")
-    if _NEG_INDEX.search(text) or _ZERO_INDEX.search(text):
-        text = _absolute_faces(ctx, text)
+    careful = bool(_NEG_INDEX.search(text) or _ZERO_INDEX.search(text))
+    if careful:
+        text = _careful_text(ctx, text)
+    textures: dict = {}
+    saved = list(ctx.warnings)
     try:
-        result = _trimesh_parse(text, used)
-    except IndexError:
-        text = _absolute_faces(ctx, text)
-        result = _trimesh_parse(text, used)
+        return _items(ctx, _trimesh_parse(text, used), mtl, textures)
+    except (IndexError, ValueError, TypeError, _Malformed):
+        if careful:
+            raise
+    # trimesh failed on the fast path (inconsistent vertex lines, bad indices): regularise
+    # every line and parse again
+    ctx.warnings[:] = saved
+    text = _careful_text(ctx, text)
+    return _items(ctx, _trimesh_parse(text, used), mtl, textures)
+
+
+class _Malformed(Exception):
+    """trimesh returned arrays of a shape that cannot be right."""
+
+
+def _items(ctx, result: dict, mtl: dict, textures: dict) -> list:
     if "geometry" not in result:
-        if result.get("vertices") is not None and len(result["vertices"]):
-            ctx.warn(f"OBJ holds {len(result['vertices'])} points and no faces; skipped")
+        verts = result.get("vertices")
+        if verts is not None and len(verts):
+            ctx.warn(f"OBJ holds {len(verts)} points and no faces; skipped")
         return []
-    items, textures = [], {}
-    for name, g in result["geometry"].items():
-        item = _item(ctx, name, g, mtl, textures)
-        if item is not None:
-            items.append(item)
-    return items
+    parts = [_part(ctx, name, g, mtl, textures) for name, g in result["geometry"].items()]
+    items = [finalize(p, ctx) for p in parts]
+    return [i for i in items if i is not None]
 
 
 def _canonical(text: str) -> str:
@@ -117,24 +132,48 @@ def _fix_number_line(m) -> str:
     return f"{m.group(1)} {' '.join(out)}"
 
 
-def _absolute_faces(ctx, text: str) -> str:
-    """Every face line with absolute 1-based indices; faces with an invalid index dropped."""
+def _careful_text(ctx, text: str) -> str:
+    """The slow, line-by-line regularisation: ``v``/``vt``/``vn`` lines get exactly 3/2/3
+    numbers (6 for ``v`` when every vertex carries a colour; missing numbers become NaN, so the
+    faces touching them are dropped later); face lines get absolute 1-based indices, and faces
+    with an invalid vertex index are dropped (counted)."""
+    lines = text.split("\n")
+    vlens = [len(ln.split()) - 1 for ln in lines if ln.startswith("v ")]
+    vwidth = 6 if vlens and min(vlens) >= 6 else 3
+    width = {"v": vwidth, "vt": 2, "vn": 3}
+    pad = {"v": "nan", "vt": "0", "vn": "nan"}
     counts = {"v": 0, "vt": 0, "vn": 0}
     out, dropped = [], 0
-    for line in text.split("\n"):
-        key = line[:3].split(" ", 1)[0]
+    for line in lines:
+        key = line.split(" ", 1)[0]
         if key in counts:
             counts[key] += 1
+            toks = [t if _is_float(t) else pad[key] for t in line.split()[1:width[key] + 1]]
+            toks += [pad[key]] * (width[key] - len(toks))
+            line = key + " " + " ".join(toks)
         elif key == "f":
             fixed = _face_line(line, counts["v"], counts["vt"], counts["vn"])
             if fixed is None:
                 dropped += 1
                 continue
             line = fixed
+        elif key not in _KEPT:
+            continue  # unknown statements (trimesh would take any line starting "f" as a face)
         out.append(line)
     if dropped:
         ctx.warn(f"dropped {dropped} faces with vertex indices out of range or malformed")
     return "\n".join(out)
+
+
+_KEPT = frozenset({"usemtl", "o", "g", "s"})
+
+
+def _is_float(tok: str) -> bool:
+    try:
+        float(tok)
+        return True
+    except ValueError:
+        return False
 
 
 def _face_line(line: str, nv: int, nvt: int, nvn: int) -> str | None:
@@ -315,8 +354,10 @@ def _material(ctx, name, mtl: dict, textures: dict) -> Material:
                     double_sided=True, alpha_mode="BLEND" if alpha < 1.0 else "OPAQUE")
 
 
-def _item(ctx, name, g: dict, mtl: dict, textures: dict):
-    verts = np.asarray(g.get("vertices"), dtype=np.float64).reshape(-1, 3)
+def _part(ctx, name, g: dict, mtl: dict, textures: dict) -> MeshPart:
+    verts = np.asarray(g.get("vertices"), dtype=np.float64)
+    if verts.ndim != 2 or verts.shape[1] != 3:
+        raise _Malformed(f"vertices of shape {verts.shape}")
     faces = np.asarray(g.get("faces"), dtype=np.int64)
     faces = fan_triangulate(faces)
     visual = g.get("visual")
@@ -338,6 +379,5 @@ def _item(ctx, name, g: dict, mtl: dict, textures: dict):
         ctx.warn(f"material '{mat.name}' has a texture but its faces have no UVs; rendered "
                  "untextured")
         mat.texture = None
-    part = MeshPart(name=matname or name, positions=verts, faces=faces, transform=np.eye(4),
+    return MeshPart(name=matname or name, positions=verts, faces=faces, transform=np.eye(4),
                     material=mat, normals=normals, uvs=uvs, colors=colors)
-    return finalize(part, ctx)
