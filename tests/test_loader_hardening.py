@@ -502,7 +502,7 @@ def test_ply_header_lies(tmp_path):
     p.write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 100000\n"
                   b"property float x\nproperty float y\nproperty float z\nend_header\n"
                   + b"\0" * 120)
-    load_error(p)
+    load_error(p, "cannot read (ValueError: ")  # trimesh's error, via the catch-all
 
 
 def test_ply_colors(tmp_path):
@@ -539,7 +539,9 @@ def test_truncated_binary_stl(tmp_path):
     data = b"\0" * 80 + struct.pack("<I", 1000) + tri * 10
     p = tmp_path / "trunc.stl"
     p.write_bytes(data)
-    load_error(p)
+    load_error(p, "truncated binary STL: header says 1000 triangles (50084 bytes), file has 584")
+    p.write_bytes(b"\0" * 40)
+    load_error(p, "not an STL file")
 
 
 # -- big mesh --------------------------------------------------------------------------------

@@ -117,6 +117,14 @@ def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
 def read_stl(ctx, data: bytes) -> list:
     from trimesh.exchange.stl import load_stl
 
+    if len(data) >= 84 and data[:5].lower() != b"solid":
+        count = int.from_bytes(data[80:84], "little")
+        need = 84 + 50 * count
+        if len(data) < need:
+            ctx.fail(f"truncated binary STL: header says {count} triangles ({need} bytes), "
+                     f"file has {len(data)} bytes")
+    elif len(data) < 84 and data[:5].lower() != b"solid":
+        ctx.fail(f"not an STL file ({len(data)} bytes, shorter than a binary STL header)")
     kw = load_stl(io.BytesIO(data))
     parts = kw if isinstance(kw, list) else [kw]
     items = []
