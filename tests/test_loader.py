@@ -432,7 +432,8 @@ def test_obj_far_from_origin_precision(tmp_path):
     """Vertices 4.6e6 from the origin with millimetre detail survive the float32 cast."""
     v, f = cube()
     v = v * 0.01 + [4.6e6, -3.1e6, 2.2e6]
-    lines = [f"v {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in v] + [f"f {a+1} {b+1} {c+1}" for a, b, c in f]
+    lines = [f"v {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in v]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in f]
     p = tmp_path / "far.obj"
     p.write_text("\n".join(lines) + "\n")
     s = load_scene(p)
