@@ -6,6 +6,8 @@ explicitly to every pass; nothing in pixelview reaches a global context.
 
 from __future__ import annotations
 
+import threading
+
 import moderngl
 import numpy as np
 
@@ -20,6 +22,41 @@ class _NullContext:
         return self
 
     def __exit__(self, *exc):
+        return False
+
+
+_active = threading.local()   # the GPUs activated on this thread, innermost last
+
+
+class _Activation:
+    """Makes a standalone context current, re-entrantly. moderngl's own context manager keeps
+    one saved context per context object, so a nested ``with ctx:`` of the same context leaves
+    *no* context current on the inner exit, and restoring another EGL display's context from it
+    fails. Here an activation switches contexts only when another GPU (or none) is current, and
+    on exit makes the enclosing activation's GPU current again itself."""
+
+    def __init__(self, gpu: "GPU") -> None:
+        self.gpu = gpu
+        self.entered = False
+
+    def __enter__(self):
+        stack = getattr(_active, "stack", None)
+        if stack is None:
+            stack = _active.stack = []
+        if not stack or stack[-1] is not self.gpu:
+            self.gpu.ctx.__enter__()
+            self.entered = True
+        stack.append(self.gpu)
+        return self.gpu.ctx
+
+    def __exit__(self, *exc):
+        stack = _active.stack
+        stack.pop()
+        if self.entered:
+            if stack:
+                stack[-1].ctx.__enter__()      # the enclosing GPU's context, current again
+            else:
+                self.gpu.ctx.__exit__(*exc)    # back to what was current before
         return False
 
 
@@ -155,7 +192,7 @@ class GPU:
         Several standalone contexts can live in one process (e.g. a GL 4.5 and a forced GL 3.3
         one in the tests); GL calls go to the current one, so every entry point of the chain
         activates its GPU. A window's context is always current: nothing to do then."""
-        return self.ctx if self._own else _NullContext()
+        return _Activation(self) if self._own else _NullContext()
 
     def resources(self, owner: str) -> Resources:
         return Resources(self, owner)
