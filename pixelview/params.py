@@ -159,6 +159,10 @@ class EdgeParams(Params):
     resolution: str = P("full", "where Canny runs: 'full' = screen pixels (the paper), 'block' = "
                         "on the pixelated grid (fast path)", choices=("full", "block"),
                         cli="--edge-resolution")
+    precision: str = P("fp32", "format of the edge stages' intermediates (blur, gradients, "
+                       "magnitude, NMS): 'fp32', or 'fp16' (half the bytes; a speed knob where "
+                       "memory bandwidth limits, not exact: edges move where values round)",
+                       choices=("fp32", "fp16"), cli="--edge-precision")
 
     def _check(self) -> None:
         if self.blur_size % 2 != 1:

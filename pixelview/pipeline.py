@@ -19,7 +19,7 @@ from .params import ChainParams
 from .passes.base import Pass, Target
 from .passes.composite import CompositePass, UpscalePass
 from .passes.dither import DitherPass
-from .passes.edges import EdgeDetector
+from .passes.edges import CombinePass, EdgeDetector
 from .passes.lighting import GBufferPass, LightingPass
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
 from .passes.scene_gpu import SceneGPU
@@ -132,6 +132,7 @@ class Pipeline:
         self.pixelate = PixelatePass(gpu)
         self.outline = OutlinePass(gpu)
         self.geometry_outline = OutlinePass(gpu)
+        self.outline_union = CombinePass(gpu)   # block grid (the edge union is full-size)
         self.dither = DitherPass(gpu)
         self.composite = CompositePass(gpu)
         self.upscale = UpscalePass(gpu)
@@ -177,7 +178,6 @@ class Pipeline:
                       triangles=self.scene.triangle_count if self.scene else 0,
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
         tick = self._ticker(frame, timing)
-        self.want_subpixel = dump or self.want_subpixel
         self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
         tick("gbuffer")
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h),
@@ -192,8 +192,10 @@ class Pipeline:
         t["albedo"] = (self.gbuffer.albedo, _unorm)
         t["color"] = (self.lighting.color.texture, _unorm)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
+        # a dump keeps the offsets of this frame only: later frames do not pay for them
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   pre_pixelated=block_light, tick=tick)
+                   pre_pixelated=block_light, tick=tick,
+                   want_subpixel=dump or self.want_subpixel)
         return frame
 
     def _stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None) -> Frame:
@@ -216,11 +218,11 @@ class Pipeline:
         tick("upload")
         frame.textures["color"] = (self.image_input.color.texture, _unorm)
         self._post(frame, self.image_input.color.texture, self.image_input.gray.texture, None,
-                   params, pre_pixelated=False, tick=tick)
+                   params, pre_pixelated=False, tick=tick, want_subpixel=self.want_subpixel)
         return frame
 
     def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams,
-              pre_pixelated: bool, tick) -> None:
+              pre_pixelated: bool, tick, want_subpixel: bool = False) -> None:
         """Stages 2-10 from the display colour and its greyscale."""
         ep, pp = params.edge, params.pixelate
         P = pp.pixel_size
@@ -234,18 +236,22 @@ class Pipeline:
                 self.outline.out.ensure(block_grid(frame.size, P))
             r = self.edges.run(gray, ep, gbuffer, tick,
                                outline=self.outline.out if want_outline else None, P=P,
-                               want_subpixel=self.want_subpixel)
+                               want_subpixel=want_subpixel)
             self._edge_stages(t, r)
             pixelated = self.pixelate.render(color, r.edges, pp)
             tick("pixelate")
             if pp.outline and r.edges is not None:
-                if r.outline is None:          # GL 3.3 path: gather over the edge map
-                    outline = self.outline.render(r.edges, r.subpixel, P)
-                else:                          # compute path: scattered by the hysteresis
-                    outline = r.outline
-                    if r.geometry_edges is not None:
-                        g = self.geometry_outline.render(r.geometry_edges, None, P)
-                        outline = self.edges.union.render(outline, g)
+                # image edges: scattered by the compute hysteresis (r.outline), or one pass over
+                # the growth path's outline codes; geometry edges: the blocks holding them
+                parts = []
+                if r.outline is not None:
+                    parts.append(r.outline)
+                elif r.outline_codes is not None:
+                    parts.append(self.outline.render(r.outline_codes, P, codes=True))
+                if r.geometry_edges is not None:
+                    parts.append(self.geometry_outline.render(r.geometry_edges, P))
+                outline = parts[0] if len(parts) == 1 else \
+                    self.outline_union.render(parts[0], parts[1])
                 tick("outline")
         else:
             if pre_pixelated:
@@ -266,8 +272,8 @@ class Pipeline:
             if pp.outline and not pre_pixelated and ep.source in ("geometry", "both") \
                     and gbuffer is not None:
                 g = self.edges.geometry.render(gbuffer[0], gbuffer[1], ep)
-                gmask = self.geometry_outline.render(g, None, P)
-                outline = gmask if outline is None else self.edges.union.render(outline, gmask)
+                gmask = self.geometry_outline.render(g, P)
+                outline = gmask if outline is None else self.outline_union.render(outline, gmask)
             tick("outline")
         t["pixelated"] = (pixelated, _rgb)
         if outline is not None:
@@ -319,8 +325,8 @@ class Pipeline:
             self.scene.release()
             self.scene = None
         for p in (self.gbuffer, self.lighting, self.pixelate, self.outline,
-                  self.geometry_outline, self.dither, self.composite, self.upscale,
-                  self.image_input):
+                  self.geometry_outline, self.outline_union, self.dither, self.composite,
+                  self.upscale, self.image_input):
             p.release()
         self.edges.release()
         self.block_edges.release()

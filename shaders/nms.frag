@@ -69,6 +69,9 @@ void main() {
         L[k] = k;
     }
 #endif
+#ifdef DEPTH_MASK
+    gl_FragDepth = keep ? 0.0 : 1.0;   // the candidate mask of the growth passes
+#endif
     o_nms = vec4(keep ? WIN(0, 0) : 0.0, 0.0, 0.0, 0.0);
     o_class = vec4(keep ? (strong ? 1.0 : 0.5) : 0.0, 0.0, 0.0, 0.0);
 }

@@ -1,29 +1,42 @@
-// Stage 8, outlines: a block is an outline block if it holds the refined point (x + dx, y + dy) of
-// an edge pixel: floor((x + dx + 0.5) / P) = bx (clamped to the grid). |dx| <= 1.5, so only the
-// block's pixels, two pixels above and left of it and one below and right can land in it.
-#include "common/blocks.glsl"
-uniform sampler2D u_edges;
-#ifdef HAS_SUBPIXEL
-uniform sampler2D u_subpixel;
+// Stage 8, outlines, one fragment per block (the compute path scatters them in
+// hysteresis_output.comp instead). PIXEL_P = PixelSize, compile-time: the window loops unroll.
+// CODES (image edges, GL 3.3 path): u_src holds subpixel.frag's codes: a block is an outline block
+// if a pixel's code points to it (the block holding its refined point). |offset| <= 1.5 px, so only
+// the pixels from two left of / above the block to one right of / below it can; the window
+// [bP - 2, bP + P + 1] covers them.
+// Otherwise (geometry edges, offsets 0): u_src is an edge map; a block is an outline block if one
+// of its own pixels is an edge.
+// Pixels are read through common/window.glsl (textureGather: four per fetch on GLSL >= 400);
+// window texels outside the image repeat the border pixel, which is harmless: each is tested at
+// its clamped (real) position.
+#ifdef CODES
+#define WIN_R ((PIXEL_P + 3) / 2)
+#define WIN_START (-2)
+#else
+#define WIN_R ((PIXEL_P - 1) / 2)
+#define WIN_START 0
 #endif
+#include "common/window.glsl"
+uniform sampler2D u_src;
 uniform ivec2 u_blocks;
 out vec4 o_outline;
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
-    ivec2 o = max(block_origin(b) - 2, ivec2(0)), e = min(block_end(b) + 1, u_full_size);
+    ivec2 size = textureSize(u_src, 0);
+    ivec2 start = b * PIXEL_P + WIN_START;        // the window's top-left pixel
+    load_window(u_src, start + WIN_R);
     bool hit = false;
-    for (int y = o.y; y < e.y && !hit; ++y)
-        for (int x = o.x; x < e.x; ++x) {
-            ivec2 p = ivec2(x, y);
-            if (texelFetch(u_edges, p, 0).r > 0.5) {
-#ifdef HAS_SUBPIXEL
-                vec2 d = texelFetch(u_subpixel, p, 0).rg;
+    for (int j = -WIN_R; j <= WIN_R + 1; ++j)
+        for (int i = -WIN_R; i <= WIN_R + 1; ++i) {
+            ivec2 q = clamp(start + WIN_R + ivec2(i, j), ivec2(0), size - 1);
+            float v = WIN(i, j);
+#ifdef CODES
+            int code = int(v * 255.0 + 0.5) - 1;
+            ivec2 off = ivec2(code % 5, code / 5) - 2;
+            hit = hit || (code >= 0 && q / PIXEL_P + off == b);
 #else
-                vec2 d = vec2(0.0);
+            hit = hit || (v > 0.5 && q / PIXEL_P == b);
 #endif
-                ivec2 t = clamp(ivec2(floor((vec2(p) + d + 0.5) / float(u_P))), ivec2(0), u_blocks - 1);
-                if (t == b) { hit = true; break; }
-            }
         }
     o_outline = vec4(hit ? 1.0 : 0.0);
 }

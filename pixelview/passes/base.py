@@ -7,6 +7,8 @@ are bound by name to consecutive texture units.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import moderngl
 
 from ..gpu.context import GPU, Resources
@@ -24,8 +26,12 @@ class Target:
         self.texture: moderngl.Texture | None = None
         self.fbo: moderngl.Framebuffer | None = None
 
-    def ensure(self, size: tuple[int, int]) -> moderngl.Texture:
+    def ensure(self, size: tuple[int, int], dtype: str | None = None) -> moderngl.Texture:
+        """The texture at ``size`` (and ``dtype``, when given: the format can change)."""
         size = (int(size[0]), int(size[1]))
+        if dtype is not None and dtype != self.dtype:
+            self.free()
+            self.dtype = dtype
         if self.texture is not None and self.texture.size == size:
             return self.texture
         self.free()
@@ -50,9 +56,14 @@ class Target:
 class Fullscreen:
     """A fragment shader drawn over a whole target (one triangle, no vertex buffer)."""
 
+    #: ``observer(fullscreen, fbo, textures)`` is called before every draw when set (the
+    #: benchmark counts the bytes each pass reads and writes with it); None costs nothing
+    observer = None
+
     def __init__(self, gpu: GPU, res: Resources, fragment: str, defines: dict | None = None,
                  vertex: str = "common/fullscreen.vert") -> None:
         self.gpu = gpu
+        self.fragment = fragment
         self.program = gpu.shaders.program(vertex, fragment, defines)
         self.vao = res.vertex_array(self.program, [])
 
@@ -70,6 +81,8 @@ class Fullscreen:
 
     def draw(self, fbo: moderngl.Framebuffer, textures: dict | None = None,
              uniforms: dict | None = None, viewport=None) -> None:
+        if Fullscreen.observer is not None:
+            Fullscreen.observer(self, fbo, textures or {})
         for unit, (name, tex) in enumerate((textures or {}).items()):
             tex.use(unit)
             self.set(name, unit)
@@ -100,3 +113,21 @@ class Pass:
     def release(self) -> None:
         self.res.release()
         self._fullscreen.clear()
+
+
+@contextmanager
+def depth_test(gpu: GPU, func: str):
+    """Depth test ``func`` ('<', '>', '1' = always, ...) inside the block, off after it.
+
+    The chain uses depth buffers as masks: a fullscreen pass drawn with a depth test only
+    shades the pixels that pass, and llvmpipe rejects the others in whole blocks before running
+    the fragment shader (both sides of a branch always run there, so a mask is the only way to
+    make pixels cost nothing)."""
+    ctx = gpu.ctx
+    ctx.enable(moderngl.DEPTH_TEST)
+    ctx.depth_func = func
+    try:
+        yield
+    finally:
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST)

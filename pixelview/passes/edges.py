@@ -13,8 +13,13 @@ import moderngl
 import numpy as np
 
 from ..params import EdgeParams
-from .base import Pass, Target
+from .base import Pass, Target, depth_test
 
+
+
+def float_dtype(params: EdgeParams) -> str:
+    """moderngl dtype of the edge intermediates: 'f4' (fp32) or 'f2' (fp16, edge.precision)."""
+    return "f2" if params.precision == "fp16" else "f4"
 
 
 def gaussian_weights(size: int, sigma: float) -> np.ndarray:
@@ -39,7 +44,7 @@ class BlurPass(Pass):
         self.out = Target(self.res, 1, "f4")
 
     def render(self, gray: moderngl.Texture, params: EdgeParams) -> moderngl.Texture:
-        self.out.ensure(gray.size)
+        self.out.ensure(gray.size, float_dtype(params))
         r = params.blur_size // 2
         weights = tuple(float(x) for x in gaussian_weights(params.blur_size, params.sigma))
         fs = self.fullscreen("blur.frag", {"BLUR_R": r, "ROUND8": params.canny_8bit})
@@ -58,11 +63,11 @@ class SobelPass(Pass):
         self.magnitude = Target(self.res, 1, "f4")
         self._fbo = None
 
-    def render(self, blur: moderngl.Texture) -> None:
-        size = blur.size
-        if self.grad.size != size:
-            self.grad.ensure(size)
-            self.magnitude.ensure(size)
+    def render(self, blur: moderngl.Texture, params: EdgeParams) -> None:
+        size, dt = blur.size, float_dtype(params)
+        if self.grad.size != size or self.grad.dtype != dt:
+            self.grad.ensure(size, dt)
+            self.magnitude.ensure(size, dt)
             if self._fbo is not None:
                 self.res.release(self._fbo)
             self._fbo = self.res.framebuffer([self.grad.texture, self.magnitude.texture])
@@ -78,19 +83,30 @@ class NMSPass(Pass):
         super().__init__(gpu)
         self.nms = Target(self.res, 1, "f4")
         self.cls = Target(self.res, 1, "f1")
+        self.mask = None        # depth texture: 0 on candidate pixels, 1 elsewhere
         self._fbo = None
+        self._masked_fbo = None
 
     def render(self, grad: moderngl.Texture, magnitude: moderngl.Texture,
-               params: EdgeParams, candidates: "CandidateList | None" = None) -> None:
+               params: EdgeParams, candidates: "CandidateList | None" = None,
+               mask: bool = False) -> None:
         """With ``candidates`` (compute path) the pass also appends every candidate pixel to
-        the list that exact hysteresis runs over."""
-        size = grad.size
-        if self.nms.size != size:
-            self.nms.ensure(size)
+        the list that exact hysteresis runs over. With ``mask`` it also writes the candidate
+        mask (``self.mask``, a depth buffer: 0 on candidates, 1 elsewhere): the growth passes
+        are depth-tested against it, so only candidate pixels run them."""
+        size, dt = grad.size, float_dtype(params)
+        if self.nms.size != size or self.nms.dtype != dt:
+            self.nms.ensure(size, dt)
             self.cls.ensure(size)
-            if self._fbo is not None:
-                self.res.release(self._fbo)
+            for fbo in (self._fbo, self._masked_fbo, self.mask):
+                if fbo is not None:
+                    self.res.release(fbo)
             self._fbo = self.res.framebuffer([self.nms.texture, self.cls.texture])
+            self.mask = self._masked_fbo = None
+        if mask and self.mask is None:
+            self.mask = self.res.depth_texture(size)
+            self._masked_fbo = self.res.framebuffer([self.nms.texture, self.cls.texture],
+                                                    self.mask)
         low, high = sorted((params.low, params.high))
         # OpenCV: thresholds are squared for L2 gradients (capped at 32767 first) and floored.
         low2 = math.floor(min(low, 32767.0) ** 2)
@@ -98,9 +114,14 @@ class NMSPass(Pass):
         if candidates is not None:
             candidates.reset(size)
         fs = self.fullscreen("nms.frag", {"INTEGER": params.canny_8bit,
-                                          "LIST": candidates is not None})
-        fs.draw(self._fbo, {"u_grad": grad, "u_magnitude": magnitude},
-                {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2})
+                                          "LIST": candidates is not None, "DEPTH_MASK": mask})
+        tex = {"u_grad": grad, "u_magnitude": magnitude}
+        uni = {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2}
+        if mask:
+            with depth_test(self.gpu, "1"):     # always: every pixel writes its mask depth
+                fs.draw(self._masked_fbo, tex, uni)
+        else:
+            fs.draw(self._fbo, tex, uni)
 
 
 class CandidateList:
@@ -157,6 +178,7 @@ class HysteresisPass(Pass):
         self.candidates = CandidateList(self.res) if gpu.compute else None
         self.query = self.res.query(samples=True)
         self.last_passes = 0  # growth passes of the last exact GL 3.3 run
+        self._masked_fbos: dict = {}
 
     def uses_list(self, params: EdgeParams) -> bool:
         return self.candidates is not None and params.hysteresis_passes == 0
@@ -207,8 +229,22 @@ class HysteresisPass(Pass):
         ctx.memory_barrier()
         return edges, sub
 
-    def render_grow(self, cls: moderngl.Texture, params: EdgeParams) -> moderngl.Texture:
-        """Growth passes from the strong pixels: exact (until no change) or capped."""
+    def _masked(self, target: Target, mask) -> moderngl.Framebuffer:
+        """``target``'s texture with the candidate mask as depth buffer (not written); re-made
+        when either was re-allocated (the cache holds both, so identity comparison is safe)."""
+        old = self._masked_fbos.get(id(target))
+        if old is None or old[0] is not target.texture or old[1] is not mask:
+            if old is not None:
+                self.res.release(old[2])
+            fbo = self.res.framebuffer([target.texture], mask)
+            fbo.depth_mask = False
+            self._masked_fbos[id(target)] = (target.texture, mask, fbo)
+        return self._masked_fbos[id(target)][2]
+
+    def render_grow(self, cls: moderngl.Texture, params: EdgeParams,
+                    mask=None) -> moderngl.Texture:
+        """Growth passes from the strong pixels: exact (until no change) or capped. With
+        ``mask`` (``NMSPass.mask``) every pass runs on the candidate pixels only."""
         size = cls.size
         self.ping.ensure(size)
         self.pong.ensure(size)
@@ -216,7 +252,14 @@ class HysteresisPass(Pass):
         grow = self.fullscreen("hysteresis_grow.frag")
         self.ping.fbo.clear(0.0, 0.0, 0.0, 0.0)
         self.pong.fbo.clear(0.0, 0.0, 0.0, 0.0)
-        seed.draw(self.ping.fbo, {"u_class": cls})
+        if mask is not None:
+            with depth_test(self.gpu, ">"):     # candidates: mask 0 < the pass's depth 0.5
+                return self._grow(cls, params, seed, grow,
+                                  lambda t: self._masked(t, mask))
+        return self._grow(cls, params, seed, grow, lambda t: t.fbo)
+
+    def _grow(self, cls, params, seed, grow, fbo_of) -> moderngl.Texture:
+        seed.draw(fbo_of(self.ping), {"u_class": cls})
         src, dst = self.ping, self.pong
         max_passes = params.hysteresis_passes
         exact = max_passes == 0
@@ -227,9 +270,9 @@ class HysteresisPass(Pass):
             check = exact and (done + 1) % self.CHECK_EVERY == 0
             if check:
                 with self.query:
-                    grow.draw(dst.fbo, {"u_class": cls, "u_prev": src.texture})
+                    grow.draw(fbo_of(dst), {"u_class": cls, "u_prev": src.texture})
             else:
-                grow.draw(dst.fbo, {"u_class": cls, "u_prev": src.texture})
+                grow.draw(fbo_of(dst), {"u_class": cls, "u_prev": src.texture})
             done += 1
             src, dst = dst, src
             if check:
@@ -242,18 +285,54 @@ class HysteresisPass(Pass):
 
 
 class SubpixelPass(Pass):
-    """Eq. (8): the 3-point Lagrange fit along the gradient's dominant axis."""
+    """Eq. (8): the 3-point Lagrange fit along the gradient's dominant axis (the GL 3.3 and the
+    capped-growth paths; the compute path does it in its output pass). With ``P`` it also
+    writes the outline code of every edge pixel (``self.codes``, see subpixel.frag)."""
 
     name = "subpixel"
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
         self.out = Target(self.res, 2, "f4")
+        self.codes = Target(self.res, 1, "f1")
+        self._fbos: dict = {}
 
-    def render(self, edges, grad, magnitude, enabled: bool = True) -> moderngl.Texture:
-        self.out.ensure(edges.size)
-        self.fullscreen("subpixel.frag", {"DISABLED": not enabled}).draw(
-            self.out.fbo, {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude})
+    def _fbo(self, with_codes: bool, mask):
+        """The framebuffer of the offsets (+ codes) (+ the mask as depth), re-made when one of
+        them was re-allocated (the cache holds the objects, so identity comparison is safe)."""
+        atts = (self.out.texture,) + ((self.codes.texture,) if with_codes else ()) + (mask,)
+        old = self._fbos.get(with_codes)
+        if old is None or len(old[0]) != len(atts) or any(a is not b for a, b in zip(old[0], atts)):
+            if old is not None:
+                self.res.release(old[1])
+            fbo = self.res.framebuffer(list(atts[:-1]), mask)
+            if mask is not None:
+                fbo.depth_mask = False
+            self._fbos[with_codes] = (atts, fbo)
+        return self._fbos[with_codes][1]
+
+    def render(self, edges, grad, magnitude, enabled: bool = True, mask=None,
+               P: int | None = None) -> moderngl.Texture:
+        """``mask`` (``NMSPass.mask``): only candidate pixels (edges are candidates) are
+        evaluated; the others keep the cleared offset 0 (and code 0)."""
+        size = edges.size
+        self.out.ensure(size)
+        if P is not None:
+            self.codes.ensure(size)
+        fs = self.fullscreen("subpixel.frag", {"DISABLED": not enabled,
+                                               "OUTLINE_CODE": P is not None,
+                                               "PIXEL_P": P or 1})
+        tex = {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude}
+        uni = {"u_blocks": (-(-size[0] // P), -(-size[1] // P))} if P else {}
+        fbo = self._fbo(P is not None, mask)
+        if mask is None:
+            fs.draw(fbo, tex, uni)
+            return self.out.texture
+        self.out.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        if P is not None:
+            self.codes.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        with depth_test(self.gpu, ">"):
+            fs.draw(fbo, tex, uni)
         return self.out.texture
 
 
@@ -305,6 +384,7 @@ class EdgeResult:
     edges: moderngl.Texture | None = None
     subpixel: moderngl.Texture | None = None
     outline: moderngl.Texture | None = None   # block-grid outline mask, when scattered here
+    outline_codes: moderngl.Texture | None = None   # growth path: where refined points land
 
 
 class EdgeDetector:
@@ -325,20 +405,21 @@ class EdgeDetector:
             P: int = 1, want_subpixel: bool = False) -> EdgeResult:
         """``gray``: the 0..255 greyscale texture; ``gbuffer``: (normal_depth, ids) textures for
         geometry edges; ``outline``: a block-grid Target that the compute path fills with the
-        outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set);
-        ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
+        outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set; the
+        growth path sets ``r.outline_codes`` for ``OutlinePass`` instead); ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
         after each pass (timing)."""
         tick = tick or (lambda name: None)
         r = EdgeResult()
         if params.source in ("image", "both"):
             r.blur = self.blur.render(gray, params)
             tick("blur")
-            self.sobel.render(r.blur)
+            self.sobel.render(r.blur, params)
             r.grad, r.magnitude = self.sobel.grad.texture, self.sobel.magnitude.texture
             tick("sobel")
             use_list = self.hysteresis.uses_list(params)
             self.nms.render(r.grad, r.magnitude, params,
-                            self.hysteresis.candidates if use_list else None)
+                            self.hysteresis.candidates if use_list else None,
+                            mask=not use_list)
             r.nms = self.nms.nms.texture
             tick("nms")
             if use_list:
@@ -347,12 +428,18 @@ class EdgeDetector:
                 if outline is not None:
                     r.outline = outline.texture
             else:
-                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params)
+                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params,
+                                                            mask=self.nms.mask)
             tick("hysteresis")
+            codes = not use_list and outline is not None    # growth path: outline codes
             if r.subpixel is None and ((want_subpixel or not use_list) and params.subpixel
-                                       or want_subpixel):
+                                       or want_subpixel or codes):
                 r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude,
-                                                  enabled=params.subpixel)
+                                                  enabled=params.subpixel,
+                                                  mask=None if use_list else self.nms.mask,
+                                                  P=P if codes else None)
+                if codes:
+                    r.outline_codes = self.subpixel.codes.texture
                 tick("subpixel")
         if params.source in ("geometry", "both") and gbuffer is not None:
             r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params)

@@ -16,7 +16,7 @@ import numpy as np
 from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
-from .base import Pass, Target
+from .base import Pass, Target, depth_test
 from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
@@ -125,12 +125,9 @@ class LightingPass(Pass):
             half = (t * camera.aspect, t)
         fs.program["Lights"].binding = 0
         self.ubo.bind_to_uniform_block(0)
-        ctx = self.gpu.ctx
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = ">"           # covered pixels only: their depth is < 1 (the clear)
-        fbo.depth_mask = False
-        fs.draw(fbo, {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
-                      "u_srgb_lut": self.gpu.srgb_decode_lut()}, {
+        textures = {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
+                    "u_srgb_lut": self.gpu.srgb_decode_lut()}
+        uniforms = {
             "u_full_size": (float(full_size[0]), float(full_size[1])),
             "u_grid": (float(block), float(block // 2)) if block > 1 else (1.0, 0.0),
             "u_half_extent": half,
@@ -143,6 +140,7 @@ class LightingPass(Pass):
             "u_ambient": params.ambient,
             "u_half_lambert": params.half_lambert,
             "u_alpha_view": params.alpha == "view",
-        })
-        ctx.depth_func = "<"
-        ctx.disable(moderngl.DEPTH_TEST)
+        }
+        fbo.depth_mask = False
+        with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
+            fs.draw(fbo, textures, uniforms)

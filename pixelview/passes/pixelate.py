@@ -36,19 +36,19 @@ class PixelatePass(Pass):
 
 
 class OutlinePass(Pass):
+    """Outline blocks on the block grid, one fragment per block: from the growth path's outline
+    codes (``codes=True``: the block holding each edge pixel's refined point) or from an edge
+    map whose offsets are 0 (geometry edges: the block holding the pixel)."""
+
     name = "outline"
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f1")
 
-    def render(self, edges: moderngl.Texture, subpixel: moderngl.Texture | None,
-               P: int) -> moderngl.Texture:
-        blocks = block_grid(edges.size, P)
+    def render(self, src: moderngl.Texture, P: int, codes: bool = False) -> moderngl.Texture:
+        blocks = block_grid(src.size, P)
         self.out.ensure(blocks)
-        tex = {"u_edges": edges}
-        if subpixel is not None:
-            tex["u_subpixel"] = subpixel
-        self.fullscreen("outline.frag", {"HAS_SUBPIXEL": subpixel is not None}).draw(
-            self.out.fbo, tex, {"u_P": P, "u_full_size": edges.size, "u_blocks": blocks})
+        self.fullscreen("outline.frag", {"CODES": codes, "PIXEL_P": int(P)}).draw(
+            self.out.fbo, {"u_src": src}, {"u_blocks": blocks})
         return self.out.texture
