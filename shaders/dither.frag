@@ -7,7 +7,6 @@
 #include "common/bayer.glsl"
 uniform sampler2D u_block;      // pixelated C (sRGB), alpha = coverage
 uniform sampler2D u_lut;        // 256 x 1: (lo, hi, k, nearest) per code, levels mode
-uniform int u_dither_size;
 uniform int u_levels;
 #ifdef PALETTE
 uniform sampler2D u_palette;    // n x 2: row 0 = sRGB, row 1 = linear
@@ -76,7 +75,7 @@ void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
     vec4 src = texelFetch(u_block, b, 0);
     vec3 code = floor(clamp(src.rgb, 0.0, 1.0) * 255.0 + 0.5);
-    int m = bayer_entry(b, u_dither_size);
+    int m = bayer_entry(b);
     vec3 outc;
 #if defined(MODE_PAPER)
     // steps 5-9: f = the eq. (9) luminance (a code, integer arithmetic) dithered to the levels;

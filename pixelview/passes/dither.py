@@ -82,9 +82,10 @@ class DitherPass(Pass):
         self._ensure_lut(params.levels)
         self._ensure_palette(params.palette)
         self.out.ensure(block.size)
-        defines = {self.MODES[params.mode]: True, "PALETTE": self.palette is not None}
+        defines = {self.MODES[params.mode]: True, "PALETTE": self.palette is not None,
+                   "DITHER_SIZE": int(params.dither_size)}
         tex = {"u_block": block, "u_lut": self.lut}
-        uni = {"u_dither_size": params.dither_size, "u_X": params.X,
+        uni = {"u_X": params.X,
                "u_strength": params.strength, "u_levels": params.levels}
         if self.palette is not None:
             tex["u_palette"] = self.palette_tex
