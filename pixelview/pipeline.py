@@ -106,9 +106,12 @@ class _ImageInput(Pass):
         self.gray = Target(self.res, 1, "f4")
 
     def upload(self, rgba: np.ndarray) -> None:
-        """``rgba``: H x W x 4 float sRGB in 0..1 (alpha = coverage)."""
+        """``rgba``: H x W x 4, float sRGB in 0..1 or uint8 codes (alpha = coverage)."""
         h, w = rgba.shape[:2]
-        codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+        if rgba.dtype == np.uint8:
+            codes = np.ascontiguousarray(rgba)
+        else:
+            codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
         self.color.ensure((w, h)).write(codes.tobytes())
         self.gray_of(self.color.texture, self.gray)
 
@@ -125,6 +128,13 @@ class Pipeline:
 
     def __init__(self, gpu: GPU) -> None:
         self.gpu = gpu
+        with gpu.activate():      # the passes create GPU objects (the lights' buffer)
+            self._make_passes(gpu)
+        self.scene: SceneGPU | None = None
+        self.timing = False
+        self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
+
+    def _make_passes(self, gpu: GPU) -> None:
         self.gbuffer = GBufferPass(gpu)
         self.lighting = LightingPass(gpu)
         self.edges = EdgeDetector(gpu)
@@ -138,9 +148,6 @@ class Pipeline:
         self.upscale = UpscalePass(gpu)
         self.image_input = _ImageInput(gpu)
         self.block_gray = Target(self.image_input.res, 1, "f4")
-        self.scene: SceneGPU | None = None
-        self.timing = False
-        self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene) -> None:
@@ -161,6 +168,25 @@ class Pipeline:
         """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
         with self.gpu.activate():
             return self._stylize(image, params, timing)
+
+    def restylize(self, params: ChainParams, timing: bool | None = None) -> Frame:
+        """The post chain again on the image of the last ``stylize`` call, without uploading it
+        (new parameters for a still image; the benchmark's GPU post-chain time)."""
+        with self.gpu.activate():
+            tex = self.image_input.color.texture
+            if tex is None:
+                raise ParamError("restylize needs an image: call stylize first")
+            if params.edge.source in ("geometry", "both"):
+                raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
+                                 "depth or normals (use --edges image)")
+            w, h = tex.size
+            params = params.set("output", size=(w, h))
+            frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu)
+            tick = self._ticker(frame, timing)
+            frame.textures["color"] = (tex, _unorm)
+            self._post(frame, tex, self.image_input.gray.texture, None, params,
+                       pre_pixelated=False, tick=tick, want_subpixel=self.want_subpixel)
+            return frame
 
     def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
         """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
@@ -202,11 +228,11 @@ class Pipeline:
         img = np.asarray(image)
         if img.ndim == 2:
             img = np.repeat(img[..., None], 3, axis=2)
-        if img.dtype == np.uint8:
-            img = img.astype(np.float32) / 255.0
-        img = np.nan_to_num(np.clip(img.astype(np.float32), 0.0, 1.0), nan=0.0)
+        if img.dtype != np.uint8:      # 8-bit codes go up as they are
+            img = np.nan_to_num(np.clip(img.astype(np.float32), 0.0, 1.0), nan=0.0)
         if img.shape[2] == 3:
-            img = np.concatenate([img, np.ones(img.shape[:2] + (1,), np.float32)], axis=2)
+            one = 255 if img.dtype == np.uint8 else 1.0
+            img = np.concatenate([img, np.full(img.shape[:2] + (1,), one, img.dtype)], axis=2)
         if params.edge.source in ("geometry", "both"):
             raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
                              "depth or normals (use --edges image)")

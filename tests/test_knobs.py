@@ -95,3 +95,17 @@ def test_background_pixels_are_not_shaded_but_have_the_background(pipeline):
     assert np.all(C[~cov][:, 3] == 0) and np.all(C[cov][:, 3] == 1)
     np.testing.assert_allclose(f.read("gray")[~cov], codes.sum() / 3, rtol=1e-6)
     assert np.all(f.read("lit")[~cov] == 0)
+
+
+def test_restylize_reruns_the_post_chain_on_the_last_image(pipeline):
+    rng = np.random.default_rng(7)
+    img = (rng.random((40, 56, 3)) * 255).astype(np.uint8)
+    p = ChainParams().set("pixelate", pixel_size=3)
+    a = pipeline.stylize(img, p)
+    fa = a.read("final").copy()
+    b = pipeline.restylize(p)
+    assert np.array_equal(b.read("final"), fa)
+    c = pipeline.restylize(p.set("dither", levels=2))
+    assert c.read("final").shape == fa.shape
+    f8 = pipeline.stylize(img.astype(np.float32) / 255.0, p)     # floats and codes agree
+    assert np.array_equal(f8.read("final"), fa)

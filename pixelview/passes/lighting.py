@@ -75,6 +75,7 @@ class LightingPass(Pass):
         self._fbo = None
         self._fbo_key = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
+        self._ubo_data = None
 
     def _targets(self, size, write_lit: bool, depth):
         self.color.ensure(size)
@@ -107,7 +108,11 @@ class LightingPass(Pass):
         data[0:2 * n:2, :3] = vpos
         data[0:2 * n:2, 3] = lights.I
         data[1:2 * n:2, 0] = lights.Ip
-        self.ubo.write(data.tobytes())
+        raw = data.tobytes()
+        if raw != self._ubo_data:
+            self.ubo.orphan()         # fresh storage: a write into storage in use would wait
+            self.ubo.write(raw)
+            self._ubo_data = raw
 
     def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
                full_size: tuple[int, int], block: int, background: tuple,
