@@ -1,0 +1,105 @@
+"""``pixelview bench``: speed against error, the paper's tables side by side, and OpenCV.
+
+    pixelview bench                 the full benchmark: docs/benchmarks.md, docs/bench/*.png,
+                                    docs/bench/bench.json (several minutes)
+    pixelview bench --quick         the same code path on small cases (under a minute)
+    pixelview bench --out DIR       write DIR/benchmarks.md and DIR/bench/
+
+Headless (EGL). The modules: ``timing`` (the measurement rules), ``machine`` (machine and driver
+strings, memory bandwidth), ``scenes`` and ``cases`` (what is measured, the paper's tables),
+``runner`` (the sections), ``accuracy`` (errors against the float64 reference),
+``opencv_chain`` (the CPU chain), ``traffic`` (bytes per frame), ``report``, ``analysis`` and
+``plots`` (the outputs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .runner import SECTIONS
+
+    p = argparse.ArgumentParser(prog="pixelview bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--quick", action="store_true",
+                   help="small cases and few frames: the same code path in under a minute")
+    p.add_argument("--out", default="docs", metavar="DIR",
+                   help="folder of benchmarks.md; plots and bench.json go to DIR/bench "
+                        "(default: docs)")
+    p.add_argument("--only", nargs="+", choices=SECTIONS, metavar="SECTION",
+                   help=f"run only these sections ({', '.join(SECTIONS)})")
+    p.add_argument("--frames", type=int, help="timed frames per row (default 15, quick 3)")
+    p.add_argument("--warmup", type=int, help="warm-up frames per row (default 3, quick 1)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    return p
+
+
+def run(argv=None) -> dict:
+    """Run the benchmark; returns the results dict (also written to ``<out>/bench/bench.json``)."""
+    from ..gpu.context import GPU
+    from . import analysis, plots, report
+    from .cases import Cases
+    from .machine import machine_info
+    from .runner import Bench, run_all
+    from .timing import loadavg
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    cases = Cases.make(args.quick)
+    if args.frames:
+        cases.frames = max(1, args.frames)
+    if args.warmup is not None:
+        cases.warmup = max(0, args.warmup)
+    out = Path(args.out)
+    bench_dir = out / "bench"
+    bench_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    gpu = GPU.headless()
+    try:
+        b = Bench(gpu=gpu, cases=cases, log=None if args.quiet else sys.stderr)
+        res: dict = {"command": "pixelview bench " + " ".join(shlex.quote(a) for a in argv),
+                     "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+                     "load_start": loadavg(), "machine": machine_info(gpu),
+                     "cases": {k: v for k, v in vars(cases).items() if k != "extra"}}
+        res["default_triangles"] = b.default_scene().triangle_count
+        with gpu.activate():
+            res.update(run_all(b, args.only))
+        res["load_end"] = loadavg()
+        res["run_seconds"] = time.perf_counter() - t0
+    finally:
+        gpu.release()
+    names = [] if args.no_plots or not plots.available() else plots.write_all(res, bench_dir)
+    res["plots"] = names
+    with open(bench_dir / "bench.json", "w", encoding="utf-8") as f:
+        json.dump(res, f, indent=1, default=_json_default)
+    md = report.write(res, names, analysis.analysis(res))
+    (out / "benchmarks.md").write_text(md, encoding="utf-8")
+    if not args.quiet:
+        print(f"wrote {out / 'benchmarks.md'}, {bench_dir / 'bench.json'} and {len(names)} plots "
+              f"in {res['run_seconds']:.0f} s", file=sys.stderr)
+    return res
+
+
+def _json_default(o):
+    import numpy as np
+
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, (np.floating,)):
+        return float(o)
+    if isinstance(o, (np.bool_,)):
+        return bool(o)
+    if isinstance(o, (tuple, set)):
+        return list(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def main(argv=None) -> int:
+    run(argv)
+    return 0

@@ -1,0 +1,106 @@
+"""Error against the float64 reference (``pixelview.reference``).
+
+The reference has no rasteriser: the truth of a frame is computed from the G-buffer of the
+full-resolution paper path as the GPU rasterised it (albedo codes, normals, depth), through the
+float64 lighting (stage 1), the display image (stage 2) and the float64 post chain (stages 3-10)
+with the exact settings (exact hysteresis, edges and lighting at full resolution, fp32). A speed
+knob is then judged by how far the GPU's final image, edges, outline blocks and sub-pixel offsets
+are from that truth."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..params import ChainParams
+from ..reference import lighting as rlight
+from ..reference.chain import post_chain
+from ..reference.color import display_image, srgb_decode
+
+
+def exact_params(params: ChainParams) -> ChainParams:
+    """``params`` with every approximation knob at its exact setting: the reference's
+    parameters for a speed knob's frame."""
+    return (params.set("edge", hysteresis_passes=0, resolution="full", precision="fp32")
+            .set("lighting", resolution="full"))
+
+
+def reference_lit(frame, params: ChainParams) -> np.ndarray:
+    """Stage 1 in float64 from the frame's own G-buffer (as tests/test_gpu_parity.py)."""
+    cam = frame.camera
+    depth = frame.read("depth").astype(np.float64)
+    normal = frame.read("normal").astype(np.float64)
+    albedo = srgb_decode(frame.read("albedo")[..., :3].astype(np.float64))
+    w, h = frame.size
+    kw = {"ortho_half_height": cam.half_height} if cam.ortho else {}
+    pos = rlight.reconstruct_positions(depth, cam.fovy, w / h, **kw)
+    lights = frame.light_set
+    return rlight.shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions),
+                        lights.I, lights.Ip, params.lighting, cam.ortho, cam.scene_radius)
+
+
+def reference_frame(frame, params: ChainParams) -> dict:
+    """The float64 truth of ``frame`` (a full-resolution paper-path frame rendered with
+    ``dump=True``): the reference post chain's stages plus ``C`` and ``final8`` (H x W x 3 uint8
+    codes)."""
+    p = exact_params(params)
+    cov = frame.read("depth") > 0
+    lit = reference_lit(frame, p)
+    C = display_image(lit, cov, p.output.background)
+    out = post_chain(C, p, coverage=cov)
+    out["C"] = C
+    out["final8"] = np.floor(np.clip(out["final"][..., :3], 0, 1) * 255.0 + 0.5).astype(np.uint8)
+    return out
+
+
+def final8(frame) -> np.ndarray:
+    return np.rint(frame.read("final")[..., :3] * 255.0).astype(np.uint8)
+
+
+def image_errors(got8: np.ndarray, ref8: np.ndarray) -> dict:
+    """PSNR (dB, RGB, peak 255), max abs error and share of differing pixels of two 8-bit
+    images."""
+    d = got8.astype(np.float64) - ref8.astype(np.float64)
+    mse = float(np.mean(d * d))
+    psnr = float("inf") if mse == 0 else 10.0 * math.log10(255.0 ** 2 / mse)
+    return {"psnr_db": round(psnr, 3) if math.isfinite(psnr) else None,
+            "identical": mse == 0,
+            "max_abs": int(np.max(np.abs(d))) if d.size else 0,
+            "pixels_differing": round(float(np.mean(np.any(d != 0, axis=-1))), 6)}
+
+
+def frame_errors(frame, ref: dict) -> dict:
+    """Errors of a GPU ``frame`` (rendered with ``dump=True``) against the truth ``ref``:
+    the final image, the outline blocks, the full-resolution edge map (when the frame has one)
+    and the sub-pixel offsets on the pixels that are edges in both."""
+    out = image_errors(final8(frame), ref["final8"])
+    ref_outline = np.asarray(ref["outline"], bool)
+    if "outline" in frame.stages:
+        got = frame.read("outline") > 0.5
+        out["outline_mismatch"] = round(
+            float(np.count_nonzero(got != ref_outline)) / max(1, int(ref_outline.sum())), 6)
+    else:
+        out["outline_mismatch"] = None
+    H, W = ref["edges"].shape
+    out["edge_mismatch"] = None
+    out["subpixel_bias_px"] = None
+    out["subpixel_mae_px"] = None
+    if "edges" in frame.stages:
+        ge = frame.read("edges") > 0.5
+        if ge.shape == (H, W):
+            re_ = np.asarray(ref["edges"], bool)
+            out["edge_mismatch"] = round(
+                float(np.count_nonzero(ge != re_)) / max(1, int(re_.sum())), 6)
+            both = ge & re_
+            if both.any():
+                rs = np.asarray(ref["subpixel"], np.float64)
+                gs = (frame.read("subpixel").astype(np.float64) if "subpixel" in frame.stages
+                      else np.zeros_like(rs))
+                # the offset along the dominant axis (one of dx, dy is 0)
+                d = (gs[..., 0] + gs[..., 1] - rs[..., 0] - rs[..., 1])[both]
+                out["subpixel_bias_px"] = round(float(np.mean(d)), 6)
+                out["subpixel_mae_px"] = round(float(np.mean(np.abs(d))), 6)
+    out["edge_pixels_ref"] = int(np.count_nonzero(ref["edges"]))
+    out["outline_blocks_ref"] = int(ref_outline.sum())
+    return out
