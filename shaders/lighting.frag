@@ -16,12 +16,10 @@ uniform vec2 u_half_extent;     // tan(fov/2) * (aspect, 1) (perspective) or hal
 uniform bool u_ortho;
 uniform vec3 u_background;      // sRGB
 uniform float u_r2_min;         // (1e-3 * scene radius)^2: r = 0 stays finite
-uniform float u_sqrt_N;
-uniform float u_Ks_M;           // Ks * M
 uniform float u_beta;
 uniform float u_ambient;
-uniform bool u_half_lambert;
-uniform bool u_alpha_view;      // cos(alpha) = v.H (the paper's text) instead of n.H
+// HALF_LAMBERT (lighting.half_lambert) and ALPHA_VIEW (cos(alpha) = v.H, the paper's text, instead
+// of n.H) are compile-time: llvmpipe evaluates both sides of a select in every light.
 
 layout(std140) uniform Lights {
     vec4 u_light[256];          // [2i] = (view-space position, I_i), [2i+1].x = Ip_i
@@ -37,6 +35,23 @@ layout(location = 2) out vec4 o_lit;     // linear radiance, alpha = coverage
 // beta-fold near a.H = 1; there 1 - cos = d = |a - H|^2 / 2 is computed without cancellation and
 // ln(1 - d) by its series, so the power keeps ~1e-6 relative accuracy even at beta = 1024.
 // pow(x, y) is undefined for x = 0, y <= 0 (GLSL 8.2): 0^0 = 1 and 0^(beta > 0) = 0 here.
+#ifdef SPEC_POW_INT
+// An integer beta (1..64, compile-time) by squaring: no log, no exp, at most 12 multiplies per
+// light. cos = 1 - |a - H|^2 / 2 (no cancellation in the difference) carries only the rounding
+// of 1 - d (relative 6e-8), which the power multiplies by beta. Measured against the float64
+// reference (8 lights, Ks 10, Ip 100): 3.7e-6 at beta 32, 5.6e-6 at 64, where the exp/log path
+// below gives 7.3e-6 and 1.5e-5 (tests/test_knobs.py).
+float spec_power(vec3 a, vec3 H) {
+    vec3 dv = a - H;
+    float c = max(1.0 - 0.5 * dot(dv, dv), 0.0);
+    float r = 1.0;
+    for (int i = 0; i < 7; ++i) {          // the bits of beta; folded at compile time
+        if (((SPEC_POW_INT >> i) & 1) != 0) r *= c;
+        c *= c;
+    }
+    return r;
+}
+#else
 float spec_power(vec3 a, vec3 H) {
     vec3 dv = a - H;
     float d = 0.5 * dot(dv, dv);
@@ -46,25 +61,34 @@ float spec_power(vec3 a, vec3 H) {
     float s = exp(u_beta * ln_c);
     return u_beta == 0.0 ? 1.0 : (c > 0.0 ? s : 0.0);
 }
+#endif
 
 vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
     vec3 L = u_ambient * kd;
     for (int i = 0; i < LIGHT_COUNT; ++i) {   // compile-time count: llvmpipe unrolls it
         vec4 a = u_light[2 * i];
-        float Ip = u_light[2 * i + 1].x;
+        float Ip = u_light[2 * i + 1].x;       // M Ks Ip_i
         vec3 l = a.xyz - p;
         float rr = dot(l, l);
         float r = sqrt(rr);
         // normalize(0) is undefined (8.5); within the clamp radius the light is at the surface
         vec3 lh = rr > u_r2_min ? l / r : n;
         float ndl = dot(n, lh);
-        float c = u_half_lambert ? (0.5 * ndl + 0.5) * (0.5 * ndl + 0.5) : max(ndl, 0.0);
-        L += u_sqrt_N * kd * (a.w / max(rr, u_r2_min)) * c;            // eq. (1)
+#ifdef HALF_LAMBERT
+        float c = (0.5 * ndl + 0.5) * (0.5 * ndl + 0.5);
+#else
+        float c = max(ndl, 0.0);
+#endif
+        L += kd * ((a.w / max(rr, u_r2_min)) * c);         // eq. (1); a.w = sqrt(N) I_i
         if (ndl > 0.0) {
             vec3 hv = lh + v;
             float hl = length(hv);
             vec3 H = hl > 1e-4 ? hv / hl : n;   // eq. (3); l + v = 0: a shorter sum is rounding noise
-            L += vec3(u_Ks_M * Ip * spec_power(u_alpha_view ? v : n, H));  // eq. (2)
+#ifdef ALPHA_VIEW
+            L += vec3(Ip * spec_power(v, H));                  // eq. (2)
+#else
+            L += vec3(Ip * spec_power(n, H));                  // eq. (2)
+#endif
         }
     }
     return L;

@@ -5,6 +5,7 @@ re-entrant context activation, and dumps that do not make later frames pay for t
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pixelview.gpu.context import GPU
 from pixelview.params import ChainParams
@@ -109,3 +110,17 @@ def test_restylize_reruns_the_post_chain_on_the_last_image(pipeline):
     assert c.read("final").shape == fa.shape
     f8 = pipeline.stylize(img.astype(np.float32) / 255.0, p)     # floats and codes agree
     assert np.array_equal(f8.read("final"), fa)
+
+
+@pytest.mark.parametrize("beta,Ks,Ip", [(b, 10.0, 4.0) for b in (1.0, 7.0, 16.0, 31.0, 32.0, 48.0, 63.0, 64.0, 65.0)]
+                         + [(32.0, 10.0, 100.0), (64.0, 10.0, 100.0), (64.0, 0.4, 1.0)])
+def test_integer_beta_by_squaring_is_within_the_lighting_tolerance(pipeline, beta, Ks, Ip):
+    """Integer beta (1..64) takes the squaring path of lighting.frag, others exp/log."""
+    from test_gpu_parity import reference_lit
+    from tolerances import check
+
+    p = (ChainParams().set("output", size=SIZE)
+         .set("lighting", beta=beta, Ks=Ks, Ip=Ip, lights=8, normalize=False))
+    f = _render(pipeline, p, dump=True)
+    ok, msg = check("lighting", f.read("lit"), reference_lit(f, p))
+    assert ok, msg

@@ -101,13 +101,15 @@ class LightingPass(Pass):
         if write_lit:
             self.lit.fbo.clear(0.0, 0.0, 0.0, 0.0)
 
-    def upload_lights(self, lights: Lights, camera: Camera) -> None:
+    def upload_lights(self, lights: Lights, camera: Camera, params: LightingParams) -> None:
+        """Per light: the view-space position, sqrt(N) I_i (eq. 1's factors) and M Ks Ip_i
+        (eq. 2's), multiplied here in float64 rather than per pixel and light on the GPU."""
         n = len(lights)
         data = np.zeros((MAX_LIGHTS * 2, 4), np.float32)
         vpos = camera.to_view(lights.positions)
         data[0:2 * n:2, :3] = vpos
-        data[0:2 * n:2, 3] = lights.I
-        data[1:2 * n:2, 0] = lights.Ip
+        data[0:2 * n:2, 3] = math.sqrt(params.N) * np.asarray(lights.I, np.float64)
+        data[1:2 * n:2, 0] = params.M * params.Ks * np.asarray(lights.Ip, np.float64)
         raw = data.tobytes()
         if raw != self._ubo_data:
             self.ubo.orphan()         # fresh storage: a write into storage in use would wait
@@ -120,9 +122,14 @@ class LightingPass(Pass):
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
-        self.upload_lights(lights, camera)
+        self.upload_lights(lights, camera, params)
+        beta = float(params.beta)
+        int_beta = int(beta) if beta == int(beta) and 1 <= beta <= 64 else False
         fs = self.fullscreen("lighting.frag", {"WRITE_LIT": write_lit, "DEPTH_FAR": True,
-                                               "LIGHT_COUNT": len(lights)})
+                                               "LIGHT_COUNT": len(lights),
+                                               "SPEC_POW_INT": int_beta,
+                                               "HALF_LAMBERT": params.half_lambert,
+                                               "ALPHA_VIEW": params.alpha == "view"})
         if camera.ortho:
             half = (camera.half_width, camera.half_height)
         else:
@@ -139,12 +146,8 @@ class LightingPass(Pass):
             "u_ortho": camera.ortho,
             "u_background": tuple(background),
             "u_r2_min": (1e-3 * camera.scene_radius) ** 2,
-            "u_sqrt_N": math.sqrt(params.N),
-            "u_Ks_M": params.Ks * params.M,
             "u_beta": float(params.beta),
             "u_ambient": params.ambient,
-            "u_half_lambert": params.half_lambert,
-            "u_alpha_view": params.alpha == "view",
         }
         fbo.depth_mask = False
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
