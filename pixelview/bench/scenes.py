@@ -70,7 +70,8 @@ def sphere_scene(triangles: int) -> Scene:
     n = v / np.linalg.norm(v, axis=1, keepdims=True)
     item = DrawItem(name=f"sphere{len(f)}", positions=v.astype(np.float32),
                     normals=n.astype(np.float32), indices=f.astype(np.uint32),
-                    transform=np.eye(4), material=Material(base_color=(0.8, 0.35, 0.2, 1.0)),
+                    transform=np.eye(4),
+                    material=Material(base_color=(0.8, 0.35, 0.2, 1.0), double_sided=False),
                     object_id=1)
     return Scene(items=[item], source=f"generated sphere, {len(f)} triangles")
 
