@@ -64,7 +64,7 @@ def load_image(path) -> np.ndarray:
 
 
 def final_image(frame: Frame) -> np.ndarray:
-    return np.rint(frame.read("final") * 255.0).astype(np.uint8)
+    return frame.final_rgba8()
 
 
 def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool = False,

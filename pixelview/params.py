@@ -195,7 +195,7 @@ class DitherParams(Params):
                   cli="--dither")
     dither_size: int = P(1, "DitherSize: dither cell edge in blocks", lo=1, hi=64,
                          cli="--dither-size")
-    levels: int = P(4, "quantisation levels per channel (evenly spaced in sRGB codes)", lo=2,
+    levels: int = P(6, "quantisation levels per channel (evenly spaced in sRGB codes)", lo=2,
                     hi=256, cli="--levels")
     palette: str = P("", "palette name or .hex/.gpl file; overrides levels ('' = none)",
                      cli="--palette")

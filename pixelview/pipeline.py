@@ -16,7 +16,7 @@ import numpy as np
 from .errors import ParamError
 from .gpu.context import GPU, read_texture
 from .params import ChainParams
-from .passes.base import Pass, Target
+from .passes.base import Pass, Target, sweep_targets
 from .passes.composite import CompositePass, UpscalePass
 from .passes.dither import DitherPass
 from .passes.edges import EdgeDetector
@@ -29,6 +29,13 @@ from .scene.model import Scene
 
 STAGE_NAMES = ("lit", "depth", "normal", "gray", "blur", "gx", "gy", "magnitude", "nms", "edges",
                "subpixel", "pixelated", "dithered", "final")
+
+# stages that share a texture with another: which channel is theirs (a stage view shows it grey)
+STAGE_CHANNEL = {"depth": 3, "gx": 0, "gy": 1}
+# the natural value range of each stage, mapped to black..white by a stage view
+STAGE_RANGE = {"gray": (0.0, 255.0), "blur": (0.0, 255.0), "gx": (-400.0, 400.0),
+               "gy": (-400.0, 400.0), "magnitude": (0.0, 400.0), "nms": (0.0, 400.0),
+               "normal": (-1.0, 1.0), "subpixel": (-1.5, 1.5)}
 
 
 @dataclass
@@ -48,6 +55,20 @@ class Frame:
     @property
     def final(self) -> moderngl.Texture:
         return self.textures["final"][0]
+
+    def stage_range(self, name: str) -> tuple[float, float]:
+        """The values of stage ``name`` that a stage view maps to black and white."""
+        if name == "depth" and self.camera is not None:
+            return (self.camera.far, self.camera.near)     # near is bright
+        return STAGE_RANGE.get(name, (0.0, 1.0))
+
+    def stage_channel(self, name: str) -> int:
+        """The channel of ``stage_texture(name)`` that holds the stage (-1: all of them)."""
+        return STAGE_CHANNEL.get(name, -1)
+
+    def final_rgba8(self) -> np.ndarray:
+        """The final image as H x W x 4 uint8 (sRGB, row 0 = top): what a PNG holds."""
+        return np.rint(self.read("final") * 255.0).astype(np.uint8)
 
     @property
     def stages(self) -> tuple[str, ...]:
@@ -154,12 +175,28 @@ class Pipeline:
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:
         with self.gpu.activate():
-            return self._render(params, dump, timing)
+            self.gpu.frame_index += 1
+            frame = self._render(params, dump, timing)
+            self._sweep()
+            return frame
 
     def stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None = None) -> Frame:
         """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
         with self.gpu.activate():
-            return self._stylize(image, params, timing)
+            self.gpu.frame_index += 1
+            frame = self._stylize(image, params, timing)
+            self._sweep()
+            return frame
+
+    def _passes(self):
+        return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
+                self.dither, self.composite, self.upscale, self.image_input,
+                *self.edges.passes, *self.block_edges.passes)
+
+    def _sweep(self) -> None:
+        """Free what this frame did not use (a stage view switched off, a smaller PixelSize,
+        the other hysteresis path...): GPU memory follows the current parameters."""
+        sweep_targets([p.res for p in self._passes()], self.gpu.frame_index)
 
     def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
         """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
@@ -167,17 +204,16 @@ class Pipeline:
         w, h = params.output.size
         P = params.pixelate.pixel_size
         if self.scene is not None:
-            center, radius = self.scene.center, self.scene.radius
+            center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background
-            center, radius = np.zeros(3), 1.0
-        camera = fit_camera(params.camera, center, radius, (w, h))
+            center, radius, bounds = np.zeros(3), 1.0, None
+        camera = fit_camera(params.camera, center, radius, (w, h), bounds)
         lights = place_lights(params.lighting, center, radius)
         block_light = params.lighting.resolution == "block"
         frame = Frame(size=(w, h), pixel_size=P,
                       triangles=self.scene.triangle_count if self.scene else 0,
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
         tick = self._ticker(frame, timing)
-        self.want_subpixel = dump or self.want_subpixel
         self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
         tick("gbuffer")
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h),
@@ -193,7 +229,7 @@ class Pipeline:
         t["color"] = (self.lighting.color.texture, _unorm)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   pre_pixelated=block_light, tick=tick)
+                   pre_pixelated=block_light, tick=tick, want_subpixel=dump or self.want_subpixel)
         return frame
 
     def _stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None) -> Frame:
@@ -220,7 +256,7 @@ class Pipeline:
         return frame
 
     def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams,
-              pre_pixelated: bool, tick) -> None:
+              pre_pixelated: bool, tick, want_subpixel: bool | None = None) -> None:
         """Stages 2-10 from the display colour and its greyscale."""
         ep, pp = params.edge, params.pixelate
         P = pp.pixel_size
@@ -234,7 +270,8 @@ class Pipeline:
                 self.outline.out.ensure(block_grid(frame.size, P))
             r = self.edges.run(gray, ep, gbuffer, tick,
                                outline=self.outline.out if want_outline else None, P=P,
-                               want_subpixel=self.want_subpixel)
+                               want_subpixel=(self.want_subpixel if want_subpixel is None
+                                              else want_subpixel))
             self._edge_stages(t, r)
             pixelated = self.pixelate.render(color, r.edges, pp)
             tick("pixelate")
@@ -318,9 +355,5 @@ class Pipeline:
         if self.scene is not None:
             self.scene.release()
             self.scene = None
-        for p in (self.gbuffer, self.lighting, self.pixelate, self.outline,
-                  self.geometry_outline, self.dither, self.composite, self.upscale,
-                  self.image_input):
+        for p in self._passes():
             p.release()
-        self.edges.release()
-        self.block_edges.release()

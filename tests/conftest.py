@@ -60,16 +60,23 @@ class HeadlessViewer:
     def __init__(self, size=(800, 500), **options) -> None:
         from pixelview.gpu.context import GPU
         from pixelview.viewer.core import ViewerCore, ViewerOptions
-        from pixelview.viewer.demo_chain import DemoChain, load_demo_scene
+        from pixelview.pipeline import Pipeline
+        from pixelview.scene.load import load_scene
 
         self.gpu = GPU.headless()
+        self._current = self.gpu.activate()   # a window's context is always current: so is this
+        self._current.__enter__()
         self.size = tuple(size)
         self.target_res = self.gpu.resources("test window")
         self.target_tex = self.target_res.texture(self.size, 4)
         self.target = self.target_res.framebuffer([self.target_tex])
-        self.chain = DemoChain(self.gpu)
-        self.core = ViewerCore(self.gpu, self.chain, load_demo_scene,
+        self.chain = Pipeline(self.gpu)
+        options.setdefault("open_default", False)
+        self.core = ViewerCore(self.gpu, self.chain, load_scene,
                                ViewerOptions(window_size=self.size, **options))
+        if options["open_default"]:      # the bundled scene, loaded before the test starts
+            self.core.loader.wait()
+            self.frame()
 
     def frame(self, n: int = 1) -> None:
         for _ in range(n):
@@ -94,6 +101,7 @@ class HeadlessViewer:
         self.core.release()
         self.chain.release()
         self.target_res.release()
+        self._current.__exit__(None, None, None)
         self.gpu.release()
 
 

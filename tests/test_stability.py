@@ -254,7 +254,12 @@ def test_near_coplanar_surfaces_do_not_fight(pipeline):
     for yaw in (30.0, 30.001):
         p = ChainParams().set("output", size=(200, 120)).set("camera", yaw=yaw, pitch=50.0)
         ids.append(pipeline.render(p, dump=True).read("ids"))
+    from scipy import ndimage
+
     for a in ids:
         covered = a > 0
         assert covered.mean() > 0.15
-        assert np.all(a[covered] == 2.0), "the lower slab shows through: z-fighting"
+        # away from the silhouette (where the lower slab's side face truly shows a sliver)
+        inside = ndimage.binary_erosion(covered, iterations=2)
+        assert inside.sum() > 0.9 * covered.sum() - 2 * (covered.shape[0] + covered.shape[1]) * 2
+        assert np.all(a[inside] == 2.0), "the lower slab shows through: z-fighting"

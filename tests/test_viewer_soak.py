@@ -50,6 +50,7 @@ def test_soak_memory_stays_flat(headless_viewer, tmp_path, cube_obj):
         models.append(p)
     load_at = {60 + i * ((FRAMES - 100) // LOADS): p for i, p in enumerate(models)}
     rng = np.random.default_rng(7)
+    base = v.core.params
     samples, loaded, errors = [], [], []
     t0 = time.perf_counter()
     for n in range(1, FRAMES + 1):
@@ -69,11 +70,17 @@ def test_soak_memory_stays_flat(headless_viewer, tmp_path, cube_obj):
         if (v.core.model, v.core.error) != before:
             (loaded if v.core.model != before[0] else errors).append(n)
         if n % 100 == 0 and n >= WARMUP:
+            # GPU memory follows the parameters (the chain frees what a frame does not use), so
+            # every sample is taken on one frame of the same base parameters and stage
             assert v.core.fb_size == BASE
+            current, stage = v.core.params, v.core.stage
+            v.core.params, v.core.stage = base, "final"
+            v.frame()
             samples.append((n, v.gpu.tracker.bytes, v.gpu.tracker.count, rss_bytes()))
+            v.core.params, v.core.stage = current, stage
     seconds = time.perf_counter() - t0
 
-    assert v.core.stats.frames == FRAMES
+    assert v.core.stats.frames == FRAMES + len(samples)
     assert len(loaded) == LOADS // 2 and len(errors) == LOADS // 2, (loaded, errors)
     assert v.core.model == str(models[-2])  # the last good one; the failures kept it
     _, gpu0, count0, rss0 = samples[0]

@@ -99,18 +99,6 @@ def test_loader_parses_off_the_calling_thread_and_reports_one_line(tmp_path):
         loader.close()
 
 
-def test_demo_loader_reads_obj_and_rejects_garbage(tmp_path, cube_obj):
-    from pixelview.viewer.demo_chain import load_demo_scene
-
-    (tmp_path / "cube.obj").write_text(cube_obj)
-    scene = load_demo_scene(tmp_path / "cube.obj")
-    assert scene.triangle_count == 12
-    (tmp_path / "bad.glb").write_bytes(b"\x00garbage")
-    with pytest.raises(LoadError) as e:
-        load_demo_scene(tmp_path / "bad.glb")
-    assert str(e.value).startswith("bad.glb: ")
-
-
 def test_shortcuts_are_unambiguous_and_all_handled(headless_viewer, tmp_path):
     keys = [(s.key, s.ctrl, s.shift) for s in SHORTCUTS]
     assert len(keys) == len(set(keys))
@@ -153,7 +141,7 @@ def test_panel_has_a_widget_for_every_parameter(headless_viewer):
 
 
 def test_clicking_a_slider_changes_the_parameter_and_the_image(headless_viewer):
-    v = headless_viewer(size=(800, 500))
+    v = headless_viewer(size=(800, 500), open_default=True)
     v.frame(3)
     final0 = v.core.frame.read("final").copy()
     x0, y0, x1, y1 = v.core.panel.rects["top.pixel_size"]
@@ -165,10 +153,10 @@ def test_clicking_a_slider_changes_the_parameter_and_the_image(headless_viewer):
 
 
 def test_window_shows_the_final_image_pixel_exact(headless_viewer):
-    v = headless_viewer(size=(800, 500))
+    v = headless_viewer(size=(800, 500), open_default=True)
     v.core.show_overlay = False
     v.frame(2)
-    final = v.core.frame.read("final")[..., :3]
+    final = v.core.frame.final_rgba8()[..., :3]
     x, y, w, h = v.core.view_rect()
     assert (w, h) == v.core.frame.size
     top = v.size[1] - (y + h)
@@ -177,8 +165,9 @@ def test_window_shows_the_final_image_pixel_exact(headless_viewer):
 
 
 def test_stage_view_draws_each_stage(headless_viewer):
-    v = headless_viewer(size=(480, 320))
+    v = headless_viewer(size=(480, 320), open_default=True)
     v.core.show_overlay = False
+    v.core.message = None                     # the "loaded ..." banner would cover the view
     images = {}
     for name in v.chain.stage_names:
         v.core.stage = name

@@ -78,13 +78,14 @@ def test_window_shows_scene_and_panel(viewer):
     widgets_end = int(max(r[3] for r in s["widgets"].values()))
     assert widgets_end < WINDOW[1] - 100
     panel_bg = chroma[widgets_end + 20:WINDOW[1] - 20, 10:left - 10]
-    scene = chroma[top + 360:WINDOW[1] - 120, left + 10:left + w - 10]
+    scene = chroma[top:top + h, left:left + w]
     text = screen.max(axis=2)[top:widgets_end, 10:left - 10]
     assert (panel_bg < 10).mean() > 0.99  # below the widgets: the panel's plain grey
     assert (text > 180).mean() > 0.01  # above: widgets with light text
-    colours = np.unique(screen[top + 360:WINDOW[1] - 120, left + 10:left + w - 10].reshape(-1, 3),
-                        axis=0)
-    assert (scene > 60).mean() > 0.15 and len(colours) >= 8  # the demo pattern: dithered colour
+    colours = np.unique(screen[top:top + h, left:left + w].reshape(-1, 3), axis=0)
+    # the bundled scene: dithered colour (many colours), saturated objects (the red sphere, the
+    # teal torus, the yellow cube) over a background and a grey tiled ground
+    assert len(colours) >= 16 and (scene > 60).mean() > 0.01, (len(colours), (scene > 60).mean())
     assert screen[WINDOW[1]:, :].max() == 0 and screen[:, WINDOW[0]:].max() == 0  # outside: X root
 
 

@@ -97,7 +97,7 @@ class ViewerProcess:
         self.state_path = self.tmp / "state.json"
         self.shots = self.tmp / "shots"
         self.log_path = self.tmp / "viewer.log"
-        cmd = [sys.executable, "-m", "pixelview.viewer", "--demo", "--state-file",
+        cmd = [sys.executable, "-m", "pixelview.viewer", "--state-file",
                str(self.state_path), "--screenshot-dir", str(self.shots), "--window-size",
                f"{window_size[0]}x{window_size[1]}", *args]
         self._log = open(self.log_path, "w")

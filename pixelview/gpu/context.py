@@ -15,11 +15,26 @@ from .shaders import ShaderLibrary
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
 
 
-class _NullContext:
+_current: list = [None]   # the standalone GPU whose context is current (we switch them all)
+
+
+class _Activation:
+    def __init__(self, gpu: "GPU") -> None:
+        self.gpu = gpu
+        self.prev = None
+
     def __enter__(self):
-        return self
+        g = self.gpu
+        if g._own and _current[0] is not g:
+            self.prev = _current[0]
+            g.ctx.__enter__()          # make current (never paired with __exit__: see above)
+            _current[0] = g
+        return g
 
     def __exit__(self, *exc):
+        if self.prev is not None and not self.prev._released:
+            self.prev.ctx.__enter__()
+            _current[0] = self.prev
         return False
 
 
@@ -61,6 +76,7 @@ class Resources:
         self.gpu = gpu
         self.owner = owner
         self._objs: list = []
+        self.targets: list = []   # the passes' Targets made from these resources
 
     def _keep(self, obj, nbytes: int = 0):
         self._objs.append(obj)
@@ -97,6 +113,9 @@ class Resources:
 
     def release(self, obj=None) -> None:
         """Release one object, or (no argument) everything this owner holds."""
+        if obj is None:
+            for t in self.targets:       # their textures go with everything else
+                t.texture = t.fbo = None
         objs = [obj] if obj is not None else list(reversed(self._objs))
         for o in objs:
             self.gpu.tracker.remove(o)
@@ -127,6 +146,10 @@ class GPU:
         self._own = own_context
         self._shared = Resources(self, "shared")
         self._srgb_lut = None
+        self._released = False
+        self.frame_index = 0      # counts the chain's frames (Target.used, sweep_targets)
+        if own_context:
+            _current[0] = self   # moderngl makes a new standalone context current
 
     @classmethod
     def headless(cls, max_version: int | None = None) -> "GPU":
@@ -150,12 +173,14 @@ class GPU:
         return 430 if self.compute else 330
 
     def activate(self):
-        """Make this context current (a context manager; restores the previous one on exit).
+        """Make this context current for a block (a context manager).
 
         Several standalone contexts can live in one process (e.g. a GL 4.5 and a forced GL 3.3
         one in the tests); GL calls go to the current one, so every entry point of the chain
-        activates its GPU. A window's context is always current: nothing to do then."""
-        return self.ctx if self._own else _NullContext()
+        activates its GPU. On exit the previously current GPU is made current again (moderngl's
+        own ``with ctx`` leaves no context current on exit, so it is not used for nesting). A
+        window's context is always current: nothing to do then."""
+        return _Activation(self)
 
     def resources(self, owner: str) -> Resources:
         return Resources(self, owner)
@@ -186,11 +211,16 @@ class GPU:
         self.ctx.finish()
 
     def release(self) -> None:
+        if self._released:
+            return
         with self.activate():
             self._shared.release()
             self._srgb_lut = None
             self.shaders.release()
+        self._released = True
         if self._own:
+            if _current[0] is self:
+                _current[0] = None
             self.ctx.release()
 
 

@@ -13,7 +13,11 @@ from ..gpu.context import GPU, Resources
 
 
 class Target:
-    """One owned texture (+ framebuffer), re-allocated when size or format changes."""
+    """One owned texture (+ framebuffer), re-allocated when size or format changes.
+
+    Each ``ensure`` stamps the GPU's frame number; ``Pipeline`` frees, after every frame, the
+    targets that frame did not use (``sweep_targets``), so GPU memory follows what the current
+    parameters need."""
 
     def __init__(self, res: Resources, components: int, dtype: str,
                  internal_format: int | None = None) -> None:
@@ -23,9 +27,12 @@ class Target:
         self.internal_format = internal_format
         self.texture: moderngl.Texture | None = None
         self.fbo: moderngl.Framebuffer | None = None
+        self.used = -1
+        res.targets.append(self)
 
     def ensure(self, size: tuple[int, int]) -> moderngl.Texture:
         size = (int(size[0]), int(size[1]))
+        self.used = self.res.gpu.frame_index
         if self.texture is not None and self.texture.size == size:
             return self.texture
         self.free()
@@ -45,6 +52,14 @@ class Target:
     @property
     def size(self) -> tuple[int, int] | None:
         return None if self.texture is None else self.texture.size
+
+
+def sweep_targets(resources, frame_index: int) -> None:
+    """Free the targets of ``resources`` (a list of Resources) not used in ``frame_index``."""
+    for res in resources:
+        for t in res.targets:
+            if t.texture is not None and t.used < frame_index:
+                t.free()
 
 
 class Fullscreen:

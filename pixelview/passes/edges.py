@@ -29,6 +29,17 @@ def gaussian_weights(size: int, sigma: float) -> np.ndarray:
     return g[r:]
 
 
+def mrt_framebuffer(res, cached, *textures):
+    """(framebuffer, textures) over ``textures``: the cached one while they are the same
+    texture objects, else a new one (the old released)."""
+    if cached is not None and len(cached[1]) == len(textures) and \
+            all(a is b for a, b in zip(cached[1], textures)):
+        return cached
+    if cached is not None:
+        res.release(cached[0])
+    return res.framebuffer(list(textures)), textures
+
+
 class BlurPass(Pass):
     """Eq. (6)/(7): one 2-D pass over the (2R+1)^2 window, R compiled in."""
 
@@ -59,14 +70,9 @@ class SobelPass(Pass):
         self._fbo = None
 
     def render(self, blur: moderngl.Texture) -> None:
-        size = blur.size
-        if self.grad.size != size:
-            self.grad.ensure(size)
-            self.magnitude.ensure(size)
-            if self._fbo is not None:
-                self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer([self.grad.texture, self.magnitude.texture])
-        self.fullscreen("sobel.frag").draw(self._fbo, {"u_blur": blur})
+        self._fbo = mrt_framebuffer(self.res, self._fbo, self.grad.ensure(blur.size),
+                                    self.magnitude.ensure(blur.size))
+        self.fullscreen("sobel.frag").draw(self._fbo[0], {"u_blur": blur})
 
 
 class NMSPass(Pass):
@@ -85,12 +91,8 @@ class NMSPass(Pass):
         """With ``candidates`` (compute path) the pass also appends every candidate pixel to
         the list that exact hysteresis runs over."""
         size = grad.size
-        if self.nms.size != size:
-            self.nms.ensure(size)
-            self.cls.ensure(size)
-            if self._fbo is not None:
-                self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer([self.nms.texture, self.cls.texture])
+        self._fbo = mrt_framebuffer(self.res, self._fbo, self.nms.ensure(size),
+                                    self.cls.ensure(size))
         low, high = sorted((params.low, params.high))
         # OpenCV: thresholds are squared for L2 gradients (capped at 32767 first) and floored.
         low2 = math.floor(min(low, 32767.0) ** 2)
@@ -99,7 +101,7 @@ class NMSPass(Pass):
             candidates.reset(size)
         fs = self.fullscreen("nms.frag", {"INTEGER": params.canny_8bit,
                                           "LIST": candidates is not None})
-        fs.draw(self._fbo, {"u_grad": grad, "u_magnitude": magnitude},
+        fs.draw(self._fbo[0], {"u_grad": grad, "u_magnitude": magnitude},
                 {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2})
 
 

@@ -17,6 +17,7 @@ from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target
+from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
@@ -73,22 +74,14 @@ class LightingPass(Pass):
         self.gray = Target(self.res, 1, "f4")
         self.lit = Target(self.res, 4, "f4")
         self._fbo = None
-        self._fbo_key = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
 
     def _targets(self, size, write_lit: bool):
-        self.color.ensure(size)
-        self.gray.ensure(size)
-        atts = [self.color.texture, self.gray.texture]
+        atts = [self.color.ensure(size), self.gray.ensure(size)]
         if write_lit:
             atts.append(self.lit.ensure(size))
-        key = tuple(id(a) for a in atts)
-        if key != self._fbo_key:
-            if self._fbo is not None:
-                self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer(atts)
-            self._fbo_key = key
-        return self._fbo
+        self._fbo = mrt_framebuffer(self.res, self._fbo, *atts)
+        return self._fbo[0]
 
     def upload_lights(self, lights: Lights, camera: Camera) -> None:
         n = len(lights)

@@ -30,6 +30,7 @@ class SceneGPU:
         self.scene = scene
         self.res = gpu.resources("scene")
         self.center, self.radius = scene.center_radius()
+        self.bounds = scene.bounds()
         self.items: list[GPUItem] = []
         try:
             for item in scene.items:

@@ -102,9 +102,38 @@ class Camera:
         return m
 
 
+def _box_fit(corners: np.ndarray, target: np.ndarray, right, up, back, tx: float, ty: float,
+             margin: float = 1.06) -> float:
+    """The smallest distance along ``back`` from ``target`` at which every corner lies inside a
+    frustum of half-angle tangents (tx, ty); ``margin`` leaves a little air around the scene."""
+    rel = corners - target
+    x, y, z = rel @ right, rel @ up, rel @ back
+    return float(np.max(z + margin * np.maximum(np.abs(x) / tx, np.abs(y) / ty)))
+
+
+def _near_far(eye, back, center, radius, corners) -> tuple[float, float]:
+    """Near and far planes hugging the scene: the view depths of the bounding box's corners
+    (the nearest point of a box to a plane is a corner), padded by 2 % of the scene radius; the
+    bounding sphere where there is no box. A camera inside the scene gets near = far * 1e-4."""
+    if corners is not None:
+        depths = (eye - corners) @ back
+        lo, hi = float(depths.min()), float(depths.max())
+    else:
+        d = float(np.dot(eye - center, back))
+        lo, hi = d - radius, d + radius
+    pad = 0.02 * radius
+    far = hi + pad
+    near = max(lo - pad, far * 1e-4)
+    return near, far
+
+
 def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
-               size: tuple[int, int]) -> Camera:
-    """The orbit camera of ``params`` around a scene with bounding sphere (center, radius)."""
+               size: tuple[int, int], bounds: np.ndarray | None = None) -> Camera:
+    """The orbit camera of ``params`` around a scene with bounding sphere (center, radius).
+
+    With ``bounds`` (the 2 x 3 world AABB) the fitted distance frames the box's corners for this
+    view direction (tight for flat or long scenes); without, it frames the sphere. Near and far
+    always come from the sphere, so depth precision does not depend on the view."""
     w, h = size
     aspect = w / h
     center = np.asarray(center, dtype=np.float64)
@@ -117,23 +146,34 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
     target = center + radius * (params.pan_x * right + params.pan_y * up)
+    corners = None
+    if bounds is not None and np.all(np.isfinite(bounds)):
+        b = np.asarray(bounds, np.float64)
+        corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1)
+                            for k in (0, 1)])
     if params.projection == "perspective":
         half = math.tan(math.radians(params.fov) / 2.0)
-        fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
+        if corners is not None:
+            fit = _box_fit(corners, target, right, up, back, half * aspect, half)
+            fit = min(max(fit, 1e-6 * radius), radius / math.sin(math.atan(half * min(1.0, aspect))))
+        else:
+            fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
         dist = fit * params.distance
         eye = target + dist * back
-        d_center = float(np.linalg.norm(center - eye))
-        far = d_center + 1.05 * radius
-        near = max(d_center - 1.05 * radius, far * 1e-4)
+        near, far = _near_far(eye, back, center, radius, corners)
         proj = perspective(params.fov, aspect, near, far)
         ortho = False
     else:
-        half = radius * params.distance / min(1.0, aspect)
+        if corners is not None:
+            rel = corners - target
+            half = 1.06 * max(float(np.max(np.abs(rel @ right))) / aspect,
+                              float(np.max(np.abs(rel @ up))))
+            half = max(half, 1e-6 * radius) * params.distance
+        else:
+            half = radius * params.distance / min(1.0, aspect)
         dist = 3.0 * radius
         eye = target + dist * back
-        d_center = float(np.linalg.norm(center - eye))
-        far = d_center + 1.05 * radius
-        near = max(d_center - 1.05 * radius, far * 1e-4)
+        near, far = _near_far(eye, back, center, radius, corners)
         proj = orthographic(half * aspect, half, near, far)
         ortho = True
     view = look_at(eye, target, world_up)

@@ -30,15 +30,12 @@ STATE_EVERY = 5  # frames between two writes of --state-file
 MGLW_BUTTONS = {1: 0, 2: 1, 3: 2}  # moderngl-window (left, right, middle) -> ImGui numbering
 
 
-def default_backend(demo: bool = True):
-    """The render chain class and the model loader the viewer uses.
+def default_backend():
+    """The render chain class and the model loader the viewer uses."""
+    from ..pipeline import Pipeline
+    from ..scene.load import load_scene
 
-    DEMO STAND-IN until ``pixelview/pipeline.py`` and ``pixelview/scene/load.py`` land; then
-    return ``Pipeline, load_scene`` here unless ``demo`` is set (see docs/viewer.md).
-    """
-    from .demo_chain import DemoChain, load_demo_scene
-
-    return DemoChain, load_demo_scene
+    return Pipeline, load_scene
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -53,7 +50,8 @@ def _size(text: str) -> tuple[int, int]:
 
 def argument_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pixelview", description="Live pixel art from 3-D models.")
-    p.add_argument("model", nargs="?", help="glTF / GLB / OBJ file to open")
+    p.add_argument("model", nargs="?", help="glTF / GLB / OBJ / PLY / STL file to open "
+                   "(default: the bundled scene)")
     p.add_argument("--screenshot-dir", default="screenshots",
                    help="where F12 writes screenshots (default ./screenshots)")
     p.add_argument("--render-size", type=_size, metavar="WxH",
@@ -63,8 +61,6 @@ def argument_parser() -> argparse.ArgumentParser:
     p.add_argument("--window-size", type=_size, default=(1280, 720), metavar="WxH")
     p.add_argument("--preset", help="start with the parameters of a .json preset or a "
                    "screenshot .png")
-    p.add_argument("--demo", action="store_true",
-                   help="use the procedural DemoChain stand-in instead of the real chain")
     p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
@@ -83,7 +79,7 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
-                         max_fps=a.max_fps, demo=a.demo, params=params)
+                         max_fps=a.max_fps, params=params)
 
 
 class ViewerApp(mglw.WindowConfig):
@@ -99,7 +95,7 @@ class ViewerApp(mglw.WindowConfig):
         self.wnd.exit_key = None  # Esc is a shortcut of ours (closes dialogs first)
         self.options = options
         self.gpu = GPU(ctx)
-        chain_cls, load_fn = backend or default_backend(options.demo)
+        chain_cls, load_fn = backend or default_backend()
         self.pipeline = chain_cls(self.gpu)
         self.core = ViewerCore(self.gpu, self.pipeline, load_fn, options)
         self.core.resize(self.wnd.size, self.wnd.buffer_size)

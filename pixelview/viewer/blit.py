@@ -35,7 +35,7 @@ class ScreenBlit:
         self.vao = self.res.vertex_array(self.program, [])
 
     def draw(self, tex: moderngl.Texture, framebuffer: moderngl.Framebuffer, rect,
-             value_range=(0.0, 1.0), flip_y: bool = True) -> bool:
+             value_range=(0.0, 1.0), flip_y: bool = True, channel: int = -1) -> bool:
         """Draw ``tex`` into ``rect`` of ``framebuffer``. False (nothing drawn) for a texture a
         float sampler cannot read (integer formats)."""
         if tex.dtype not in _SAMPLEABLE:
@@ -44,7 +44,9 @@ class ScreenBlit:
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.use(0)
         self.program["tex"] = 0
-        self.program["channels"] = tex.components
+        self.program["channels"] = tex.components if channel < 0 else 1
+        if "channel" in self.program:
+            self.program["channel"] = int(channel)
         self.program["value_range"] = tuple(float(v) for v in value_range)
         self.program["flip_y"] = flip_y
         old_viewport = framebuffer.viewport

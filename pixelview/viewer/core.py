@@ -43,8 +43,8 @@ class ViewerOptions:
     state_file: str | None = None
     frames: int = 0                             # quit after this many frames (0: never)
     max_fps: float = 60.0
-    demo: bool = False
     params: ChainParams | None = None
+    open_default: bool = True                   # open the bundled scene when no model is given
 
 
 def rss_bytes() -> int:
@@ -79,6 +79,7 @@ class ViewerCore:
         self.model_info = ""
         self.error: str | None = None
         self.message: tuple[str, float] | None = None  # (text, shown until)
+        self._range_stage = "final"
         self.last_screenshot: str | None = None
         self.show_panel = self.show_overlay = True
         self.show_help = False
@@ -93,6 +94,9 @@ class ViewerCore:
         self.resize(options.window_size, options.window_size)
         if options.model:
             self.open(options.model)
+        elif options.open_default:
+            from ..scene.default import default_scene_path
+            self.open(str(default_scene_path()))
 
     # -- events -----------------------------------------------------------------------------
     def resize(self, size, fb_size) -> None:
@@ -292,7 +296,9 @@ class ViewerCore:
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
         try:
-            self.frame = self.pipeline.render(self.params)
+            # the linear radiance and the sub-pixel offsets are kept only when shown
+            self.frame = self.pipeline.render(self.params,
+                                              dump=self.stage in ("lit", "subpixel"))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -312,10 +318,14 @@ class ViewerCore:
         except (KeyError, PixelviewError) as e:
             self.show_error(f"stage {name}: {e}")
             self.stage, tex = "final", self.frame.final
+        if name != self._range_stage:       # a new stage view starts at its natural range
+            self.panel.stage_range = list(self.frame.stage_range(name))
+            self._range_stage = name
         rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
         vx, vy, vw, vh = self.view_rect()
         x, y, w, h = fit_rect(tex.size, (vw, vh))
-        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng):
+        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng,
+                              channel=self.frame.stage_channel(name)):
             self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
             self.stage = "final"
 
@@ -333,7 +343,7 @@ class ViewerCore:
             self.show_error("no frame to save")
             return None
         try:
-            path = save_screenshot(self.frame.read("final"), self.params,
+            path = save_screenshot(self.frame.final_rgba8(), self.params,
                                    self.options.screenshot_dir, self.panel.screenshot_scale)
         except (OSError, PixelviewError) as e:
             self.show_error(f"screenshot: {e}")

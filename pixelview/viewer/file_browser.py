@@ -12,7 +12,9 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
-MODEL_EXTENSIONS = (".glb", ".gltf", ".obj", ".stl", ".ply", ".off")
+from ..scene.load import supported_extensions
+
+MODEL_EXTENSIONS = tuple(supported_extensions())
 PRESET_EXTENSIONS = (".json", ".png")
 
 

@@ -4,6 +4,7 @@
 // two-channel textures are shown as grey and red-green.
 uniform sampler2D tex;
 uniform int channels;
+uniform int channel;        // >= 0: show only this channel, as grey
 uniform vec2 value_range;
 uniform bool flip_y;
 in vec2 uv;
@@ -12,6 +13,7 @@ out vec4 frag_color;
 void main() {
     vec2 t = vec2(uv.x, flip_y ? 1.0 - uv.y : uv.y);
     vec4 v = texture(tex, t);
+    if (channel >= 0) v = vec4(v[channel]);
     vec3 c = (v.rgb - value_range.x) / max(value_range.y - value_range.x, 1e-20);
     if (channels == 1) {
         c = c.rrr;
