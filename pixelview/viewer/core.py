@@ -296,6 +296,8 @@ class ViewerCore:
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
         try:
+            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them
+            self.pipeline.timing = self.show_overlay
             # the linear radiance and the sub-pixel offsets are kept only when shown
             self.frame = self.pipeline.render(self.params,
                                               dump=self.stage in ("lit", "subpixel"))
