@@ -1,9 +1,5 @@
 """pixelview's command line: argument parsing, then library calls, nothing else.
 
-    pixelview [MODEL]                     the viewer (the bundled scene without MODEL)
-    pixelview render MODEL -o OUT.png     headless render through the whole chain
-    pixelview stylize IMAGE -o OUT.png    the post chain (edges, pixelation, dither) on an image
-
 Bad input ends in one line on stderr and a non-zero exit, never a traceback.
 """
 
@@ -16,7 +12,7 @@ from typing import Sequence
 
 from .errors import PixelviewError
 from .params import ChainParams
-from .params_cli import add_param_arguments, params_from_args
+from .params_cli import OneLineParser, add_param_arguments, params_from_args
 
 COMMANDS = ("view", "render", "stylize", "bench", "sprites")
 
@@ -40,8 +36,17 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="pixelview", description=__doc__.split("\n\n")[0])
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    p = OneLineParser(
+        prog="pixelview", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Live pixel art from glTF, GLB, OBJ, PLY and STL models, on the GPU "
+                    "(Hou et al. 2023, real-time pixelated non-photorealistic rendering).",
+        epilog="  pixelview [MODEL] [options]          the viewer (the bundled scene without "
+               "MODEL); 'pixelview view --help'\n"
+               "  pixelview render MODEL -o OUT.png    headless render through the whole chain\n"
+               "  pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image\n"
+               "  pixelview bench [--quick]            speed and accuracy report "
+               "(docs/benchmarks.md)")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.add_parser("view", help="open the viewer (default)", add_help=False)
     _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
     _common(sub.add_parser("stylize", help="pixelate and dither a 2-D image"), "image")

@@ -46,7 +46,7 @@ def load_image(path) -> np.ndarray:
 
     path = Path(path)
     if not path.is_file():
-        raise LoadError(path, "no such file")
+        raise LoadError(path, "file not found")
     try:
         with Image.open(path) as img:
             w, h = img.size

@@ -14,6 +14,13 @@ from .errors import ParamError
 from .params import STAGES, ChainParams
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (and exit status 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f"pixelview: error: {message} (see '{self.prog} --help')\n")
+
+
 def option_name(stage: str, f: dataclasses.Field) -> str:
     return f.metadata.get("cli") or "--" + f.name.replace("_", "-")
 
@@ -73,6 +80,9 @@ def add_param_arguments(parser: argparse.ArgumentParser, stages=None) -> None:
                 kw["type"] = type(default)
                 if m.get("choices"):
                     kw["choices"] = m["choices"]
+                else:
+                    kw["metavar"] = "N" if isinstance(default, int) else (
+                        "TEXT" if isinstance(default, str) else "X")
                 help_ += f" (default: {default})"
             group.add_argument(option_name(stage, f), help=help_.replace("%", "%%"), **kw)
 

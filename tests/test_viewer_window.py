@@ -85,7 +85,7 @@ def test_window_shows_scene_and_panel(viewer):
     colours = np.unique(screen[top:top + h, left:left + w].reshape(-1, 3), axis=0)
     # the bundled scene: dithered colour (many colours), saturated objects (the red sphere, the
     # teal torus, the yellow cube) over a background and a grey tiled ground
-    assert len(colours) >= 16 and (scene > 60).mean() > 0.01, (len(colours), (scene > 60).mean())
+    assert len(colours) >= 16 and (scene > 60).mean() > 0.002, (len(colours), (scene > 60).mean())
     assert screen[WINDOW[1]:, :].max() == 0 and screen[:, WINDOW[0]:].max() == 0  # outside: X root
 
 

@@ -24,6 +24,7 @@ from moderngl_window.timers.clock import Timer
 from ..errors import PixelviewError
 from ..gpu.context import GPU
 from .core import ViewerCore, ViewerOptions
+from ..params_cli import OneLineParser, add_param_arguments, params_from_args
 from ..presets import load_preset
 
 STATE_EVERY = 5  # frames between two writes of --state-file
@@ -49,7 +50,8 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def argument_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="pixelview", description="Live pixel art from 3-D models.")
+    p = OneLineParser(prog="pixelview", description="Live pixel art from 3-D models: the viewer. "
+                      "Every chain parameter below sets the starting value of its slider.")
     p.add_argument("model", nargs="?", help="glTF / GLB / OBJ / PLY / STL file to open "
                    "(default: the bundled scene)")
     p.add_argument("--screenshot-dir", default="screenshots",
@@ -65,17 +67,16 @@ def argument_parser() -> argparse.ArgumentParser:
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
     p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
     return p
 
 
 def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     a = argument_parser().parse_args(argv)
-    params = None
-    if a.preset:
-        try:
-            params = load_preset(a.preset)
-        except PixelviewError as e:
-            raise SystemExit(f"pixelview: {e}") from None
+    try:
+        params = params_from_args(a, load_preset(a.preset) if a.preset else None)
+    except PixelviewError as e:
+        raise SystemExit(f"pixelview: error: {e}") from None
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
