@@ -197,6 +197,9 @@ class Pipeline:
         """Free what this frame did not use (a stage view switched off, a smaller PixelSize,
         the other hysteresis path...): GPU memory follows the current parameters."""
         sweep_targets([p.res for p in self._passes()], self.gpu.frame_index)
+        for p in self._passes():
+            if hasattr(p, "sweep"):
+                p.sweep(self.gpu.frame_index)
 
     def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
         """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``

@@ -115,8 +115,18 @@ class CandidateList:
         self.counts = res.buffer(reserve=32)
         self.cand = self.slot = self.labels = self.strong = None
         self._n = 0
+        self.used = -1
+
+    def free(self) -> None:
+        """Release the per-pixel buffers (a frame that did not use them: see ``sweep``)."""
+        for b in (self.cand, self.slot, self.labels, self.strong):
+            if b is not None:
+                self.res.release(b)
+        self.cand = self.slot = self.labels = self.strong = None
+        self._n = 0
 
     def reset(self, size) -> None:
+        self.used = self.res.gpu.frame_index
         n = int(size[0]) * int(size[1])
         if n != self._n:
             for b in (self.cand, self.slot, self.labels, self.strong):
@@ -157,6 +167,10 @@ class HysteresisPass(Pass):
         self.candidates = CandidateList(self.res) if gpu.compute else None
         self.query = self.res.query(samples=True)
         self.last_passes = 0  # growth passes of the last exact GL 3.3 run
+
+    def sweep(self, frame_index: int) -> None:
+        if self.candidates is not None and self.candidates.used < frame_index:
+            self.candidates.free()
 
     def uses_list(self, params: EdgeParams) -> bool:
         return self.candidates is not None and params.hysteresis_passes == 0
