@@ -46,7 +46,7 @@ def load_image(path) -> np.ndarray:
 
     path = Path(path)
     if not path.is_file():
-        raise LoadError(path, "no such file")
+        raise LoadError(path, "file not found")
     try:
         with Image.open(path) as img:
             w, h = img.size
@@ -64,7 +64,7 @@ def load_image(path) -> np.ndarray:
 
 
 def final_image(frame: Frame) -> np.ndarray:
-    return np.rint(frame.read("final") * 255.0).astype(np.uint8)
+    return frame.final_rgba8()
 
 
 def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool = False,

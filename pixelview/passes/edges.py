@@ -34,6 +34,21 @@ def gaussian_weights(size: int, sigma: float) -> np.ndarray:
     return g[r:]
 
 
+def mrt_framebuffer(res, cached, *textures, depth=None, depth_write: bool = True):
+    """(framebuffer, textures) over ``textures`` (and the ``depth`` attachment): the cached one
+    while they are the same texture objects, else a new one (the old released)."""
+    key = textures + (depth,)
+    if cached is not None and len(cached[1]) == len(key) and \
+            all(a is b for a, b in zip(cached[1], key)):
+        return cached
+    if cached is not None:
+        res.release(cached[0])
+    fbo = res.framebuffer(list(textures), depth)
+    if depth is not None and not depth_write:
+        fbo.depth_mask = False
+    return fbo, key
+
+
 class BlurPass(Pass):
     """Eq. (6)/(7): one 2-D pass over the (2R+1)^2 window, R compiled in."""
 
@@ -64,14 +79,10 @@ class SobelPass(Pass):
         self._fbo = None
 
     def render(self, blur: moderngl.Texture, params: EdgeParams) -> None:
-        size, dt = blur.size, float_dtype(params)
-        if self.grad.size != size or self.grad.dtype != dt:
-            self.grad.ensure(size, dt)
-            self.magnitude.ensure(size, dt)
-            if self._fbo is not None:
-                self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer([self.grad.texture, self.magnitude.texture])
-        self.fullscreen("sobel.frag").draw(self._fbo, {"u_blur": blur})
+        dt = float_dtype(params)
+        self._fbo = mrt_framebuffer(self.res, self._fbo, self.grad.ensure(blur.size, dt),
+                                    self.magnitude.ensure(blur.size, dt))
+        self.fullscreen("sobel.frag").draw(self._fbo[0], {"u_blur": blur})
 
 
 class NMSPass(Pass):
@@ -95,18 +106,16 @@ class NMSPass(Pass):
         mask (``self.mask``, a depth buffer: 0 on candidates, 1 elsewhere): the growth passes
         are depth-tested against it, so only candidate pixels run them."""
         size, dt = grad.size, float_dtype(params)
-        if self.nms.size != size or self.nms.dtype != dt:
-            self.nms.ensure(size, dt)
-            self.cls.ensure(size)
-            for fbo in (self._fbo, self._masked_fbo, self.mask):
-                if fbo is not None:
-                    self.res.release(fbo)
-            self._fbo = self.res.framebuffer([self.nms.texture, self.cls.texture])
-            self.mask = self._masked_fbo = None
-        if mask and self.mask is None:
-            self.mask = self.res.depth_texture(size)
-            self._masked_fbo = self.res.framebuffer([self.nms.texture, self.cls.texture],
-                                                    self.mask)
+        nms, cls = self.nms.ensure(size, dt), self.cls.ensure(size)
+        if mask:
+            if self.mask is None or self.mask.size != size:
+                if self.mask is not None:
+                    self.res.release(self.mask)
+                self.mask = self.res.depth_texture(size)
+            self._masked_fbo = mrt_framebuffer(self.res, self._masked_fbo, nms, cls,
+                                               depth=self.mask)
+        else:
+            self._fbo = mrt_framebuffer(self.res, self._fbo, nms, cls)
         low, high = sorted((params.low, params.high))
         # OpenCV: thresholds are squared for L2 gradients (capped at 32767 first) and floored.
         low2 = math.floor(min(low, 32767.0) ** 2)
@@ -119,9 +128,9 @@ class NMSPass(Pass):
         uni = {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2}
         if mask:
             with depth_test(self.gpu, "1"):     # always: every pixel writes its mask depth
-                fs.draw(self._masked_fbo, tex, uni)
+                fs.draw(self._masked_fbo[0], tex, uni)
         else:
-            fs.draw(self._fbo, tex, uni)
+            fs.draw(self._fbo[0], tex, uni)
 
 
 class CandidateList:
@@ -134,8 +143,18 @@ class CandidateList:
         self.counts = res.buffer(reserve=32)
         self.cand = self.slot = self.labels = self.strong = None
         self._n = 0
+        self.used = -1
+
+    def free(self) -> None:
+        """Release the per-pixel buffers (a frame that did not use them: see ``sweep``)."""
+        for b in (self.cand, self.slot, self.labels, self.strong):
+            if b is not None:
+                self.res.release(b)
+        self.cand = self.slot = self.labels = self.strong = None
+        self._n = 0
 
     def reset(self, size) -> None:
+        self.used = self.res.gpu.frame_index
         n = int(size[0]) * int(size[1])
         if n != self._n:
             for b in (self.cand, self.slot, self.labels, self.strong):
@@ -179,6 +198,10 @@ class HysteresisPass(Pass):
         self.query = self.res.query(samples=True)
         self.last_passes = 0  # growth passes of the last exact GL 3.3 run
         self._masked_fbos: dict = {}
+
+    def sweep(self, frame_index: int) -> None:
+        if self.candidates is not None and self.candidates.used < frame_index:
+            self.candidates.free()
 
     def uses_list(self, params: EdgeParams) -> bool:
         return self.candidates is not None and params.hysteresis_passes == 0
@@ -230,16 +253,11 @@ class HysteresisPass(Pass):
         return edges, sub
 
     def _masked(self, target: Target, mask) -> moderngl.Framebuffer:
-        """``target``'s texture with the candidate mask as depth buffer (not written); re-made
-        when either was re-allocated (the cache holds both, so identity comparison is safe)."""
-        old = self._masked_fbos.get(id(target))
-        if old is None or old[0] is not target.texture or old[1] is not mask:
-            if old is not None:
-                self.res.release(old[2])
-            fbo = self.res.framebuffer([target.texture], mask)
-            fbo.depth_mask = False
-            self._masked_fbos[id(target)] = (target.texture, mask, fbo)
-        return self._masked_fbos[id(target)][2]
+        """``target``'s texture with the candidate mask as depth buffer (not written)."""
+        key = id(target)
+        self._masked_fbos[key] = mrt_framebuffer(self.res, self._masked_fbos.get(key),
+                                                 target.texture, depth=mask, depth_write=False)
+        return self._masked_fbos[key][0]
 
     def render_grow(self, cls: moderngl.Texture, params: EdgeParams,
                     mask=None) -> moderngl.Texture:
@@ -298,18 +316,11 @@ class SubpixelPass(Pass):
         self._fbos: dict = {}
 
     def _fbo(self, with_codes: bool, mask):
-        """The framebuffer of the offsets (+ codes) (+ the mask as depth), re-made when one of
-        them was re-allocated (the cache holds the objects, so identity comparison is safe)."""
-        atts = (self.out.texture,) + ((self.codes.texture,) if with_codes else ()) + (mask,)
-        old = self._fbos.get(with_codes)
-        if old is None or len(old[0]) != len(atts) or any(a is not b for a, b in zip(old[0], atts)):
-            if old is not None:
-                self.res.release(old[1])
-            fbo = self.res.framebuffer(list(atts[:-1]), mask)
-            if mask is not None:
-                fbo.depth_mask = False
-            self._fbos[with_codes] = (atts, fbo)
-        return self._fbos[with_codes][1]
+        """The framebuffer of the offsets (+ codes) (+ the mask as depth, not written)."""
+        atts = (self.out.texture,) + ((self.codes.texture,) if with_codes else ())
+        self._fbos[with_codes] = mrt_framebuffer(self.res, self._fbos.get(with_codes), *atts,
+                                                 depth=mask, depth_write=False)
+        return self._fbos[with_codes][0]
 
     def render(self, edges, grad, magnitude, enabled: bool = True, mask=None,
                P: int | None = None) -> moderngl.Texture:

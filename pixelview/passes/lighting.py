@@ -17,6 +17,7 @@ from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
+from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
@@ -73,23 +74,15 @@ class LightingPass(Pass):
         self.gray = Target(self.res, 1, "f4")
         self.lit = Target(self.res, 4, "f4")
         self._fbo = None
-        self._fbo_key = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
         self._ubo_data = None
 
     def _targets(self, size, write_lit: bool, depth):
-        self.color.ensure(size)
-        self.gray.ensure(size)
-        atts = [self.color.texture, self.gray.texture]
+        atts = [self.color.ensure(size), self.gray.ensure(size)]
         if write_lit:
             atts.append(self.lit.ensure(size))
-        key = tuple(id(a) for a in atts) + (id(depth),)
-        if key != self._fbo_key:
-            if self._fbo is not None:
-                self.res.release(self._fbo)
-            self._fbo = self.res.framebuffer(atts, depth)
-            self._fbo_key = key
-        return self._fbo
+        self._fbo = mrt_framebuffer(self.res, self._fbo, *atts, depth=depth, depth_write=False)
+        return self._fbo[0]
 
     def _clear_background(self, background: tuple, write_lit: bool) -> None:
         """Background pixels are not shaded (depth test): they keep these clear values, the
@@ -149,6 +142,5 @@ class LightingPass(Pass):
             "u_beta": float(params.beta),
             "u_ambient": params.ambient,
         }
-        fbo.depth_mask = False
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
             fs.draw(fbo, textures, uniforms)
