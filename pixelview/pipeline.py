@@ -349,7 +349,8 @@ class Pipeline:
         tick("dither")
         blocks = self.composite.render(dithered, outline, pp, params.output)
         t["final_blocks"] = (blocks, _unorm)
-        final = self.upscale.render(blocks, frame.size, P)
+        # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
+        final = blocks if P == 1 else self.upscale.render(blocks, frame.size, P)
         t["final"] = (final, _unorm)
         tick("final")
 

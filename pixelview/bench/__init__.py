@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"run only these sections ({', '.join(SECTIONS)})")
     p.add_argument("--frames", type=int, help="timed frames per row (default 15, quick 3)")
     p.add_argument("--warmup", type=int, help="warm-up frames per row (default 3, quick 1)")
+    p.add_argument("--batches", type=int,
+                   help="batches of frames per row, the least disturbed one kept (default 2, "
+                        "quick 1): other processes on the machine only ever add time")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     return p
@@ -56,6 +59,8 @@ def run(argv=None) -> dict:
         cases.frames = max(1, args.frames)
     if args.warmup is not None:
         cases.warmup = max(0, args.warmup)
+    if args.batches:
+        cases.batches = max(1, args.batches)
     out = Path(args.out)
     bench_dir = out / "bench"
     bench_dir.mkdir(parents=True, exist_ok=True)

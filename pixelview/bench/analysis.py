@@ -107,4 +107,6 @@ def analysis(res: dict) -> str:
                 f"{100 * e['outline_mismatch']:.1f} % of the outline blocks different (Canny on "
                 "the block image finds block-scale edges: thin or low-contrast detail is lost, "
                 "and textures are sampled from a coarser mip level).")
+    out.append("- How the chain was made fast on this renderer, what did not help and what is "
+               "left: [performance.md](performance.md).")
     return "\n".join(out)

@@ -18,7 +18,7 @@ PAPER_TABLE1 = {(0, 10): (15, 15.32, 35.3), (10, 100): (15, 35.64, 42.4),
                 (100000, 150000): (20, 30.5, 88.65)}
 
 #: a generated sphere per Table 1 bin
-BIN_TRIANGLES = (8, 80, 500, 5000, 30000, 75000, 140000)
+BIN_TRIANGLES = (8, 80, 500, 1010, 5000, 30000, 75000, 149500)   # ~1k and ~150k: the goals
 
 
 def bin_of(triangles: int):
@@ -91,6 +91,7 @@ class Cases:
     warmup: int = 3
     frames: int = 15
     pass_frames: int = 7
+    batches: int = 2                 # per row: the least disturbed batch of frames is kept
     resolutions: tuple = ((640, 360), (1280, 720), (1920, 1080), (3840, 2160))
     pixel_sizes: tuple = (1, 4, 8)
     lights: tuple = tuple(PAPER_TABLE2)
@@ -111,7 +112,7 @@ class Cases:
     def make(cls, quick: bool) -> "Cases":
         if not quick:
             return cls(quick=False)
-        return cls(quick=True, warmup=1, frames=3, pass_frames=2,
+        return cls(quick=True, warmup=1, frames=3, pass_frames=2, batches=1,
                    resolutions=((320, 180), (640, 360)), pixel_sizes=(1, 4),
                    lights=(1, 10), triangles=(80, 5000), models=False,
                    knobs=QUICK_KNOBS, main_size=(640, 360), accuracy_size=(320, 180),

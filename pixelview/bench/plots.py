@@ -36,13 +36,29 @@ def _save(fig, path: Path) -> str:
     return path.name
 
 
+def _log_ticks(ax, values, axis: str = "x") -> None:
+    """A log axis labelled at 1-2-5 steps inside the data's range, no minor labels."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    v = [x for x in values if x and x > 0]
+    (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
+    if not v:
+        return
+    lo, hi = min(v) / 1.5, max(v) * 1.5
+    ticks = [m * 10 ** e for e in range(-3, 6) for m in (1, 2, 5) if lo <= m * 10 ** e <= hi]
+    a = ax.xaxis if axis == "x" else ax.yaxis
+    a.set_major_locator(FixedLocator(ticks))
+    a.set_major_formatter(ScalarFormatter())
+    a.set_minor_formatter(NullFormatter())
+
+
 def plot_passes(res: dict, out: Path) -> str | None:
     rows = [r for r in res.get("passes", []) if not r.get("close_up")]
     if not rows:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(11, 5))
-    labels = [f"{r['size'][0]}x{r['size'][1]}\nP{r['P']} {r['path']}" for r in rows]
+    fig, ax = plt.subplots(figsize=(13, 5.5))
+    labels = [f"{r['size'][0]}x{r['size'][1]} P{r['P']} {r['path']}" for r in rows]
     names = [n for n in PASS_ORDER if any(n in r["passes"] for r in rows)]
     names += sorted({k for r in rows for k in r["passes"]} - set(names))
     bottom = np.zeros(len(rows))
@@ -53,7 +69,7 @@ def plot_passes(res: dict, out: Path) -> str | None:
         bottom += v
     ax.plot(range(len(rows)), [r["total"]["median_ms"] for r in rows], "k_", markersize=18,
             label="frame (pipelined)")
-    ax.set_xticks(range(len(rows)), labels, fontsize=7)
+    ax.set_xticks(range(len(rows)), labels, fontsize=7, rotation=40, ha="right")
     ax.set_yscale("log")
     ax.set_ylabel("ms (log)")
     ax.set_title("Per pass (each pass finished) and frame time (pipelined), default scene, 1 light")
@@ -146,9 +162,8 @@ def plot_speed_error(res: dict, out: Path) -> str | None:
     if not acc:
         return None
     plt = _plt()
-    from matplotlib.ticker import ScalarFormatter
-
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
+    cmap = plt.get_cmap("tab20")
     rows = acc["rows"]
     x = [r["total"]["median_ms"] for r in rows]
     psnr = [60.0 if r["errors"]["psnr_db"] is None else min(60.0, r["errors"]["psnr_db"])
@@ -158,18 +173,15 @@ def plot_speed_error(res: dict, out: Path) -> str | None:
                           "(60 = identical or better)"),
                          (axes[1], outl, "outline blocks differing from the reference, % of "
                           "its outline blocks")):
-        ax.scatter(x, y, c=[f"C{i % 10}" for i in range(len(rows))], s=40, zorder=3)
+        ax.scatter(x, y, c=[cmap(i % 20) for i in range(len(rows))], s=40, zorder=3)
         for i, (xi, yi) in enumerate(zip(x, y)):
             ax.annotate(str(i + 1), (xi, yi), fontsize=8, xytext=(4, 4 if i % 2 else -10),
                         textcoords="offset points")
-        ax.set_xscale("log")
-        ax.xaxis.set_major_formatter(ScalarFormatter())
-        ax.xaxis.set_minor_formatter(ScalarFormatter())
-        ax.tick_params(axis="x", which="minor", labelsize=7)
+        _log_ticks(ax, x)
         ax.set_xlabel("frame ms (median, log)")
         ax.set_ylabel(label, fontsize=9)
         ax.grid(True, alpha=0.3)
-    handles = [plt.Line2D([], [], marker="o", ls="", color=f"C{i % 10}",
+    handles = [plt.Line2D([], [], marker="o", ls="", color=cmap(i % 20),
                           label=f"{i + 1}: {r['knob']}") for i, r in enumerate(rows)]
     fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8)
     fig.suptitle(f"Speed against error, {acc['size'][0]}x{acc['size'][1]} P{acc['P']}, against "
@@ -197,6 +209,7 @@ def plot_opencv(res: dict, out: Path) -> str | None:
         ax.text(i, x, f"{x:.1f}", ha="center", va="bottom", fontsize=8)
     ax.set_xticks(range(len(keys)), [lbl for _, lbl in keys], fontsize=8)
     ax.set_yscale("log")
+    ax.set_ylim(bottom=1.0)
     ax.set_ylabel("ms per frame (median, log)")
     ax.set_title(f"Same frames: post chain at {cv['size'][0]}x{cv['size'][1]} P{cv['P']}")
     return _save(fig, out / "opencv.png")
@@ -214,11 +227,14 @@ def plot_scaling(res: dict, out: Path) -> str | None:
         ax.plot(px, [r["measured_ms"] for r in rr], m + "-", label=f"measured ({path})")
         ax.plot(px, [r["floor_ms"] for r in rr], m + "--", label=f"bandwidth floor ({path})")
         f = sc["fits"].get(f"{path}_ms_per_megapixel")
-        if f:
-            xx = np.linspace(0, max(px), 20)
-            ax.plot(xx, f["intercept"] + f["slope"] * xx, ":", color="gray")
-    ax.set_xlabel("megapixels")
-    ax.set_ylabel("frame ms")
+        if f and px:
+            xx = np.linspace(min(px), max(px), 20)
+            yy = f["intercept"] + f["slope"] * xx
+            ax.plot(xx[yy > 0], yy[yy > 0], ":", color="gray")
+    ax.set_xlabel("megapixels (log)")
+    ax.set_ylabel("frame ms (log); dotted: linear fit")
+    allpx = [r["size"][0] * r["size"][1] / 1e6 for r in sc["floors"]]
+    _log_ticks(ax, allpx)
     ax.set_yscale("log")
     ax.set_title(f"Scaling with pixels, PixelSize {res['cases']['main_P']} "
                  f"(bandwidth {sc['bandwidth']['copy_GBps']:.1f} GB/s copy)")

@@ -18,7 +18,7 @@ from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
 from . import accuracy, cases as C, scenes, traffic
-from .timing import loadavg, measure, per_pass
+from .timing import loadavg, measure, measure_best, per_pass, per_pass_best
 
 
 def _rss() -> int | None:
@@ -57,10 +57,10 @@ class Bench:
             pipe.set_scene(scene)
             first = pipe.render(params)
             coverage = float(np.mean(first.read("depth") > 0))
-            st = measure(lambda: pipe.render(params, timing=False), self.gpu.finish,
-                         cs.warmup, cs.frames)
-            pp = per_pass(lambda: pipe.render(params, timing=True), cs.pass_frames) \
-                if passes else {}
+            st = measure_best(lambda: pipe.render(params, timing=False), self.gpu.finish,
+                              cs.warmup, cs.frames, cs.batches)
+            pp = per_pass_best(lambda: pipe.render(params, timing=True), cs.pass_frames,
+                               cs.batches) if passes else {}
             out = {"label": label, "size": list(params.output.size),
                    "P": params.pixelate.pixel_size, "lights": params.lighting.lights,
                    "triangles": scene.triangle_count, "coverage": round(coverage, 4),
@@ -157,9 +157,9 @@ def section_accuracy(b: Bench) -> dict:
             ref = refs[key]
             f = pipe.render(p, dump=True)
             err = accuracy.frame_errors(f, ref)
-            st = measure(lambda: pipe.render(p, timing=False), b.gpu.finish, cs.warmup,
-                         cs.frames)
-            pp = per_pass(lambda: pipe.render(p, timing=True), cs.pass_frames)
+            st = measure_best(lambda: pipe.render(p, timing=False), b.gpu.finish, cs.warmup,
+                              cs.frames, cs.batches)
+            pp = per_pass_best(lambda: pipe.render(p, timing=True), cs.pass_frames, cs.batches)
             rows.append({"knob": knob.name, "what": knob.what, "changes": knob.changes,
                          "total": st.to_dict(), "passes": pp, "errors": err})
             b.say(f"knob {knob.name}: {st.median:.2f} ms, PSNR {err['psnr_db']}, "
@@ -397,7 +397,7 @@ def section_goals(res: dict, cases: C.Cases) -> list:
         if small and big:
             a = min(small, key=lambda r: abs(np.log(r["triangles"] / 1000)))
             z = big[-1]
-            goals.append(_goal(f"{z['triangles'] // 1000}k triangles <= "
+            goals.append(_goal(f"{z['triangles'] / 1000:.0f}k triangles <= "
                                f"{G['triangles_ratio']:g}x the {a['triangles']}-triangle frame "
                                f"({path} path)",
                                z["total"]["median_ms"] / a["total"]["median_ms"],
