@@ -36,8 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, help="timed frames per row (default 15, quick 3)")
     p.add_argument("--warmup", type=int, help="warm-up frames per row (default 3, quick 1)")
     p.add_argument("--batches", type=int,
-                   help="batches of frames per row, the least disturbed one kept (default 2, "
-                        "quick 1): other processes on the machine only ever add time")
+                   help="sweeps over each section's rows, each row keeping its least disturbed "
+                        "batch (default 2, quick 1): other processes only ever add time")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     return p

@@ -91,7 +91,7 @@ class Cases:
     warmup: int = 3
     frames: int = 15
     pass_frames: int = 7
-    batches: int = 2                 # per row: the least disturbed batch of frames is kept
+    batches: int = 2                 # sweeps over a section's rows; each row keeps its best
     resolutions: tuple = ((640, 360), (1280, 720), (1920, 1080), (3840, 2160))
     pixel_sizes: tuple = (1, 4, 8)
     lights: tuple = tuple(PAPER_TABLE2)

@@ -51,9 +51,10 @@ def machine_block(res: dict) -> str:
         "every row records it before and after in bench.json",
         f"- method: {res['cases']['warmup']} warm-up frames, then {res['cases']['frames']} timed "
         "frames, each ending in `ctx.finish()` inside the timed region; median and IQR of wall "
-        f"time (CPU time of the process beside it); {res['cases']['batches']} batch(es) of frames "
-        "per row, the one with the lowest median kept (other processes only add time; every "
-        "batch's median is in the JSON); per-pass times from "
+        f"time (CPU time of the process beside it); {res['cases']['batches']} sweep(s) over all "
+        "the rows of a section, each row keeping its batch with the lowest median (other "
+        "processes only add time, and a row's batches lie minutes apart; every batch's median "
+        "is in the JSON); per-pass times from "
         f"{res['cases']['pass_frames']} more frames with `ctx.finish()` after every pass "
         "(serialised, so they add up to more than the pipelined frame); a fresh pipeline per "
         "row; scenes deterministic (no random input).",

@@ -18,7 +18,7 @@ from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
 from . import accuracy, cases as C, scenes, traffic
-from .timing import loadavg, measure, measure_best, per_pass, per_pass_best
+from .timing import loadavg, measure, per_pass
 
 
 def _rss() -> int | None:
@@ -47,20 +47,22 @@ class Bench:
             self.scene = scenes.default_scene()
         return self.scene
 
-    # -- one row ----------------------------------------------------------------------------
-    def row(self, scene, params: ChainParams, label: str, passes: bool = True) -> dict:
+    # -- rows -------------------------------------------------------------------------------
+    def row(self, scene, params: ChainParams, label: str, passes: bool = True,
+            prev: dict | None = None) -> dict:
         """Time ``params`` on ``scene`` with a fresh pipeline: frame statistics, per-pass
-        medians, coverage, memory."""
+        medians, coverage, memory. With ``prev`` (the same row from an earlier sweep) the
+        batch with the lower median is kept, and for each pass the lower median."""
         cs = self.cases
         pipe = Pipeline(self.gpu)
         try:
             pipe.set_scene(scene)
             first = pipe.render(params)
             coverage = float(np.mean(first.read("depth") > 0))
-            st = measure_best(lambda: pipe.render(params, timing=False), self.gpu.finish,
-                              cs.warmup, cs.frames, cs.batches)
-            pp = per_pass_best(lambda: pipe.render(params, timing=True), cs.pass_frames,
-                               cs.batches) if passes else {}
+            st = measure(lambda: pipe.render(params, timing=False), self.gpu.finish,
+                         cs.warmup, cs.frames)
+            pp = per_pass(lambda: pipe.render(params, timing=True), cs.pass_frames) \
+                if passes else {}
             out = {"label": label, "size": list(params.output.size),
                    "P": params.pixelate.pixel_size, "lights": params.lighting.lights,
                    "triangles": scene.triangle_count, "coverage": round(coverage, 4),
@@ -69,8 +71,37 @@ class Bench:
                    "gpu_bytes_by_owner": self.gpu.tracker.by_owner()}
         finally:
             pipe.release()
+        if prev is not None:
+            out = merge_best(prev, out)
         self.say(f"{label}: {out['total']['median_ms']:.2f} ms (IQR {out['total']['iqr_ms']:.2f})")
         return out
+
+    def rows(self, jobs: list) -> list:
+        """Rows for ``jobs`` = [(scene, params, label, extra fields)], measured in
+        ``cases.batches`` sweeps over all of them: a row's batches lie minutes apart, so a burst
+        of load from another process spoils at most one of them; the best is kept."""
+        out = []
+        for scene, params, label, extra in jobs:
+            r = self.row(scene, params, label)
+            r.update(extra)
+            out.append(r)
+        for _ in range(1, self.cases.batches):
+            for i, (scene, params, label, extra) in enumerate(jobs):
+                out[i] = self.row(scene, params, label, prev=out[i])
+        return out
+
+
+def merge_best(prev: dict, new: dict) -> dict:
+    """``prev`` with the better timing of the two (lower median), per pass the lower median,
+    and every batch's median in ``total.batch_medians_ms``."""
+    meds = prev["total"].get("batch_medians_ms", [prev["total"]["median_ms"]]) + \
+        [new["total"]["median_ms"]]
+    out = dict(prev)
+    if new["total"]["median_ms"] < prev["total"]["median_ms"]:
+        out["total"] = new["total"]
+    out["total"] = dict(out["total"], batch_medians_ms=meds)
+    out["passes"] = {k: min(v, new["passes"].get(k, v)) for k, v in prev["passes"].items()}
+    return out
 
 
 # -- sections -------------------------------------------------------------------------------
@@ -79,37 +110,31 @@ def section_passes(b: Bench) -> list:
     """Per pass and total at each resolution and PixelSize, paper and fast path; and a close-up
     of the main size (most of the frame covered: lighting cost follows coverage)."""
     cs, scene = b.cases, b.default_scene()
-    rows = []
+    jobs = []
     for size in cs.resolutions:
         for P in cs.pixel_sizes:
             for path, f in C.PATHS.items():
                 if path == "fast" and P == 1:
                     continue   # at PixelSize 1 the block grid is the screen: the paper path
-                p = f(C.base_params(size, P))
-                r = b.row(scene, p, f"{path} {size[0]}x{size[1]} P{P}")
-                r["path"] = path
-                rows.append(r)
+                jobs.append((scene, f(C.base_params(size, P)),
+                             f"{path} {size[0]}x{size[1]} P{P}", {"path": path}))
     for path, f in C.PATHS.items():
         p = f(C.base_params(cs.main_size, cs.main_P)).set("camera", distance=cs.close_up)
-        r = b.row(scene, p, f"{path} close-up {cs.main_size[0]}x{cs.main_size[1]}")
-        r["path"] = path
-        r["close_up"] = True
-        rows.append(r)
-    return rows
+        jobs.append((scene, p, f"{path} close-up {cs.main_size[0]}x{cs.main_size[1]}",
+                     {"path": path, "close_up": True}))
+    return b.rows(jobs)
 
 
 def section_lights(b: Bench) -> list:
     cs, scene = b.cases, b.default_scene()
-    rows = []
+    jobs = []
     for n in cs.lights:
         for path, f in C.PATHS.items():
-            p = f(C.base_params(cs.main_size, cs.main_P, lights=n))
-            r = b.row(scene, p, f"{path} {n} lights")
-            r["path"] = path
-            paper = C.PAPER_TABLE2.get(n)
-            r["paper_cpu_ms"], r["paper_gpu_ms"] = paper if paper else (None, None)
-            rows.append(r)
-    return rows
+            paper = C.PAPER_TABLE2.get(n, (None, None))
+            jobs.append((scene, f(C.base_params(cs.main_size, cs.main_P, lights=n)),
+                         f"{path} {n} lights",
+                         {"path": path, "paper_cpu_ms": paper[0], "paper_gpu_ms": paper[1]}))
+    return b.rows(jobs)
 
 
 def section_triangles(b: Bench) -> list:
@@ -117,20 +142,18 @@ def section_triangles(b: Bench) -> list:
     items = [("generated sphere", scenes.sphere_scene(t)) for t in cs.triangles]
     if cs.models:
         items += [(name, s) for name, s in scenes.model_scenes()]
-    rows = []
+    jobs = []
     for name, scene in items:
+        bn = C.bin_of(scene.triangle_count)
+        paper = C.PAPER_TABLE1.get(bn) if bn else None
+        paper = paper if paper else (None, None, None)
         for path, f in C.PATHS.items():
-            p = f(C.base_params(cs.main_size, cs.main_P))
-            r = b.row(scene, p, f"{path} {name} ({scene.triangle_count} tris)")
-            r["path"] = path
-            r["model"] = name
-            bn = C.bin_of(scene.triangle_count)
-            r["bin"] = list(bn) if bn else None
-            paper = C.PAPER_TABLE1.get(bn) if bn else None
-            r["paper_scenes"], r["paper_cpu_ms"], r["paper_gpu_ms"] = paper if paper else (
-                None, None, None)
-            rows.append(r)
-    return rows
+            jobs.append((scene, f(C.base_params(cs.main_size, cs.main_P)),
+                         f"{path} {name} ({scene.triangle_count} tris)",
+                         {"path": path, "model": name, "bin": list(bn) if bn else None,
+                          "paper_scenes": paper[0], "paper_cpu_ms": paper[1],
+                          "paper_gpu_ms": paper[2]}))
+    return b.rows(jobs)
 
 
 def section_accuracy(b: Bench) -> dict:
@@ -157,18 +180,28 @@ def section_accuracy(b: Bench) -> dict:
             ref = refs[key]
             f = pipe.render(p, dump=True)
             err = accuracy.frame_errors(f, ref)
-            st = measure_best(lambda: pipe.render(p, timing=False), b.gpu.finish, cs.warmup,
-                              cs.frames, cs.batches)
-            pp = per_pass_best(lambda: pipe.render(p, timing=True), cs.pass_frames, cs.batches)
             rows.append({"knob": knob.name, "what": knob.what, "changes": knob.changes,
-                         "total": st.to_dict(), "passes": pp, "errors": err})
-            b.say(f"knob {knob.name}: {st.median:.2f} ms, PSNR {err['psnr_db']}, "
-                  f"edges {err['edge_mismatch']}")
+                         "errors": err, "params": p, **_knob_timing(b, pipe, p)})
+            b.say(f"knob {knob.name}: {rows[-1]['total']['median_ms']:.2f} ms, "
+                  f"PSNR {err['psnr_db']}, edges {err['edge_mismatch']}")
+        for _ in range(1, cs.batches):          # later sweeps: the best batch is kept
+            for r in rows:
+                t = merge_best(r, _knob_timing(b, pipe, r["params"]))
+                r["total"], r["passes"] = t["total"], t["passes"]
     finally:
         pipe.release()
+    for r in rows:
+        del r["params"]
     if cs.gl33:
         rows.append(_gl33_row(b, base, refs[repr(accuracy.exact_params(base).to_dict())]))
     return {"size": list(cs.accuracy_size), "P": cs.main_P, "rows": rows}
+
+
+def _knob_timing(b: Bench, pipe, p: ChainParams) -> dict:
+    cs = b.cases
+    st = measure(lambda: pipe.render(p, timing=False), b.gpu.finish, cs.warmup, cs.frames)
+    return {"total": st.to_dict(),
+            "passes": per_pass(lambda: pipe.render(p, timing=True), cs.pass_frames)}
 
 
 def _gl33_row(b: Bench, p: ChainParams, ref: dict) -> dict:

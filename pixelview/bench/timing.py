@@ -89,26 +89,3 @@ def per_pass(render, frames: int) -> dict:
             acc.setdefault(k, []).append(v)
     return {k: round(float(np.median(v)), 4) for k, v in acc.items()}
 
-
-def measure_best(fn, finish, warmup: int, frames: int, batches: int = 1) -> Stats:
-    """``measure`` ``batches`` times; the batch with the lowest median is kept (the others'
-    medians are in ``Stats.batch_medians``). Other processes on the machine only ever add time,
-    so the least disturbed batch is the best estimate of the chain's own cost."""
-    best = None
-    medians = []
-    for i in range(max(1, batches)):
-        st = measure(fn, finish, warmup if i == 0 else 1, frames)
-        medians.append(round(st.median, 4))
-        if best is None or st.median < best.median:
-            best = st
-    best.batch_medians = medians
-    return best
-
-
-def per_pass_best(render, frames: int, batches: int = 1) -> dict:
-    """``per_pass`` ``batches`` times; for each pass the lowest of its batch medians."""
-    out: dict = {}
-    for _ in range(max(1, batches)):
-        for k, v in per_pass(render, frames).items():
-            out[k] = min(v, out.get(k, float("inf")))
-    return out
