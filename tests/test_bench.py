@@ -75,6 +75,7 @@ def test_the_exact_path_agrees_with_the_float64_reference(quick):
     tol = TOLERANCES["edges"][1]
     assert ex["edge_mismatch"] <= tol
     assert ex["outline_mismatch"] <= 0.01
+    assert ex["outline_near_precision"] >= 0.99 and ex["outline_near_recall"] >= 0.99
     assert ex["identical"] or ex["psnr_db"] >= 40
     assert abs(ex["subpixel_bias_px"]) <= 1e-3 and ex["subpixel_mae_px"] <= 1e-3
     gl33 = rows["GL 3.3 path (exact growth)"]["errors"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from ..params import ChainParams
 from ..reference import lighting as rlight
@@ -76,12 +77,20 @@ def frame_errors(frame, ref: dict) -> dict:
     and the sub-pixel offsets on the pixels that are edges in both."""
     out = image_errors(final8(frame), ref["final8"])
     ref_outline = np.asarray(ref["outline"], bool)
+    out["outline_mismatch"] = out["outline_near_precision"] = out["outline_near_recall"] = None
     if "outline" in frame.stages:
         got = frame.read("outline") > 0.5
         out["outline_mismatch"] = round(
             float(np.count_nonzero(got != ref_outline)) / max(1, int(ref_outline.sum())), 6)
-    else:
-        out["outline_mismatch"] = None
+        # within one block: the share of the GPU's outline blocks next to (or on) a reference
+        # outline block, and of the reference's next to one of the GPU's
+        near = np.ones((3, 3), bool)
+        ref_d = ndimage.binary_dilation(ref_outline, near)
+        got_d = ndimage.binary_dilation(got, near)
+        out["outline_blocks"] = int(got.sum())
+        out["outline_near_precision"] = round(float((got & ref_d).sum()) / max(1, got.sum()), 6)
+        out["outline_near_recall"] = round(float((ref_outline & got_d).sum())
+                                           / max(1, ref_outline.sum()), 6)
     H, W = ref["edges"].shape
     out["edge_mismatch"] = None
     out["subpixel_bias_px"] = None

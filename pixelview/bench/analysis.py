@@ -104,9 +104,14 @@ def analysis(res: dict) -> str:
                 f"- **The fast path's price**: {fast['total']['median_ms']:.1f} ms against "
                 f"{ex['total']['median_ms']:.1f} ms, with a final image at "
                 f"{e['psnr_db']:.1f} dB PSNR from the reference and "
-                f"{100 * e['outline_mismatch']:.1f} % of the outline blocks different (Canny on "
-                "the block image finds block-scale edges: thin or low-contrast detail is lost, "
-                "and textures are sampled from a coarser mip level).")
+                f"{100 * e['outline_mismatch']:.0f} % of the outline blocks different: it draws "
+                f"{e['outline_blocks']} outline blocks where the reference has "
+                f"{e['outline_blocks_ref']}; {100 * e['outline_near_precision']:.0f} % of its "
+                "blocks lie on or next to a reference outline block, and it reaches "
+                f"{100 * e['outline_near_recall']:.0f} % of the reference's (Canny on the block "
+                "image finds block-scale edges: thin and low-contrast detail, such as the "
+                "ground's tile joints, is lost, and textures are sampled from a coarser mip "
+                "level).")
     out.append("- How the chain was made fast on this renderer, what did not help and what is "
                "left: [performance.md](performance.md).")
     return "\n".join(out)

@@ -139,15 +139,18 @@ def accuracy_block(res: dict) -> str:
         e = r["errors"]
         psnr = "identical" if e["identical"] else f"{e['psnr_db']:.1f}"
         hy = r["passes"].get("hysteresis")
+        near = ("-" if e.get("outline_near_precision") is None else
+                f"{100 * e['outline_near_precision']:.0f} / {100 * e['outline_near_recall']:.0f} %")
         rows.append([r["knob"], _row_total(r), _ms(hy), psnr, e["max_abs"],
                      _pct(e["pixels_differing"], 3), _pct(e["edge_mismatch"], 3),
-                     _pct(e["outline_mismatch"], 3),
+                     _pct(e["outline_mismatch"], 3), near,
                      "-" if e["subpixel_bias_px"] is None else f"{e['subpixel_bias_px']:+.4f}",
                      "-" if e["subpixel_mae_px"] is None else f"{e['subpixel_mae_px']:.4f}",
                      r["what"]])
     return _table(["setting", "frame ms (IQR)", "hysteresis ms", "PSNR dB", "max abs (codes)",
                    "pixels differing", "edge-pixel mismatch", "outline-block mismatch",
-                   "sub-pixel bias px", "sub-pixel MAE px", "what"], rows)
+                   "outline within 1 block (precision / recall)", "sub-pixel bias px",
+                   "sub-pixel MAE px", "what"], rows)
 
 
 def opencv_block(res: dict) -> str:
@@ -296,7 +299,10 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "(Gaussian rows: the reference uses the same kernel, so their error is the GPU's "
         "arithmetic only). Edge-pixel mismatch = differing edge pixels / reference edge pixels "
         "(full-resolution edge maps only); outline-block mismatch = differing outline blocks / "
-        "reference outline blocks (every setting); sub-pixel bias and MAE over the pixels that "
+        "reference outline blocks (every setting); within 1 block: the share of the GPU's outline "
+        "blocks that lie on or next to a reference outline block (precision), and of the "
+        "reference's that lie on or next to one of the GPU's (recall); sub-pixel bias and MAE "
+        "over the pixels that "
         "are edges in both (GPU offset - reference offset along the gradient's axis)."
         if res.get("accuracy") else "",
         "",
