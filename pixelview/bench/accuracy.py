@@ -22,8 +22,10 @@ from ..reference.color import display_image, srgb_decode
 
 def exact_params(params: ChainParams) -> ChainParams:
     """``params`` with every approximation knob at its exact setting: the reference's
-    parameters for a speed knob's frame."""
-    return (params.set("edge", hysteresis_passes=0, resolution="full", precision="fp32")
+    parameters for a speed knob's frame (eq. 8's sub-pixel refinement on: switching it off is
+    judged by what it loses)."""
+    return (params.set("edge", hysteresis_passes=0, resolution="full", precision="fp32",
+                       subpixel=True)
             .set("lighting", resolution="full"))
 
 

@@ -297,7 +297,7 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "(`pixelview.reference`) run from the G-buffer the GPU rasterised for the paper path "
         "(the reference has no rasteriser), with every approximation knob at its exact setting "
         "(Gaussian rows: the reference uses the same kernel, so their error is the GPU's "
-        "arithmetic only). Edge-pixel mismatch = differing edge pixels / reference edge pixels "
+        "arithmetic only; the no-sub-pixel row is judged against the reference with eq. 8). Edge-pixel mismatch = differing edge pixels / reference edge pixels "
         "(full-resolution edge maps only); outline-block mismatch = differing outline blocks / "
         "reference outline blocks (every setting); within 1 block: the share of the GPU's outline "
         "blocks that lie on or next to a reference outline block (precision), and of the "
