@@ -68,7 +68,7 @@ def run(argv=None) -> dict:
     gpu = GPU.headless()
     try:
         b = Bench(gpu=gpu, cases=cases, log=None if args.quiet else sys.stderr)
-        res: dict = {"command": "pixelview bench " + " ".join(shlex.quote(a) for a in argv),
+        res: dict = {"command": " ".join(["pixelview bench"] + [shlex.quote(a) for a in argv]),
                      "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
                      "load_start": loadavg(), "machine": machine_info(gpu),
                      "cases": {k: v for k, v in vars(cases).items() if k != "extra"}}
