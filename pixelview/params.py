@@ -179,6 +179,16 @@ class PixelateParams(Params):
     outline_width: int = P(1, "outline width in blocks", lo=1, hi=8, cli="--outline-width")
     outline_color: tuple = P((0.07, 0.05, 0.09), "outline colour (sRGB, 0..1)",
                              cli="--outline-color")
+    geometry_outline: bool = P(False, "geometry outlines exactly one block wide: depth (distance "
+                               "to the neighbour's tangent plane, edge.depth_threshold), normal "
+                               "(edge.normal_threshold) and object-ID (edge.object_ids) jumps "
+                               "between the blocks' centre samples, on the nearer block; added "
+                               "to the outlines of edge.source (use --edges none for them alone)",
+                               cli="--geometry-outline")
+    highlight: float = P(0.0, "geometry outline: convex creases become highlights, the block "
+                         "colour moved this fraction towards white and quantised without dither "
+                         "(0 = convex creases are drawn as outlines)", lo=0.0, hi=1.0,
+                         cli="--highlight", step=0.01)
 
     def _check(self) -> None:
         if len(self.outline_color) != 3 or any(not (0.0 <= c <= 1.0) for c in self.outline_color):
@@ -197,8 +207,24 @@ class DitherParams(Params):
                          cli="--dither-size")
     levels: int = P(6, "quantisation levels per channel (evenly spaced in sRGB codes)", lo=2,
                     hi=256, cli="--levels")
-    palette: str = P("", "palette name or .hex/.gpl file; overrides levels ('' = none)",
-                     cli="--palette")
+    palette: str = P("", "palette: a built-in name (pico8, gameboy, nes, cga, grey4...), a Lospec "
+                     ".hex or GIMP .gpl file, or 'auto' (auto_colors colours fitted to the "
+                     "frame); overrides levels ('' = none)", cli="--palette")
+    palette_rule: str = P("pair", "palette dither rule: 'pair' = the pair of palette colours "
+                          "(among the 8 nearest) whose dithered mix is nearest in OKLab, with a "
+                          "penalty on their hue spread; 'segment' = the nearest colour and the "
+                          "partner whose segment passes nearest (the original stage 9 rule)",
+                          choices=("pair", "segment"), cli="--palette-rule")
+    hue_penalty: float = P(1.0, "palette 'pair' rule: weight of the chroma spread of a pair "
+                           "(0 = best area average, larger = fewer mixed hues)", lo=0.0, hi=8.0,
+                           cli="--hue-penalty", step=0.01)
+    auto_colors: int = P(16, "colours of the 'auto' palette (fitted to the frame's blocks in "
+                         "OKLab: median cut, then k-means)", lo=2, hi=256, cli="--auto-colors")
+    anchor: str = P("screen", "what the dither pattern is fixed to: 'screen' = the block grid of "
+                    "the image (the paper), 'block' = the camera's world block lattice (moves "
+                    "with a snapped pan), 'surface' = world-space surface coordinates (moves "
+                    "with the geometry)", choices=("screen", "block", "surface"),
+                    cli="--dither-anchor")
     X: float = P(0.6, "paper mode: the dither constant X of step 8", lo=0.0, hi=1.0, cli="--X",
                  step=0.01)
     strength: float = P(1.0, "paper mode: step 9's linear mix of the dithered and the pixelated "
@@ -221,6 +247,10 @@ class CameraParams(Params):
                      lo=-1e6, hi=1e6, cli="--pan-x", step=0.01)
     pan_y: float = P(0.0, "pan of the orbit target along the view's up axis, in scene radii",
                      lo=-1e6, hi=1e6, cli="--pan-y", step=0.01)
+    snap: bool = P(False, "pixel-stable camera: the orbit target snaps to the world block "
+                   "lattice (orthographic: exact; perspective: the plane through the target), "
+                   "the scene is framed by its bounding sphere, and the viewer shows the "
+                   "sub-block remainder as a shift of the image", cli="--snap")
 
 
 @dataclass(frozen=True)
@@ -231,12 +261,50 @@ class OutputParams(Params):
     background: tuple = P((0.16, 0.17, 0.22), "background colour (sRGB, 0..1)",
                           cli="--background")
     transparent: bool = P(False, "transparent background (alpha 0 where no geometry)")
+    buffers: bool = P(False, "also write depth, normal and object-ID PNGs (block centre samples) "
+                      "beside a render, a screenshot or a sprite sheet", cli="--buffers")
 
     def _check(self) -> None:
         if len(self.size) != 2 or any(int(s) != s or s < 1 or s > 16384 for s in self.size):
             raise ParamError(f"output.size must be two integers in 1..16384, not {self.size}")
         if len(self.background) != 3 or any(not (0.0 <= c <= 1.0) for c in self.background):
             raise ParamError("output.background must be three numbers in 0..1")
+
+
+@dataclass(frozen=True)
+class SpritesParams(Params):
+    """Sprite sheets: one orthographic, snapped render per direction (and pitch)."""
+
+    directions: int = P(8, "views around the model (yaw steps of 360 / directions degrees, "
+                        "starting at camera.yaw)", lo=1, hi=64, cli="--directions")
+    pitches: str = P("", "comma-separated pitch angles in degrees, one row of directions each "
+                     "('' = camera.pitch)", cli="--pitches")
+    sprite_size: int = P(64, "sprite edge in sprite pixels (= blocks; the chain renders "
+                         "sprite_size x PixelSize screen pixels)", lo=4, hi=1024, cli="--size")
+    frames: int = P(1, "animation frames per view (models with glTF animations; others give "
+                    "one frame)", lo=1, hi=256, cli="--frames")
+    frame_ms: int = P(100, "duration of each frame in the atlas, in milliseconds", lo=1,
+                      hi=10000, cli="--frame-ms")
+
+    def _check(self) -> None:
+        parse_pitches(self.pitches)
+
+
+def parse_pitches(text: str) -> tuple[float, ...]:
+    """The pitch list of ``SpritesParams.pitches`` (empty: none given)."""
+    out = []
+    for part in str(text).replace(" ", "").split(","):
+        if not part:
+            continue
+        try:
+            v = float(part)
+        except ValueError:
+            raise ParamError(f"sprites.pitches must be numbers separated by commas, not "
+                             f"{text!r}") from None
+        if not -89.9 <= v <= 89.9 or v != v:
+            raise ParamError(f"sprites.pitches: {v} is outside -89.9..89.9")
+        out.append(v)
+    return tuple(out)
 
 
 STAGES = {
@@ -246,6 +314,7 @@ STAGES = {
     "dither": DitherParams,
     "camera": CameraParams,
     "output": OutputParams,
+    "sprites": SpritesParams,
 }
 
 
@@ -259,6 +328,7 @@ class ChainParams:
     dither: DitherParams = field(default_factory=DitherParams)
     camera: CameraParams = field(default_factory=CameraParams)
     output: OutputParams = field(default_factory=OutputParams)
+    sprites: SpritesParams = field(default_factory=SpritesParams)
 
     def to_dict(self) -> dict:
         return {name: getattr(self, name).to_dict() for name in STAGES}

@@ -18,8 +18,10 @@ from .gpu.context import GPU, read_texture
 from .params import ChainParams
 from .passes.base import Pass, Target, sweep_targets
 from .passes.composite import CompositePass, UpscalePass
+from .passes.anchors import DitherAnchorPass
+from .passes.block_outline import BlockOutlinePass
 from .passes.dither import DitherPass
-from .passes.edges import EdgeDetector
+from .passes.edges import CombinePass, EdgeDetector
 from .passes.lighting import GBufferPass, LightingPass
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
 from .passes.scene_gpu import SceneGPU
@@ -28,14 +30,14 @@ from .scene.lights import Lights, place_lights
 from .scene.model import Scene
 
 STAGE_NAMES = ("lit", "depth", "normal", "gray", "blur", "gx", "gy", "magnitude", "nms", "edges",
-               "subpixel", "pixelated", "dithered", "final")
+               "subpixel", "pixelated", "geometry_outline", "dither_index", "dithered", "final")
 
 # stages that share a texture with another: which channel is theirs (a stage view shows it grey)
 STAGE_CHANNEL = {"depth": 3, "gx": 0, "gy": 1}
 # the natural value range of each stage, mapped to black..white by a stage view
 STAGE_RANGE = {"gray": (0.0, 255.0), "blur": (0.0, 255.0), "gx": (-400.0, 400.0),
                "gy": (-400.0, 400.0), "magnitude": (0.0, 400.0), "nms": (0.0, 400.0),
-               "normal": (-1.0, 1.0), "subpixel": (-1.5, 1.5)}
+               "normal": (-1.0, 1.0), "subpixel": (-1.5, 1.5), "dither_index": (1.0, 64.0)}
 
 
 @dataclass
@@ -51,6 +53,15 @@ class Frame:
     camera: Camera | None = None
     light_set: Lights | None = None
     gpu: GPU | None = None
+    palette: np.ndarray | None = None   # the palette the dither used (n x 3 sRGB), if any
+
+    @property
+    def display_shift(self) -> tuple[float, float]:
+        """Render pixels (x right, y down) to shift the image by when showing it: the sub-block
+        remainder of a snapped camera (0, 0 otherwise)."""
+        if self.camera is None or not self.camera.snapped:
+            return (0.0, 0.0)
+        return self.camera.display_shift(self.pixel_size)
 
     @property
     def final(self) -> moderngl.Texture:
@@ -154,6 +165,9 @@ class Pipeline:
         self.outline = OutlinePass(gpu)
         self.geometry_outline = OutlinePass(gpu)
         self.dither = DitherPass(gpu)
+        self.anchor = DitherAnchorPass(gpu)
+        self.block_outline = BlockOutlinePass(gpu)
+        self.outline_union = CombinePass(gpu)
         self.composite = CompositePass(gpu)
         self.upscale = UpscalePass(gpu)
         self.image_input = _ImageInput(gpu)
@@ -161,6 +175,7 @@ class Pipeline:
         self.scene: SceneGPU | None = None
         self.timing = False
         self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
+        self.fit_sphere = False      # frame the bounding sphere from every direction (sprites)
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene) -> None:
@@ -190,7 +205,8 @@ class Pipeline:
 
     def _passes(self):
         return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
-                self.dither, self.composite, self.upscale, self.image_input,
+                self.dither, self.anchor, self.block_outline, self.outline_union,
+                self.composite, self.upscale, self.image_input,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:
@@ -207,7 +223,8 @@ class Pipeline:
             center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background
             center, radius, bounds = np.zeros(3), 1.0, None
-        camera = fit_camera(params.camera, center, radius, (w, h), bounds)
+        camera = fit_camera(params.camera, center, radius, (w, h), bounds, block=P,
+                            sphere=self.fit_sphere)
         lights = place_lights(params.lighting, center, radius)
         block_light = params.lighting.resolution == "block"
         frame = Frame(size=(w, h), pixel_size=P,
@@ -307,9 +324,42 @@ class Pipeline:
                 outline = gmask if outline is None else self.edges.union.render(outline, gmask)
             tick("outline")
         t["pixelated"] = (pixelated, _rgb)
+        edge_class = None
+        if pp.geometry_outline:
+            if gbuffer is None or frame.camera is None:
+                raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
+                                 "or normals")
+            edge_class = self.block_outline.render(gbuffer[0], gbuffer[1], frame.camera,
+                                                   frame.size, pp, ep)
+            t["geometry_outline"] = (edge_class, _unorm)
+            outline = edge_class if outline is None else self.outline_union.render(outline,
+                                                                                   edge_class)
+            tick("geometry_outline")
         if outline is not None:
             t["outline"] = (outline, _edge)
-        dithered = self.dither.render(pixelated, params.dither)
+        dp = params.dither
+        thresholds = None
+        if dp.anchor == "surface" or (dp.anchor == "block" and frame.camera is not None):
+            if dp.anchor == "surface" and (gbuffer is None or frame.camera is None):
+                raise ParamError("dither anchor 'surface' needs a 3-D model: a 2-D image has "
+                                 "no surfaces (use --dither-anchor screen)")
+            thresholds = self.anchor.render(dp, frame.camera, frame.size, P,
+                                            gbuffer[0] if gbuffer is not None else None)
+            t["dither_index"] = (thresholds, _float)
+            tick("dither_anchor")
+        colors = None
+        if dp.palette == "auto":
+            from .auto_palette import auto_palette
+            blocks = read_texture(pixelated).astype(np.float64)
+            if pixelated.dtype == "f1":
+                blocks /= 255.0
+            covered = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else np.ones(blocks.shape[:2], bool)
+            colors = auto_palette(blocks[..., :3][covered], dp.auto_colors)
+            tick("auto_palette")
+        dithered = self.dither.render(pixelated, dp, thresholds=thresholds,
+                                      edge_class=edge_class, highlight=pp.highlight,
+                                      palette=colors)
+        frame.palette = self.dither.palette
         t["dithered"] = (dithered, _unorm_rgb)
         tick("dither")
         blocks = self.composite.render(dithered, outline, pp, params.output)

@@ -3,6 +3,10 @@
 // 256-entry table (lo, hi, k, nearest) computed in float64 on the CPU, which makes the dither
 // bit-exact against the reference. MODE_BAYER / MODE_NONE / MODE_PAPER; PALETTE for a palette.
 // Background blocks (coverage 0) keep the background colour: no pattern over empty space.
+// THRESHOLD_MAP: the matrix entry of each block comes from u_thresholds (dither.anchor 'block' or
+// 'surface', dither_anchor.frag); PAIR_RULE: palette rule 'pair' (common/palette_pair.glsl);
+// HIGHLIGHT: blocks flagged in u_edge_class.g (convex creases) are moved towards white by
+// u_highlight and quantised without dither.
 #include "common/srgb.glsl"
 #include "common/bayer.glsl"
 uniform sampler2D u_block;      // pixelated C (sRGB), alpha = coverage
@@ -10,8 +14,15 @@ uniform sampler2D u_lut;        // 256 x 1: (lo, hi, k, nearest) per code, level
 uniform int u_dither_size;
 uniform int u_levels;
 #ifdef PALETTE
-uniform sampler2D u_palette;    // n x 2: row 0 = sRGB, row 1 = linear
+uniform sampler2D u_palette;    // n x 3: row 0 = sRGB, row 1 = linear, row 2 = OKLab
 uniform int u_palette_size;
+#endif
+#ifdef THRESHOLD_MAP
+uniform sampler2D u_thresholds; // per block: the matrix entry 1..64
+#endif
+#ifdef HIGHLIGHT
+uniform sampler2D u_edge_class; // per block: r = outline, g = convex-crease highlight
+uniform float u_highlight;
 #endif
 uniform float u_X;              // paper mode, step 8
 uniform float u_strength;       // paper mode, step 9
@@ -24,6 +35,7 @@ vec4 lut(float code) { return texelFetch(u_lut, ivec2(int(code), 0), 0); }
 #ifdef PALETTE
 vec3 pal_lin(int i) { return texelFetch(u_palette, ivec2(i, 1), 0).rgb; }
 vec3 pal_srgb(int i) { return texelFetch(u_palette, ivec2(i, 0), 0).rgb; }
+vec3 pal_ok(int i) { return texelFetch(u_palette, ivec2(i, 2), 0).rgb; }
 float wdist2(vec3 d) { return dot(d * d, LUMA); }
 int nearest_palette(vec3 lin) {
     int best = 0;
@@ -59,6 +71,10 @@ ivec3 palette_pair(vec3 lin) {
     }
     return ivec3(p1, p2, int(floor(64.0 * bf + 0.5)));
 }
+#ifdef PAIR_RULE
+#include "common/oklab.glsl"
+#include "common/palette_pair.glsl"
+#endif
 #endif
 
 // The level nearest to an sRGB value in linear light (upper only where f > 0.5).
@@ -76,7 +92,11 @@ void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
     vec4 src = texelFetch(u_block, b, 0);
     vec3 code = floor(clamp(src.rgb, 0.0, 1.0) * 255.0 + 0.5);
+#ifdef THRESHOLD_MAP
+    int m = int(texelFetch(u_thresholds, b, 0).r + 0.5);
+#else
     int m = bayer_entry(b, u_dither_size);
+#endif
     vec3 outc;
 #if defined(MODE_PAPER)
     // steps 5-9: f = the eq. (9) luminance (a code, integer arithmetic) dithered to the levels;
@@ -97,6 +117,9 @@ void main() {
     vec3 lin = srgb_decode(code / 255.0);
 #ifdef MODE_NONE
     outc = pal_srgb(nearest_palette(lin));
+#elif defined(PAIR_RULE)
+    ivec3 pp = palette_pair_rule(code, lin);
+    outc = pal_srgb(m <= pp.z ? pp.y : pp.x);
 #else
     ivec3 pp = palette_pair(lin);
     outc = pal_srgb(m <= pp.z ? pp.y : pp.x);
@@ -108,6 +131,18 @@ void main() {
 #else
     outc = vec3(m <= int(r.z) ? r.y : r.x, m <= int(g.z) ? g.y : g.x, m <= int(bl.z) ? bl.y : bl.x);
 #endif
+#endif
+#ifdef HIGHLIGHT
+    if (texelFetch(u_edge_class, b, 0).g > 0.5) {
+        // towards white in linear light, as an 8-bit code, then the nearest level / colour
+        vec3 hl = vec3(1.0) - (vec3(1.0) - srgb_decode(code / 255.0)) * (1.0 - u_highlight);
+        vec3 hcode = floor(srgb_encode(hl) * 255.0 + 0.5);
+#ifdef PALETTE
+        outc = pal_srgb(nearest_palette(srgb_decode(hcode / 255.0)));
+#else
+        outc = vec3(lut(hcode.r).w, lut(hcode.g).w, lut(hcode.b).w);
+#endif
+    }
 #endif
     // exact codes (a level such as 127.5 / 255 rounds half up, as the reference's codes do)
     outc = floor(outc * 255.0 + 0.5) / 255.0;

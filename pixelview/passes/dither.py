@@ -13,6 +13,9 @@ from ..params import DitherParams
 from .base import Pass, Target
 
 
+PAIR_K = 8   # candidates of the palette rule 'pair' (docs/algorithm.md, stage 9)
+
+
 def _decode(c: np.ndarray) -> np.ndarray:
     c = np.clip(c, 0.0, 1.0)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
@@ -62,30 +65,56 @@ class DitherPass(Pass):
         self.lut.write(data.tobytes())
         self._lut_levels = levels
 
-    def _ensure_palette(self, spec: str) -> None:
-        if spec == self._palette_key:
+    def _ensure_palette(self, spec, colors: np.ndarray | None = None) -> None:
+        """``spec``: a palette name or file; ``colors`` (n x 3 sRGB) overrides it (the 'auto'
+        palette of the frame)."""
+        key = spec if colors is None else ("colors", np.asarray(colors, np.float64).tobytes())
+        if key == self._palette_key:
             return
         if self.palette_tex is not None:
             self.res.release(self.palette_tex)
             self.palette_tex = None
         self.palette = None
-        if spec:
+        pal = None
+        if colors is not None:
+            pal = np.asarray(colors, np.float64).reshape(-1, 3)
+        elif spec:
             from ..palettes import load_palette
             pal = np.asarray(load_palette(spec), np.float64)
-            rows = np.stack([pal, _decode(pal)]).astype(np.float32)       # 2 x n x 3
+        if pal is not None:
+            from ..reference.palette_rule import oklab
+            lin = _decode(pal)
+            rows = np.stack([pal, lin, oklab(lin)]).astype(np.float32)      # 3 x n x 3
             rgba = np.concatenate([rows, np.ones(rows.shape[:2] + (1,), np.float32)], axis=2)
-            self.palette_tex = self.res.texture((pal.shape[0], 2), 4, "f4", data=rgba.tobytes())
+            self.palette_tex = self.res.texture((pal.shape[0], 3), 4, "f4", data=rgba.tobytes())
             self.palette = pal
-        self._palette_key = spec
+        self._palette_key = key
 
-    def render(self, block: "moderngl.Texture", params: DitherParams):  # noqa: F821
+    def render(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
+               thresholds=None, edge_class=None, highlight: float = 0.0,
+               palette: np.ndarray | None = None):
+        """``thresholds``: per-block matrix entries (dither anchors); ``edge_class``: the
+        geometry outline classes (g = highlight block), used when ``highlight > 0``;
+        ``palette``: explicit colours (n x 3 sRGB), e.g. the frame's 'auto' palette."""
+        if params.palette == "auto" and palette is None:
+            raise ValueError("the 'auto' palette needs its colours (palette=)")
         self._ensure_lut(params.levels)
-        self._ensure_palette(params.palette)
+        self._ensure_palette("" if params.palette == "auto" else params.palette, palette)
         self.out.ensure(block.size)
-        defines = {self.MODES[params.mode]: True, "PALETTE": self.palette is not None}
+        has_pal = self.palette is not None
+        defines = {self.MODES[params.mode]: True, "PALETTE": has_pal,
+                   "PAIR_RULE": has_pal and params.palette_rule == "pair",
+                   "PAIR_K": PAIR_K if has_pal and params.palette_rule == "pair" else None,
+                   "THRESHOLD_MAP": thresholds is not None,
+                   "HIGHLIGHT": edge_class is not None and highlight > 0.0}
         tex = {"u_block": block, "u_lut": self.lut}
         uni = {"u_dither_size": params.dither_size, "u_X": params.X,
-               "u_strength": params.strength, "u_levels": params.levels}
+               "u_strength": params.strength, "u_levels": params.levels,
+               "u_hue_penalty": params.hue_penalty, "u_highlight": float(highlight)}
+        if thresholds is not None:
+            tex["u_thresholds"] = thresholds
+        if defines["HIGHLIGHT"]:
+            tex["u_edge_class"] = edge_class
         if self.palette is not None:
             tex["u_palette"] = self.palette_tex
             uni["u_palette_size"] = int(self.palette.shape[0])

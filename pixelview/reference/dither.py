@@ -127,13 +127,16 @@ def _resolve_palette(params: DitherParams, palette):
         if not 1 <= len(pal) <= 256:
             raise ValueError("a palette holds 1..256 colours")
         return pal
+    if params.palette == "auto":
+        raise ValueError("the 'auto' palette needs its colours (palette=)")
     if params.palette:
         from ..palettes import load_palette
         return load_palette(params.palette)
     return None
 
 
-def dither(block_C, params: DitherParams, palette=None) -> np.ndarray:
+def dither(block_C, params: DitherParams, palette=None, thresholds_map=None,
+           highlight_mask=None, highlight: float = 0.0) -> np.ndarray:
     """Dither the block colours ``block_C`` (nby x nbx x 3 sRGB 0..1, indexed ``[by, bx]``).
 
     Returns nby x nbx x 3 sRGB values that are exactly level values ``j / (L - 1)`` or palette
@@ -145,11 +148,33 @@ def dither(block_C, params: DitherParams, palette=None) -> np.ndarray:
     linear light, upper only on ``f > 0.5``; nearest palette colour); ``paper`` (eq. 9 luma ``Y``
     of the codes, rounded to a code, dithered to the levels = ``f``; ``d = max(f, C X)``;
     ``out = (1 - s) C + s d``; nearest level in linear light, or nearest palette colour).
+    With a palette and ``palette_rule = 'pair'``, ``bayer`` uses
+    :func:`pixelview.reference.palette_rule.pair_pick`.
+
+    ``thresholds_map`` (nby x nbx ints 1..64) replaces eq. (11)'s entries (dither anchors,
+    :mod:`pixelview.reference.stable`). ``highlight_mask`` (nby x nbx bool) with ``highlight >
+    0``: those blocks take the colour moved towards white, ``1 - (1 - lin(C)) (1 - h)``, as an
+    8-bit code, quantised like ``none`` mode (geometry outline highlights).
     """
+    out = _dither(block_C, params, palette, thresholds_map)
+    if highlight_mask is not None and highlight > 0.0:
+        hm = np.asarray(highlight_mask, dtype=bool)
+        if hm.any():
+            c = quantize8(block_C) / 255.0
+            hl = 1.0 - (1.0 - srgb_decode(c)) * (1.0 - highlight)
+            from .color import srgb_encode
+            hcode = quantize8(srgb_encode(hl)) / 255.0
+            flat = _dither(hcode, params.replace(mode="none"), palette, None)
+            out = np.where(hm[..., None], flat, out)
+    return out
+
+
+def _dither(block_C, params: DitherParams, palette, thresholds_map) -> np.ndarray:
     q = quantize8(block_C)
     nby, nbx = q.shape[:2]
     c = q / 255.0
-    thr = thresholds(nby, nbx, params.dither_size)
+    thr = (thresholds(nby, nbx, params.dither_size) if thresholds_map is None
+           else np.asarray(thresholds_map, dtype=np.int64))
     pal = _resolve_palette(params, palette)
     L = params.levels
 
@@ -177,6 +202,12 @@ def dither(block_C, params: DitherParams, palette=None) -> np.ndarray:
             return np.where(fq > 0.5, up, lo)
         return np.where(thr[..., None] <= kq, up, lo)
 
+    if params.mode == "bayer" and params.palette_rule == "pair":
+        from .palette_rule import pair_pick
+        p1, p2, k = pair_pick(q.reshape(-1, 3), srgb_decode(c).reshape(-1, 3), pal,
+                              srgb_decode(pal), params.hue_penalty)
+        idx = np.where(thr <= k.reshape(nby, nbx), p2.reshape(nby, nbx), p1.reshape(nby, nbx))
+        return pal[idx]
     p1, p2, f = _palette_pick(srgb_decode(c).reshape(-1, 3), srgb_decode(pal))
     if params.mode == "none":
         return pal[p1].reshape(nby, nbx, 3)

@@ -67,6 +67,17 @@ class Camera:
     aspect: float             # W / H
     scene_center: np.ndarray
     scene_radius: float
+    right: np.ndarray | None = None     # world axes of the view (x right, y up)
+    up: np.ndarray | None = None
+    block_world: float = 0.0  # world size of one block at the target plane (0: not computed)
+    lattice: tuple = (0, 0)   # snapped target: integer block lattice coordinates (x right, y up)
+    remainder: tuple = (0.0, 0.0)  # unsnapped target - snapped target, in blocks (x right, y up)
+    snapped: bool = False
+
+    def display_shift(self, block: int) -> tuple[float, float]:
+        """The shift (x right, y down, in render pixels) that puts the snapped image where the
+        unsnapped camera would have drawn it: the viewer applies it when showing the frame."""
+        return (-self.remainder[0] * block, self.remainder[1] * block)
 
     @property
     def half_width(self) -> float:
@@ -128,13 +139,23 @@ def _near_far(eye, back, center, radius, corners) -> tuple[float, float]:
 
 
 def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
-               size: tuple[int, int], bounds: np.ndarray | None = None) -> Camera:
+               size: tuple[int, int], bounds: np.ndarray | None = None, block: int = 1,
+               sphere: bool = False) -> Camera:
     """The orbit camera of ``params`` around a scene with bounding sphere (center, radius).
 
     With ``bounds`` (the 2 x 3 world AABB) the fitted distance frames the box's corners for this
-    view direction (tight for flat or long scenes); without, it frames the sphere. Near and far
-    always come from the sphere, so depth precision does not depend on the view."""
+    view direction (tight for flat or long scenes); without, or with ``sphere``, it frames the
+    sphere (the same scale from every direction). Near and far come from the box where there
+    is one.
+
+    ``params.snap`` (docs/algorithm.md, "Pixel-stable camera"): the scene is framed by its
+    sphere, and the orbit target moves to the nearest point of the world block lattice: the
+    points ``center + (i right + j up) s``, ``s`` the world size of one block of ``block``
+    pixels at the target plane. Static geometry (at the target plane, in perspective) then
+    lands on the same block phase in every frame; ``Camera.remainder`` keeps what was cut."""
     w, h = size
+    sphere = sphere or params.snap
+    fit_bounds = None if sphere else bounds
     aspect = w / h
     center = np.asarray(center, dtype=np.float64)
     radius = float(radius)
@@ -151,20 +172,23 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
         b = np.asarray(bounds, np.float64)
         corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1)
                             for k in (0, 1)])
+    fit_corners = corners if fit_bounds is not None else None
     if params.projection == "perspective":
         half = math.tan(math.radians(params.fov) / 2.0)
-        if corners is not None:
+        if fit_corners is not None:
             fit = _box_fit(corners, target, right, up, back, half * aspect, half)
             fit = min(max(fit, 1e-6 * radius), radius / math.sin(math.atan(half * min(1.0, aspect))))
         else:
             fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
         dist = fit * params.distance
+        s_block = 2.0 * half * dist / h * block
+        target, lattice, rem = _snap(params.snap, target, center, right, up, s_block)
         eye = target + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = perspective(params.fov, aspect, near, far)
         ortho = False
     else:
-        if corners is not None:
+        if fit_corners is not None:
             rel = corners - target
             half = 1.06 * max(float(np.max(np.abs(rel @ right))) / aspect,
                               float(np.max(np.abs(rel @ up))))
@@ -172,6 +196,8 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
         else:
             half = radius * params.distance / min(1.0, aspect)
         dist = 3.0 * radius
+        s_block = 2.0 * half / h * block
+        target, lattice, rem = _snap(params.snap, target, center, right, up, s_block)
         eye = target + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = orthographic(half * aspect, half, near, far)
@@ -179,4 +205,23 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
     view = look_at(eye, target, world_up)
     return Camera(view=view, proj=proj, eye=eye, target=target, near=near, far=far, ortho=ortho,
                   fovy=params.fov, half_height=half, aspect=aspect, scene_center=center,
-                  scene_radius=radius)
+                  scene_radius=radius, right=right, up=up, block_world=s_block,
+                  lattice=lattice, remainder=rem, snapped=bool(params.snap))
+
+
+def _snap(on: bool, target, center, right, up, s: float):
+    back = np.cross(right, up)
+    """The target moved onto the lattice ``center + (i right + j up) s`` (nearest point, halves
+    up), its integer coordinates and the remainder in blocks; unchanged when ``on`` is off (the
+    lattice coordinates are then those of the nearest point, the remainder what is left)."""
+    if not (s > 0.0 and math.isfinite(s)):
+        return target, (0, 0), (0.0, 0.0)
+    rel = target - center
+    a, b = float(rel @ right) / s, float(rel @ up) / s
+    i, j = math.floor(a + 0.5), math.floor(b + 0.5)
+    if not on:
+        return target, (i, j), (a - i, b - j)
+    # from the lattice point itself (not target minus remainder), so equal lattice coordinates
+    # give bit-identical cameras
+    snapped = center + (i * s) * right + (j * s) * up + float(rel @ back) * back
+    return snapped, (i, j), (a - i, b - j)

@@ -1,0 +1,79 @@
+"""Stage 9a: the dither matrix entry of every block for ``dither.anchor`` 'block' and 'surface'
+(``docs/algorithm.md``, "Dither anchors"); 'screen' needs no pass (the dither shader indexes
+the matrix by the block's own coordinates, eq. 11)."""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+import numpy as np
+
+from ..params import DitherParams
+from ..scene.camera import Camera
+from .base import Pass, Target
+from .pixelate import block_grid
+
+
+def half_extent(camera: Camera) -> tuple[float, float]:
+    """What the shaders reconstruct view positions with: the orthographic half width and
+    height, or ``tan(fov / 2) * (aspect, 1)``."""
+    if camera.ortho:
+        return (camera.half_width, camera.half_height)
+    t = math.tan(math.radians(camera.fovy) / 2.0)
+    return (t * camera.aspect, t)
+
+
+def lattice_offset(camera: Camera, nbx: int, nby: int) -> tuple[int, int]:
+    """World lattice block (x right, y down) of image block (0, 0): the image block ``b`` is
+    lattice block ``b + offset``. The snapped target sits at the image centre, i.e. at block
+    ``(nbx // 2, nby // 2)`` of a block-aligned frame; only differences between frames matter."""
+    i, j = camera.lattice
+    return (int(i), int(-j))
+
+
+def surface_uniforms(camera: Camera, params: DitherParams) -> dict:
+    """The camera numbers of the surface anchor (shared with the reference)."""
+    R = camera.view[:3, :3]                      # world -> view rotation
+    return {
+        "view_to_world": R.T,
+        "eye_rel": camera.eye - camera.scene_center,
+        "cell_rel": params.dither_size * camera.block_world / camera.scene_radius,
+        "radius": camera.scene_radius,
+        "z_ref": float(np.linalg.norm(camera.eye - camera.target)),
+    }
+
+
+class DitherAnchorPass(Pass):
+    name = "dither_anchor"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f4")
+
+    def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
+               normal_depth: moderngl.Texture | None = None) -> moderngl.Texture:
+        nbx, nby = block_grid(full_size, P)
+        self.out.ensure((nbx, nby))
+        if params.anchor == "block":
+            self.fullscreen("dither_anchor.frag", {"ANCHOR_BLOCK": True}).draw(
+                self.out.fbo, {}, {"u_dither_size": params.dither_size,
+                                   "u_offset": lattice_offset(camera, nbx, nby)})
+            return self.out.texture
+        u = surface_uniforms(camera, params)
+        m = np.asarray(u["view_to_world"], np.float32)
+        self.fullscreen("dither_anchor.frag", {"ANCHOR_SURFACE": True}).draw(
+            self.out.fbo, {"u_normal_depth": normal_depth}, {
+                "u_dither_size": params.dither_size,
+                "u_P": P,
+                "u_block_gbuffer": normal_depth.size == (nbx, nby) and P > 1,
+                "u_full_size": tuple(int(v) for v in full_size),
+                "u_half_extent": half_extent(camera),
+                "u_ortho": camera.ortho,
+                "u_view_to_world": tuple(m.T.ravel()),   # column-major
+                "u_eye_rel": tuple(float(v) for v in u["eye_rel"]),
+                "u_cell_rel": float(u["cell_rel"]),
+                "u_radius": float(u["radius"]),
+                "u_z_ref": float(u["z_ref"]),
+            })
+        return self.out.texture

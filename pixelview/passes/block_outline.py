@@ -1,0 +1,45 @@
+"""Stage 8b: geometry outlines exactly one block wide, from the G-buffer samples at the block
+centres, with convex creases as highlights (``docs/algorithm.md``, "Geometry outlines")."""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+
+from ..params import EdgeParams, PixelateParams
+from ..scene.camera import Camera
+from .anchors import half_extent
+from .base import Pass, Target
+from .pixelate import block_grid
+
+
+class BlockOutlinePass(Pass):
+    """Writes RGBA8 on the block grid: r = outline block, g = highlight block."""
+
+    name = "block_outline"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 4, "f1")
+
+    def render(self, normal_depth: moderngl.Texture, ids: moderngl.Texture, camera: Camera,
+               full_size: tuple[int, int], pp: PixelateParams,
+               ep: EdgeParams) -> moderngl.Texture:
+        P = pp.pixel_size
+        blocks = block_grid(full_size, P)
+        self.out.ensure(blocks)
+        self.fullscreen("block_outline.frag").draw(
+            self.out.fbo, {"u_normal_depth": normal_depth, "u_id": ids}, {
+                "u_P": P,
+                "u_block_gbuffer": normal_depth.size == blocks and P > 1,
+                "u_full_size": tuple(int(v) for v in full_size),
+                "u_blocks": blocks,
+                "u_half_extent": half_extent(camera),
+                "u_ortho": camera.ortho,
+                "u_depth_threshold": ep.depth_threshold,
+                "u_cos_normal": math.cos(math.radians(ep.normal_threshold)),
+                "u_use_ids": ep.object_ids,
+                "u_highlight": pp.highlight > 0.0,
+            })
+        return self.out.texture
