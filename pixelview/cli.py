@@ -3,6 +3,8 @@
     pixelview [MODEL]                     the viewer (the bundled scene without MODEL)
     pixelview render MODEL -o OUT.png     headless render through the whole chain
     pixelview stylize IMAGE -o OUT.png    the post chain (edges, pixelation, dither) on an image
+    pixelview sprites MODEL -o SHEET.png  a sprite sheet (directions x pitches x frames) + atlas
+    pixelview bench --stability           how much the image crawls under small camera moves
 
 Bad input ends in one line on stderr and a non-zero exit, never a traceback.
 """
@@ -95,6 +97,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if argv[0] == "view":
             from .viewer.app import run_viewer
             return run_viewer(argv[1:])
+        if argv[0] == "bench" and "--stability" in argv[1:]:
+            from .stability import main as stability_main
+            return stability_main([a for a in argv[1:] if a != "--stability"])
         if argv[0] in ("bench", "sprites"):
             from importlib import import_module
             return import_module(f".{argv[0]}", __package__).main(argv[1:])

@@ -124,7 +124,8 @@ def _unorm_rgb(t):
 
 
 def _edge(t):
-    return (read_texture(t) > 127).astype(np.float32)
+    a = read_texture(t)
+    return ((a[..., 0] if a.ndim == 3 else a) > 127).astype(np.float32)
 
 
 class _ImageInput(Pass):

@@ -13,6 +13,7 @@ uniform ivec2 u_full_size;
 uniform ivec2 u_blocks;
 uniform vec2 u_half_extent;
 uniform bool u_ortho;
+uniform vec2 u_pixel_offset;        // a snapped camera's lens shift (Camera.pixel_offset)
 uniform float u_depth_threshold;
 uniform float u_cos_normal;
 uniform bool u_use_ids;
@@ -29,8 +30,9 @@ Sample fetch(ivec2 b) {
     s.n = nd.xyz;
     s.z = nd.w;
     s.id = texelFetch(u_id, t, 0).r;
-    vec2 ndc = vec2((float(c.x) + 0.5) / float(u_full_size.x) * 2.0 - 1.0,
-                    1.0 - (float(c.y) + 0.5) / float(u_full_size.y) * 2.0);
+    vec2 pc = vec2(c) + u_pixel_offset;
+    vec2 ndc = vec2((pc.x + 0.5) / float(u_full_size.x) * 2.0 - 1.0,
+                    1.0 - (pc.y + 0.5) / float(u_full_size.y) * 2.0);
     s.p = u_ortho ? vec3(ndc * u_half_extent, -s.z) : vec3(ndc * u_half_extent * s.z, -s.z);
     return s;
 }

@@ -9,16 +9,16 @@
 uniform int u_dither_size;
 out vec4 o_index;
 
-int pmod(int a, int m) { return ((a % m) + m) % m; }
-int entry(ivec2 cell) { return BAYER_PAPER[pmod(cell.y, 8) * 8 + pmod(cell.x, 8)]; }
+// mod 8 of any int by its low bits (two's complement: (-1) & 7 = 7); GLSL's % is undefined for
+// negative operands
+int entry(ivec2 cell) { return BAYER_PAPER[(cell.y & 7) * 8 + (cell.x & 7)]; }
 
 #ifdef ANCHOR_BLOCK
-uniform ivec2 u_offset;         // world lattice block of image block (0, 0), x right, y down
+uniform ivec2 u_offset;         // world lattice block of image block (0, 0), x right, y down,
+                                // reduced modulo 8 DitherSize on the CPU (so >= 0)
 void main() {
-    ivec2 wb = ivec2(gl_FragCoord.xy) + u_offset;
-    int m = 8 * u_dither_size;
-    ivec2 w = ivec2(pmod(wb.x, m), pmod(wb.y, m));   // >= 0: integer division floors
-    o_index = vec4(float(entry(w / u_dither_size)));
+    ivec2 wb = ivec2(gl_FragCoord.xy) + u_offset;   // >= 0: integer division floors
+    o_index = vec4(float(entry(wb / u_dither_size)));
 }
 #else
 uniform sampler2D u_normal_depth;   // G-buffer: view-space normal, linear depth
@@ -27,6 +27,7 @@ uniform bool u_block_gbuffer;       // the G-buffer is at block resolution (one 
 uniform ivec2 u_full_size;
 uniform vec2 u_half_extent;         // as the lighting: tan(fov/2) * (aspect, 1), or ortho halves
 uniform bool u_ortho;
+uniform vec2 u_pixel_offset;        // a snapped camera's lens shift (Camera.pixel_offset)
 uniform mat3 u_view_to_world;       // rotation
 uniform vec3 u_eye_rel;             // eye - scene centre, world
 uniform float u_cell_rel;           // DitherSize blocks at the target depth / scene radius
@@ -39,8 +40,9 @@ void main() {
     vec4 nd = texelFetch(u_normal_depth, u_block_gbuffer ? b : c, 0);
     float z = nd.w;
     if (z <= 0.0) { o_index = vec4(1.0); return; }             // background: never dithered
-    vec2 ndc = vec2((float(c.x) + 0.5) / float(u_full_size.x) * 2.0 - 1.0,
-                    1.0 - (float(c.y) + 0.5) / float(u_full_size.y) * 2.0);
+    vec2 pc = vec2(c) + u_pixel_offset;
+    vec2 ndc = vec2((pc.x + 0.5) / float(u_full_size.x) * 2.0 - 1.0,
+                    1.0 - (pc.y + 0.5) / float(u_full_size.y) * 2.0);
     vec3 pv = u_ortho ? vec3(ndc * u_half_extent, -z) : vec3(ndc * u_half_extent * z, -z);
     vec3 p = u_view_to_world * pv + u_eye_rel;
     vec3 n = abs(u_view_to_world * nd.xyz);

@@ -13,6 +13,7 @@ uniform sampler2D u_normal_depth;
 uniform vec2 u_full_size;       // W, H of the full-resolution frame
 uniform vec2 u_grid;            // sample pixel = frag * u_grid.x + u_grid.y (block path: P, P//2)
 uniform vec2 u_half_extent;     // tan(fov/2) * (aspect, 1) (perspective) or half width/height
+uniform vec2 u_pixel_offset;    // a snapped camera's lens shift, whole pixels (Camera.pixel_offset)
 uniform bool u_ortho;
 uniform vec3 u_background;      // sRGB
 uniform float u_r2_min;         // (1e-3 * scene radius)^2: r = 0 stays finite
@@ -78,7 +79,7 @@ void main() {
     float cover = z > 0.0 ? 1.0 : 0.0;
     vec3 lit = vec3(0.0);
     if (z > 0.0) {
-        vec2 pix = vec2(q) * u_grid.x + u_grid.y;
+        vec2 pix = vec2(q) * u_grid.x + u_grid.y + u_pixel_offset;
         vec2 ndc = vec2((pix.x + 0.5) / u_full_size.x * 2.0 - 1.0,
                         1.0 - (pix.y + 0.5) / u_full_size.y * 2.0);
         vec3 p = u_ortho ? vec3(ndc * u_half_extent, -z) : vec3(ndc * u_half_extent * z, -z);

@@ -58,7 +58,8 @@ class DitherAnchorPass(Pass):
         if params.anchor == "block":
             self.fullscreen("dither_anchor.frag", {"ANCHOR_BLOCK": True}).draw(
                 self.out.fbo, {}, {"u_dither_size": params.dither_size,
-                                   "u_offset": lattice_offset(camera, nbx, nby)})
+                                   "u_offset": tuple(v % (8 * params.dither_size) for v in
+                                                     lattice_offset(camera, nbx, nby))})
             return self.out.texture
         u = surface_uniforms(camera, params)
         m = np.asarray(u["view_to_world"], np.float32)
@@ -70,6 +71,7 @@ class DitherAnchorPass(Pass):
                 "u_full_size": tuple(int(v) for v in full_size),
                 "u_half_extent": half_extent(camera),
                 "u_ortho": camera.ortho,
+                "u_pixel_offset": tuple(float(v) for v in camera.pixel_offset),
                 "u_view_to_world": tuple(m.T.ravel()),   # column-major
                 "u_eye_rel": tuple(float(v) for v in u["eye_rel"]),
                 "u_cell_rel": float(u["cell_rel"]),

@@ -37,6 +37,7 @@ class BlockOutlinePass(Pass):
                 "u_blocks": blocks,
                 "u_half_extent": half_extent(camera),
                 "u_ortho": camera.ortho,
+                "u_pixel_offset": tuple(float(v) for v in camera.pixel_offset),
                 "u_depth_threshold": ep.depth_threshold,
                 "u_cos_normal": math.cos(math.radians(ep.normal_threshold)),
                 "u_use_ids": ep.object_ids,

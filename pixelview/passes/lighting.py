@@ -112,6 +112,7 @@ class LightingPass(Pass):
             "u_full_size": (float(full_size[0]), float(full_size[1])),
             "u_grid": (float(block), float(block // 2)) if block > 1 else (1.0, 0.0),
             "u_half_extent": half,
+            "u_pixel_offset": tuple(float(v) for v in camera.pixel_offset),
             "u_ortho": camera.ortho,
             "u_background": tuple(background),
             "u_r2_min": (1e-3 * camera.scene_radius) ** 2,

@@ -18,19 +18,22 @@ ZERO_LENGTH = 1e-12
 
 
 def reconstruct_positions(depth, fov_y_deg: float, aspect: float,
-                          ortho_half_height: float | None = None) -> np.ndarray:
+                          ortho_half_height: float | None = None,
+                          pixel_offset=(0, 0)) -> np.ndarray:
     """View-space positions (H x W x 3) of the pixels from linear depth ``z`` (stage 0).
 
     ``ndc = ((x + 0.5) / W * 2 - 1, 1 - (y + 0.5) / H * 2)`` (y-down image, row 0 at the top);
     perspective: ``p = (ndc.x tan(fovx/2) z, ndc.y tan(fovy/2) z, -z)`` with
     ``tan(fovx/2) = aspect * tan(fovy/2)``; orthographic (``ortho_half_height`` given):
     ``p = (ndc.x * aspect * half_height, ndc.y * half_height, -z)``. ``aspect`` is W / H of the
-    viewport. Background pixels (``z = 0``) get ``(0, 0, 0)`` in perspective.
+    viewport. Background pixels (``z = 0``) get ``(0, 0, 0)`` in perspective. ``pixel_offset``:
+    the lens shift of a snapped camera (pixel ``(x, y)`` is reconstructed as ``(x, y) +
+    pixel_offset`` of the unshifted frustum).
     """
     z = np.asarray(depth, dtype=np.float64)
     H, W = z.shape
-    ndc_x = (np.arange(W, dtype=np.float64) + 0.5) / W * 2.0 - 1.0
-    ndc_y = 1.0 - (np.arange(H, dtype=np.float64) + 0.5) / H * 2.0
+    ndc_x = (np.arange(W, dtype=np.float64) + pixel_offset[0] + 0.5) / W * 2.0 - 1.0
+    ndc_y = 1.0 - (np.arange(H, dtype=np.float64) + pixel_offset[1] + 0.5) / H * 2.0
     nx = np.broadcast_to(ndc_x[None, :], (H, W))
     ny = np.broadcast_to(ndc_y[:, None], (H, W))
     p = np.empty((H, W, 3), dtype=np.float64)

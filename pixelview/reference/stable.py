@@ -25,9 +25,12 @@ def block_centres(W: int, H: int, P: int, block_gbuffer: bool = False):
     return cx, cy
 
 
-def block_samples(depth, normal, ids, W: int, H: int, P: int, half_extent, ortho: bool):
+def block_samples(depth, normal, ids, W: int, H: int, P: int, half_extent, ortho: bool,
+                  pixel_offset=(0, 0)):
     """``(z, n, id, p)`` at the block centres (nby x nbx [x 3]) from a full-resolution (H x W)
-    or block-resolution (nby x nbx, P > 1) G-buffer; ``p`` = view-space positions."""
+    or block-resolution (nby x nbx, P > 1) G-buffer; ``p`` = view-space positions (pixel
+    ``c`` reconstructed as pixel ``c + pixel_offset`` of the unshifted frustum, the lens shift
+    of a snapped camera)."""
     z = np.asarray(depth, np.float64)
     nby, nbx = -(-H // P), -(-W // P)
     block_gb = z.shape == (nby, nbx) and P > 1
@@ -40,8 +43,8 @@ def block_samples(depth, normal, ids, W: int, H: int, P: int, half_extent, ortho
         zs = z[cy[:, None], cx[None, :]]
         ns = np.asarray(normal, np.float64).reshape(H, W, 3)[cy[:, None], cx[None, :]]
         ids_s = None if ids is None else np.asarray(ids).reshape(H, W)[cy[:, None], cx[None, :]]
-    ndx = (cx + 0.5) / W * 2.0 - 1.0
-    ndy = 1.0 - (cy + 0.5) / H * 2.0
+    ndx = (cx + pixel_offset[0] + 0.5) / W * 2.0 - 1.0
+    ndy = 1.0 - (cy + pixel_offset[1] + 0.5) / H * 2.0
     hx, hy = half_extent
     X = np.broadcast_to(ndx[None, :] * hx, zs.shape)
     Y = np.broadcast_to(ndy[:, None] * hy, zs.shape)
@@ -79,7 +82,7 @@ def _kind(za, zb, na, nb, ia, ib, pa, pb, depth_threshold, cos_normal, use_ids, 
 
 
 def geometry_outline(depth, normal, ids, W: int, H: int, P: int, half_extent, ortho: bool,
-                     edge_params, highlight: bool):
+                     edge_params, highlight: bool, pixel_offset=(0, 0)):
     """Stage 8b: ``(outline, highlight)`` block masks (nby x nbx bool). Two 4-neighbour blocks
     are discontinuous where exactly one is background, their ids differ
     (``edge.object_ids``), either centre sample lies farther than ``depth_threshold * min(z)``
@@ -88,7 +91,7 @@ def geometry_outline(depth, normal, ids, W: int, H: int, P: int, half_extent, or
     ``(n_a - n_b) . (p_a - p_b) > 0``). The nearer block of the pair is marked (background is
     infinitely far; equal depths mark the upper / left block). With ``highlight``, a block marked
     only by convex creases is a highlight block, else an outline block."""
-    z, n, idv, p = block_samples(depth, normal, ids, W, H, P, half_extent, ortho)
+    z, n, idv, p = block_samples(depth, normal, ids, W, H, P, half_extent, ortho, pixel_offset)
     nby, nbx = z.shape
     cos_t = math.cos(math.radians(edge_params.normal_threshold))
     zf = np.where(z > 0, z, np.inf)
@@ -118,14 +121,14 @@ def block_thresholds(nby: int, nbx: int, dither_size: int, offset) -> np.ndarray
 
 def surface_thresholds(depth, normal, W: int, H: int, P: int, half_extent, ortho: bool,
                        view_to_world, eye_rel, cell_rel: float, radius: float,
-                       z_ref: float) -> np.ndarray:
+                       z_ref: float, pixel_offset=(0, 0)) -> np.ndarray:
     """Anchor 'surface': per block, the world position ``p`` (relative to the scene centre) and
     world normal of the centre sample; coordinates ``(y, z)``, ``(x, z)`` or ``(x, y)`` of ``p``
     for a dominant normal axis x, y or z (ties: x, then y); cells of world size
     ``radius * 2^ceil(log2(r))``, ``r = cell_rel`` (orthographic) or ``cell_rel z / z_ref``
     (perspective); the entry ``Mr[(j mod 8) 8 + (i mod 8)]`` of cell ``(i, j)``. Background
     blocks get 1 (they are not dithered)."""
-    z, n, _, p = block_samples(depth, normal, None, W, H, P, half_extent, ortho)
+    z, n, _, p = block_samples(depth, normal, None, W, H, P, half_extent, ortho, pixel_offset)
     R = np.asarray(view_to_world, np.float64)
     pw = p @ R.T + np.asarray(eye_rel, np.float64)
     nw = np.abs(n @ R.T)

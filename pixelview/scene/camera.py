@@ -70,9 +70,12 @@ class Camera:
     right: np.ndarray | None = None     # world axes of the view (x right, y up)
     up: np.ndarray | None = None
     block_world: float = 0.0  # world size of one block at the target plane (0: not computed)
-    lattice: tuple = (0, 0)   # snapped target: integer block lattice coordinates (x right, y up)
-    remainder: tuple = (0.0, 0.0)  # unsnapped target - snapped target, in blocks (x right, y up)
+    lattice: tuple = (0, 0)   # snapped pan: integer block lattice coordinates (x right, y up)
+    remainder: tuple = (0.0, 0.0)  # pan - snapped pan, in blocks (x right, y up)
     snapped: bool = False
+    # the lens shift of a snapped pan, in whole pixels (x right, y down): pixel (x, y) of this
+    # frame shows what pixel (x, y) + pixel_offset of the unshifted frustum would show
+    pixel_offset: tuple = (0, 0)
 
     def display_shift(self, block: int) -> tuple[float, float]:
         """The shift (x right, y down, in render pixels) that puts the snapped image where the
@@ -94,7 +97,8 @@ class Camera:
     def raster_proj(self, width: int, height: int, block: int = 1) -> np.ndarray:
         """The projection for rasterising into a chain texture (row 0 = image top).
 
-        Flips y (so texture row 0 is the top of the image). With ``block = P > 1`` it maps the
+        Flips y (so texture row 0 is the top of the image). ``proj`` already holds a snapped
+        camera's lens shift. With ``block = P > 1`` it maps the
         full ``width x height`` frame onto a ``ceil(W/P) x ceil(H/P)`` target so that block
         ``(bx, by)`` samples exactly the full-resolution pixel ``(bx P + P//2, by P + P//2)``
         (the centre sample of ``docs/algorithm.md``, stage 8).
@@ -149,10 +153,12 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
     is one.
 
     ``params.snap`` (docs/algorithm.md, "Pixel-stable camera"): the scene is framed by its
-    sphere, and the orbit target moves to the nearest point of the world block lattice: the
-    points ``center + (i right + j up) s``, ``s`` the world size of one block of ``block``
-    pixels at the target plane. Static geometry (at the target plane, in perspective) then
-    lands on the same block phase in every frame; ``Camera.remainder`` keeps what was cut."""
+    sphere, the eye orbits the scene centre, and the pan becomes a lens shift by a whole number
+    of blocks: the pan in blocks of ``block`` pixels (``s`` = a block's world size at the
+    target plane) rounded to integers ``(i, j)`` (``Camera.lattice``), the projection shifted by
+    ``(i P, -j P)`` pixels (``Camera.pixel_offset``). The image then moves by whole blocks and
+    nothing else changes, in both projections (no parallax: the eye does not move);
+    ``Camera.remainder`` keeps the sub-block rest for the display."""
     w, h = size
     sphere = sphere or params.snap
     fit_bounds = None if sphere else bounds
@@ -182,8 +188,10 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
             fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
         dist = fit * params.distance
         s_block = 2.0 * half * dist / h * block
-        target, lattice, rem = _snap(params.snap, target, center, right, up, s_block)
-        eye = target + dist * back
+        lattice, rem = _lattice(target - center, right, up, s_block)
+        if params.snap:
+            target = center + (lattice[0] * s_block) * right + (lattice[1] * s_block) * up
+        eye = (center if params.snap else target) + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = perspective(params.fov, aspect, near, far)
         ortho = False
@@ -197,31 +205,33 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
             half = radius * params.distance / min(1.0, aspect)
         dist = 3.0 * radius
         s_block = 2.0 * half / h * block
-        target, lattice, rem = _snap(params.snap, target, center, right, up, s_block)
-        eye = target + dist * back
+        lattice, rem = _lattice(target - center, right, up, s_block)
+        if params.snap:
+            target = center + (lattice[0] * s_block) * right + (lattice[1] * s_block) * up
+        eye = (center if params.snap else target) + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = orthographic(half * aspect, half, near, far)
         ortho = True
-    view = look_at(eye, target, world_up)
+    view = look_at(eye, eye - back if params.snap else target, world_up)
+    offset = (0, 0)
+    if params.snap:
+        offset = (int(lattice[0]) * block, -int(lattice[1]) * block)
+        shift = np.eye(4)        # clip-space translation: x_ndc += -2 ox / W, y_ndc += 2 oy / H
+        shift[0, 3] = -2.0 * offset[0] / w
+        shift[1, 3] = 2.0 * offset[1] / h
+        proj = shift @ proj
     return Camera(view=view, proj=proj, eye=eye, target=target, near=near, far=far, ortho=ortho,
                   fovy=params.fov, half_height=half, aspect=aspect, scene_center=center,
                   scene_radius=radius, right=right, up=up, block_world=s_block,
-                  lattice=lattice, remainder=rem, snapped=bool(params.snap))
+                  lattice=lattice, remainder=rem, snapped=bool(params.snap),
+                  pixel_offset=offset)
 
 
-def _snap(on: bool, target, center, right, up, s: float):
-    back = np.cross(right, up)
-    """The target moved onto the lattice ``center + (i right + j up) s`` (nearest point, halves
-    up), its integer coordinates and the remainder in blocks; unchanged when ``on`` is off (the
-    lattice coordinates are then those of the nearest point, the remainder what is left)."""
+def _lattice(rel, right, up, s: float):
+    """The pan ``rel`` (world, target - centre) in blocks of world size ``s`` along the view's
+    right and up axes: the nearest integers (halves up) and the remainder."""
     if not (s > 0.0 and math.isfinite(s)):
-        return target, (0, 0), (0.0, 0.0)
-    rel = target - center
+        return (0, 0), (0.0, 0.0)
     a, b = float(rel @ right) / s, float(rel @ up) / s
     i, j = math.floor(a + 0.5), math.floor(b + 0.5)
-    if not on:
-        return target, (i, j), (a - i, b - j)
-    # from the lattice point itself (not target minus remainder), so equal lattice coordinates
-    # give bit-identical cameras
-    snapped = center + (i * s) * right + (j * s) * up + float(rel @ back) * back
-    return snapped, (i, j), (a - i, b - j)
+    return (i, j), (a - i, b - j)
