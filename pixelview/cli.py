@@ -16,7 +16,7 @@ import os
 import sys
 from typing import Sequence
 
-from .errors import PixelviewError
+from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import add_param_arguments, params_from_args
 
@@ -37,8 +37,8 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
-    add_param_arguments(p, None if what == "model" else
-                        ("edge", "pixelate", "dither", "output"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
+                        if what == "model" else ("edge", "pixelate", "dither", "output"))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,6 +76,13 @@ def _run_chain(args) -> int:
             print(f"pixelview: warning: {w}", file=sys.stderr)
         image = result.image if params.output.transparent else result.image[..., :3]
         path = write_png(args.output, image, params, scale=args.scale)
+        if params.output.buffers:
+            if args.command != "render":
+                raise ParamError("--buffers needs a 3-D model (render): an image has no depth")
+            from .buffers import write_frame_buffers
+            h0, w0 = result.image.shape[:2]
+            for b in write_frame_buffers(path, result.frame, (w0 * args.scale, h0 * args.scale)):
+                print(f"wrote {b}")
         if dump:
             headless.dump_stages(result.frame, args.dump_stages)
         if args.timing:

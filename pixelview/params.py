@@ -285,6 +285,9 @@ class SpritesParams(Params):
                     "one frame)", lo=1, hi=256, cli="--frames")
     frame_ms: int = P(100, "duration of each frame in the atlas, in milliseconds", lo=1,
                       hi=10000, cli="--frame-ms")
+    lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
+                    "a fixed light, as a game character does); 'world' = lights fixed to the "
+                    "model", choices=("camera", "world"), cli="--sprite-lights")
 
     def _check(self) -> None:
         parse_pitches(self.pitches)

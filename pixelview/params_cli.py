@@ -46,14 +46,16 @@ def parse_size(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"not a size: {text!r} (use WxH, e.g. 1280x720)")
 
 
-def add_param_arguments(parser: argparse.ArgumentParser, stages=None) -> None:
+def add_param_arguments(parser: argparse.ArgumentParser, stages=None, skip=()) -> None:
     """One option per parameter, grouped by stage. Defaults are left unset (None) so that
-    only the options a user gives override a preset."""
+    only the options a user gives override a preset. ``skip``: (stage, field) pairs left out."""
     for stage, cls in STAGES.items():
         if stages is not None and stage not in stages:
             continue
         group = parser.add_argument_group(f"{stage} parameters ({cls.__doc__.splitlines()[0]})")
         for f in dataclasses.fields(cls):
+            if (stage, f.name) in skip:
+                continue
             m = f.metadata
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
             kw: dict = {"dest": _dest(stage, f), "default": None}

@@ -27,10 +27,23 @@ from .passes.pixelate import OutlinePass, PixelatePass, block_grid
 from .passes.scene_gpu import SceneGPU
 from .scene.camera import Camera, fit_camera
 from .scene.lights import Lights, place_lights
+
+
+def turn_lights(lights: Lights, center, degrees: float) -> Lights:
+    """The lights rotated about the world up axis through ``center`` (as the orbit turns the
+    camera by a yaw of ``degrees``)."""
+    a = np.radians(degrees)
+    c, s = np.cos(a), np.sin(a)
+    R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    ctr = np.asarray(center, np.float64)
+    pos = (lights.positions - ctr) @ R.T + ctr
+    return Lights(positions=pos, I=lights.I, Ip=lights.Ip)
 from .scene.model import Scene
 
 STAGE_NAMES = ("lit", "depth", "normal", "gray", "blur", "gx", "gy", "magnitude", "nms", "edges",
-               "subpixel", "pixelated", "geometry_outline", "dither_index", "dithered", "final")
+               "subpixel", "pixelated", "dithered", "final")
+# stages that run only when a parameter asks for them (the viewer lists them when they ran)
+OPTIONAL_STAGES = ("geometry_outline", "dither_index")
 
 # stages that share a texture with another: which channel is theirs (a stage view shows it grey)
 STAGE_CHANNEL = {"depth": 3, "gx": 0, "gy": 1}
@@ -177,6 +190,7 @@ class Pipeline:
         self.timing = False
         self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
         self.fit_sphere = False      # frame the bounding sphere from every direction (sprites)
+        self.lights_follow_yaw: float | None = None   # sprites: lights turn with camera.yaw
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene) -> None:
@@ -227,6 +241,8 @@ class Pipeline:
         camera = fit_camera(params.camera, center, radius, (w, h), bounds, block=P,
                             sphere=self.fit_sphere)
         lights = place_lights(params.lighting, center, radius)
+        if self.lights_follow_yaw is not None:
+            lights = turn_lights(lights, center, params.camera.yaw - self.lights_follow_yaw)
         block_light = params.lighting.resolution == "block"
         frame = Frame(size=(w, h), pixel_size=P,
                       triangles=self.scene.triangle_count if self.scene else 0,

@@ -35,12 +35,19 @@ class ScreenBlit:
         self.vao = self.res.vertex_array(self.program, [])
 
     def draw(self, tex: moderngl.Texture, framebuffer: moderngl.Framebuffer, rect,
-             value_range=(0.0, 1.0), flip_y: bool = True, channel: int = -1) -> bool:
+             value_range=(0.0, 1.0), flip_y: bool = True, channel: int = -1,
+             shift=(0.0, 0.0)) -> bool:
         """Draw ``tex`` into ``rect`` of ``framebuffer``. False (nothing drawn) for a texture a
-        float sampler cannot read (integer formats)."""
+        float sampler cannot read (integer formats). ``shift``: move the image by this many
+        texels (x right, y down; a snapped camera's sub-block remainder), the edge texels
+        repeated into the uncovered strip."""
         if tex.dtype not in _SAMPLEABLE:
             return False
         old_filter = tex.filter
+        old_repeat = (tex.repeat_x, tex.repeat_y)
+        tex.repeat_x = tex.repeat_y = False
+        if "shift" in self.program:
+            self.program["shift"] = (float(shift[0]) / tex.width, float(shift[1]) / tex.height)
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.use(0)
         self.program["tex"] = 0
@@ -55,6 +62,7 @@ class ScreenBlit:
         self.vao.render(moderngl.TRIANGLES, vertices=3)
         framebuffer.viewport = old_viewport
         tex.filter = old_filter
+        tex.repeat_x, tex.repeat_y = old_repeat
         return True
 
     def release(self) -> None:

@@ -81,6 +81,7 @@ class ViewerCore:
         self.message: tuple[str, float] | None = None  # (text, shown until)
         self._range_stage = "final"
         self.last_screenshot: str | None = None
+        self.last_sprites: str | None = None
         self.show_panel = self.show_overlay = True
         self.show_help = False
         self.quit_requested = False
@@ -192,7 +193,8 @@ class ViewerCore:
             self._set_camera(cam_ctl.reset(p.camera))
         elif action == "defaults":
             self.params = ChainParams().set("output", size=p.output.size)
-        elif action in ("screenshot", "save_preset_path", "load_preset_path"):
+        elif action in ("screenshot", "save_preset_path", "load_preset_path", "freeze_palette",
+                        "export_sprites"):
             self._pending.add(action)
         elif action == "open_model":
             self.browser.open("model", MODEL_EXTENSIONS)
@@ -201,7 +203,7 @@ class ViewerCore:
         elif action == "save_preset":
             self.browser.open("preset", (".json",), save=True, name="preset.json")
         elif action in ("next_stage", "prev_stage"):
-            names = list(self.pipeline.stage_names)
+            names = list(self.stage_names())
             i = names.index(self.stage) if self.stage in names else len(names) - 1
             self.stage = names[(i + (1 if action == "next_stage" else -1)) % len(names)]
         elif action in ("pixel_size_up", "pixel_size_down"):
@@ -313,8 +315,18 @@ class ViewerCore:
         self._ui(dt)
         self.renderer.render(imgui.get_draw_data(), target)
 
+    def stage_names(self) -> tuple:
+        """The chain's stages, plus the optional ones this frame ran (geometry outlines,
+        dither anchors), before 'dithered'."""
+        from ..pipeline import OPTIONAL_STAGES
+
+        names = list(self.pipeline.stage_names)
+        extra = [s for s in OPTIONAL_STAGES if self.frame is not None and s in self.frame.stages]
+        i = names.index("dithered") if "dithered" in names else len(names)
+        return tuple(names[:i] + extra + names[i:])
+
     def _draw_stage(self, target) -> None:
-        name = self.stage if self.stage in self.pipeline.stage_names else "final"
+        name = self.stage if self.stage in self.stage_names() else "final"
         try:
             tex = self.frame.final if name == "final" else self.frame.stage_texture(name)
         except (KeyError, PixelviewError) as e:
@@ -326,8 +338,11 @@ class ViewerCore:
         rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
         vx, vy, vw, vh = self.view_rect()
         x, y, w, h = fit_rect(tex.size, (vw, vh))
+        # a snapped camera's sub-block remainder, in texels of the stage shown
+        sx, sy = self.frame.display_shift
+        k = tex.size[0] / max(1, self.frame.size[0])
         if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng,
-                              channel=self.frame.stage_channel(name)):
+                              channel=self.frame.stage_channel(name), shift=(sx * k, sy * k)):
             self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
             self.stage = "final"
 
@@ -339,6 +354,64 @@ class ViewerCore:
             self.save_preset(self.panel.preset_path)
         if "load_preset_path" in pending:
             self.load_preset(self.panel.preset_path)
+        if "freeze_palette" in pending:
+            self.freeze_palette()
+        if "export_sprites" in pending:
+            self.export_sprites()
+
+    def freeze_palette(self) -> Path | None:
+        """The automatic palette of this frame, saved as .hex and set as dither.palette."""
+        from ..auto_palette import auto_palette, write_hex
+        from ..gpu.context import read_texture
+
+        if self.frame is None or "pixelated" not in self.frame.stages:
+            self.show_error("no frame to take a palette from")
+            return None
+        n = self.params.dither.auto_colors
+        if self.params.dither.palette == "auto" and self.frame.palette is not None:
+            pal = self.frame.palette
+        else:
+            with self.gpu.activate():
+                tex = self.frame.stage_texture("pixelated")
+                blocks = read_texture(tex).astype("float64")
+            if tex.dtype == "f1":
+                blocks /= 255.0
+            cov = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else blocks[..., 0] >= 0
+            pal = auto_palette(blocks[..., :3][cov], n)
+        name = f"palette-{len(pal)}-{time.strftime('%Y%m%d-%H%M%S')}.hex"
+        path = Path(self.options.screenshot_dir) / name
+        try:
+            write_hex(path, pal)
+        except OSError as e:
+            self.show_error(f"palette: {e.strerror or e}")
+            return None
+        self.params = self.params.set("dither", palette=str(path))
+        self.say(f"palette of {len(pal)} colours saved to {path.resolve()} and in use")
+        return path
+
+    def export_sprites(self) -> Path | None:
+        """A sprite sheet of the current model with the current parameters."""
+        from ..sprites import SPRITE_DEFAULTS, render_sheet, write_sheet
+
+        if self.pipeline.scene is None:
+            self.show_error("no model to make sprites of")
+            return None
+        p = self.params
+        for stage, kv in SPRITE_DEFAULTS.items():
+            if stage == "camera":
+                kv = {"snap": True}          # the projection stays the one in the panel
+            p = p.set(stage, **kv)
+        stem = Path(self.model).stem if self.model else "sprites"
+        out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{time.strftime('%Y%m%d-%H%M%S')}.png"
+        try:
+            sheet = render_sheet(self.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
+            written = write_sheet(sheet, out, p)
+        except (OSError, PixelviewError) as e:
+            self.show_error(f"sprites: {e}")
+            return None
+        self.last_sprites = str(written[0].resolve())
+        self.say(f"sprite sheet ({len(sheet.cells)} sprites) saved to {self.last_sprites}", 12.0)
+        return written[0]
 
     def screenshot(self) -> Path | None:
         if self.frame is None:
@@ -351,6 +424,12 @@ class ViewerCore:
             self.show_error(f"screenshot: {e}")
             return None
         self.last_screenshot = str(path.resolve())
+        if self.params.output.buffers:
+            from ..buffers import write_frame_buffers
+            w, h = self.frame.size
+            k = self.panel.screenshot_scale
+            with self.gpu.activate():
+                write_frame_buffers(path, self.frame, (w * k, h * k))
         self.say(f"screenshot saved to {self.last_screenshot}", 12.0)
         return path
 
@@ -369,7 +448,7 @@ class ViewerCore:
         self._route_pointer()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
-            result = self.panel.draw(self.params, self.stage, self.pipeline.stage_names,
+            result = self.panel.draw(self.params, self.stage, self.stage_names(),
                                      top=top, height=self.window_size[1] - top,
                                      editable_size=bool(self.options.render_size))
             self.params, self.stage = result.params, result.stage
@@ -398,7 +477,8 @@ class ViewerCore:
             "stage": self.stage, "model": self.model, "model_info": self.model_info,
             "loading": self.loader.busy, "error": self.error,
             "message": self.message[0] if self.message else None,
-            "last_screenshot": self.last_screenshot, "window_size": list(self.window_size),
+            "last_screenshot": self.last_screenshot, "last_sprites": self.last_sprites,
+            "window_size": list(self.window_size),
             "framebuffer_size": list(self.fb_size),
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,

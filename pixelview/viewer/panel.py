@@ -175,6 +175,18 @@ class Panel:
         _, self.screenshot_scale = imgui.slider_int("upscale##shot", self.screenshot_scale, 1, 8)
         imgui.pop_item_width()
         _tooltip("nearest-neighbour integer upscale of the screenshot")
+        if imgui.button("Palette from frame"):
+            actions.add("freeze_palette")
+        self._record("freeze_palette", label_right=False)
+        _tooltip("fit dither.auto_colors colours to this frame, save them as a .hex file beside "
+                 "the screenshots and use it as dither.palette")
+        imgui.same_line()
+        if imgui.button("Export sprite sheet"):
+            actions.add("export_sprites")
+        self._record("export_sprites", label_right=False)
+        _tooltip("render the model from sprites.directions x sprites.pitches views into a "
+                 "sheet + Aseprite JSON atlas (+ buffers with output.buffers) beside the "
+                 "screenshots")
         _, self.preset_path = imgui.input_text("preset##path", self.preset_path)
         if imgui.button("Save preset"):
             actions.add("save_preset_path")

@@ -40,7 +40,7 @@ def menu_bar(core) -> float:
         if imgui.menu_item("Reset view", _label("reset_view"), False)[0]:
             core.do("reset_view")
         if imgui.begin_menu("Stage"):
-            for name in core.pipeline.stage_names:
+            for name in core.stage_names():
                 if imgui.menu_item(name, "", core.stage == name)[0]:
                     core.stage = name
             imgui.end_menu()

@@ -7,11 +7,12 @@ uniform int channels;
 uniform int channel;        // >= 0: show only this channel, as grey
 uniform vec2 value_range;
 uniform bool flip_y;
+uniform vec2 shift;         // the image moved by this much (texture units, x right, y down)
 in vec2 uv;
 out vec4 frag_color;
 
 void main() {
-    vec2 t = vec2(uv.x, flip_y ? 1.0 - uv.y : uv.y);
+    vec2 t = vec2(uv.x, flip_y ? 1.0 - uv.y : uv.y) - shift;   // clamped to the edge texels
     vec4 v = texture(tex, t);
     if (channel >= 0) v = vec4(v[channel]);
     vec3 c = (v.rgb - value_range.x) / max(value_range.y - value_range.x, 1e-20);

@@ -1,0 +1,328 @@
+"""``pixelview sprites``: a model (or a folder of models) to sprite sheets with a JSON atlas
+(``docs/algorithm.md``, "Sprite sheets").
+
+    pixelview sprites MODEL --directions 8 --size 64 -o sheet.png
+    pixelview sprites FOLDER -o sheets/            one sheet per model, with a progress bar
+
+Each sprite is one render of ``sprite_size x PixelSize`` screen pixels through the whole chain,
+kept at block resolution (one sprite pixel = one block), with a transparent background: the
+camera is orthographic and snapped unless told otherwise, and frames the bounding sphere, so
+every direction has the same scale and the model's centre lands on the same block. Rows are
+pitches (``sprites.pitches``, or ``camera.pitch``), columns are directions (yaw steps of
+``360 / directions`` degrees from ``camera.yaw``); animation frames, where a model has them,
+would follow as further rows per pitch (the loader reads no glTF animations yet: one frame).
+
+One palette for the whole sheet: a named palette or file as given; ``auto`` is fitted once to
+the block colours of every sprite (first pass), written beside the sheet as ``SHEET.hex`` and
+used for all sprites (second pass). The atlas (``SHEET.json``) is Aseprite's "JSON hash" format
+(also read by TexturePacker loaders: Phaser, PixiJS, Godot importers): ``frames`` by name with
+``frame``/``sourceSize``/``duration``, ``meta.frameTags`` one tag per (pitch, direction), plus a
+``meta.pixelview`` block (directions, pitches, palette, buffer depth range).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ParamError, PixelviewError
+from .params import ChainParams, parse_pitches
+
+SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
+                   "output": {"transparent": True}}
+
+
+@dataclass
+class Sheet:
+    image: np.ndarray                      # H x W x 4 uint8
+    atlas: dict
+    cells: list = field(default_factory=list)   # (name, x, y, pitch, yaw, frame)
+    buffers: dict | None = None            # name -> sheet-sized array
+    depth_range: tuple = (0.0, 1.0)
+    palette: np.ndarray | None = None
+
+
+def sprite_params(params: ChainParams) -> ChainParams:
+    """The chain parameters of one sprite: render size ``sprite_size x PixelSize``."""
+    S = params.sprites.sprite_size * params.pixelate.pixel_size
+    return params.set("output", size=(S, S))
+
+
+def views(params: ChainParams):
+    """(row, column, pitch, yaw) of every cell, rows = pitches, columns = directions."""
+    sp = params.sprites
+    pitches = parse_pitches(sp.pitches) or (params.camera.pitch,)
+    out = []
+    for r, pitch in enumerate(pitches):
+        for c in range(sp.directions):
+            out.append((r, c, pitch, params.camera.yaw + c * 360.0 / sp.directions))
+    return out, pitches
+
+
+def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
+    return params.set("camera", pitch=pitch, yaw=yaw)
+
+
+def _render_cell(pipe, params):
+    f = pipe.render(params)
+    return f, f.read("final_blocks")
+
+
+class _SheetSetup:
+    """What every sprite of a sheet shares: the scale that lets the largest view fill its cell,
+    the sphere framing, and (``sprites.lights = camera``) lights that turn with the view."""
+
+    def __init__(self, pipe, params: ChainParams) -> None:
+        self.pipe = pipe
+        params = sprite_params(params)
+        self.params = params.set("camera", distance=params.camera.distance
+                                 * fill_scale(pipe, params))
+
+    def __enter__(self) -> ChainParams:
+        self.old = (self.pipe.fit_sphere, self.pipe.lights_follow_yaw)
+        self.pipe.fit_sphere = True
+        if self.params.sprites.lights == "camera":
+            self.pipe.lights_follow_yaw = self.params.camera.yaw
+        return self.params
+
+    def __exit__(self, *exc) -> None:
+        self.pipe.fit_sphere, self.pipe.lights_follow_yaw = self.old
+
+
+def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarray:
+    """One sprite (S x S x 4 uint8) of the sheet ``params`` describe, rendered on its own."""
+    with _SheetSetup(pipe, params) as p:
+        _, blocks = _render_cell(pipe, _cell_params(p, pitch, yaw))
+    S = p.sprites.sprite_size
+    return np.rint(blocks * 255).astype(np.uint8)[:S, :S]
+
+
+def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
+                 want_buffers: bool | None = None) -> Sheet:
+    """Render every view of the scene loaded in ``pipe`` into one sheet. ``hex_path``: where
+    an 'auto' palette is written (None: not written)."""
+    from .auto_palette import auto_palette, write_hex
+    from .buffers import block_buffers, depth_range, encode
+
+    setup = _SheetSetup(pipe, params)
+    params = setup.params
+    cells, pitches = views(params)
+    S = params.sprites.sprite_size
+    frames = 1                                    # no animations in the loader yet
+    with setup:
+        palette = None
+        if params.dither.palette == "auto":
+            cols = []
+            probe = params.set("dither", palette="")
+            for _, _, pitch, yaw in cells:
+                f = pipe.render(_cell_params(probe, pitch, yaw))
+                pix = f.read("pixelated").astype(np.float64)
+                cov = f.read("final_blocks")[..., 3] > 0.5
+                cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
+            palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
+                                   params.dither.auto_colors)
+            if hex_path is None:
+                raise ParamError("an 'auto' sprite palette needs a file to live in (hex_path)")
+            write_hex(hex_path, palette)
+            params = params.set("dither", palette=str(hex_path))
+        rows = len(pitches) * frames
+        sheet = np.zeros((rows * S, params.sprites.directions * S, 4), np.uint8)
+        want = params.output.buffers if want_buffers is None else want_buffers
+        bufs = []
+        atlas_frames = {}
+        tags = []
+        out_cells = []
+        index = 0
+        for r, c, pitch, yaw in cells:
+            f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
+            img = np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8 else blocks
+            for fr in range(frames):
+                x, y = c * S, (r * frames + fr) * S
+                sheet[y:y + S, x:x + S] = img[:S, :S]
+                key = f"{name} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
+                atlas_frames[key] = {
+                    "frame": {"x": x, "y": y, "w": S, "h": S},
+                    "rotated": False, "trimmed": False,
+                    "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
+                    "sourceSize": {"w": S, "h": S},
+                    "duration": params.sprites.frame_ms,
+                }
+                out_cells.append((key, x, y, pitch, yaw, fr))
+            tags.append({"name": f"p{pitch:+05.1f} d{c:02d}", "from": index,
+                         "to": index + frames - 1, "direction": "forward"})
+            index += frames
+            if want:
+                bufs.append((x, y, block_buffers(f)))
+        if palette is None and pipe.dither.palette is not None:
+            palette = pipe.dither.palette
+        result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette)
+        meta_pv = {"directions": params.sprites.directions, "pitches": list(pitches),
+                   "yaw0": params.camera.yaw, "sprite_size": S,
+                   "pixel_size": params.pixelate.pixel_size,
+                   "palette": None if palette is None else
+                   [f"{r:02x}{g:02x}{b:02x}" for r, g, b in
+                    np.floor(np.asarray(palette) * 255 + 0.5).astype(int)]}
+        if want:
+            near, far = depth_range([b["depth"] for _, _, b in bufs])
+            full = {"depth": np.zeros(sheet.shape[:2], np.uint16),
+                    "normal": np.zeros(sheet.shape[:2] + (4,), np.uint8),
+                    "ids": np.zeros(sheet.shape[:2], np.uint16)}
+            for x, y, b in bufs:
+                enc = encode(b, near, far)
+                for k in full:
+                    full[k][y:y + S, x:x + S] = enc[k][:S, :S]
+            result.buffers, result.depth_range = full, (near, far)
+            meta_pv["depth"] = {"near": near, "far": far, "background": 0,
+                                "encoding": "1 + round(65534 (far - z) / (far - near))"}
+        result.atlas = {
+            "frames": atlas_frames,
+            "meta": {"app": "pixelview", "version": "1", "image": "", "format": "RGBA8888",
+                     "size": {"w": int(sheet.shape[1]), "h": int(sheet.shape[0])},
+                     "scale": "1", "frameTags": tags, "layers": [], "slices": [],
+                     "pixelview": meta_pv},
+        }
+        return result
+
+
+def fill_scale(pipe, params: ChainParams) -> float:
+    """``camera.distance`` factor that makes the largest view fill its cell: the largest
+    orthographic box fit over every view, relative to the bounding sphere (which the snapped
+    sprite camera frames)."""
+    from .params import CameraParams
+    from .scene.camera import fit_camera
+
+    sc = pipe.scene
+    if sc is None or sc.bounds is None:
+        return 1.0
+    S = params.output.size
+    halves = []
+    for _, _, pitch, yaw in views(params)[0]:
+        cam = fit_camera(CameraParams(projection="orthographic", yaw=yaw, pitch=pitch),
+                         sc.center, sc.radius, S, sc.bounds)
+        halves.append(cam.half_height)
+    return float(max(halves)) / sc.radius if halves else 1.0
+
+
+def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list[Path]:
+    """The sheet PNG (parameters embedded), its atlas ``.json`` and, if rendered, the
+    buffers. Returns the paths written."""
+    from .buffers import write_arrays
+    from .presets import write_png
+
+    path = Path(path)
+    atlas = json.loads(json.dumps(sheet.atlas))
+    atlas["meta"]["image"] = path.name
+    if scale > 1:
+        atlas["meta"]["scale"] = str(scale)
+        for fr in atlas["frames"].values():
+            for box in ("frame", "spriteSourceSize"):
+                fr[box] = {k: v * scale for k, v in fr[box].items()}
+            fr["sourceSize"] = {k: v * scale for k, v in fr["sourceSize"].items()}
+        atlas["meta"]["size"] = {k: v * scale for k, v in atlas["meta"]["size"].items()}
+    written = [write_png(path, sheet.image, params, scale=scale)]
+    jp = path.with_suffix(".json")
+    jp.write_text(json.dumps(atlas, indent=1) + "\n", encoding="utf-8")
+    written.append(jp)
+    if sheet.buffers is not None:
+        written += write_arrays(path, sheet.buffers, *sheet.depth_range, scale=scale)
+    return written
+
+
+def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1) -> list[Path]:
+    """Load ``model`` into ``pipe`` and write its sheet to ``out_png``."""
+    from .scene.load import load_scene
+
+    scene = load_scene(model)
+    for w in scene.warnings:
+        print(f"pixelview: warning: {Path(model).name}: {w}", file=sys.stderr)
+    pipe.set_scene(scene)
+    out_png = Path(out_png)
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
+    return write_sheet(sheet, out_png, params, scale)
+
+
+def model_files(folder) -> list[Path]:
+    from .scene.load import READERS
+
+    return sorted(p for p in Path(folder).iterdir()
+                  if p.is_file() and p.suffix.lower() in READERS)
+
+
+def progress_bar(i: int, n: int, label: str, width: int = 30, stream=None) -> None:
+    stream = stream or sys.stderr
+    done = int(width * i / max(1, n))
+    stream.write(f"\r[{'#' * done}{'.' * (width - done)}] {i}/{n} {label[:40]:40s}")
+    if i >= n:
+        stream.write("\n")
+    stream.flush()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .params_cli import add_param_arguments
+
+    p = argparse.ArgumentParser(prog="pixelview sprites", description=__doc__.split("\n\n")[0])
+    p.add_argument("input", metavar="MODEL", help="a model file, or a folder of models")
+    p.add_argument("-o", "--output", required=True, metavar="SHEET.png",
+                   help="the sheet (PNG); for a folder, the folder the sheets go in")
+    p.add_argument("--scale", type=int, default=1, help="integer nearest-neighbour upscale")
+    p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
+    p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
+                            "sprites"), skip={("output", "size"), ("output", "transparent")})
+    return p
+
+
+def main(argv=None) -> int:
+    from .gpu.context import GPU
+    from .params_cli import params_from_args
+    from .pipeline import Pipeline
+    from .presets import load_preset
+
+    args = build_parser().parse_args(list(argv or []))
+    base = load_preset(args.preset) if args.preset else ChainParams()
+    for stage, kv in SPRITE_DEFAULTS.items():
+        base = base.set(stage, **kv)
+    params = params_from_args(args, base)
+    src = Path(args.input)
+    if src.is_dir():
+        models = model_files(src)
+        if not models:
+            raise PixelviewError(f"{src}: no model files (.glb .gltf .obj .ply .stl)")
+        out_dir = Path(args.output)
+        if out_dir.suffix.lower() == ".png":
+            raise PixelviewError("for a folder of models, -o names a folder")
+        jobs = [(m, out_dir / f"{m.stem}.png") for m in models]
+    else:
+        jobs = [(src, Path(args.output))]
+    gpu = GPU.headless(max_version=args.gl_version)
+    pipe = Pipeline(gpu)
+    failures = 0
+    t0 = time.perf_counter()
+    try:
+        for i, (model, out) in enumerate(jobs):
+            if len(jobs) > 1:
+                progress_bar(i, len(jobs), model.name)
+            try:
+                written = sprite_model(pipe, model, out, params, args.scale)
+            except PixelviewError as e:
+                if len(jobs) == 1:
+                    raise
+                failures += 1
+                print(f"\npixelview: error: {e}", file=sys.stderr)
+                continue
+            if len(jobs) == 1:
+                print(f"wrote {', '.join(str(w) for w in written)}")
+        if len(jobs) > 1:
+            progress_bar(len(jobs), len(jobs), f"done in {time.perf_counter() - t0:.1f} s")
+            print(f"wrote {len(jobs) - failures} sheets to {Path(args.output)}"
+                  + (f" ({failures} failed)" if failures else ""))
+    finally:
+        pipe.release()
+        gpu.release()
+    return 1 if failures else 0
