@@ -281,9 +281,7 @@ class SpritesParams(Params):
                      "('' = camera.pitch)", cli="--pitches")
     sprite_size: int = P(64, "sprite edge in sprite pixels (= blocks; the chain renders "
                          "sprite_size x PixelSize screen pixels)", lo=4, hi=1024, cli="--size")
-    frames: int = P(1, "animation frames per view (models with glTF animations; others give "
-                    "one frame)", lo=1, hi=256, cli="--frames")
-    frame_ms: int = P(100, "duration of each frame in the atlas, in milliseconds", lo=1,
+    frame_ms: int = P(100, "duration of each sprite in the atlas, in milliseconds", lo=1,
                       hi=10000, cli="--frame-ms")
     lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
                     "a fixed light, as a game character does); 'world' = lights fixed to the "

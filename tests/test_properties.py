@@ -27,7 +27,9 @@ CAPS = {("edge", "hysteresis_passes"): 64, ("edge", "low"): 300.0, ("edge", "hig
         ("lighting", "lights"): 16, ("lighting", "beta"): 512.0, ("lighting", "I"): 4.0,
         ("lighting", "Ip"): 4.0, ("lighting", "Ks"): 4.0}
 SKIP = {("edge", "source"), ("edge", "resolution"), ("lighting", "resolution"),
-        ("dither", "palette")}
+        ("dither", "palette"),
+        # these need a 3-D model (a G-buffer), as edge.source = geometry does
+        ("pixelate", "geometry_outline"), ("dither", "anchor")}
 
 
 def field_strategy(stage: str, f: dataclasses.Field):

@@ -141,13 +141,18 @@ def test_palette_outputs_are_palette_colours(name):
 
 def test_palette_bayer_between_two_greys_lights_k_entries():
     """grey4 is collinear: lin(C) lies on several segments; the dither must mix the two
-    neighbouring greys, p1 the nearer one, p2 on the k smallest entries."""
+    neighbouring greys, p1 the nearer one, p2 on the k smallest entries (the 'segment' rule;
+    the default 'pair' rule: tests/test_palette_rule.py)."""
     pal = load_palette("grey4")                                # 00 55 AA FF
     lo, hi = 0x55 / 255, 0xAA / 255
     for code in (90, 100, 120, 140, 160):
         c = code / 255.0
-        out = dither(np.full((8, 8, 3), c), DitherParams(), palette=pal)[..., 0]
+        out = dither(np.full((8, 8, 3), c), DitherParams(palette_rule="segment"),
+                     palette=pal)[..., 0]
         assert set(np.unique(out)) <= {lo, hi}
+        pair = dither(np.full((8, 8, 3), c), DitherParams(), palette=pal)[..., 0]
+        assert set(np.unique(pair)) <= {lo, hi}          # the same two greys, the same mix:
+        assert abs(np.sum(pair == hi) - np.sum(out == hi)) <= 1
         f = (lin(c) - lin(lo)) / (lin(hi) - lin(lo))
         p1, p2, frac = (lo, hi, f) if f <= 0.5 else (hi, lo, 1.0 - f)
         k = int(np.floor(64 * frac + 0.5))

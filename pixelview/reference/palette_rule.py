@@ -5,7 +5,7 @@ segment passes nearest to ``lin(C)``: on PICO-8 a mid grey becomes lavender dith
 green. 'pair' scores every single colour and every pair among the ``K = 8`` palette colours
 nearest to ``C`` by what the eye sees: the OKLab distance of the dithered mix (the linear-light
 mix of ``k / 64`` of the second colour, ``k`` from the eq. (9)-weighted projection as before) to
-``C``, plus ``t (1 - t) (0.1 dL^2 + hue_penalty dab^2)``, the variance of the cell's pixels in
+``C``, plus ``t (1 - t) (0.05 dL^2 + hue_penalty dab^2)``, the variance of the cell's pixels in
 OKLab with chroma weighted up: pairs that mix hues cost more than pairs along one ramp.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 from .color import LUMA
 
 K = 8
-L_PENALTY = 0.1
+L_PENALTY = 0.05
 _W = np.asarray(LUMA, dtype=np.float64)
 
 #: OKLab (Ottosson 2020): linear sRGB -> LMS, and cube-rooted LMS -> Lab
@@ -42,7 +42,7 @@ def pair_pick(codes: np.ndarray, c_lin: np.ndarray, pal: np.ndarray, pal_lin: np
     A code equal to a palette colour's code gives that colour (the first such index). Candidates:
     the ``K`` palette colours smallest in ``dL^2 + (1 + hue_penalty) dab^2`` (OKLab, stable by
     index). Costs: a single colour ``|ok(C) - ok(p)|^2``; a pair ``(a, b)`` (a before b in the
-    candidate order) ``|ok(C) - ok(mix)|^2 + t (1 - t) (0.1 dL^2 + hue_penalty dab^2)`` with
+    candidate order) ``|ok(C) - ok(mix)|^2 + t (1 - t) (0.05 dL^2 + hue_penalty dab^2)`` with
     ``t = k / 64``, ``k = floor(64 f + 0.5)``, ``f`` the clamped eq. (9)-weighted projection of
     ``lin(C)`` on ``[lin(a), lin(b)]``, ``mix = lin(a) + t (lin(b) - lin(a))``. The lowest cost
     wins; ties go to the earlier: singles before pairs, then candidate order."""

@@ -1,11 +1,11 @@
 // Stage 9, palette rule 'pair' (docs/algorithm.md): among the PAIR_K palette colours nearest to
 // C (OKLab, chroma weighted 1 + hue_penalty), the single colour or the pair whose dithered mix
 // (k / 64 of the second colour, k from the eq. (9)-weighted linear projection) is nearest to C
-// in OKLab, plus a penalty on the pair's spread: t (1 - t) (0.1 dL^2 + hue_penalty dab^2).
+// in OKLab, plus a penalty on the pair's spread: t (1 - t) (0.05 dL^2 + hue_penalty dab^2).
 // A block whose code is a palette colour outputs it. Needs pal_srgb/pal_lin/pal_ok, wdist2,
 // LUMA, u_palette_size and oklab() defined before the include.
 uniform float u_hue_penalty;
-const float PAIR_L_PENALTY = 0.1;
+const float PAIR_L_PENALTY = 0.05;
 
 // (p1, p2, k): output p2 where Mr[R] <= k, else p1.
 ivec3 palette_pair_rule(vec3 code, vec3 lin) {
@@ -49,10 +49,12 @@ ivec3 palette_pair_rule(vec3 code, vec3 lin) {
             float t = clamp(dot((lin - la) * v, LUMA) / vv, 0.0, 1.0);
             float k = floor(64.0 * t + 0.5);
             float tq = k / 64.0;
-            vec3 e = okc - oklab(la + tq * v);
             vec3 dd = pal_ok(ci[b]) - pal_ok(ci[a]);
-            float c = dot(e, e) + tq * (1.0 - tq) * (PAIR_L_PENALTY * dd.x * dd.x
-                                                     + u_hue_penalty * dot(dd.yz, dd.yz));
+            float spread = tq * (1.0 - tq) * (PAIR_L_PENALTY * dd.x * dd.x
+                                              + u_hue_penalty * dot(dd.yz, dd.yz));
+            if (spread >= best) continue;      // cannot win (cost >= spread): skip the roots
+            vec3 e = okc - oklab(la + tq * v);
+            float c = dot(e, e) + spread;
             if (c < best) { best = c; r = ivec3(ci[a], ci[b], int(k)); }
         }
     }
