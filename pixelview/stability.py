@@ -403,6 +403,48 @@ def write_images(folder, model, size, base: ChainParams) -> list[str]:
     return written
 
 
+def findings(rows, variants) -> list[str]:
+    """The reading of the tables, with their numbers."""
+    def get(proj, move, cam, anchor):
+        return next(100 * r["spurious"] for r in rows if (r["projection"], r["move"], r["camera"],
+                                                          r["anchor"]) == (proj, move, cam, anchor))
+
+    def var(label):
+        return next((100 * r["spurious"] for r in variants if r["label"].startswith(label)),
+                    float("nan"))
+
+    o, q = "orthographic", "perspective"
+    return [
+        "## Reading",
+        "",
+        f"- **Orthographic pan**: the snapped camera with the block or surface anchor changes "
+        f"{get(o, 'pan', 'snap', 'block'):.3f} % of the pixels: every frame is the previous one "
+        "moved by whole blocks (tested: `tests/test_pixel_stable.py`). The free camera resamples "
+        f"the scene at a new sub-block phase every frame ({get(o, 'pan', 'free', 'screen'):.1f} %); "
+        "the snapped camera with the paper's screen-anchored dither keeps the pattern on the "
+        f"screen while the scene moves by a block every fourth frame "
+        f"({get(o, 'pan', 'snap', 'screen'):.1f} % on average, half the pixels on those frames).",
+        f"- **Perspective pan**: as a lens shift the pan has no parallax, so it is as stable as "
+        f"the orthographic one: {get(q, 'pan', 'snap', 'block'):.3f} % (a pixel or two on an "
+        "edge where float32 rounding of the shifted projection tips a Canny decision). The first "
+        "scheme tried, moving the eye and snapping the target to the lattice of the target "
+        "plane, left 12.8 % of the pixels changing on a one-block pan (320x200, PixelSize 4): "
+        "only the target plane lands on whole blocks, nearer and farther geometry moves by "
+        "fractions (parallax).",
+        f"- **Orbit**: no camera scheme pins the pixels (every point moves by its own sub-block "
+        f"amount); the best mode is the screen anchor ({get(o, 'orbit', 'snap', 'screen'):.1f} % "
+        f"orthographic, {get(q, 'orbit', 'snap', 'screen'):.1f} % perspective; the block anchor "
+        "is the same pattern when nothing pans). The surface anchor keeps the pattern on the "
+        f"surfaces (what the paper calls the dither looking detached) but flickers more "
+        f"({get(o, 'orbit', 'snap', 'surface'):.1f} % / {get(q, 'orbit', 'snap', 'surface'):.1f} %"
+        "): its world cells, 1 to 2 blocks on screen, are sampled once per block, and as the view "
+        "turns their borders cross the block centres at different times. Of the orbit's "
+        f"changes, plain quantisation without dither leaves {var('no dither'):.1f} %: the rest "
+        "is the dither; a coarser pattern (DitherSize 2) brings it to "
+        f"{var('DitherSize 2, screen'):.1f} %.",
+    ]
+
+
 def write_report(rows, variants, path, images, size, frames, model, base, seconds) -> None:
     path = Path(path)
     pics = write_images(images, model, size, base) if images else []
@@ -425,14 +467,17 @@ def write_report(rows, variants, path, images, size, frames, model, base, second
         "pixels): what a plain image diff sees, motion included.",
         f"- **pan**: the orbit target moves {PAN_STEP[0]} block right and {PAN_STEP[1]} block up "
         f"per frame; **orbit**: {ORBIT_STEP} degree of yaw per frame.",
-        "- **camera**: `free` = `camera.snap` off; `snap` = the target snapped to the world block "
-        "lattice (docs/algorithm.md, \"Pixel-stable camera\"); the sub-block remainder is shown "
-        "by the viewer as a shift of the whole image, which changes no content.",
+        "- **camera**: `free` = `camera.snap` off (the eye moves with the pan); `snap` = the eye "
+        "orbits the scene centre and the pan is a lens shift by whole blocks (docs/algorithm.md, "
+        "\"Pixel-stable camera\"); the sub-block remainder is shown by the viewer as a shift of "
+        "the whole image, which changes no content.",
         "- **dither anchor**: `dither.anchor` (docs/algorithm.md, \"Dither anchors\").",
         f"- Every camera frames the bounding sphere (`camera.distance = {base.camera.distance}`)"
         "; lighting is diffuse only (`Ks = 0`); everything else is the schema's default.",
         "",
         format_table(rows),
+        "",
+        *findings(rows, variants),
         "",
         "What else moves the orbit numbers (the same orbit, orthographic, snapped camera, one "
         "change each):",
