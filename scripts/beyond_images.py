@@ -48,7 +48,9 @@ def main() -> int:
     Image.fromarray(img).resize((img.shape[1] * 2, img.shape[0] * 2), Image.NEAREST).save(
         OUT / "outlines_canny_vs_geometry.png")
     anchors = [(f"anchor: {a}", base.set("dither", anchor=a, palette="pico8")
-                .set("camera", projection="orthographic", snap=True))
+                .set("camera", projection="orthographic", snap=True, distance=0.45, yaw=25,
+                     pitch=30)
+                .set("edge", source="none").set("pixelate", geometry_outline=True))
                for a in ("screen", "surface")]
     row = [label(pipe.render(p).final_rgba8()[..., :3], t) for t, p in anchors]
     img = np.concatenate(row, axis=1)
