@@ -247,10 +247,10 @@ class CameraParams(Params):
                      lo=-1e6, hi=1e6, cli="--pan-x", step=0.01)
     pan_y: float = P(0.0, "pan of the orbit target along the view's up axis, in scene radii",
                      lo=-1e6, hi=1e6, cli="--pan-y", step=0.01)
-    snap: bool = P(False, "pixel-stable camera: the orbit target snaps to the world block "
-                   "lattice (orthographic: exact; perspective: the plane through the target), "
-                   "the scene is framed by its bounding sphere, and the viewer shows the "
-                   "sub-block remainder as a shift of the image", cli="--snap")
+    snap: bool = P(False, "pixel-stable camera: the scene is framed by its bounding sphere, "
+                   "the eye orbits its centre and the pan is a lens shift by whole blocks (no "
+                   "parallax: static geometry moves by exact blocks in both projections); the "
+                   "viewer shows the sub-block remainder as a shift of the image", cli="--snap")
 
 
 @dataclass(frozen=True)

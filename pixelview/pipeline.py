@@ -370,7 +370,7 @@ class Pipeline:
             blocks = read_texture(pixelated).astype(np.float64)
             if pixelated.dtype == "f1":
                 blocks /= 255.0
-            covered = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else np.ones(blocks.shape[:2], bool)
+            covered = blocks[..., 3] > 0
             colors = auto_palette(blocks[..., :3][covered], dp.auto_colors)
             tick("auto_palette")
         dithered = self.dither.render(pixelated, dp, thresholds=thresholds,

@@ -26,7 +26,6 @@ viewer applies it); the metric compares the images the chain produced.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 import time
@@ -420,7 +419,8 @@ def findings(rows, variants) -> list[str]:
         f"- **Orthographic pan**: the snapped camera with the block or surface anchor changes "
         f"{get(o, 'pan', 'snap', 'block'):.3f} % of the pixels: every frame is the previous one "
         "moved by whole blocks (tested: `tests/test_pixel_stable.py`). The free camera resamples "
-        f"the scene at a new sub-block phase every frame ({get(o, 'pan', 'free', 'screen'):.1f} %); "
+        "the scene at a new sub-block phase every frame "
+        f"({get(o, 'pan', 'free', 'screen'):.1f} %); "
         "the snapped camera with the paper's screen-anchored dither keeps the pattern on the "
         f"screen while the scene moves by a block every fourth frame "
         f"({get(o, 'pan', 'snap', 'screen'):.1f} % on average, half the pixels on those frames).",

@@ -141,6 +141,7 @@ POST_CASES = {
     "edge_aware_p5": {"pixelate": {"mode": "edge_aware", "pixel_size": 5}},
     "levels2_dither2": {"dither": {"levels": 2, "dither_size": 2}},
     "palette_pico8": {"dither": {"palette": "pico8"}},
+    "palette_pico8_segment": {"dither": {"palette": "pico8", "palette_rule": "segment"}},
     "paper_mode": {"dither": {"mode": "paper", "X": 0.5, "strength": 0.8}},
     "no_dither": {"dither": {"mode": "none", "levels": 6}},
     "no_subpixel_wide_outline": {"edge": {"subpixel": False},

@@ -4,8 +4,6 @@ outlines"; docs/stability.md). GPU stages against their float64 references."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import trimesh
@@ -206,8 +204,8 @@ def test_geometry_outline_of_a_lone_box_is_exactly_its_one_block_inner_rim(pipel
     assert rim.sum() > 40 and np.array_equal(outline, rim)
     assert not (out[..., 1] > 0.5).any()
     final = f.read("final_blocks")[..., :3]
-    assert np.allclose(final[outline], np.floor(np.array(p.pixelate.outline_color) * 255 + .5) / 255,
-                       atol=1e-6)
+    oc = np.floor(np.array(p.pixelate.outline_color) * 255 + .5) / 255
+    assert np.allclose(final[outline], oc, atol=1e-6)
 
 
 @pytest.mark.parametrize("projection", ["orthographic", "perspective"])
@@ -247,3 +245,17 @@ def test_geometry_outline_width_and_union_with_canny(prims):
     oc = np.floor(np.array(base.pixelate.outline_color) * 255 + .5) / 255
     wide = np.all(np.abs(blocks - oc) < 1e-6, axis=-1)
     assert wide.sum() > 1.5 * one.sum()
+
+
+def test_the_new_stages_give_the_same_frame_on_the_gl33_path(pipeline, pipeline33):
+    """Anchors, the pair rule, geometry outlines and the snapped camera compile and agree on
+    the OpenGL 3.3 path (GLSL 330, no compute)."""
+    scene = primitive_scene()
+    pipeline.set_scene(scene)
+    pipeline33.set_scene(scene)
+    p = snapped("perspective", yaw=40).set("dither", anchor="surface", palette="pico8") \
+        .set("pixelate", geometry_outline=True, highlight=0.3)
+    p = p.set("camera", pan_x=0.07)
+    a, b = pipeline.render(p), pipeline33.render(p)
+    for k in ("geometry_outline", "dither_index", "dithered", "final"):
+        assert np.array_equal(a.read(k), b.read(k)), k

@@ -402,7 +402,8 @@ class ViewerCore:
                 kv = {"snap": True}          # the projection stays the one in the panel
             p = p.set(stage, **kv)
         stem = Path(self.model).stem if self.model else "sprites"
-        out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{time.strftime('%Y%m%d-%H%M%S')}.png"
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{stamp}.png"
         try:
             sheet = render_sheet(self.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
             written = write_sheet(sheet, out, p)
