@@ -259,3 +259,27 @@ def test_the_new_stages_give_the_same_frame_on_the_gl33_path(pipeline, pipeline3
     a, b = pipeline.render(p), pipeline33.render(p)
     for k in ("geometry_outline", "dither_index", "dithered", "final"):
         assert np.array_equal(a.read(k), b.read(k)), k
+
+
+def test_anchors_and_outlines_read_a_block_resolution_gbuffer(prims):
+    """lighting.resolution = block: one G-buffer texel per block (its centre pixel, unclamped),
+    with the snapped camera's lens shift."""
+    W, H = 202, 130                                   # partial blocks at the right and bottom
+    p = ChainParams().set("output", size=(W, H)).set("lighting", resolution="block") \
+        .set("camera", projection="perspective", snap=True, pan_x=0.1) \
+        .set("dither", anchor="surface").set("pixelate", geometry_outline=True, highlight=0.3)
+    f = prims.render(p)
+    cam = f.camera
+    assert cam.pixel_offset != (0, 0)
+    d, n = _gbuffer(f)
+    assert d.shape == (33, 51)
+    u = surface_uniforms(cam, p.dither)
+    ref = rstable.surface_thresholds(d, n, W, H, 4, half_extent(cam), cam.ortho,
+                                     u["view_to_world"], u["eye_rel"], u["cell_rel"],
+                                     u["radius"], u["z_ref"], cam.pixel_offset)
+    assert np.count_nonzero(np.rint(f.read("dither_index")) != ref) <= 2
+    o, h = rstable.geometry_outline(d, n, f.read("ids"), W, H, 4, half_extent(cam), cam.ortho,
+                                    p.edge, True, cam.pixel_offset)
+    g = f.read("geometry_outline")
+    assert o.sum() > 30 and np.count_nonzero((g[..., 0] > 0.5) != o) <= 2
+    assert np.count_nonzero((g[..., 1] > 0.5) != h) <= 2
