@@ -264,9 +264,9 @@ def progress_bar(i: int, n: int, label: str, width: int = 30, stream=None) -> No
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .params_cli import add_param_arguments
+    from .params_cli import OneLineParser, add_param_arguments
 
-    p = argparse.ArgumentParser(prog="pixelview sprites", description=__doc__.split("\n\n")[0])
+    p = OneLineParser(prog="pixelview sprites", description=__doc__.split("\n\n")[0])
     p.add_argument("input", metavar="MODEL", help="a model file, or a folder of models")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png",
                    help="the sheet (PNG); for a folder, the folder the sheets go in")
