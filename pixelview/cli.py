@@ -10,7 +10,7 @@ import os
 import sys
 from typing import Sequence
 
-from .errors import PixelviewError
+from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
 
@@ -31,8 +31,8 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
-    add_param_arguments(p, None if what == "model" else
-                        ("edge", "pixelate", "dither", "output"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
+                        if what == "model" else ("edge", "pixelate", "dither", "output"))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -45,7 +45,11 @@ def build_parser() -> argparse.ArgumentParser:
                "  pixelview render MODEL -o OUT.png    headless render through the whole chain\n"
                "  pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image\n"
                "  pixelview bench [--quick]            speed and accuracy report "
-               "(docs/benchmarks.md)")
+               "(docs/benchmarks.md)\n"
+               "  pixelview bench --stability          crawl and flicker under camera moves "
+               "(docs/stability.md)\n"
+               "  pixelview sprites MODEL|DIR -o S.png sprite sheets + Aseprite JSON atlas "
+               "('pixelview sprites --help')")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.add_parser("view", help="open the viewer (default)", add_help=False)
     _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
@@ -79,6 +83,13 @@ def _run_chain(args) -> int:
             print(f"pixelview: warning: {w}", file=sys.stderr)
         image = result.image if params.output.transparent else result.image[..., :3]
         path = write_png(args.output, image, params, scale=args.scale)
+        if params.output.buffers:
+            if args.command != "render":
+                raise ParamError("--buffers needs a 3-D model (render): an image has no depth")
+            from .buffers import write_frame_buffers
+            h0, w0 = result.image.shape[:2]
+            for b in write_frame_buffers(path, result.frame, (w0 * args.scale, h0 * args.scale)):
+                print(f"wrote {b}")
         if dump:
             headless.dump_stages(result.frame, args.dump_stages)
         if args.timing:
@@ -100,6 +111,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if argv[0] == "view":
             from .viewer.app import run_viewer
             return run_viewer(argv[1:])
+        if argv[0] == "bench" and "--stability" in argv[1:]:
+            from .stability import main as stability_main
+            return stability_main([a for a in argv[1:] if a != "--stability"])
         if argv[0] in ("bench", "sprites"):
             from importlib import import_module
             return import_module(f".{argv[0]}", __package__).main(argv[1:])

@@ -28,7 +28,13 @@ MAX_DIFF_FRACTION = 0.005
 
 CASES = {
     "default": {},
-    "pico8_p3": {"pixelate": {"pixel_size": 3}, "dither": {"palette": "pico8"}},
+    "pico8_p3": {"pixelate": {"pixel_size": 3},
+                 "dither": {"palette": "pico8", "palette_rule": "segment"}},
+    "pico8_p3_pair": {"pixelate": {"pixel_size": 3}, "dither": {"palette": "pico8"}},
+    "snap_surface_geometry_outline": {
+        "camera": {"projection": "orthographic", "snap": True, "pan_x": 0.3, "distance": 0.7},
+        "dither": {"palette": "pico8", "anchor": "surface"}, "edge": {"source": "none"},
+        "pixelate": {"geometry_outline": True, "highlight": 0.4}},
     "geometry_edges_ortho": {"edge": {"source": "geometry"},
                              "camera": {"projection": "orthographic", "yaw": -30, "pitch": 35}},
     "paper_dither_block_lighting": {"dither": {"mode": "paper", "levels": 4},

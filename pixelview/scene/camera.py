@@ -67,6 +67,20 @@ class Camera:
     aspect: float             # W / H
     scene_center: np.ndarray
     scene_radius: float
+    right: np.ndarray | None = None     # world axes of the view (x right, y up)
+    up: np.ndarray | None = None
+    block_world: float = 0.0  # world size of one block at the target plane (0: not computed)
+    lattice: tuple = (0, 0)   # snapped pan: integer block lattice coordinates (x right, y up)
+    remainder: tuple = (0.0, 0.0)  # pan - snapped pan, in blocks (x right, y up)
+    snapped: bool = False
+    # the lens shift of a snapped pan, in whole pixels (x right, y down): pixel (x, y) of this
+    # frame shows what pixel (x, y) + pixel_offset of the unshifted frustum would show
+    pixel_offset: tuple = (0, 0)
+
+    def display_shift(self, block: int) -> tuple[float, float]:
+        """The shift (x right, y down, in render pixels) that puts the snapped image where the
+        unsnapped camera would have drawn it: the viewer applies it when showing the frame."""
+        return (-self.remainder[0] * block, self.remainder[1] * block)
 
     @property
     def half_width(self) -> float:
@@ -83,7 +97,8 @@ class Camera:
     def raster_proj(self, width: int, height: int, block: int = 1) -> np.ndarray:
         """The projection for rasterising into a chain texture (row 0 = image top).
 
-        Flips y (so texture row 0 is the top of the image). With ``block = P > 1`` it maps the
+        Flips y (so texture row 0 is the top of the image). ``proj`` already holds a snapped
+        camera's lens shift. With ``block = P > 1`` it maps the
         full ``width x height`` frame onto a ``ceil(W/P) x ceil(H/P)`` target so that block
         ``(bx, by)`` samples exactly the full-resolution pixel ``(bx P + P//2, by P + P//2)``
         (the centre sample of ``docs/algorithm.md``, stage 8).
@@ -128,13 +143,25 @@ def _near_far(eye, back, center, radius, corners) -> tuple[float, float]:
 
 
 def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
-               size: tuple[int, int], bounds: np.ndarray | None = None) -> Camera:
+               size: tuple[int, int], bounds: np.ndarray | None = None, block: int = 1,
+               sphere: bool = False) -> Camera:
     """The orbit camera of ``params`` around a scene with bounding sphere (center, radius).
 
     With ``bounds`` (the 2 x 3 world AABB) the fitted distance frames the box's corners for this
-    view direction (tight for flat or long scenes); without, it frames the sphere. Near and far
-    always come from the sphere, so depth precision does not depend on the view."""
+    view direction (tight for flat or long scenes); without, or with ``sphere``, it frames the
+    sphere (the same scale from every direction). Near and far come from the box where there
+    is one.
+
+    ``params.snap`` (docs/algorithm.md, "Pixel-stable camera"): the scene is framed by its
+    sphere, the eye orbits the scene centre, and the pan becomes a lens shift by a whole number
+    of blocks: the pan in blocks of ``block`` pixels (``s`` = a block's world size at the
+    target plane) rounded to integers ``(i, j)`` (``Camera.lattice``), the projection shifted by
+    ``(i P, -j P)`` pixels (``Camera.pixel_offset``). The image then moves by whole blocks and
+    nothing else changes, in both projections (no parallax: the eye does not move);
+    ``Camera.remainder`` keeps the sub-block rest for the display."""
     w, h = size
+    sphere = sphere or params.snap
+    fit_bounds = None if sphere else bounds
     aspect = w / h
     center = np.asarray(center, dtype=np.float64)
     radius = float(radius)
@@ -151,20 +178,25 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
         b = np.asarray(bounds, np.float64)
         corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1)
                             for k in (0, 1)])
+    fit_corners = corners if fit_bounds is not None else None
     if params.projection == "perspective":
         half = math.tan(math.radians(params.fov) / 2.0)
-        if corners is not None:
+        if fit_corners is not None:
             fit = _box_fit(corners, target, right, up, back, half * aspect, half)
             fit = min(max(fit, 1e-6 * radius), radius / math.sin(math.atan(half * min(1.0, aspect))))
         else:
             fit = radius / math.sin(math.atan(half * min(1.0, aspect)))
         dist = fit * params.distance
-        eye = target + dist * back
+        s_block = 2.0 * half * dist / h * block
+        lattice, rem = _lattice(target - center, right, up, s_block)
+        if params.snap:
+            target = center + (lattice[0] * s_block) * right + (lattice[1] * s_block) * up
+        eye = (center if params.snap else target) + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = perspective(params.fov, aspect, near, far)
         ortho = False
     else:
-        if corners is not None:
+        if fit_corners is not None:
             rel = corners - target
             half = 1.06 * max(float(np.max(np.abs(rel @ right))) / aspect,
                               float(np.max(np.abs(rel @ up))))
@@ -172,11 +204,34 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
         else:
             half = radius * params.distance / min(1.0, aspect)
         dist = 3.0 * radius
-        eye = target + dist * back
+        s_block = 2.0 * half / h * block
+        lattice, rem = _lattice(target - center, right, up, s_block)
+        if params.snap:
+            target = center + (lattice[0] * s_block) * right + (lattice[1] * s_block) * up
+        eye = (center if params.snap else target) + dist * back
         near, far = _near_far(eye, back, center, radius, corners)
         proj = orthographic(half * aspect, half, near, far)
         ortho = True
-    view = look_at(eye, target, world_up)
+    view = look_at(eye, eye - back if params.snap else target, world_up)
+    offset = (0, 0)
+    if params.snap:
+        offset = (int(lattice[0]) * block, -int(lattice[1]) * block)
+        shift = np.eye(4)        # clip-space translation: x_ndc += -2 ox / W, y_ndc += 2 oy / H
+        shift[0, 3] = -2.0 * offset[0] / w
+        shift[1, 3] = 2.0 * offset[1] / h
+        proj = shift @ proj
     return Camera(view=view, proj=proj, eye=eye, target=target, near=near, far=far, ortho=ortho,
                   fovy=params.fov, half_height=half, aspect=aspect, scene_center=center,
-                  scene_radius=radius)
+                  scene_radius=radius, right=right, up=up, block_world=s_block,
+                  lattice=lattice, remainder=rem, snapped=bool(params.snap),
+                  pixel_offset=offset)
+
+
+def _lattice(rel, right, up, s: float):
+    """The pan ``rel`` (world, target - centre) in blocks of world size ``s`` along the view's
+    right and up axes: the nearest integers (halves up) and the remainder."""
+    if not (s > 0.0 and math.isfinite(s)):
+        return (0, 0), (0.0, 0.0)
+    a, b = float(rel @ right) / s, float(rel @ up) / s
+    i, j = math.floor(a + 0.5), math.floor(b + 0.5)
+    return (i, j), (a - i, b - j)

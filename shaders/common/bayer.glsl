@@ -16,9 +16,11 @@ int bayer_paper(int r, int c) {
                 | ((e & 4) >> 1) | ((c & 4) >> 2));
 }
 
+#ifdef DITHER_SIZE
 // eq. (11): R = (Y mod 8) * 8 + (X mod 8) on the dither cell grid (cell = block / DitherSize);
 // DITHER_SIZE compile-time (a division by a uniform is scalarised by llvmpipe).
 int bayer_entry(ivec2 block) {
     ivec2 cell = (block / DITHER_SIZE) & 7;
     return bayer_paper(cell.y, cell.x);
 }
+#endif
