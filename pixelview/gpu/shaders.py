@@ -10,6 +10,7 @@ loudly. Programs are cached by (files, defines) and released with the library.
 from __future__ import annotations
 
 import re
+from collections import OrderedDict
 from pathlib import Path
 
 import moderngl
@@ -63,41 +64,80 @@ def assemble(name: str, version: int, defines: dict | None = None,
 
 
 class ShaderLibrary:
-    """Compiles and caches the programs of one GPU."""
+    """Compiles and caches the programs of one GPU, least recently used first out.
+
+    Compile-time defines (light count, PixelSize, ...) make many variants, and each is JIT code
+    on a software renderer, so the cache holds at most ``MAX_PROGRAMS``: past that the least
+    recently used one is released, after every ``add_evict_listener`` callback has dropped what
+    it built on it (a pass's vertex array). ``pin=True`` programs (a scene's, the viewer's) are
+    never evicted."""
+
+    MAX_PROGRAMS = 64    # about 1 MiB of JIT code each on llvmpipe (measured); a frame uses ~25
 
     def __init__(self, gpu) -> None:
         self.gpu = gpu
-        self._cache: dict[tuple, object] = {}
+        self._cache: OrderedDict[tuple, object] = OrderedDict()
+        self._pinned: set[tuple] = set()
+        self._listeners: list = []
+
+    def _get(self, key, build, pin: bool):
+        if key in self._cache:
+            self._cache.move_to_end(key)
+        else:
+            self._cache[key] = build()
+            self._evict()
+        if pin:
+            self._pinned.add(key)
+        return self._cache[key]
+
+    def _evict(self) -> None:
+        while len(self._cache) > self.MAX_PROGRAMS:
+            key = next((k for k in self._cache if k not in self._pinned), None)
+            if key is None:
+                return
+            prog = self._cache.pop(key)
+            for cb in list(self._listeners):
+                cb(prog)
+            prog.release()
+
+    def add_evict_listener(self, callback) -> None:
+        self._listeners.append(callback)
+
+    def remove_evict_listener(self, callback) -> None:
+        if callback in self._listeners:
+            self._listeners.remove(callback)
 
     def program(self, vertex: str, fragment: str, defines: dict | None = None,
-                **kw) -> moderngl.Program:
+                pin: bool = False, **kw) -> moderngl.Program:
         key = ("p", vertex, fragment, tuple(sorted((defines or {}).items())),
                tuple(sorted(kw.items())))
-        if key not in self._cache:
+
+        def build():
             v = self.gpu.glsl_version
             try:
-                self._cache[key] = self.gpu.ctx.program(
-                    vertex_shader=assemble(vertex, v, defines),
-                    fragment_shader=assemble(fragment, v, defines), **kw)
+                return self.gpu.ctx.program(vertex_shader=assemble(vertex, v, defines),
+                                            fragment_shader=assemble(fragment, v, defines), **kw)
             except moderngl.Error as e:
                 raise GPUError(f"compiling {vertex} + {fragment}: {e}") from None
-        return self._cache[key]
+        return self._get(key, build, pin)
 
     def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
         if not self.gpu.compute:
             raise GPUError(f"{name} needs compute shaders (OpenGL 4.3)")
         key = ("c", name, tuple(sorted((defines or {}).items())))
-        if key not in self._cache:
+
+        def build():
             try:
-                self._cache[key] = self.gpu.ctx.compute_shader(assemble(name, 430, defines))
+                return self.gpu.ctx.compute_shader(assemble(name, 430, defines))
             except moderngl.Error as e:
                 raise GPUError(f"compiling {name}: {e}") from None
-        return self._cache[key]
+        return self._get(key, build, False)
 
     def release(self) -> None:
         for p in self._cache.values():
             p.release()
         self._cache.clear()
+        self._pinned.clear()
 
     def __len__(self) -> int:
         return len(self._cache)

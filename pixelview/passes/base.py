@@ -117,6 +117,14 @@ class Pass:
         self.gpu = gpu
         self.res = gpu.resources(self.name)
         self._fullscreen: dict = {}
+        gpu.shaders.add_evict_listener(self._on_evict)
+
+    def _on_evict(self, program) -> None:
+        """The shader cache is releasing ``program``: drop what this pass built on it."""
+        for key, fs in list(self._fullscreen.items()):
+            if fs.program is program:
+                self.res.release(fs.vao)
+                del self._fullscreen[key]
 
     def fullscreen(self, fragment: str, defines: dict | None = None) -> Fullscreen:
         """The (cached) fullscreen program of ``fragment`` with ``defines``."""
@@ -126,6 +134,7 @@ class Pass:
         return self._fullscreen[key]
 
     def release(self) -> None:
+        self.gpu.shaders.remove_evict_listener(self._on_evict)
         self.res.release()
         self._fullscreen.clear()
 

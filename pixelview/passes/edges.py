@@ -95,8 +95,22 @@ class NMSPass(Pass):
         self.nms = Target(self.res, 1, "f4")
         self.cls = Target(self.res, 1, "f1")
         self.mask = None        # depth texture: 0 on candidate pixels, 1 elsewhere
+        self._mask_used = -1
         self._fbo = None
         self._masked_fbo = None
+
+    def _free_mask(self) -> None:
+        if self._masked_fbo is not None:
+            self.res.release(self._masked_fbo[0])
+            self._masked_fbo = None
+        if self.mask is not None:
+            self.res.release(self.mask)
+            self.mask = None
+
+    def sweep(self, frame_index: int) -> None:
+        """Free the candidate mask when this frame did not use it (see ``sweep_targets``)."""
+        if self.mask is not None and self._mask_used < frame_index:
+            self._free_mask()
 
     def render(self, grad: moderngl.Texture, magnitude: moderngl.Texture,
                params: EdgeParams, candidates: "CandidateList | None" = None,
@@ -109,9 +123,9 @@ class NMSPass(Pass):
         nms, cls = self.nms.ensure(size, dt), self.cls.ensure(size)
         if mask:
             if self.mask is None or self.mask.size != size:
-                if self.mask is not None:
-                    self.res.release(self.mask)
+                self._free_mask()
                 self.mask = self.res.depth_texture(size)
+            self._mask_used = self.gpu.frame_index
             self._masked_fbo = mrt_framebuffer(self.res, self._masked_fbo, nms, cls,
                                                depth=self.mask)
         else:

@@ -53,7 +53,7 @@ class SceneGPU:
         defines = {"HAS_UV": item.uvs is not None and tex is not None,
                    "HAS_COLOR": item.colors is not None,
                    "HAS_TEXTURE": tex is not None}
-        prog = self.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines)
+        prog = self.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines, pin=True)
         content = [(self.res.buffer(np.ascontiguousarray(item.positions, np.float32)),
                     "3f", "in_position"),
                    (self.res.buffer(np.ascontiguousarray(item.normals, np.float32)),

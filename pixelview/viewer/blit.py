@@ -31,7 +31,7 @@ class ScreenBlit:
     def __init__(self, gpu) -> None:
         self.gpu = gpu
         self.res = gpu.resources("viewer blit")
-        self.program = gpu.shaders.program("viewer/fullscreen.vert", "viewer/blit.frag")
+        self.program = gpu.shaders.program("viewer/fullscreen.vert", "viewer/blit.frag", pin=True)
         self.vao = self.res.vertex_array(self.program, [])
 
     def draw(self, tex: moderngl.Texture, framebuffer: moderngl.Framebuffer, rect,

@@ -43,7 +43,7 @@ class ImGuiRenderer:
         self.gpu = gpu
         self.ctx: moderngl.Context = gpu.ctx
         self.res = gpu.resources("imgui")
-        self.program = gpu.shaders.program("viewer/imgui.vert", "viewer/imgui.frag")
+        self.program = gpu.shaders.program("viewer/imgui.vert", "viewer/imgui.frag", pin=True)
         self._textures: dict[int, moderngl.Texture] = {}  # ImTextureID -> texture
         self._vbo = self._ibo = self._vao = None
         self._vbo_cap = self._ibo_cap = 0
