@@ -11,7 +11,20 @@ from pathlib import Path
 
 import numpy as np
 
-MODELS = Path(os.environ.get("PIXELVIEW_TESTDATA", "/work/shared/testdata/models"))
+def _corpus() -> Path:
+    """The shared corpus: $PIXELVIEW_TESTDATA, else ../shared/testdata/models beside the
+    repository, else /work/shared/testdata/models."""
+    env = os.environ.get("PIXELVIEW_TESTDATA")
+    if env:
+        return Path(env)
+    for cand in (Path(__file__).resolve().parents[2] / "shared" / "testdata" / "models",
+                 Path("/work/shared/testdata/models")):
+        if cand.is_dir():
+            return cand
+    return Path("/work/shared/testdata/models")
+
+
+MODELS = _corpus()
 
 
 def model(rel: str) -> Path:

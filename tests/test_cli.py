@@ -14,9 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-MODELS = Path(__file__).resolve().parents[2] / "shared" / "testdata" / "models"
-if not MODELS.is_dir():
-    MODELS = Path("/work/shared/testdata/models")
+from loader_util import MODELS  # noqa: E402
 
 
 def run(*args, timeout=120):

@@ -21,9 +21,7 @@ from test_gpu_parity import post_parity, reference_lit
 from test_reference_opencv import IMAGES
 from tolerances import check
 
-MODELS = Path("/work/shared/testdata/models")
-if not MODELS.is_dir():
-    MODELS = Path(__file__).resolve().parents[2] / "shared" / "testdata" / "models"
+from loader_util import MODELS  # noqa: E402
 
 
 def test_there_are_at_least_five_real_images_with_edges():

@@ -15,7 +15,7 @@ from pixelview.errors import LoadError
 from pixelview.scene.load import load_scene
 from pixelview.scene.default import default_scene_path, load_default_scene
 
-from loader_util import GltfBuilder, cube, model, png_bytes
+from loader_util import MODELS, GltfBuilder, cube, model, png_bytes
 
 
 def load_error(path, *fragments) -> LoadError:
@@ -477,3 +477,32 @@ def test_default_scene_path_in_wheel_layout(tmp_path):
         text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert Path(out.stdout.strip()) == site / "pixelview" / "assets" / "default_scene.glb"
+
+
+def test_closed_meshes_are_culled_open_ones_stay_double_sided(pipeline):
+    """OBJ/PLY/STL carry no double-sided flag: a closed, consistently outward-wound mesh is drawn
+    single-sided (half the raster work, docs/benchmarks.md), anything else double-sided; culling
+    a closed mesh changes no pixel."""
+    import dataclasses
+
+    import numpy as np
+
+    from pixelview.params import ChainParams
+    from pixelview.scene.load import load_scene
+    from pixelview.scene.model import Scene
+
+    closed = {"featuretype.STL", "spot.obj", "fuze/fuze.obj", "box_UTF16BE.obj"}
+    open_ = {"bunny.ply", "tinyobjloader/cornell_box.obj", "non_manifold_wrap.obj",
+             "Spider_ascii.stl"}
+    for rel in closed | open_:
+        s = load_scene(MODELS / rel)
+        assert all(not it.material.double_sided for it in s.items) == (rel in closed), rel
+    s = load_scene(MODELS / "featuretype.STL")
+    both = Scene(items=[dataclasses.replace(it, material=dataclasses.replace(
+        it.material, double_sided=True)) for it in s.items])
+    p = ChainParams().set("output", size=(160, 100)).set("camera", yaw=120, pitch=-30)
+    images = []
+    for scene in (s, both):
+        pipeline.set_scene(scene)
+        images.append(pipeline.render(p).final_rgba8())
+    assert np.array_equal(images[0], images[1])

@@ -15,7 +15,9 @@ from pixelview.reference.synthetic import disk_coverage
 
 STAGES = ("gray", "blur", "gx", "gy", "magnitude", "nms", "edges", "subpixel", "pixelated",
           "dithered", "outline", "final")
-FUZE = Path("/work/shared/testdata/models/fuze/fuze uv.jpg")
+from loader_util import MODELS  # noqa: E402
+
+FUZE = MODELS / "fuze" / "fuze uv.jpg"
 
 
 def disk_scene(W=40, H=32):

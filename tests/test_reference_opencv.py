@@ -19,9 +19,7 @@ from pixelview.reference import edges as E
 
 cv2 = pytest.importorskip("cv2")
 
-MODELS = Path("/work/shared/testdata/models")
-if not MODELS.is_dir():  # a checkout's shared/ folder
-    MODELS = Path(__file__).resolve().parents[1] / "shared" / "testdata" / "models"
+from loader_util import MODELS  # noqa: E402
 
 FILES = ["ClearCoatTest/ClearCoatLabels.png", "ClearCoatTest/PlasticWrap_normals.jpg",
          "ClearCoatTest/RoughnessStripes.png", "ClearCoatTest/PartialCoating.png",

@@ -22,9 +22,7 @@ from pixelview.params import ChainParams
 from pixelview.scene.load import load_scene
 from pixelview.viewer.core import rss_bytes
 
-MODELS = Path("/work/shared/testdata/models")
-if not MODELS.is_dir():
-    MODELS = Path(__file__).resolve().parents[2] / "shared" / "testdata" / "models"
+from loader_util import MODELS  # noqa: E402
 
 FRAMES = 10_000
 LOADS = 100

@@ -49,7 +49,8 @@ class SceneGPU:
             tex.build_mipmaps()
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = True
-            tex.anisotropy = 4.0
+            # no anisotropic filtering: the chain samples a texture once per pixel (or block)
+            # and pixelates it; on llvmpipe 4x anisotropy cost 3.7 of 17 ms of the G-buffer
         defines = {"HAS_UV": item.uvs is not None and tex is not None,
                    "HAS_COLOR": item.colors is not None,
                    "HAS_TEXTURE": tex is not None}

@@ -18,6 +18,8 @@ applies the same cleanup to all of them:
 
 from __future__ import annotations
 
+import dataclasses
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +45,9 @@ class MeshPart:
     normals: np.ndarray | None = None    # n x 3
     uvs: np.ndarray | None = None        # n x 2, OpenGL convention (v = 0 bottom)
     colors: np.ndarray | None = None     # n x 4 linear RGBA
+    # OBJ, PLY and STL carry no double-sided flag: they are drawn double-sided unless the mesh
+    # is closed with consistent outward winding (then no back face can ever be seen)
+    cull_if_closed: bool = False
 
 
 def finalize(part: MeshPart, ctx) -> DrawItem | None:
@@ -125,6 +130,10 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     if colors is not None:
         colors = np.clip(np.nan_to_num(np.asarray(colors, dtype=np.float64), nan=1.0), 0.0, 1.0)
 
+    material = part.material
+    if part.cull_if_closed and material.double_sided and closed_outward(pos, faces):
+        material = dataclasses.replace(material, double_sided=False)
+
     lo, hi = pos.min(axis=0), pos.max(axis=0)
     centre = 0.5 * (lo + hi)
     shift = np.eye(4)
@@ -136,10 +145,35 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
         normals=np.ascontiguousarray(normals.astype(np.float32)),
         indices=np.ascontiguousarray(faces.astype(np.uint32)),
         transform=transform,
-        material=part.material,
+        material=material,
         uvs=None if uvs is None else np.ascontiguousarray(uvs.astype(np.float32)),
         colors=None if colors is None else np.ascontiguousarray(colors.astype(np.float32)),
     )
+
+
+def closed_outward(pos: np.ndarray, faces: np.ndarray) -> bool:
+    """True when the triangles (welded within 1e-6 of their extent) form closed surfaces
+    with consistent winding (every directed edge once, its reverse once) enclosing a positive
+    volume: then culling back faces hides nothing, and the rasteriser does half the work."""
+    if faces.shape[0] < 4:
+        return False
+    # readers' copies of one corner can differ in the last bits (2.7e-16 in an STL): weld on a
+    # grid of 1e-6 of the extent (a crack that narrow is invisible, so culling it hides nothing)
+    lo = pos.min(axis=0)
+    cell = max(float(np.max(pos.max(axis=0) - lo)), 1e-30) * 1e-6
+    ids, n = weld(np.rint((pos - lo) / cell))
+    f = ids[faces]
+    a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]]).astype(np.int64)
+    b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]]).astype(np.int64)
+    edges = np.sort(a * n + b)
+    if np.any(edges[1:] == edges[:-1]):          # a directed edge twice: inconsistent winding
+        return False
+    if not np.array_equal(edges, np.sort(b * n + a)):   # an edge without its twin: open
+        return False
+    p0, p1, p2 = pos[faces[:, 0]], pos[faces[:, 1]], pos[faces[:, 2]]
+    c = pos.mean(axis=0)
+    volume = float(np.sum((p0 - c) * _cross(p1 - c, p2 - c)))
+    return volume > 0.0
 
 
 def _take(a, keep, width):

@@ -380,4 +380,5 @@ def _part(ctx, name, g: dict, mtl: dict, textures: dict) -> MeshPart:
                  "untextured")
         mat.texture = None
     return MeshPart(name=matname or name, positions=verts, faces=faces, transform=np.eye(4),
+                    cull_if_closed=True,
                     material=mat, normals=normals, uvs=uvs, colors=colors)

@@ -62,6 +62,7 @@ def read_ply(ctx, data: bytes) -> list:
     colors = kw.get("vertex_colors")
     colors = None if colors is None else srgb_to_linear(np.asarray(colors), len(verts))
     part = MeshPart(name=ctx.path.stem, positions=verts, faces=faces, transform=np.eye(4),
+                    cull_if_closed=True,
                     material=Material(name="default"), normals=normals, uvs=uvs, colors=colors)
     fc = kw.get("face_colors")
     if fc is not None and colors is None:
@@ -135,6 +136,7 @@ def read_stl(ctx, data: bytes) -> list:
         faces = np.asarray(k.get("faces"), dtype=np.int64).reshape(-1, 3)
         name = ctx.path.stem if len(parts) == 1 else f"{ctx.path.stem} {i}"
         part = MeshPart(name=name, positions=verts, faces=faces, transform=np.eye(4),
+                        cull_if_closed=True,
                         material=Material(name="default"))
         item = finalize(part, ctx)
         if item is not None:

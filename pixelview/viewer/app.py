@@ -77,10 +77,12 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
         params = params_from_args(a, load_preset(a.preset) if a.preset else None)
     except PixelviewError as e:
         raise SystemExit(f"pixelview: error: {e}") from None
+    # the user chose where lighting runs (an option or a preset): the viewer keeps it
+    chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
-                         max_fps=a.max_fps, params=params)
+                         max_fps=a.max_fps, params=params, fast_on_software=not chosen)
 
 
 class ViewerApp(mglw.WindowConfig):

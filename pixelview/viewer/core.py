@@ -45,6 +45,13 @@ class ViewerOptions:
     max_fps: float = 60.0
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
+    fast_on_software: bool = False              # start on the fast path on a software renderer
+
+
+def is_software_renderer(gpu) -> bool:
+    """True on a CPU rasteriser (Mesa llvmpipe / softpipe, SwiftShader)."""
+    name = gpu.info().get("renderer", "").lower()
+    return any(k in name for k in ("llvmpipe", "softpipe", "swiftshader", "software"))
 
 
 def rss_bytes() -> int:
@@ -71,6 +78,11 @@ class ViewerCore:
         self.loader = BackgroundLoader(load_fn)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.params = options.params or ChainParams()
+        self.software = is_software_renderer(gpu)
+        if options.fast_on_software and self.software:
+            # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
+            # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
+            self.params = self.params.set("lighting", resolution="block")
         if options.render_size:
             self.params = self.params.set("output", size=tuple(options.render_size))
         self.stage = "final"
@@ -286,7 +298,12 @@ class ViewerCore:
         tris = getattr(result.scene, "triangle_count", 0)
         self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
         self.error = None
-        self.say(f"loaded {result.path} ({tris:,} triangles, {result.seconds:.2f} s)", 4.0)
+        note = ""
+        if self.software and self.params.lighting.resolution == "block":
+            note = ("; software renderer: the block-resolution fast path is on "
+                    "(lighting > resolution = full for the paper's full-resolution chain)")
+        self.say(f"loaded {result.path} ({tris:,} triangles, {result.seconds:.2f} s){note}",
+                 8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
 
