@@ -227,6 +227,16 @@ def memory_block(res: dict) -> str:
                    "R^2 of the linear fit"], rows)
 
 
+def viewer_block(res: dict) -> str:
+    rows = [[r["label"], f"{r['window'][0]}x{r['window'][1]}",
+             f"{r['render_size'][0]}x{r['render_size'][1]}" if r.get("render_size") else "-",
+             f"{r['total']['median_ms']:.1f} ({r['total']['iqr_ms']:.1f})", f"{r['fps']:.1f}"]
+            for r in res.get("viewer", [])]
+    if not rows:
+        return "(not measured in this run)"
+    return _table(["chain", "window", "render size", "frame ms (IQR)", "FPS"], rows)
+
+
 def write(res: dict, plots: list[str], analysis: str) -> str:
     cs = res["cases"]
     img = lambda n: f"![{n}](bench/{n})" if n in plots else ""  # noqa: E731
@@ -334,6 +344,17 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         scaling_block(res),
         "",
         img("scaling.png"),
+        "",
+        "## The viewer (issue 3)",
+        "",
+        "Frames per second of the viewer with the parameter panel and the statistics overlay "
+        "open, window 1280x720, the bundled scene: the same `ViewerCore` the window runs "
+        "(`pixelview/bench/viewer.py`: chain, panel, overlay, our ImGui renderer) drawing into "
+        "an offscreen framebuffer; only the window system's swap is left out. The render size "
+        "is the image area beside the panel. On a software renderer the viewer starts on the "
+        "fast path; the panel switches to the paper path.",
+        "",
+        viewer_block(res),
         "",
     ]
     if not plots:

@@ -450,7 +450,17 @@ def section_goals(res: dict, cases: C.Cases) -> list:
     return goals
 
 
-SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling")
+SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer")
+
+
+def section_viewer(b: Bench) -> list:
+    from .viewer import viewer_rows
+
+    cs = b.cases
+    rows = viewer_rows(b.gpu, warmup=cs.warmup, frames=cs.frames)
+    for r in rows:
+        b.say(f"viewer, {r['label']}: {r['fps']:.1f} FPS")
+    return rows
 
 
 def run_all(b: Bench, only=None) -> dict:

@@ -1,0 +1,40 @@
+"""The viewer's frame rate (issue 3): the same ``ViewerCore`` the window runs (chain, generated
+panel, statistics overlay, our ImGui renderer) on the bench's EGL context, drawing into an
+offscreen framebuffer of the window's size. What it leaves out is only the window system's
+swap and present (under Xvfb a copy of the framebuffer)."""
+
+from __future__ import annotations
+
+from ..pipeline import Pipeline
+from ..scene.default import default_scene_path
+from ..scene.load import load_scene
+from .timing import measure
+
+
+def viewer_rows(gpu, window=(1280, 720), warmup: int = 3, frames: int = 15) -> list:
+    from ..viewer.core import ViewerCore, ViewerOptions
+
+    rows = []
+    for label, resolution in (("fast path (the viewer's start on llvmpipe)", "block"),
+                              ("paper path (lighting.resolution = full)", "full")):
+        res = gpu.resources("bench viewer window")
+        target = res.framebuffer([res.texture(window, 4)])
+        pipe = Pipeline(gpu)
+        core = ViewerCore(gpu, pipe, load_scene,
+                          ViewerOptions(window_size=window, model=str(default_scene_path())))
+        try:
+            core.loader.wait()
+            core.render(target, 1 / 60)
+            core.params = core.params.set("lighting", resolution=resolution)
+            core.message = None
+            st = measure(lambda: core.render(target, 1 / 60), gpu.finish, warmup, frames)
+            frame = core.frame
+            rows.append({"label": label, "window": list(window),
+                         "render_size": list(frame.size) if frame else None,
+                         "panel": core.show_panel, "overlay": core.show_overlay,
+                         "total": st.to_dict(), "fps": round(1e3 / st.median, 2)})
+        finally:
+            core.release()
+            pipe.release()
+            res.release()
+    return rows
