@@ -355,3 +355,10 @@ class ChainParams:
     def set(self, stage: str, **changes) -> "ChainParams":
         """A copy with fields of one stage changed: ``p.set('lighting', N=0.5)``."""
         return dataclasses.replace(self, **{stage: getattr(self, stage).replace(**changes)})
+
+    def apply(self, changes: dict) -> "ChainParams":
+        """A copy with ``{stage: {field: value}}`` applied: ``p.apply({'dither': {'levels': 2}})``."""
+        p = self
+        for stage, kv in changes.items():
+            p = p.set(stage, **kv)
+        return p

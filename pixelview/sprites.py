@@ -286,9 +286,7 @@ def main(argv=None) -> int:
 
     args = build_parser().parse_args(list(argv or []))
     base = load_preset(args.preset) if args.preset else ChainParams()
-    for stage, kv in SPRITE_DEFAULTS.items():
-        base = base.set(stage, **kv)
-    params = params_from_args(args, base)
+    params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
     src = Path(args.input)
     if src.is_dir():
         models = model_files(src)

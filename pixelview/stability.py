@@ -241,12 +241,6 @@ VARIANTS = (
 )
 
 
-def _with(p: ChainParams, changes: dict) -> ChainParams:
-    for stage, kv in changes.items():
-        p = p.set(stage, **kv)
-    return p
-
-
 def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None = None,
                  progress=None):
     """The orbit under VARIANTS (orthographic, snapped camera): rows of (label, spurious)."""
@@ -262,7 +256,7 @@ def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None
     try:
         pipe.set_scene(load_scene(model) if model else load_default_scene())
         for label, changes in VARIANTS:
-            p = _with(bench_params(size, "orthographic", True, "screen", base), changes)
+            p = bench_params(size, "orthographic", True, "screen", base).apply(changes)
             frac, naive, changes_, _ = run_sequence(pipe, p, "orbit", frames)
             rows.append(dict(label=label, spurious=frac, naive=naive,
                              worst=max(c.fraction for c in changes_)))

@@ -43,10 +43,7 @@ CASES = {
 
 
 def params_for(case: str) -> ChainParams:
-    p = ChainParams().set("output", size=SIZE)
-    for stage, kv in CASES[case].items():
-        p = p.set(stage, **kv)
-    return p
+    return ChainParams().set("output", size=SIZE).apply(CASES[case])
 
 
 @pytest.fixture(scope="module")

@@ -27,18 +27,7 @@ def assert_ok(result):
 
 def reference_lit(frame, params: ChainParams) -> np.ndarray:
     """Stage 1 in float64 from the frame's own G-buffer (albedo codes, normals, depth)."""
-    cam = frame.camera
-    depth = frame.read("depth").astype(np.float64)
-    normal = frame.read("normal").astype(np.float64)
-    albedo = srgb_decode(frame.read("albedo")[..., :3].astype(np.float64))
-    w, h = frame.size
-    if cam.ortho:
-        pos = rlight.reconstruct_positions(depth, cam.fovy, w / h, ortho_half_height=cam.half_height)
-    else:
-        pos = rlight.reconstruct_positions(depth, cam.fovy, w / h)
-    lights = frame.light_set
-    return rlight.shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions), lights.I,
-                        lights.Ip, params.lighting, cam.ortho, cam.scene_radius)
+    return rlight.lit_of_frame(frame, params.lighting)
 
 
 LIGHTING_CASES = {
@@ -150,9 +139,7 @@ POST_CASES = {
 
 
 def with_changes(base: ChainParams, changes: dict) -> ChainParams:
-    for stage, kv in changes.items():
-        base = base.set(stage, **kv)
-    return base
+    return base.apply(changes)
 
 
 @pytest.mark.parametrize("case", sorted(POST_CASES))

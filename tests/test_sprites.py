@@ -17,9 +17,7 @@ from scenes import primitive_scene
 
 
 def sprite_base(**sp):
-    p = ChainParams().set("pixelate", pixel_size=2)
-    for stage, kv in sprites.SPRITE_DEFAULTS.items():
-        p = p.set(stage, **kv)
+    p = ChainParams().set("pixelate", pixel_size=2).apply(sprites.SPRITE_DEFAULTS)
     return p.set("sprites", **{"directions": 4, "pitches": "10,40", "sprite_size": 24, **sp})
 
 

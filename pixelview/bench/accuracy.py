@@ -29,27 +29,13 @@ def exact_params(params: ChainParams) -> ChainParams:
             .set("lighting", resolution="full"))
 
 
-def reference_lit(frame, params: ChainParams) -> np.ndarray:
-    """Stage 1 in float64 from the frame's own G-buffer (as tests/test_gpu_parity.py)."""
-    cam = frame.camera
-    depth = frame.read("depth").astype(np.float64)
-    normal = frame.read("normal").astype(np.float64)
-    albedo = srgb_decode(frame.read("albedo")[..., :3].astype(np.float64))
-    w, h = frame.size
-    kw = {"ortho_half_height": cam.half_height} if cam.ortho else {}
-    pos = rlight.reconstruct_positions(depth, cam.fovy, w / h, **kw)
-    lights = frame.light_set
-    return rlight.shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions),
-                        lights.I, lights.Ip, params.lighting, cam.ortho, cam.scene_radius)
-
-
 def reference_frame(frame, params: ChainParams) -> dict:
     """The float64 truth of ``frame`` (a full-resolution paper-path frame rendered with
     ``dump=True``): the reference post chain's stages plus ``C`` and ``final8`` (H x W x 3 uint8
     codes)."""
     p = exact_params(params)
     cov = frame.read("depth") > 0
-    lit = reference_lit(frame, p)
+    lit = rlight.lit_of_frame(frame, p.lighting)
     C = display_image(lit, cov, p.output.background)
     out = post_chain(C, p, coverage=cov)
     out["C"] = C

@@ -56,9 +56,7 @@ class Knob:
     what: str
 
     def apply(self, p: ChainParams) -> ChainParams:
-        for stage, kv in self.changes.items():
-            p = p.set(stage, **kv)
-        return p
+        return p.apply(self.changes)
 
 
 KNOBS = (

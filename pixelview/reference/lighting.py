@@ -138,3 +138,21 @@ def light_intensities(light_pos_world, scene_center, params: LightingParams):
     d2 = np.sum((q - c) ** 2, axis=-1)
     count = len(q) if params.normalize else 1
     return params.I * d2 / count, np.full(len(q), params.Ip / count)
+
+
+def lit_of_frame(frame, params: LightingParams) -> np.ndarray:
+    """Stage 1 in float64 from a GPU frame's own G-buffer (rendered with ``dump=True``): the
+    albedo codes, the view-space normals and the depth it rasterised, its camera and lights.
+    The reference has no rasteriser; this is how the lighting is judged on real renders."""
+    from .color import srgb_decode
+
+    cam = frame.camera
+    depth = frame.read("depth").astype(np.float64)
+    normal = frame.read("normal").astype(np.float64)
+    albedo = srgb_decode(frame.read("albedo")[..., :3].astype(np.float64))
+    w, h = frame.size
+    kw = {"ortho_half_height": cam.half_height} if cam.ortho else {}
+    pos = reconstruct_positions(depth, cam.fovy, w / h, **kw)
+    lights = frame.light_set
+    return shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions), lights.I,
+                 lights.Ip, params, cam.ortho, cam.scene_radius)
