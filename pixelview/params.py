@@ -285,8 +285,13 @@ class SpritesParams(Params):
                      "('' = camera.pitch)", cli="--pitches")
     sprite_size: int = P(64, "sprite edge in sprite pixels (= blocks; the chain renders "
                          "sprite_size x PixelSize screen pixels)", lo=4, hi=1024, cli="--size")
-    frame_ms: int = P(100, "duration of each sprite in the atlas, in milliseconds", lo=1,
-                      hi=10000, cli="--frame-ms")
+    frame_ms: int = P(100, "duration of each sprite in the atlas, in milliseconds (an animated "
+                      "model's frames last one loop / frames instead)", lo=1, hi=10000,
+                      cli="--frame-ms")
+    animation: int = P(0, "the glTF animation the sprites play (its index; -1 = none: stills)",
+                       lo=-1, hi=63, cli="--animation")
+    frames: int = P(8, "animation frames per view, evenly over one loop (a model without the "
+                    "animation gets 1)", lo=1, hi=64, cli="--frames")
     lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
                     "a fixed light, as a game character does); 'world' = lights fixed to the "
                     "model", choices=("camera", "world"), cli="--sprite-lights")

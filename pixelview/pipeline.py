@@ -209,6 +209,15 @@ class Pipeline:
                 self.scene.release()
             self.scene = new
 
+    def set_pose(self, animation: int | None, t: float = 0.0) -> None:
+        """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
+        rest pose). Only transforms change; the camera keeps framing the rest pose."""
+        if self.scene is None:
+            return
+        from .scene.animation import pose
+
+        self.scene.pose(pose(self.scene.scene, animation, t).items)
+
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:
         with self.gpu.activate():

@@ -9,8 +9,9 @@ kept at block resolution (one sprite pixel = one block), with a transparent back
 camera is orthographic and snapped unless told otherwise, and frames the bounding sphere, so
 every direction has the same scale and the model's centre lands on the same block. Rows are
 pitches (``sprites.pitches``, or ``camera.pitch``), columns are directions (yaw steps of
-``360 / directions`` degrees from ``camera.yaw``); animation frames, where a model has them,
-would follow as further rows per pitch (the loader reads no glTF animations yet: one frame).
+``360 / directions`` degrees from ``camera.yaw``); an animated model (glTF node animation,
+``sprites.animation``) gets ``sprites.frames`` rows per pitch, one loop of the animation
+sampled evenly, each frame lasting ``duration / frames`` in the atlas.
 
 One palette for the whole sheet: a named palette or file as given; ``auto`` is fitted once to
 the block colours of every sprite (first pass), written beside the sheet as ``SHEET.hex`` and
@@ -33,6 +34,7 @@ import numpy as np
 
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
+from .scene.animation import frame_times
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
                    "output": {"transparent": True}}
@@ -114,7 +116,11 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     params = setup.params
     cells, pitches = views(params)
     S = params.sprites.sprite_size
-    frames = 1                                    # no animations in the loader yet
+    anim = _animation(pipe, params)
+    times = frame_times(anim, params.sprites.frames) if anim is not None else np.zeros(1)
+    frames = len(times)
+    duration_ms = (max(1, int(round(1000.0 * anim.duration / frames))) if anim is not None
+                   else params.sprites.frame_ms)
     with setup:
         palette = None
         if params.dither.palette == "auto":
@@ -140,9 +146,12 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         out_cells = []
         index = 0
         for r, c, pitch, yaw in cells:
-            f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
-            img = np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8 else blocks
             for fr in range(frames):
+                if anim is not None:
+                    pipe.set_pose(params.sprites.animation, float(times[fr]))
+                f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
+                img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
+                       else blocks)
                 x, y = c * S, (r * frames + fr) * S
                 sheet[y:y + S, x:x + S] = img[:S, :S]
                 key = f"{name} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
@@ -151,18 +160,21 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                     "rotated": False, "trimmed": False,
                     "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
                     "sourceSize": {"w": S, "h": S},
-                    "duration": params.sprites.frame_ms,
+                    "duration": duration_ms,
                 }
                 out_cells.append((key, x, y, pitch, yaw, fr))
+                if want:
+                    bufs.append((x, y, block_buffers(f)))
             tags.append({"name": f"p{pitch:+05.1f} d{c:02d}", "from": index,
                          "to": index + frames - 1, "direction": "forward"})
             index += frames
-            if want:
-                bufs.append((x, y, block_buffers(f)))
+        if anim is not None:
+            pipe.set_pose(None)
         if palette is None and pipe.dither.palette is not None:
             palette = pipe.dither.palette
         result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette)
         meta_pv = {"directions": params.sprites.directions, "pitches": list(pitches),
+                   "frames": frames, "animation": None if anim is None else anim.name,
                    "yaw0": params.camera.yaw, "sprite_size": S,
                    "pixel_size": params.pixelate.pixel_size,
                    "palette": None if palette is None else
@@ -188,6 +200,13 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                      "pixelview": meta_pv},
         }
         return result
+
+
+def _animation(pipe, params: ChainParams):
+    """The animation the sheet plays, or None (none asked, or the model has not that one)."""
+    i = params.sprites.animation
+    anims = pipe.scene.scene.animations if pipe.scene is not None else []
+    return anims[i] if 0 <= i < len(anims) else None
 
 
 def fill_scale(pipe, params: ChainParams) -> float:

@@ -69,6 +69,12 @@ class SceneGPU:
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
         return GPUItem(item, vao, prog, tex)
 
+    def pose(self, items) -> None:
+        """New transforms for the uploaded items (``scene.animation.pose``): same order, same
+        vertex data; nothing is uploaded again."""
+        for g, it in zip(self.items, items):
+            g.item = it
+
     @property
     def triangle_count(self) -> int:
         return self.scene.triangle_count

@@ -24,7 +24,8 @@ from .gltf import Bad, Doc, hkey, is_int
 from .gltf_accessors import buffer_view, decode_draco, read_accessor, read_indices
 from .images import decode_texture
 from .mesh import MeshPart, finalize
-from .model import Material
+from .animation import trs_matrix
+from .model import Animation, AnimationChannel, Material, Node
 from .resolve import ResolveError, decode_data_uri, is_data_uri
 
 #: Most draw items one file may produce (instancing can multiply them).
@@ -55,8 +56,9 @@ def build_parts(doc: Doc) -> list:
                 ctx.warn(f"more than {MAX_ITEMS} draw items; the rest are not drawn")
                 return items
             label = name if len(meshes[mi]) == 1 else f"{name}/{item.material.name}"
-            items.append(dataclasses.replace(item, name=label,
+            items.append(dataclasses.replace(item, name=label, node=ni, offset=item.transform,
                                              transform=world @ item.transform))
+    ctx.animations = read_animations(doc) if items else []
     return items
 
 
@@ -87,9 +89,10 @@ def _instances(doc: Doc) -> list:
         if not nodes and doc.array("meshes"):
             return [(None, f"mesh {i}", i, np.eye(4)) for i in range(len(doc.array("meshes")))]
     out, seen = [], set()
-    stack = [(r, np.eye(4)) for r in reversed(roots)]
+    ctx.nodes, ctx.node_order = {}, []        # kept for re-posing (scene/animation.py)
+    stack = [(r, np.eye(4), None) for r in reversed(roots)]
     while stack:
-        ni, parent = stack.pop()
+        ni, parent, parent_index = stack.pop()
         try:
             node = doc.item("nodes", ni, "node")
             ni = int(ni)
@@ -97,10 +100,12 @@ def _instances(doc: Doc) -> list:
                 ctx.warn(f"node {ni} is reached twice (a cycle or a shared child); drawn once")
                 continue
             seen.add(ni)
-            local = _node_matrix(node, f"node {ni}")
+            local, rec = _node_matrix(node, f"node {ni}", parent_index)
         except Bad as e:
             ctx.warn(f"{e}; node skipped")
             continue
+        ctx.nodes[ni] = rec
+        ctx.node_order.append(ni)
         world = parent @ local
         name = node.get("name") if isinstance(node.get("name"), str) else f"node {ni}"
         if "mesh" in node:
@@ -113,31 +118,108 @@ def _instances(doc: Doc) -> list:
         if not isinstance(kids, list):
             ctx.warn(f"node '{name}': 'children' is not an array")
             continue
-        stack.extend((c, world) for c in reversed(kids))
+        stack.extend((c, world, ni) for c in reversed(kids))
     return out
 
 
-def _node_matrix(node: dict, what: str) -> np.ndarray:
+def _node_matrix(node: dict, what: str, parent: int | None = None) -> tuple:
+    """The node's local matrix and its record for re-posing (``Node``)."""
     if node.get("matrix") is not None:
         m = np.array(Doc.numbers(node, "matrix", 16, None, what), dtype=np.float64)
-        return m.reshape(4, 4).T  # column-major
-    t = Doc.numbers(node, "translation", 3, (0, 0, 0), what)
-    x, y, z, w = Doc.numbers(node, "rotation", 4, (0, 0, 0, 1), what)
-    s = Doc.numbers(node, "scale", 3, (1, 1, 1), what)
-    q = np.array([x, y, z, w])
+        m = m.reshape(4, 4).T  # column-major
+        return m, Node(parent=parent, matrix=m)
+    t = np.array(Doc.numbers(node, "translation", 3, (0, 0, 0), what), np.float64)
+    q = np.array(Doc.numbers(node, "rotation", 4, (0, 0, 0, 1), what), np.float64)
+    s = np.array(Doc.numbers(node, "scale", 3, (1, 1, 1), what), np.float64)
     ln = np.linalg.norm(q)
     if not np.isfinite(ln) or ln == 0:
         raise Bad(f"{what}: rotation quaternion has zero or non-finite length")
-    x, y, z, w = q / ln
-    r = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-    m = np.eye(4)
-    m[:3, :3] = r * np.array(s)[None, :]
-    m[:3, 3] = t
-    return m
+    q = q / ln
+    return trs_matrix(t, q, s), Node(parent=parent, translation=t, rotation=q, scale=s)
+
+
+# -- animations -----------------------------------------------------------------------------
+
+ANIMATED_PATHS = {"translation": 3, "rotation": 4, "scale": 3}
+MAX_ANIMATIONS = 64
+
+
+def read_animations(doc: Doc) -> list:
+    """The node animations (translation / rotation / scale) of the file; a broken channel is
+    skipped with a warning, morph-target weights are not supported (warned once)."""
+    ctx = doc.ctx
+    out = []
+    anims = doc.array("animations")
+    weights_warned = False
+    for ai, a in enumerate(anims[:MAX_ANIMATIONS]):
+        what = f"animation {ai}"
+        if not isinstance(a, dict):
+            ctx.warn(f"{what}: not an object, skipped")
+            continue
+        name = a.get("name") if isinstance(a.get("name"), str) else what
+        samplers = a.get("samplers") if isinstance(a.get("samplers"), list) else []
+        channels = []
+        for ci, ch in enumerate(a.get("channels") if isinstance(a.get("channels"), list)
+                                else []):
+            cw = f"{what} channel {ci}"
+            try:
+                if not isinstance(ch, dict) or not isinstance(ch.get("target"), dict):
+                    raise Bad(f"{cw}: no target")
+                path = ch["target"].get("path")
+                if path == "weights":
+                    if not weights_warned:
+                        ctx.warn(f"'{name}': morph-target weight animation is not supported")
+                        weights_warned = True
+                    continue
+                if path not in ANIMATED_PATHS:
+                    raise Bad(f"{cw}: unknown path {path!r}")
+                ni = ch["target"].get("node")
+                if not is_int(ni) or int(ni) not in ctx.nodes:
+                    raise Bad(f"{cw}: node {ni!r} is not in the scene")
+                node = ctx.nodes[int(ni)]
+                if node.matrix is not None:
+                    raise Bad(f"{cw}: node {ni} has a matrix (glTF animates only TRS nodes)")
+                si = ch.get("sampler")
+                if not is_int(si) or not 0 <= int(si) < len(samplers) or \
+                        not isinstance(samplers[int(si)], dict):
+                    raise Bad(f"{cw}: sampler {si!r} out of range")
+                channels.append(_channel(doc, samplers[int(si)], int(ni), path, cw))
+            except Bad as e:
+                ctx.warn(f"{e}; channel skipped")
+        if channels:
+            duration = max(float(c.times[-1]) for c in channels)
+            out.append(Animation(name=name, channels=channels, duration=duration))
+    if len(anims) > MAX_ANIMATIONS:
+        ctx.warn(f"{len(anims)} animations: only the first {MAX_ANIMATIONS} are read")
+    return out
+
+
+def _channel(doc: Doc, sampler: dict, node: int, path: str, what: str) -> AnimationChannel:
+    interp = sampler.get("interpolation", "LINEAR")
+    if interp not in ("LINEAR", "STEP", "CUBICSPLINE"):
+        raise Bad(f"{what}: unknown interpolation {interp!r}")
+    times = read_accessor(doc, sampler.get("input"), f"{what} input", types=("SCALAR",))
+    times = times.reshape(-1)
+    k = ANIMATED_PATHS[path]
+    vals = read_accessor(doc, sampler.get("output"), f"{what} output",
+                         types=("VEC4",) if k == 4 else ("VEC3",))
+    n = len(times)
+    if not np.all(np.isfinite(times)) or np.any(np.diff(times) < 0):
+        raise Bad(f"{what}: key times not finite and ascending")
+    if not np.all(np.isfinite(vals)):
+        raise Bad(f"{what}: NaN/Inf key values")
+    if interp == "CUBICSPLINE":
+        if len(vals) != 3 * n:
+            raise Bad(f"{what}: {len(vals)} CUBICSPLINE values for {n} keys (need {3 * n})")
+        vals = vals.reshape(n, 3, k)
+    elif len(vals) != n:
+        raise Bad(f"{what}: {len(vals)} values for {n} keys")
+    if path == "rotation":
+        ln = np.linalg.norm(vals if interp != "CUBICSPLINE" else vals[:, 1], axis=-1)
+        if np.any(ln == 0):
+            raise Bad(f"{what}: zero-length rotation keys")
+    return AnimationChannel(node=node, path=path, times=times.astype(np.float64),
+                            values=vals.astype(np.float64), interpolation=interp)
 
 
 def _transform_problem(t: np.ndarray) -> str | None:

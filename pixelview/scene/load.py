@@ -100,4 +100,6 @@ def load_scene(path: str | os.PathLike) -> Scene:
         raise LoadError(path, f"nothing to render: no triangles{why}")
     for i, item in enumerate(items, start=1):
         item.object_id = i
-    return Scene(items=items, source=str(path), warnings=ctx.final_warnings())
+    return Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
+                 nodes=getattr(ctx, "nodes", {}), node_order=getattr(ctx, "node_order", []),
+                 animations=getattr(ctx, "animations", []))

@@ -53,6 +53,10 @@ class DrawItem:
     uvs: np.ndarray | None = None
     colors: np.ndarray | None = None
     object_id: int = 1
+    # for animation: the node the item hangs from, and the item's matrix below that node
+    # (``transform = world(node) @ offset``); None for formats without a node hierarchy
+    node: int | None = None
+    offset: np.ndarray | None = None
 
     @property
     def triangle_count(self) -> int:
@@ -74,6 +78,39 @@ class DrawItem:
 
 
 @dataclass
+class Node:
+    """A glTF node, kept for re-posing: its parent and its local transform, as a matrix (not
+    animatable, per the glTF spec) or as translation / rotation (quaternion x, y, z, w) /
+    scale."""
+
+    parent: int | None
+    matrix: np.ndarray | None = None
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotation: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
+    scale: np.ndarray = field(default_factory=lambda: np.ones(3))
+
+
+@dataclass
+class AnimationChannel:
+    """One animated property of one node: ``path`` is translation, rotation or scale; ``times``
+    (n,) ascending seconds; ``values`` (n, k), or (n, 3, k) for CUBICSPLINE (in-tangent, value,
+    out-tangent); ``interpolation`` LINEAR, STEP or CUBICSPLINE."""
+
+    node: int
+    path: str
+    times: np.ndarray
+    values: np.ndarray
+    interpolation: str = "LINEAR"
+
+
+@dataclass
+class Animation:
+    name: str
+    channels: list
+    duration: float
+
+
+@dataclass
 class Scene:
     """What a model file became. ``warnings`` lists what was dropped or repaired, one line each
     (missing texture, NaN vertices dropped, ...); the viewer and the CLI show them."""
@@ -81,6 +118,10 @@ class Scene:
     items: list
     source: str = ""
     warnings: list = field(default_factory=list)
+    # glTF node animation (translation / rotation / scale; no skinning or morph targets)
+    nodes: dict = field(default_factory=dict)          # node index -> Node
+    node_order: list = field(default_factory=list)     # parents before children
+    animations: list = field(default_factory=list)     # Animation
 
     @property
     def triangle_count(self) -> int:

@@ -1,0 +1,134 @@
+"""glTF node animation: the loader reads translation / rotation / scale channels (LINEAR with
+slerp for rotations, STEP, CUBICSPLINE), posing moves only the animated nodes' items, broken
+channels are skipped with a warning, and sprite sheets play the animation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from pixelview.params import ChainParams
+from pixelview.scene.animation import pose, sample, world_matrices
+from pixelview.scene.load import load_scene
+
+from loader_util import MODELS, GltfBuilder, cube
+
+
+def animated_box(tmp_path, interpolation="LINEAR", path="translation", keys=None, extra=None):
+    b = GltfBuilder()
+    pos, idx = cube()
+    m = b.mesh(pos, idx)
+    still = b.node(m, translation=[-3.0, 0.0, 0.0])
+    moving = b.node(m, name="mover")
+    times = b.accessor(np.array([0.0, 1.0, 2.0], np.float32))
+    if keys is None:
+        keys = {"translation": [[0, 0, 0], [2, 0, 0], [2, 2, 0]],
+                "rotation": [[0, 0, 0, 1], [0, math.sin(math.pi / 4), 0, math.cos(math.pi / 4)],
+                             [0, 1, 0, 0]],
+                "scale": [[1, 1, 1], [3, 1, 1], [1, 1, 1]]}[path]
+    vals = np.asarray(keys, np.float32)
+    if interpolation == "CUBICSPLINE":   # zero tangents around every key
+        z = np.zeros_like(vals)
+        vals = np.stack([z, vals, z], axis=1).reshape(-1, vals.shape[1])
+    out = b.accessor(vals)
+    anim = {"name": "move", "samplers": [{"input": times, "output": out,
+                                          "interpolation": interpolation}],
+            "channels": [{"sampler": 0, "target": {"node": moving, "path": path}}]}
+    anim.update(extra or {})
+    b.tree["animations"] = [anim]
+    return load_scene(b.write_glb(tmp_path / "anim.glb")), still, moving
+
+
+def item_of(scene, node):
+    return next(it for it in scene.items if it.node == node)
+
+
+def test_linear_translation_and_the_rest_pose(tmp_path):
+    s, still, moving = animated_box(tmp_path)
+    assert len(s.animations) == 1 and s.animations[0].duration == 2.0
+    rest = pose(s, None, 0.0)
+    for a, b in zip(s.items, rest.items):
+        assert np.allclose(a.transform, b.transform, atol=1e-12)
+    p = pose(s, 0, 0.5)
+    shift = item_of(p, moving).transform[:3, 3] - item_of(s, moving).transform[:3, 3]
+    assert np.allclose(shift, [1.0, 0.0, 0.0])
+    assert np.allclose(item_of(p, still).transform, item_of(s, still).transform)
+    assert np.allclose(item_of(pose(s, 0, 1.5), moving).transform[:3, 3] -
+                       item_of(s, moving).transform[:3, 3], [2.0, 1.0, 0.0])
+    assert np.allclose(pose(s, 0, 9.0).items[1].transform, pose(s, 0, 2.0).items[1].transform)
+
+
+def test_step_and_cubic_spline(tmp_path):
+    s, _, moving = animated_box(tmp_path, "STEP")
+    assert np.allclose(sample(s.animations[0].channels[0], 0.99), [0, 0, 0])
+    assert np.allclose(sample(s.animations[0].channels[0], 1.0), [2, 0, 0])
+    s, _, moving = animated_box(tmp_path, "CUBICSPLINE")
+    ch = s.animations[0].channels[0]
+    assert ch.values.shape == (3, 3, 3)
+    assert np.allclose(sample(ch, 0.5), [1, 0, 0])            # Hermite, zero tangents: midpoint
+    assert np.allclose(sample(ch, 0.25), [2 * (3 * 0.25 ** 2 - 2 * 0.25 ** 3), 0, 0])
+
+
+def test_rotation_is_slerped(tmp_path):
+    s, _, moving = animated_box(tmp_path, path="rotation")
+    q = sample(s.animations[0].channels[0], 0.5)              # halfway to 90 degrees about y
+    assert np.isclose(np.linalg.norm(q), 1.0)
+    assert np.isclose(2 * math.degrees(math.atan2(q[1], q[3])), 45.0)
+    w = world_matrices(s, s.animations[0], 1.0)[moving]
+    assert np.allclose(w[:3, :3] @ [1, 0, 0], [0, 0, -1], atol=1e-9)
+
+
+def test_broken_channels_are_skipped_with_a_warning(tmp_path):
+    extra = {"channels": [{"sampler": 0, "target": {"node": 99, "path": "translation"}},
+                          {"sampler": 5, "target": {"node": 1, "path": "translation"}},
+                          {"sampler": 0, "target": {"node": 1, "path": "weights"}},
+                          {"sampler": 0, "target": {"node": 1, "path": "nonsense"}}]}
+    s, _, _ = animated_box(tmp_path, extra=extra)
+    assert s.animations == []
+    text = " ".join(s.warnings)
+    assert "node 99" in text and "sampler 5" in text and "weight" in text and "nonsense" in text
+
+
+def test_bad_key_data_is_a_warning_not_an_error(tmp_path):
+    s, _, _ = animated_box(tmp_path, keys=[[0, 0, 0], [float("nan"), 0, 0], [1, 1, 1]])
+    assert s.animations == [] and any("NaN" in w for w in s.warnings)
+
+
+def test_the_milk_truck_turns_its_wheels():
+    s = load_scene(MODELS / "CesiumMilkTruck.glb")
+    assert len(s.animations) == 1 and len(s.animations[0].channels) == 2
+    p = pose(s, 0, s.animations[0].duration / 4)
+    moved = [not np.allclose(a.transform, b.transform) for a, b in zip(s.items, p.items)]
+    assert sum(moved) == 2                                    # the two wheel axles only
+    for a, b in zip(s.items, p.items):                        # wheels turn about their axis
+        assert np.allclose(a.transform[:3, 3], b.transform[:3, 3], atol=1e-9)
+
+
+def test_sprite_sheet_plays_the_animation(tmp_path, pipeline):
+    from pixelview import sprites
+
+    s = load_scene(MODELS / "CesiumMilkTruck.glb")
+    pipeline.set_scene(s)
+    p = (ChainParams().set("pixelate", pixel_size=2).apply(sprites.SPRITE_DEFAULTS)
+         .set("sprites", directions=2, sprite_size=32, frames=4))
+    sheet = sprites.render_sheet(pipeline, p, name="truck")
+    S = 32
+    assert sheet.image.shape == (4 * S, 2 * S, 4)
+    rows = [sheet.image[r * S:(r + 1) * S, :S] for r in range(4)]
+    assert all(not np.array_equal(rows[0], r) for r in rows[1:]), "the frames must differ"
+    tags = sheet.atlas["meta"]["frameTags"]
+    assert [(t["from"], t["to"]) for t in tags] == [(0, 3), (4, 7)]
+    assert {f["duration"] for f in sheet.atlas["frames"].values()} == {round(1250 / 4)}
+    assert sheet.atlas["meta"]["pixelview"]["frames"] == 4
+    # the pose is put back: a render after the sheet is the rest pose
+    rest = pipeline.render(p.set("output", size=(64, 64))).final_rgba8()
+    pipeline.set_scene(s)
+    again = pipeline.render(p.set("output", size=(64, 64))).final_rgba8()
+    assert np.array_equal(rest, again)
+    # stills when asked
+    still = sprites.render_sheet(pipeline, p.set("sprites", animation=-1), name="truck")
+    assert still.image.shape == (S, 2 * S, 4)
