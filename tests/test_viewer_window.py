@@ -36,6 +36,9 @@ def viewer(x_display, tmp_path_factory, cube_obj):
     v = xvfb.ViewerProcess(x_display, tmp, window_size=WINDOW)
     try:
         v.find_window()
+        # the default scene is parsed off the render thread: on a busy machine the first frames
+        # come before it is uploaded, so wait for the model itself, not for a number of frames
+        v.wait(lambda s: s["model"] is not None, 90, "the default scene")
         xdo(v, "mousemove", 700, 300)  # focus follows the pointer (no window manager)
         v.wait_frames(5)
         yield v
