@@ -8,7 +8,9 @@ chain (edges, pixelation, dither) on a 2-D image. Only the stages the parameters
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Iterator
 
 import moderngl
 import numpy as np
@@ -468,3 +470,22 @@ class Pipeline:
             self.scene = None
         for p in self._passes():
             p.release()
+
+
+@contextmanager
+def headless_pipeline(scene: Scene | None = None, fit_sphere: bool = False,
+                      **gpu_options) -> Iterator[Pipeline]:
+    """A Pipeline on its own headless context (``GPU.headless(**gpu_options)``), with ``scene``
+    uploaded; the pipeline and then the context are released on leaving, also on error."""
+    gpu = GPU.headless(**gpu_options)
+    try:
+        pipe = Pipeline(gpu)
+        try:
+            pipe.fit_sphere = fit_sphere
+            if scene is not None:
+                pipe.set_scene(scene)
+            yield pipe
+        finally:
+            pipe.release()
+    finally:
+        gpu.release()

@@ -35,13 +35,21 @@ from pathlib import Path
 import numpy as np
 
 from .params import ChainParams
+from .pipeline import headless_pipeline
 from .scene.camera import Camera
+from .scene.default import load_default_scene
+from .scene.load import load_scene
 
 PAN_STEP = (0.25, 0.1)     # blocks per frame (x right, y up)
 DISTANCE = 0.6             # camera.distance: the bounding sphere frames loosely
 ORBIT_STEP = 0.5           # degrees of yaw per frame
 DEPTH_TOLERANCE = 0.01     # relative: the same surface point in both frames
 BORDER_BLOCKS = 2          # pixels this many blocks from the image border are not counted
+
+
+def _scene(model):
+    """The model at ``model``, or the bundled scene when it is None."""
+    return load_scene(model) if model else load_default_scene()
 
 
 @dataclass
@@ -196,18 +204,8 @@ def run(model=None, size=(320, 200), frames=9, moves=("pan", "orbit"),
         projections=("orthographic", "perspective"), base: ChainParams | None = None,
         progress=None):
     """Every (projection, move, camera, anchor) sequence; returns a list of row dicts."""
-    from .gpu.context import GPU
-    from .pipeline import Pipeline
-    from .scene.default import load_default_scene
-    from .scene.load import load_scene
-
-    scene = load_scene(model) if model else load_default_scene()
-    gpu = GPU.headless()
-    pipe = Pipeline(gpu)
-    pipe.fit_sphere = True
     rows = []
-    try:
-        pipe.set_scene(scene)
+    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
         for proj in projections:
             for move in moves:
                 for cam_mode, anchor in MODES:
@@ -220,9 +218,6 @@ def run(model=None, size=(320, 200), frames=9, moves=("pan", "orbit"),
                                      seconds=time.perf_counter() - t0))
                     if progress:
                         progress(rows[-1])
-    finally:
-        pipe.release()
-        gpu.release()
     return rows
 
 
@@ -244,17 +239,8 @@ VARIANTS = (
 def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None = None,
                  progress=None):
     """The orbit under VARIANTS (orthographic, snapped camera): rows of (label, spurious)."""
-    from .gpu.context import GPU
-    from .pipeline import Pipeline
-    from .scene.default import load_default_scene
-    from .scene.load import load_scene
-
-    gpu = GPU.headless()
-    pipe = Pipeline(gpu)
-    pipe.fit_sphere = True
     rows = []
-    try:
-        pipe.set_scene(load_scene(model) if model else load_default_scene())
+    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
         for label, changes in VARIANTS:
             p = bench_params(size, "orthographic", True, "screen", base).apply(changes)
             frac, naive, changes_, _ = run_sequence(pipe, p, "orbit", frames)
@@ -262,9 +248,6 @@ def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None
                              worst=max(c.fraction for c in changes_)))
             if progress:
                 progress(rows[-1])
-    finally:
-        pipe.release()
-        gpu.release()
     return rows
 
 
@@ -359,19 +342,10 @@ def write_images(folder, model, size, base: ChainParams) -> list[str]:
     """Filmstrips and change maps of a few sequences (docs/stability.md)."""
     from PIL import Image
 
-    from .gpu.context import GPU
-    from .pipeline import Pipeline
-    from .scene.default import load_default_scene
-    from .scene.load import load_scene
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    gpu = GPU.headless()
-    pipe = Pipeline(gpu)
-    pipe.fit_sphere = True
     written = []
-    try:
-        pipe.set_scene(load_scene(model) if model else load_default_scene())
+    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
         for name, proj, move, snap, anchor in (
                 ("pan_ortho_free_screen", "orthographic", "pan", False, "screen"),
                 ("pan_ortho_snap_block", "orthographic", "pan", True, "block"),
@@ -390,9 +364,6 @@ def write_images(folder, model, size, base: ChainParams) -> list[str]:
             Image.fromarray(strip).resize((strip.shape[1] * 2, strip.shape[0] * 2),
                                           Image.NEAREST).save(path)
             written.append(str(path))
-    finally:
-        pipe.release()
-        gpu.release()
     return written
 
 

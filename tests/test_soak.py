@@ -129,3 +129,23 @@ def test_soak_10000_frames_100_loads(pipeline):
     assert all(abs(g - g0) <= 0.05 * g0 for _, g, _, _ in samples), table
     r0 = samples[0][3]
     assert max(r for *_, r in samples) <= 1.05 * r0, table
+
+
+def test_headless_pipeline_releases_pipeline_then_context_also_on_error():
+    """``headless_pipeline`` owns its context: everything it made is gone on leaving the block,
+    an exception included (the exception itself goes through)."""
+    from pixelview.pipeline import headless_pipeline
+    from scenes import primitive_scene
+
+    cube_scene = primitive_scene()
+    with headless_pipeline(cube_scene) as pipe:
+        f = pipe.render(ChainParams().set("output", size=(64, 48)))
+        assert len(np.unique(f.final_rgba8()[..., :3].reshape(-1, 3), axis=0)) > 4  # drawn
+        gpu = pipe.gpu
+        assert gpu.tracker.bytes > 0
+    assert pipe.scene is None and gpu.tracker.bytes == 0 and gpu._released
+    with pytest.raises(RuntimeError, match="inside"):
+        with headless_pipeline(cube_scene) as pipe:
+            gpu = pipe.gpu
+            raise RuntimeError("inside")
+    assert pipe.scene is None and gpu.tracker.bytes == 0 and gpu._released

@@ -77,15 +77,12 @@ def renders_error(images, pal, rule: str) -> dict:
 def render_images(size=(480, 300)):
     """Block colours (and coverage) of the bundled scene and the test primitives, two views
     each, as the chain computes them (GPU)."""
-    from ..gpu.context import GPU
     from ..params import ChainParams
-    from ..pipeline import Pipeline
+    from ..pipeline import headless_pipeline
     from ..scene.default import load_default_scene
 
-    gpu = GPU.headless()
-    pipe = Pipeline(gpu)
     out = []
-    try:
+    with headless_pipeline() as pipe:
         scenes = [load_default_scene()]
         try:
             import sys
@@ -103,9 +100,6 @@ def render_images(size=(480, 300)):
                 pix = f.read("pixelated").astype(np.float64)
                 cov = f.read("color")[..., 3][2::4, 2::4][:pix.shape[0], :pix.shape[1]] > 0.5
                 out.append((pix[..., :3], cov))
-    finally:
-        pipe.release()
-        gpu.release()
     return out
 
 
