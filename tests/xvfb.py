@@ -263,7 +263,10 @@ def docs_screenshot(out: str, model: str | None = None) -> None:
                 v.find_window()
                 if model:
                     xdnd_drop(server.display, v.window, 800, 400, [model])
-                    v.wait(lambda s: s["model"] is not None, 60, "the model")
+                want = str(Path(model).resolve()) if model else None
+                v.wait(lambda s: s["model"] is not None and (want is None or
+                                                             str(Path(s["model"]).resolve()) == want),
+                       90, "the model")
                 xdotool(server.display, "mousemove", 1279, 799)
                 time.sleep(5.0)  # the load message fades, the frame-time plot fills
                 v.wait_frames(5)
