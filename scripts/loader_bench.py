@@ -39,20 +39,12 @@ print(s.triangle_count, s.vertex_count, dt, rss0, hwm())
 
 
 def grid_files(folder: Path) -> list:
-    import numpy as np
     import trimesh
 
     sys.path.insert(0, str(ROOT / "tests"))
-    from loader_util import GltfBuilder
+    from loader_util import GltfBuilder, wavy_grid
 
-    nx, ny = 1001, 801
-    x, y = np.meshgrid(np.linspace(0, 10, nx), np.linspace(0, 8, ny))
-    z = 0.3 * np.sin(x) * np.cos(y)
-    v = np.c_[x.ravel(), y.ravel(), z.ravel()].astype(np.float32)
-    i = np.arange(nx * ny).reshape(ny, nx)
-    a, b, c, d = i[:-1, :-1], i[:-1, 1:], i[1:, :-1], i[1:, 1:]
-    f = np.c_[np.c_[a.ravel(), b.ravel(), d.ravel()],
-              np.c_[a.ravel(), d.ravel(), c.ravel()]].reshape(-1, 3)
+    v, f = wavy_grid(1001, 801)
     g = GltfBuilder()
     g.node(g.mesh(v, f))
     out = [g.write_glb(folder / "grid_1.6M.glb")]

@@ -187,3 +187,16 @@ def cube():
     f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
                   [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
     return v, f
+
+
+def wavy_grid(nx: int = 1001, ny: int = 801):
+    """An (nx - 1) x (ny - 1) grid of quads on a gentle sine surface, two triangles each
+    (1001 x 801 points: the 1.6M-triangle mesh of the big-mesh test and scripts/loader_bench)."""
+    x, y = np.meshgrid(np.linspace(0, 10, nx), np.linspace(0, 8, ny))
+    z = 0.3 * np.sin(x) * np.cos(y)
+    v = np.c_[x.ravel(), y.ravel(), z.ravel()].astype(np.float32)
+    i = np.arange(nx * ny).reshape(ny, nx)
+    a, b, c, d = i[:-1, :-1], i[:-1, 1:], i[1:, :-1], i[1:, 1:]
+    f = np.c_[np.c_[a.ravel(), b.ravel(), d.ravel()],
+              np.c_[a.ravel(), d.ravel(), c.ravel()]].reshape(-1, 3)
+    return v, f

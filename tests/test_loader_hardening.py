@@ -13,7 +13,7 @@ import pytest
 from pixelview.errors import LoadError
 from pixelview.scene.load import load_scene
 
-from loader_util import GltfBuilder, cube, png_bytes, png_claiming, read_glb, write_glb
+from loader_util import GltfBuilder, cube, png_bytes, png_claiming, read_glb, wavy_grid, write_glb
 
 EXTS = (".glb", ".gltf", ".obj", ".ply", ".stl")
 
@@ -550,13 +550,7 @@ def test_big_mesh_1_6m_triangles(tmp_path):
     """1.6M triangles (a 1000 x 800 grid of quads): loads in bounded time and memory. The
     numbers measured for docs/robustness.md come from scripts in that doc."""
     nx, ny = 1001, 801
-    x, y = np.meshgrid(np.linspace(0, 10, nx), np.linspace(0, 8, ny))
-    z = 0.3 * np.sin(x) * np.cos(y)
-    v = np.c_[x.ravel(), y.ravel(), z.ravel()].astype(np.float32)
-    i = np.arange(nx * ny).reshape(ny, nx)
-    a, b_, c, d = i[:-1, :-1], i[:-1, 1:], i[1:, :-1], i[1:, 1:]
-    f = np.c_[np.c_[a.ravel(), b_.ravel(), d.ravel()], np.c_[a.ravel(), d.ravel(), c.ravel()]]
-    f = f.reshape(-1, 3)
+    v, f = wavy_grid(nx, ny)
     b = GltfBuilder()
     b.node(b.mesh(v, f))
     p = b.write_glb(tmp_path / "big.glb")
