@@ -103,8 +103,19 @@ def _run_chain(args) -> int:
     return 0
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """Python warnings (numpy's RuntimeWarning, a library's DeprecationWarning) as one
+    ``pixelview: warning:`` line, never the two-line source echo: stderr holds only our lines.
+    The causes pixelview knows of are handled where they arise; this is the last guard."""
+    text = " ".join(str(message).split())
+    where = f"{os.path.basename(filename)}:{lineno}"
+    print(f"pixelview: warning: {category.__name__}: {text} ({where})", file=file or sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    import warnings
+    warnings.showwarning = _warning_line
     if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help"):
         argv = ["view"] + argv
     try:

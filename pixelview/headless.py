@@ -13,6 +13,7 @@ from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
 from .pipeline import Frame, Pipeline
+from .visibility import empty_frame_warning
 
 MAX_IMAGE_PIXELS = 16384 * 16384
 
@@ -79,8 +80,12 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     pipe = Pipeline(gpu)
     pipe.set_scene(scene)
     frame = pipe.render(params, dump=dump, timing=timing)
+    warnings = list(scene.warnings)
+    empty = empty_frame_warning(frame, scene)
+    if empty:
+        warnings.append(empty)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
-                  warnings=list(scene.warnings), own_gpu=own)
+                  warnings=warnings, own_gpu=own)
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,

@@ -75,11 +75,13 @@ class Resources:
     def __init__(self, gpu: "GPU", owner: str) -> None:
         self.gpu = gpu
         self.owner = owner
-        self._objs: list = []
+        # id -> object, in creation order (a dict: releasing one object is O(1), releasing all
+        # of n objects O(n); a list's remove() made a 20,000-node scene take 40 s to free)
+        self._objs: dict[int, object] = {}
         self.targets: list = []   # the passes' Targets made from these resources
 
     def _keep(self, obj, nbytes: int = 0):
-        self._objs.append(obj)
+        self._objs[id(obj)] = obj
         if nbytes:
             self.gpu.tracker.add(obj, self.owner, nbytes)
         return obj
@@ -116,12 +118,16 @@ class Resources:
         if obj is None:
             for t in self.targets:       # their textures go with everything else
                 t.texture = t.fbo = None
-        objs = [obj] if obj is not None else list(reversed(self._objs))
+        if obj is not None:
+            objs = [obj]
+            self._objs.pop(id(obj), None)
+        else:
+            objs = list(reversed(self._objs.values()))   # newest first (a VAO before its
+            self._objs.clear()                           # buffers)
         for o in objs:
             self.gpu.tracker.remove(o)
             if hasattr(o, "release"):   # moderngl Query objects have no release()
                 o.release()
-            self._objs.remove(o)
 
     def __len__(self) -> int:
         return len(self._objs)
@@ -222,6 +228,17 @@ class GPU:
             if _current[0] is self:
                 _current[0] = None
             self.ctx.release()
+
+
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
+def float32(a) -> np.ndarray:
+    """``a`` as float32 for a uniform or buffer, values beyond float32's range clamped to it
+    (numpy's cast would make them Inf and print a RuntimeWarning; NaN stays NaN). Geometry is
+    kept within range where it enters (``scene.mesh.MAX_COORDINATE``), so this is the last
+    guard, not the rule."""
+    return np.clip(np.asarray(a, dtype=np.float64), -_F32_MAX, _F32_MAX).astype(np.float32)
 
 
 def read_texture(tex: moderngl.Texture, components: int | None = None,

@@ -13,6 +13,7 @@ import math
 import moderngl
 import numpy as np
 
+from ..gpu.context import float32
 from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
@@ -100,9 +101,9 @@ class LightingPass(Pass):
         n = len(lights)
         data = np.zeros((MAX_LIGHTS * 2, 4), np.float32)
         vpos = camera.to_view(lights.positions)
-        data[0:2 * n:2, :3] = vpos
-        data[0:2 * n:2, 3] = math.sqrt(params.N) * np.asarray(lights.I, np.float64)
-        data[1:2 * n:2, 0] = params.M * params.Ks * np.asarray(lights.Ip, np.float64)
+        data[0:2 * n:2, :3] = float32(vpos)
+        data[0:2 * n:2, 3] = float32(math.sqrt(params.N) * np.asarray(lights.I, np.float64))
+        data[1:2 * n:2, 0] = float32(params.M * params.Ks * np.asarray(lights.Ip, np.float64))
         raw = data.tobytes()
         if raw != self._ubo_data:
             self.ubo.orphan()         # fresh storage: a write into storage in use would wait

@@ -7,7 +7,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..gpu.context import GPU
+from ..gpu.context import GPU, float32
 from ..scene.model import DrawItem, Scene
 
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -82,16 +82,16 @@ class SceneGPU:
     def draw(self, camera, proj: np.ndarray) -> None:
         """Draw every item with ``proj`` (the raster projection) into the bound framebuffer."""
         ctx = self.gpu.ctx
-        proj32 = tuple(proj.T.astype(np.float32).ravel())
+        proj32 = tuple(float32(proj.T).ravel())
         for g in self.items:
             it = g.item
             mv = camera.model_view(it.transform)
             nm = np.linalg.inv(mv[:3, :3]).T
-            if not np.all(np.isfinite(nm)):
+            if not (np.all(np.isfinite(nm)) and np.all(np.isfinite(mv))):
                 continue  # a degenerate (scale 0) transform draws nothing
             p = g.program
-            p["u_model_view"].value = tuple(mv.T.astype(np.float32).ravel())
-            p["u_normal_matrix"].value = tuple(nm.T.astype(np.float32).ravel())
+            p["u_model_view"].value = tuple(float32(mv.T).ravel())
+            p["u_normal_matrix"].value = tuple(float32(nm.T).ravel())
             p["u_proj"].value = proj32
             p["u_base_color"].value = tuple(float(c) for c in it.material.base_color)
             p["u_object_id"].value = float(it.object_id)

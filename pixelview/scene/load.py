@@ -52,6 +52,24 @@ def _stl(ctx, data):
 READERS = {".glb": _gltf, ".gltf": _gltf, ".obj": _obj, ".ply": _ply, ".stl": _stl}
 
 
+def _in_range(ctx, items: list) -> list:
+    """Items whose world bounds lie within :data:`~.mesh.MAX_COORDINATE` (a node transform can
+    carry vertices that were in range far beyond it); the others are skipped, named."""
+    from .mesh import MAX_COORDINATE
+
+    kept = []
+    for item in items:
+        with np.errstate(all="ignore"):
+            b = item.world_bounds()
+        big = float(np.max(np.abs(b))) if np.isfinite(b).all() else float("inf")
+        if big <= MAX_COORDINATE:
+            kept.append(item)
+        else:
+            ctx.warn(f"mesh '{item.name}': world coordinates reach {big:.3g}, beyond the range "
+                     f"|x| <= {MAX_COORDINATE:.0e}; skipped")
+    return kept
+
+
 def supported_extensions() -> tuple[str, ...]:
     return tuple(READERS)
 
@@ -95,6 +113,7 @@ def load_scene(path: str | os.PathLike) -> Scene:
         msg = " ".join(str(e).split())[:160]
         raise LoadError(path, f"cannot read ({type(e).__name__}: {msg})" if msg
                         else f"cannot read ({type(e).__name__})") from None
+    items = _in_range(ctx, items)
     if not items:
         why = f" ({ctx.warnings[0]})" if ctx.warnings else ""
         raise LoadError(path, f"nothing to render: no triangles{why}")

@@ -5,6 +5,7 @@ applies the same cleanup to all of them:
 
 1. triangles with an index outside ``0..n-1`` are dropped (counted);
 2. triangles touching a NaN/Inf vertex are dropped (counted);
+   so are triangles touching a vertex beyond :data:`MAX_COORDINATE` (counted);
 3. zero-area triangles are dropped (counted): repeated indices, or corners so nearly collinear
    that ``|e1 x e2| <= 1e-10 |e1| |e2|``;
 4. vertices no triangle uses are removed (not a warning: they never render);
@@ -27,6 +28,13 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .model import DrawItem, Material
+
+#: Largest coordinate magnitude accepted, in model units, for a vertex (in its mesh's frame)
+#: and for an item's world bounds. 1e12 holds Earth-centred coordinates in millimetres (6.4e9)
+#: with room to spare; beyond it the chain's float32 values overflow (a light's intensity is
+#: scaled by the squared scene radius: (1e20)^2 is past float32's 3.4e38) and a model framed
+#: with such an outlier shrinks below a pixel. Vertices beyond it are treated like NaN ones.
+MAX_COORDINATE = 1e12
 
 #: Dihedral angle above which an edge is sharp: the normals split there (flat shading on each
 #: side). 40 degrees keeps a decimated bunny smooth and a CAD part's 45/90 degree edges crisp.
@@ -76,6 +84,15 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
         if touch.any():
             ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
                      f"{int((~finite).sum())} NaN/Inf vertices")
+            faces = faces[~touch]
+    far = finite & ~(np.abs(np.where(finite[:, None], pos, 0.0)) <= MAX_COORDINATE).all(axis=1)
+    if far.any() and faces.size:
+        touch = far[faces].any(axis=1)
+        if touch.any():
+            big = float(np.abs(pos[far]).max())
+            ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
+                     f"{int(far.sum())} vertices beyond the coordinate range "
+                     f"(|x| <= {MAX_COORDINATE:.0e}; largest {big:.3g})")
             faces = faces[~touch]
 
     if faces.size:

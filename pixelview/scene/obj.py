@@ -38,8 +38,11 @@ from .text import decode_text
 _MTL_NAME = "__pixelview__.mtl"
 _NOT_NUMBER_LINE = re.compile(r"(?m)^(v[tn]?) ([^\n]*[^0-9eE.+\- \n][^\n]*)$")
 _MSVC_ANY = re.compile(r"(?i)#(?:IND|INF|QNAN|SNAN|NAN)")
-_MSVC_INF = re.compile(r"(?i)(?<![\w.#])([-+]?)\d*\.?\d*#INF\w*")
-_MSVC_NAN = re.compile(r"(?i)(?<![\w.#])[-+]?\d*\.?\d*#(?:IND|QNAN|SNAN|NAN)\w*")
+# one quantifier over the digits and dots before '#' (never two optional runs in a row such as
+# \d*\.?\d*: on a failed match those split a digit run in every way, quadratic in its length);
+# the look-behind keeps a match from starting inside a token, so the scan is linear
+_MSVC_INF = re.compile(r"(?i)(?<![\w.#+-])([-+]?)[\d.]*#INF\w*")
+_MSVC_NAN = re.compile(r"(?i)(?<![\w.#+-])[-+]?[\d.]*#(?:IND|QNAN|SNAN|NAN)\w*")
 # a face line holding a '-' (negative, i.e. relative, index) or an index that is 0
 _NEG_INDEX = re.compile(r"(?m)^f [^-\n]*-")
 _ZERO_INDEX = re.compile(r"(?m)^f [^\n]*?(?<![0-9])0+(?![0-9.])")

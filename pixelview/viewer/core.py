@@ -27,6 +27,7 @@ from .loader import BackgroundLoader, error_line
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
 from ..presets import load_preset, save_preset, save_screenshot
+from ..visibility import empty_frame_warning
 from .shortcuts import draw_help, find as find_shortcut
 from . import ui
 
@@ -92,6 +93,7 @@ class ViewerCore:
         self.error: str | None = None
         self.message: tuple[str, float] | None = None  # (text, shown until)
         self._range_stage = "final"
+        self._check_coverage = False    # set by a new model: warn if its first frame is empty
         self.last_screenshot: str | None = None
         self.last_sprites: str | None = None
         self.show_panel = self.show_overlay = True
@@ -306,6 +308,7 @@ class ViewerCore:
                  8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
+        self._check_coverage = True    # the first frame of the new model: is anything seen?
 
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
         """Render the chain and the UI into ``target`` (sized ``fb_size``)."""
@@ -327,10 +330,20 @@ class ViewerCore:
         target.viewport = (0, 0) + self.fb_size
         target.clear(*CLEAR, 1.0)
         if self.frame is not None:
+            if self._check_coverage:
+                self._check_coverage = False
+                self._warn_if_empty()
             self._draw_stage(target)
         self._run_pending()
         self._ui(dt)
         self.renderer.render(imgui.get_draw_data(), target)
+
+    def _warn_if_empty(self) -> None:
+        """A banner (and a warning line) when the new model's first frame is all background."""
+        scene = getattr(self.pipeline.scene, "scene", None)
+        text = empty_frame_warning(self.frame, scene)
+        if text:
+            self.say(f"warning: {text}", 12.0)
 
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
