@@ -35,6 +35,10 @@ def P(default: Any, doc: str, *, lo: float | None = None, hi: float | None = Non
     return field(default=default, metadata=meta)
 
 
+#: most toon bands (the shader's threshold array holds MAX_TOON_BANDS - 1 edges)
+MAX_TOON_BANDS = 16
+
+
 class Params:
     """Mixin: validation, iteration over fields, dict round trip."""
 
@@ -126,6 +130,52 @@ class LightingParams(Params):
     resolution: str = P("full", "where lighting is evaluated: 'full' = every pixel (the paper), "
                         "'block' = one sample per pixel block (fast path)",
                         choices=("full", "block"), cli="--lighting-resolution")
+    toon_bands: int = P(0, "toon: each light's diffuse cos(theta) of eq. 1 quantised into this "
+                        "many bands (0 = off: the paper's smooth shading; docs/toon.md)",
+                        lo=0, hi=MAX_TOON_BANDS, cli="--toon-bands")
+    toon_thresholds: str = P("", "toon: the band edges in cos(theta), comma-separated, "
+                             "ascending in 0..1, one fewer than toon_bands ('' = evenly "
+                             "spaced k / bands)", cli="--toon-thresholds")
+    toon_softness: float = P(0.0, "toon: width in cos(theta) of the smooth step at each band "
+                             "edge (0 = hard edges)", lo=0.0, hi=0.5, cli="--toon-softness",
+                             step=0.005)
+    rim: float = P(0.0, "rim light strength: rim * rim_color * (1 - n.v)^rim_power added to "
+                   "the radiance, a Fresnel-style term (0 = off; docs/toon.md)", lo=0.0,
+                   hi=10.0, cli="--rim", step=0.01)
+    rim_power: float = P(4.0, "rim light: exponent of (1 - n.v); larger = a thinner rim",
+                         lo=1.0, hi=64.0, cli="--rim-power", log=True)
+    rim_color: tuple = P((1.0, 1.0, 1.0), "rim light colour (sRGB, 0..1)", cli="--rim-color")
+
+    def _check(self) -> None:
+        if self.toon_bands == 1:
+            raise ParamError("lighting.toon_bands must be 0 (off) or 2..16, not 1")
+        toon_thresholds(self)
+        if len(self.rim_color) != 3 or any(not (0.0 <= c <= 1.0) for c in self.rim_color):
+            raise ParamError("lighting.rim_color must be three numbers in 0..1")
+
+
+def toon_thresholds(params: "LightingParams") -> tuple[float, ...]:
+    """The ``toon_bands - 1`` band edges of ``params`` (evenly spaced ``k / bands`` unless
+    ``toon_thresholds`` lists them); empty when toon bands are off. Raises ParamError for a list
+    of the wrong length, out of 0..1 or not ascending."""
+    n = params.toon_bands
+    text = str(params.toon_thresholds).replace(" ", "")
+    if n < 2:
+        return ()
+    if not text:
+        return tuple(k / n for k in range(1, n))
+    try:
+        ts = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise ParamError(f"lighting.toon_thresholds must be numbers separated by commas, not "
+                         f"{params.toon_thresholds!r}") from None
+    if len(ts) != n - 1:
+        raise ParamError(f"lighting.toon_thresholds needs {n - 1} values for {n} bands, "
+                         f"not {len(ts)}")
+    if any(not (0.0 <= t <= 1.0) for t in ts) or any(b <= a for a, b in zip(ts, ts[1:])):
+        raise ParamError(f"lighting.toon_thresholds must ascend strictly within 0..1, not "
+                         f"{params.toon_thresholds!r}")
+    return ts
 
 
 @dataclass(frozen=True)

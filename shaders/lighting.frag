@@ -3,6 +3,9 @@
 //   eq. (3)  H  = (l + v) / |l + v|
 //   eq. (2)  Ls = M * Ks * Ip * cos(alpha)^beta
 //   3.1.4    lit = ambient * kd + sum_i (Ld_i + Ls_i)
+// Options (docs/toon.md), compiled in only when on, so the paper's chain runs the code above:
+//   TOON_BANDS n   (T1)  cos(theta) of eq. 1 -> (1 / (n-1)) sum_k step_s(t_k, cos(theta))
+//   RIM            (T2)  lit += rim * rim_color * (1 - max(n.v, 0))^rim_power
 // Then stage 2: the display image C = the 8-bit codes of srgb_encode(clamp(lit)), and gray =
 // the mean of its codes.
 #include "common/srgb.glsl"
@@ -19,6 +22,14 @@ uniform vec3 u_background;      // sRGB
 uniform float u_r2_min;         // (1e-3 * scene radius)^2: r = 0 stays finite
 uniform float u_beta;
 uniform float u_ambient;
+#ifdef TOON_BANDS
+uniform float u_toon_t[TOON_BANDS - 1];  // the band edges t_k in cos(theta), ascending
+uniform float u_toon_soft;               // s: width of each edge's smoothstep (0 = a hard step)
+#endif
+#ifdef RIM
+uniform vec3 u_rim;                      // rim * linear rim_color
+uniform float u_rim_power;
+#endif
 // HALF_LAMBERT (lighting.half_lambert) and ALPHA_VIEW (cos(alpha) = v.H, the paper's text, instead
 // of n.H) are compile-time: llvmpipe evaluates both sides of a select in every light.
 
@@ -64,6 +75,20 @@ float spec_power(vec3 a, vec3 H) {
 }
 #endif
 
+#ifdef TOON_BANDS
+// (T1): the band of c. GLSL's smoothstep(e0, e1, x) is undefined for e0 >= e1 (8.3): s = 0 is a
+// step, c >= t_k counting as above the edge.
+float toon(float c) {
+    float b = 0.0;
+    for (int k = 0; k < TOON_BANDS - 1; ++k) {
+        float t = u_toon_t[k];
+        b += u_toon_soft > 0.0 ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
+                               : step(t, c);
+    }
+    return b / float(TOON_BANDS - 1);
+}
+#endif
+
 vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
     vec3 L = u_ambient * kd;
     for (int i = 0; i < LIGHT_COUNT; ++i) {   // compile-time count: llvmpipe unrolls it
@@ -80,6 +105,9 @@ vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
 #else
         float c = max(ndl, 0.0);
 #endif
+#ifdef TOON_BANDS
+        c = toon(c);
+#endif
         L += kd * ((a.w / max(rr, u_r2_min)) * c);         // eq. (1); a.w = sqrt(N) I_i
         if (ndl > 0.0) {
             vec3 hv = lh + v;
@@ -92,6 +120,10 @@ vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
 #endif
         }
     }
+#ifdef RIM
+    float f = 1.0 - max(dot(n, v), 0.0);                  // (T2); pow(0, y) is undefined (8.2)
+    L += u_rim * (f > 0.0 ? exp2(u_rim_power * log2(f)) : 0.0);
+#endif
     return L;
 }
 

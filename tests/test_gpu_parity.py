@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pixelview.params import ChainParams
+from pixelview.params import ChainParams, toon_thresholds
+from pixelview.passes.lighting import toon_defines
 from pixelview.reference import dither as rdither
 from pixelview.reference import edges as redges
 from pixelview.reference import lighting as rlight
@@ -15,7 +16,7 @@ from pixelview.reference import pixelate as rpix
 from pixelview.reference.color import srgb_decode
 
 from scenes import primitive_scene
-from tolerances import check
+from tolerances import TOLERANCES, check
 
 SIZE = (320, 200)
 
@@ -38,6 +39,12 @@ LIGHTING_CASES = {
     "beta_zero": {"beta": 0.0},
     "sharp_beta": {"beta": 512.0, "Ks": 2.0},
     "scatter": {"N": 0.5, "ambient": 0.0, "M": 0.3},
+    # docs/toon.md (T1), (T2): smooth band edges and the rim are within the lighting tolerance
+    "toon_soft": {"toon_bands": 3, "toon_softness": 0.1},
+    "toon_soft_thresholds": {"toon_bands": 4, "toon_thresholds": "0.1,0.5,0.55",
+                             "toon_softness": 0.04, "half_lambert": True},
+    "rim": {"rim": 1.0, "rim_power": 3.0, "rim_color": (1.0, 0.6, 0.2)},
+    "toon_and_rim": {"toon_bands": 2, "toon_softness": 0.05, "rim": 2.0, "rim_power": 8.0},
 }
 
 
@@ -56,6 +63,34 @@ def test_lighting_matches_reference(primitives, case):
     assert (f.read("depth") > 0).mean() > 0.1           # the scene covers the frame
     assert np.isfinite(lit).all()
     assert_ok(check("lighting", lit, ref))
+
+
+@pytest.mark.parametrize("bands", [2, 3, 5])
+def test_hard_toon_bands_match_reference_off_the_band_edges(primitives, bands):
+    """Hard band edges (toon_softness 0): float32 and float64 put a pixel whose cos(theta) lies
+    within rounding of an edge t_k in different bands. Pixels whose reference value is the same
+    with every edge moved by +-1e-4 are within the lighting tolerance; the others (near an
+    edge) must equal one of the two references, and are few."""
+    p = ChainParams().set("output", size=SIZE).set("lighting", toon_bands=bands)
+    f = primitives.render(p, dump=True)
+    lit = f.read("lit").astype(np.float64)
+    ts = toon_thresholds(p.lighting)
+    moved = [p.set("lighting", toon_thresholds=",".join(f"{t + d:.6f}" for t in ts)).lighting
+             for d in (-1e-4, 1e-4)]
+    lo, hi = (rlight.lit_of_frame(f, m) for m in moved)
+    far = np.all(np.abs(lo - hi) <= 1e-9, axis=-1)
+    assert far.mean() > 0.99
+    assert_ok(check("lighting", lit[far], lo[far]))
+    err = lambda ref: (np.abs(lit - ref) / np.maximum(1.0, np.abs(ref))).max(axis=-1)
+    nearest = np.minimum(err(lo), err(hi))[~far]
+    assert nearest.size == 0 or nearest.max() <= TOLERANCES["lighting"][1]
+
+
+def test_toon_and_rim_off_compile_the_papers_program():
+    """Off by default: no define, so the paper's chain runs the program it ran before."""
+    assert toon_defines(ChainParams().lighting) == {}
+    on = ChainParams().lighting.replace(toon_bands=3, rim=0.5)
+    assert toon_defines(on) == {"TOON_BANDS": 3, "RIM": True}
 
 
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -164,3 +165,68 @@ def test_display_image_clamps_and_fills_background():
     np.testing.assert_allclose(C[0, 1], np.floor(255 * np.array([0.1, 0.2, 0.3]) + 0.5) / 255,
                                atol=1e-15)
     assert np.array_equal(C * 255, np.rint(C * 255))
+
+
+# --- docs/toon.md: toon bands (T1) and the rim light (T2) ---
+
+from pixelview.errors import ParamError
+from pixelview.params import toon_thresholds
+from pixelview.reference.lighting import rim_term, toon_band
+
+
+def test_toon_band_levels_and_even_edges():
+    P = LightingParams(toon_bands=3)
+    assert toon_thresholds(P) == (1 / 3, 2 / 3)
+    c = np.array([0.0, 0.2, 1 / 3, 0.5, 0.7, 1.0])
+    np.testing.assert_array_equal(toon_band(c, P), [0.0, 0.0, 0.5, 0.5, 1.0, 1.0])
+    # off: the cosine itself
+    np.testing.assert_array_equal(toon_band(c, LightingParams()), c)
+
+
+def test_toon_softness_is_a_smoothstep_centred_on_the_edge():
+    P = LightingParams(toon_bands=2, toon_thresholds="0.4", toon_softness=0.2)
+    c = np.array([0.29, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6])
+    t = np.clip((c - 0.3) / 0.2, 0, 1)
+    np.testing.assert_allclose(toon_band(c, P), t * t * (3 - 2 * t), atol=1e-15)
+    assert toon_band(np.array([0.4]), P)[0] == 0.5
+
+
+def test_toon_bands_in_shade_quantise_each_lights_cosine():
+    P = LightingParams(N=1.0, Ks=0.0, ambient=0.0, toon_bands=2, toon_thresholds="0.5")
+    kd = np.ones(3)
+    # cos 45 = 0.707 >= 0.5: the full band, I / r^2 = 1 / 2
+    np.testing.assert_allclose(one(kd, (0, 0, 1), (0, 0, -2), (1, 0, -1), params=P), 0.5,
+                               atol=1e-14)
+    # cos 70 = 0.34 < 0.5: the dark band
+    a = math.radians(70)
+    q = (math.sin(a), 0, -2 + math.cos(a))
+    assert np.all(one(kd, (0, 0, 1), (0, 0, -2), q, params=P) == 0)
+
+
+def test_rim_is_fresnel_style_and_off_by_default():
+    P = LightingParams(N=0.0, Ks=0.0, ambient=0.0, rim=2.0, rim_power=2.0,
+                       rim_color=(1.0, 0.0, 0.5))
+    col = 2.0 * srgb_decode(np.array([1.0, 0.0, 0.5]))
+    n60 = (math.sin(math.radians(60)), 0, math.cos(math.radians(60)))   # n.v = 0.5
+    np.testing.assert_allclose(one(np.ones(3), n60, (0, 0, -2), (0, 0, 0), params=P, ortho=True),
+                               col * 0.25, atol=1e-14)
+    # facing the eye: no rim; silhouette (n.v <= 0): the full rim
+    assert np.all(one(np.ones(3), (0, 0, 1), (0, 0, -2), (0, 0, 0), params=P, ortho=True) == 0)
+    np.testing.assert_allclose(rim_term(np.array([[1.0, 0, 0]]), np.array([[0, 0, 1.0]]), P),
+                               col[None], atol=1e-15)
+    assert LightingParams().rim == 0.0 and LightingParams().toon_bands == 0
+
+
+@pytest.mark.parametrize("kw, words", [
+    ({"toon_bands": 1}, "0 (off) or 2"),
+    ({"toon_bands": 3, "toon_thresholds": "0.5"}, "needs 2 values"),
+    ({"toon_bands": 3, "toon_thresholds": "0.6,0.5"}, "ascend"),
+    ({"toon_bands": 2, "toon_thresholds": "1.5"}, "ascend"),
+    ({"toon_bands": 2, "toon_thresholds": "nan"}, "ascend"),
+    ({"toon_bands": 2, "toon_thresholds": "half"}, "numbers"),
+    ({"rim_color": (2.0, 0.0, 0.0)}, "rim_color"),
+    ({"rim_power": 0.5}, "rim_power"),
+])
+def test_toon_parameters_are_checked(kw, words):
+    with pytest.raises(ParamError, match=re.escape(words)):
+        LightingParams(**kw)

@@ -13,7 +13,7 @@ import math
 import moderngl
 import numpy as np
 
-from ..params import LightingParams
+from ..params import LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
@@ -21,6 +21,34 @@ from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
+
+
+def toon_defines(params: LightingParams) -> dict:
+    """The compile-time switches of the toon options (docs/toon.md): none when they are off, so
+    the paper's chain compiles the same program as before they existed."""
+    d = {}
+    if params.toon_bands >= 2:
+        d["TOON_BANDS"] = int(params.toon_bands)
+    if params.rim > 0.0:
+        d["RIM"] = True
+    return d
+
+
+def _srgb_to_linear(c) -> np.ndarray:
+    c = np.clip(np.asarray(c, np.float64), 0.0, 1.0)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def toon_uniforms(params: LightingParams) -> dict:
+    """Uniforms of (T1) and (T2); the rim's colour decoded and scaled in float64."""
+    u = {}
+    if params.toon_bands >= 2:
+        u["u_toon_t"] = toon_thresholds(params)
+        u["u_toon_soft"] = float(params.toon_softness)
+    if params.rim > 0.0:
+        u["u_rim"] = tuple(float(x) for x in params.rim * _srgb_to_linear(params.rim_color))
+        u["u_rim_power"] = float(params.rim_power)
+    return u
 
 
 class GBufferPass(Pass):
@@ -122,7 +150,8 @@ class LightingPass(Pass):
                                                "LIGHT_COUNT": len(lights),
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
-                                               "ALPHA_VIEW": params.alpha == "view"})
+                                               "ALPHA_VIEW": params.alpha == "view",
+                                               **toon_defines(params)})
         if camera.ortho:
             half = (camera.half_width, camera.half_height)
         else:
@@ -142,6 +171,7 @@ class LightingPass(Pass):
             "u_r2_min": (1e-3 * camera.scene_radius) ** 2,
             "u_beta": float(params.beta),
             "u_ambient": params.ambient,
+            **toon_uniforms(params),
         }
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
             fs.draw(fbo, textures, uniforms)

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from ..params import LightingParams
+from ..params import LightingParams, toon_thresholds
+from .color import srgb_decode
 
 #: below this length a vector counts as zero (``normalize`` undefined, GLSL 4.60 8.5)
 ZERO_LENGTH = 1e-12
@@ -67,6 +68,34 @@ def _pow_guarded(base: np.ndarray, beta: float) -> np.ndarray:
     return np.where(b > 0.0, np.power(np.where(b > 0.0, b, 1.0), beta), 0.0)
 
 
+def smoothstep(e0: float, e1: float, x: np.ndarray) -> np.ndarray:
+    """GLSL's smoothstep: ``t = clamp((x - e0) / (e1 - e0), 0, 1)``, ``t^2 (3 - 2 t)``."""
+    t = np.clip((x - e0) / (e1 - e0), 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def toon_band(c: np.ndarray, params: LightingParams) -> np.ndarray:
+    """(T1) of docs/toon.md: ``c`` quantised into ``toon_bands`` levels ``k / (bands - 1)``,
+    ``b(c) = (1 / (bands - 1)) sum_k step_s(t_k, c)`` with ``step_s`` the smoothstep of width
+    ``s = toon_softness`` centred on the edge ``t_k`` (a hard step ``c >= t_k`` for s = 0)."""
+    ts = toon_thresholds(params)
+    if not ts:
+        return c
+    s = float(params.toon_softness)
+    b = np.zeros_like(c)
+    for t in ts:
+        b = b + (smoothstep(t - 0.5 * s, t + 0.5 * s, c) if s > 0.0
+                 else (c >= t).astype(np.float64))
+    return b / len(ts)
+
+
+def rim_term(n: np.ndarray, v: np.ndarray, params: LightingParams) -> np.ndarray:
+    """(T2) of docs/toon.md: ``rim * rim_color_lin * (1 - max(n.v, 0))^rim_power`` (H x W x 3)."""
+    f = 1.0 - np.maximum(np.sum(n * v, axis=-1), 0.0)
+    col = params.rim * srgb_decode(np.asarray(params.rim_color, np.float64))
+    return _pow_guarded(f, float(params.rim_power))[..., None] * col
+
+
 def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
           params: LightingParams, ortho: bool, scene_radius: float) -> np.ndarray:
     """Linear radiance ``lit`` (H x W x 3, not clamped) of every pixel (stage 1).
@@ -84,7 +113,8 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
     eq. (3) ``H = normalize(l^ + v^)`` (``n`` when ``|l^ + v^| <= 1e-4``);
     eq. (2) ``Ls = M Ks Ip_i cos(alpha)^beta``, ``cos(alpha) = max(n.H, 0)`` (alpha 'normal') or
     ``max(v^.H, 0)`` ('view'), and ``Ls = 0`` where ``n.l^ <= 0``;
-    3.1.4 ``lit = ambient kd + sum_i (Ld + Ls)``, specular white.
+    3.1.4 ``lit = ambient kd + sum_i (Ld + Ls)``, specular white;
+    options (docs/toon.md): ``cos(theta)`` through the toon bands (T1) and the rim term (T2).
     """
     kd = np.asarray(albedo_lin, dtype=np.float64)
     p = np.asarray(position, dtype=np.float64)
@@ -114,6 +144,8 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
             cos_t = (0.5 * ndl + 0.5) ** 2
         else:
             cos_t = np.maximum(ndl, 0.0)
+        if params.toon_bands >= 2:
+            cos_t = toon_band(cos_t, params)
         Ld = sqrtN * kd * (I_i / np.maximum(r2, r2_min) * cos_t)[..., None]
         # eq. (3); where l^ + v^ is shorter than 1e-4 its direction is float32 rounding noise
         hv = l_hat + v
@@ -126,6 +158,8 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
         Ls = params.M * params.Ks * Ip_i * _pow_guarded(cos_a, float(params.beta))
         Ls = np.where(ndl > 0.0, Ls, 0.0)
         lit = lit + Ld + Ls[..., None]
+    if params.rim > 0.0:
+        lit = lit + rim_term(n, v, params)
     return np.where(cov[..., None], lit, 0.0)
 
 
@@ -144,8 +178,6 @@ def lit_of_frame(frame, params: LightingParams) -> np.ndarray:
     """Stage 1 in float64 from a GPU frame's own G-buffer (rendered with ``dump=True``): the
     albedo codes, the view-space normals and the depth it rasterised, its camera and lights.
     The reference has no rasteriser; this is how the lighting is judged on real renders."""
-    from .color import srgb_decode
-
     cam = frame.camera
     depth = frame.read("depth").astype(np.float64)
     normal = frame.read("normal").astype(np.float64)
