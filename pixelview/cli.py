@@ -10,6 +10,7 @@ import os
 import sys
 from typing import Sequence
 
+from . import __version__
 from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
@@ -50,6 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
                "(docs/stability.md)\n"
                "  pixelview sprites MODEL|DIR -o S.png sprite sheets + Aseprite JSON atlas "
                "('pixelview sprites --help')")
+    p.add_argument("--version", action="version", version=f"pixelview {__version__}",
+                   help="print the version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.add_parser("view", help="open the viewer (default)", add_help=False)
     _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
@@ -105,7 +108,7 @@ def _run_chain(args) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help"):
+    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
         argv = ["view"] + argv
     try:
         if argv[0] == "view":

@@ -120,3 +120,20 @@ def test_goals_and_scaling_are_reported(quick):
     assert {"paper_ms_per_megapixel", "fast_ms_per_light"} <= set(sc["fits"])
     assert all(f["bytes"] > 0 and f["floor_ms"] > 0 for f in sc["floors"])
     assert any(k.startswith("paper_gpu_bytes_per_pixel") for k in sc["memory_fits"])
+
+
+def test_the_report_names_the_command_that_made_it(quick):
+    out, res = quick
+    md = (out / "benchmarks.md").read_text(encoding="utf-8")
+    assert f"command: `{res['command']}`" in md
+
+
+def test_a_quick_run_without_out_never_writes_into_docs(tmp_path, monkeypatch):
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    import tempfile
+    monkeypatch.setattr(tempfile, "tempdir", None)      # re-read TMPDIR
+    quick_dir = bench.out_dir(bench.build_parser().parse_args(["--quick"]))
+    assert quick_dir.parent == tmp_path and quick_dir.name.startswith("pixelview-bench-quick")
+    assert bench.out_dir(bench.build_parser().parse_args([])) == bench.Path("docs")
+    explicit = bench.out_dir(bench.build_parser().parse_args(["--quick", "--out", "docs"]))
+    assert explicit == bench.Path("docs")

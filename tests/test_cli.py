@@ -126,3 +126,11 @@ def test_warnings_are_one_line_each_and_the_render_succeeds(tmp_path):
     assert r.returncode == 0, r.stderr
     warns = [ln for ln in r.stderr.splitlines() if ln.startswith("pixelview: warning: ")]
     assert any("black.png" in w for w in warns), r.stderr
+
+
+def test_version_prints_the_package_version():
+    import pixelview
+
+    r = run("--version")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"pixelview {pixelview.__version__}"

@@ -2,7 +2,9 @@
 
     pixelview bench                 the full benchmark: docs/benchmarks.md, docs/bench/*.png,
                                     docs/bench/bench.json (several minutes)
-    pixelview bench --quick         the same code path on small cases (under a minute)
+    pixelview bench --quick         the same code path on small cases (under a minute), into a
+                                    scratch folder (``quick_out()``) so that the committed
+                                    docs/benchmarks.md is never overwritten by a quick run
     pixelview bench --out DIR       write DIR/benchmarks.md and DIR/bench/
 
 Headless (EGL). The modules: ``timing`` (the measurement rules), ``machine`` (machine and driver
@@ -28,9 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pixelview bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true",
                    help="small cases and few frames: the same code path in under a minute")
-    p.add_argument("--out", default="docs", metavar="DIR",
+    p.add_argument("--out", default=None, metavar="DIR",
                    help="folder of benchmarks.md; plots and bench.json go to DIR/bench "
-                        "(default: docs)")
+                        "(default: docs; with --quick a scratch folder, printed at the end)")
     p.add_argument("--only", nargs="+", choices=SECTIONS, metavar="SECTION",
                    help=f"run only these sections ({', '.join(SECTIONS)})")
     p.add_argument("--frames", type=int, help="timed frames per row (default 15, quick 3)")
@@ -41,6 +43,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     return p
+
+
+def quick_out() -> Path:
+    """Where ``--quick`` writes without ``--out``: a per-user scratch folder, never the checkout."""
+    import getpass
+    import tempfile
+
+    return Path(tempfile.gettempdir()) / f"pixelview-bench-quick-{getpass.getuser()}"
+
+
+def out_dir(args) -> Path:
+    """The report's folder: ``--out``, else the scratch folder for a quick run, else ``docs``."""
+    if args.out is not None:
+        return Path(args.out)
+    return quick_out() if args.quick else Path("docs")
 
 
 def run(argv=None) -> dict:
@@ -61,7 +78,7 @@ def run(argv=None) -> dict:
         cases.warmup = max(0, args.warmup)
     if args.batches:
         cases.batches = max(1, args.batches)
-    out = Path(args.out)
+    out = out_dir(args)
     bench_dir = out / "bench"
     bench_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -85,7 +102,7 @@ def run(argv=None) -> dict:
         json.dump(res, f, indent=1, default=_json_default)
     md = report.write(res, names, analysis.analysis(res))
     (out / "benchmarks.md").write_text(md, encoding="utf-8")
-    if not args.quiet:
+    if not args.quiet or (args.quick and args.out is None):
         print(f"wrote {out / 'benchmarks.md'}, {bench_dir / 'bench.json'} and {len(names)} plots "
               f"in {res['run_seconds']:.0f} s", file=sys.stderr)
     return res
