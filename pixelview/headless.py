@@ -63,6 +63,11 @@ def load_image(path) -> np.ndarray:
         raise LoadError(path, f"not a readable image ({type(e).__name__}: {e})") from None
 
 
+# the block image read back and upscaled on the CPU: cheaper here than the upscale pass and a
+# W x H read-back (docs/performance.md, "The path to the screen"); the same bytes
+PRESENT = "blocks"
+
+
 def final_image(frame: Frame) -> np.ndarray:
     return frame.final_rgba8()
 
@@ -77,6 +82,7 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
+    pipe.present = PRESENT
     pipe.set_scene(scene)
     frame = pipe.render(params, dump=dump, timing=timing)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
@@ -90,6 +96,7 @@ def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
+    pipe.present = PRESENT
     pipe.want_subpixel = dump
     frame = pipe.stylize(img, params, timing=timing)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe, own_gpu=own)

@@ -69,6 +69,18 @@ class Frame:
     light_set: Lights | None = None
     gpu: GPU | None = None
     palette: np.ndarray | None = None   # the palette the dither used (n x 3 sRGB), if any
+    # the W x H upscale, when the pipeline left it to be drawn on demand (``present="blocks"``):
+    # the texture is made by the GPU pass the first time something asks for it; a read comes
+    # from the block image, upscaled on the CPU (docs/performance.md, the path to the screen)
+    upscale: object = None
+
+    def _materialise(self, name: str) -> None:
+        if name == "final" and "final" not in self.textures and self.upscale is not None:
+            if self.gpu is None:
+                self.textures["final"] = (self.upscale(), _unorm)
+            else:
+                with self.gpu.activate():
+                    self.textures["final"] = (self.upscale(), _unorm)
 
     @property
     def display_shift(self) -> tuple[float, float]:
@@ -80,7 +92,22 @@ class Frame:
 
     @property
     def final(self) -> moderngl.Texture:
+        self._materialise("final")
         return self.textures["final"][0]
+
+    @property
+    def presents_blocks(self) -> bool:
+        """True when the final image exists as its block image only (the W x H one is made on
+        demand): a viewer draws ``final_blocks`` with ``final_crop`` instead."""
+        return "final" not in self.textures and self.upscale is not None
+
+    @property
+    def final_crop(self) -> tuple[float, float]:
+        """The part of ``final_blocks`` (from its top-left) that the W x H final image covers:
+        the block grid is ceil(W/P) x ceil(H/P) (partial blocks at the right and bottom)."""
+        bw, bh = self.textures["final_blocks"][0].size
+        P = self.pixel_size
+        return (self.size[0] / (bw * P), self.size[1] / (bh * P))
 
     def stage_range(self, name: str) -> tuple[float, float]:
         """The values of stage ``name`` that a stage view maps to black and white."""
@@ -94,13 +121,16 @@ class Frame:
 
     def final_rgba8(self) -> np.ndarray:
         """The final image as H x W x 4 uint8 (sRGB, row 0 = top): what a PNG holds."""
+        if self.presents_blocks:     # the 8-bit block codes, repeated: no float round trip
+            return self._repeat_blocks(self.textures["final_blocks"][0], raw=True)
         return np.rint(self.read("final") * 255.0).astype(np.uint8)
 
     @property
     def stages(self) -> tuple[str, ...]:
-        return tuple(self.textures)
+        return tuple(self.textures) + (("final",) if self.presents_blocks else ())
 
     def stage_texture(self, name: str) -> moderngl.Texture:
+        self._materialise(name)
         if name not in self.textures:
             raise KeyError(f"stage {name!r} did not run in this frame "
                            f"(ran: {', '.join(self.textures)})")
@@ -108,6 +138,8 @@ class Frame:
 
     def read(self, name: str) -> np.ndarray:
         """The stage as float32, y-down, in the units of docs/algorithm.md."""
+        if name == "final" and self.presents_blocks:
+            return self._final_on_cpu()
         tex, reader = self.textures[name] if name in self.textures else (None, None)
         if tex is None:
             raise KeyError(f"stage {name!r} did not run in this frame "
@@ -116,6 +148,24 @@ class Frame:
             return reader(tex)
         with self.gpu.activate():
             return reader(tex)
+
+    def _final_on_cpu(self) -> np.ndarray:
+        """The W x H final image from the block image: read back 1/P^2 of the pixels, repeat
+        each block P x P times (the same bytes as the upscale pass: both nearest, both 8-bit)."""
+        return self._repeat_blocks(self.textures["final_blocks"][0], raw=False)
+
+    def _repeat_blocks(self, tex, raw: bool) -> np.ndarray:
+        if self.gpu is None:
+            a = read_texture(tex)
+        else:
+            with self.gpu.activate():
+                a = read_texture(tex)
+        blocks = a if raw else a.astype(np.float32) / 255.0
+        P = self.pixel_size
+        w, h = self.size
+        bh, bw, c = blocks.shape
+        big = np.broadcast_to(blocks[:, None, :, None, :], (bh, P, bw, P, c))
+        return big.reshape(bh * P, bw * P, c)[:h, :w]
 
 
 def _rgb(t):
@@ -183,6 +233,10 @@ class Pipeline:
         self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
         self.fit_sphere = False      # frame the bounding sphere from every direction (sprites)
         self.lights_follow_yaw: float | None = None   # sprites: lights turn with camera.yaw
+        # "gpu": the W x H final image drawn by the upscale pass in every frame; "blocks": only
+        # the block image, the upscale made on demand (the viewer draws the block image into
+        # the window with one nearest-neighbour draw; a headless read upscales on the CPU)
+        self.present = "gpu"
 
     def _make_passes(self, gpu: GPU) -> None:
         self.gbuffer = GBufferPass(gpu)
@@ -427,8 +481,12 @@ class Pipeline:
         blocks = self.composite.render(dithered, outline, pp, params.output)
         t["final_blocks"] = (blocks, _unorm)
         # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
-        final = blocks if P == 1 else self.upscale.render(blocks, frame.size, P)
-        t["final"] = (final, _unorm)
+        if P == 1:
+            t["final"] = (blocks, _unorm)
+        elif self.present == "blocks":
+            frame.upscale = lambda: self.upscale.render(blocks, frame.size, P)
+        else:
+            t["final"] = (self.upscale.render(blocks, frame.size, P), _unorm)
         tick("final")
 
     @staticmethod

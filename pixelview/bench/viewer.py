@@ -15,21 +15,26 @@ def viewer_rows(gpu, window=(1280, 720), warmup: int = 3, frames: int = 15) -> l
     from ..viewer.core import ViewerCore, ViewerOptions
 
     rows = []
-    for label, resolution in (("fast path (the viewer's start on llvmpipe)", "block"),
-                              ("paper path (lighting.resolution = full)", "full")):
+    for label, resolution, present in (
+            ("fast path (the viewer's start on llvmpipe)", "block", "blocks"),
+            ("fast path, old present path (W x H upscale pass, then the window draw)", "block",
+             "gpu"),
+            ("paper path (lighting.resolution = full)", "full", "blocks"),
+            ("paper path, old present path", "full", "gpu")):
         res = gpu.resources("bench viewer window")
         target = res.framebuffer([res.texture(window, 4)])
         pipe = Pipeline(gpu)
         core = ViewerCore(gpu, pipe, load_scene,
                           ViewerOptions(window_size=window, model=str(default_scene_path())))
         try:
+            pipe.present = present      # the core chose "blocks"; the old path for comparison
             core.loader.wait()
             core.render(target, 1 / 60)
             core.params = core.params.set("lighting", resolution=resolution)
             core.message = None
             st = measure(lambda: core.render(target, 1 / 60), gpu.finish, warmup, frames)
             frame = core.frame
-            rows.append({"label": label, "window": list(window),
+            rows.append({"label": label, "window": list(window), "present": present,
                          "render_size": list(frame.size) if frame else None,
                          "panel": core.show_panel, "overlay": core.show_overlay,
                          "total": st.to_dict(), "fps": round(1e3 / st.median, 2)})

@@ -36,11 +36,13 @@ class ScreenBlit:
 
     def draw(self, tex: moderngl.Texture, framebuffer: moderngl.Framebuffer, rect,
              value_range=(0.0, 1.0), flip_y: bool = True, channel: int = -1,
-             shift=(0.0, 0.0)) -> bool:
+             shift=(0.0, 0.0), crop=(1.0, 1.0)) -> bool:
         """Draw ``tex`` into ``rect`` of ``framebuffer``. False (nothing drawn) for a texture a
         float sampler cannot read (integer formats). ``shift``: move the image by this many
         texels (x right, y down; a snapped camera's sub-block remainder), the edge texels
-        repeated into the uncovered strip."""
+        repeated into the uncovered strip. ``crop``: the part of the texture (from its top-left,
+        as fractions of its size) that ``rect`` shows: the block image of a final image whose
+        size is not a multiple of PixelSize (``Frame.final_crop``)."""
         if tex.dtype not in _SAMPLEABLE:
             return False
         old_filter = tex.filter
@@ -48,6 +50,8 @@ class ScreenBlit:
         tex.repeat_x = tex.repeat_y = False
         if "shift" in self.program:
             self.program["shift"] = (float(shift[0]) / tex.width, float(shift[1]) / tex.height)
+        if "crop" in self.program:
+            self.program["crop"] = (float(crop[0]), float(crop[1]))
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.use(0)
         self.program["tex"] = 0

@@ -67,6 +67,9 @@ def rss_bytes() -> int:
 class ViewerCore:
     def __init__(self, gpu, pipeline, load_fn, options: ViewerOptions) -> None:
         self.gpu, self.pipeline, self.options = gpu, pipeline, options
+        # the window shows the block image with one nearest-neighbour draw (no W x H upscale
+        # pass); a screenshot reads the block image and upscales it on the CPU
+        pipeline.present = "blocks"
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -354,11 +357,17 @@ class ViewerCore:
             self._range_stage = name
         rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
         vx, vy, vw, vh = self.view_rect()
-        x, y, w, h = fit_rect(tex.size, (vw, vh))
-        # a snapped camera's sub-block remainder, in texels of the stage shown
-        sx, sy = self.frame.display_shift
+        crop, size = (1.0, 1.0), tex.size
         k = tex.size[0] / max(1, self.frame.size[0])
-        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng,
+        if name == "final" and self.frame.presents_blocks:
+            # the block image, one nearest-neighbour draw into the window (no W x H upscale)
+            size = self.frame.size
+            tex, crop = self.frame.stage_texture("final_blocks"), self.frame.final_crop
+            k = 1.0 / self.frame.pixel_size
+        x, y, w, h = fit_rect(size, (vw, vh))
+        # a snapped camera's sub-block remainder, in texels of the texture drawn
+        sx, sy = self.frame.display_shift
+        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng, crop=crop,
                               channel=self.frame.stage_channel(name), shift=(sx * k, sy * k)):
             self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
             self.stage = "final"
