@@ -3,7 +3,7 @@ page holds the tables, the plots and what they say)."""
 
 from __future__ import annotations
 
-from . import cases as C
+from . import cases as C, report_needs
 
 
 def _ms(v) -> str:
@@ -228,13 +228,17 @@ def memory_block(res: dict) -> str:
 
 
 def viewer_block(res: dict) -> str:
+    # load: the 1-minute load average before / after the row's timed frames
     rows = [[r["label"], f"{r['window'][0]}x{r['window'][1]}",
              f"{r['render_size'][0]}x{r['render_size'][1]}" if r.get("render_size") else "-",
-             f"{r['total']['median_ms']:.1f} ({r['total']['iqr_ms']:.1f})", f"{r['fps']:.1f}"]
+             f"{r['total']['median_ms']:.1f} ({r['total']['iqr_ms']:.1f})", f"{r['fps']:.1f}",
+             f"{r['total'].get('load_before', float('nan')):.2f} / "
+             f"{r['total'].get('load_after', float('nan')):.2f}"]
             for r in res.get("viewer", [])]
     if not rows:
         return "(not measured in this run)"
-    return _table(["chain", "window", "render size", "frame ms (IQR)", "FPS"], rows)
+    return _table(["chain", "window", "render size", "frame ms (IQR)", "FPS",
+                   "load before / after"], rows)
 
 
 def write(res: dict, plots: list[str], analysis: str) -> str:
@@ -355,6 +359,10 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "fast path; the panel switches to the paper path.",
         "",
         viewer_block(res),
+        "",
+        report_needs.viewer_present_note(res),
+        "",
+        report_needs.present_block(res),
         "",
     ]
     if not plots:

@@ -450,14 +450,21 @@ def section_goals(res: dict, cases: C.Cases) -> list:
     return goals
 
 
-SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer")
+SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
+            "present")
+
+
+def section_present(b: Bench) -> list:
+    from .present import present_rows
+
+    return present_rows(b)
 
 
 def section_viewer(b: Bench) -> list:
     from .viewer import viewer_rows
 
     cs = b.cases
-    rows = viewer_rows(b.gpu, warmup=cs.warmup, frames=cs.frames)
+    rows = viewer_rows(b.gpu, warmup=cs.warmup, frames=cs.frames, batches=cs.batches)
     for r in rows:
         b.say(f"viewer, {r['label']}: {r['fps']:.1f} FPS")
     return rows

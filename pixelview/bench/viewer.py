@@ -11,7 +11,20 @@ from ..scene.load import load_scene
 from .timing import measure
 
 
-def viewer_rows(gpu, window=(1280, 720), warmup: int = 3, frames: int = 15) -> list:
+def viewer_rows(gpu, window=(1280, 720), warmup: int = 3, frames: int = 15,
+                batches: int = 1) -> list:
+    """The rows, measured in ``batches`` sweeps (old and new present paths alternate, so a
+    burst of load from another process hits both); each row keeps its best batch."""
+    best: dict = {}
+    for _ in range(max(1, batches)):
+        for r in _viewer_sweep(gpu, window, warmup, frames):
+            prev = best.get(r["label"])
+            if prev is None or r["total"]["median_ms"] < prev["total"]["median_ms"]:
+                best[r["label"]] = r
+    return list(best.values())
+
+
+def _viewer_sweep(gpu, window, warmup: int, frames: int) -> list:
     from ..viewer.core import ViewerCore, ViewerOptions
 
     rows = []

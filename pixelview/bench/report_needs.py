@@ -1,0 +1,55 @@
+"""The report's sections of issue 13 ("model only what a scene needs"): the path to the screen
+and the level of detail. Plain functions of the results dict, as ``report``."""
+
+from __future__ import annotations
+
+
+def _table(head: list, rows: list) -> str:
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def _t(t: dict) -> str:
+    return f"{t['median_ms']:.2f} ({t['iqr_ms']:.2f})"
+
+
+def _load(rows) -> str:
+    vals = [v for r in rows for v in (r.get("load_before"), r.get("load_after"))
+            if v is not None]
+    return f"{min(vals):.2f}-{max(vals):.2f}" if vals else "-"
+
+
+def present_block(res: dict) -> str | None:
+    rows = res.get("present")
+    if not rows:
+        return None
+    body = [[r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"], _t(r["gpu"]), _t(r["blocks"]),
+             f"{r['speedup']:.2f}x", "yes" if r["identical"] else "**no**",
+             f"{r['load_before']:.2f} / {r['load_after']:.2f}"] for r in rows]
+    return "\n".join([
+        "## The path to the screen (issue 13)",
+        "",
+        "A frame and its 8-bit final image, headless: the chain's W x H upscale pass and a W x H "
+        "read-back (`present = gpu`, the old path) against the block image read back and "
+        "repeated P x P times on the CPU (`present = blocks`, what `pixelview render` and a "
+        "viewer screenshot do now); the two ways alternate in batches, each keeping its best "
+        "batch. The viewer draws the block image into the window with one nearest-neighbour "
+        "draw (the viewer section's rows).",
+        "",
+        _table(["path", "size", "P", "upscale pass + read ms (IQR)",
+                "blocks + CPU upscale ms (IQR)", "speed-up", "same bytes", "load before / after"],
+               body),
+    ])
+
+
+def viewer_present_note(res: dict) -> str | None:
+    rows = res.get("viewer") or []
+    new = next((r for r in rows if r.get("present") == "blocks"
+                and "fast" in r["label"]), None)
+    old = next((r for r in rows if r.get("present") == "gpu" and "fast" in r["label"]), None)
+    if not (new and old):
+        return None
+    return (f"Viewer, fast path, the same run: {new['fps']:.1f} FPS drawing the block image "
+            f"against {old['fps']:.1f} FPS with the old upscale pass "
+            f"({new['fps'] / old['fps']:.2f}x); load {_load([new['total'], old['total']])}.")
