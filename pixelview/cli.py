@@ -32,6 +32,9 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
+    if what == "model":
+        from .scene import limits
+        limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
                         if what == "model" else ("edge", "pixelate", "dither", "output"))
 
@@ -73,6 +76,9 @@ def _run_chain(args) -> int:
     from .presets import write_png
 
     params = _params(args)
+    if args.command == "render":
+        from .scene import limits
+        limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
     dump = args.dump_stages is not None
     if args.command == "render":

@@ -292,6 +292,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scale", type=int, default=1, help="integer nearest-neighbour upscale")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    from .scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
     return p
@@ -304,6 +306,8 @@ def main(argv=None) -> int:
     from .presets import load_preset
 
     args = build_parser().parse_args(list(argv or []))
+    from .scene import limits
+    limits.from_args(args)
     base = load_preset(args.preset) if args.preset else ChainParams()
     params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
     src = Path(args.input)

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from ..errors import LoadError
+from .limits import LoadLimits
 from .resolve import SafeResolver
 
 #: Most warnings kept per file; the rest are summarised in one line.
@@ -15,8 +16,9 @@ MAX_WARNINGS = 40
 
 
 class LoadContext:
-    def __init__(self, path: str | os.PathLike):
+    def __init__(self, path: str | os.PathLike, limits: LoadLimits | None = None):
         self.path = Path(path)
+        self.limits = limits or LoadLimits()
         self.name = self.path.name or str(self.path)
         self.resolver = SafeResolver(self.path.parent if str(self.path.parent) else ".")
         self.warnings: list[str] = []

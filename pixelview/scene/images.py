@@ -15,7 +15,8 @@ import numpy as np
 
 #: Largest texture side accepted (the GL_MAX_TEXTURE_SIZE of current desktop GPUs).
 MAX_SIDE = 16384
-#: Largest texture accepted, in pixels (64 Mpx = 256 MiB as RGBA8).
+#: Largest texture accepted, in pixels (64 Mpx = 256 MiB as RGBA8): the default of
+#: ``LoadLimits.texture_mpx``, which a model load uses.
 MAX_PIXELS = 64 * 1024 * 1024
 #: Total texture pixels one model file may decode (1 GiB as RGBA8).
 MAX_TOTAL_PIXELS = 256 * 1024 * 1024
@@ -39,14 +40,18 @@ def decode_texture(data: bytes, what: str, ctx) -> np.ndarray | None:
             if w <= 0 or h <= 0:
                 ctx.warn(f"{what}: image has no pixels, rendered untextured")
                 return None
-            if w > MAX_SIDE or h > MAX_SIDE or w * h > MAX_PIXELS:
+            lim = getattr(ctx, "limits", None)
+            max_px = lim.texture_pixels if lim else MAX_PIXELS
+            max_total = lim.total_texture_pixels if lim else MAX_TOTAL_PIXELS
+            if w > MAX_SIDE or h > MAX_SIDE or w * h > max_px:
                 ctx.warn(f"{what}: image header claims {w}x{h} pixels, over the limit "
-                         f"({MAX_SIDE} per side, {MAX_PIXELS // 2**20} Mpx); not decoded, "
-                         "rendered untextured")
+                         f"({MAX_SIDE} per side, {max_px // 2**20} Mpx: --max-texture-mpx "
+                         "raises it); not decoded, rendered untextured")
                 return None
-            if ctx.texture_pixels + w * h > MAX_TOTAL_PIXELS:
-                ctx.warn(f"{what}: texture budget of {MAX_TOTAL_PIXELS // 2**20} Mpx per file "
-                         "used up; not decoded, rendered untextured")
+            if ctx.texture_pixels + w * h > max_total:
+                ctx.warn(f"{what}: texture budget of {max_total // 2**20} Mpx per file "
+                         "used up (--max-texture-mpx raises it); not decoded, rendered "
+                         "untextured")
                 return None
             ctx.texture_pixels += w * h
             im.load()

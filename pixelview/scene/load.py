@@ -23,10 +23,12 @@ import numpy as np
 
 from ..errors import LoadError
 from .context import LoadContext
+from .limits import LoadLimits, default as default_limits
 from .model import Scene
 
-#: Largest model file read (bytes). Referenced buffers are bounded by their byteLength.
-MAX_FILE_BYTES = 4 * 1024**3
+#: The size limits (file, vertices, triangles, textures) live in :mod:`.limits`; referenced
+#: buffers are bounded by their byteLength.
+_HEAD = 1 << 16   # bytes looked at before parsing (binary sniff, PLY header)
 
 
 def _gltf(ctx, data):
@@ -52,6 +54,62 @@ def _stl(ctx, data):
 READERS = {".glb": _gltf, ".gltf": _gltf, ".obj": _obj, ".ply": _ply, ".stl": _stl}
 
 
+def _sniff(ctx, ext: str, head: bytes) -> None:
+    """The first 64 KiB, before the file is read: a file that is plainly not its format (a
+    300 MB file of zeros named .obj) is refused at once, not after parsing all of it. OBJ and
+    glTF JSON are text, so four NUL bytes in a row (which no UTF-8 or UTF-16 text of theirs
+    holds) mean binary data; a PLY starts with ``ply``, a GLB with ``glTF``, a binary STL
+    says how many triangles it has."""
+    if ext in (".obj", ".gltf") and b"\0\0\0\0" in head and head[:4] != b"glTF":
+        kind = "an OBJ" if ext == ".obj" else "a glTF JSON"
+        ctx.fail(f"not {kind} text file (binary data: {head.count(0):,} NUL bytes in its "
+                 f"first {len(head):,})")
+    if ext == ".ply" and not head.lstrip(b"\xef\xbb\xbf")[:3].lower() == b"ply":
+        ctx.fail(f"not a PLY file (it starts with {head[:8]!r}, not 'ply')")
+    if ext == ".glb" and head[:4] != b"glTF":
+        ctx.fail(f"not a GLB file (magic {head[:4]!r}, expected b'glTF')")
+    if (ext == ".stl" and len(head) >= 84 and head[:5].lower() != b"solid"
+            and int.from_bytes(head[80:84], "little") == 0):
+        ctx.fail("binary STL whose header says 0 triangles: nothing to render")
+
+
+def _precheck(ctx, ext: str, data: bytes) -> None:
+    """Refuse before parsing what is plainly over a limit: OBJ / PLY / STL element counts (from the text or the header) over the
+    vertex or triangle limit. Each check reads the bytes once at C speed (300 MB: < 0.3 s)."""
+    lim = ctx.limits
+    if ext == ".obj":
+        if b"\0" not in data[:_HEAD]:    # 8-bit text (UTF-16 is counted after decoding)
+            lim.check_count(ctx, "vertices", data.count(b"\nv ") + data.startswith(b"v "))
+            lim.check_count(ctx, "triangles", data.count(b"\nf ") + data.startswith(b"f "))
+    elif ext == ".ply":
+        head = data[:_HEAD]
+        end = head.find(b"end_header")
+        for line in head[:end if end >= 0 else len(head)].split(b"\n"):
+            words = line.split()
+            if len(words) == 3 and words[0] == b"element" and words[2].isdigit():
+                what = {b"vertex": "vertices", b"face": "triangles"}.get(words[1])
+                if what:
+                    lim.check_count(ctx, what, int(words[2]))
+    elif ext == ".stl":
+        if len(data) >= 84 and data[:5].lower() != b"solid":
+            lim.check_count(ctx, "triangles", int.from_bytes(data[80:84], "little"))
+        else:
+            lim.check_count(ctx, "triangles", data.count(b"endfacet"))
+
+
+def _check_decoded(ctx, items: list) -> None:
+    """The decoded counts of a glTF file (its accessors are only known decoded; OBJ, PLY and
+    STL were counted in :func:`_precheck`); arrays shared by instances are counted once."""
+    seen, verts, tris = set(), 0, 0
+    for item in items:
+        if id(item.indices) not in seen:
+            seen.add(id(item.indices))
+            verts += item.positions.shape[0]
+            tris += item.indices.shape[0]
+    ctx.limits.check_count(ctx, "vertices", verts)
+    ctx.limits.check_count(ctx, "triangles", tris)
+
+
 def _in_range(ctx, items: list) -> list:
     """Items whose world bounds lie within :data:`~.mesh.MAX_COORDINATE` (a node transform can
     carry vertices that were in range far beyond it); the others are skipped, named."""
@@ -74,8 +132,10 @@ def supported_extensions() -> tuple[str, ...]:
     return tuple(READERS)
 
 
-def load_scene(path: str | os.PathLike) -> Scene:
-    """Load a ``.glb .gltf .obj .ply .stl`` file. Raises LoadError only."""
+def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Scene:
+    """Load a ``.glb .gltf .obj .ply .stl`` file. Raises LoadError only. ``limits``: the size
+    limits (default: :func:`.limits.default`, which the CLI sets from its flags)."""
+    limits = limits or default_limits()
     path = Path(path)
     ext = path.suffix.lower()
     if ext not in READERS:
@@ -91,14 +151,18 @@ def load_scene(path: str | os.PathLike) -> Scene:
         raise LoadError(path, "not a regular file")
     if st.st_size == 0:
         raise LoadError(path, "empty file (0 bytes)")
-    if st.st_size > MAX_FILE_BYTES:
-        raise LoadError(path, f"file of {st.st_size} bytes is over the {MAX_FILE_BYTES} limit")
+    if st.st_size > limits.file_bytes:
+        raise LoadError(path, f"file of {st.st_size / 2**20:,.0f} MiB, over the limit of "
+                              f"{limits.file_mb:,} MiB ({limits.flag('file_mb')} raises it)")
+    ctx = LoadContext(path, limits)
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as f:
+            _sniff(ctx, ext, f.read(_HEAD))    # binary named .obj: refused before reading it
+            f.seek(0)
+            data = f.read()
     except OSError as e:
         raise LoadError(path, f"cannot read ({e.strerror or type(e).__name__})") from None
-
-    ctx = LoadContext(path)
+    _precheck(ctx, ext, data)
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -114,6 +178,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
         raise LoadError(path, f"cannot read ({type(e).__name__}: {msg})" if msg
                         else f"cannot read ({type(e).__name__})") from None
     items = _in_range(ctx, items)
+    if ext in (".glb", ".gltf"):
+        _check_decoded(ctx, items)
     if not items:
         why = f" ({ctx.warnings[0]})" if ctx.warnings else ""
         raise LoadError(path, f"nothing to render: no triangles{why}")

@@ -67,12 +67,16 @@ def argument_parser() -> argparse.ArgumentParser:
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
     p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
+    from ..scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
     return p
 
 
 def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     a = argument_parser().parse_args(argv)
+    from ..scene import limits
+    limits.from_args(a)      # the process default: every model the viewer loads
     try:
         params = params_from_args(a, load_preset(a.preset) if a.preset else None)
     except PixelviewError as e:

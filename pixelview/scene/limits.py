@@ -1,0 +1,105 @@
+"""Limits on what one model file may make pixelview read, decode and upload.
+
+Each limit has a default that real scans pass and a command-line flag that raises it; past a
+limit the load ends in one line that names the limit and the flag, before the expensive work
+(the file size is checked on ``stat``, OBJ / PLY / STL element counts on the text or header
+before parsing, texture sizes on the image header; decoded glTF counts after decoding).
+
+Defaults and why:
+
+- file size 2048 MiB: the Stanford Lucy scan (28M triangles) is a 508 MB binary PLY, a
+  10M-triangle photogrammetry scan about 1 GB as OBJ; a model the loader would need many GB of
+  memory for is refused before it is read;
+- 50 million vertices and 50 million triangles (decoded, all meshes of the file, instances
+  counted once): Lucy's 28M triangles pass; past that the upload alone is several GB of GPU
+  memory;
+- 64 Mpx per texture (an 8192 x 8192 texture; photogrammetry atlases are 8K) and 4x that per
+  file: 256 MiB of RGBA8 for one texture, 1 GiB for all.
+
+The flags (``--max-file-mb``, ``--max-vertices``, ``--max-triangles``, ``--max-texture-mpx``)
+are read by ``pixelview``, ``render`` and ``sprites``; :func:`configure` makes them the
+process's default, used by every ``load_scene`` call that is given no limits of its own.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class LoadLimits:
+    file_mb: int = field(default=2048, metadata={"flag": "--max-file-mb",
+                                                 "help": "largest model file read, in MiB"})
+    vertices: int = field(default=50_000_000, metadata={
+        "flag": "--max-vertices", "help": "most vertices one model file may decode"})
+    triangles: int = field(default=50_000_000, metadata={
+        "flag": "--max-triangles", "help": "most triangles one model file may decode"})
+    texture_mpx: int = field(default=64, metadata={
+        "flag": "--max-texture-mpx",
+        "help": "largest texture decoded, in megapixels (a file may decode 4x this in all)"})
+
+    @property
+    def file_bytes(self) -> int:
+        return int(self.file_mb) * 2**20
+
+    @property
+    def texture_pixels(self) -> int:
+        return int(self.texture_mpx) * 2**20
+
+    @property
+    def total_texture_pixels(self) -> int:
+        return 4 * self.texture_pixels
+
+    def flag(self, name: str) -> str:
+        return next(f.metadata["flag"] for f in dataclasses.fields(self) if f.name == name)
+
+    def check_count(self, ctx, what: str, count: int) -> None:
+        """LoadError in ``ctx`` when ``count`` ``what`` ("vertices", "triangles") is over."""
+        limit = getattr(self, what)
+        if count > limit:
+            ctx.fail(f"{count:,} {what}, over the limit of {limit:,} ({self.flag(what)} "
+                     "raises it)")
+
+
+_default = [LoadLimits()]
+
+
+def default() -> LoadLimits:
+    """The limits ``load_scene`` uses when given none (see :func:`configure`)."""
+    return _default[0]
+
+
+def configure(limits: LoadLimits) -> None:
+    """Make ``limits`` the process default (the CLI does, from its flags)."""
+    _default[0] = limits
+
+
+def add_arguments(parser) -> None:
+    group = parser.add_argument_group("load limits")
+    for f in dataclasses.fields(LoadLimits):
+        group.add_argument(f.metadata["flag"], dest=f"limit_{f.name}", type=_positive,
+                           default=None, metavar="N",
+                           help=f"{f.metadata['help']} (default {f.default:,})")
+
+
+def from_args(args) -> LoadLimits:
+    """The limits named on the command line (the others at their defaults), also made the
+    process default."""
+    kw = {f.name: getattr(args, f"limit_{f.name}") for f in dataclasses.fields(LoadLimits)
+          if getattr(args, f"limit_{f.name}", None) is not None}
+    limits = LoadLimits(**kw)
+    configure(limits)
+    return limits
+
+
+def _positive(text: str) -> int:
+    import argparse
+
+    try:
+        v = int(text.replace("_", "").replace(",", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, not {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {v}")
+    return v

@@ -1,0 +1,445 @@
+"""Fuzzing ``pixelview render`` end to end: mutated copies of real models, one process per case,
+the output contract checked per case.
+
+    python -m pixelview.testing.fuzz_render --cases 400            # the long run (~15 min)
+    python -m pixelview.testing.fuzz_render --cases 400 --doc docs/robustness.md
+
+Cases come from a fixed seed (``--seed``), so a run is reproducible. Mutation families:
+
+- ``byteflip``: 1 to 8 random bytes of the file replaced;
+- ``truncate``: the file cut at a random point;
+- ``gltf``: structure-aware edits of the glTF JSON (also inside a GLB): a number made huge,
+  negative, zero or NaN-like, a key deleted, a value of the wrong type, a node's translation
+  pushed to 1e20, an accessor count inflated, one mesh instanced on up to 20,000 nodes;
+- ``text``: OBJ / ASCII PLY / ASCII STL token edits: a number respelt (1e20, 3.4e38, an MSVC
+  ``1.#IND``, a run of 100,000 digits, ``nan``), a line dropped or repeated, a face with bad
+  indices, a garbage line; binary PLY / STL header counts changed.
+
+Each case runs in its own temporary folder (the model, and the files of its folder that it may
+reference, copied there) as ``python -m pixelview render MODEL -o OUT.png --size 96x64`` under a
+time limit (``--timeout``). The contract, checked per case:
+
+1. exit status 0 or 2 (nothing else: no crash, no internal error);
+2. stderr holds only ``pixelview:`` lines (no traceback, no numpy RuntimeWarning);
+3. exit 0 leaves a PNG that opens, and a PNG of one colour comes with a warning saying the
+   frame shows nothing of the model (no silent blank image);
+4. no file outside the case folder is opened, other than the Python installation, pixelview's
+   own code and shaders, and system folders (checked by a Python audit hook in the process);
+5. the case ends within the time limit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+FAMILIES = ("byteflip", "truncate", "gltf", "text")
+#: Corpus files used as seeds (relative to the models folder); missing ones are skipped.
+SEEDS = ("BoxTextured-glTF/BoxTextured.gltf", "BoxTextured-glTF-Embedded/BoxTextured.gltf",
+         "CesiumMilkTruck.glb", "Box_Draco.glb", "BoxWithInfinites.glb", "mode5.gltf",
+         "SimpleSparseAccessor/SimpleSparseAccessor.gltf", "one_face_mirror/"
+         "one_face_123_mirror.gltf", "switzerland_0_0_0/0.gltf", "spot.obj",
+         "tinyobjloader/cornell_box.obj", "tinyobjloader/test-nan.obj", "polygonfaces.obj",
+         "box_UTF16BE.obj", "mat_test/mat_test.obj", "non_manifold_wrap.obj", "bunny.ply",
+         "Spider_ascii.stl")
+NUMBERS = ("1e20", "-1e20", "3.4e38", "-3.4e38", "1e308", "1e-320", "0", "-0", "nan", "inf",
+           "1.#IND", "-1.#INF", "1.#QNAN", "0x1p3", "1e", "--1", "DIGITS", "DIGITS.5")
+JSON_VALUES = (0, -1, 1e20, 3.4e38, -3.4e38, 1e308, 2 ** 31, 2 ** 53, 0.5, "x", None, [], {},
+               True)
+
+_CHILD = r"""
+import atexit, json, os, sys
+code, case_dir, report = sys.argv[1], sys.argv[2], sys.argv[3]
+sys.path.insert(0, code)
+allowed = [os.path.realpath(p) + os.sep for p in
+           {case_dir, code, sys.prefix, sys.base_prefix, sys.exec_prefix}]
+allowed += [os.path.realpath(p) + os.sep for p in sys.path if p and os.path.isdir(p)]
+allowed += ["/usr/", "/etc/", "/dev/", "/proc/", "/sys/", "/lib/", "/lib64/", "/var/cache/"]
+seen = []
+out = open(report, "w")
+def hook(event, args):
+    if event in ("open", "os.listdir", "os.scandir") and args and isinstance(args[0], (str, bytes)):
+        p = args[0].decode(errors="replace") if isinstance(args[0], bytes) else args[0]
+        full = os.path.abspath(os.path.join(case_dir, p)) if not os.path.isabs(p) else p
+        full = os.path.normpath(full)
+        if not any((full + os.sep).startswith(a) or full + os.sep == a for a in allowed):
+            if full not in seen and len(seen) < 20:
+                seen.append(full)
+def done():
+    out.write(json.dumps(seen)); out.close()
+atexit.register(done)
+sys.addaudithook(hook)
+os.chdir(case_dir)
+from pixelview.cli import main
+sys.argv = ["pixelview"] + sys.argv[4:]
+raise SystemExit(main())
+"""
+
+
+@dataclass
+class Case:
+    index: int
+    family: str
+    source: str
+    edit: str
+    data: bytes = b""
+    name: str = ""
+
+
+@dataclass
+class Outcome:
+    case: Case
+    rc: int | None
+    seconds: float
+    violations: list = field(default_factory=list)
+    stderr: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+
+# -- making cases ---------------------------------------------------------------------------
+
+def seed_files(models: Path) -> list[Path]:
+    found = [models / s for s in SEEDS if (models / s).is_file()]
+    return found
+
+
+def make_cases(models: Path, count: int, seed: int) -> list[Case]:
+    rnd = random.Random(seed)
+    seeds = seed_files(models)
+    if not seeds:
+        raise SystemExit(f"no seed models under {models}")
+    raw = {p: p.read_bytes() for p in seeds}
+    cases = []
+    for i in range(count):
+        fam = FAMILIES[i % len(FAMILIES)]
+        src = rnd.choice(seeds)
+        data = raw[src]
+        if fam == "gltf" and src.suffix not in (".gltf", ".glb"):
+            src = rnd.choice([p for p in seeds if p.suffix in (".gltf", ".glb")] or seeds)
+            data = raw[src]
+        if fam == "text" and src.suffix not in (".obj", ".ply", ".stl"):
+            src = rnd.choice([p for p in seeds if p.suffix in (".obj", ".ply", ".stl")] or seeds)
+            data = raw[src]
+        new, edit = MUTATORS[fam](rnd, data, src.suffix)
+        cases.append(Case(i, fam, str(src.relative_to(models)), edit, new, src.name))
+    return cases
+
+
+def _byteflip(rnd, data: bytes, ext: str):
+    b = bytearray(data)
+    k = rnd.randint(1, 8)
+    for _ in range(k):
+        b[rnd.randrange(len(b))] = rnd.randrange(256)
+    return bytes(b), f"{k} bytes replaced"
+
+
+def _truncate(rnd, data: bytes, ext: str):
+    cut = rnd.randrange(1, max(2, len(data)))
+    return data[:cut], f"cut at {cut} of {len(data)}"
+
+
+def _json_leaves(node, path=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _json_leaves(v, path + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _json_leaves(v, path + (i,))
+    yield path
+
+
+def _set(doc, path, value):
+    node = doc
+    for p in path[:-1]:
+        node = node[p]
+    if path:
+        node[path[-1]] = value
+
+
+def _get(doc, path):
+    for p in path:
+        doc = doc[p]
+    return doc
+
+
+def _gltf_edit(rnd, doc) -> str:
+    kind = rnd.choice(("number", "number", "delete", "type", "far_node", "count", "instances"))
+    if kind == "instances" and doc.get("meshes"):
+        n = rnd.choice((200, 2000, 20000))
+        doc["nodes"] = doc.get("nodes", []) + [
+            {"mesh": 0, "translation": [i % 150 * 2.0, i // 150 * 2.0, 0.0]} for i in range(n)]
+        doc["scenes"] = [{"nodes": list(range(len(doc["nodes"]) - n, len(doc["nodes"])))}]
+        doc["scene"] = 0
+        return f"mesh 0 on {n} nodes"
+    if kind == "far_node" and doc.get("nodes"):
+        i = rnd.randrange(len(doc["nodes"]))
+        node = doc["nodes"][i]
+        node.pop("matrix", None)
+        v = rnd.choice((1e20, 3.4e38, 1e12, -1e15))
+        node["translation"] = [v, 0.0, 0.0]
+        return f"node {i} translation {v:g}"
+    if kind == "count" and doc.get("accessors"):
+        i = rnd.randrange(len(doc["accessors"]))
+        v = rnd.choice((0, 2 ** 31, 2 ** 28 + 1, 10 ** 9))
+        doc["accessors"][i]["count"] = v
+        return f"accessor {i} count {v}"
+    leaves = [p for p in _json_leaves(doc) if p and p[0] not in ("buffers",)]
+    path = rnd.choice(leaves)
+    if kind == "delete":
+        parent = _get(doc, path[:-1])
+        if isinstance(parent, dict):
+            del parent[path[-1]]
+            return f"deleted {'/'.join(map(str, path))}"
+    value = rnd.choice(JSON_VALUES) if kind == "type" else rnd.choice(JSON_VALUES[:8])
+    _set(doc, path, value)
+    return f"{'/'.join(map(str, path))} = {json.dumps(value)}"
+
+
+def _gltf(rnd, data: bytes, ext: str):
+    try:
+        if ext == ".glb":
+            jlen = struct.unpack_from("<I", data, 12)[0]
+            doc = json.loads(data[20:20 + jlen])
+            rest = data[20 + jlen:]
+        else:
+            doc, rest = json.loads(data), None
+    except (ValueError, struct.error, UnicodeDecodeError):
+        return _byteflip(rnd, data, ext)
+    edits = [_gltf_edit(rnd, doc) for _ in range(rnd.randint(1, 3))]
+    text = json.dumps(doc).encode()
+    if rest is None:
+        return text, "; ".join(edits)
+    text += b" " * (-len(text) % 4)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text + rest
+    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body, "; ".join(edits)
+
+
+def _spelling(rnd) -> str:
+    s = rnd.choice(NUMBERS)
+    return s.replace("DIGITS", "1" * rnd.choice((1000, 100000)))
+
+
+def _text(rnd, data: bytes, ext: str):
+    head = data[:512]
+    binary = ext in (".ply", ".stl") and (b"binary" in head or not head.startswith(b"solid")
+                                          and ext == ".stl")
+    if binary:
+        return _binary_header(rnd, data, ext)
+    lines = data.split(b"\n")
+    edits = []
+    for _ in range(rnd.randint(1, 4)):
+        i = rnd.randrange(len(lines))
+        kind = rnd.choice(("number", "number", "number", "drop", "repeat", "face", "garbage"))
+        toks = lines[i].split(b" ")
+        nums = [j for j, t in enumerate(toks) if t[:1].isdigit() or t[:1] in b"-."]
+        if kind == "number" and nums:
+            j = rnd.choice(nums)
+            sp = _spelling(rnd)
+            toks[j] = sp.encode()
+            lines[i] = b" ".join(toks)
+            edits.append(f"line {i + 1} token {j} -> {sp[:12]}")
+        elif kind == "drop":
+            del lines[i]
+            edits.append(f"line {i + 1} dropped")
+        elif kind == "repeat":
+            n = rnd.choice((2, 1000)) if len(lines[i]) < 200 else 2
+            lines[i:i + 1] = [lines[i]] * n
+            edits.append(f"line {i + 1} x{n}")
+        elif kind == "face" and ext == ".obj":
+            idx = " ".join(str(rnd.choice((0, -1, -99999, 1, 2, 3, 10 ** 12)))
+                           for _ in range(rnd.randint(1, 5)))
+            lines.insert(i, f"f {idx}".encode())
+            edits.append(f"face 'f {idx}' at line {i + 1}")
+        else:
+            junk = bytes(rnd.randrange(32, 127) for _ in range(rnd.randint(1, 40)))
+            lines.insert(i, junk)
+            edits.append(f"garbage at line {i + 1}")
+    return b"\n".join(lines), "; ".join(edits) or "unchanged"
+
+
+def _binary_header(rnd, data: bytes, ext: str):
+    v = rnd.choice((0, 1, 2 ** 31 - 1, 2 ** 32 - 1, 10 ** 7))
+    if ext == ".stl":
+        return data[:80] + struct.pack("<I", v & 0xFFFFFFFF) + data[84:], f"triangle count {v}"
+    head, sep, body = data.partition(b"end_header")
+    lines = head.split(b"\n")
+    el = [i for i, ln in enumerate(lines) if ln.startswith(b"element")]
+    if not el:
+        return _byteflip(rnd, data, ext)
+    i = rnd.choice(el)
+    parts = lines[i].split(b" ")
+    parts[-1] = str(v).encode()
+    lines[i] = b" ".join(parts)
+    return b"\n".join(lines) + sep + body, f"header '{lines[i].decode(errors='replace')}'"
+
+
+MUTATORS = {"byteflip": _byteflip, "truncate": _truncate, "gltf": _gltf, "text": _text}
+
+
+# -- running cases --------------------------------------------------------------------------
+
+def run_case(case: Case, models: Path, work: Path, code: Path, timeout: float,
+             size: str = "96x64") -> Outcome:
+    folder = work / f"case{case.index:04d}"
+    src = models / case.source
+    if folder.exists():
+        shutil.rmtree(folder)
+    if src.parent != models:     # a model in its own folder may reference the files beside it
+        shutil.copytree(src.parent, folder)
+    else:
+        folder.mkdir(parents=True)
+    model = folder / case.name
+    model.write_bytes(case.data)
+    out, report = folder / "out.png", folder / "opened.json"
+    env = dict(os.environ)
+    env.pop("PIXELVIEW_DEBUG", None)
+    cmd = [sys.executable, "-c", _CHILD, str(code), str(folder), str(report),
+           "render", case.name, "-o", out.name, "--size", size]
+    t0 = time.perf_counter()
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
+                           errors="replace")
+        rc, stderr = r.returncode, r.stderr
+    except subprocess.TimeoutExpired as e:
+        rc, stderr = None, (e.stderr or b"").decode(errors="replace") if isinstance(
+            e.stderr, bytes) else (e.stderr or "")
+    took = time.perf_counter() - t0
+    o = Outcome(case, rc, took, stderr=stderr)
+    check_contract(o, out, report, timeout)
+    shutil.rmtree(folder, ignore_errors=True)
+    return o
+
+
+def check_contract(o: Outcome, out: Path, report: Path, timeout: float) -> None:
+    v = o.violations
+    if o.rc is None:
+        v.append(f"time limit: still running after {timeout:g} s")
+        return
+    if o.rc not in (0, 2):
+        v.append(f"exit status {o.rc}")
+    lines = o.stderr.strip().splitlines()
+    bad = [ln for ln in lines if not ln.startswith("pixelview: ")]
+    if bad:
+        v.append(f"stderr line not ours: {bad[0][:120]!r}")
+    if any(ln.startswith("pixelview: internal error") for ln in lines):
+        v.append("internal error: " + next(ln for ln in lines if "internal error" in ln)[:160])
+    if o.rc == 0:
+        try:
+            import numpy as np
+            from PIL import Image
+            with Image.open(out) as im:
+                im.load()
+                px = np.asarray(im.convert("RGBA"))
+            if (px == px[0, 0]).all() and not any("shows nothing" in ln for ln in lines):
+                v.append("silent blank image: one colour, no warning")
+        except Exception as e:  # noqa: BLE001 - reported as a violation
+            v.append(f"PNG does not open ({type(e).__name__}: {e})")
+    try:
+        opened = json.loads(report.read_text())
+    except (OSError, ValueError):
+        opened = []
+    if opened:
+        v.append(f"opened outside the model folder: {', '.join(opened[:3])}")
+
+
+def run(cases: list[Case], models: Path, code: Path, timeout: float, jobs: int,
+        progress=None) -> list[Outcome]:
+    with tempfile.TemporaryDirectory(prefix="pixelview-fuzz-") as tmp:
+        work = Path(tmp)
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            futs = [pool.submit(run_case, c, models, work, code, timeout) for c in cases]
+            out = []
+            for f in futs:
+                out.append(f.result())
+                if progress:
+                    progress(out[-1])
+    return out
+
+
+# -- reporting ------------------------------------------------------------------------------
+
+def summary(outcomes: list[Outcome], seed: int, timeout: float, code: Path) -> str:
+    rows = []
+    for fam in FAMILIES:
+        sel = [o for o in outcomes if o.case.family == fam]
+        if not sel:
+            continue
+        rows.append(f"| {fam} | {len(sel)} | {sum(o.rc == 0 for o in sel)} | "
+                    f"{sum(o.rc == 2 for o in sel)} | {sum(not o.ok for o in sel)} | "
+                    f"{max(o.seconds for o in sel):.1f} s |")
+    bad = [o for o in outcomes if not o.ok]
+    total = sum(o.seconds for o in outcomes)
+    text = [f"{len(outcomes)} cases, seed {seed}, time limit {timeout:g} s per case, "
+            f"{total:.0f} s of case time; code under test: `{code}`.", "",
+            "| family | cases | rendered (exit 0) | refused (exit 2) | contract broken | "
+            "slowest |", "|---|---|---|---|---|---|", *rows, ""]
+    if bad:
+        text.append("Cases that broke the contract:")
+        text.append("")
+        for o in bad[:40]:
+            text.append(f"- case {o.case.index} ({o.case.family}, `{o.case.source}`, "
+                        f"{o.case.edit[:80]}): {'; '.join(o.violations)[:200]}")
+    else:
+        text.append("No case broke the contract.")
+    return "\n".join(text) + "\n"
+
+
+BEGIN, END = "<!-- fuzz_render results: begin -->", "<!-- fuzz_render results: end -->"
+
+
+def write_doc(doc: Path, text: str) -> None:
+    """Replace the results block of ``doc`` (between the BEGIN/END markers)."""
+    old = doc.read_text()
+    if BEGIN in old and END in old:
+        head, rest = old.split(BEGIN, 1)
+        tail = rest.split(END, 1)[1]
+        doc.write_text(f"{head}{BEGIN}\n{text}{END}{tail}")
+    else:
+        doc.write_text(f"{old.rstrip()}\n\n{BEGIN}\n{text}{END}\n")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m pixelview.testing.fuzz_render",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cases", type=int, default=400)
+    ap.add_argument("--seed", type=int, default=15)
+    ap.add_argument("--timeout", type=float, default=30.0, help="seconds per case")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--models", type=Path, default=Path(os.environ.get(
+        "PIXELVIEW_TESTDATA", "/work/shared/testdata/models")))
+    ap.add_argument("--code", type=Path, default=REPO,
+                    help="the repository whose pixelview is tested (default: this one)")
+    ap.add_argument("--doc", type=Path, help="write the summary into this markdown file")
+    args = ap.parse_args(argv)
+    cases = make_cases(args.models, args.cases, args.seed)
+
+    def progress(o: Outcome) -> None:
+        mark = "ok" if o.ok else "BROKEN: " + "; ".join(o.violations)
+        print(f"[{o.case.index:4d}] {o.case.family:8s} {o.case.source[:34]:34s} rc={o.rc} "
+              f"{o.seconds:5.1f}s {mark[:150]}", flush=True)
+
+    outcomes = run(cases, args.models, args.code.resolve(), args.timeout, args.jobs, progress)
+    text = summary(outcomes, args.seed, args.timeout, args.code)
+    print(text)
+    if args.doc:
+        write_doc(args.doc, text)
+    return 0 if all(o.ok for o in outcomes) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
