@@ -1,8 +1,10 @@
-"""glTF node animation: sample a channel at time t and pose the scene (docs/beyond.md,
-"Sprite sheets"). Translation, rotation and scale of nodes, with LINEAR (rotation: slerp), STEP
-and CUBICSPLINE interpolation, as the glTF 2.0 specification defines them (3.11); skinning and
-morph targets are not animated. Posing changes only the items' transforms: the vertex data
-(and its GPU upload) is shared."""
+"""glTF animation: sample a channel at time t and pose the scene (docs/animation.md).
+
+Translation, rotation, scale and morph weights of nodes, with LINEAR (rotation: slerp), STEP
+and CUBICSPLINE interpolation, as the glTF 2.0 specification defines them (3.11). Posing
+changes the items' transforms, joint matrices and morph weights only: the vertex data (and its
+GPU upload) is shared; the vertices are deformed on the GPU (``shaders/gbuffer.vert``). The
+CPU deformation here (:func:`deform`) serves the bounds only (framing a clip)."""
 
 from __future__ import annotations
 
@@ -73,12 +75,19 @@ def sample(ch: AnimationChannel, t: float) -> np.ndarray:
     return v
 
 
-def world_matrices(scene: Scene, animation: Animation | None, t: float) -> dict:
-    """Node index -> world matrix at time ``t`` (without an animation: the rest pose)."""
+def _overrides(animation: Animation | None, t: float) -> dict:
     over: dict = {}
     if animation is not None:
         for ch in animation.channels:
             over.setdefault(ch.node, {})[ch.path] = sample(ch, t)
+    return over
+
+
+def world_matrices(scene: Scene, animation: Animation | None, t: float,
+                   over: dict | None = None) -> dict:
+    """Node index -> world matrix at time ``t`` (without an animation: the rest pose)."""
+    if over is None:
+        over = _overrides(animation, t)
     world: dict = {}
     for ni in scene.node_order:
         node = scene.nodes[ni]
@@ -92,18 +101,137 @@ def world_matrices(scene: Scene, animation: Animation | None, t: float) -> dict:
     return world
 
 
-def pose(scene: Scene, animation: int | Animation | None, t: float) -> Scene:
-    """The scene with every item's transform at time ``t`` of ``animation`` (an index into
-    ``scene.animations`` or the object). The items share their arrays with ``scene``."""
+def root_node(scene: Scene, animation: Animation) -> int | None:
+    """The clip's root-motion node: the shallowest node it translates (None: it translates
+    none)."""
+    def depth(n):
+        d = 0
+        while scene.nodes[n].parent is not None and d < len(scene.nodes):
+            n, d = scene.nodes[n].parent, d + 1
+        return d
+    moved = {c.node for c in animation.channels if c.path == "translation"
+             and c.node in scene.nodes}
+    return min(moved, key=lambda n: (depth(n), n)) if moved else None
+
+
+def remove_root_motion(scene: Scene, animation: Animation, world: dict, t: float) -> dict:
+    """``world`` with the root node's horizontal (glTF x, z: +y is up) displacement since the
+    clip's start taken off every node: the character walks on the spot."""
+    root = root_node(scene, animation)
+    if root is None or root not in world:
+        return world
+    start = world_matrices(scene, animation, 0.0)[root][:3, 3]
+    d = world[root][:3, 3] - start
+    d[1] = 0.0
+    back = np.eye(4)
+    back[:3, 3] = -d
+    return {n: back @ m for n, m in world.items()}
+
+
+def joint_matrices(scene: Scene, item, world: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(reference transform R, J + 1 x 4 x 4 joint matrices relative to R) of a skinned item:
+    ``R @ M_j = world(joint j) @ inverseBind_j @ offset`` (the offset re-centres the item's
+    vertices), and ``M_J`` the bind-space identity. R is a translation to the joints' centre,
+    so the float32 matrices on the GPU stay small."""
+    skin = scene.skins[item.skin.skin]
+    eye = np.eye(4)
+    jw = np.array([world.get(j, eye) for j in skin.joints]) @ skin.inverse_bind
+    ref = np.eye(4)
+    ref[:3, 3] = np.array([world.get(j, eye)[:3, 3] for j in skin.joints]).mean(axis=0)
+    inv = np.eye(4)
+    inv[:3, 3] = -ref[:3, 3]
+    mats = np.concatenate([jw, eye[None]]) @ item.offset
+    mats = inv @ mats
+    if not np.isfinite(mats).all():           # a degenerate pose: the bind pose instead
+        mats = np.repeat((inv @ item.offset)[None], len(mats), axis=0)
+    return ref, mats
+
+
+def deform(item, local: bool = False) -> np.ndarray:
+    """The item's posed vertices (n x 3 float64, world; ``local``: in the item's transform
+    frame): morph deltas, then linear blend skinning, vectorised."""
+    p = item.positions.astype(np.float64)
+    if item.morph is not None and item.morph_weights is not None:
+        w = item.morph_weights
+        nz = np.flatnonzero(w)
+        if nz.size:
+            p = p + np.einsum("t,tnc->nc", w[nz], item.morph.positions[nz].astype(np.float64))
+    if item.skin is not None and item.joint_matrices is not None:
+        m = item.joint_matrices[:, :3, :]                                   # J+1 x 3 x 4
+        blend = np.einsum("nk,nkij->nij", item.skin.weights.astype(np.float64),
+                          m[item.skin.joints.astype(np.int64)])
+        p = np.einsum("nij,nj->ni", blend[:, :, :3], p) + blend[:, :, 3]
+    if local:
+        return p
+    return p @ item.transform[:3, :3].T + item.transform[:3, 3]
+
+
+def _bounds(p: np.ndarray) -> np.ndarray:
+    return np.stack([p.min(axis=0), p.max(axis=0)])
+
+
+def pose(scene: Scene, animation: int | Animation | None, t: float, in_place: bool = False,
+         bounds: bool = True) -> Scene:
+    """The scene at time ``t`` of ``animation`` (an index into ``scene.animations``, the
+    object, or None: the rest pose). The items share their vertex arrays with ``scene``;
+    transforms, joint matrices and morph weights are new. ``in_place``: the root's horizontal
+    motion removed. ``bounds``: deforming items get their posed bounds (a CPU deformation;
+    otherwise they keep the bounds they had)."""
     anim = scene.animations[animation] if isinstance(animation, int) else animation
-    world = world_matrices(scene, anim, t)
+    over = _overrides(anim, t)
+    world = world_matrices(scene, anim, t, over)
+    if in_place and anim is not None:
+        world = remove_root_motion(scene, anim, world, t)
     items = []
     for it in scene.items:
         if it.node is None or it.offset is None or it.node not in world:
             items.append(it)
+            continue
+        ch = {}
+        if it.morph is not None:
+            w = over.get(it.node, {}).get("weights")
+            ch["morph_weights"] = np.array(it.morph.weights if w is None else w, np.float64)
+        if it.skin is not None:
+            ch["transform"], ch["joint_matrices"] = joint_matrices(scene, it, world)
         else:
-            items.append(dataclasses.replace(it, transform=world[it.node] @ it.offset))
+            ch["transform"] = world[it.node] @ it.offset
+        new = dataclasses.replace(it, **ch)
+        if it.deforms and bounds:
+            new.posed_bounds = _bounds(deform(new))
+        items.append(new)
     return dataclasses.replace(scene, items=items)
+
+
+def sample_times(animation: Animation, samples: int = 48) -> np.ndarray:
+    """Times that cover a clip: every key time and ``samples`` even steps (at most 256)."""
+    keys = np.concatenate([c.times for c in animation.channels] + [
+        np.linspace(0.0, animation.duration, samples + 1)])
+    keys = np.unique(np.clip(keys, 0.0, animation.duration))
+    if len(keys) > 256:
+        keys = keys[np.linspace(0, len(keys) - 1, 256).round().astype(int)]
+    return keys
+
+
+def clip_bounds(scene: Scene, animation: int | Animation | None, in_place: bool = False):
+    """``(world AABB 2 x 3 over the whole clip, largest vertex displacement from the clip's
+    first frame)``: a camera framing the AABB does not move while the clip plays; a zero
+    displacement means the clip moves nothing visible."""
+    anim = scene.animations[animation] if isinstance(animation, int) else animation
+    if anim is None:
+        return scene.bounds(), 0.0
+    lo, hi, moved = None, None, 0.0
+    first = None
+    for t in sample_times(anim):
+        posed = pose(scene, anim, float(t), in_place=in_place, bounds=False)
+        pts = [deform(it) for it in posed.items]
+        b = np.array([_bounds(p) for p in pts])
+        lo = b[:, 0].min(axis=0) if lo is None else np.minimum(lo, b[:, 0].min(axis=0))
+        hi = b[:, 1].max(axis=0) if hi is None else np.maximum(hi, b[:, 1].max(axis=0))
+        if first is None:
+            first = pts
+        else:
+            moved = max(moved, max(float(np.abs(a - f).max()) for a, f in zip(pts, first)))
+    return np.stack([lo, hi]), moved
 
 
 def frame_times(animation: Animation, frames: int) -> np.ndarray:
@@ -111,3 +239,13 @@ def frame_times(animation: Animation, frames: int) -> np.ndarray:
     if frames <= 1 or animation.duration <= 0:
         return np.zeros(1)
     return np.arange(frames) * (animation.duration / frames)
+
+
+def fps_times(animation: Animation, fps: float, loop: bool = True) -> np.ndarray:
+    """Stepped frame times at ``fps``: ``round(duration x fps)`` frames (at least 1) at
+    ``k / fps``; a looping clip does not repeat its first frame at the end, a clip played once
+    ends on its last key."""
+    n = max(1, int(round(animation.duration * fps)))
+    if loop or n == 1:
+        return np.arange(n) / float(fps) if animation.duration > 0 else np.zeros(1)
+    return np.minimum(np.arange(n + 1) / float(fps), animation.duration)

@@ -1,6 +1,6 @@
 """``load_scene(path)``: a model file -> :class:`~pixelview.scene.model.Scene`.
 
-Formats: ``.glb``/``.gltf`` (:mod:`.gltf`, own reader), ``.obj`` (+ ``.mtl``, :mod:`.obj`, via
+Formats: ``.glb``/``.gltf`` (the :mod:`.gltf` package, own reader), ``.obj`` (+ ``.mtl``, :mod:`.obj`, via
 trimesh), ``.ply`` and ``.stl`` (:mod:`.trimesh_formats`, via trimesh). Every reader hands its
 triangles to :func:`pixelview.scene.mesh.finalize` (cleanup, normals, re-centring).
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import LoadError
 from .context import LoadContext
-from .model import Scene
+from .model import ReadResult, Scene
 
 #: Largest model file read (bytes). Referenced buffers are bounded by their byteLength.
 MAX_FILE_BYTES = 4 * 1024**3
@@ -84,7 +84,7 @@ def load_scene(path: str | os.PathLike) -> Scene:
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            items = READERS[ext](ctx, data)
+            result = READERS[ext](ctx, data)
     except LoadError:
         raise
     except MemoryError:
@@ -95,11 +95,18 @@ def load_scene(path: str | os.PathLike) -> Scene:
         msg = " ".join(str(e).split())[:160]
         raise LoadError(path, f"cannot read ({type(e).__name__}: {msg})" if msg
                         else f"cannot read ({type(e).__name__})") from None
+    if not isinstance(result, ReadResult):
+        result = ReadResult(items=result)
+    items = result.items
     if not items:
         why = f" ({ctx.warnings[0]})" if ctx.warnings else ""
         raise LoadError(path, f"nothing to render: no triangles{why}")
     for i, item in enumerate(items, start=1):
         item.object_id = i
-    return Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
-                 nodes=getattr(ctx, "nodes", {}), node_order=getattr(ctx, "node_order", []),
-                 animations=getattr(ctx, "animations", []))
+    scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
+                  nodes=result.nodes, node_order=result.node_order,
+                  animations=result.animations, skins=result.skins)
+    if any(it.deforms for it in items):
+        from .animation import pose
+        scene = pose(scene, None, 0.0)        # the rest pose: joint matrices, posed bounds
+    return scene

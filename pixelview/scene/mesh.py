@@ -26,11 +26,13 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .model import DrawItem, Material
+from .model import DrawItem, Material, MorphTargets, SkinWeights
 
 #: Dihedral angle above which an edge is sharp: the normals split there (flat shading on each
 #: side). 40 degrees keeps a decimated bunny smooth and a CAD part's 45/90 degree edges crisp.
 CREASE_ANGLE_DEG = 40.0
+#: MeshPart fields indexed by vertex that the cleanup carries along
+VERTEX_EXTRAS = ("skin_joints", "skin_weights", "morph_positions", "morph_normals")
 
 
 @dataclass
@@ -48,6 +50,12 @@ class MeshPart:
     # OBJ, PLY and STL carry no double-sided flag: they are drawn double-sided unless the mesh
     # is closed with consistent outward winding (then no back face can ever be seen)
     cull_if_closed: bool = False
+    # glTF skinning and morph targets, per vertex (they follow the cleanup's vertex remapping):
+    # joints / weights n x k; morph deltas n x T x 3 (vertex axis first)
+    skin_joints: np.ndarray | None = None
+    skin_weights: np.ndarray | None = None
+    morph_positions: np.ndarray | None = None
+    morph_normals: np.ndarray | None = None
 
 
 def finalize(part: MeshPart, ctx) -> DrawItem | None:
@@ -99,6 +107,8 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     normals = _take(part.normals, keep, 3)
     uvs = _take(part.uvs, keep, 2)
     colors = _take(part.colors, keep, 4)
+    extra = {k: None if getattr(part, k) is None else np.asarray(getattr(part, k))[keep]
+             for k in VERTEX_EXTRAS}
 
     # normals
     if normals is not None:
@@ -120,6 +130,7 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
         pos = pos[src]
         uvs = None if uvs is None else uvs[src]
         colors = None if colors is None else colors[src]
+        extra = {k: None if v is None else v[src] for k, v in extra.items()}
 
     if uvs is not None:
         uvs = np.asarray(uvs, dtype=np.float64)
@@ -139,7 +150,20 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     shift = np.eye(4)
     shift[:3, 3] = centre
     transform = np.asarray(part.transform, dtype=np.float64) @ shift
+    skin = morph = None
+    if extra["skin_joints"] is not None:
+        skin = SkinWeights(skin=-1, joints=np.ascontiguousarray(extra["skin_joints"], np.uint16),
+                           weights=np.ascontiguousarray(extra["skin_weights"], np.float32))
+    if extra["morph_positions"] is not None:
+        mn = extra["morph_normals"]
+        morph = MorphTargets(
+            positions=np.ascontiguousarray(extra["morph_positions"].transpose(1, 0, 2),
+                                           np.float32),
+            normals=None if mn is None else np.ascontiguousarray(mn.transpose(1, 0, 2),
+                                                                 np.float32),
+            weights=np.zeros(extra["morph_positions"].shape[1]))
     return DrawItem(
+        skin=skin, morph=morph,
         name=part.name,
         positions=np.ascontiguousarray((pos - centre).astype(np.float32)),
         normals=np.ascontiguousarray(normals.astype(np.float32)),

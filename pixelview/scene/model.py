@@ -57,6 +57,20 @@ class DrawItem:
     # (``transform = world(node) @ offset``); None for formats without a node hierarchy
     node: int | None = None
     offset: np.ndarray | None = None
+    # skinning and morph targets (glTF; docs/animation.md): the vertex data, fixed at load
+    skin: "SkinWeights | None" = None
+    morph: "MorphTargets | None" = None
+    # the pose (``scene.animation.pose``): joint matrices relative to ``transform`` (J + 1 x 4 x
+    # 4 float64, the last one the bind-space identity), morph weights (T,), and the item's world
+    # AABB in that pose (the transform alone does not give it once vertices move)
+    joint_matrices: np.ndarray | None = None
+    morph_weights: np.ndarray | None = None
+    posed_bounds: np.ndarray | None = None
+
+    @property
+    def deforms(self) -> bool:
+        """True when the vertices move relative to each other (skin or morph targets)."""
+        return self.skin is not None or self.morph is not None
 
     @property
     def triangle_count(self) -> int:
@@ -68,13 +82,58 @@ class DrawItem:
         return bool(np.linalg.det(self.transform[:3, :3]) < 0.0)
 
     def world_bounds(self) -> np.ndarray:
-        """2 x 3 float64 world-space AABB of the item's vertices (transform applied)."""
+        """2 x 3 float64 world-space AABB of the item's vertices (transform applied; a
+        deforming item's bounds in its current pose)."""
+        if self.posed_bounds is not None:
+            return self.posed_bounds
         lo = self.positions.min(axis=0).astype(np.float64)
         hi = self.positions.max(axis=0).astype(np.float64)
         corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                             for z in (lo[2], hi[2])])
         w = corners @ self.transform.T
         return np.stack([w[:, :3].min(axis=0), w[:, :3].max(axis=0)])
+
+
+@dataclass
+class SkinWeights:
+    """A skinned item's vertex influences: ``joints`` (n x k uint16, k = 4 or 8) index the
+    skin's joint list, where index ``J`` (one past the last joint) is the bind-space identity
+    (the fallback of a vertex without usable weights); ``weights`` (n x k float32) are finite,
+    non-negative and sum to 1 per vertex. ``skin`` indexes ``Scene.skins``."""
+
+    skin: int
+    joints: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def influences(self) -> int:
+        return int(self.joints.shape[1])
+
+
+@dataclass
+class MorphTargets:
+    """A mesh's morph targets: ``positions`` (T x n x 3 float32) and ``normals`` (T x n x 3 or
+    None) are deltas added with the weights; ``weights`` (T,) float64 are the defaults
+    (``node.weights``, else ``mesh.weights``, else zeros)."""
+
+    positions: np.ndarray
+    normals: np.ndarray | None
+    weights: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.positions.shape[0])
+
+
+@dataclass
+class Skin:
+    """A glTF skin: ``joints`` (node indices), ``inverse_bind`` (J x 4 x 4 float64; identity
+    when the file has none), ``skeleton`` (the common root node, informative)."""
+
+    name: str
+    joints: list
+    inverse_bind: np.ndarray
+    skeleton: int | None = None
 
 
 @dataclass
@@ -88,13 +147,15 @@ class Node:
     translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
     rotation: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
     scale: np.ndarray = field(default_factory=lambda: np.ones(3))
+    weights: np.ndarray | None = None      # morph weights overriding mesh.weights
 
 
 @dataclass
 class AnimationChannel:
-    """One animated property of one node: ``path`` is translation, rotation or scale; ``times``
-    (n,) ascending seconds; ``values`` (n, k), or (n, 3, k) for CUBICSPLINE (in-tangent, value,
-    out-tangent); ``interpolation`` LINEAR, STEP or CUBICSPLINE."""
+    """One animated property of one node: ``path`` is translation, rotation, scale or weights
+    (k = the node's morph target count); ``times`` (n,) ascending seconds; ``values`` (n, k), or
+    (n, 3, k) for CUBICSPLINE (in-tangent, value, out-tangent); ``interpolation`` LINEAR, STEP
+    or CUBICSPLINE."""
 
     node: int
     path: str
@@ -111,6 +172,18 @@ class Animation:
 
 
 @dataclass
+class ReadResult:
+    """What a reader returns to ``load_scene``: the draw items and, for glTF, the node tree,
+    the animations and the skins."""
+
+    items: list
+    nodes: dict = field(default_factory=dict)
+    node_order: list = field(default_factory=list)
+    animations: list = field(default_factory=list)
+    skins: list = field(default_factory=list)
+
+
+@dataclass
 class Scene:
     """What a model file became. ``warnings`` lists what was dropped or repaired, one line each
     (missing texture, NaN vertices dropped, ...); the viewer and the CLI show them."""
@@ -118,10 +191,11 @@ class Scene:
     items: list
     source: str = ""
     warnings: list = field(default_factory=list)
-    # glTF node animation (translation / rotation / scale; no skinning or morph targets)
+    # glTF node animation, skins and morph targets (docs/animation.md)
     nodes: dict = field(default_factory=dict)          # node index -> Node
     node_order: list = field(default_factory=list)     # parents before children
     animations: list = field(default_factory=list)     # Animation
+    skins: list = field(default_factory=list)          # Skin
 
     @property
     def triangle_count(self) -> int:

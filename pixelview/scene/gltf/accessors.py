@@ -1,7 +1,7 @@
 """glTF accessors (strided, normalised, sparse) and Draco-compressed primitives, bounds-checked.
 
 Every offset, stride and count comes from untrusted JSON and is checked against the real buffer
-lengths before numpy touches a byte; a bad accessor raises :class:`~pixelview.scene.gltf.Bad`.
+lengths before numpy touches a byte; a bad accessor raises :class:`~pixelview.scene.gltf.document.Bad`.
 Sparse accessors are applied (``trimesh`` ignores them): the dense data, or zeros when there is
 no ``bufferView``, with ``sparse.values`` written at ``sparse.indices``.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gltf import MAX_COUNT, MAX_ZERO_COUNT, Bad, Doc, hkey, is_int
+from .document import MAX_COUNT, MAX_ZERO_COUNT, Bad, Doc, hkey, is_int
 
 # componentType -> (dtype, divisor for normalised values, signed)
 COMPONENTS = {
@@ -21,7 +21,7 @@ COMPONENTS = {
     5125: (np.dtype("<u4"), 4294967295.0),
     5126: (np.dtype("<f4"), None),
 }
-WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 INDEX_TYPES = (5121, 5123, 5125)
 
 

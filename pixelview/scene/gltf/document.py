@@ -1,4 +1,4 @@
-"""glTF 2.0 / GLB: container, validation, buffers.
+"""glTF 2.0 / GLB: the document (container, validation, buffers) and checked JSON access.
 
 pixelview reads glTF itself instead of through ``trimesh.exchange.gltf``: trimesh ignores sparse
 accessors, returns zeros for Draco meshes, drops ``TRIANGLE_FAN`` and ``TEXCOORD_1``, quantises
@@ -17,7 +17,7 @@ import json
 import re
 import struct
 
-from .resolve import ResolveError, decode_data_uri, is_data_uri
+from ..resolve import ResolveError, decode_data_uri, is_data_uri
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -236,13 +236,3 @@ def load_buffers(doc: Doc) -> None:
         if len(data) < length:
             ctx.fail(f"buffer {i} ({where}) has {len(data)} bytes, byteLength says {length}")
         doc.buffers.append(data[:length] if len(data) > length else data)
-
-
-def read_gltf(ctx, data: bytes) -> list:
-    """The mesh parts of a glTF/GLB file's bytes (see :mod:`pixelview.scene.gltf_scene`)."""
-    from .gltf_scene import build_parts
-
-    tree, bin_chunk = parse_container(ctx, data)
-    doc = Doc(ctx, tree, bin_chunk)
-    load_buffers(doc)
-    return build_parts(doc)
