@@ -211,14 +211,25 @@ class Pipeline:
                 self.scene.release()
             self.scene = new
 
-    def set_pose(self, animation: int | None, t: float = 0.0) -> None:
+    def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False) -> None:
         """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
-        rest pose). Only transforms change; the camera keeps framing the rest pose."""
+        rest pose). Transforms, joint matrices and morph weights change, no vertex data is
+        uploaded. The camera frames the clip's bounds over its whole duration (computed once
+        per clip), so nothing jumps while it plays; the rest pose frames the scene's bounds.
+        ``in_place``: the root's horizontal motion removed (docs/animation.md)."""
         if self.scene is None:
             return
-        from .scene.animation import pose
+        from .scene.animation import clip_bounds, pose
 
-        self.scene.pose(pose(self.scene.scene, animation, t).items)
+        sc = self.scene
+        if animation is None:
+            sc.frame(sc.scene.bounds())
+        else:
+            key = (animation, in_place)
+            if key not in sc.clip_bounds:
+                sc.clip_bounds[key] = clip_bounds(sc.scene, animation, in_place)
+            sc.frame(sc.clip_bounds[key][0])
+        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:

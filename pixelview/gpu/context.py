@@ -146,6 +146,7 @@ class GPU:
         self._own = own_context
         self._shared = Resources(self, "shared")
         self._srgb_lut = None
+        self._scratch_fbo = None
         self._released = False
         self.frame_index = 0      # counts the chain's frames (Target.used, sweep_targets)
         if own_context:
@@ -197,6 +198,15 @@ class GPU:
                                                   data=lin.astype(np.float32).tobytes())
         return self._srgb_lut
 
+    def scratch_framebuffer(self) -> moderngl.Framebuffer:
+        """A 1 x 1 framebuffer that lives as long as the GPU: bound for work that draws no
+        pixel (transform feedback) on a headless context, which has no default framebuffer.
+        It is never released while bound (moderngl rebinds the last framebuffer it bound, and
+        a released one is a GL error then)."""
+        if self._scratch_fbo is None:
+            self._scratch_fbo = self._shared.framebuffer([self._shared.texture((1, 1), 4)])
+        return self._scratch_fbo
+
     def info(self) -> dict:
         i = self.ctx.info
         return {"renderer": i.get("GL_RENDERER", "?"), "vendor": i.get("GL_VENDOR", "?"),
@@ -216,6 +226,7 @@ class GPU:
         with self.activate():
             self._shared.release()
             self._srgb_lut = None
+            self._scratch_fbo = None
             self.shaders.release()
         self._released = True
         if self._own:

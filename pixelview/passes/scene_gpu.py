@@ -8,18 +8,35 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import GPU
-from ..scene.model import DrawItem, Scene
+from ..scene.model import DrawItem, Scene, bounding_sphere
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
 
+#: Width of the morph-delta texture (texels); its height follows the data.
+MORPH_TEXTURE_WIDTH = 4096
+
+
 class GPUItem:
     def __init__(self, item: DrawItem, vao: moderngl.VertexArray, program: moderngl.Program,
-                 texture: moderngl.Texture | None) -> None:
+                 texture: moderngl.Texture | None, defines: dict, content: list) -> None:
         self.item = item
         self.vao = vao
         self.program = program
         self.texture = texture
+        self.defines = defines
+        self.content = content          # (buffer, format, attribute) of the vertex array
+        self.joints: moderngl.Texture | None = None         # 4 x (J + 1) RGBA32F
+        self.morph_deltas: moderngl.Texture | None = None
+        self.morph_weights: moderngl.Texture | None = None  # T x 1 R32F
+
+
+class _Rebound:
+    """A GPUItem's deformation textures bound to another program (the capture variant)."""
+
+    def __init__(self, g: GPUItem, program) -> None:
+        self.__dict__.update(g.__dict__)
+        self.program = program
 
 
 class SceneGPU:
@@ -31,6 +48,8 @@ class SceneGPU:
         self.res = gpu.resources("scene")
         self.center, self.radius = scene.center_radius()
         self.bounds = scene.bounds()
+        #: (animation, in_place) -> (clip AABB, largest displacement), filled by the pipeline
+        self.clip_bounds: dict = {}
         self.items: list[GPUItem] = []
         try:
             for item in scene.items:
@@ -54,6 +73,12 @@ class SceneGPU:
         defines = {"HAS_UV": item.uvs is not None and tex is not None,
                    "HAS_COLOR": item.colors is not None,
                    "HAS_TEXTURE": tex is not None}
+        if item.skin is not None:
+            defines["HAS_SKIN"] = True
+            defines["SKIN_8"] = item.skin.influences > 4
+        if item.morph is not None:
+            defines["HAS_MORPH"] = True
+            defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
         prog = self.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines, pin=True)
         content = [(self.res.buffer(np.ascontiguousarray(item.positions, np.float32)),
                     "3f", "in_position"),
@@ -65,15 +90,64 @@ class SceneGPU:
         if defines["HAS_COLOR"]:
             content.append((self.res.buffer(np.ascontiguousarray(item.colors, np.float32)),
                             "4f", "in_color"))
+        if item.skin is not None:
+            j, w = item.skin.joints, item.skin.weights
+            for k in range(item.skin.influences // 4):
+                content.append((self.res.buffer(np.ascontiguousarray(j[:, 4 * k:4 * k + 4],
+                                                                     np.uint16)),
+                                "4u2", f"in_joints{k}"))
+                content.append((self.res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4],
+                                                                     np.float32)),
+                                "4f", f"in_weights{k}"))
         ibo = self.res.buffer(np.ascontiguousarray(item.indices, np.uint32))
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
-        return GPUItem(item, vao, prog, tex)
+        g = GPUItem(item, vao, prog, tex, defines, content)
+        if item.skin is not None:
+            rows = int(item.skin.joints.max()) + 1 if item.joint_matrices is None else \
+                len(item.joint_matrices)
+            g.joints = self.res.texture((4, max(rows, 1)), 4, "f4")
+        if item.morph is not None:
+            g.morph_deltas = self._morph_texture(item)
+            g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
+        self._write_pose(g)
+        return g
+
+    def _morph_texture(self, item: DrawItem) -> moderngl.Texture:
+        m = item.morph
+        parts = [m.positions] if m.normals is None else [m.positions, m.normals]
+        texels = np.stack(parts, axis=2).reshape(-1, 3)          # (target, vertex, kind)
+        w = MORPH_TEXTURE_WIDTH
+        h = -(-len(texels) // w)
+        data = np.zeros((h * w, 4), np.float32)
+        data[:len(texels), :3] = texels
+        return self.res.texture((w, h), 4, "f4", data=data.tobytes())
+
+    def _write_pose(self, g: GPUItem) -> None:
+        """Joint matrices and morph weights of ``g.item`` to their textures (no vertex data)."""
+        it = g.item
+        if g.joints is not None and it.joint_matrices is not None:
+            m = np.asarray(it.joint_matrices, np.float64)
+            rows = g.joints.size[1]
+            data = np.zeros((rows, 4, 4), np.float32)
+            n = min(rows, len(m))
+            data[:n] = m[:n].transpose(0, 2, 1)            # texel c of row j = column c
+            g.joints.write(np.nan_to_num(data).tobytes())
+        if g.morph_weights is not None:
+            w = it.morph_weights if it.morph_weights is not None else it.morph.weights
+            g.morph_weights.write(np.nan_to_num(np.asarray(w, np.float32)).tobytes())
+
+    def frame(self, bounds: np.ndarray) -> None:
+        """Frame ``bounds`` (2 x 3 world AABB) instead of the loaded scene's."""
+        self.bounds = np.asarray(bounds, np.float64)
+        self.center, self.radius = bounding_sphere(self.bounds)
 
     def pose(self, items) -> None:
         """New transforms for the uploaded items (``scene.animation.pose``): same order, same
         vertex data; nothing is uploaded again."""
         for g, it in zip(self.items, items):
             g.item = it
+            if it.deforms:
+                self._write_pose(g)
 
     @property
     def triangle_count(self) -> int:
@@ -100,6 +174,7 @@ class SceneGPU:
             if g.texture is not None:
                 g.texture.use(0)
                 p["u_texture"].value = 0
+            self._bind_deform(g)
             # the raster projection flips y, which flips the winding: CCW faces arrive as CW
             ctx.front_face = "ccw" if it.mirrored else "cw"
             if it.material.double_sided:
@@ -110,6 +185,54 @@ class SceneGPU:
             g.vao.render(moderngl.TRIANGLES)
         ctx.disable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
+
+    @staticmethod
+    def _bind_deform(g: GPUItem) -> None:
+        p = g.program
+        if g.joints is not None:
+            g.joints.use(1)
+            p["u_joints"].value = 1
+        if g.morph_deltas is not None:
+            g.morph_deltas.use(2)
+            g.morph_weights.use(3)
+            p["u_morph_deltas"].value = 2
+            p["u_morph_weights"].value = 3
+            p["u_morph_count"].value = g.item.morph.count
+            p["u_morph_vertices"].value = int(g.item.positions.shape[0])
+
+    def capture(self, index: int, model_view: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The posed vertices of item ``index`` as the G-buffer's vertex stage computes them,
+        read back by transform feedback: ``(positions n x 3, normals n x 3)`` in the frame of
+        ``model_view`` (4 x 4 float64 applied after the item's transform; normals through its
+        inverse transpose, not normalised). For tests and the reference comparison."""
+        from ..gpu.shaders import assemble
+
+        g = self.items[index]
+        ctx = self.gpu.ctx
+        mv = model_view @ g.item.transform
+        nm = np.linalg.inv(mv[:3, :3]).T
+        defines = dict(g.defines, CAPTURE=True)
+        src = assemble("gbuffer.vert", self.gpu.glsl_version, defines)
+        n = int(g.item.positions.shape[0])
+        with self.gpu.activate():
+            prog = ctx.program(vertex_shader=src, varyings=["v_view_position", "v_normal"])
+            out = ctx.buffer(reserve=n * 6 * 4)
+            try:
+                self.gpu.scratch_framebuffer().use()
+                content = [c for c in g.content if c[2] in prog]
+                vao = ctx.vertex_array(prog, content)
+                prog["u_model_view"].value = tuple(mv.T.astype(np.float32).ravel())
+                prog["u_normal_matrix"].value = tuple(nm.T.astype(np.float32).ravel())
+                if "u_proj" in prog:
+                    prog["u_proj"].value = tuple(np.eye(4, dtype=np.float32).ravel())
+                self._bind_deform(_Rebound(g, prog))
+                vao.transform(out, moderngl.POINTS, vertices=n)
+                data = np.frombuffer(out.read(), np.float32).reshape(n, 6).astype(np.float64)
+                vao.release()
+            finally:
+                out.release()
+                prog.release()
+        return data[:, :3], data[:, 3:]
 
     def release(self) -> None:
         self.res.release()

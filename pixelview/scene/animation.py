@@ -34,7 +34,8 @@ def _slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
     d = float(np.dot(a, b))
     if d < 0.0:            # the shorter way round
         b, d = -b, -d
-    if d > 0.9995:         # nearly equal: lerp (and renormalise)
+    if d > 1.0 - 1e-10:    # (nearly) equal: lerp (and renormalise); a looser threshold
+        # (0.9995 is common) is off by up to 4e-5 of the radius on SimpleSkin
         q = a + u * (b - a)
     else:
         th = np.arccos(min(d, 1.0))

@@ -214,9 +214,13 @@ class Scene:
 
     def center_radius(self) -> tuple[np.ndarray, float]:
         """Bounding-sphere centre (float64) and radius (> 0 even for a flat or point scene)."""
-        b = self.bounds()
-        c = 0.5 * (b[0] + b[1])
-        r = 0.5 * float(np.linalg.norm(b[1] - b[0]))
-        if not np.isfinite(r) or r <= 0.0:
-            r = max(1e-30, float(np.abs(c).max()) * 1e-7, 1e-12)
-        return c, r
+        return bounding_sphere(self.bounds())
+
+
+def bounding_sphere(b: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and radius (> 0 even for a flat or point box) of the sphere around AABB ``b``."""
+    c = 0.5 * (b[0] + b[1])
+    r = 0.5 * float(np.linalg.norm(b[1] - b[0]))
+    if not np.isfinite(r) or r <= 0.0:
+        r = max(1e-30, float(np.abs(c).max()) * 1e-7, 1e-12)
+    return c, r

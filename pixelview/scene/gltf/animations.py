@@ -103,5 +103,7 @@ def channel(doc: Doc, sampler: dict, node: int, path: str, k: int,
         ln = np.linalg.norm(vals if interp != "CUBICSPLINE" else vals[:, 1], axis=-1)
         if np.any(ln == 0):
             raise Bad(f"{what}: zero-length rotation keys")
+        if interp != "CUBICSPLINE":      # unit quaternions, as slerp assumes (files round
+            vals = vals / ln[:, None]    # them to 3 digits: |q| = 0.99985 in SimpleSkin)
     return AnimationChannel(node=node, path=path, times=times.astype(np.float64),
                             values=vals.astype(np.float64), interpolation=interp)
