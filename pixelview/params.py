@@ -342,6 +342,14 @@ class SpritesParams(Params):
                        lo=-1, hi=63, cli="--animation")
     frames: int = P(8, "animation frames per view, evenly over one loop (a model without the "
                     "animation gets 1)", lo=1, hi=64, cli="--frames")
+    clips: str = P("", "the clips the sheet plays: 'all', 'none', or names / indices separated "
+                   "by commas ('' = the one 'animation' names)", cli="--clips")
+    fps: float = P(0.0, "stepped frames per second: a clip gets round(duration x fps) frames "
+                   "(0 = 'frames' evenly over each clip)", lo=0.0, hi=240.0, cli="--fps")
+    loop: bool = P(True, "clips loop: the last frame is not the first one again (off: the "
+                   "clip's last key is a frame too)", cli="--loop")
+    in_place: bool = P(False, "root motion removed: the character walks on the spot (the "
+                       "root's horizontal translation taken off)", cli="--in-place")
     lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
                     "a fixed light, as a game character does); 'world' = lights fixed to the "
                     "model", choices=("camera", "world"), cli="--sprite-lights")

@@ -265,24 +265,36 @@ class Pipeline:
                 self.scene.release()
             self.scene = new
 
-    def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False) -> None:
+    def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
+        """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
+        scene's clip ``animation``, computed once per clip."""
+        from .scene.animation import clip_bounds
+
+        key = (animation, in_place)
+        cache = self.scene.clip_bounds
+        if key not in cache:
+            cache[key] = clip_bounds(self.scene.scene, animation, in_place)
+        return cache[key]
+
+    def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
+                 framing: np.ndarray | None = None) -> None:
         """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
         rest pose). Transforms, joint matrices and morph weights change, no vertex data is
-        uploaded. The camera frames the clip's bounds over its whole duration (computed once
-        per clip), so nothing jumps while it plays; the rest pose frames the scene's bounds.
-        ``in_place``: the root's horizontal motion removed (docs/animation.md)."""
+        uploaded. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
+        over its whole duration, so nothing jumps while it plays; the rest pose frames the
+        scene's bounds. ``in_place``: the root's horizontal motion removed
+        (docs/animation.md)."""
         if self.scene is None:
             return
-        from .scene.animation import clip_bounds, pose
+        from .scene.animation import pose
 
         sc = self.scene
-        if animation is None:
+        if framing is not None:
+            sc.frame(framing)
+        elif animation is None:
             sc.frame(sc.scene.bounds())
         else:
-            key = (animation, in_place)
-            if key not in sc.clip_bounds:
-                sc.clip_bounds[key] = clip_bounds(sc.scene, animation, in_place)
-            sc.frame(sc.clip_bounds[key][0])
+            sc.frame(self.clip_bounds(animation, in_place)[0])
         sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items)
 
     # -- frames -----------------------------------------------------------------------------

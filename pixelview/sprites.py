@@ -9,9 +9,12 @@ kept at block resolution (one sprite pixel = one block), with a transparent back
 camera is orthographic and snapped unless told otherwise, and frames the bounding sphere, so
 every direction has the same scale and the model's centre lands on the same block. Rows are
 pitches (``sprites.pitches``, or ``camera.pitch``), columns are directions (yaw steps of
-``360 / directions`` degrees from ``camera.yaw``); an animated model (glTF node animation,
-``sprites.animation``) gets ``sprites.frames`` rows per pitch, one loop of the animation
-sampled evenly, each frame lasting ``duration / frames`` in the atlas.
+``360 / directions`` degrees from ``camera.yaw``); an animated model gets, per pitch, one row
+per frame of each clip it plays (``sprites.clips``, ``--fps``: :mod:`pixelview.sprite_clips`),
+one atlas tag per clip x direction with per-frame durations. The whole sheet frames the union
+of its clips' bounds (fixed within a clip and direction; with the snapped camera the model's
+origin stays on the block grid), ``--in-place`` removes the root motion
+(docs/animation.md).
 
 One palette for the whole sheet: a named palette or file as given; ``auto`` is fitted once to
 the block colours of every sprite (first pass), written beside the sheet as ``SHEET.hex`` and
@@ -34,7 +37,7 @@ import numpy as np
 
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
-from .scene.animation import frame_times
+from .sprite_clips import plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
                    "output": {"transparent": True}}
@@ -48,6 +51,8 @@ class Sheet:
     buffers: dict | None = None            # name -> sheet-sized array
     depth_range: tuple = (0.0, 1.0)
     palette: np.ndarray | None = None
+    cameras: list = field(default_factory=list)   # (clip index, time, Camera) per cell
+    warnings: list = field(default_factory=list)  # e.g. a clip that moves nothing visible
 
 
 def sprite_params(params: ChainParams) -> ChainParams:
@@ -112,15 +117,16 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     from .auto_palette import auto_palette, write_hex
     from .buffers import block_buffers, depth_range, encode
 
+    clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
+                       params.sprites)
+    in_place = params.sprites.in_place
+    warnings = _frame_clips(pipe, clips, in_place)
     setup = _SheetSetup(pipe, params)
     params = setup.params
     cells, pitches = views(params)
     S = params.sprites.sprite_size
-    anim = _animation(pipe, params)
-    times = frame_times(anim, params.sprites.frames) if anim is not None else np.zeros(1)
-    frames = len(times)
-    duration_ms = (max(1, int(round(1000.0 * anim.duration / frames))) if anim is not None
-                   else params.sprites.frame_ms)
+    frames = sum(c.frames for c in clips)
+    animated = clips[0].index is not None
     with setup:
         palette = None
         if params.dither.palette == "auto":
@@ -144,37 +150,50 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         atlas_frames = {}
         tags = []
         out_cells = []
+        cameras = []
         index = 0
         for r, c, pitch, yaw in cells:
-            for fr in range(frames):
-                if anim is not None:
-                    pipe.set_pose(params.sprites.animation, float(times[fr]))
-                f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
-                img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
-                       else blocks)
-                x, y = c * S, (r * frames + fr) * S
-                sheet[y:y + S, x:x + S] = img[:S, :S]
-                key = f"{name} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
-                atlas_frames[key] = {
-                    "frame": {"x": x, "y": y, "w": S, "h": S},
-                    "rotated": False, "trimmed": False,
-                    "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
-                    "sourceSize": {"w": S, "h": S},
-                    "duration": duration_ms,
-                }
-                out_cells.append((key, x, y, pitch, yaw, fr))
-                if want:
-                    bufs.append((x, y, block_buffers(f)))
-            tags.append({"name": f"p{pitch:+05.1f} d{c:02d}", "from": index,
-                         "to": index + frames - 1, "direction": "forward"})
-            index += frames
-        if anim is not None:
+            row0 = r * frames
+            for clip in clips:
+                for fr, (t, ms) in enumerate(zip(clip.times, clip.durations_ms)):
+                    if animated:
+                        pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
+                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
+                    img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
+                           else blocks)
+                    x, y = c * S, (row0 + fr) * S
+                    sheet[y:y + S, x:x + S] = img[:S, :S]
+                    clip_part = f" {clip.name}" if animated and len(clips) > 1 else ""
+                    key = f"{name}{clip_part} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
+                    atlas_frames[key] = {
+                        "frame": {"x": x, "y": y, "w": S, "h": S},
+                        "rotated": False, "trimmed": False,
+                        "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
+                        "sourceSize": {"w": S, "h": S},
+                        "duration": int(ms),
+                    }
+                    out_cells.append((key, x, y, pitch, yaw, fr))
+                    cameras.append((clip.index, t, f.camera))
+                    if want:
+                        bufs.append((x, y, block_buffers(f)))
+                tag = f"p{pitch:+05.1f} d{c:02d}"
+                tags.append({"name": f"{clip.name} {tag}" if animated and len(clips) > 1
+                             else tag, "from": index, "to": index + clip.frames - 1,
+                             "direction": "forward"})
+                index += clip.frames
+                row0 += clip.frames
+        if animated:
             pipe.set_pose(None)
         if palette is None and pipe.dither.palette is not None:
             palette = pipe.dither.palette
-        result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette)
+        result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette,
+                       cameras=cameras, warnings=warnings)
         meta_pv = {"directions": params.sprites.directions, "pitches": list(pitches),
-                   "frames": frames, "animation": None if anim is None else anim.name,
+                   "frames": frames, "animation": clips[0].name if animated else None,
+                   "clips": [{"name": c.name, "frames": c.frames,
+                              "times": [round(t, 6) for t in c.times]}
+                             for c in clips if c.index is not None],
+                   "in_place": in_place,
                    "yaw0": params.camera.yaw, "sprite_size": S,
                    "pixel_size": params.pixelate.pixel_size,
                    "palette": None if palette is None else
@@ -202,11 +221,23 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         return result
 
 
-def _animation(pipe, params: ChainParams):
-    """The animation the sheet plays, or None (none asked, or the model has not that one)."""
-    i = params.sprites.animation
-    anims = pipe.scene.scene.animations if pipe.scene is not None else []
-    return anims[i] if 0 <= i < len(anims) else None
+def _frame_clips(pipe, clips: list, in_place: bool) -> list:
+    """Frame the union of the clips' bounds for the whole sheet (every frame of every clip and
+    direction at one scale and centre: with the snapped camera the model's origin stays on the
+    block grid); warnings for clips that move nothing visible."""
+    if pipe.scene is None or clips[0].index is None:
+        return []
+    warnings, boxes = [], []
+    radius = pipe.scene.radius
+    for c in clips:
+        box, moved = pipe.clip_bounds(c.index, in_place)
+        boxes.append(box)
+        if moved <= 1e-6 * radius and c.frames > 1:
+            warnings.append(f"clip '{c.name}' moves nothing visible: its {c.frames} frames are "
+                            "the same picture")
+    b = np.array(boxes)
+    pipe.scene.frame(np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)]))
+    return warnings
 
 
 def fill_scale(pipe, params: ChainParams) -> float:
@@ -263,6 +294,8 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1) -> l
     pipe.set_scene(scene)
     out_png = Path(out_png)
     sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
+    for w in sheet.warnings:
+        print(f"pixelview: warning: {Path(model).name}: {w}", file=sys.stderr)
     return write_sheet(sheet, out_png, params, scale)
 
 

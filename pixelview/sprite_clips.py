@@ -1,0 +1,80 @@
+"""Which animation frames a sprite sheet renders (docs/animation.md, "Sprite sheets").
+
+- Clips by name, index or ``all`` (``sprites.clips``; empty: the one ``sprites.animation``
+  names, -1 or ``none``: stills). An unknown name is a one-line error listing the clips.
+- Times: ``sprites.fps > 0`` gives stepped frames at ``k / fps``, ``round(duration x fps)`` of
+  them; a looping clip does not repeat its first frame at the end, a clip played once ends on
+  its last key. ``fps = 0``: ``sprites.frames`` evenly over one loop (the earlier behaviour).
+- Per-frame durations in milliseconds: the time to the next frame (the last: to the clip's end,
+  or one frame for a clip played once), so a tag's durations add up to the clip's duration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParamError
+from .scene.animation import fps_times, frame_times
+
+
+@dataclass(frozen=True)
+class ClipPlan:
+    """One clip of a sheet: ``index`` into ``scene.animations`` (None: a still), its name, the
+    times rendered and each frame's duration (ms)."""
+
+    index: int | None
+    name: str
+    times: tuple
+    durations_ms: tuple
+
+    @property
+    def frames(self) -> int:
+        return len(self.times)
+
+
+def select_clips(animations: list, clips: str, animation: int) -> list:
+    """Indices into ``animations`` (empty: stills)."""
+    spec = clips.strip()
+    if not spec:
+        return [animation] if 0 <= animation < len(animations) else []
+    if spec.lower() == "none":
+        return []
+    if spec.lower() == "all":
+        return list(range(len(animations)))
+    names = [a.name for a in animations]
+    out = []
+    for tok in (t.strip() for t in spec.split(",")):
+        if not tok:
+            continue
+        if tok in names:
+            out.append(names.index(tok))
+        elif tok.lstrip("-").isdigit() and 0 <= int(tok) < len(animations):
+            out.append(int(tok))
+        else:
+            have = ", ".join(f"{i}: {n}" for i, n in enumerate(names)) or "none"
+            raise ParamError(f"sprites.clips: no clip {tok!r} in the model (clips: {have})")
+    return list(dict.fromkeys(out))
+
+
+def plan_clips(animations: list, sp) -> list:
+    """The :class:`ClipPlan` list of a sheet with sprite parameters ``sp``; one still when
+    the model plays nothing."""
+    idx = select_clips(animations, sp.clips, sp.animation)
+    if not idx:
+        return [ClipPlan(None, "", (0.0,), (sp.frame_ms,))]
+    plans = []
+    for i in idx:
+        a = animations[i]
+        if a.duration <= 0:                      # a pose, not a motion: one frame
+            times, dur = np.zeros(1), (sp.frame_ms,)
+        elif sp.fps > 0:
+            times = fps_times(a, sp.fps, sp.loop)
+            ends = np.append(times[1:], a.duration if sp.loop else times[-1] + 1.0 / sp.fps)
+            dur = tuple(max(1, int(round(1000.0 * d))) for d in ends - times)
+        else:
+            times = frame_times(a, sp.frames)
+            dur = (max(1, int(round(1000.0 * a.duration / len(times)))),) * len(times)
+        plans.append(ClipPlan(i, a.name, tuple(float(t) for t in times), dur))
+    return plans
