@@ -32,6 +32,10 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
+    if what == "model":
+        p.add_argument("--watch", action="store_true",
+                       help="re-render whenever the model or a file it references changes on "
+                       "disk, until Ctrl-C (docs/watch.md)")
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
                         if what == "model" else ("edge", "pixelate", "dither", "output"))
 
@@ -68,12 +72,27 @@ def _params(args) -> ChainParams:
 
 
 def _run_chain(args) -> int:
-    from . import headless
     from .gpu.context import GPU
-    from .presets import write_png
 
     params = _params(args)
     gpu = GPU.headless(max_version=args.gl_version)
+    if getattr(args, "watch", False):
+        from .watch import follow
+        try:
+            return follow(args.input, lambda: _write_one(args, params, gpu))
+        finally:
+            gpu.release()
+    _write_one(args, params, gpu)
+    gpu.release()
+    return 0
+
+
+def _write_one(args, params, gpu):
+    """Render or stylize ``args.input`` once and write the outputs; returns the Result (its
+    ``files``: what the model read)."""
+    from . import headless
+    from .presets import write_png
+
     dump = args.dump_stages is not None
     if args.command == "render":
         result = headless.render_file(args.input, params, gpu=gpu, timing=args.timing, dump=dump)
@@ -101,9 +120,8 @@ def _run_chain(args) -> int:
             print(f"{'total':16s} {sum(result.frame.timings.values()):8.2f} ms "
                   "(CPU wall time around ctx.finish())")
         h, w = result.image.shape[:2]
-        print(f"wrote {path} ({w}x{h}, pixel size {params.pixelate.pixel_size})")
-    gpu.release()
-    return 0
+        print(f"wrote {path} ({w}x{h}, pixel size {params.pixelate.pixel_size})", flush=True)
+    return result
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -27,6 +27,7 @@ class Result:
     pipeline: Pipeline
     warnings: list = field(default_factory=list)
     own_gpu: bool = False
+    files: list = field(default_factory=list)   # what a model read (Scene.files)
 
     def release(self) -> None:
         self.pipeline.release()
@@ -80,7 +81,7 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     pipe.set_scene(scene)
     frame = pipe.render(params, dump=dump, timing=timing)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
-                  warnings=list(scene.warnings), own_gpu=own)
+                  warnings=list(scene.warnings), own_gpu=own, files=list(scene.files))
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,

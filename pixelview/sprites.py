@@ -294,6 +294,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
+    p.add_argument("--watch", action="store_true",
+                   help="re-render the sheet whenever the model or a file it references "
+                   "changes on disk, until Ctrl-C (docs/watch.md)")
     return p
 
 
@@ -317,8 +320,22 @@ def main(argv=None) -> int:
         jobs = [(m, out_dir / f"{m.stem}.png") for m in models]
     else:
         jobs = [(src, Path(args.output))]
+    if args.watch and len(jobs) > 1:
+        raise PixelviewError("--watch follows one model file, not a folder")
     gpu = GPU.headless(max_version=args.gl_version)
     pipe = Pipeline(gpu)
+    if args.watch:
+        from .watch import follow
+
+        def once():
+            written = sprite_model(pipe, src, Path(args.output), params, args.scale)
+            print(f"wrote {', '.join(str(w) for w in written)}", flush=True)
+            return pipe.scene.scene       # its files are watched
+        try:
+            return follow(src, once)
+        finally:
+            pipe.release()
+            gpu.release()
     failures = 0
     t0 = time.perf_counter()
     try:

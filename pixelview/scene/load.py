@@ -85,7 +85,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             items = READERS[ext](ctx, data)
-    except LoadError:
+    except LoadError as e:
+        e.files = [Path(os.path.realpath(path))] + ctx.resolver.referenced  # what to watch
         raise
     except MemoryError:
         raise LoadError(path, "out of memory while reading") from None
@@ -102,4 +103,5 @@ def load_scene(path: str | os.PathLike) -> Scene:
         item.object_id = i
     return Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
                  nodes=getattr(ctx, "nodes", {}), node_order=getattr(ctx, "node_order", []),
-                 animations=getattr(ctx, "animations", []))
+                 animations=getattr(ctx, "animations", []),
+                 files=[Path(os.path.realpath(path))] + ctx.resolver.referenced)

@@ -122,6 +122,9 @@ class Scene:
     nodes: dict = field(default_factory=dict)          # node index -> Node
     node_order: list = field(default_factory=list)     # parents before children
     animations: list = field(default_factory=list)     # Animation
+    # the files the model was read from: the model file first, then every file it referenced
+    # (buffers, textures, .mtl), found or not, as real paths (the viewer's watch follows them)
+    files: list = field(default_factory=list)
 
     @property
     def triangle_count(self) -> int:

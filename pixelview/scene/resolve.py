@@ -48,6 +48,9 @@ class SafeResolver:
 
     def __init__(self, folder: str | os.PathLike):
         self.root = Path(os.path.realpath(folder))
+        #: every file a name led to (inside the folder), found or not, in the order first asked
+        #: for: what the model references (``Scene.files``; the viewer's watch follows them)
+        self.referenced: list[Path] = []
 
     def check(self, name: str, uri: bool = False) -> Path:
         """The real path of ``name`` inside the folder. ``uri``: ``name`` is a URI reference
@@ -79,6 +82,8 @@ class SafeResolver:
         except ValueError:
             raise ResolveError("leads out of the model's folder (symbolic link)",
                                refused=True) from None
+        if real not in self.referenced:
+            self.referenced.append(real)
         try:
             st = real.stat()
         except OSError:

@@ -21,6 +21,7 @@ from ..errors import PixelviewError
 from ..params import ChainParams
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
+from .follow import Follower
 from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
@@ -46,6 +47,7 @@ class ViewerOptions:
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
+    watch: bool = False                         # reload the model when its files change
 
 
 def is_software_renderer(gpu) -> bool:
@@ -76,6 +78,7 @@ class ViewerCore:
         self.renderer = ImGuiRenderer(gpu)
         self.blit = ScreenBlit(gpu)
         self.loader = BackgroundLoader(load_fn)
+        self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
@@ -222,6 +225,9 @@ class ViewerCore:
             self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
         elif action in ("lights_up", "lights_down"):
             self._step("lighting", "lights", 1 if action.endswith("up") else -1)
+        elif action == "toggle_watch":
+            self.follow.set_enabled(not self.follow.enabled)
+            self.say("watching the model's files" if self.follow.enabled else "watch off", 3.0)
         elif action == "fullscreen":
             self.fullscreen_requested = True
         elif action == "escape":
@@ -287,6 +293,7 @@ class ViewerCore:
             return
         if not result.ok:
             self.show_error(result.error)
+            self.follow.loaded(result.path, result)   # watch it: a fixed file loads
             return
         try:
             self.pipeline.set_scene(result.scene)  # the GPU upload, on the render thread
@@ -295,6 +302,7 @@ class ViewerCore:
             self.show_error(error_line(result.path, e))
             return
         self.model = result.path
+        self.follow.loaded(result.path, result.scene)
         tris = getattr(result.scene, "triangle_count", 0)
         self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
         self.error = None
@@ -310,6 +318,7 @@ class ViewerCore:
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
         """Render the chain and the UI into ``target`` (sized ``fb_size``)."""
         self.stats.tick()
+        self.follow.tick(self)
         self._poll_loader()
         size = self.render_size()
         if tuple(self.params.output.size) != size:
@@ -466,6 +475,7 @@ class ViewerCore:
         self._route_pointer()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
+            self.panel.watch = self.follow.enabled
             result = self.panel.draw(self.params, self.stage, self.stage_names(),
                                      top=top, height=self.window_size[1] - top,
                                      editable_size=bool(self.options.render_size))
@@ -500,7 +510,7 @@ class ViewerCore:
             "framebuffer_size": list(self.fb_size),
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
-            "rss": rss_bytes(),
+            "rss": rss_bytes(), "watch": self.follow.state(),
             "imgui_textures": self.renderer.texture_count,
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
@@ -509,6 +519,7 @@ class ViewerCore:
         }
 
     def release(self) -> None:
+        self.follow.close()
         self.loader.close()
         self.renderer.release()
         self.blit.release()

@@ -24,6 +24,7 @@ class LoadResult:
     scene: Any = None
     error: str | None = None
     seconds: float = 0.0
+    files: list | None = None   # a failed load: the files it had read (LoadError.files)
 
     @property
     def ok(self) -> bool:
@@ -52,7 +53,8 @@ class BackgroundLoader:
         try:
             scene = self.load_fn(path)
         except Exception as e:  # noqa: BLE001 - reported to the user as one line
-            return LoadResult(path, error=error_line(path, e), seconds=time.perf_counter() - t0)
+            return LoadResult(path, error=error_line(path, e), seconds=time.perf_counter() - t0,
+                              files=getattr(e, "files", None))
         return LoadResult(path, scene=scene, seconds=time.perf_counter() - t0)
 
     def request(self, path) -> None:

@@ -94,6 +94,7 @@ class Panel:
         self.screenshot_scale = 1
         self.stage_range = [0.0, 1.0]
         self.expand_all = False  # open every stage group (tests, --expand-panel)
+        self.watch = False       # the viewer's watch state, shown by the checkbox
 
     def _record(self, key: str, label_right: bool = True) -> None:
         """The last widget's frame (without the label on its right), in window pixels."""
@@ -167,6 +168,12 @@ class Panel:
 
     def _files(self) -> set[str]:
         actions = set()
+        if imgui.checkbox("watch the model file##watch", self.watch)[0]:
+            actions.add("toggle_watch")
+        self._record("watch", label_right=False)
+        _tooltip("reload the model when it or a file it references (.bin, textures, .mtl, "
+                 "MODEL.pixelview.json) changes on disk; the camera and the parameters stay "
+                 "(--watch)")
         if imgui.button("Screenshot (F12)"):
             actions.add("screenshot")
         self._record("screenshot", label_right=False)
