@@ -13,6 +13,7 @@ from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
 from .pipeline import Frame, Pipeline
+from .visibility import empty_frame_warning
 
 MAX_IMAGE_PIXELS = 16384 * 16384
 
@@ -64,6 +65,11 @@ def load_image(path) -> np.ndarray:
         raise LoadError(path, f"not a readable image ({type(e).__name__}: {e})") from None
 
 
+# the block image read back and upscaled on the CPU: cheaper here than the upscale pass and a
+# W x H read-back (docs/performance.md, "The path to the screen"); the same bytes
+PRESENT = "blocks"
+
+
 def final_image(frame: Frame) -> np.ndarray:
     return frame.final_rgba8()
 
@@ -78,10 +84,15 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
+    pipe.present = PRESENT
     pipe.set_scene(scene)
     frame = pipe.render(params, dump=dump, timing=timing)
+    warnings = list(scene.warnings)
+    empty = empty_frame_warning(frame, scene)
+    if empty:
+        warnings.append(empty)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
-                  warnings=list(scene.warnings), own_gpu=own, files=list(scene.files))
+                  warnings=warnings, own_gpu=own, files=list(scene.files))
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
@@ -91,6 +102,7 @@ def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
+    pipe.present = PRESENT
     pipe.want_subpixel = dump
     frame = pipe.stylize(img, params, timing=timing)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe, own_gpu=own)
