@@ -72,11 +72,11 @@ def _run_chain(args) -> int:
     params = _params(args)
     gpu = GPU.headless(max_version=args.gl_version)
     dump = args.dump_stages is not None
+    request = headless.dump_request(timing=args.timing, dump=dump)
     if args.command == "render":
-        result = headless.render_file(args.input, params, gpu=gpu, timing=args.timing, dump=dump)
+        result = headless.render_file(args.input, params, gpu=gpu, request=request)
     else:
-        result = headless.stylize_file(args.input, params, gpu=gpu, timing=args.timing,
-                                       dump=dump)
+        result = headless.stylize_file(args.input, params, gpu=gpu, request=request)
         params = params.set("output", size=result.frame.size)   # the image's own size
     with result:
         for w in result.warnings:

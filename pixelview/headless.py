@@ -13,6 +13,7 @@ from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
 from .pipeline import Frame, Pipeline
+from .request import RenderRequest
 
 MAX_IMAGE_PIXELS = 16384 * 16384
 
@@ -67,8 +68,13 @@ def final_image(frame: Frame) -> np.ndarray:
     return frame.final_rgba8()
 
 
-def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool = False,
-                dump: bool = False) -> Result:
+def dump_request(timing: bool = False, dump: bool = False) -> RenderRequest:
+    """The request of a CLI render: every optional stage kept for ``--dump-stages``."""
+    return RenderRequest.everything(timing=timing) if dump else RenderRequest(timing=timing)
+
+
+def render_file(model, params: ChainParams, gpu: GPU | None = None,
+                request: RenderRequest = RenderRequest()) -> Result:
     """Load ``model`` and render it through the chain (``gpu``: a context to use, else a new
     headless one that the Result owns)."""
     from .scene.load import load_scene
@@ -78,20 +84,19 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
     pipe.set_scene(scene)
-    frame = pipe.render(params, dump=dump, timing=timing)
+    frame = pipe.render(params, request)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
                   warnings=list(scene.warnings), own_gpu=own)
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
-                 timing: bool = False, dump: bool = False) -> Result:
+                 request: RenderRequest = RenderRequest()) -> Result:
     """The post chain on an image file."""
     img = load_image(image_path)
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
-    pipe.want_subpixel = dump
-    frame = pipe.stylize(img, params, timing=timing)
+    frame = pipe.stylize(img, params, request)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe, own_gpu=own)
 
 

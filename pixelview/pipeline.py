@@ -1,188 +1,80 @@
-"""The chain: the ordered passes, what runs for which parameters, per-pass timing.
+"""The chain: the passes, executing a plan (pixelview/plan.py), per-pass timing.
 
-``Pipeline.render(params)`` draws the current scene through every stage and returns a ``Frame``
-whose textures stay valid until the next call. ``Pipeline.stylize(image, params)`` runs the post
-chain (edges, pixelation, dither) on a 2-D image. Only the stages the parameters switch on run.
+``Pipeline.render(params, request)`` draws the current scene through every stage the plan of
+``params`` names and returns a ``Frame`` whose textures stay valid until the next call.
+``Pipeline.stylize(image, params, request)`` runs the post chain (edges, pixelation, dither) on a
+2-D image. The pipeline keeps no per-call switches: what a caller needs from a frame (stages to
+keep, timing, framing, light placement) is the immutable ``RenderRequest``.
 """
 
 from __future__ import annotations
 
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Iterator
 
-import moderngl
 import numpy as np
 
 from .errors import ParamError
+from .frame import Frame
 from .gpu.context import GPU, read_texture
-from .params import ChainParams
-from .passes.base import Pass, Target, sweep_targets
-from .passes.composite import CompositePass, UpscalePass
+from .params import ChainParams, EdgeParams
 from .passes.anchors import DitherAnchorPass
+from .passes.base import Target, sweep_targets
 from .passes.block_outline import BlockOutlinePass
+from .passes.composite import CompositePass, UpscalePass
 from .passes.dither import DitherPass
 from .passes.edges import CombinePass, EdgeDetector
+from .passes.image_input import ImageInput
 from .passes.lighting import GBufferPass, LightingPass
+from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
 from .passes.scene_gpu import SceneGPU
-from .scene.camera import Camera, fit_camera
-from .scene.lights import Lights, place_lights
-
-
-def turn_lights(lights: Lights, center, degrees: float) -> Lights:
-    """The lights rotated about the world up axis through ``center`` (as the orbit turns the
-    camera by a yaw of ``degrees``)."""
-    a = np.radians(degrees)
-    c, s = np.cos(a), np.sin(a)
-    R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-    ctr = np.asarray(center, np.float64)
-    pos = (lights.positions - ctr) @ R.T + ctr
-    return Lights(positions=pos, I=lights.I, Ip=lights.Ip)
+from .plan import ChainPlan, chain_plan
+from .request import DEFAULT, RenderRequest
+from .scene.camera import fit_camera
+from .scene.lights import place_lights, turn_lights
 from .scene.model import Scene
 
-STAGE_NAMES = ("lit", "depth", "normal", "gray", "blur", "gx", "gy", "magnitude", "nms", "edges",
-               "subpixel", "pixelated", "dithered", "final")
-# stages that run only when a parameter asks for them (the viewer lists them when they ran)
-OPTIONAL_STAGES = ("geometry_outline", "dither_index")
-
-# stages that share a texture with another: which channel is theirs (a stage view shows it grey)
-STAGE_CHANNEL = {"depth": 3, "gx": 0, "gy": 1}
-# the natural value range of each stage, mapped to black..white by a stage view
-STAGE_RANGE = {"gray": (0.0, 255.0), "blur": (0.0, 255.0), "gx": (-400.0, 400.0),
-               "gy": (-400.0, 400.0), "magnitude": (0.0, 400.0), "nms": (0.0, 400.0),
-               "normal": (-1.0, 1.0), "subpixel": (-1.5, 1.5), "dither_index": (1.0, 64.0)}
+__all__ = ["Frame", "Pipeline", "headless_pipeline"]
 
 
-@dataclass
-class Frame:
-    """One rendered frame: the stage textures (valid until the next render), timings, stats."""
-
-    size: tuple[int, int]
-    pixel_size: int
-    textures: dict = field(default_factory=dict)   # stage name -> (texture, reader)
-    timings: dict = field(default_factory=dict)    # ms per pass, CPU wall around ctx.finish()
-    triangles: int = 0
-    lights: int = 0
-    camera: Camera | None = None
-    light_set: Lights | None = None
-    gpu: GPU | None = None
-    palette: np.ndarray | None = None   # the palette the dither used (n x 3 sRGB), if any
-
-    @property
-    def display_shift(self) -> tuple[float, float]:
-        """Render pixels (x right, y down) to shift the image by when showing it: the sub-block
-        remainder of a snapped camera (0, 0 otherwise)."""
-        if self.camera is None or not self.camera.snapped:
-            return (0.0, 0.0)
-        return self.camera.display_shift(self.pixel_size)
-
-    @property
-    def final(self) -> moderngl.Texture:
-        return self.textures["final"][0]
-
-    def stage_range(self, name: str) -> tuple[float, float]:
-        """The values of stage ``name`` that a stage view maps to black and white."""
-        if name == "depth" and self.camera is not None:
-            return (self.camera.far, self.camera.near)     # near is bright
-        return STAGE_RANGE.get(name, (0.0, 1.0))
-
-    def stage_channel(self, name: str) -> int:
-        """The channel of ``stage_texture(name)`` that holds the stage (-1: all of them)."""
-        return STAGE_CHANNEL.get(name, -1)
-
-    def final_rgba8(self) -> np.ndarray:
-        """The final image as H x W x 4 uint8 (sRGB, row 0 = top): what a PNG holds."""
-        return np.rint(self.read("final") * 255.0).astype(np.uint8)
-
-    @property
-    def stages(self) -> tuple[str, ...]:
-        return tuple(self.textures)
-
-    def stage_texture(self, name: str) -> moderngl.Texture:
-        if name not in self.textures:
-            raise KeyError(f"stage {name!r} did not run in this frame "
-                           f"(ran: {', '.join(self.textures)})")
-        return self.textures[name][0]
-
-    def read(self, name: str) -> np.ndarray:
-        """The stage as float32, y-down, in the units of docs/algorithm.md."""
-        tex, reader = self.textures[name] if name in self.textures else (None, None)
-        if tex is None:
-            raise KeyError(f"stage {name!r} did not run in this frame "
-                           f"(ran: {', '.join(self.textures)})")
-        if self.gpu is None:
-            return reader(tex)
-        with self.gpu.activate():
-            return reader(tex)
-
-
-def _rgb(t):
-    return read_texture(t)[..., :3].astype(np.float32)
-
-
-def _chan(i):
-    return lambda t: read_texture(t)[..., i].astype(np.float32)
-
-
-def _float(t):
-    return read_texture(t).astype(np.float32)
-
-
-def _unorm(t):
-    return read_texture(t).astype(np.float32) / 255.0
-
-
-def _unorm_rgb(t):
-    return read_texture(t)[..., :3].astype(np.float32) / 255.0
-
-
-def _edge(t):
-    a = read_texture(t)
-    return ((a[..., 0] if a.ndim == 3 else a) > 127).astype(np.float32)
-
-
-class _ImageInput(Pass):
-    """A 2-D image as the chain's display colour, plus its greyscale (stylize)."""
-
-    name = "image_input"
-
-    def __init__(self, gpu) -> None:
-        super().__init__(gpu)
-        self.color = Target(self.res, 4, "f1")     # 8-bit sRGB codes, as the lighting writes C
-        self.gray = Target(self.res, 1, "f4")
-
-    def upload(self, rgba: np.ndarray) -> None:
-        """``rgba``: H x W x 4, float sRGB in 0..1 or uint8 codes (alpha = coverage)."""
-        h, w = rgba.shape[:2]
-        if rgba.dtype == np.uint8:
-            codes = np.ascontiguousarray(rgba)
-        else:
-            codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
-        self.color.ensure((w, h)).write(codes.tobytes())
-        self.gray_of(self.color.texture, self.gray)
-
-    def gray_of(self, color, target: Target) -> moderngl.Texture:
-        target.ensure(color.size)
-        self.fullscreen("gray.frag").draw(target.fbo, {"u_color": color})
-        return target.texture
+def _detector_params(ep: EdgeParams, canny: bool, geometry: bool) -> EdgeParams:
+    """``ep`` with the source the edge detector runs: the plan's decision, not the parameter's
+    (on the block grid of a full-resolution G-buffer, 'both' runs Canny only)."""
+    source = {(True, True): "both", (True, False): "image", (False, True): "geometry",
+              (False, False): "none"}[(canny, geometry)]
+    return ep if ep.source == source else ep.replace(source=source)
 
 
 class Pipeline:
     """Owns every pass and the scene upload; passed a GPU explicitly."""
-
-    stage_names = STAGE_NAMES
 
     def __init__(self, gpu: GPU) -> None:
         self.gpu = gpu
         with gpu.activate():      # the passes create GPU objects (the lights' buffer)
             self._make_passes(gpu)
         self.scene: SceneGPU | None = None
-        self.timing = False
-        self.want_subpixel = False   # keep the sub-pixel offsets as a texture (stage view)
-        self.fit_sphere = False      # frame the bounding sphere from every direction (sprites)
-        self.lights_follow_yaw: float | None = None   # sprites: lights turn with camera.yaw
+        # what the passes declare they produce, in chain order
+        self.outputs = collect((self.gbuffer, self.lighting, self.image_input, self.edges,
+                                self.pixelate, self.outline, self.block_outline, self.anchor,
+                                self.dither, self.composite, self.upscale))
+
+    @property
+    def stage_names(self) -> tuple[str, ...]:
+        """The stages every rendered frame offers to a stage view, in chain order."""
+        return tuple(n for n, o in self.outputs.items() if o.view == "always")
+
+    @property
+    def optional_stages(self) -> tuple[str, ...]:
+        """Stages offered when a frame ran them (geometry outlines, dither anchors)."""
+        return tuple(n for n, o in self.outputs.items() if o.view == "when_run")
+
+    def stage_names_of(self, frame: Frame | None) -> tuple[str, ...]:
+        """The stages a stage view can show for ``frame``, in chain order."""
+        ran = frame.stages if frame is not None else ()
+        return tuple(n for n, o in self.outputs.items()
+                     if o.view == "always" or (o.view == "when_run" and n in ran))
 
     def _make_passes(self, gpu: GPU) -> None:
         self.gbuffer = GBufferPass(gpu)
@@ -198,7 +90,7 @@ class Pipeline:
         self.outline_union = CombinePass(gpu)   # block grid (the edge union is full-size)
         self.composite = CompositePass(gpu)
         self.upscale = UpscalePass(gpu)
-        self.image_input = _ImageInput(gpu)
+        self.image_input = ImageInput(gpu)
         self.block_gray = Target(self.image_input.res, 1, "f4")
 
     # -- scene ------------------------------------------------------------------------------
@@ -221,18 +113,20 @@ class Pipeline:
         self.scene.pose(pose(self.scene.scene, animation, t).items)
 
     # -- frames -----------------------------------------------------------------------------
-    def render(self, params: ChainParams, dump: bool = False, timing: bool | None = None) -> Frame:
+    def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
+        """The scene through the plan of ``params`` for a G-buffer input."""
         with self.gpu.activate():
             self.gpu.frame_index += 1
-            frame = self._render(params, dump, timing)
+            frame = self._render(params, request)
             self._sweep()
             return frame
 
-    def stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None = None) -> Frame:
+    def stylize(self, image: np.ndarray, params: ChainParams,
+                request: RenderRequest = DEFAULT) -> Frame:
         """The post chain on a 2-D image (H x W x 3|4, uint8 sRGB or float 0..1)."""
         with self.gpu.activate():
             self.gpu.frame_index += 1
-            frame = self._stylize(image, params, timing)
+            frame = self._stylize(image, params, request)
             self._sweep()
             return frame
 
@@ -250,28 +144,29 @@ class Pipeline:
             if hasattr(p, "sweep"):
                 p.sweep(self.gpu.frame_index)
 
-    def restylize(self, params: ChainParams, timing: bool | None = None) -> Frame:
+    def restylize(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
         """The post chain again on the image of the last ``stylize`` call, without uploading it
         (new parameters for a still image; the benchmark's GPU post-chain time)."""
         with self.gpu.activate():
             tex = self.image_input.color.texture
             if tex is None:
                 raise ParamError("restylize needs an image: call stylize first")
-            if params.edge.source in ("geometry", "both"):
-                raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
-                                 "depth or normals (use --edges image)")
+            plan = chain_plan(params, "image", request.keep)
             w, h = tex.size
             params = params.set("output", size=(w, h))
-            frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu)
-            tick = self._ticker(frame, timing)
-            frame.textures["color"] = (tex, _unorm)
-            self._post(frame, tex, self.image_input.gray.texture, None, params,
-                       pre_pixelated=False, tick=tick, want_subpixel=self.want_subpixel)
+            frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
+                          plan=plan, request=request)
+            tick = self._ticker(frame, request.timing)
+            self._keep(frame, "color", tex)
+            self._post(frame, tex, self.image_input.gray.texture, None, params, plan, tick)
             return frame
 
-    def _render(self, params: ChainParams, dump: bool, timing: bool | None) -> Frame:
-        """Render the scene through the chain. ``dump`` keeps every stage (the linear ``lit``
-        and the sub-pixel offsets too)."""
+    def _keep(self, frame: Frame, name: str, texture) -> None:
+        frame.keep(self.outputs[name], texture)
+
+    def _render(self, params: ChainParams, request: RenderRequest) -> Frame:
+        """Render the scene through the chain."""
+        plan = chain_plan(params, "gbuffer", request.keep)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         if self.scene is not None:
@@ -279,35 +174,35 @@ class Pipeline:
         else:   # no model yet: a frame of background
             center, radius, bounds = np.zeros(3), 1.0, None
         camera = fit_camera(params.camera, center, radius, (w, h), bounds, block=P,
-                            sphere=self.fit_sphere)
+                            sphere=request.framing == "sphere")
         lights = place_lights(params.lighting, center, radius)
-        if self.lights_follow_yaw is not None:
-            lights = turn_lights(lights, center, params.camera.yaw - self.lights_follow_yaw)
-        block_light = params.lighting.resolution == "block"
+        if request.lights_yaw is not None:
+            lights = turn_lights(lights, center, params.camera.yaw - request.lights_yaw)
+        block = P if plan.pre_pixelated else 1
         frame = Frame(size=(w, h), pixel_size=P,
                       triangles=self.scene.triangle_count if self.scene else 0,
-                      lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
-        tick = self._ticker(frame, timing)
-        self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
+                      lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu,
+                      plan=plan, request=request)
+        tick = self._ticker(frame, request.timing)
+        self.gbuffer.render(self.scene, camera, (w, h), block)
         tick("gbuffer")
-        self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h),
-                             P if block_light else 1, params.output.background, write_lit=dump)
+        self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h), block,
+                             params.output.background, write_lit=plan.keep_lit)
         tick("lighting")
-        t = frame.textures
-        if dump:
-            t["lit"] = (self.lighting.lit.texture, _rgb)
-        t["depth"] = (self.gbuffer.normal_depth, _chan(3))
-        t["normal"] = (self.gbuffer.normal_depth, _rgb)
-        t["ids"] = (self.gbuffer.ids, _float)
-        t["albedo"] = (self.gbuffer.albedo, _unorm)
-        t["color"] = (self.lighting.color.texture, _unorm)
+        if plan.keep_lit:
+            self._keep(frame, "lit", self.lighting.lit.texture)
+        self._keep(frame, "depth", self.gbuffer.normal_depth)
+        self._keep(frame, "normal", self.gbuffer.normal_depth)
+        self._keep(frame, "ids", self.gbuffer.ids)
+        self._keep(frame, "albedo", self.gbuffer.albedo)
+        self._keep(frame, "color", self.lighting.color.texture)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
-        # a dump keeps the offsets of this frame only: later frames do not pay for them
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   pre_pixelated=block_light, tick=tick, want_subpixel=dump or self.want_subpixel)
+                   plan, tick)
         return frame
 
-    def _stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None) -> Frame:
+    def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
+        plan = chain_plan(params, "image", request.keep)
         img = np.asarray(image)
         if img.ndim == 2:
             img = np.repeat(img[..., None], 3, axis=2)
@@ -316,101 +211,50 @@ class Pipeline:
         if img.shape[2] == 3:
             one = 255 if img.dtype == np.uint8 else 1.0
             img = np.concatenate([img, np.full(img.shape[:2] + (1,), one, img.dtype)], axis=2)
-        if params.edge.source in ("geometry", "both"):
-            raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
-                             "depth or normals (use --edges image)")
         h, w = img.shape[:2]
         params = params.set("output", size=(w, h))
-        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu)
-        tick = self._ticker(frame, timing)
+        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
+                      plan=plan, request=request)
+        tick = self._ticker(frame, request.timing)
         self.image_input.upload(img)
         tick("upload")
-        frame.textures["color"] = (self.image_input.color.texture, _unorm)
+        self._keep(frame, "color", self.image_input.color.texture)
         self._post(frame, self.image_input.color.texture, self.image_input.gray.texture, None,
-                   params, pre_pixelated=False, tick=tick, want_subpixel=self.want_subpixel)
+                   params, plan, tick)
         return frame
 
-    def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams,
-              pre_pixelated: bool, tick, want_subpixel: bool | None = None) -> None:
-        """Stages 2-10 from the display colour and its greyscale."""
-        ep, pp = params.edge, params.pixelate
+    # -- the post chain (stages 2-10) --------------------------------------------------------
+    def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams, plan: ChainPlan,
+              tick) -> None:
+        """Stages 2-10 of ``plan`` from the display colour and its greyscale."""
+        ep, pp, dp = params.edge, params.pixelate, params.dither
         P = pp.pixel_size
-        t = frame.textures
-        t["gray"] = (gray, _float)
-        block_edges = pre_pixelated or ep.resolution == "block"
-        outline = None
-        if not block_edges:
-            want_outline = pp.outline and ep.source in ("image", "both")
-            if want_outline:
-                self.outline.out.ensure(block_grid(frame.size, P))
-            r = self.edges.run(gray, ep, gbuffer, tick,
-                               outline=self.outline.out if want_outline else None, P=P,
-                               want_subpixel=(self.want_subpixel if want_subpixel is None
-                                              else want_subpixel))
-            self._edge_stages(t, r)
-            pixelated = self.pixelate.render(color, r.edges, pp)
-            tick("pixelate")
-            if pp.outline and r.edges is not None:
-                # image edges: scattered by the compute hysteresis (r.outline), or one pass over
-                # the growth path's outline codes; geometry edges: the blocks holding them
-                parts = []
-                if r.outline is not None:
-                    parts.append(r.outline)
-                elif r.outline_codes is not None:
-                    parts.append(self.outline.render(r.outline_codes, P, codes=True))
-                if r.geometry_edges is not None:
-                    parts.append(self.geometry_outline.render(r.geometry_edges, P))
-                outline = parts[0] if len(parts) == 1 else \
-                    self.outline_union.render(parts[0], parts[1])
-                tick("outline")
+        self._keep(frame, "gray", gray)
+        if plan.block_edges:
+            pixelated, outline = self._edges_on_blocks(frame, color, gray, gbuffer, params,
+                                                       plan, tick)
         else:
-            if pre_pixelated:
-                pixelated = color
-                bgray = gray
-            else:
-                pixelated = self.pixelate.render(color, None, pp)
-                tick("pixelate")
-                bgray = self.image_input.gray_of(pixelated, self.block_gray)
-                tick("gray")
-            image_ep = ep.replace(source="image") if ep.source == "both" else ep
-            block_gb = gbuffer if pre_pixelated else None
-            r = self.block_edges.run(bgray, image_ep if not pre_pixelated else ep, block_gb,
-                                     tick)
-            self._edge_stages(t, r)
-            if pp.outline and r.edges is not None:
-                outline = r.edges      # on the block grid each edge block is an outline block
-            if pp.outline and not pre_pixelated and ep.source in ("geometry", "both") \
-                    and gbuffer is not None:
-                g = self.edges.geometry.render(gbuffer[0], gbuffer[1], ep)
-                gmask = self.geometry_outline.render(g, P)
-                outline = gmask if outline is None else self.outline_union.render(outline, gmask)
-            tick("outline")
-        t["pixelated"] = (pixelated, _rgb)
+            pixelated, outline = self._edges_on_pixels(frame, color, gray, gbuffer, params,
+                                                       plan, tick)
+        self._keep(frame, "pixelated", pixelated)
         edge_class = None
-        if pp.geometry_outline:
-            if gbuffer is None or frame.camera is None:
-                raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
-                                 "or normals")
+        if plan.geometry_outline:
             edge_class = self.block_outline.render(gbuffer[0], gbuffer[1], frame.camera,
                                                    frame.size, pp, ep)
-            t["geometry_outline"] = (edge_class, _unorm)
+            self._keep(frame, "geometry_outline", edge_class)
             outline = edge_class if outline is None else self.outline_union.render(outline,
                                                                                    edge_class)
             tick("geometry_outline")
         if outline is not None:
-            t["outline"] = (outline, _edge)
-        dp = params.dither
+            self._keep(frame, "outline", outline)
         thresholds = None
-        if dp.anchor == "surface" or (dp.anchor == "block" and frame.camera is not None):
-            if dp.anchor == "surface" and (gbuffer is None or frame.camera is None):
-                raise ParamError("dither anchor 'surface' needs a 3-D model: a 2-D image has "
-                                 "no surfaces (use --dither-anchor screen)")
+        if plan.dither_anchor != "screen":
             thresholds = self.anchor.render(dp, frame.camera, frame.size, P,
                                             gbuffer[0] if gbuffer is not None else None)
-            t["dither_index"] = (thresholds, _float)
+            self._keep(frame, "dither_index", thresholds)
             tick("dither_anchor")
         colors = None
-        if dp.palette == "auto":
+        if plan.auto_palette:
             from .auto_palette import auto_palette
             blocks = read_texture(pixelated).astype(np.float64)
             if pixelated.dtype == "f1":
@@ -422,32 +266,78 @@ class Pipeline:
                                       edge_class=edge_class, highlight=pp.highlight,
                                       palette=colors)
         frame.palette = self.dither.palette
-        t["dithered"] = (dithered, _unorm_rgb)
+        self._keep(frame, "dithered", dithered)
         tick("dither")
         blocks = self.composite.render(dithered, outline, pp, params.output)
-        t["final_blocks"] = (blocks, _unorm)
+        self._keep(frame, "final_blocks", blocks)
         # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
-        final = blocks if P == 1 else self.upscale.render(blocks, frame.size, P)
-        t["final"] = (final, _unorm)
+        final = self.upscale.render(blocks, frame.size, P) if plan.upscale else blocks
+        self._keep(frame, "final", final)
         tick("final")
 
-    @staticmethod
-    def _edge_stages(t: dict, r) -> None:
-        if r.blur is not None:
-            t["blur"] = (r.blur, _float)
-            t["gx"] = (r.grad, _chan(0))
-            t["gy"] = (r.grad, _chan(1))
-            t["magnitude"] = (r.magnitude, _float)
-            t["nms"] = (r.nms, _float)
-        if r.geometry_edges is not None:
-            t["geometry_edges"] = (r.geometry_edges, _edge)
-        if r.edges is not None:
-            t["edges"] = (r.edges, _edge)
-        if r.subpixel is not None:
-            t["subpixel"] = (r.subpixel, _float)
+    def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):
+        """Canny (and geometry edges) on screen pixels, then pixelation with the edges; the
+        outline blocks of the refined points (and of the geometry edge pixels)."""
+        ep, pp = params.edge, params.pixelate
+        P = pp.pixel_size
+        if plan.outline_image:
+            self.outline.out.ensure(block_grid(frame.size, P))
+        geometry = plan.geometry_edges == "full"
+        r = self.edges.run(gray, _detector_params(ep, plan.canny, geometry),
+                           gbuffer if geometry else None, tick,
+                           outline=self.outline.out if plan.outline_image else None, P=P,
+                           want_subpixel=plan.keep_subpixel)
+        self._edge_stages(frame, self.edges, r)
+        pixelated = self.pixelate.render(color, r.edges, pp)
+        tick("pixelate")
+        outline = None
+        if plan.outline:
+            # image edges: scattered by the compute hysteresis (r.outline), or one pass over
+            # the growth path's outline codes; geometry edges: the blocks holding them
+            parts = []
+            if r.outline is not None:
+                parts.append(r.outline)
+            elif r.outline_codes is not None:
+                parts.append(self.outline.render(r.outline_codes, P, codes=True))
+            if r.geometry_edges is not None:
+                parts.append(self.geometry_outline.render(r.geometry_edges, P))
+            outline = parts[0] if len(parts) == 1 else \
+                self.outline_union.render(parts[0], parts[1])
+            tick("outline")
+        return pixelated, outline
 
-    def _ticker(self, frame: Frame, timing: bool | None):
-        on = self.timing if timing is None else timing
+    def _edges_on_blocks(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):
+        """Pixelate first (or take the block lighting's image as it is), then Canny on the
+        block grid: each edge block is an outline block."""
+        ep, pp = params.edge, params.pixelate
+        if plan.pre_pixelated:
+            pixelated, bgray = color, gray
+        else:
+            pixelated = self.pixelate.render(color, None, pp)
+            tick("pixelate")
+            bgray = self.image_input.gray_of(pixelated, self.block_gray)
+            tick("gray")
+        geometry = plan.geometry_edges == "block"     # the block lighting's block G-buffer
+        r = self.block_edges.run(bgray, _detector_params(ep, plan.canny, geometry),
+                                 gbuffer if geometry else None, tick)
+        self._edge_stages(frame, self.block_edges, r)
+        outline = None
+        if plan.outline and r.edges is not None:
+            outline = r.edges      # on the block grid each edge block is an outline block
+        if plan.outline_geometry and not plan.pre_pixelated:
+            g = self.edges.geometry.render(gbuffer[0], gbuffer[1], ep)
+            gmask = self.geometry_outline.render(g, pp.pixel_size)
+            outline = gmask if outline is None else self.outline_union.render(outline, gmask)
+        tick("outline")
+        return pixelated, outline
+
+    def _edge_stages(self, frame: Frame, detector: EdgeDetector, r) -> None:
+        for name, attr in detector.RESULT.items():
+            tex = getattr(r, attr)
+            if tex is not None:
+                self._keep(frame, name, tex)
+
+    def _ticker(self, frame: Frame, on: bool):
         if not on:
             return lambda name: None
         self.gpu.finish()
@@ -473,15 +363,13 @@ class Pipeline:
 
 
 @contextmanager
-def headless_pipeline(scene: Scene | None = None, fit_sphere: bool = False,
-                      **gpu_options) -> Iterator[Pipeline]:
+def headless_pipeline(scene: Scene | None = None, **gpu_options) -> Iterator[Pipeline]:
     """A Pipeline on its own headless context (``GPU.headless(**gpu_options)``), with ``scene``
     uploaded; the pipeline and then the context are released on leaving, also on error."""
     gpu = GPU.headless(**gpu_options)
     try:
         pipe = Pipeline(gpu)
         try:
-            pipe.fit_sphere = fit_sphere
             if scene is not None:
                 pipe.set_scene(scene)
             yield pipe

@@ -34,6 +34,7 @@ import numpy as np
 
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
+from .request import RenderRequest
 from .scene.animation import frame_times
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
@@ -71,36 +72,37 @@ def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
     return params.set("camera", pitch=pitch, yaw=yaw)
 
 
-def _render_cell(pipe, params):
-    f = pipe.render(params)
+def _render_cell(pipe, params, request: RenderRequest):
+    f = pipe.render(params, request)
     return f, f.read("final_blocks")
 
 
 class _SheetSetup:
     """What every sprite of a sheet shares: the scale that lets the largest view fill its cell,
-    the sphere framing, and (``sprites.lights = camera``) lights that turn with the view."""
+    and the request: the sphere framing and (``sprites.lights = camera``) lights that turn
+    with the view."""
 
     def __init__(self, pipe, params: ChainParams) -> None:
         self.pipe = pipe
         params = sprite_params(params)
         self.params = params.set("camera", distance=params.camera.distance
                                  * fill_scale(pipe, params))
+        self.request = RenderRequest(
+            framing="sphere",
+            lights_yaw=self.params.camera.yaw if self.params.sprites.lights == "camera" else None)
 
     def __enter__(self) -> ChainParams:
-        self.old = (self.pipe.fit_sphere, self.pipe.lights_follow_yaw)
-        self.pipe.fit_sphere = True
-        if self.params.sprites.lights == "camera":
-            self.pipe.lights_follow_yaw = self.params.camera.yaw
         return self.params
 
     def __exit__(self, *exc) -> None:
-        self.pipe.fit_sphere, self.pipe.lights_follow_yaw = self.old
+        pass
 
 
 def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarray:
     """One sprite (S x S x 4 uint8) of the sheet ``params`` describe, rendered on its own."""
-    with _SheetSetup(pipe, params) as p:
-        _, blocks = _render_cell(pipe, _cell_params(p, pitch, yaw))
+    setup = _SheetSetup(pipe, params)
+    with setup as p:
+        _, blocks = _render_cell(pipe, _cell_params(p, pitch, yaw), setup.request)
     S = p.sprites.sprite_size
     return np.rint(blocks * 255).astype(np.uint8)[:S, :S]
 
@@ -127,7 +129,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
             cols = []
             probe = params.set("dither", palette="")
             for _, _, pitch, yaw in cells:
-                f = pipe.render(_cell_params(probe, pitch, yaw))
+                f = pipe.render(_cell_params(probe, pitch, yaw), setup.request)
                 pix = f.read("pixelated").astype(np.float64)
                 cov = f.read("final_blocks")[..., 3] > 0.5
                 cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
@@ -149,7 +151,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
             for fr in range(frames):
                 if anim is not None:
                     pipe.set_pose(params.sprites.animation, float(times[fr]))
-                f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw))
+                f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
+                                         setup.request)
                 img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
                        else blocks)
                 x, y = c * S, (r * frames + fr) * S

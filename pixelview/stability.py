@@ -36,6 +36,7 @@ import numpy as np
 
 from .params import ChainParams
 from .pipeline import headless_pipeline
+from .request import RenderRequest
 from .scene.camera import Camera
 from .scene.default import load_default_scene
 from .scene.load import load_scene
@@ -166,16 +167,21 @@ def camera_moves(base: ChainParams, move: str, frames: int, block_world: float,
     return out
 
 
-def run_sequence(pipe, base: ChainParams, move: str, frames: int, keep: bool = False):
+#: the stability runs frame the bounding sphere: the scale stays as the camera orbits
+SPHERE = RenderRequest(framing="sphere")
+
+
+def run_sequence(pipe, base: ChainParams, move: str, frames: int, keep: bool = False,
+                 request: RenderRequest = SPHERE):
     """Render a sequence; returns (mean spurious fraction, mean naive fraction, per-step
     Change list, the FrameData list if ``keep``)."""
-    first = pipe.render(base)
+    first = pipe.render(base, request)
     cam0 = first.camera
     moves = camera_moves(base, move, frames, cam0.block_world, cam0.scene_radius)
     prev, changes, kept = None, [], []
     border = BORDER_BLOCKS * base.pixelate.pixel_size
     for cp in moves:
-        fd = capture(pipe.render(base.replace(camera=cp)))
+        fd = capture(pipe.render(base.replace(camera=cp), request))
         if prev is not None:
             changes.append(spurious_change(prev, fd, border))
         if keep:
@@ -205,7 +211,7 @@ def run(model=None, size=(320, 200), frames=9, moves=("pan", "orbit"),
         progress=None):
     """Every (projection, move, camera, anchor) sequence; returns a list of row dicts."""
     rows = []
-    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
+    with headless_pipeline(_scene(model)) as pipe:
         for proj in projections:
             for move in moves:
                 for cam_mode, anchor in MODES:
@@ -240,7 +246,7 @@ def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None
                  progress=None):
     """The orbit under VARIANTS (orthographic, snapped camera): rows of (label, spurious)."""
     rows = []
-    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
+    with headless_pipeline(_scene(model)) as pipe:
         for label, changes in VARIANTS:
             p = bench_params(size, "orthographic", True, "screen", base).apply(changes)
             frac, naive, changes_, _ = run_sequence(pipe, p, "orbit", frames)
@@ -345,7 +351,7 @@ def write_images(folder, model, size, base: ChainParams) -> list[str]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     written = []
-    with headless_pipeline(_scene(model), fit_sphere=True) as pipe:
+    with headless_pipeline(_scene(model)) as pipe:
         for name, proj, move, snap, anchor in (
                 ("pan_ortho_free_screen", "orthographic", "pan", False, "screen"),
                 ("pan_ortho_snap_block", "orthographic", "pan", True, "block"),

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams
+from pixelview.request import RenderRequest
 from pixelview.reference.dither import BAYER_PAPER
 from pixelview.reference.synthetic import disk_coverage, edge_line, halfplane_coverage
 from pixelview.scene.load import load_scene
@@ -22,6 +23,8 @@ from test_reference_opencv import IMAGES
 from tolerances import check
 
 from loader_util import MODELS  # noqa: E402
+
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 
 
 def test_there_are_at_least_five_real_images_with_edges():
@@ -53,11 +56,7 @@ def test_gpu_disk_edges_lie_in_the_ring(pipeline):
     cov = disk_coverage(W, H, cx, cy, R)
     img = np.repeat((40 + 180 * cov)[..., None], 3, axis=2)
     img = np.floor(img + 0.5).astype(np.uint8)
-    pipeline.want_subpixel = True
-    try:
-        f = pipeline.stylize(img, ChainParams())
-    finally:
-        pipeline.want_subpixel = False
+    f = pipeline.stylize(img, ChainParams(), KEEP_ALL)
     ys, xs = np.nonzero(f.read("edges") > 0.5)
     assert len(xs) > 2 * math.pi * R * 0.8        # the whole rim is found
     r = np.hypot(xs - cx, ys - cy)
@@ -104,26 +103,22 @@ def test_gpu_subpixel_on_anti_aliased_straight_edges(pipeline):
     rng = np.random.default_rng(5)
     S = 48
     maes, biases = [], []
-    pipeline.want_subpixel = True
-    try:
-        for angle in (0.0, 10.0, 22.5, 31.4, 37.0, 45.0, 57.3, 67.5, 80.0):
-            errs = []
-            for off in rng.uniform(-0.5, 0.5, 6):
-                line = edge_line(S, S, angle, float(off))
-                grey = 64 + 128 * halfplane_coverage(S, S, line)
-                img = np.repeat(np.floor(grey + 0.5)[..., None], 3, axis=2).astype(np.uint8)
-                f = pipeline.stylize(img, ChainParams())
-                e = f.read("edges") > 0.5
-                sp = f.read("subpixel")
-                ys, xs = np.nonzero(e)
-                keep = (xs >= 4) & (xs < S - 4) & (ys >= 4) & (ys < S - 4)
-                xs, ys = xs[keep], ys[keep]
-                errs.append(line.signed_distance(xs + sp[ys, xs, 0], ys + sp[ys, xs, 1]))
-            e = np.concatenate(errs)
-            maes.append(float(np.abs(e).mean()))
-            biases.append(float(e.mean()))
-    finally:
-        pipeline.want_subpixel = False
+    for angle in (0.0, 10.0, 22.5, 31.4, 37.0, 45.0, 57.3, 67.5, 80.0):
+        errs = []
+        for off in rng.uniform(-0.5, 0.5, 6):
+            line = edge_line(S, S, angle, float(off))
+            grey = 64 + 128 * halfplane_coverage(S, S, line)
+            img = np.repeat(np.floor(grey + 0.5)[..., None], 3, axis=2).astype(np.uint8)
+            f = pipeline.stylize(img, ChainParams(), KEEP_ALL)
+            e = f.read("edges") > 0.5
+            sp = f.read("subpixel")
+            ys, xs = np.nonzero(e)
+            keep = (xs >= 4) & (xs < S - 4) & (ys >= 4) & (ys < S - 4)
+            xs, ys = xs[keep], ys[keep]
+            errs.append(line.signed_distance(xs + sp[ys, xs, 0], ys + sp[ys, xs, 1]))
+        e = np.concatenate(errs)
+        maes.append(float(np.abs(e).mean()))
+        biases.append(float(e.mean()))
     print("mean |error| per angle:", np.round(maes, 4), "bias:", np.round(biases, 4))
     assert np.mean(maes) <= 0.05
     assert max(abs(b) for b in biases) <= 0.01
@@ -138,7 +133,7 @@ MODEL_FILES = ["BoxTextured-glTF/BoxTextured.gltf", "CesiumMilkTruck.glb", "fuze
 def test_stage_parity_on_renders_of_the_test_models(pipeline, rel):
     pipeline.set_scene(load_scene(MODELS / rel))
     p = ChainParams().set("output", size=(200, 150)).set("lighting", lights=3)
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     ok, msg = check("lighting", f.read("lit"), reference_lit(f, p))
     assert ok, f"{rel}: {msg}"
     post_parity(f, p, need_edges=False)

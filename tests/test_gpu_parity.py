@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams
+from pixelview.plan import chain_plan
+from pixelview.reference.chain import post_chain
+from pixelview.request import RenderRequest
 from pixelview.reference import dither as rdither
 from pixelview.reference import edges as redges
 from pixelview.reference import lighting as rlight
@@ -18,6 +21,8 @@ from scenes import primitive_scene
 from tolerances import check
 
 SIZE = (320, 200)
+
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 
 
 def assert_ok(result):
@@ -50,7 +55,7 @@ def primitives(pipeline):
 @pytest.mark.parametrize("case", sorted(LIGHTING_CASES))
 def test_lighting_matches_reference(primitives, case):
     p = ChainParams().set("output", size=SIZE).set("lighting", **LIGHTING_CASES[case])
-    f = primitives.render(p, dump=True)
+    f = primitives.render(p, KEEP_ALL)
     lit = f.read("lit").astype(np.float64)
     ref = reference_lit(f, p)
     assert (f.read("depth") > 0).mean() > 0.1           # the scene covers the frame
@@ -62,7 +67,7 @@ def test_lighting_matches_reference(primitives, case):
 def test_lighting_matches_reference_for_both_projections(primitives, projection):
     p = ChainParams().set("output", size=SIZE).set("camera", projection=projection, yaw=-60,
                                                    pitch=35)
-    f = primitives.render(p, dump=True)
+    f = primitives.render(p, KEEP_ALL)
     assert_ok(check("lighting", f.read("lit"), reference_lit(f, p)))
 
 
@@ -145,7 +150,7 @@ def with_changes(base: ChainParams, changes: dict) -> ChainParams:
 @pytest.mark.parametrize("case", sorted(POST_CASES))
 def test_post_chain_matches_reference_on_a_render(primitives, case):
     p = with_changes(ChainParams().set("output", size=SIZE), POST_CASES[case])
-    f = primitives.render(p, dump=True)
+    f = primitives.render(p, KEEP_ALL)
     post_parity(f, p)
 
 
@@ -170,9 +175,7 @@ def test_post_chain_matches_reference_on_random_images(pipeline, seed, case):
     img = random_image(rng, int(rng.integers(60, 200)), int(rng.integers(60, 160)))
     p = with_changes(ChainParams(), POST_CASES[case])
     f = pipeline.stylize(img, p)
-    pipeline.want_subpixel = True
-    f = pipeline.stylize(img, p)
-    pipeline.want_subpixel = False
+    f = pipeline.stylize(img, p, KEEP_ALL)
     assert np.array_equal(np.rint(f.read("color")[..., :3] * 255), img)
     post_parity(f, p)
 
@@ -184,8 +187,8 @@ def test_gl33_path_equals_compute_path(pipeline, pipeline33):
     pipeline.set_scene(scene)
     pipeline33.set_scene(scene)
     p = ChainParams().set("output", size=SIZE)
-    a = pipeline.render(p, dump=True)
-    b = pipeline33.render(p, dump=True)
+    a = pipeline.render(p, KEEP_ALL)
+    b = pipeline33.render(p, KEEP_ALL)
     for k in ("lit", "gray", "blur", "magnitude"):
         np.testing.assert_allclose(a.read(k), b.read(k), rtol=0, atol=1e-4, err_msg=k)
     assert np.array_equal(a.read("edges"), b.read("edges"))
@@ -194,3 +197,40 @@ def test_gl33_path_equals_compute_path(pipeline, pipeline33):
     assert np.array_equal(a.read("final"), b.read("final"))
     assert pipeline33.edges.hysteresis.last_passes > 0
     assert not pipeline33.gpu.compute and pipeline.gpu.compute
+
+
+@pytest.mark.parametrize("palette", ["", "pico8"])
+@pytest.mark.parametrize("edge_res", ["full", "block"])
+@pytest.mark.parametrize("source", ["image", "geometry", "both"])
+def test_the_gpu_and_the_reference_execute_one_plan(primitives, source, edge_res, palette):
+    """The frame's own plan object drives the float64 chain: the same stages run, on the same
+    grids, and give the same outline blocks and final image (up to float ties of refined
+    points: 0.2 % of the blocks, 0.5 % of the pixels; measured 0 on these cases)."""
+    p = (ChainParams().set("output", size=SIZE).set("edge", source=source, resolution=edge_res)
+         .set("dither", palette=palette))
+    f = primitives.render(p, KEEP_ALL)
+    assert f.plan == chain_plan(p, "gbuffer", KEEP_ALL.keep)
+    C = f.read("color")[..., :3].astype(np.float64)
+    cov = f.read("color")[..., 3] > 0.5
+    geometry = {k: f.read(k).astype(np.float64) for k in ("depth", "normal", "ids")}
+    ref = post_chain(C, p, coverage=cov, geometry=geometry, plan=f.plan)
+    assert ("outline" in f.stages) == f.plan.outline
+    got = f.read("outline") > 0.5
+    assert got.shape == ref["outline"].shape
+    assert np.mean(got != ref["outline"]) <= 0.002
+    assert ("subpixel" in f.stages) == (f.plan.keep_subpixel and f.plan.canny)
+    d = np.abs(f.read("final")[..., :3].astype(np.float64) - ref["final"][..., :3])
+    assert np.mean(np.any(d > 0.5 / 255, axis=-1)) <= 0.005
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_an_image_plan_drives_the_reference_too(pipeline, seed):
+    rng = np.random.default_rng(seed)
+    img = random_image(rng, 120, 90)
+    p = ChainParams().set("edge", resolution=("full", "block")[seed % 2])
+    f = pipeline.stylize(img, p)
+    assert f.plan == chain_plan(p, "image") and f.plan.lighting is None
+    ref = post_chain(img / 255.0, p, plan=f.plan)
+    assert np.mean((f.read("outline") > 0.5) != ref["outline"]) <= 0.002
+    d = np.abs(f.read("final")[..., :3].astype(np.float64) - ref["final"][..., :3])
+    assert np.mean(np.any(d > 0.5 / 255, axis=-1)) <= 0.005

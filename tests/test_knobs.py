@@ -9,48 +9,51 @@ import pytest
 
 from pixelview.gpu.context import GPU
 from pixelview.params import ChainParams
+from pixelview.request import RenderRequest
 from pixelview.pipeline import Pipeline
 
 from scenes import primitive_scene
 
 SIZE = (320, 200)
 
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 
-def _render(pipeline, p, **kw):
+
+def _render(pipeline, p, request=RenderRequest()):
     if pipeline.scene is None or pipeline.scene.scene.source != "primitives":
         pipeline.set_scene(primitive_scene())
-    return pipeline.render(p, **kw)
+    return pipeline.render(p, request)
 
 
 def test_fp16_intermediates_are_half_floats_and_close_to_fp32(pipeline):
     p = ChainParams().set("output", size=SIZE)
-    a = _render(pipeline, p, dump=True)
+    a = _render(pipeline, p, KEEP_ALL)
     e32, b32 = a.read("edges").copy(), a.read("blur").copy()
     assert a.stage_texture("blur").dtype == "f4"
-    h = _render(pipeline, p.set("edge", precision="fp16"), dump=True)
+    h = _render(pipeline, p.set("edge", precision="fp16"), KEEP_ALL)
     for stage in ("blur", "magnitude", "nms"):
         assert h.stage_texture(stage).dtype == "f2", stage
     # fp16 keeps 11 bits: 0.125 at 255
     assert np.max(np.abs(h.read("blur") - b32)) <= 0.125
     e16 = h.read("edges")
     assert np.count_nonzero(e16 != e32) <= 0.03 * max(1, e32.sum())
-    c = _render(pipeline, p, dump=True)        # back to fp32: the fp32 frame again
+    c = _render(pipeline, p, KEEP_ALL)        # back to fp32: the fp32 frame again
     assert c.stage_texture("blur").dtype == "f4"
     assert np.array_equal(c.read("edges"), e32)
 
 
 def test_capped_growth_matches_the_exact_edges_when_the_cap_is_large(pipeline):
     p = ChainParams().set("output", size=SIZE)
-    exact = _render(pipeline, p, dump=True)
+    exact = _render(pipeline, p, KEEP_ALL)
     e, o = exact.read("edges").copy(), exact.read("outline").copy()
-    capped = _render(pipeline, p.set("edge", hysteresis_passes=4000), dump=True)
+    capped = _render(pipeline, p.set("edge", hysteresis_passes=4000), KEEP_ALL)
     assert np.array_equal(capped.read("edges"), e)
     assert np.array_equal(capped.read("outline"), o)   # outline codes = the compute scatter
 
 
 def test_both_sources_keep_the_full_resolution_edges_valid(pipeline):
     p = ChainParams().set("output", size=SIZE).set("edge", source="both")
-    f = _render(pipeline, p, dump=True)
+    f = _render(pipeline, p, KEEP_ALL)
     edges = f.read("edges")
     assert edges.shape == (SIZE[1], SIZE[0])
     assert f.read("outline").shape == (SIZE[1] // 4, SIZE[0] // 4)
@@ -59,7 +62,7 @@ def test_both_sources_keep_the_full_resolution_edges_valid(pipeline):
 
 def test_a_dump_does_not_stick_to_later_frames(pipeline):
     p = ChainParams().set("output", size=SIZE)
-    assert "subpixel" in _render(pipeline, p, dump=True).stages
+    assert "subpixel" in _render(pipeline, p, KEEP_ALL).stages
     assert "subpixel" not in _render(pipeline, p).stages
 
 
@@ -88,7 +91,7 @@ def test_nested_activation_keeps_the_context_current():
 def test_background_pixels_are_not_shaded_but_have_the_background(pipeline):
     bg = (0.3, 0.1, 0.7)
     p = ChainParams().set("output", size=SIZE, background=bg)
-    f = _render(pipeline, p, dump=True)
+    f = _render(pipeline, p, KEEP_ALL)
     cov = f.read("depth") > 0
     C = f.read("color")
     codes = np.floor(np.asarray(bg) * 255 + 0.5)
@@ -121,6 +124,6 @@ def test_integer_beta_by_squaring_is_within_the_lighting_tolerance(pipeline, bet
 
     p = (ChainParams().set("output", size=SIZE)
          .set("lighting", beta=beta, Ks=Ks, Ip=Ip, lights=8, normalize=False))
-    f = _render(pipeline, p, dump=True)
+    f = _render(pipeline, p, KEEP_ALL)
     ok, msg = check("lighting", f.read("lit"), reference_lit(f, p))
     assert ok, msg

@@ -10,6 +10,7 @@ import trimesh
 
 from pixelview import stability as st
 from pixelview.params import ChainParams
+from pixelview.request import RenderRequest
 from pixelview.passes.anchors import half_extent, lattice_offset, surface_uniforms
 from pixelview.reference import dither as rdither
 from pixelview.reference import lighting as rlight
@@ -22,13 +23,13 @@ from tolerances import check
 
 SIZE = (200, 128)
 
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
+
 
 @pytest.fixture(scope="module")
 def prims(pipeline):
     pipeline.set_scene(primitive_scene())
-    pipeline.fit_sphere = False
     yield pipeline
-    pipeline.fit_sphere = False
 
 
 def snapped(projection="orthographic", **cam):
@@ -87,7 +88,7 @@ def test_snapped_lighting_matches_the_reference_with_the_lens_shift(prims):
     p = snapped("perspective", yaw=-50, pitch=30)
     d = one_block(prims, p)
     p = p.set("camera", pan_x=3 * d, pan_y=-2 * d)
-    f = prims.render(p, dump=True)
+    f = prims.render(p, KEEP_ALL)
     cam = f.camera
     assert cam.pixel_offset == (12, 8)
     depth = f.read("depth").astype(np.float64)

@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pixelview.params import ChainParams, DitherParams, EdgeParams, LightingParams, PixelateParams
+from pixelview.request import RenderRequest
 
 from scenes import primitive_scene
 from test_gpu_parity import post_parity, reference_lit
@@ -30,6 +31,8 @@ SKIP = {("edge", "source"), ("edge", "resolution"), ("lighting", "resolution"),
         ("edge", "precision"), ("dither", "palette"),   # approximation knob: tests/test_knobs.py
         # these need a 3-D model (a G-buffer), as edge.source = geometry does
         ("pixelate", "geometry_outline"), ("dither", "anchor")}
+
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 
 
 def field_strategy(stage: str, f: dataclasses.Field):
@@ -79,11 +82,7 @@ def images(draw):
        palette=st.sampled_from(["", "", "pico8", "gameboy", "grey4"]))
 def test_random_parameters_and_images(pipeline, img, edge, pix, dit, palette):
     p = ChainParams(edge=edge, pixelate=pix, dither=dit.replace(palette=palette))
-    pipeline.want_subpixel = True
-    try:
-        f = pipeline.stylize(img, p)
-    finally:
-        pipeline.want_subpixel = False
+    f = pipeline.stylize(img, p, KEEP_ALL)
     assert_finite_and_in_range(f)
     h, w = img.shape[:2]
     assert f.read("final").shape == (h, w, 4)
@@ -99,7 +98,7 @@ def test_random_lighting_parameters(pipeline, light, yaw, pitch, ortho):
     p = (ChainParams(lighting=light).set("output", size=(96, 64))
          .set("camera", yaw=yaw, pitch=pitch,
               projection="orthographic" if ortho else "perspective"))
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     assert_finite_and_in_range(f)
     ok, msg = check("lighting", f.read("lit"), reference_lit(f, p))
     assert ok, msg

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams, LightingParams
+from pixelview.request import RenderRequest
 from pixelview.reference import lighting as rlight
 from pixelview.reference.color import srgb_decode
 from pixelview.scene.camera import fit_camera
@@ -24,6 +25,8 @@ from tolerances import check
 
 FLOAT_STAGES = ("lit", "depth", "normal", "color", "gray", "blur", "gx", "gy", "magnitude", "nms",
                 "edges", "subpixel", "pixelated", "dithered", "final")
+
+KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 
 
 def assert_finite_and_in_range(frame):
@@ -162,11 +165,7 @@ def test_light_behind_the_surface_on_the_eye_ray_uses_h_equal_n(pipeline, hard_g
 @pytest.mark.parametrize("value", [0, 1, 128, 255])
 def test_constant_image_has_no_edges_and_stays_finite(pipeline, value):
     img = np.full((37, 53, 3), value, np.uint8)
-    pipeline.want_subpixel = True
-    try:
-        f = pipeline.stylize(img, ChainParams())
-    finally:
-        pipeline.want_subpixel = False
+    f = pipeline.stylize(img, ChainParams(), KEEP_ALL)
     assert_finite_and_in_range(f)
     assert f.read("edges").sum() == 0 and f.read("magnitude").max() == 0.0
     assert f.read("subpixel").max() == 0.0
@@ -178,7 +177,7 @@ def test_constant_image_has_no_edges_and_stays_finite(pipeline, value):
 @pytest.mark.parametrize("pixel_size", [1, 4, 64])
 def test_tiny_and_thin_screens(pipeline, primitives_loaded, size, pixel_size):
     p = ChainParams().set("output", size=size).set("pixelate", pixel_size=pixel_size)
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     assert_finite_and_in_range(f)
     w, h = size
     assert f.read("final").shape == (h, w, 4)
@@ -201,14 +200,14 @@ def primitives_loaded(pipeline):
 @pytest.mark.parametrize("size,P", [((200, 150), 201), ((200, 150), 7), ((97, 61), 13)])
 def test_pixel_size_larger_than_or_not_dividing_the_screen(pipeline, primitives_loaded, size, P):
     p = ChainParams().set("output", size=size).set("pixelate", pixel_size=min(P, 64))
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     assert_finite_and_in_range(f)
     post_parity(f, p) if f.read("edges").sum() > 50 else None
 
 
 def test_128_lights_match_the_reference(pipeline, primitives_loaded):
     p = ChainParams().set("output", size=(160, 100)).set("lighting", lights=128)
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     assert f.lights == 128
     assert_finite_and_in_range(f)
     assert_ok(check("lighting", f.read("lit"), reference_lit(f, p)))
@@ -222,11 +221,11 @@ def test_scene_scale_and_offset_do_not_change_the_image(pipeline, scale, offset)
     camera-relative float64 matrices, fitted near/far and scale-free light intensities."""
     p = ChainParams().set("output", size=(240, 160))
     pipeline.set_scene(primitive_scene())
-    base = pipeline.render(p, dump=True)
+    base = pipeline.render(p, KEEP_ALL)
     ref_final = base.read("final")
     ref_depth = base.read("depth")
     pipeline.set_scene(primitive_scene(scale=scale, offset=(offset, -offset / 2, offset / 3)))
-    f = pipeline.render(p, dump=True)
+    f = pipeline.render(p, KEEP_ALL)
     assert_finite_and_in_range(f)
     cov_a, cov_b = ref_depth > 0, f.read("depth") > 0
     assert (cov_a != cov_b).mean() < 0.002                     # silhouettes within a pixel or so
@@ -256,7 +255,7 @@ def test_near_coplanar_surfaces_do_not_fight(pipeline):
     ids = []
     for yaw in (30.0, 30.001):
         p = ChainParams().set("output", size=(200, 120)).set("camera", yaw=yaw, pitch=50.0)
-        ids.append(pipeline.render(p, dump=True).read("ids"))
+        ids.append(pipeline.render(p, KEEP_ALL).read("ids"))
     from scipy import ndimage
 
     for a in ids:

@@ -31,8 +31,8 @@ def exact_params(params: ChainParams) -> ChainParams:
 
 def reference_frame(frame, params: ChainParams) -> dict:
     """The float64 truth of ``frame`` (a full-resolution paper-path frame rendered with
-    ``dump=True``): the reference post chain's stages plus ``C`` and ``final8`` (H x W x 3 uint8
-    codes)."""
+    ``RenderRequest.everything()``): the reference post chain's stages plus ``C`` and
+    ``final8`` (H x W x 3 uint8 codes)."""
     p = exact_params(params)
     cov = frame.read("depth") > 0
     lit = rlight.lit_of_frame(frame, p.lighting)
@@ -60,7 +60,8 @@ def image_errors(got8: np.ndarray, ref8: np.ndarray) -> dict:
 
 
 def frame_errors(frame, ref: dict) -> dict:
-    """Errors of a GPU ``frame`` (rendered with ``dump=True``) against the truth ``ref``:
+    """Errors of a GPU ``frame`` (rendered with ``RenderRequest.everything()``) against the
+    truth ``ref``:
     the final image, the outline blocks, the full-resolution edge map (when the frame has one)
     and the sub-pixel offsets on the pixels that are edges in both."""
     out = image_errors(final8(frame), ref["final8"])

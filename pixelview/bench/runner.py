@@ -17,8 +17,12 @@ import numpy as np
 from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
+from ..request import RenderRequest
 from . import accuracy, cases as C, scenes, traffic
 from .timing import loadavg, measure, per_pass
+
+TIMED = RenderRequest(timing=True)
+KEEP_ALL = RenderRequest.everything()
 
 
 def _rss() -> int | None:
@@ -59,9 +63,9 @@ class Bench:
             pipe.set_scene(scene)
             first = pipe.render(params)
             coverage = float(np.mean(first.read("depth") > 0))
-            st = measure(lambda: pipe.render(params, timing=False), self.gpu.finish,
+            st = measure(lambda: pipe.render(params), self.gpu.finish,
                          cs.warmup, cs.frames)
-            pp = per_pass(lambda: pipe.render(params, timing=True), cs.pass_frames) \
+            pp = per_pass(lambda: pipe.render(params, TIMED), cs.pass_frames) \
                 if passes else {}
             out = {"label": label, "size": list(params.output.size),
                    "P": params.pixelate.pixel_size, "lights": params.lighting.lights,
@@ -173,12 +177,12 @@ def section_accuracy(b: Bench) -> dict:
             ex = accuracy.exact_params(p)
             key = repr(ex.to_dict())
             if key not in refs:
-                f = pipe.render(ex, dump=True)
+                f = pipe.render(ex, KEEP_ALL)
                 refs[key] = accuracy.reference_frame(f, ex)
                 if truth_frame is None:
                     truth_frame = f
             ref = refs[key]
-            f = pipe.render(p, dump=True)
+            f = pipe.render(p, KEEP_ALL)
             err = accuracy.frame_errors(f, ref)
             rows.append({"knob": knob.name, "what": knob.what, "changes": knob.changes,
                          "errors": err, "params": p, **_knob_timing(b, pipe, p)})
@@ -199,9 +203,9 @@ def section_accuracy(b: Bench) -> dict:
 
 def _knob_timing(b: Bench, pipe, p: ChainParams) -> dict:
     cs = b.cases
-    st = measure(lambda: pipe.render(p, timing=False), b.gpu.finish, cs.warmup, cs.frames)
+    st = measure(lambda: pipe.render(p), b.gpu.finish, cs.warmup, cs.frames)
     return {"total": st.to_dict(),
-            "passes": per_pass(lambda: pipe.render(p, timing=True), cs.pass_frames)}
+            "passes": per_pass(lambda: pipe.render(p, TIMED), cs.pass_frames)}
 
 
 def _gl33_row(b: Bench, p: ChainParams, ref: dict) -> dict:
@@ -213,11 +217,11 @@ def _gl33_row(b: Bench, p: ChainParams, ref: dict) -> dict:
         with gpu33.activate():
             pipe = Pipeline(gpu33)
             pipe.set_scene(b.default_scene())
-            f = pipe.render(p, dump=True)
+            f = pipe.render(p, KEEP_ALL)
             err = accuracy.frame_errors(f, ref)
-            st = measure(lambda: pipe.render(p, timing=False), gpu33.finish, cs.warmup,
+            st = measure(lambda: pipe.render(p), gpu33.finish, cs.warmup,
                          cs.frames)
-            pp = per_pass(lambda: pipe.render(p, timing=True), cs.pass_frames)
+            pp = per_pass(lambda: pipe.render(p, TIMED), cs.pass_frames)
             growth = pipe.edges.hysteresis.last_passes
             pipe.release()
     finally:

@@ -12,6 +12,7 @@ import numpy as np
 from ..params import DitherParams
 from ..scene.camera import Camera
 from .base import Pass, Target
+from .outputs import Output, read_float
 from .pixelate import block_grid
 
 
@@ -46,6 +47,8 @@ def surface_uniforms(camera: Camera, params: DitherParams) -> dict:
 
 class DitherAnchorPass(Pass):
     name = "dither_anchor"
+    outputs = (Output("dither_index", read_float, view="when_run",
+                      range=(1.0, 64.0)),)
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)

@@ -11,6 +11,7 @@ from ..params import EdgeParams, PixelateParams
 from ..scene.camera import Camera
 from .anchors import half_extent
 from .base import Pass, Target
+from .outputs import Output, read_unorm
 from .pixelate import block_grid
 
 
@@ -18,6 +19,7 @@ class BlockOutlinePass(Pass):
     """Writes RGBA8 on the block grid: r = outline block, g = highlight block."""
 
     name = "block_outline"
+    outputs = (Output("geometry_outline", read_unorm, view="when_run"),)
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from ..params import OutputParams, PixelateParams
 from .base import Pass, Target
+from .outputs import Output, read_unorm
 
 
 class CompositePass(Pass):
     """On the block grid: outline blocks (dilated by width - 1) take the outline colour."""
 
     name = "composite"
+    outputs = (Output("final_blocks", read_unorm, view="never"),)
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -32,6 +34,8 @@ class UpscalePass(Pass):
     """Nearest-neighbour: pixel (x, y) takes block (x // P, y // P)."""
 
     name = "upscale"
+    # at PixelSize 1 the composite's block grid is the final image
+    outputs = (Output("final", read_unorm),)
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..params import DitherParams
 from .base import Pass, Target
+from .outputs import Output, read_unorm_rgb
 
 
 PAIR_K = 8   # candidates of the palette rule 'pair' (docs/algorithm.md, stage 9)
@@ -45,6 +46,7 @@ def level_table(levels: int) -> np.ndarray:
 
 class DitherPass(Pass):
     name = "dither"
+    outputs = (Output("dithered", read_unorm_rgb),)
     MODES = {"bayer": "MODE_BAYER", "none": "MODE_NONE", "paper": "MODE_PAPER"}
 
     def __init__(self, gpu) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..params import EdgeParams
 from .base import Pass, Target, depth_test
+from .outputs import Output, read_channel, read_edge, read_float
 
 
 
@@ -414,6 +415,20 @@ class EdgeResult:
 
 class EdgeDetector:
     """Runs the edge stages that ``EdgeParams.source`` asks for; the others cost nothing."""
+
+    outputs = (Output("blur", read_float, range=(0.0, 255.0)),
+               Output("gx", read_channel(0), channel=0, range=(-400.0, 400.0)),
+               Output("gy", read_channel(1), channel=1, range=(-400.0, 400.0)),
+               Output("magnitude", read_float, range=(0.0, 400.0)),
+               Output("nms", read_float, range=(0.0, 400.0)),
+               Output("edges", read_edge),
+               Output("subpixel", read_float, range=(-1.5, 1.5)),
+               Output("geometry_edges", read_edge, view="never"))
+
+    #: the stage -> texture of an EdgeResult ("gx" and "gy" share the gradient texture)
+    RESULT = {"blur": "blur", "gx": "grad", "gy": "grad", "magnitude": "magnitude",
+              "nms": "nms", "geometry_edges": "geometry_edges", "edges": "edges",
+              "subpixel": "subpixel"}
 
     def __init__(self, gpu) -> None:
         self.blur = BlurPass(gpu)

@@ -17,6 +17,8 @@ from ..params import LightingParams
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
+from .outputs import (Output, read_channel, read_float, read_rgb,
+                      read_unorm)
 from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
@@ -25,6 +27,11 @@ MAX_LIGHTS = 128
 
 class GBufferPass(Pass):
     name = "gbuffer"
+    # depth: the view-space distance (its range is the camera's near..far, Frame.stage_range)
+    outputs = (Output("depth", read_channel(3), channel=3), Output("normal", read_rgb,
+                                                                   range=(-1.0, 1.0)),
+               Output("ids", read_float, view="never"),
+               Output("albedo", read_unorm, view="never"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -67,6 +74,8 @@ class GBufferPass(Pass):
 
 class LightingPass(Pass):
     name = "lighting"
+    outputs = (Output("lit", read_rgb), Output("color", read_unorm, view="never"),
+               Output("gray", read_float, range=(0.0, 255.0)))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)

@@ -7,6 +7,7 @@ import moderngl
 
 from ..params import PixelateParams
 from .base import Pass, Target
+from .outputs import Output, read_edge, read_rgb
 
 
 def block_grid(size: tuple[int, int], P: int) -> tuple[int, int]:
@@ -16,6 +17,7 @@ def block_grid(size: tuple[int, int], P: int) -> tuple[int, int]:
 
 class PixelatePass(Pass):
     name = "pixelate"
+    outputs = (Output("pixelated", read_rgb),)
     MODES = {"center": "MODE_CENTER", "average": "MODE_AVERAGE", "edge_aware": "MODE_EDGE_AWARE"}
 
     def __init__(self, gpu) -> None:
@@ -41,6 +43,8 @@ class OutlinePass(Pass):
     map whose offsets are 0 (geometry edges: the block holding the pixel)."""
 
     name = "outline"
+    # the block-grid outline mask, whichever pass wrote it this frame
+    outputs = (Output("outline", read_edge, view="never"),)
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)

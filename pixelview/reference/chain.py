@@ -12,6 +12,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..params import ChainParams
+from ..plan import ChainPlan, chain_plan
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
 from .pixelate import block_colors, block_grid, expand_blocks, outline_mask
@@ -46,8 +47,13 @@ def block_coverage(coverage, W, H, P):
     return np.asarray(coverage, dtype=bool)[g.cy[:, None], g.cx[None, :]]
 
 
-def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
-    """Run stages 2-10 on the display image ``C``.
+def post_chain(C, params: ChainParams, coverage=None, geometry=None,
+               plan: ChainPlan | None = None) -> dict:
+    """Run stages 2-10 of ``plan`` on the display image ``C``.
+
+    ``plan`` (pixelview/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
+    of ``params`` for a rendered model (``chain_plan(params, 'gbuffer')``): the reference stands
+    for the chain after a G-buffer, whose ``geometry`` a caller may give or leave out.
 
     ``coverage`` (H x W bool, None = all covered): blocks whose centre pixel is background are
     not dithered (they keep their colour's code), and with ``output.transparent`` it gives the
@@ -64,28 +70,28 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
     """
     C = np.asarray(C, dtype=np.float64)
     H, W = C.shape[:2]
+    plan = plan if plan is not None else chain_plan(params, "gbuffer")
     pp = params.pixelate
-    src = params.edge.source
-    block_lighting = params.lighting.resolution == "block"
-    if block_lighting and pp.mode != "center":
-        pp = pp.replace(mode="center")
+    src = plan.edge_source
+    if pp.mode != plan.pixelate_mode:           # block lighting: centre samples
+        pp = pp.replace(mode=plan.pixelate_mode)
     out: dict = {}
 
-    if params.edge.resolution == "block" or block_lighting:
+    if plan.block_edges:
         pixelated = block_colors(C, None, pp)
         gray = grayscale(pixelated)
         st = canny(gray, params.edge)
         out.update(gray=gray, **st)
         nby, nbx = gray.shape
         edges = np.zeros((nby, nbx), dtype=bool)
-        if src in ("image", "both"):
+        if plan.canny:
             edges |= st["edges"]
-        if src in ("geometry", "both"):
+        if src in ("geometry", "both"):      # each block holding a geometry edge pixel
             ge = _geometry(geometry, params)
             edges |= outline_mask(ge, None, pp.pixel_size, W, H, 1)
         out["edges"] = edges
         out["subpixel"] = np.zeros((nby, nbx, 2))
-        outline = edges.copy() if (pp.outline and src != "none") else np.zeros_like(edges)
+        outline = edges.copy() if plan.outline else np.zeros_like(edges)
         if pp.outline_width > 1 and outline.any():
             r = pp.outline_width - 1
             outline = ndimage.binary_dilation(outline, structure=np.ones((2 * r + 1,) * 2, bool))
@@ -96,10 +102,10 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
         edges = np.zeros((H, W), dtype=bool)
         sp = np.zeros((H, W, 2))
         ge = None
-        if src in ("image", "both"):
+        if plan.canny:
             edges |= st["edges"]
             sp = st["subpixel"]
-        if src in ("geometry", "both"):
+        if plan.geometry_edges is not None:
             ge = _geometry(geometry, params)
             edges |= ge
         out["edges"] = edges
@@ -107,11 +113,10 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None) -> dict:
         pixelated = block_colors(C, edges, pp)
         g = block_grid(W, H, pp.pixel_size)
         outline = np.zeros((g.nby, g.nbx), dtype=bool)
-        if pp.outline and src != "none":
-            if src in ("image", "both"):
-                outline |= outline_mask(st["edges"], sp, pp.pixel_size, W, H, pp.outline_width)
-            if ge is not None:
-                outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
+        if plan.outline_image:
+            outline |= outline_mask(st["edges"], sp, pp.pixel_size, W, H, pp.outline_width)
+        if plan.outline_geometry and ge is not None:
+            outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
 
     dithered = dither(pixelated, params.dither)
     # background blocks (centre not covered) keep their colour: no pattern over empty space

@@ -141,8 +141,9 @@ def light_intensities(light_pos_world, scene_center, params: LightingParams):
 
 
 def lit_of_frame(frame, params: LightingParams) -> np.ndarray:
-    """Stage 1 in float64 from a GPU frame's own G-buffer (rendered with ``dump=True``): the
-    albedo codes, the view-space normals and the depth it rasterised, its camera and lights.
+    """Stage 1 in float64 from a GPU frame's own G-buffer (rendered with
+    ``RenderRequest.everything()``): the albedo codes, the view-space normals and the depth it
+    rasterised, its camera and lights.
     The reference has no rasteriser; this is how the lighting is judged on real renders."""
     from .color import srgb_decode
 

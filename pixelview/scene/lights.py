@@ -53,3 +53,14 @@ def place_lights(params: LightingParams, center: np.ndarray, radius: float) -> L
     I = np.full(n, params.I * d * d / norm)
     Ip = np.full(n, params.Ip / norm)
     return Lights(positions=pos, I=I, Ip=Ip)
+
+
+def turn_lights(lights: Lights, center, degrees: float) -> Lights:
+    """The lights rotated about the world up axis through ``center`` (as the orbit turns the
+    camera by a yaw of ``degrees``)."""
+    a = np.radians(degrees)
+    c, s = np.cos(a), np.sin(a)
+    R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    ctr = np.asarray(center, np.float64)
+    pos = (lights.positions - ctr) @ R.T + ctr
+    return Lights(positions=pos, I=lights.I, Ip=lights.Ip)

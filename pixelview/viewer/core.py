@@ -19,6 +19,8 @@ from imgui_bundle import imgui, implot
 
 from ..errors import PixelviewError
 from ..params import ChainParams
+from ..plan import KEEPABLE
+from ..request import RenderRequest
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
 from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
@@ -315,11 +317,11 @@ class ViewerCore:
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
         try:
-            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them
-            self.pipeline.timing = self.show_overlay
+            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
-            self.frame = self.pipeline.render(self.params,
-                                              dump=self.stage in ("lit", "subpixel"))
+            keep = (self.stage,) if self.stage in KEEPABLE else ()
+            self.frame = self.pipeline.render(
+                self.params, RenderRequest(keep=keep, timing=self.show_overlay))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -334,13 +336,8 @@ class ViewerCore:
 
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
-        dither anchors), before 'dithered'."""
-        from ..pipeline import OPTIONAL_STAGES
-
-        names = list(self.pipeline.stage_names)
-        extra = [s for s in OPTIONAL_STAGES if self.frame is not None and s in self.frame.stages]
-        i = names.index("dithered") if "dithered" in names else len(names)
-        return tuple(names[:i] + extra + names[i:])
+        dither anchors), in chain order."""
+        return self.pipeline.stage_names_of(self.frame)
 
     def _draw_stage(self, target) -> None:
         name = self.stage if self.stage in self.stage_names() else "final"

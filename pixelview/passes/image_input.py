@@ -1,0 +1,37 @@
+"""A 2-D image as the chain's display colour, plus its greyscale (``Pipeline.stylize``)."""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from .base import Pass, Target
+from .outputs import Output, read_float, read_unorm
+
+
+class ImageInput(Pass):
+    """Uploads an image as 8-bit sRGB codes (as the lighting writes C) and its greyscale."""
+
+    name = "image_input"
+    outputs = (Output("color", read_unorm, view="never"),
+               Output("gray", read_float, range=(0.0, 255.0)))
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.color = Target(self.res, 4, "f1")     # 8-bit sRGB codes, as the lighting writes C
+        self.gray = Target(self.res, 1, "f4")
+
+    def upload(self, rgba: np.ndarray) -> None:
+        """``rgba``: H x W x 4, float sRGB in 0..1 or uint8 codes (alpha = coverage)."""
+        h, w = rgba.shape[:2]
+        if rgba.dtype == np.uint8:
+            codes = np.ascontiguousarray(rgba)
+        else:
+            codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+        self.color.ensure((w, h)).write(codes.tobytes())
+        self.gray_of(self.color.texture, self.gray)
+
+    def gray_of(self, color, target: Target) -> moderngl.Texture:
+        target.ensure(color.size)
+        self.fullscreen("gray.frag").draw(target.fbo, {"u_color": color})
+        return target.texture

@@ -1,0 +1,174 @@
+"""The chain plan: which stages of docs/algorithm.md run for a frame, in which order and how.
+
+``chain_plan(params, source, keep)`` is a pure function of the parameters, of what the input
+offers (``'gbuffer'``: a rendered model, with depth, normals and object IDs; ``'image'``: a
+plain 2-D image) and of the optional stages a caller wants to read back. It touches no GPU.
+``Pipeline`` (pixelview/pipeline.py) executes a plan on the GPU and the float64 reference
+(``reference.chain.post_chain``) executes the same plan object, so the two cannot disagree
+about what runs; a frame carries the plan it ran (``Frame.plan``).
+
+Parameters that ask for something the input cannot give (geometry edges, geometry outlines or
+a surface-anchored dither on a 2-D image) are refused here, with the one-line ParamError the
+CLI prints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import ParamError
+from .params import ChainParams
+
+SOURCES = ("gbuffer", "image")
+
+#: optional stages a request may keep (read back) beyond what the parameters need
+KEEPABLE = ("lit", "subpixel")
+
+
+@dataclass(frozen=True)
+class Step:
+    """One stage of the plan: its name and its mode (``''`` where it has only one)."""
+
+    name: str
+    mode: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.name}:{self.mode}" if self.mode else self.name
+
+
+@dataclass(frozen=True)
+class ChainPlan:
+    """What one frame runs. Every field is decided by ``chain_plan``; executors only read it.
+
+    - ``source``: 'gbuffer' | 'image' (what the input offers).
+    - ``lighting``: 'full' | 'block' for a G-buffer ('block' = one shaded sample per block: the
+      lit image *is* the block grid, ``pre_pixelated``); None for an image.
+    - ``keep_lit``: write the linear radiance as a stage (the lighting's extra target).
+    - ``edge_resolution``: 'full' (Canny on screen pixels, then pixelate with the edges) or
+      'block' (pixelate first, Canny on the block grid).
+    - ``edge_source``: ``edge.source`` as given (image | geometry | both | none).
+    - ``canny``: the Canny stages (gray..hysteresis) run.
+    - ``geometry_edges``: geometry edges inside the edge detector: 'full' (full-resolution
+      G-buffer), 'block' (the block G-buffer of block lighting) or None.
+    - ``keep_subpixel``: keep the sub-pixel offsets as a texture (else they may live only in
+      the outline scatter).
+    - ``pixelate_mode``: the block colour mode that runs ('center' under block lighting).
+    - ``outline_image`` / ``outline_geometry``: outline blocks from the image (Canny) edges /
+      from the geometry edges (``pixelate.outline`` and a source that has them).
+    - ``geometry_outline``: the one-block geometry outline pass (``pixelate.geometry_outline``).
+    - ``dither_anchor``: 'screen' (no threshold texture), 'block' or 'surface'.
+    - ``auto_palette``: fit a palette to this frame's blocks before the dither.
+    - ``upscale``: expand the block grid to the frame (PixelSize > 1).
+    """
+
+    source: str
+    lighting: str | None
+    keep_lit: bool
+    edge_resolution: str
+    edge_source: str
+    canny: bool
+    geometry_edges: str | None
+    keep_subpixel: bool
+    pixelate_mode: str
+    outline_image: bool
+    outline_geometry: bool
+    geometry_outline: bool
+    dither_anchor: str
+    auto_palette: bool
+    upscale: bool
+
+    @property
+    def pre_pixelated(self) -> bool:
+        """The lighting shaded one sample per block: its image is already the block grid."""
+        return self.lighting == "block"
+
+    @property
+    def block_edges(self) -> bool:
+        return self.edge_resolution == "block"
+
+    @property
+    def outline(self) -> bool:
+        """Any outline blocks from the edges of ``edge.source``."""
+        return self.outline_image or self.outline_geometry
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        """The stages in the order they run, with their modes."""
+        s: list[Step] = []
+        if self.source == "gbuffer":
+            s += [Step("gbuffer", self.lighting), Step("lighting", self.lighting)]
+        else:
+            s.append(Step("upload"))
+        edge_mode = "+".join(m for m, on in (("canny", self.canny),
+                                             ("geometry", self.geometry_edges)) if on) or "none"
+        edges = Step("edges", f"{self.edge_resolution}:{edge_mode}")
+        pixelate = Step("pixelate", "lit" if self.pre_pixelated else self.pixelate_mode)
+        if self.block_edges:
+            s += [pixelate, edges]
+        else:
+            s += [edges, pixelate]
+        if self.outline:
+            parts = [m for m, on in (("image", self.outline_image),
+                                     ("geometry", self.outline_geometry)) if on]
+            s.append(Step("outline", "+".join(parts)))
+        if self.geometry_outline:
+            s.append(Step("geometry_outline"))
+        if self.dither_anchor != "screen":
+            s.append(Step("dither_anchor", self.dither_anchor))
+        if self.auto_palette:
+            s.append(Step("auto_palette"))
+        s += [Step("dither"), Step("composite")]
+        if self.upscale:
+            s.append(Step("upscale"))
+        return tuple(s)
+
+    def __str__(self) -> str:
+        return " -> ".join(str(s) for s in self.steps)
+
+
+def chain_plan(params: ChainParams, source: str = "gbuffer",
+               keep: frozenset | tuple = ()) -> ChainPlan:
+    """The plan of one frame of ``params`` on an input that offers ``source``; ``keep``: the
+    optional stages (``KEEPABLE``) to read back."""
+    if source not in SOURCES:
+        raise ValueError(f"plan source must be one of {SOURCES}, not {source!r}")
+    ep, pp, dp = params.edge, params.pixelate, params.dither
+    gbuffer = source == "gbuffer"
+    src = ep.source
+    if not gbuffer:
+        if src in ("geometry", "both"):
+            raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
+                             "depth or normals (use --edges image)")
+        if pp.geometry_outline:
+            raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
+                             "or normals")
+        if dp.anchor == "surface":
+            raise ParamError("dither anchor 'surface' needs a 3-D model: a 2-D image has "
+                             "no surfaces (use --dither-anchor screen)")
+    lighting = params.lighting.resolution if gbuffer else None
+    pre_pixelated = lighting == "block"
+    block = pre_pixelated or ep.resolution == "block"
+    wants_image = src in ("image", "both")
+    wants_geometry = src in ("geometry", "both") and gbuffer
+    if block:
+        geometry_edges = "block" if pre_pixelated and wants_geometry else None
+    else:
+        geometry_edges = "full" if wants_geometry else None
+    return ChainPlan(
+        source=source,
+        lighting=lighting,
+        keep_lit=gbuffer and "lit" in keep,
+        edge_resolution="block" if block else "full",
+        edge_source=src,
+        canny=wants_image,
+        geometry_edges=geometry_edges,
+        keep_subpixel="subpixel" in keep and not block,
+        pixelate_mode="center" if pre_pixelated else pp.mode,
+        outline_image=pp.outline and wants_image,
+        outline_geometry=pp.outline and wants_geometry,
+        geometry_outline=pp.geometry_outline,
+        # a 'block' anchor needs the camera's lattice: an image has none (screen it is)
+        dither_anchor=dp.anchor if gbuffer or dp.anchor != "block" else "screen",
+        auto_palette=dp.palette == "auto",
+        upscale=pp.pixel_size > 1,
+    )

@@ -1,0 +1,57 @@
+"""What a caller asks of one frame besides the parameters: ``Pipeline.render(params, request)``.
+
+A ``RenderRequest`` is immutable and passed with every call; the pipeline keeps no switches
+that callers set and reset. The parameters (``ChainParams``) say what the picture looks like;
+the request says what the caller needs from this frame:
+
+- ``keep``: optional stages to read back (``plan.KEEPABLE``: 'lit' = the linear radiance,
+  'subpixel' = the sub-pixel offsets as a texture). A stage view or a dump asks for them; a
+  frame that does not pay nothing for them.
+- ``timing``: per-pass times (CPU wall around ``ctx.finish()``) in ``Frame.timings``.
+- ``framing``: 'view' (fit the model's bounds as seen from the camera) or 'sphere' (fit its
+  bounding sphere: the same scale from every direction, for sprite sheets and stability runs).
+- ``lights_yaw``: light placement. None: placed for the scene (``place_lights``); a yaw in
+  degrees: the lights turn about the up axis with the camera, as placed when the camera's yaw
+  was this one (sprite sheets whose lights follow the view).
+
+More fields (a pose and time for animation, per-object settings) are added here, with defaults
+that leave today's frames as they are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from .plan import KEEPABLE
+
+FRAMINGS = ("view", "sphere")
+
+
+@dataclass(frozen=True)
+class RenderRequest:
+    keep: frozenset = frozenset()
+    timing: bool = False
+    framing: str = "view"
+    lights_yaw: float | None = None
+
+    def __post_init__(self) -> None:
+        keep = frozenset(self.keep)
+        unknown = keep - set(KEEPABLE)
+        if unknown:
+            raise ValueError(f"unknown stages to keep: {', '.join(sorted(unknown))} "
+                             f"(keepable: {', '.join(KEEPABLE)})")
+        if self.framing not in FRAMINGS:
+            raise ValueError(f"framing must be one of {FRAMINGS}, not {self.framing!r}")
+        object.__setattr__(self, "keep", keep)
+
+    @classmethod
+    def everything(cls, **kw) -> "RenderRequest":
+        """Keep every optional stage (a stage dump, the parity tests)."""
+        return cls(keep=frozenset(KEEPABLE), **kw)
+
+    def replace(self, **changes) -> "RenderRequest":
+        return replace(self, **changes)
+
+
+#: the plain request: the final image and the stages the parameters need anyway
+DEFAULT = RenderRequest()
