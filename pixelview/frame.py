@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
-from .gpu.context import GPU
+from .gpu.context import GPU, read_texture
 from .plan import ChainPlan
 from .request import DEFAULT, RenderRequest
 from .scene.camera import Camera
@@ -31,6 +31,23 @@ class Frame:
     palette: np.ndarray | None = None   # the palette the dither used (n x 3 sRGB), if any
     plan: ChainPlan | None = None       # what ran (plan.chain_plan)
     request: RenderRequest = DEFAULT    # what the caller asked for
+    # the W x H upscale, when the request left it to be drawn on demand (``present="blocks"``):
+    # the texture is made by the GPU pass the first time something asks for it; a read comes
+    # from the block image, upscaled on the CPU (docs/performance.md, the path to the screen)
+    upscale: object = None
+    upscale_output: object = None
+
+    def defer(self, output, make) -> None:
+        """Stage ``output`` (the final image) is made by ``make()`` when first asked for."""
+        self.upscale, self.upscale_output = make, output
+
+    def _materialise(self, name: str) -> None:
+        if name == "final" and "final" not in self.textures and self.upscale is not None:
+            if self.gpu is None:
+                self.textures["final"] = (self.upscale(), self.upscale_output)
+            else:
+                with self.gpu.activate():
+                    self.textures["final"] = (self.upscale(), self.upscale_output)
 
     @property
     def display_shift(self) -> tuple[float, float]:
@@ -42,7 +59,22 @@ class Frame:
 
     @property
     def final(self) -> moderngl.Texture:
+        self._materialise("final")
         return self.textures["final"][0]
+
+    @property
+    def presents_blocks(self) -> bool:
+        """True when the final image exists as its block image only (the W x H one is made on
+        demand): a viewer draws ``final_blocks`` with ``final_crop`` instead."""
+        return "final" not in self.textures and self.upscale is not None
+
+    @property
+    def final_crop(self) -> tuple[float, float]:
+        """The part of ``final_blocks`` (from its top-left) that the W x H final image covers:
+        the block grid is ceil(W/P) x ceil(H/P) (partial blocks at the right and bottom)."""
+        bw, bh = self.textures["final_blocks"][0].size
+        P = self.pixel_size
+        return (self.size[0] / (bw * P), self.size[1] / (bh * P))
 
     def keep(self, output, texture) -> None:
         """Record ``texture`` as the stage ``output`` (a passes.outputs.Output) of this frame."""
@@ -62,13 +94,16 @@ class Frame:
 
     def final_rgba8(self) -> np.ndarray:
         """The final image as H x W x 4 uint8 (sRGB, row 0 = top): what a PNG holds."""
+        if self.presents_blocks:     # the 8-bit block codes, repeated: no float round trip
+            return self._repeat_blocks(self.textures["final_blocks"][0], raw=True)
         return np.rint(self.read("final") * 255.0).astype(np.uint8)
 
     @property
     def stages(self) -> tuple[str, ...]:
-        return tuple(self.textures)
+        return tuple(self.textures) + (("final",) if self.presents_blocks else ())
 
     def stage_texture(self, name: str) -> moderngl.Texture:
+        self._materialise(name)
         if name not in self.textures:
             raise KeyError(f"stage {name!r} did not run in this frame "
                            f"(ran: {', '.join(self.textures)})")
@@ -76,6 +111,8 @@ class Frame:
 
     def read(self, name: str) -> np.ndarray:
         """The stage as float32, y-down, in the units of docs/algorithm.md."""
+        if name == "final" and self.presents_blocks:
+            return self._final_on_cpu()
         tex, reader = self.textures[name] if name in self.textures else (None, None)
         if tex is None:
             raise KeyError(f"stage {name!r} did not run in this frame "
@@ -84,3 +121,21 @@ class Frame:
             return reader(tex)
         with self.gpu.activate():
             return reader(tex)
+
+    def _final_on_cpu(self) -> np.ndarray:
+        """The W x H final image from the block image: read back 1/P^2 of the pixels, repeat
+        each block P x P times (the same bytes as the upscale pass: both nearest, both 8-bit)."""
+        return self._repeat_blocks(self.textures["final_blocks"][0], raw=False)
+
+    def _repeat_blocks(self, tex, raw: bool) -> np.ndarray:
+        if self.gpu is None:
+            a = read_texture(tex)
+        else:
+            with self.gpu.activate():
+                a = read_texture(tex)
+        blocks = a if raw else a.astype(np.float32) / 255.0
+        P = self.pixel_size
+        w, h = self.size
+        bh, bw, c = blocks.shape
+        big = np.broadcast_to(blocks[:, None, :, None, :], (bh, P, bw, P, c))
+        return big.reshape(bh * P, bw * P, c)[:h, :w]

@@ -64,17 +64,28 @@ def load_image(path) -> np.ndarray:
         raise LoadError(path, f"not a readable image ({type(e).__name__}: {e})") from None
 
 
+# the block image read back and upscaled on the CPU: cheaper here than the upscale pass and a
+# W x H read-back (docs/performance.md, "The path to the screen"); the same bytes
+PRESENT = "blocks"
+
+
 def final_image(frame: Frame) -> np.ndarray:
     return frame.final_rgba8()
 
 
 def dump_request(timing: bool = False, dump: bool = False) -> RenderRequest:
-    """The request of a CLI render: every optional stage kept for ``--dump-stages``."""
-    return RenderRequest.everything(timing=timing) if dump else RenderRequest(timing=timing)
+    """The request of a CLI render: every optional stage kept for ``--dump-stages``, the final
+    image presented from its block image (``PRESENT``)."""
+    if dump:
+        return RenderRequest.everything(timing=timing, present=PRESENT)
+    return RenderRequest(timing=timing, present=PRESENT)
+
+
+HEADLESS = RenderRequest(present=PRESENT)
 
 
 def render_file(model, params: ChainParams, gpu: GPU | None = None,
-                request: RenderRequest = RenderRequest()) -> Result:
+                request: RenderRequest = HEADLESS) -> Result:
     """Load ``model`` and render it through the chain (``gpu``: a context to use, else a new
     headless one that the Result owns)."""
     from .scene.load import load_scene
@@ -90,7 +101,7 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None,
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
-                 request: RenderRequest = RenderRequest()) -> Result:
+                 request: RenderRequest = HEADLESS) -> Result:
     """The post chain on an image file."""
     img = load_image(image_path)
     own = gpu is None

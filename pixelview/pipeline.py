@@ -271,8 +271,12 @@ class Pipeline:
         blocks = self.composite.render(dithered, outline, pp, params.output)
         self._keep(frame, "final_blocks", blocks)
         # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
-        final = self.upscale.render(blocks, frame.size, P) if plan.upscale else blocks
-        self._keep(frame, "final", final)
+        if not plan.upscale:
+            self._keep(frame, "final", blocks)
+        elif frame.request.present == "blocks":     # the W x H texture made on demand
+            frame.defer(self.outputs["final"], lambda: self.upscale.render(blocks, frame.size, P))
+        else:
+            self._keep(frame, "final", self.upscale.render(blocks, frame.size, P))
         tick("final")
 
     def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):

@@ -13,6 +13,10 @@ the request says what the caller needs from this frame:
 - ``lights_yaw``: light placement. None: placed for the scene (``place_lights``); a yaw in
   degrees: the lights turn about the up axis with the camera, as placed when the camera's yaw
   was this one (sprite sheets whose lights follow the view).
+- ``present``: how the final image is made: 'gpu' = the W x H upscale pass in the frame;
+  'blocks' = only the block image, the W x H texture made on demand (a viewer draws the block
+  image into the window with one nearest-neighbour draw; a headless read repeats the blocks on
+  the CPU: docs/performance.md, the path to the screen). The same pixels either way.
 
 More fields (a pose and time for animation, per-object settings) are added here, with defaults
 that leave today's frames as they are.
@@ -25,6 +29,7 @@ from dataclasses import dataclass, replace
 from .plan import KEEPABLE
 
 FRAMINGS = ("view", "sphere")
+PRESENTS = ("gpu", "blocks")
 
 
 @dataclass(frozen=True)
@@ -33,6 +38,7 @@ class RenderRequest:
     timing: bool = False
     framing: str = "view"
     lights_yaw: float | None = None
+    present: str = "gpu"
 
     def __post_init__(self) -> None:
         keep = frozenset(self.keep)
@@ -42,6 +48,8 @@ class RenderRequest:
                              f"(keepable: {', '.join(KEEPABLE)})")
         if self.framing not in FRAMINGS:
             raise ValueError(f"framing must be one of {FRAMINGS}, not {self.framing!r}")
+        if self.present not in PRESENTS:
+            raise ValueError(f"present must be one of {PRESENTS}, not {self.present!r}")
         object.__setattr__(self, "keep", keep)
 
     @classmethod
