@@ -74,8 +74,10 @@ def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -
     info = PngImagePlugin.PngInfo()
     for k, v in (text or {}).items():
         info.add_text(k, v)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    img.save(path, format="PNG", pnginfo=info)
+    from .export.images import atomic
+
+    with atomic(path) as tmp:
+        img.save(tmp, format="PNG", pnginfo=info)
     return path
 
 

@@ -20,7 +20,11 @@ COMMANDS = ("view", "render", "stylize", "bench", "sprites")
 def _common(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("input", metavar=what.upper(), help=f"the {what} file")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png",
-                   help="the final image (PNG, with every parameter embedded as PNG text)")
+                   help="the final image, its format from the extension: .png (every "
+                        "parameter embedded as PNG text) or .webp (lossless); .jpg only with "
+                        "--lossy")
+    p.add_argument("--lossy", action="store_true",
+                   help="allow a lossy .jpg output (refused otherwise: it smears pixel art)")
     p.add_argument("--scale", type=int, default=1,
                    help="integer nearest-neighbour upscale of the written image")
     p.add_argument("--preset", metavar="FILE",
@@ -48,8 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
                "(docs/benchmarks.md)\n"
                "  pixelview bench --stability          crawl and flicker under camera moves "
                "(docs/stability.md)\n"
-               "  pixelview sprites MODEL|DIR -o S.png sprite sheets + Aseprite JSON atlas "
-               "('pixelview sprites --help')")
+               "  pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG "
+               "('pixelview sprites --help', docs/sprites.md)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.add_parser("view", help="open the viewer (default)", add_help=False)
     _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
@@ -69,6 +73,10 @@ def _run_chain(args) -> int:
     from .gpu.context import GPU
     from .presets import write_png
 
+    from .export.images import check_output_folder, image_format
+
+    image_format(args.output, args.lossy)          # a format we cannot write: before rendering
+    check_output_folder(args.output)
     params = _params(args)
     gpu = GPU.headless(max_version=args.gl_version)
     dump = args.dump_stages is not None
@@ -82,7 +90,7 @@ def _run_chain(args) -> int:
         for w in result.warnings:
             print(f"pixelview: warning: {w}", file=sys.stderr)
         image = result.image if params.output.transparent else result.image[..., :3]
-        path = write_png(args.output, image, params, scale=args.scale)
+        path = write_png(args.output, image, params, scale=args.scale, allow_lossy=args.lossy)
         if params.output.buffers:
             if args.command != "render":
                 raise ParamError("--buffers needs a 3-D model (render): an image has no depth")

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -40,29 +39,14 @@ def save_screenshot(image: np.ndarray, params: ChainParams, directory, scale: in
 
 
 def write_png(path, image: np.ndarray, params: ChainParams | None, scale: int = 1,
-              extra: dict | None = None) -> Path:
-    """Write ``image`` (H x W x 3|4 uint8, row 0 = top) to ``path`` as PNG, with the
-    parameters as JSON under the text key ``pixelview`` (and ``extra`` text chunks). The file
-    appears whole or not at all (written beside it, then renamed)."""
-    from PIL import Image, PngImagePlugin
+              extra: dict | None = None, allow_lossy: bool = False) -> Path:
+    """Write ``image`` (H x W x 3|4 uint8, row 0 = top) to ``path`` in the format its
+    extension names (``export.images``: PNG with the parameters as JSON under the text key
+    ``pixelview`` and ``extra`` text chunks, lossless WebP; JPEG only with ``allow_lossy``).
+    The file appears whole or not at all (written beside it, then renamed)."""
+    from .export.images import write_image
 
-    if scale < 1 or int(scale) != scale:
-        raise ParamError(f"scale must be a positive integer, not {scale!r}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    img = Image.fromarray(np.ascontiguousarray(image))
-    if scale > 1:
-        img = img.resize((img.width * scale, img.height * scale), Image.NEAREST)
-    info = PngImagePlugin.PngInfo()
-    if params is not None:
-        info.add_text(PNG_KEY, json.dumps(params.to_dict(), sort_keys=True))
-    for k, v in (extra or {}).items():
-        info.add_text(k, v)
-    info.add_text("Software", "pixelview")
-    tmp = path.with_name(path.name + ".part")
-    img.save(tmp, format="PNG", pnginfo=info)
-    os.replace(tmp, path)
-    return path
+    return write_image(path, image, params, scale, extra, allow_lossy)
 
 
 def params_from_png(path) -> ChainParams:

@@ -3,6 +3,9 @@
 
     pixelview sprites MODEL --directions 8 --size 64 -o sheet.png
     pixelview sprites FOLDER -o sheets/            one sheet per model, with a progress bar
+    pixelview sprites MODEL -o s.png --format png aseprite godot gif apng --trim
+
+(files, formats, batches on processes or Dask: docs/sprites.md; writers: pixelview/export/)
 
 Each sprite is one render of ``sprite_size x PixelSize`` screen pixels through the whole chain,
 kept at block resolution (one sprite pixel = one block), with a transparent background: the
@@ -17,7 +20,7 @@ One palette for the whole sheet: a named palette or file as given; ``auto`` is f
 the block colours of every sprite (first pass), written beside the sheet as ``SHEET.hex`` and
 used for all sprites (second pass). The atlas (``SHEET.json``) is Aseprite's "JSON hash" format
 (also read by TexturePacker loaders: Phaser, PixiJS, Godot importers): ``frames`` by name with
-``frame``/``sourceSize``/``duration``, ``meta.frameTags`` one tag per (pitch, direction), plus a
+``frame``/``sourceSize``/``duration``/``pivot``, ``meta.frameTags`` one tag per (pitch, direction), plus a
 ``meta.pixelview`` block (directions, pitches, palette, buffer depth range).
 """
 
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -74,6 +78,19 @@ def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
 def _render_cell(pipe, params):
     f = pipe.render(params)
     return f, f.read("final_blocks")
+
+
+def origin_pivot(frame) -> tuple[float, float]:
+    """Where the model's origin (world 0, 0, 0) lands in a sprite, in sprite pixels (x right,
+    y down, from the sprite's top-left corner): the point that stays put between frames."""
+    cam = frame.camera
+    clip = cam.proj @ cam.view @ np.array([0.0, 0.0, 0.0, 1.0])
+    ndc = clip[:2] / clip[3] if abs(clip[3]) > 1e-12 else np.zeros(2)
+    W, H = frame.size
+    P = frame.pixel_size
+    x = (ndc[0] + 1.0) * 0.5 * W / P
+    y = (1.0 - ndc[1]) * 0.5 * H / P
+    return float(np.clip(x, -1e6, 1e6)), float(np.clip(y, -1e6, 1e6))
 
 
 class _SheetSetup:
@@ -154,6 +171,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                        else blocks)
                 x, y = c * S, (r * frames + fr) * S
                 sheet[y:y + S, x:x + S] = img[:S, :S]
+                px, py = origin_pivot(f)
                 key = f"{name} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
                 atlas_frames[key] = {
                     "frame": {"x": x, "y": y, "w": S, "h": S},
@@ -161,6 +179,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                     "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
                     "sourceSize": {"w": S, "h": S},
                     "duration": duration_ms,
+                    "pivot": {"x": round(px / S, 6), "y": round(py / S, 6)},
                 }
                 out_cells.append((key, x, y, pitch, yaw, fr))
                 if want:
@@ -232,6 +251,7 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
     """The sheet PNG (parameters embedded), its atlas ``.json`` and, if rendered, the
     buffers. Returns the paths written."""
     from .buffers import write_arrays
+    from .export.images import write_text
     from .presets import write_png
 
     path = Path(path)
@@ -245,25 +265,34 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
             fr["sourceSize"] = {k: v * scale for k, v in fr["sourceSize"].items()}
         atlas["meta"]["size"] = {k: v * scale for k, v in atlas["meta"]["size"].items()}
     written = [write_png(path, sheet.image, params, scale=scale)]
-    jp = path.with_suffix(".json")
-    jp.write_text(json.dumps(atlas, indent=1) + "\n", encoding="utf-8")
-    written.append(jp)
+    written.append(write_text(path.with_suffix(".json"), json.dumps(atlas, indent=1) + "\n"))
     if sheet.buffers is not None:
         written += write_arrays(path, sheet.buffers, *sheet.depth_range, scale=scale)
     return written
 
 
-def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1) -> list[Path]:
-    """Load ``model`` into ``pipe`` and write its sheet to ``out_png``."""
+def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
+                 formats=("png",), trim: bool = False, warn=None) -> list[Path]:
+    """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
+    (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
+    loader's warnings (default: stderr)."""
+    from .export.formats import write_formats
+    from .export.trim import trim_sheet
     from .scene.load import load_scene
 
     scene = load_scene(model)
     for w in scene.warnings:
-        print(f"pixelview: warning: {Path(model).name}: {w}", file=sys.stderr)
+        text = f"{Path(model).name}: {w}"
+        if warn is None:
+            print(f"pixelview: warning: {text}", file=sys.stderr)
+        else:
+            warn(text)
     pipe.set_scene(scene)
     out_png = Path(out_png)
     sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
-    return write_sheet(sheet, out_png, params, scale)
+    if trim:
+        sheet = trim_sheet(sheet)
+    return write_formats(sheet, out_png, params, formats, scale, name=Path(model).stem)
 
 
 def model_files(folder) -> list[Path]:
@@ -273,23 +302,27 @@ def model_files(folder) -> list[Path]:
                   if p.is_file() and p.suffix.lower() in READERS)
 
 
-def progress_bar(i: int, n: int, label: str, width: int = 30, stream=None) -> None:
-    stream = stream or sys.stderr
-    done = int(width * i / max(1, n))
-    stream.write(f"\r[{'#' * done}{'.' * (width - done)}] {i}/{n} {label[:40]:40s}")
-    if i >= n:
-        stream.write("\n")
-    stream.flush()
-
-
 def build_parser() -> argparse.ArgumentParser:
+    from .export.formats import FORMATS
     from .params_cli import OneLineParser, add_param_arguments
 
     p = OneLineParser(prog="pixelview sprites", description=__doc__.split("\n\n")[0])
     p.add_argument("input", metavar="MODEL", help="a model file, or a folder of models")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png",
-                   help="the sheet (PNG); for a folder, the folder the sheets go in")
+                   help="the sheet (.png or lossless .webp); for a folder, the folder the "
+                        "sheets go in")
+    p.add_argument("--format", nargs="+", default=["png"], metavar="FMT",
+                   help=f"one or more of {', '.join(FORMATS)} (docs/sprites.md; default png)")
+    p.add_argument("--trim", action="store_true",
+                   help="cut every frame to its opaque pixels (spriteSourceSize / sourceSize)")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="worker processes for a folder (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run a folder's models on the Dask cluster at ADDRESS "
+                        "(tcp://host:8786; workers need pixelview and the same paths)")
     p.add_argument("--scale", type=int, default=1, help="integer nearest-neighbour upscale")
+    p.add_argument("--lossy", action="store_true",
+                   help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
@@ -297,49 +330,73 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv=None) -> int:
-    from .gpu.context import GPU
-    from .params_cli import params_from_args
-    from .pipeline import Pipeline
-    from .presets import load_preset
+def plan_jobs(args, params: ChainParams, formats) -> list:
+    """The batch's jobs, after every check that needs no rendering: the output folder, the
+    sheet format, two models writing one name."""
+    from .batch import SpriteJob
+    from .export.images import check_output_folder, image_format
 
-    args = build_parser().parse_args(list(argv or []))
-    base = load_preset(args.preset) if args.preset else ChainParams()
-    params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
     src = Path(args.input)
     if src.is_dir():
         models = model_files(src)
         if not models:
             raise PixelviewError(f"{src}: no model files (.glb .gltf .obj .ply .stl)")
         out_dir = Path(args.output)
-        if out_dir.suffix.lower() == ".png":
+        if out_dir.suffix.lower() in (".png", ".webp", ".jpg", ".jpeg"):
             raise PixelviewError("for a folder of models, -o names a folder")
-        jobs = [(m, out_dir / f"{m.stem}.png") for m in models]
+        check_output_folder(out_dir, folder=True)
+        by_name = {}
+        for m in models:
+            key = m.stem.lower()
+            if key in by_name:
+                raise PixelviewError(f"{by_name[key].name} and {m.name} would both write "
+                                     f"{out_dir / (m.stem + '.png')}: rename one")
+            by_name[key] = m
+        pairs = [(m, out_dir / f"{m.stem}.png") for m in models]
     else:
-        jobs = [(src, Path(args.output))]
-    gpu = GPU.headless(max_version=args.gl_version)
-    pipe = Pipeline(gpu)
-    failures = 0
+        if not src.exists():
+            raise PixelviewError(f"{src.name}: file not found")
+        image_format(args.output, args.lossy)
+        check_output_folder(args.output)
+        pairs = [(src, Path(args.output))]
+    if args.scheduler:      # workers elsewhere: the same absolute paths on a shared disk
+        pairs = [(m.resolve(), o.resolve()) for m, o in pairs]
+    d = params.to_dict()
+    return [SpriteJob(str(m), str(o), d, formats, args.scale, args.trim, args.gl_version)
+            for m, o in pairs]
+
+
+def main(argv=None) -> int:
+    from .batch import run_batch
+    from .export.formats import parse_formats
+    from .params_cli import params_from_args
+    from .presets import load_preset
+
+    args = build_parser().parse_args(list(argv or []))
+    formats = parse_formats(args.format)
+    if args.jobs is not None and args.jobs < 1:
+        raise ParamError(f"--jobs must be at least 1, not {args.jobs}")
+    base = load_preset(args.preset) if args.preset else ChainParams()
+    params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
+    jobs = plan_jobs(args, params, formats)
+    if len(jobs) == 1 and not args.scheduler:
+        from .batch import run_job
+
+        res = run_job(jobs[0])
+        for w in res.warnings:
+            print(f"pixelview: warning: {w}", file=sys.stderr)
+        if res.error is not None:
+            raise PixelviewError(res.error)
+        print(f"wrote {', '.join(res.written)}")
+        return 0
+    n = args.jobs or os.cpu_count() or 1
     t0 = time.perf_counter()
-    try:
-        for i, (model, out) in enumerate(jobs):
-            if len(jobs) > 1:
-                progress_bar(i, len(jobs), model.name)
-            try:
-                written = sprite_model(pipe, model, out, params, args.scale)
-            except PixelviewError as e:
-                if len(jobs) == 1:
-                    raise
-                failures += 1
-                print(f"\npixelview: error: {e}", file=sys.stderr)
-                continue
-            if len(jobs) == 1:
-                print(f"wrote {', '.join(str(w) for w in written)}")
-        if len(jobs) > 1:
-            progress_bar(len(jobs), len(jobs), f"done in {time.perf_counter() - t0:.1f} s")
-            print(f"wrote {len(jobs) - failures} sheets to {Path(args.output)}"
-                  + (f" ({failures} failed)" if failures else ""))
-    finally:
-        pipe.release()
-        gpu.release()
-    return 1 if failures else 0
+    results = run_batch(jobs, n, args.scheduler)
+    failed = [r for r in results if r.error is not None]
+    dt = time.perf_counter() - t0
+    print(f"wrote {len(jobs) - len(failed)} sheets to {Path(args.output)} in {dt:.1f} s "
+          f"({60.0 * len(jobs) / max(dt, 1e-9):.1f} models/min"
+          + (f", {'Dask ' + args.scheduler if args.scheduler else f'{min(n, len(jobs))} jobs'})")
+          + (f"; {len(failed)} failed: {', '.join(Path(r.model).name for r in failed)}"
+             if failed else ""))
+    return 1 if failed else 0

@@ -1,0 +1,81 @@
+"""``pixelview sprites --format``: which files a sheet becomes (docs/sprites.md).
+
+    png       SHEET.png + SHEET.json (Aseprite-style JSON hash atlas), buffers beside it
+    aseprite  SHEET.aseprite (layers = colour + buffers, one tag per clip x direction)
+    godot     SHEET.tres, Godot 4 SpriteFrames over SHEET.png (+ CanvasTexture with normals)
+    godot3    SHEET.godot3.tres, the Godot 3 variant
+    gif       SHEET.TAG.gif, one looping preview per tag, exact palette colours
+    apng      SHEET.TAG.apng, the same as animated PNG (any colours, alpha)
+
+``godot`` / ``godot3`` read the PNG sheet, so they write it too.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import ParamError
+
+FORMATS = ("png", "aseprite", "godot", "godot3", "gif", "apng")
+
+
+def parse_formats(values) -> tuple[str, ...]:
+    """``['png,gif', 'aseprite']`` -> ('png', 'gif', 'aseprite'); ParamError on an unknown
+    one."""
+    out = []
+    for v in values or ["png"]:
+        for f in str(v).lower().replace(" ", "").split(","):
+            if not f:
+                continue
+            if f not in FORMATS:
+                raise ParamError(f"unknown sprite format '{f}' (choose from "
+                                 f"{', '.join(FORMATS)})")
+            if f not in out:
+                out.append(f)
+    return tuple(out) or ("png",)
+
+
+def output_paths(path, formats) -> list[Path]:
+    """The fixed-name files (not the per-tag previews) a sheet at ``path`` writes."""
+    path = Path(path)
+    out = []
+    if "png" in formats or "godot" in formats or "godot3" in formats:
+        out += [path, path.with_suffix(".json")]
+    if "aseprite" in formats:
+        out.append(path.with_suffix(".aseprite"))
+    if "godot" in formats:
+        out.append(path.with_suffix(".tres"))
+    if "godot3" in formats:
+        out.append(path.with_suffix(".godot3.tres"))
+    return out
+
+
+def write_formats(sheet, path, params, formats, scale: int = 1, name: str | None = None) -> list:
+    """Write ``sheet`` (sprites.Sheet) at ``path`` in every format asked. Returns the paths."""
+    from ..buffers import buffer_paths
+    from . import aseprite, godot, preview
+    from .sheet import from_atlas, scaled
+
+    from ..sprites import write_sheet
+
+    path = Path(path)
+    formats = parse_formats(formats)
+    written = []
+    if "png" in formats or "godot" in formats or "godot3" in formats:
+        written += write_sheet(sheet, path, params, scale)
+    desc = scaled(from_atlas(name or path.stem, sheet.image, sheet.atlas, sheet.buffers,
+                             sheet.palette), scale)
+    if "aseprite" in formats:
+        written.append(aseprite.write(desc, path.with_suffix(".aseprite")))
+    normal = buffer_paths(path)["normal"] if sheet.buffers is not None else None
+    if "godot" in formats:
+        written.append(godot.write(desc, path.with_suffix(".tres"), path, normal, version=4))
+    if "godot3" in formats:
+        written.append(godot.write(desc, path.with_suffix(".godot3.tres"), path, version=3))
+    if "gif" in formats:
+        written += preview.write_gifs(desc, path.with_suffix(""))
+    if "apng" in formats:
+        written += preview.write_apngs(desc, path.with_suffix(""))
+    if not written:
+        raise ParamError("no sprite format to write")
+    return written

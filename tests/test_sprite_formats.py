@@ -1,0 +1,269 @@
+"""Sprite files for games and editors (issue 11; docs/sprites.md): .aseprite read back with an
+independent reader, Godot SpriteFrames, GIF / APNG previews with exact colours, trim and pivot,
+and the output-format refusals of every command that writes images."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import ase_reader
+from loader_util import MODELS
+from pixelview import sprites
+from pixelview.export.formats import write_formats
+from pixelview.palettes import load_palette, palette_codes
+from pixelview.params import ChainParams
+from pixelview.scene.load import load_scene
+
+
+def truck_params(**sp):
+    p = ChainParams().set("pixelate", pixel_size=2).apply(sprites.SPRITE_DEFAULTS)
+    return p.set("sprites", **{"directions": 2, "sprite_size": 24, "frames": 3, **sp})
+
+
+@pytest.fixture(scope="module")
+def truck(pipeline):
+    pipeline.set_scene(load_scene(MODELS / "CesiumMilkTruck.glb"))
+    return pipeline
+
+
+def sheet_files(truck, tmp_path, formats, p=None, trim=False, scale=1):
+    p = p or truck_params().set("dither", palette="pico8")
+    sheet = sprites.render_sheet(truck, p, "truck", hex_path=tmp_path / "t.hex")
+    if trim:
+        from pixelview.export.trim import trim_sheet
+        sheet = trim_sheet(sheet)
+    written = write_formats(sheet, tmp_path / "t.png", p, formats, scale=scale)
+    return sheet, written, p
+
+
+def png_frames(tmp_path, stem="t"):
+    """(atlas, [untrimmed RGBA of each frame]) from the written PNG sheet and its JSON."""
+    atlas = json.loads((tmp_path / f"{stem}.json").read_text())
+    img = np.asarray(Image.open(tmp_path / f"{stem}.png").convert("RGBA"))
+    out = []
+    for fr in atlas["frames"].values():
+        r, s, src = fr["frame"], fr["spriteSourceSize"], fr["sourceSize"]
+        full = np.zeros((src["h"], src["w"], 4), np.uint8)
+        full[s["y"]:s["y"] + s["h"], s["x"]:s["x"] + s["w"]] = \
+            img[r["y"]:r["y"] + r["h"], r["x"]:r["x"] + r["w"]]
+        out.append(full)
+    return atlas, out
+
+
+def visible(a):
+    """RGBA with the colour of fully transparent pixels zeroed (an indexed image keeps no
+    colour under alpha 0; nothing shows it)."""
+    a = a.copy()
+    a[a[..., 3] == 0] = 0
+    return a
+
+
+def test_aseprite_indexed_reads_back_frame_by_frame(truck, tmp_path):
+    sheet_files(truck, tmp_path, ["png", "aseprite"])
+    atlas, frames = png_frames(tmp_path)
+    ase = ase_reader.read(tmp_path / "t.aseprite")
+    assert ase["depth"] == 8 and (ase["width"], ase["height"]) == (24, 24)
+    assert [lay["name"] for lay in ase["layers"]] == ["color"]
+    pico = palette_codes(load_palette("pico8"))
+    assert np.array_equal(ase["palette"][:len(pico), :3], pico)           # the palette first
+    assert ase["palette"][ase["transparent"], 3] == 0
+    assert len(ase["frames"]) == len(frames) == 6
+    for i, (fr, want) in enumerate(zip(atlas["frames"].values(), frames)):
+        assert np.array_equal(ase_reader.frame_rgba(ase, i, 0), visible(want)), i
+        assert ase["frames"][i]["duration"] == fr["duration"]
+    assert [(t["name"], t["from"], t["to"]) for t in ase["tags"]] == \
+        [(t["name"], t["from"], t["to"]) for t in atlas["meta"]["frameTags"]]
+    assert len(ase["tags"]) == 2 and all(t["direction"] == 0 for t in ase["tags"])
+    assert len({f.tobytes() for f in frames}) > 2                           # real animation
+
+
+def test_aseprite_layers_are_the_buffer_sheets_on_the_same_rectangles(truck, tmp_path):
+    p = truck_params(frames=2).set("dither", palette="pico8").set("output", buffers=True)
+    sheet_files(truck, tmp_path, ["png", "aseprite"], p=p, scale=2)
+    atlas, frames = png_frames(tmp_path)
+    ase = ase_reader.read(tmp_path / "t.aseprite")
+    names = [lay["name"] for lay in ase["layers"]]
+    assert names == ["color", "normal", "depth", "ids"] and ase["depth"] == 32
+    assert [lay["visible"] for lay in ase["layers"]] == [True, False, False, False]
+    normal = np.asarray(Image.open(tmp_path / "t.normal.png"))
+    depth = np.asarray(Image.open(tmp_path / "t.depth.png")).astype(np.uint16)
+    ids = np.asarray(Image.open(tmp_path / "t.ids.png")).astype(np.uint16)
+    for i, fr in enumerate(atlas["frames"].values()):
+        r = fr["frame"]
+        sl = (slice(r["y"], r["y"] + r["h"]), slice(r["x"], r["x"] + r["w"]))
+        assert np.array_equal(ase_reader.frame_rgba(ase, i, 0), frames[i])
+        assert np.array_equal(ase_reader.frame_rgba(ase, i, 1), normal[sl])
+        d = ase_reader.frame_rgba(ase, i, 2)
+        assert np.array_equal(d[..., 0], (depth[sl] >> 8).astype(np.uint8))
+        assert np.array_equal(d[..., 3] > 0, depth[sl] > 0)
+        n = ase_reader.frame_rgba(ase, i, 3)
+        assert np.array_equal(n[..., 0].astype(int) + 256 * n[..., 1].astype(int), ids[sl])
+    assert ase["width"] == 48                                              # --scale 2
+
+
+def parse_tres(text: str):
+    """Sections of a Godot text resource: [(header, {key: raw value})]; values may span
+    lines (the animations array)."""
+    sections = []
+    for block in re.split(r"\n(?=\[)", text.strip()):
+        head, _, body = block.partition("\n")
+        props = {}
+        for m in re.finditer(r"^(\w+) = (.*?)(?=^\w+ = |\Z)", body, re.M | re.S):
+            props[m.group(1)] = m.group(2).strip()
+        sections.append((head, props))
+    return sections
+
+
+def test_godot4_spriteframes_regions_animations_and_canvas_texture(truck, tmp_path):
+    p = truck_params().set("dither", palette="pico8").set("output", buffers=True)
+    sheet_files(truck, tmp_path, ["godot", "godot3"], p=p)
+    atlas = json.loads((tmp_path / "t.json").read_text())
+    secs = parse_tres((tmp_path / "t.tres").read_text())
+    head = secs[0][0]
+    assert head.startswith('[gd_resource type="SpriteFrames"') and "format=3" in head
+    assert f"load_steps={len(secs) - 1}" in head          # every resource + itself
+    ext = {re.search(r'id="([^"]+)"', h).group(1): re.search(r'path="([^"]+)"', h).group(1)
+           for h, _ in secs if h.startswith("[ext_resource")}
+    assert sorted(ext.values()) == ["t.normal.png", "t.png"]
+    assert all((tmp_path / v).is_file() for v in ext.values())
+    canvas = [pr for h, pr in secs if 'type="CanvasTexture"' in h]
+    assert len(canvas) == 1 and canvas[0]["normal_texture"] == 'ExtResource("2_normal")'
+    regions = {re.search(r'id="([^"]+)"', h).group(1): pr["region"]
+               for h, pr in secs if 'type="AtlasTexture"' in h}
+    assert len(regions) == len(atlas["frames"])
+    res = [pr for h, pr in secs if h == "[resource]"][0]
+    anims = json.loads(re.sub(r'(SubResource|ExtResource)\("([^"]+)"\)', r'"\2"',
+                              res["animations"].replace('&"', '"')))
+    tags = atlas["meta"]["frameTags"]
+    assert [a["name"] for a in anims] == [t["name"] for t in tags]
+    frames = list(atlas["frames"].values())
+    for a, t in zip(anims, tags):
+        assert a["loop"] is True and len(a["frames"]) == t["to"] - t["from"] + 1
+        for k, f in enumerate(a["frames"]):
+            r = frames[t["from"] + k]["frame"]
+            assert regions[f["texture"]] == f"Rect2({r['x']}, {r['y']}, {r['w']}, {r['h']})"
+            seconds = f["duration"] / a["speed"]
+            assert seconds == pytest.approx(frames[t["from"] + k]["duration"] / 1000, abs=1e-6)
+    g3 = (tmp_path / "t.godot3.tres").read_text()
+    assert "format=2" in g3 and g3.count('type="AtlasTexture"') == len(frames)
+    assert g3.count('"name": "') == len(tags)
+
+
+def gif_timeline(path):
+    out = []
+    with Image.open(path) as im:
+        for k in range(im.n_frames):
+            im.seek(k)
+            out.append((np.asarray(im.convert("RGBA")).copy(), im.info["duration"]))
+    return out
+
+
+def merged(frames, ms):
+    """Consecutive identical frames merged with their durations added (what the encoders
+    store)."""
+    out = []
+    for f, d in zip(frames, ms):
+        if out and np.array_equal(out[-1][0], f):
+            out[-1][1] += d
+        else:
+            out.append([f, d])
+    return out
+
+
+@pytest.mark.parametrize("fmt", ["gif", "apng"])
+def test_previews_one_per_tag_exact_colours_transparency_durations(truck, tmp_path, fmt):
+    _, written, _ = sheet_files(truck, tmp_path, ["png", fmt])
+    atlas, frames = png_frames(tmp_path)
+    durs = [f["duration"] for f in atlas["frames"].values()]
+    tags = atlas["meta"]["frameTags"]
+    previews = [w for w in written if w.suffix == f".{fmt}"]
+    assert len(previews) == len(tags)
+    for t, path in zip(tags, previews):
+        assert t["name"].replace(" ", "_") in path.name
+        ms = durs[t["from"]:t["to"] + 1]
+        if fmt == "gif":                       # hundredths of a second, each frame rounded
+            ms = [10 * round(d / 10) for d in ms]
+        want = merged(frames[t["from"]:t["to"] + 1], ms)
+        got = gif_timeline(path)
+        assert len(got) == len(want)
+        for (g, gd), (w, wd) in zip(got, want):
+            assert np.array_equal(g[..., 3] > 0, w[..., 3] > 0)            # transparency
+            assert np.array_equal(g[w[..., 3] > 0], w[w[..., 3] > 0])      # exact colours
+            assert gd == wd
+        with Image.open(path) as im:
+            assert im.info.get("loop") == 0
+            if fmt == "gif":
+                pal = np.array(im.getpalette()[:48]).reshape(-1, 3)
+                assert np.array_equal(pal, palette_codes(load_palette("pico8")))
+
+
+def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
+    from pixelview.errors import ParamError
+    from pixelview.export.preview import write_gifs
+    from pixelview.export.sheet import FrameDesc, SheetDesc, TagDesc
+
+    img = np.zeros((20, 20, 4), np.uint8)
+    img[..., 0] = np.arange(400).reshape(20, 20) % 256
+    img[..., 1] = np.arange(400).reshape(20, 20) // 256
+    img[..., 3] = 255
+    desc = SheetDesc("many", {"color": img}, [FrameDesc("f", (0, 0, 20, 20), (0, 0), (20, 20),
+                                                        100)], [TagDesc("t", 0, 0)])
+    with pytest.raises(ParamError, match="400 colours.*apng"):
+        write_gifs(desc, tmp_path / "many")
+    assert not list(tmp_path.iterdir())                   # nothing half-written
+
+
+def test_trim_keeps_every_frame_and_its_place(truck, tmp_path):
+    full, _, p = sheet_files(truck, tmp_path / "a", ["png"])
+    _, frames_full = png_frames(tmp_path / "a")
+    sheet_files(truck, tmp_path / "b", ["png", "aseprite"], trim=True)
+    atlas, frames = png_frames(tmp_path / "b")
+    assert all(np.array_equal(visible(a), visible(b)) for a, b in zip(frames, frames_full))
+    fr = list(atlas["frames"].values())
+    assert all(f["trimmed"] for f in fr) and {(f["sourceSize"]["w"], f["sourceSize"]["h"])
+                                              for f in fr} == {(24, 24)}
+    size = atlas["meta"]["size"]
+    assert size["w"] * size["h"] < full.image.shape[0] * full.image.shape[1]
+    ase = ase_reader.read(tmp_path / "b" / "t.aseprite")
+    for i, f in enumerate(fr):
+        x, y, _ = ase["frames"][i]["cels"][0]
+        assert (x, y) == (f["spriteSourceSize"]["x"], f["spriteSourceSize"]["y"])
+        assert np.array_equal(ase_reader.frame_rgba(ase, i, 0), visible(frames_full[i]))
+    tres = parse_tres(write_godot(tmp_path / "b"))
+    margins = [pr["margin"] for h, pr in tres if 'type="AtlasTexture"' in h]
+    f0 = fr[0]
+    assert margins[0] == (f"Rect2({f0['spriteSourceSize']['x']}, {f0['spriteSourceSize']['y']}, "
+                          f"{24 - f0['frame']['w']}, {24 - f0['frame']['h']})")
+
+
+def write_godot(folder):
+    from pixelview.export import godot
+    from pixelview.export.sheet import from_atlas
+
+    atlas = json.loads((folder / "t.json").read_text())
+    img = np.asarray(Image.open(folder / "t.png").convert("RGBA"))
+    godot.write(from_atlas("t", img, atlas), folder / "t.tres", folder / "t.png")
+    return (folder / "t.tres").read_text()
+
+
+def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path):
+    sheet, _, p = sheet_files(truck, tmp_path, ["png"])
+    atlas = json.loads((tmp_path / "t.json").read_text())
+    fr = list(atlas["frames"].values())
+    for t in atlas["meta"]["frameTags"]:
+        pivots = {(fr[i]["pivot"]["x"], fr[i]["pivot"]["y"]) for i in range(t["from"],
+                                                                          t["to"] + 1)}
+        assert len(pivots) == 1                 # the camera holds still through a clip
+    # the truck's origin is on the ground under it: below the sprite's centre, inside it
+    px, py = fr[0]["pivot"]["x"], fr[0]["pivot"]["y"]
+    assert 0.3 < px < 0.7 and 0.5 < py < 1.0
+    # a render with a marker at the origin lands there
+    from pixelview.scene.camera import fit_camera  # noqa: F401 - the same camera the sheet used
+    cam_frame = truck.render(sprites._cell_params(sprites._SheetSetup(truck, p).params,
+                                                  p.camera.pitch, p.camera.yaw))
+    assert sprites.origin_pivot(cam_frame) == pytest.approx((px * 24, py * 24), abs=1e-4)
