@@ -10,6 +10,7 @@ import os
 import sys
 from typing import Sequence
 
+from . import __version__
 from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
@@ -54,6 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
                "(docs/stability.md)\n"
                "  pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG "
                "('pixelview sprites --help', docs/sprites.md)")
+    p.add_argument("--version", action="version", version=f"pixelview {__version__}",
+                   help="print the version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.add_parser("view", help="open the viewer (default)", add_help=False)
     _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
@@ -71,9 +74,8 @@ def _params(args) -> ChainParams:
 def _run_chain(args) -> int:
     from . import headless
     from .gpu.context import GPU
-    from .presets import write_png
-
     from .export.images import check_output_folder, image_format
+    from .presets import write_png
 
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
@@ -111,9 +113,20 @@ def _run_chain(args) -> int:
     return 0
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """Python warnings (numpy's RuntimeWarning, a library's DeprecationWarning) as one
+    ``pixelview: warning:`` line, never the two-line source echo: stderr holds only our lines.
+    The causes pixelview knows of are handled where they arise; this is the last guard."""
+    text = " ".join(str(message).split())
+    where = f"{os.path.basename(filename)}:{lineno}"
+    print(f"pixelview: warning: {category.__name__}: {text} ({where})", file=file or sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help"):
+    import warnings
+    warnings.showwarning = _warning_line
+    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
         argv = ["view"] + argv
     try:
         if argv[0] == "view":

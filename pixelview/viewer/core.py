@@ -27,6 +27,7 @@ from .loader import BackgroundLoader, error_line
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
 from ..presets import load_preset, save_preset, save_screenshot
+from ..visibility import empty_frame_warning
 from .shortcuts import draw_help, find as find_shortcut
 from . import ui
 
@@ -67,6 +68,9 @@ def rss_bytes() -> int:
 class ViewerCore:
     def __init__(self, gpu, pipeline, load_fn, options: ViewerOptions) -> None:
         self.gpu, self.pipeline, self.options = gpu, pipeline, options
+        # the window shows the block image with one nearest-neighbour draw (no W x H upscale
+        # pass); a screenshot reads the block image and upscales it on the CPU
+        pipeline.present = "blocks"
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -92,6 +96,7 @@ class ViewerCore:
         self.error: str | None = None
         self.message: tuple[str, float] | None = None  # (text, shown until)
         self._range_stage = "final"
+        self._check_coverage = False    # set by a new model: warn if its first frame is empty
         self.last_screenshot: str | None = None
         self.last_sprites: str | None = None
         self.show_panel = self.show_overlay = True
@@ -306,6 +311,7 @@ class ViewerCore:
                  8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
+        self._check_coverage = True    # the first frame of the new model: is anything seen?
 
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
         """Render the chain and the UI into ``target`` (sized ``fb_size``)."""
@@ -327,10 +333,20 @@ class ViewerCore:
         target.viewport = (0, 0) + self.fb_size
         target.clear(*CLEAR, 1.0)
         if self.frame is not None:
+            if self._check_coverage:
+                self._check_coverage = False
+                self._warn_if_empty()
             self._draw_stage(target)
         self._run_pending()
         self._ui(dt)
         self.renderer.render(imgui.get_draw_data(), target)
+
+    def _warn_if_empty(self) -> None:
+        """A banner (and a warning line) when the new model's first frame is all background."""
+        scene = getattr(self.pipeline.scene, "scene", None)
+        text = empty_frame_warning(self.frame, scene)
+        if text:
+            self.say(f"warning: {text}", 12.0)
 
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
@@ -354,11 +370,17 @@ class ViewerCore:
             self._range_stage = name
         rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
         vx, vy, vw, vh = self.view_rect()
-        x, y, w, h = fit_rect(tex.size, (vw, vh))
-        # a snapped camera's sub-block remainder, in texels of the stage shown
-        sx, sy = self.frame.display_shift
+        crop, size = (1.0, 1.0), tex.size
         k = tex.size[0] / max(1, self.frame.size[0])
-        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng,
+        if name == "final" and self.frame.presents_blocks:
+            # the block image, one nearest-neighbour draw into the window (no W x H upscale)
+            size = self.frame.size
+            tex, crop = self.frame.stage_texture("final_blocks"), self.frame.final_crop
+            k = 1.0 / self.frame.pixel_size
+        x, y, w, h = fit_rect(size, (vw, vh))
+        # a snapped camera's sub-block remainder, in texels of the texture drawn
+        sx, sy = self.frame.display_shift
+        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng, crop=crop,
                               channel=self.frame.stage_channel(name), shift=(sx * k, sy * k)):
             self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
             self.stage = "final"
