@@ -13,6 +13,7 @@ from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
 from .pipeline import Frame, Pipeline
+from .request import RenderRequest
 from .visibility import empty_frame_warning
 
 MAX_IMAGE_PIXELS = 16384 * 16384
@@ -74,8 +75,19 @@ def final_image(frame: Frame) -> np.ndarray:
     return frame.final_rgba8()
 
 
-def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool = False,
-                dump: bool = False) -> Result:
+def dump_request(timing: bool = False, dump: bool = False) -> RenderRequest:
+    """The request of a CLI render: every optional stage kept for ``--dump-stages``, the final
+    image presented from its block image (``PRESENT``)."""
+    if dump:
+        return RenderRequest.everything(timing=timing, present=PRESENT)
+    return RenderRequest(timing=timing, present=PRESENT)
+
+
+HEADLESS = RenderRequest(present=PRESENT)
+
+
+def render_file(model, params: ChainParams, gpu: GPU | None = None,
+                request: RenderRequest = HEADLESS) -> Result:
     """Load ``model`` and render it through the chain (``gpu``: a context to use, else a new
     headless one that the Result owns)."""
     from .scene.load import load_scene
@@ -84,9 +96,8 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
-    pipe.present = PRESENT
     pipe.set_scene(scene)
-    frame = pipe.render(params, dump=dump, timing=timing)
+    frame = pipe.render(params, request)
     warnings = list(scene.warnings)
     empty = empty_frame_warning(frame, scene)
     if empty:
@@ -96,15 +107,13 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None, timing: bool
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,
-                 timing: bool = False, dump: bool = False) -> Result:
+                 request: RenderRequest = HEADLESS) -> Result:
     """The post chain on an image file."""
     img = load_image(image_path)
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)
-    pipe.present = PRESENT
-    pipe.want_subpixel = dump
-    frame = pipe.stylize(img, params, timing=timing)
+    frame = pipe.stylize(img, params, request)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe, own_gpu=own)
 
 

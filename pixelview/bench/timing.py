@@ -80,8 +80,8 @@ def measure(fn, finish, warmup: int, frames: int) -> Stats:
 
 def per_pass(render, frames: int) -> dict:
     """Median ms per pass over ``frames`` calls of ``render()`` -> Frame rendered with
-    ``timing=True`` (every pass is then followed by ``ctx.finish()``, which serialises the
-    chain: the sum of the passes exceeds the pipelined frame time)."""
+    ``RenderRequest(timing=True)`` (every pass is then followed by ``ctx.finish()``, which
+    serialises the chain: the sum of the passes exceeds the pipelined frame time)."""
     acc: dict = {}
     for _ in range(frames):
         f = render()

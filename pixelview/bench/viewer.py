@@ -40,7 +40,7 @@ def _viewer_sweep(gpu, window, warmup: int, frames: int) -> list:
         core = ViewerCore(gpu, pipe, load_scene,
                           ViewerOptions(window_size=window, model=str(default_scene_path())))
         try:
-            pipe.present = present      # the core chose "blocks"; the old path for comparison
+            core.present = present      # the core chose "blocks"; the old path for comparison
             core.loader.wait()
             core.render(target, 1 / 60)
             core.params = core.params.set("lighting", resolution=resolution)

@@ -19,6 +19,8 @@ from imgui_bundle import imgui, implot
 
 from ..errors import PixelviewError
 from ..params import ChainParams
+from ..plan import KEEPABLE
+from ..request import RenderRequest
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
 from .follow import Follower
@@ -72,7 +74,7 @@ class ViewerCore:
         self.gpu, self.pipeline, self.options = gpu, pipeline, options
         # the window shows the block image with one nearest-neighbour draw (no W x H upscale
         # pass); a screenshot reads the block image and upscales it on the CPU
-        pipeline.present = "blocks"
+        self.present = "blocks"
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -330,11 +332,12 @@ class ViewerCore:
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
         try:
-            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them
-            self.pipeline.timing = self.show_overlay
+            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
-            self.frame = self.pipeline.render(self.params,
-                                              dump=self.stage in ("lit", "subpixel"))
+            keep = (self.stage,) if self.stage in KEEPABLE else ()
+            self.frame = self.pipeline.render(
+                self.params, RenderRequest(keep=keep, timing=self.show_overlay,
+                                           present=self.present))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -359,13 +362,8 @@ class ViewerCore:
 
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
-        dither anchors), before 'dithered'."""
-        from ..pipeline import OPTIONAL_STAGES
-
-        names = list(self.pipeline.stage_names)
-        extra = [s for s in OPTIONAL_STAGES if self.frame is not None and s in self.frame.stages]
-        i = names.index("dithered") if "dithered" in names else len(names)
-        return tuple(names[:i] + extra + names[i:])
+        dither anchors), in chain order."""
+        return self.pipeline.stage_names_of(self.frame)
 
     def _draw_stage(self, target) -> None:
         name = self.stage if self.stage in self.stage_names() else "final"
