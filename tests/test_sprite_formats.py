@@ -262,8 +262,9 @@ def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path)
     # the truck's origin is on the ground under it: below the sprite's centre, inside it
     px, py = fr[0]["pivot"]["x"], fr[0]["pivot"]["y"]
     assert 0.3 < px < 0.7 and 0.5 < py < 1.0
-    # a render with a marker at the origin lands there
-    from pixelview.scene.camera import fit_camera  # noqa: F401 - the same camera the sheet used
-    cam_frame = truck.render(sprites._cell_params(sprites._SheetSetup(truck, p).params,
-                                                  p.camera.pitch, p.camera.yaw))
-    assert sprites.origin_pivot(cam_frame) == pytest.approx((px * 24, py * 24), abs=1e-4)
+    # the same view rendered on its own projects the origin to the same place
+    with sprites._SheetSetup(truck, p) as sp:
+        truck.set_pose(p.sprites.animation, 0.0)             # the clip's first frame
+        alone = truck.render(sprites._cell_params(sp, sp.camera.pitch, sp.camera.yaw))
+        truck.set_pose(None)
+        assert sprites.origin_pivot(alone) == pytest.approx((px * 24, py * 24), abs=1e-4)
