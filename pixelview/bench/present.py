@@ -10,14 +10,15 @@ import numpy as np
 
 from ..gpu.context import read_texture
 from ..pipeline import Pipeline
+from ..request import RenderRequest
 from . import cases as C
 from .timing import loadavg, measure
 
 
-def _image(pipe: Pipeline, params):
-    """One frame and its 8-bit final image, the way ``pipe.present`` makes it."""
-    f = pipe.render(params)
-    if pipe.present == "gpu":
+def _image(pipe: Pipeline, params, present: str):
+    """One frame and its 8-bit final image, the way the request's ``present`` makes it."""
+    f = pipe.render(params, RenderRequest(present=present))
+    if present == "gpu":
         with pipe.gpu.activate():
             return read_texture(f.final).copy()
     return f.final_rgba8()
@@ -38,9 +39,8 @@ def present_rows(b) -> list:
                 # alternating batches, so that a burst of load hits both ways alike
                 for _ in range(max(1, cs.batches)):
                     for present in ("gpu", "blocks"):
-                        pipe.present = present
-                        images[present] = _image(pipe, params)
-                        st = measure(lambda: _image(pipe, params), b.gpu.finish,
+                        images[present] = _image(pipe, params, present)
+                        st = measure(lambda: _image(pipe, params, present), b.gpu.finish,
                                      cs.warmup, cs.frames)
                         prev = out.get(present)
                         if prev is None or st.median < prev["median_ms"]:
