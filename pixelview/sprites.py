@@ -106,6 +106,11 @@ class _SheetSetup:
 
     def __init__(self, pipe, params: ChainParams) -> None:
         self.pipe = pipe
+        # the clips first: their bounds are what the sheet frames (and fill_scale measures)
+        self.clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
+                                params.sprites)
+        self.animated = self.clips[0].index is not None
+        self.warnings = _frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
         self.params = params.set("camera", distance=params.camera.distance
                                  * fill_scale(pipe, params))
@@ -117,7 +122,8 @@ class _SheetSetup:
         return self.params
 
     def __exit__(self, *exc) -> None:
-        pass
+        if self.animated:
+            self.pipe.set_pose(None)     # the rest pose and its framing again
 
 
 def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarray:
@@ -136,16 +142,13 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     from .auto_palette import auto_palette, write_hex
     from .buffers import block_buffers, depth_range, encode
 
-    clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
-                       params.sprites)
-    in_place = params.sprites.in_place
-    warnings = _frame_clips(pipe, clips, in_place)
     setup = _SheetSetup(pipe, params)
+    clips, animated, warnings = setup.clips, setup.animated, setup.warnings
+    in_place = params.sprites.in_place
     params = setup.params
     cells, pitches = views(params)
     S = params.sprites.sprite_size
     frames = sum(c.frames for c in clips)
-    animated = clips[0].index is not None
     with setup:
         palette = None
         if params.dither.palette == "auto":
@@ -204,8 +207,6 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                              "direction": "forward"})
                 index += clip.frames
                 row0 += clip.frames
-        if animated:
-            pipe.set_pose(None)
         if palette is None and pipe.dither.palette is not None:
             palette = pipe.dither.palette
         result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette,
