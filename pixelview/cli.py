@@ -21,7 +21,11 @@ COMMANDS = ("view", "render", "stylize", "bench", "sprites")
 def _common(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("input", metavar=what.upper(), help=f"the {what} file")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png",
-                   help="the final image (PNG, with every parameter embedded as PNG text)")
+                   help="the final image, its format from the extension: .png (every "
+                        "parameter embedded as PNG text) or .webp (lossless); .jpg only with "
+                        "--lossy")
+    p.add_argument("--lossy", action="store_true",
+                   help="allow a lossy .jpg output (refused otherwise: it smears pixel art)")
     p.add_argument("--scale", type=int, default=1,
                    help="integer nearest-neighbour upscale of the written image")
     p.add_argument("--preset", metavar="FILE",
@@ -35,6 +39,9 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
     if what == "model":
         from .scene import limits
         limits.add_arguments(p)
+        p.add_argument("--watch", action="store_true",
+                       help="re-render whenever the model or a file it references changes on "
+                       "disk, until Ctrl-C (docs/watch.md)")
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
                         if what == "model" else ("edge", "pixelate", "dither", "output"))
 
@@ -52,8 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
                "(docs/benchmarks.md)\n"
                "  pixelview bench --stability          crawl and flicker under camera moves "
                "(docs/stability.md)\n"
-               "  pixelview sprites MODEL|DIR -o S.png sprite sheets + Aseprite JSON atlas "
-               "('pixelview sprites --help')")
+               "  pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG "
+               "('pixelview sprites --help', docs/sprites.md)")
     p.add_argument("--version", action="version", version=f"pixelview {__version__}",
                    help="print the version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
@@ -71,27 +78,45 @@ def _params(args) -> ChainParams:
 
 
 def _run_chain(args) -> int:
-    from . import headless
     from .gpu.context import GPU
-    from .presets import write_png
+    from .export.images import check_output_folder, image_format
 
+    image_format(args.output, args.lossy)          # a format we cannot write: before rendering
+    check_output_folder(args.output)
     params = _params(args)
     if args.command == "render":
         from .scene import limits
         limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
+    if getattr(args, "watch", False):
+        from .watch import follow
+        try:
+            return follow(args.input, lambda: _write_one(args, params, gpu))
+        finally:
+            gpu.release()
+    _write_one(args, params, gpu)
+    gpu.release()
+    return 0
+
+
+def _write_one(args, params, gpu):
+    """Render or stylize ``args.input`` once and write the outputs; returns the Result (its
+    ``files``: what the model read)."""
+    from . import headless
+    from .presets import write_png
+
     dump = args.dump_stages is not None
+    request = headless.dump_request(timing=args.timing, dump=dump)
     if args.command == "render":
-        result = headless.render_file(args.input, params, gpu=gpu, timing=args.timing, dump=dump)
+        result = headless.render_file(args.input, params, gpu=gpu, request=request)
     else:
-        result = headless.stylize_file(args.input, params, gpu=gpu, timing=args.timing,
-                                       dump=dump)
+        result = headless.stylize_file(args.input, params, gpu=gpu, request=request)
         params = params.set("output", size=result.frame.size)   # the image's own size
     with result:
         for w in result.warnings:
             print(f"pixelview: warning: {w}", file=sys.stderr)
         image = result.image if params.output.transparent else result.image[..., :3]
-        path = write_png(args.output, image, params, scale=args.scale)
+        path = write_png(args.output, image, params, scale=args.scale, allow_lossy=args.lossy)
         if params.output.buffers:
             if args.command != "render":
                 raise ParamError("--buffers needs a 3-D model (render): an image has no depth")
@@ -107,9 +132,8 @@ def _run_chain(args) -> int:
             print(f"{'total':16s} {sum(result.frame.timings.values()):8.2f} ms "
                   "(CPU wall time around ctx.finish())")
         h, w = result.image.shape[:2]
-        print(f"wrote {path} ({w}x{h}, pixel size {params.pixelate.pixel_size})")
-    gpu.release()
-    return 0
+        print(f"wrote {path} ({w}x{h}, pixel size {params.pixelate.pixel_size})", flush=True)
+    return result
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:

@@ -10,17 +10,14 @@ import pytest
 
 from pixelview.gpu.context import read_texture
 from pixelview.params import ChainParams
+from pixelview.request import RenderRequest
 from pixelview.viewer.blit import ScreenBlit, fit_rect
 
 
 def _frame(pipeline, size, P, present):
-    pipeline.present = present
-    try:
-        params = ChainParams().set("output", size=size).set("pixelate", pixel_size=P)
-        params = params.set("lighting", resolution="block")
-        return pipeline.render(params)
-    finally:
-        pipeline.present = "gpu"
+    params = ChainParams().set("output", size=size).set("pixelate", pixel_size=P)
+    params = params.set("lighting", resolution="block")
+    return pipeline.render(params, RenderRequest(present=present))
 
 
 @pytest.mark.parametrize("size,P", [((96, 64), 4), ((101, 67), 4), ((90, 70), 7), ((64, 48), 1)])

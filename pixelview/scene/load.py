@@ -1,6 +1,6 @@
 """``load_scene(path)``: a model file -> :class:`~pixelview.scene.model.Scene`.
 
-Formats: ``.glb``/``.gltf`` (:mod:`.gltf`, own reader), ``.obj`` (+ ``.mtl``, :mod:`.obj`, via
+Formats: ``.glb``/``.gltf`` (the :mod:`.gltf` package, own reader), ``.obj`` (+ ``.mtl``, :mod:`.obj`, via
 trimesh), ``.ply`` and ``.stl`` (:mod:`.trimesh_formats`, via trimesh). Every reader hands its
 triangles to :func:`pixelview.scene.mesh.finalize` (cleanup, normals, re-centring).
 
@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import LoadError
 from .context import LoadContext
 from .limits import LoadLimits, default as default_limits
-from .model import Scene
+from .model import ReadResult, Scene
 
 #: The size limits (file, vertices, triangles, textures) live in :mod:`.limits`; referenced
 #: buffers are bounded by their byteLength.
@@ -166,8 +166,9 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            items = READERS[ext](ctx, data)
-    except LoadError:
+            result = READERS[ext](ctx, data)
+    except LoadError as e:
+        e.files = [Path(os.path.realpath(path))] + ctx.resolver.referenced  # what to watch
         raise
     except MemoryError:
         raise LoadError(path, "out of memory while reading") from None
@@ -177,7 +178,9 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
         msg = " ".join(str(e).split())[:160]
         raise LoadError(path, f"cannot read ({type(e).__name__}: {msg})" if msg
                         else f"cannot read ({type(e).__name__})") from None
-    items = _in_range(ctx, items)
+    if not isinstance(result, ReadResult):
+        result = ReadResult(items=result)
+    items = _in_range(ctx, result.items)
     if ext in (".glb", ".gltf"):
         _check_decoded(ctx, items)
     if not items:
@@ -185,6 +188,11 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
         raise LoadError(path, f"nothing to render: no triangles{why}")
     for i, item in enumerate(items, start=1):
         item.object_id = i
-    return Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
-                 nodes=getattr(ctx, "nodes", {}), node_order=getattr(ctx, "node_order", []),
-                 animations=getattr(ctx, "animations", []))
+    scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
+                  nodes=result.nodes, node_order=result.node_order,
+                  animations=result.animations, skins=result.skins,
+                  files=[Path(os.path.realpath(path))] + ctx.resolver.referenced)
+    if any(it.deforms for it in items):
+        from .animation import pose
+        scene = pose(scene, None, 0.0)        # the rest pose: joint matrices, posed bounds
+    return scene
