@@ -268,3 +268,28 @@ def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path)
         alone = truck.render(sprites._cell_params(sp, sp.camera.pitch, sp.camera.yaw))
         truck.set_pose(None)
         assert sprites.origin_pivot(alone) == pytest.approx((px * 24, py * 24), abs=1e-4)
+
+
+def test_viewer_sprite_export_offers_the_same_formats(headless_viewer, tmp_path):
+    from pixelview.export.formats import FORMATS
+
+    v = headless_viewer(size=(800, 900), open_default=True, screenshot_dir=str(tmp_path))
+    v.core.params = v.core.params.set("sprites", directions=2, sprite_size=16) \
+        .set("dither", palette="pico8")
+    v.frame(2)
+    for f in FORMATS:
+        assert f"sprite_format_{f}" in v.core.panel.rects, f
+    for key in ("sprite_format_png", "sprite_format_aseprite", "sprite_format_gif",
+                "sprite_trim"):                   # png off; aseprite, gif, trim on
+        x0, y0, x1, y1 = v.core.panel.rects[key]
+        v.click(0.5 * (x0 + x1), 0.5 * (y0 + y1))
+        v.frame()
+    assert v.core.panel.sprite_formats == ["aseprite", "gif"] and v.core.panel.sprite_trim
+    x0, y0, x1, y1 = v.core.panel.rects["export_sprites"]
+    v.click(0.5 * (x0 + x1), 0.5 * (y0 + y1))
+    v.frame()
+    assert v.core.error is None, v.core.error
+    files = sorted(p.rsplit(".", 1)[-1] for p in v.core.last_sprite_files)
+    assert files == ["aseprite", "gif", "gif"]
+    ase = ase_reader.read(next(p for p in v.core.last_sprite_files if p.endswith(".aseprite")))
+    assert len(ase["frames"]) == 2 and ase["depth"] == 8 and len(ase["tags"]) == 2

@@ -17,6 +17,14 @@ from pathlib import Path
 from ..errors import ParamError
 
 FORMATS = ("png", "aseprite", "godot", "godot3", "gif", "apng")
+TIPS = {
+    "png": "the sheet PNG + its Aseprite-style JSON atlas",
+    "aseprite": "an .aseprite file: a layer per buffer, a tag per view, frame durations",
+    "godot": "a Godot 4 SpriteFrames .tres over the sheet (CanvasTexture with normals)",
+    "godot3": "the Godot 3 SpriteFrames variant",
+    "gif": "one looping GIF per view, the palette's exact colours",
+    "apng": "one looping animated PNG per view",
+}
 
 
 def parse_formats(values) -> tuple[str, ...]:

@@ -101,6 +101,7 @@ class ViewerCore:
         self._check_coverage = False    # set by a new model: warn if its first frame is empty
         self.last_screenshot: str | None = None
         self.last_sprites: str | None = None
+        self.last_sprite_files: list[str] = []
         self.show_panel = self.show_overlay = True
         self.show_help = False
         self.quit_requested = False
@@ -428,7 +429,9 @@ class ViewerCore:
 
     def export_sprites(self) -> Path | None:
         """A sprite sheet of the current model with the current parameters."""
-        from ..sprites import SPRITE_DEFAULTS, render_sheet, write_sheet
+        from ..export.formats import write_formats
+        from ..export.trim import trim_sheet
+        from ..sprites import SPRITE_DEFAULTS, render_sheet
 
         if self.pipeline.scene is None:
             self.show_error("no model to make sprites of")
@@ -443,12 +446,18 @@ class ViewerCore:
         out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{stamp}.png"
         try:
             sheet = render_sheet(self.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
-            written = write_sheet(sheet, out, p)
+            if self.panel.sprite_trim:
+                sheet = trim_sheet(sheet)
+            written = write_formats(sheet, out, p, self.panel.sprite_formats or ["png"],
+                                    name=stem)
         except (OSError, PixelviewError) as e:
             self.show_error(f"sprites: {e}")
             return None
         self.last_sprites = str(written[0].resolve())
-        self.say(f"sprite sheet ({len(sheet.cells)} sprites) saved to {self.last_sprites}", 12.0)
+        self.last_sprite_files = [str(w.resolve()) for w in written]
+        self.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
+                 f"{', '.join(self.panel.sprite_formats or ['png'])}) saved beside "
+                 f"{self.last_sprites}", 12.0)
         return written[0]
 
     def screenshot(self) -> Path | None:

@@ -92,6 +92,8 @@ class Panel:
         self.errors: dict[str, str] = {}
         self.preset_path = "preset.json"
         self.screenshot_scale = 1
+        self.sprite_formats = ["png"]     # export.formats.FORMATS the sprite export writes
+        self.sprite_trim = False
         self.stage_range = [0.0, 1.0]
         self.expand_all = False  # open every stage group (tests, --expand-panel)
 
@@ -165,6 +167,24 @@ class Panel:
             _tooltip("stage values mapped to black..white")
         return names[idx]
 
+    def _sprite_formats(self) -> None:
+        """One checkbox per sprite format (docs/sprites.md) and one for --trim."""
+        from ..export.formats import FORMATS, TIPS
+
+        for i, name in enumerate(FORMATS):
+            if i % 3:
+                imgui.same_line()
+            on, new = imgui.checkbox(f"{name}##spritefmt", name in self.sprite_formats)
+            self._record(f"sprite_format_{name}", label_right=False)
+            _tooltip(TIPS[name])
+            if on:
+                chosen = [f for f in FORMATS if (f == name and new)
+                          or (f != name and f in self.sprite_formats)]
+                self.sprite_formats = chosen
+        _, self.sprite_trim = imgui.checkbox("trim##spritetrim", self.sprite_trim)
+        self._record("sprite_trim", label_right=False)
+        _tooltip("cut every frame to its opaque pixels (atlas spriteSourceSize / sourceSize)")
+
     def _files(self) -> set[str]:
         actions = set()
         if imgui.button("Screenshot (F12)"):
@@ -184,9 +204,9 @@ class Panel:
         if imgui.button("Export sprite sheet"):
             actions.add("export_sprites")
         self._record("export_sprites", label_right=False)
-        _tooltip("render the model from sprites.directions x sprites.pitches views into a "
-                 "sheet + Aseprite JSON atlas (+ buffers with output.buffers) beside the "
-                 "screenshots")
+        _tooltip("render the model from sprites.directions x sprites.pitches views into the "
+                 "formats ticked below (+ buffers with output.buffers) beside the screenshots")
+        self._sprite_formats()
         _, self.preset_path = imgui.input_text("preset##path", self.preset_path)
         if imgui.button("Save preset"):
             actions.add("save_preset_path")
