@@ -29,6 +29,7 @@ class Result:
     pipeline: Pipeline
     warnings: list = field(default_factory=list)
     own_gpu: bool = False
+    files: list = field(default_factory=list)   # what a model read (Scene.files)
 
     def release(self) -> None:
         self.pipeline.release()
@@ -102,7 +103,7 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None,
     if empty:
         warnings.append(empty)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
-                  warnings=warnings, own_gpu=own)
+                  warnings=warnings, own_gpu=own, files=list(scene.files))
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,

@@ -330,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
+    p.add_argument("--watch", action="store_true",
+                   help="re-render the sheet whenever the model or a file it references "
+                   "changes on disk, until Ctrl-C (docs/watch.md)")
     return p
 
 
@@ -369,6 +372,22 @@ def plan_jobs(args, params: ChainParams, formats) -> list:
             for m, o in pairs]
 
 
+def _watch_job(job) -> int:
+    """``--watch``: the one sheet again after every change of the model's files."""
+    from .batch import _pipeline, run_job
+    from .watch import follow
+
+    def once():
+        res = run_job(job)
+        for w in res.warnings:
+            print(f"pixelview: warning: {w}", file=sys.stderr)
+        if res.error is not None:
+            raise PixelviewError(res.error)
+        print(f"wrote {', '.join(res.written)}", flush=True)
+        return _pipeline(job.gl_version).scene.scene      # its files are watched
+    return follow(job.model, once)
+
+
 def main(argv=None) -> int:
     from .batch import run_batch
     from .export.formats import parse_formats
@@ -382,6 +401,10 @@ def main(argv=None) -> int:
     base = load_preset(args.preset) if args.preset else ChainParams()
     params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
     jobs = plan_jobs(args, params, formats)
+    if args.watch:
+        if len(jobs) != 1 or args.scheduler:
+            raise PixelviewError("--watch follows one model file, not a folder")
+        return _watch_job(jobs[0])
     if len(jobs) == 1 and not args.scheduler:
         from .batch import run_job
 

@@ -103,7 +103,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             result = READERS[ext](ctx, data)
-    except LoadError:
+    except LoadError as e:
+        e.files = [Path(os.path.realpath(path))] + ctx.resolver.referenced  # what to watch
         raise
     except MemoryError:
         raise LoadError(path, "out of memory while reading") from None
@@ -123,7 +124,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
         item.object_id = i
     scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
                   nodes=result.nodes, node_order=result.node_order,
-                  animations=result.animations, skins=result.skins)
+                  animations=result.animations, skins=result.skins,
+                  files=[Path(os.path.realpath(path))] + ctx.resolver.referenced)
     if any(it.deforms for it in items):
         from .animation import pose
         scene = pose(scene, None, 0.0)        # the rest pose: joint matrices, posed bounds
