@@ -262,12 +262,12 @@ def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path)
     # the truck's origin is on the ground under it: below the sprite's centre, inside it
     px, py = fr[0]["pivot"]["x"], fr[0]["pivot"]["y"]
     assert 0.3 < px < 0.7 and 0.5 < py < 1.0
-    # the same view rendered on its own projects the origin to the same place
-    with sprites._SheetSetup(truck, p) as sp:
-        truck.set_pose(p.sprites.animation, 0.0)             # the clip's first frame
-        alone = truck.render(sprites._cell_params(sp, sp.camera.pitch, sp.camera.yaw))
-        truck.set_pose(None)
-        assert sprites.origin_pivot(alone) == pytest.approx((px * 24, py * 24), abs=1e-4)
+    # every frame's pivot is the origin through that frame's own camera (x right, y down)
+    for (_, _, cam), f in zip(sheet.cameras, fr):
+        clip = cam.proj @ cam.view @ np.array([0.0, 0.0, 0.0, 1.0])
+        ndc = clip[:2] / clip[3]
+        assert (f["pivot"]["x"], f["pivot"]["y"]) == pytest.approx(
+            ((ndc[0] + 1) / 2, (1 - ndc[1]) / 2), abs=1e-5)
 
 
 def test_viewer_sprite_export_offers_the_same_formats(headless_viewer, tmp_path):
