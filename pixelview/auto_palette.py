@@ -13,15 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .reference.color import srgb_decode, srgb_encode
-from .reference.palette_rule import oklab
+from .color import oklab, srgb_decode, srgb_encode, to_codes
 
 KMEANS_STEPS = 8
 
 
 def _codes(colors, weights=None):
-    c = np.floor(np.clip(np.asarray(colors, np.float64).reshape(-1, 3), 0, 1) * 255 + 0.5)
-    c = c.astype(np.int64)
+    c = to_codes(np.asarray(colors, np.float64).reshape(-1, 3), np.int64)
     w = np.ones(len(c)) if weights is None else np.asarray(weights, np.float64).reshape(-1)
     key = (c[:, 0] << 16) | (c[:, 1] << 8) | c[:, 2]
     uk, inv = np.unique(key, return_inverse=True)
@@ -93,7 +91,7 @@ def auto_palette(colors, n: int, weights=None) -> np.ndarray:
         if np.array_equal(new, centres_lin):
             break
         centres_lin = new
-    out = np.floor(srgb_encode(np.clip(centres_lin, 0, 1)) * 255 + 0.5).astype(np.int64)
+    out = to_codes(srgb_encode(centres_lin), np.int64)
     out = np.unique(out, axis=0)
     return _order(out)
 
@@ -102,7 +100,7 @@ def write_hex(path, palette) -> None:
     """A Lospec ``.hex`` file (one RRGGBB a line) of an sRGB palette."""
     from pathlib import Path
 
-    codes = np.floor(np.asarray(palette, np.float64) * 255 + 0.5).astype(int)
+    codes = to_codes(palette, int)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text("".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes),
                           encoding="utf-8")

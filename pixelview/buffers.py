@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .reference.stable import block_centres
+from .color import block_centres, block_grid
 
 
 def block_buffers(frame) -> dict:
@@ -32,7 +32,7 @@ def block_buffers(frame) -> dict:
     depth = frame.read("depth").astype(np.float64)
     normal = frame.read("normal").astype(np.float64)
     ids = frame.read("ids").astype(np.float64)
-    nby, nbx = -(-H // P), -(-W // P)
+    nbx, nby = block_grid((W, H), P)
     if depth.shape == (nby, nbx) and P > 1:     # block-resolution G-buffer
         return {"depth": depth, "normal": normal, "ids": ids}
     cx, cy = block_centres(W, H, P)

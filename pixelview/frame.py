@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
+from .color import to_codes
 from .gpu.context import GPU, read_texture
 from .plan import ChainPlan
 from .request import DEFAULT, RenderRequest
@@ -96,7 +97,7 @@ class Frame:
         """The final image as H x W x 4 uint8 (sRGB, row 0 = top): what a PNG holds."""
         if self.presents_blocks:     # the 8-bit block codes, repeated: no float round trip
             return self._repeat_blocks(self.textures["final_blocks"][0], raw=True)
-        return np.rint(self.read("final") * 255.0).astype(np.uint8)
+        return to_codes(self.read("final"))
 
     @property
     def stages(self) -> tuple[str, ...]:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .color import srgb_encode, to_codes
 from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
@@ -137,11 +138,10 @@ def _visual(name: str, a: np.ndarray) -> np.ndarray:
     elif name == "subpixel":
         v = np.concatenate([0.5 + a / 3.0, np.zeros(a.shape[:2] + (1,))], axis=2)
     elif name == "lit":
-        c = np.clip(a, 0, 1)
-        v = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+        v = srgb_encode(a)
     else:
         v = a
-    return (np.clip(v, 0, 1) * 255 + 0.5).astype(np.uint8)
+    return to_codes(v)
 
 
 DUMP_STAGES = ("lit", "depth", "normal", "color", "gray", "blur", "gx", "gy", "magnitude", "nms",

@@ -27,6 +27,7 @@ import os
 
 import numpy as np
 
+from .color import to_codes
 from .errors import ParamError
 
 MAX_COLORS = 256
@@ -85,7 +86,7 @@ def _hex_to_rgb(words) -> np.ndarray:
 
 def palette_codes(palette: np.ndarray) -> np.ndarray:
     """The 8-bit sRGB codes of a palette (``floor(255 c + 0.5)``)."""
-    return np.floor(np.asarray(palette, dtype=np.float64) * 255.0 + 0.5).astype(np.int64)
+    return to_codes(palette, np.int64)
 
 
 def _fail(path: str, why: str) -> ParamError:

@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .color import to_codes
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
 from .request import RenderRequest
@@ -121,7 +122,7 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
     with setup as p:
         _, blocks = _render_cell(pipe, _cell_params(p, pitch, yaw), setup.request)
     S = p.sprites.sprite_size
-    return np.rint(blocks * 255).astype(np.uint8)[:S, :S]
+    return to_codes(blocks)[:S, :S]
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
@@ -170,7 +171,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                     pipe.set_pose(params.sprites.animation, float(times[fr]))
                 f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
                                          setup.request)
-                img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
+                img = (to_codes(blocks) if blocks.dtype != np.uint8
                        else blocks)
                 x, y = c * S, (r * frames + fr) * S
                 sheet[y:y + S, x:x + S] = img[:S, :S]
@@ -201,7 +202,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                    "pixel_size": params.pixelate.pixel_size,
                    "palette": None if palette is None else
                    [f"{r:02x}{g:02x}{b:02x}" for r, g, b in
-                    np.floor(np.asarray(palette) * 255 + 0.5).astype(int)]}
+                    to_codes(palette, int)]}
         if want:
             near, far = depth_range([b["depth"] for _, _, b in bufs])
             full = {"depth": np.zeros(sheet.shape[:2], np.uint16),

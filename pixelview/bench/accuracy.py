@@ -14,6 +14,7 @@ import math
 import numpy as np
 from scipy import ndimage
 
+from ..color import to_codes
 from ..params import ChainParams
 from ..reference import lighting as rlight
 from ..reference.chain import post_chain
@@ -39,12 +40,12 @@ def reference_frame(frame, params: ChainParams) -> dict:
     C = display_image(lit, cov, p.output.background)
     out = post_chain(C, p, coverage=cov)
     out["C"] = C
-    out["final8"] = np.floor(np.clip(out["final"][..., :3], 0, 1) * 255.0 + 0.5).astype(np.uint8)
+    out["final8"] = to_codes(out["final"][..., :3])
     return out
 
 
 def final8(frame) -> np.ndarray:
-    return np.rint(frame.read("final")[..., :3] * 255.0).astype(np.uint8)
+    return to_codes(frame.read("final")[..., :3])
 
 
 def image_errors(got8: np.ndarray, ref8: np.ndarray) -> dict:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..color import block_grid, to_codes
 from ..params import ChainParams
 from ..passes.dither import level_table
 from ..reference.dither import thresholds as bayer_thresholds
@@ -36,11 +37,11 @@ class OpenCVChain:
         self.cv2 = cv2
         self.params = params
         t = level_table(params.dither.levels)            # (lo, hi, k, nearest) per code
-        self.lo = np.floor(t[:, 0].astype(np.float64) * 255 + 0.5).astype(np.uint8)
-        self.hi = np.floor(t[:, 1].astype(np.float64) * 255 + 0.5).astype(np.uint8)
+        self.lo = to_codes(t[:, 0].astype(np.float64))
+        self.hi = to_codes(t[:, 1].astype(np.float64))
         self.k = t[:, 2].astype(np.int16)
         oc = np.asarray(params.pixelate.outline_color, np.float64)
-        self.outline_code = np.floor(oc * 255 + 0.5).astype(np.uint8)
+        self.outline_code = to_codes(oc)
         self._thr = {}
         self.mean3 = np.full((1, 3), 1.0 / 3.0, np.float32)
 
@@ -56,7 +57,7 @@ class OpenCVChain:
         p = self.params
         ep, P = p.edge, p.pixelate.pixel_size
         H, W = C8.shape[:2]
-        nbx, nby = -(-W // P), -(-H // P)
+        nbx, nby = block_grid((W, H), P)
         gray = cv2.transform(C8, self.mean3)             # mean of R, G, B, rounded to 8 bits
         k = ep.blur_size
         blur = (cv2.GaussianBlur(gray, (k, k), ep.sigma, borderType=cv2.BORDER_REPLICATE)

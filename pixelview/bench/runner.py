@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..color import to_codes
 from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
@@ -247,7 +248,7 @@ def section_opencv(b: Bench) -> dict:
     for yaw in yaws:
         f = pipe.render(params.set("camera", yaw=yaw))
         c = f.read("color")
-        C8 = np.rint(c[..., :3] * 255).astype(np.uint8)
+        C8 = to_codes(c[..., :3])
         cov = c[..., 3] > 0.5
         rgba = np.concatenate([C8, (cov[..., None] * 255).astype(np.uint8)], axis=2)
         frames.append((C8, cov, rgba))
@@ -282,7 +283,7 @@ def section_opencv(b: Bench) -> dict:
     agree = []
     for C8, cov, rgba in frames:
         ref = post_chain(C8 / 255.0, params, coverage=cov)
-        ref8 = np.floor(np.clip(ref["final"][..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
+        ref8 = to_codes(ref["final"][..., :3])
         g = pipe.stylize(rgba, params)
         g8 = accuracy.final8(g)
         ge = g.read("edges") > 0.5

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..color import to_codes
 from ..errors import ParamError
 
 
@@ -107,8 +108,7 @@ def from_atlas(name: str, image: np.ndarray, atlas: dict, buffers: dict | None =
             for t in atlas["meta"]["frameTags"]]
     pal = None
     if palette is not None and len(palette):
-        pal = np.clip(np.floor(np.asarray(palette, np.float64) * 255 + 0.5), 0, 255) \
-            .astype(np.uint8).reshape(-1, 3)
+        pal = to_codes(np.asarray(palette, np.float64)).reshape(-1, 3)
     layers = {"color": np.ascontiguousarray(image)}
     layers.update(buffer_layers(buffers))
     return SheetDesc(name=name, layers=layers, frames=frames, tags=tags, palette=pal)

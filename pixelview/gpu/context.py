@@ -9,6 +9,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from ..color import srgb_decode
 from ..errors import GPUError
 from .shaders import ShaderLibrary
 
@@ -198,8 +199,7 @@ class GPU:
         Hardware sRGB decoding is not exact (llvmpipe's is off by up to 1.2e-3), so the chain
         stores colours as 8-bit codes and decodes them through this table (common/srgb.glsl)."""
         if self._srgb_lut is None:
-            c = np.arange(256, dtype=np.float64) / 255.0
-            lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+            lin = srgb_decode(np.arange(256, dtype=np.float64) / 255.0)
             self._srgb_lut = self._shared.texture((256, 1), 1, "f4",
                                                   data=lin.astype(np.float32).tobytes())
         return self._srgb_lut

@@ -9,17 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..color import oklab, srgb_decode
 from ..params import DitherParams
 from .base import Pass, Target
 from .outputs import Output, read_unorm_rgb
 
 
 PAIR_K = 8   # candidates of the palette rule 'pair' (docs/algorithm.md, stage 9)
-
-
-def _decode(c: np.ndarray) -> np.ndarray:
-    c = np.clip(c, 0.0, 1.0)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 def level_table(levels: int) -> np.ndarray:
@@ -37,8 +33,9 @@ def level_table(levels: int) -> np.ndarray:
     on_level = (q * n) % 255 == 0
     lo = j / n
     hi = np.minimum(j + 1, n) / n
-    span = _decode(hi) - _decode(lo)
-    f = np.where(on_level, 0.0, (_decode(q / 255.0) - _decode(lo)) / np.where(on_level, 1.0, span))
+    span = srgb_decode(hi) - srgb_decode(lo)
+    f = np.where(on_level, 0.0, (srgb_decode(q / 255.0) - srgb_decode(lo))
+                 / np.where(on_level, 1.0, span))
     k = np.floor(64.0 * f + 0.5)
     nearest = np.where(f > 0.5, hi, lo)
     return np.stack([lo, hi, k, nearest], axis=1).astype(np.float32)
@@ -84,8 +81,7 @@ class DitherPass(Pass):
             from ..palettes import load_palette
             pal = np.asarray(load_palette(spec), np.float64)
         if pal is not None:
-            from ..reference.palette_rule import oklab
-            lin = _decode(pal)
+            lin = srgb_decode(pal)
             rows = np.stack([pal, lin, oklab(lin)]).astype(np.float32)      # 3 x n x 3
             rgba = np.concatenate([rows, np.ones(rows.shape[:2] + (1,), np.float32)], axis=2)
             self.palette_tex = self.res.texture((pal.shape[0], 3), 4, "f4", data=rgba.tobytes())

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from ..color import block_grid
 from ..params import EdgeParams
 from .base import Pass, Target, depth_test
 from .outputs import Output, read_channel, read_edge, read_float
@@ -349,7 +350,7 @@ class SubpixelPass(Pass):
                                                "OUTLINE_CODE": P is not None,
                                                "PIXEL_P": P or 1})
         tex = {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude}
-        uni = {"u_blocks": (-(-size[0] // P), -(-size[1] // P))} if P else {}
+        uni = {"u_blocks": block_grid(size, P)} if P else {}
         fbo = self._fbo(P is not None, mask)
         if mask is None:
             fs.draw(fbo, tex, uni)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from ..color import to_codes
 from .base import Pass, Target
 from .outputs import Output, read_float, read_unorm
 
@@ -27,7 +28,7 @@ class ImageInput(Pass):
         if rgba.dtype == np.uint8:
             codes = np.ascontiguousarray(rgba)
         else:
-            codes = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+            codes = to_codes(rgba)
         self.color.ensure((w, h)).write(codes.tobytes())
         self.gray_of(self.color.texture, self.gray)
 

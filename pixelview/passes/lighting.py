@@ -14,6 +14,7 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import float32
+from ..color import blocks_along, srgb_decode, to_codes
 from ..params import LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
@@ -37,11 +38,6 @@ def toon_defines(params: LightingParams) -> dict:
     return d
 
 
-def _srgb_to_linear(c) -> np.ndarray:
-    c = np.clip(np.asarray(c, np.float64), 0.0, 1.0)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-
-
 def toon_uniforms(params: LightingParams) -> dict:
     """Uniforms of (T1) and (T2); the rim's colour decoded and scaled in float64."""
     u = {}
@@ -49,7 +45,7 @@ def toon_uniforms(params: LightingParams) -> dict:
         u["u_toon_t"] = toon_thresholds(params)
         u["u_toon_soft"] = float(params.toon_softness)
     if params.rim > 0.0:
-        u["u_rim"] = tuple(float(x) for x in params.rim * _srgb_to_linear(params.rim_color))
+        u["u_rim"] = tuple(float(x) for x in params.rim * srgb_decode(params.rim_color))
         u["u_rim_power"] = float(params.rim_power)
     return u
 
@@ -88,7 +84,7 @@ class GBufferPass(Pass):
                block: int = 1) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid."""
         w, h = full_size
-        size = (-(-w // block), -(-h // block))
+        size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
         ctx = self.gpu.ctx
         self.fbo.use()
@@ -125,8 +121,7 @@ class LightingPass(Pass):
     def _clear_background(self, background: tuple, write_lit: bool) -> None:
         """Background pixels are not shaded (depth test): they keep these clear values, the
         ones lighting.frag would write there (C = the background's codes, coverage 0)."""
-        codes = np.floor(np.clip(np.asarray(background, np.float64), 0.0, 1.0) * 255.0 + 0.5)
-        C = codes / 255.0
+        C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
         self.color.fbo.clear(float(C[0]), float(C[1]), float(C[2]), 0.0)
         self.gray.fbo.clear(float(255.0 * C.sum() / 3.0), 0.0, 0.0, 0.0)
         if write_lit:

@@ -5,14 +5,10 @@ from __future__ import annotations
 
 import moderngl
 
+from ..color import block_grid
 from ..params import PixelateParams
 from .base import Pass, Target
 from .outputs import Output, read_edge, read_rgb
-
-
-def block_grid(size: tuple[int, int], P: int) -> tuple[int, int]:
-    """ceil(W/P) x ceil(H/P): partial blocks at the right and bottom borders."""
-    return (-(-size[0] // P), -(-size[1] // P))
 
 
 class PixelatePass(Pass):

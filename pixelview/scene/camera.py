@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..color import blocks_along
 from ..params import CameraParams
 
 
@@ -108,7 +109,7 @@ class Camera:
         if block > 1:
             s = np.eye(4)
             for axis, n in ((0, width), (1, height)):
-                nb = -(-n // block)
+                nb = blocks_along(n, block)
                 a = n / (block * nb)
                 shift = block // 2 + 0.5 - block / 2.0   # full-res pixels
                 s[axis, axis] = a

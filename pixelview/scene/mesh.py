@@ -27,6 +27,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
+from ..color import srgb_decode
 from .model import DrawItem, Material, MorphTargets, SkinWeights
 
 #: Largest coordinate magnitude accepted, in model units, for a vertex (in its mesh's frame)
@@ -398,7 +399,6 @@ def srgb_to_linear(c: np.ndarray, n: int):
     if c.dtype.kind in "iu" or np.nanmax(f, initial=0) > 1.0:
         f = f / 255.0
     f = np.nan_to_num(f, nan=1.0)
-    rgb = np.clip(f[:, :3], 0, 1)
-    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    lin = srgb_decode(f[:, :3])
     a = np.clip(f[:, 3:4], 0, 1) if c.shape[1] == 4 else np.ones((n, 1))
     return np.hstack([lin, a])
