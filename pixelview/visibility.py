@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .scene.mesh import world_boxes
+
 
 def empty_frame_warning(frame, scene) -> str | None:
     """One line when ``frame`` (a rendered model frame) covers no pixel of ``scene``, else None.
@@ -20,8 +22,9 @@ def empty_frame_warning(frame, scene) -> str | None:
         return None
     if bool((frame.read("ids") > 0).any()):
         return None
-    b = scene.bounds()
-    span = float(np.max(b[1] - b[0]))
+    with np.errstate(all="ignore"):
+        boxes = world_boxes(scene.items)
+    span = float(np.max(boxes[:, 1].max(axis=0) - boxes[:, 0].min(axis=0)))
     edge = _typical_edge(scene)
     hint = ""
     if span > 0 and (edge <= 0 or span / edge > max(frame.size)):
@@ -31,15 +34,19 @@ def empty_frame_warning(frame, scene) -> str | None:
             f"background{hint}; check the camera parameters or the file")
 
 
-def _typical_edge(scene, sample: int = 1000) -> float:
-    """The median edge length (world units) of up to ``sample`` triangles per item."""
-    lengths = []
+def _typical_edge(scene, sample: int = 1000, items: int = 64) -> float:
+    """The median edge length (world units) of up to ``sample`` triangles of each of up to
+    ``items`` distinct meshes (instances share their arrays: one is enough)."""
+    lengths, seen = [], set()
     for it in scene.items:
+        if id(it.indices) in seen or len(seen) >= items:
+            continue
+        seen.add(id(it.indices))
         tri = it.indices.reshape(-1, 3)[:sample]
         if not tri.size:
             continue
         p = it.positions.astype(np.float64)
-        scale = float(np.linalg.norm(it.transform[:3, :3], 2))
+        scale = float(abs(np.linalg.det(it.transform[:3, :3])) ** (1 / 3))   # mean scale
         e = np.linalg.norm(p[tri[:, 1]] - p[tri[:, 0]], axis=1) * scale
         lengths.append(e)
     return float(np.median(np.concatenate(lengths))) if lengths else 0.0

@@ -6,6 +6,9 @@ explicitly to every pass; nothing in pixelview reaches a global context.
 
 from __future__ import annotations
 
+import os
+import sys
+
 import moderngl
 import numpy as np
 
@@ -14,6 +17,51 @@ from ..errors import GPUError
 from .shaders import ShaderLibrary
 
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
+
+
+#: Debian packages that bring a headless OpenGL context (libglvnd's EGL, Mesa's EGL vendor
+#: library, Mesa's drivers with llvmpipe) and a window's (GLX, and Xvfb where no desktop runs).
+HEADLESS_PACKAGES = ("libegl1", "libegl-mesa0", "libgl1-mesa-dri")
+WINDOW_PACKAGES = ("libgl1", "libglx-mesa0", "libgl1-mesa-dri")
+
+
+def window_error(exc: BaseException) -> GPUError:
+    """The one-line error for a viewer window that could not be opened (no X display, or no
+    OpenGL 3.3 on it)."""
+    first = (str(exc).strip().splitlines() or [""])[0][:160]
+    display = os.environ.get("DISPLAY")
+    if "display" in first.lower() or "Display" in type(exc).__name__ or not display:
+        where = f"DISPLAY={display!r} cannot be opened" if display else "DISPLAY is not set"
+        return GPUError(f"no display for the viewer window ({where}: {type(exc).__name__}"
+                        f"{': ' + first if first else ''}); run it on a desktop, or headless "
+                        "under Xvfb (Debian: xvfb xauth; 'xvfb-run pixelview'); 'pixelview "
+                        "render' needs no display")
+    return GPUError(f"no OpenGL 3.3 context for the viewer window on DISPLAY={display!r} "
+                    f"({type(exc).__name__}{': ' + first if first else ''}); the window needs "
+                    f"GLX and Mesa's drivers (Debian: {' '.join(WINDOW_PACKAGES)})")
+
+
+class _StderrCapture:
+    """Collects what C code writes to file descriptor 2 during a block (Mesa prints its driver
+    failures there), so a failed context creation is reported as our one line."""
+
+    def __enter__(self):
+        self.lines: list[str] = []
+        sys.stderr.flush()
+        self._read, write = os.pipe()       # a pipe, not a file: nothing is opened on disk
+        os.set_blocking(write, False)       # past 64 KiB Mesa's writes fail, never block
+        self._saved = os.dup(2)
+        os.dup2(write, 2)
+        os.close(write)
+        return self
+
+    def __exit__(self, *exc):
+        os.dup2(self._saved, 2)             # the pipe's last write end closes here
+        os.close(self._saved)
+        with os.fdopen(self._read, "rb") as f:
+            text = f.read().decode(errors="replace")
+        self.lines = [" ".join(ln.split()) for ln in text.splitlines() if ln.strip()]
+        return False
 
 
 _current: list = [None]   # the standalone GPU whose context is current (we switch them all)
@@ -161,15 +209,28 @@ class GPU:
 
     @classmethod
     def headless(cls, max_version: int | None = None) -> "GPU":
-        """A standalone context through EGL (no display needed)."""
+        """A standalone context through EGL (no display needed), else through the X display.
+        Neither: :class:`GPUError` with one line naming what is missing and the Debian
+        packages that bring it (:data:`HEADLESS_PACKAGES`)."""
         errors = []
         for kw in ({"backend": "egl"}, {}):
-            try:
-                ctx = moderngl.create_context(standalone=True, require=330, **kw)
-                return cls(ctx, max_version=max_version, own_context=True)
-            except Exception as e:  # noqa: BLE001 - reported below as one line
-                errors.append(f"{kw.get('backend', 'default')}: {str(e).splitlines()[0]}")
-        raise GPUError("no OpenGL 3.3 context: " + "; ".join(errors))
+            with _StderrCapture() as said:     # Mesa's own "libGL error: ..." lines
+                try:
+                    ctx = moderngl.create_context(standalone=True, require=330, **kw)
+                except Exception as e:  # noqa: BLE001 - reported below as one line
+                    ctx = None
+                    first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+            if ctx is None:
+                extra = [ln for ln in said.lines if "failed to load driver" in ln][:1]
+                errors.append(f"{'EGL' if kw else 'X11/GLX'}: {first}"
+                              + "".join(f" ({x})" for x in extra))
+                continue
+            for line in said.lines:        # a context was made: what Mesa said goes on
+                print(line, file=sys.stderr)
+            return cls(ctx, max_version=max_version, own_context=True)
+        raise GPUError(f"no OpenGL 3.3 context could be made ({'; '.join(errors)}); headless "
+                       f"rendering needs Mesa's EGL and drivers (Debian: "
+                       f"{' '.join(HEADLESS_PACKAGES)})")
 
     @property
     def compute(self) -> bool:

@@ -112,21 +112,23 @@ def _check_decoded(ctx, items: list) -> None:
 
 def _in_range(ctx, items: list) -> list:
     """Items whose world bounds lie within :data:`~.mesh.MAX_COORDINATE` (a node transform can
-    carry vertices that were in range far beyond it); the others are skipped, named."""
-    from .mesh import MAX_COORDINATE
+    carry vertices that were in range far beyond it); the others are skipped, named. One pass
+    over the arrays (instances share theirs) and one batched transform of the box corners."""
+    from .mesh import MAX_COORDINATE, world_boxes
 
+    if not items:
+        return items
+    with np.errstate(all="ignore"):
+        world = world_boxes(items)
+        big = np.max(np.where(np.isfinite(world), np.abs(world), np.inf), axis=(1, 2))
     kept = []
-    for item in items:
-        with np.errstate(all="ignore"):
-            b = item.world_bounds()
-        big = float(np.max(np.abs(b))) if np.isfinite(b).all() else float("inf")
-        if big <= MAX_COORDINATE:
-            kept.append(item)
+    for it, b in zip(items, big):
+        if b <= MAX_COORDINATE:
+            kept.append(it)
         else:
-            ctx.warn(f"mesh '{item.name}': world coordinates reach {big:.3g}, beyond the range "
+            ctx.warn(f"mesh '{it.name}': world coordinates reach {b:.3g}, beyond the range "
                      f"|x| <= {MAX_COORDINATE:.0e}; skipped")
     return kept
-
 
 def supported_extensions() -> tuple[str, ...]:
     return tuple(READERS)

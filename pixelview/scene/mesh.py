@@ -193,6 +193,28 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     )
 
 
+def world_boxes(items) -> np.ndarray:
+    """n x 2 x 3 float64 world AABBs of ``items`` (``DrawItem.world_bounds`` of each) in one
+    batched transform: instances share their arrays, so each array's box is computed once (a
+    glTF of 20,000 instances is 20,000 small matrix products in a loop otherwise)."""
+    boxes: dict[int, np.ndarray] = {}
+    for it in items:
+        if id(it.positions) not in boxes:
+            p = it.positions
+            boxes[id(p)] = np.stack([p.min(axis=0), p.max(axis=0)]).astype(np.float64)
+    lohi = np.stack([boxes[id(it.positions)] for it in items])             # n x 2 x 3
+    sel = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    corners = np.stack([lohi[:, sel[:, 0], 0], lohi[:, sel[:, 1], 1], lohi[:, sel[:, 2], 2],
+                        np.ones((len(items), 8))], axis=2)                   # n x 8 x 4
+    mats = np.stack([it.transform for it in items])                         # n x 4 x 4
+    world = np.einsum("nij,nkj->nki", mats, corners)[..., :3]              # n x 8 x 3
+    out = np.stack([world.min(axis=1), world.max(axis=1)], axis=1)
+    for i, it in enumerate(items):
+        if getattr(it, "posed_bounds", None) is not None:
+            out[i] = it.posed_bounds
+    return out
+
+
 def closed_outward(pos: np.ndarray, faces: np.ndarray) -> bool:
     """True when the triangles (welded within 1e-6 of their extent) form closed surfaces
     with consistent winding (every directed edge once, its reverse once) enclosing a positive

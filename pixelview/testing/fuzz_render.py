@@ -418,7 +418,9 @@ def main(argv=None) -> int:
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", type=int, default=400)
     ap.add_argument("--seed", type=int, default=15)
-    ap.add_argument("--timeout", type=float, default=30.0, help="seconds per case")
+    ap.add_argument("--timeout", type=float, default=60.0,
+                    help="seconds per case (wall clock; a loaded 2-core machine needs 17 s "
+                    "for the slowest valid case)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--models", type=Path, default=Path(os.environ.get(
         "PIXELVIEW_TESTDATA", "/work/shared/testdata/models")))

@@ -22,7 +22,7 @@ import moderngl_window as mglw
 from moderngl_window.timers.clock import Timer
 
 from ..errors import PixelviewError
-from ..gpu.context import GPU
+from ..gpu.context import GPU, window_error
 from .core import ViewerCore, ViewerOptions
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args
 from ..presets import load_preset
@@ -203,11 +203,19 @@ def run_viewer(argv_or_options: Sequence[str] | ViewerOptions | None = None,
     overrides ``default_backend``. Returns the exit status."""
     options = (argv_or_options if isinstance(argv_or_options, ViewerOptions)
                else parse_options(argv_or_options))
-    window_cls = mglw.get_local_window_cls("pyglet")
-    window = window_cls(title=ViewerApp.title, size=options.window_size, resizable=True,
-                        gl_version=ViewerApp.gl_version, vsync=ViewerApp.vsync)
+    try:
+        window_cls = mglw.get_local_window_cls("pyglet")
+        window = window_cls(title=ViewerApp.title, size=options.window_size, resizable=True,
+                            gl_version=ViewerApp.gl_version, vsync=ViewerApp.vsync)
+    except Exception as e:  # noqa: BLE001 - no display / no GL: one line, no traceback
+        raise window_error(e) from None
     mglw.activate_context(window=window)
-    app = ViewerApp(ctx=window.ctx, wnd=window, timer=Timer(), options=options, backend=backend)
+    try:
+        app = ViewerApp(ctx=window.ctx, wnd=window, timer=Timer(), options=options,
+                        backend=backend)
+    except PixelviewError:
+        window.destroy()
+        raise
     window._config = weakref.ref(app)  # as moderngl-window's own runner does
     window.swap_buffers()
     window.set_default_viewport()
