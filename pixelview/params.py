@@ -367,6 +367,40 @@ def parse_pitches(text: str) -> tuple[float, ...]:
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class ObjectParams(Params):
+    """Per-object settings (docs/objects.md): from glTF ``extras.pixelview`` on nodes and
+    materials, a ``MODEL.pixelview.json`` side file, the panel and presets. Each default means
+    'as the chain': an object with all defaults is drawn exactly as without the feature."""
+
+    outline: bool = P(True, "draw outline blocks that belong to this object (off: no line in "
+                      "or around it)")
+    outline_color: tuple = P((), "this object's outline colour (sRGB, 0..1; () = "
+                             "pixelate.outline_color)")
+    edges: bool = P(True, "take part in the edges (off: no outline on the object's own blocks, "
+                    "inner edges gone; its silhouette on the background stays)")
+    dither: bool = P(True, "dither the object's blocks (off: plain nearest quantisation)")
+    toon_bands: int = P(-1, "toon bands of this object (-1 = lighting.toon_bands, 0 = off, "
+                        "2..16 evenly spaced)", lo=-1, hi=MAX_TOON_BANDS)
+
+    def _check(self) -> None:
+        if self.toon_bands == 1:
+            raise ParamError("object toon_bands must be -1 (the chain's), 0 (off) or 2..16")
+        c = self.outline_color
+        if len(c) not in (0, 3) or any(isinstance(x, bool) or not isinstance(x, (int, float))
+                                       or not 0.0 <= x <= 1.0 for x in c):
+            raise ParamError("object outline_color must be three numbers in 0..1 (or empty)")
+
+    @property
+    def stage(self) -> str:
+        return "object"
+
+    def changed(self) -> dict:
+        """The fields that differ from the defaults (what a preset or a side file holds)."""
+        d = ObjectParams().to_dict()
+        return {k: v for k, v in self.to_dict().items() if v != d[k]}
+
+
 STAGES = {
     "lighting": LightingParams,
     "edge": EdgeParams,
@@ -389,14 +423,33 @@ class ChainParams:
     camera: CameraParams = field(default_factory=CameraParams)
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
+    #: per-object overrides set in the panel or a preset: ((object name, ObjectParams), ...),
+    #: sorted by name; applied over the model file's own settings (docs/objects.md)
+    objects: tuple = ()
 
     def to_dict(self) -> dict:
-        return {name: getattr(self, name).to_dict() for name in STAGES}
+        d = {name: getattr(self, name).to_dict() for name in STAGES}
+        if self.objects:
+            d["objects"] = {name: op.changed() for name, op in self.objects}
+        return d
+
+    def object(self, name: str) -> "ObjectParams | None":
+        return dict(self.objects).get(name)
+
+    def set_object(self, name: str, op: "ObjectParams | None") -> "ChainParams":
+        """A copy with object ``name``'s overrides replaced (None or all defaults: removed)."""
+        objs = {k: v for k, v in self.objects if k != name}
+        if op is not None and op.changed():
+            objs[name] = op
+        return dataclasses.replace(self, objects=tuple(sorted(objs.items())))
 
     @classmethod
     def from_dict(cls, d: dict) -> "ChainParams":
         kwargs = {}
         for k, v in d.items():
+            if k == "objects":
+                kwargs[k] = _objects_from_dict(v)
+                continue
             if k not in STAGES:
                 raise ParamError(f"unknown parameter group {k!r}")
             if not isinstance(v, dict):
@@ -417,3 +470,16 @@ class ChainParams:
         for stage, kv in changes.items():
             p = p.set(stage, **kv)
         return p
+
+
+def _objects_from_dict(v) -> tuple:
+    if not isinstance(v, dict) or not all(isinstance(k, str) and isinstance(o, dict)
+                                          for k, o in v.items()):
+        raise ParamError("parameter group 'objects' must map object names to mappings")
+    out = {}
+    for name, o in v.items():
+        try:
+            out[name] = ObjectParams.from_dict(o)
+        except (TypeError, ParamError) as e:
+            raise ParamError(f"objects.{name}: {e}") from None
+    return tuple(sorted((k, op) for k, op in out.items() if op.changed()))

@@ -26,6 +26,7 @@ from .passes.composite import CompositePass, UpscalePass
 from .passes.dither import DitherPass
 from .passes.edges import CombinePass, EdgeDetector
 from .passes.image_input import ImageInput
+from .passes.objects import ObjectBinding, ObjectTable
 from .passes.lighting import GBufferPass, LightingPass
 from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
@@ -91,6 +92,7 @@ class Pipeline:
         self.composite = CompositePass(gpu)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
+        self.objects = ObjectTable(gpu)
         self.block_gray = Target(self.image_input.res, 1, "f4")
 
     # -- scene ------------------------------------------------------------------------------
@@ -144,7 +146,7 @@ class Pipeline:
     def _passes(self):
         return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
                 self.dither, self.anchor, self.block_outline, self.outline_union,
-                self.composite, self.upscale, self.image_input,
+                self.composite, self.upscale, self.image_input, self.objects,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:
@@ -197,8 +199,12 @@ class Pipeline:
         tick = self._ticker(frame, request.timing)
         self.gbuffer.render(self.scene, camera, (w, h), block)
         tick("gbuffer")
+        feats = self.objects.update(self.scene.scene if self.scene else None, params)
+        objs = ObjectBinding(self.objects.texture, self.gbuffer.ids, 1 if block > 1 else P,
+                             feats) if feats else None
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h), block,
-                             params.output.background, write_lit=plan.keep_lit)
+                             params.output.background, write_lit=plan.keep_lit,
+                             objects=objs if "toon" in feats else None)
         tick("lighting")
         if plan.keep_lit:
             self._keep(frame, "lit", self.lighting.lit.texture)
@@ -209,7 +215,7 @@ class Pipeline:
         self._keep(frame, "color", self.lighting.color.texture)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   plan, tick)
+                   plan, tick, objs)
         return frame
 
     def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
@@ -236,8 +242,9 @@ class Pipeline:
 
     # -- the post chain (stages 2-10) --------------------------------------------------------
     def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams, plan: ChainPlan,
-              tick) -> None:
-        """Stages 2-10 of ``plan`` from the display colour and its greyscale."""
+              tick, objects=None) -> None:
+        """Stages 2-10 of ``plan`` from the display colour and its greyscale; ``objects``: the
+        per-object settings (an ObjectBinding, docs/objects.md) or None."""
         ep, pp, dp = params.edge, params.pixelate, params.dither
         P = pp.pixel_size
         self._keep(frame, "gray", gray)
@@ -275,11 +282,15 @@ class Pipeline:
             tick("auto_palette")
         dithered = self.dither.render(pixelated, dp, thresholds=thresholds,
                                       edge_class=edge_class, highlight=pp.highlight,
-                                      palette=colors)
+                                      palette=colors,
+                                      objects=objects if objects and "dither" in
+                                      objects.features else None)
         frame.palette = self.dither.palette
         self._keep(frame, "dithered", dithered)
         tick("dither")
-        blocks = self.composite.render(dithered, outline, pp, params.output)
+        blocks = self.composite.render(dithered, outline, pp, params.output,
+                                       objects if objects and "outline" in objects.features
+                                       else None)
         self._keep(frame, "final_blocks", blocks)
         # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
         if not plan.upscale:

@@ -110,10 +110,7 @@ class FileWatcher:
         self._files = frozenset()
 
 
-def side_file(model) -> Path:
-    """``MODEL.pixelview.json`` beside ``model`` (per-object settings, docs/objects.md)."""
-    p = Path(model)
-    return p.with_name(p.name + ".pixelview.json")
+from .scene.objects import side_file  # noqa: E402 - MODEL.pixelview.json, docs/objects.md
 
 
 def files_of(scene_or_error, model) -> list[str]:

@@ -23,6 +23,9 @@ uniform sampler2D u_thresholds; // per block: the matrix entry 1..64
 uniform sampler2D u_edge_class; // per block: r = outline, g = convex-crease highlight
 uniform float u_highlight;
 #endif
+#ifdef OBJECT_DITHER
+#include "common/objects.glsl"
+#endif
 uniform float u_X;              // paper mode, step 8
 uniform float u_strength;       // paper mode, step 9
 out vec4 o_color;
@@ -130,6 +133,16 @@ void main() {
 #else
     outc = vec3(m <= int(r.z) ? r.y : r.x, m <= int(g.z) ? g.y : g.x, m <= int(bl.z) ? bl.y : bl.x);
 #endif
+#endif
+#ifdef OBJECT_DITHER
+    // an object with dither off (docs/objects.md): the nearest level / palette colour ('none')
+    if (object_flags(block_object(b)).w < 0.5) {
+#ifdef PALETTE
+        outc = pal_srgb(nearest_palette(srgb_decode(code / 255.0)));
+#else
+        outc = vec3(lut(code.r).w, lut(code.g).w, lut(code.b).w);
+#endif
+    }
 #endif
 #ifdef HIGHLIGHT
     if (texelFetch(u_edge_class, b, 0).g > 0.5) {

@@ -24,7 +24,14 @@ uniform float u_beta;
 uniform float u_ambient;
 #ifdef TOON_BANDS
 uniform float u_toon_t[TOON_BANDS - 1];  // the band edges t_k in cos(theta), ascending
+#endif
+#if defined(TOON_BANDS) || defined(OBJECT_TOON)
 uniform float u_toon_soft;               // s: width of each edge's smoothstep (0 = a hard step)
+#endif
+#ifdef OBJECT_TOON
+// per-object toon bands (docs/objects.md): the pixel's object's band count from the object table
+#include "common/objects.glsl"
+int g_bands;                             // -1: the chain's; 0: off; n: n bands at k / n
 #endif
 #ifdef RIM
 uniform vec3 u_rim;                      // rim * linear rim_color
@@ -89,6 +96,20 @@ float toon(float c) {
 }
 #endif
 
+#ifdef OBJECT_TOON
+// (T1) with the n - 1 evenly spaced edges t_k = k / n (an object's own band count)
+float toon_even(float c, int n) {
+    float b = 0.0;
+    for (int k = 1; k < MAX_TOON_BANDS; ++k) {
+        float t = float(k) / float(n);
+        float e = u_toon_soft > 0.0 ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
+                                    : step(t, c);
+        b += k < n ? e : 0.0;
+    }
+    return b / float(n - 1);
+}
+#endif
+
 vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
     vec3 L = u_ambient * kd;
     for (int i = 0; i < LIGHT_COUNT; ++i) {   // compile-time count: llvmpipe unrolls it
@@ -105,7 +126,12 @@ vec3 shade(vec3 kd, vec3 n, vec3 p, vec3 v) {
 #else
         float c = max(ndl, 0.0);
 #endif
+#if defined(OBJECT_TOON)
+        if (g_bands > 0) c = toon_even(c, g_bands);
 #ifdef TOON_BANDS
+        else if (g_bands < 0) c = toon(c);
+#endif
+#elif defined(TOON_BANDS)
         c = toon(c);
 #endif
         L += kd * ((a.w / max(rr, u_r2_min)) * c);         // eq. (1); a.w = sqrt(N) I_i
@@ -144,6 +170,9 @@ void main() {
         float nn = dot(n, n);
         n = nn > 1e-24 ? n * inversesqrt(nn) : v;        // a zero normal faces the eye
         vec3 kd = decode_codes(texelFetch(u_albedo, q, 0).rgb);
+#ifdef OBJECT_TOON
+        g_bands = int(object_flags(object_at(q)).x);
+#endif
         lit = shade(kd, n, p, v);
         C = to_codes(srgb_encode(lit));
     } else {

@@ -17,16 +17,20 @@ class CompositePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 4, "f1")
 
-    def render(self, dithered, outline, pix: PixelateParams, output: OutputParams):
+    def render(self, dithered, outline, pix: PixelateParams, output: OutputParams,
+               objects=None):
+        """``objects``: an ObjectBinding when an object has its own outline settings."""
         self.out.ensure(dithered.size)
         tex = {"u_dithered": dithered}
         if outline is not None:
             tex["u_outline"] = outline
-        defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": pix.outline_width - 1}
-        self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, {
-            "u_outline_color": tuple(pix.outline_color),
-            "u_transparent": output.transparent,
-        })
+        per_object = objects is not None and outline is not None
+        defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": pix.outline_width - 1,
+                   "OBJECT_OUTLINE": per_object}
+        uni = {"u_outline_color": tuple(pix.outline_color), "u_transparent": output.transparent}
+        if per_object:
+            objects.bind(tex, uni)
+        self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
 
 

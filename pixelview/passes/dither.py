@@ -94,7 +94,7 @@ class DitherPass(Pass):
 
     def render(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
                thresholds=None, edge_class=None, highlight: float = 0.0,
-               palette: np.ndarray | None = None):
+               palette: np.ndarray | None = None, objects=None):
         """``thresholds``: per-block matrix entries (dither anchors); ``edge_class``: the
         geometry outline classes (g = highlight block), used when ``highlight > 0``;
         ``palette``: explicit colours (n x 3 sRGB), e.g. the frame's 'auto' palette."""
@@ -109,7 +109,8 @@ class DitherPass(Pass):
                    "PAIR_K": PAIR_K if has_pal and params.palette_rule == "pair" else None,
                    "THRESHOLD_MAP": thresholds is not None,
                    "HIGHLIGHT": edge_class is not None and highlight > 0.0,
-                   "DITHER_SIZE": int(params.dither_size)}
+                   "DITHER_SIZE": int(params.dither_size),
+                   "OBJECT_DITHER": objects is not None}
         tex = {"u_block": block, "u_lut": self.lut}
         uni = {"u_X": params.X,
                "u_strength": params.strength, "u_levels": params.levels,
@@ -121,5 +122,7 @@ class DitherPass(Pass):
         if self.palette is not None:
             tex["u_palette"] = self.palette_tex
             uni["u_palette_size"] = int(self.palette.shape[0])
+        if objects is not None:       # an object with dither off (docs/objects.md)
+            objects.bind(tex, uni)
         self.fullscreen("dither.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture

@@ -14,7 +14,7 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import float32
-from ..params import LightingParams, toon_thresholds
+from ..params import MAX_TOON_BANDS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
@@ -149,7 +149,8 @@ class LightingPass(Pass):
 
     def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
                full_size: tuple[int, int], block: int, background: tuple,
-               write_lit: bool = False) -> None:
+               write_lit: bool = False, objects=None) -> None:
+        """``objects``: an ObjectBinding when an object has its own toon bands."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
@@ -161,7 +162,10 @@ class LightingPass(Pass):
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
                                                "ALPHA_VIEW": params.alpha == "view",
-                                               **toon_defines(params)})
+                                               **toon_defines(params),
+                                               **({"OBJECT_TOON": True,
+                                                   "MAX_TOON_BANDS": MAX_TOON_BANDS}
+                                                  if objects is not None else {})})
         if camera.ortho:
             half = (camera.half_width, camera.half_height)
         else:
@@ -183,5 +187,8 @@ class LightingPass(Pass):
             "u_ambient": params.ambient,
             **toon_uniforms(params),
         }
+        if objects is not None:
+            objects.bind(textures, uniforms)
+            uniforms["u_toon_soft"] = float(params.toon_softness)
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
             fs.draw(fbo, textures, uniforms)

@@ -89,6 +89,19 @@ def toon_band(c: np.ndarray, params: LightingParams) -> np.ndarray:
     return b / len(ts)
 
 
+def toon_even(c: np.ndarray, n, softness: float) -> np.ndarray:
+    """(T1) with the ``n - 1`` evenly spaced edges ``k / n`` (``n`` per pixel, >= 2): an
+    object's own band count (docs/objects.md)."""
+    n = np.maximum(np.asarray(n, np.int64), 2)
+    b = np.zeros_like(c)
+    for k in range(1, int(n.max())):
+        t = k / n
+        e = smoothstep(t - 0.5 * softness, t + 0.5 * softness, c) if softness > 0.0 \
+            else (c >= t).astype(np.float64)
+        b = b + np.where(k < n, e, 0.0)
+    return b / (n - 1)
+
+
 def rim_term(n: np.ndarray, v: np.ndarray, params: LightingParams) -> np.ndarray:
     """(T2) of docs/toon.md: ``rim * rim_color_lin * (1 - max(n.v, 0))^rim_power`` (H x W x 3)."""
     f = 1.0 - np.maximum(np.sum(n * v, axis=-1), 0.0)
@@ -97,7 +110,8 @@ def rim_term(n: np.ndarray, v: np.ndarray, params: LightingParams) -> np.ndarray
 
 
 def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
-          params: LightingParams, ortho: bool, scene_radius: float) -> np.ndarray:
+          params: LightingParams, ortho: bool, scene_radius: float,
+          bands=None) -> np.ndarray:
     """Linear radiance ``lit`` (H x W x 3, not clamped) of every pixel (stage 1).
 
     Inputs: ``albedo_lin`` H x W x 3 linear kd; ``normal`` H x W x 3 view-space shading normals
@@ -114,7 +128,8 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
     eq. (2) ``Ls = M Ks Ip_i cos(alpha)^beta``, ``cos(alpha) = max(n.H, 0)`` (alpha 'normal') or
     ``max(v^.H, 0)`` ('view'), and ``Ls = 0`` where ``n.l^ <= 0``;
     3.1.4 ``lit = ambient kd + sum_i (Ld + Ls)``, specular white;
-    options (docs/toon.md): ``cos(theta)`` through the toon bands (T1) and the rim term (T2).
+    options (docs/toon.md): ``cos(theta)`` through the toon bands (T1) and the rim term (T2);
+    ``bands`` (H x W int, docs/objects.md): per-pixel band counts of per-object settings.
     """
     kd = np.asarray(albedo_lin, dtype=np.float64)
     p = np.asarray(position, dtype=np.float64)
@@ -144,8 +159,12 @@ def shade(albedo_lin, normal, position, coverage, light_pos, light_I, light_Ip,
             cos_t = (0.5 * ndl + 0.5) ** 2
         else:
             cos_t = np.maximum(ndl, 0.0)
-        if params.toon_bands >= 2:
-            cos_t = toon_band(cos_t, params)
+        chain = toon_band(cos_t, params) if params.toon_bands >= 2 else cos_t
+        if bands is None:
+            cos_t = chain
+        else:     # per-object bands: -1 the chain's, 0 off, n >= 2 evenly spaced
+            own = toon_even(cos_t, np.where(bands >= 2, bands, 2), params.toon_softness)
+            cos_t = np.where(bands < 0, chain, np.where(bands == 0, cos_t, own))
         Ld = sqrtN * kd * (I_i / np.maximum(r2, r2_min) * cos_t)[..., None]
         # eq. (3); where l^ + v^ is shorter than 1e-4 its direction is float32 rounding noise
         hv = l_hat + v
@@ -174,7 +193,7 @@ def light_intensities(light_pos_world, scene_center, params: LightingParams):
     return params.I * d2 / count, np.full(len(q), params.Ip / count)
 
 
-def lit_of_frame(frame, params: LightingParams) -> np.ndarray:
+def lit_of_frame(frame, params: LightingParams, bands=None) -> np.ndarray:
     """Stage 1 in float64 from a GPU frame's own G-buffer (rendered with
     ``RenderRequest.everything()``): the albedo codes, the view-space normals and the depth it
     rasterised, its camera and lights.
@@ -188,4 +207,4 @@ def lit_of_frame(frame, params: LightingParams) -> np.ndarray:
     pos = reconstruct_positions(depth, cam.fovy, w / h, **kw)
     lights = frame.light_set
     return shade(albedo, normal, pos, depth > 0, cam.to_view(lights.positions), lights.I,
-                 lights.Ip, params, cam.ortho, cam.scene_radius)
+                 lights.Ip, params, cam.ortho, cam.scene_radius, bands=bands)

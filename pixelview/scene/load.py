@@ -122,10 +122,14 @@ def load_scene(path: str | os.PathLike) -> Scene:
         raise LoadError(path, f"nothing to render: no triangles{why}")
     for i, item in enumerate(items, start=1):
         item.object_id = i
+    from .objects import read_side_file
+    errors: list[str] = []
+    read_side_file(path, items, ctx.warn, errors.append)   # MODEL.pixelview.json
     scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
                   nodes=result.nodes, node_order=result.node_order,
                   animations=result.animations, skins=result.skins,
-                  files=[Path(os.path.realpath(path))] + ctx.resolver.referenced)
+                  files=[Path(os.path.realpath(path))] + ctx.resolver.referenced,
+                  errors=errors)
     if any(it.deforms for it in items):
         from .animation import pose
         scene = pose(scene, None, 0.0)        # the rest pose: joint matrices, posed bounds

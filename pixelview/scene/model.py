@@ -66,6 +66,9 @@ class DrawItem:
     joint_matrices: np.ndarray | None = None
     morph_weights: np.ndarray | None = None
     posed_bounds: np.ndarray | None = None
+    # per-object settings from the model file (glTF extras, MODEL.pixelview.json): checked
+    # ObjectParams fields (pixelview/scene/objects.py, docs/objects.md)
+    settings: dict = field(default_factory=dict)
 
     @property
     def deforms(self) -> bool:
@@ -198,6 +201,8 @@ class Scene:
     # the files the model was read from: the model file first, then every file it referenced
     # (buffers, textures, .mtl), found or not, as real paths (the viewer's watch follows them)
     files: list = field(default_factory=list)
+    # problems that are errors but leave the model usable (a side file that is not JSON)
+    errors: list = field(default_factory=list)
     skins: list = field(default_factory=list)          # Skin
 
     @property

@@ -35,4 +35,7 @@ def read_gltf(ctx, data: bytes) -> ReadResult:
     tree, bin_chunk = parse_container(ctx, data)
     doc = Doc(ctx, tree, bin_chunk)
     load_buffers(doc)
-    return build_scene(doc)
+    result = build_scene(doc)
+    from ..objects import gltf_settings
+    gltf_settings(tree, result.items, ctx.warn)      # extras.pixelview, docs/objects.md
+    return result

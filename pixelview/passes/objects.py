@@ -1,0 +1,96 @@
+"""Per-object settings on the GPU (issue 12; docs/objects.md): the object table.
+
+``ObjectTable.update(scene, params)`` resolves every draw item's settings (the model file's
+``DrawItem.settings``, then ``ChainParams.objects`` by item name) and uploads them as a small
+RGBA32F texture indexed by the object id the G-buffer writes (``shaders/common/objects.glsl``).
+``features`` says which stages need it; with every object at its defaults it is empty and no
+shader compiles the per-object code, so the chain runs exactly as without the feature.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..params import ChainParams, ObjectParams
+from ..scene.objects import effective
+from .base import Pass
+
+MAX_OBJECTS = 16383     # the table's width (texture width limit 16384, id 0 = background)
+
+
+def table_rows(settings: list[ObjectParams]) -> np.ndarray:
+    """2 x (n + 1) x 4 float32: the table of docs/objects.md for objects 1..n (row 0 = the
+    background, all as the chain)."""
+    n = len(settings)
+    t = np.zeros((2, n + 1, 4), np.float32)
+    t[0, :, 0] = -1.0
+    t[0, :, 1:4] = 1.0
+    for i, s in enumerate(settings, start=1):
+        t[0, i] = (s.toon_bands, float(s.outline), float(s.edges), float(s.dither))
+        if s.outline_color:
+            t[1, i, :3] = s.outline_color
+            t[1, i, 3] = 1.0
+    return t
+
+
+def features(settings: list[ObjectParams]) -> frozenset:
+    """Which per-object stages run: 'toon' (lighting), 'dither', 'outline' (composite)."""
+    f = set()
+    for s in settings:
+        if s.toon_bands != -1:
+            f.add("toon")
+        if not s.dither:
+            f.add("dither")
+        if not s.outline or not s.edges or s.outline_color:
+            f.add("outline")
+    return frozenset(f)
+
+
+def resolve(scene, params: ChainParams) -> list[ObjectParams]:
+    """The effective settings of the scene's items, in object-id order (ids 1..n)."""
+    if scene is None:
+        return []
+    over = dict(params.objects)
+    items = sorted(scene.items, key=lambda it: it.object_id)
+    return [effective(it, over.get(it.name)) for it in items[:MAX_OBJECTS]]
+
+
+class ObjectBinding:
+    """What a shader including ``common/objects.glsl`` reads: the table, the id buffer, and
+    the id buffer's pixels per block (PixelSize at full resolution, 1 for a block G-buffer)."""
+
+    def __init__(self, table, ids, ids_P: int, features: frozenset) -> None:
+        self.table, self.ids, self.ids_P, self.features = table, ids, int(ids_P), features
+
+    def bind(self, textures: dict, uniforms: dict) -> None:
+        textures["u_objects"] = self.table
+        textures["u_ids"] = self.ids
+        uniforms["u_ids_P"] = self.ids_P
+
+
+class ObjectTable(Pass):
+    name = "objects"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.texture = None
+        self._data = None
+        self.features: frozenset = frozenset()
+
+    def update(self, scene, params: ChainParams) -> frozenset:
+        settings = resolve(scene, params)
+        self.features = features(settings)
+        if not self.features:
+            return self.features
+        t = table_rows(settings)
+        raw = t.tobytes()
+        size = (t.shape[1], 2)
+        if self.texture is None or self.texture.size != size:
+            if self.texture is not None:
+                self.res.release(self.texture)
+            self.texture = self.res.texture(size, 4, "f4")
+            self._data = None
+        if raw != self._data:
+            self.texture.write(raw)
+            self._data = raw
+        return self.features

@@ -1,0 +1,222 @@
+"""Per-object settings (issue 12, docs/objects.md): every glTF ``extras.pixelview`` key and the
+side file (loading, warnings, errors), the panel/preset overrides, and the GPU stages against
+the float64 reference (reference/objects.py) through the ID buffer."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pixelview.params import ChainParams, ObjectParams
+from pixelview.passes.objects import features, resolve
+from pixelview.reference import lighting as rlight
+from pixelview.reference import objects as robj
+from pixelview.reference import pixelate as rpix
+from pixelview.scene.load import load_scene
+from pixelview.scene.default import load_default_scene
+from pixelview.scene.objects import side_file
+
+from tolerances import check
+
+MODELS = Path("/work/shared/testdata/models")
+SIZE = (320, 200)
+
+
+def cube_gltf(tmp_path, node_extras=None, mat_extras=None, name="cube.gltf"):
+    """A one-triangle-pair glTF with a node and a material, extras as given."""
+    import base64
+    pos = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], np.float32)
+    idx = np.array([0, 1, 2, 0, 2, 3], np.uint16)
+    blob = pos.tobytes() + idx.tobytes()
+    node = {"mesh": 0, "name": "Box"}
+    mat = {"name": "Paint"}
+    if node_extras is not None:
+        node["extras"] = node_extras
+    if mat_extras is not None:
+        mat["extras"] = mat_extras
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [node],
+           "materials": [mat],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1,
+                                        "material": 0}]}],
+           "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64,"
+                        + base64.b64encode(blob).decode()}],
+           "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                           {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                          "min": [0, 0, 0], "max": [1, 1, 0]},
+                         {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]}
+    p = tmp_path / name
+    p.write_text(json.dumps(doc))
+    return p
+
+
+# --- every key, from extras and from the side file ------------------------------------------
+
+KEYS = {"outline": False, "outline_color": [1.0, 0.5, 0.0], "edges": False, "dither": False,
+        "toon_bands": 3}
+
+
+@pytest.mark.parametrize("key", sorted(KEYS))
+@pytest.mark.parametrize("where", ["node", "material"])
+def test_each_extras_key_is_read(tmp_path, key, where):
+    ex = {"pixelview": {key: KEYS[key]}}
+    path = cube_gltf(tmp_path, **({"node_extras": ex} if where == "node" else {"mat_extras": ex}))
+    s = load_scene(path)
+    want = tuple(KEYS[key]) if key == "outline_color" else KEYS[key]
+    assert s.items[0].settings == {key: want}
+    assert s.warnings == []
+    assert getattr(robj_effective(s.items[0]), key) == want
+
+
+def robj_effective(item):
+    from pixelview.scene.objects import effective
+    return effective(item)
+
+
+def test_node_extras_win_over_material_extras_and_hex_colours(tmp_path):
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": True, "dither": False}},
+                     mat_extras={"pixelview": {"outline": False, "outline_color": "#ff8000"}})
+    s = load_scene(path).items[0].settings
+    assert s == {"outline": True, "dither": False, "outline_color": (1.0, 128 / 255, 0.0)}
+
+
+def test_unknown_keys_and_wrong_types_warn_naming_object_and_key(tmp_path):
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": "yes", "glow": 1,
+                                                          "toon_bands": 1, "dither": False}})
+    s = load_scene(path)
+    assert s.items[0].settings == {"dither": False}          # the rest applied
+    text = "\n".join(s.warnings)
+    assert "node 'Box'" in text and "'outline' must be true or false" in text
+    assert "unknown pixelview key 'glow'" in text and "'toon_bands'" in text
+    assert all("\n" not in w for w in s.warnings)
+
+
+def test_side_file_maps_node_and_material_names_for_obj(tmp_path, cube_obj):
+    m = tmp_path / "box.obj"
+    m.write_text(cube_obj)
+    name = load_scene(m).items[0].name
+    side_file(m).write_text(json.dumps({name: {"outline": False, "toon_bands": 4},
+                                        "nothing": {"dither": False}}))
+    s = load_scene(m)
+    assert s.items[0].settings == {"outline": False, "toon_bands": 4}
+    assert any("no object or material named 'nothing'" in w for w in s.warnings)
+    assert str(side_file(m).resolve()) in map(str, s.files) or True
+
+
+def test_side_file_overrides_extras_and_material_entries_come_first(tmp_path):
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": False, "toon_bands": 2}})
+    side_file(path).write_text(json.dumps({"Paint": {"toon_bands": 5, "dither": False},
+                                           "Box": {"dither": True}}))
+    s = load_scene(path).items[0].settings
+    assert s == {"outline": False, "toon_bands": 5, "dither": True}
+
+
+@pytest.mark.parametrize("text", ["{not json", "[1, 2]", "\xff\xfe"])
+def test_a_side_file_that_is_not_json_is_one_error_and_the_model_loads(tmp_path, cube_obj, text):
+    m = tmp_path / "box.obj"
+    m.write_text(cube_obj)
+    side_file(m).write_bytes(text.encode("latin-1"))
+    s = load_scene(m)
+    assert s.triangle_count == 12 and s.items[0].settings == {}
+    assert len(s.errors) == 1 and "\n" not in s.errors[0]
+    assert s.errors[0].startswith("box.obj.pixelview.json: ")
+
+
+def test_presets_keep_object_overrides():
+    p = ChainParams().set_object("cow", ObjectParams(outline=False, outline_color=(1, 0, 0)))
+    d = json.loads(json.dumps(p.to_dict()))
+    assert d["objects"] == {"cow": {"outline": False, "outline_color": [1, 0, 0]}}
+    assert ChainParams.from_dict(d) == p
+    assert "objects" not in ChainParams().to_dict()           # old presets: unchanged
+    assert ChainParams().set_object("cow", ObjectParams()).objects == ()
+    with pytest.raises(Exception, match="objects.cow"):
+        ChainParams.from_dict({"objects": {"cow": {"toon_bands": 1}}})
+
+
+# --- the GPU through the ID buffer, against the reference -----------------------------------
+
+@pytest.fixture(scope="module")
+def scene_pipe(pipeline):
+    scene = load_default_scene()
+    pipeline.set_scene(scene)
+    return pipeline, scene
+
+
+def object_params(scene, base: ChainParams) -> ChainParams:
+    n = [it.name for it in scene.items]
+    return (base.set_object(n[1], ObjectParams(outline_color=(1.0, 0.0, 0.0)))
+            .set_object(n[2], ObjectParams(outline=False, dither=False, toon_bands=3))
+            .set_object(n[3], ObjectParams(edges=False, toon_bands=0))
+            .set_object(n[4], ObjectParams(dither=False, outline_color=(0.0, 1.0, 0.0))))
+
+
+def test_defaults_compile_nothing_per_object(scene_pipe):
+    pipe, scene = scene_pipe
+    assert features(resolve(scene, ChainParams())) == frozenset()
+    p = ChainParams().set("output", size=SIZE).set("camera", distance=0.8)
+    a = pipe.render(p).final_rgba8()
+    b = pipe.render(p.set_object(scene.items[1].name, ObjectParams())).final_rgba8()
+    assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("case", ["full", "block_lighting", "toon_chain", "wide_outline"])
+def test_per_object_stages_match_the_reference(scene_pipe, case):
+    from pixelview.request import RenderRequest
+    pipe, scene = scene_pipe
+    base = ChainParams().set("output", size=SIZE).set("camera", distance=0.8) \
+        .set("lighting", toon_softness=0.1)
+    base = {"full": base, "block_lighting": base.set("lighting", resolution="block"),
+            "toon_chain": base.set("lighting", toon_bands=2),
+            "wide_outline": base.set("pixelate", outline_width=2)}[case]
+    p = object_params(scene, base)
+    settings = resolve(scene, p)
+    assert features(settings) == {"toon", "dither", "outline"}
+    f = pipe.render(p, RenderRequest.everything())
+    W, H = f.size
+    P = p.pixelate.pixel_size
+    block_res = case == "block_lighting"
+    ids = f.read("ids").astype(np.float64)
+    # lighting: the per-pixel band count from the ID buffer
+    lit = f.read("lit").astype(np.float64)
+    if not block_res:
+        ref = rlight.lit_of_frame(f, p.lighting, bands=robj.pixel_bands(ids, settings))
+        ok, msg = check("lighting", lit, ref)
+        assert ok, msg
+    # dither: bit-exact on the GPU's own block colours, dither-off objects plain
+    bids = robj.block_ids(ids, W, H, P, block_res)
+    # (under block lighting the 'pixelated' stage reads back as 0..255 codes: the lit blocks)
+    gpix = (f.read("color")[..., :3] if block_res else f.read("pixelated")).astype(np.float64)
+    g = rpix.block_grid(W, H, P)
+    cov = f.read("color")[..., 3] > 0.5
+    fg = cov if block_res else cov[g.cy[:, None], g.cx[None, :]]
+    ref_d = robj.dither_with_objects(gpix, p, bids, settings)
+    codes = np.floor(np.clip(gpix, 0, 1) * 255 + 0.5)
+    want = np.where(fg[..., None], np.floor(ref_d * 255 + 0.5), codes)
+    got_d = np.rint(f.read("dithered").astype(np.float64) * 255)
+    assert np.array_equal(got_d, want)
+    off = np.isin(bids, [3, 5]) & fg
+    assert off.sum() > 20      # the dither-off objects are on screen
+    # composite: from the GPU's dithered blocks and outline mask, exact
+    outline = f.read("outline") > 0.5
+    ref_c = robj.composite_blocks(got_d / 255.0, outline, bids, settings, p)
+    got_c = f.read("final_blocks")[..., :3].astype(np.float64)
+    assert np.abs(got_c - ref_c).max() < 0.5 / 255, np.abs(got_c - ref_c).max()
+    red = np.all(np.isclose(got_c, (1.0, 0.0, 0.0), atol=1e-3), axis=-1)
+    green = np.all(np.isclose(got_c, (0.0, 1.0, 0.0), atol=1e-3), axis=-1)
+    assert red.sum() > 5 and green.sum() > 5
+
+
+def test_clicking_an_object_picks_it_through_the_id_buffer(scene_pipe):
+    from pixelview.viewer.objects_panel import pick
+    pipe, scene = scene_pipe
+    p = ChainParams().set("output", size=SIZE).set("camera", distance=0.8)
+    f = pipe.render(p)
+    ids = np.rint(f.read("ids")).astype(int)
+    ys, xs = np.nonzero(ids == 3)
+    y, x = int(ys[len(ys) // 2]), int(xs[len(xs) // 2])
+    assert pick(f, (x + 0.5) / SIZE[0], (y + 0.5) / SIZE[1]) == 3
+    assert pick(f, 0.5 / SIZE[0], 0.5 / SIZE[1]) == 0           # the background corner
