@@ -110,6 +110,8 @@ def _write_one(args, params, gpu):
     with result:
         for w in result.warnings:
             print(f"pixelview: warning: {w}", file=sys.stderr)
+        for e in result.errors:
+            print(f"pixelview: error: {e}", file=sys.stderr)
         image = result.image if params.output.transparent else result.image[..., :3]
         path = write_png(args.output, image, params, scale=args.scale, allow_lossy=args.lossy)
         if params.output.buffers:

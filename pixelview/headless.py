@@ -30,6 +30,7 @@ class Result:
     warnings: list = field(default_factory=list)
     own_gpu: bool = False
     files: list = field(default_factory=list)   # what a model read (Scene.files)
+    errors: list = field(default_factory=list)  # Scene.errors: the model loaded regardless
 
     def release(self) -> None:
         self.pipeline.release()
@@ -103,7 +104,8 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None,
     if empty:
         warnings.append(empty)
     return Result(image=final_image(frame), frame=frame, pipeline=pipe,
-                  warnings=warnings, own_gpu=own, files=list(scene.files))
+                  warnings=warnings, own_gpu=own, files=list(scene.files),
+                  errors=list(scene.errors))
 
 
 def stylize_file(image_path, params: ChainParams, gpu: GPU | None = None,

@@ -423,8 +423,9 @@ class ChainParams:
     camera: CameraParams = field(default_factory=CameraParams)
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
-    #: per-object overrides set in the panel or a preset: ((object name, ObjectParams), ...),
-    #: sorted by name; applied over the model file's own settings (docs/objects.md)
+    #: per-object settings set in the panel or a preset: ((object name, ObjectParams), ...),
+    #: sorted by name; an entry replaces the model file's settings of that object
+    #: (docs/objects.md)
     objects: tuple = ()
 
     def to_dict(self) -> dict:
@@ -437,9 +438,10 @@ class ChainParams:
         return dict(self.objects).get(name)
 
     def set_object(self, name: str, op: "ObjectParams | None") -> "ChainParams":
-        """A copy with object ``name``'s overrides replaced (None or all defaults: removed)."""
+        """A copy with object ``name``'s settings replaced (None: removed, the model file's
+        settings apply again)."""
         objs = {k: v for k, v in self.objects if k != name}
-        if op is not None and op.changed():
+        if op is not None:
             objs[name] = op
         return dataclasses.replace(self, objects=tuple(sorted(objs.items())))
 
@@ -482,4 +484,4 @@ def _objects_from_dict(v) -> tuple:
             out[name] = ObjectParams.from_dict(o)
         except (TypeError, ParamError) as e:
             raise ParamError(f"objects.{name}: {e}") from None
-    return tuple(sorted((k, op) for k, op in out.items() if op.changed()))
+    return tuple(sorted(out.items()))

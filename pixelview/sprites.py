@@ -284,7 +284,7 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
     from .scene.load import load_scene
 
     scene = load_scene(model)
-    for w in scene.warnings:
+    for w in list(scene.warnings) + list(scene.errors):
         text = f"{Path(model).name}: {w}"
         if warn is None:
             print(f"pixelview: warning: {text}", file=sys.stderr)

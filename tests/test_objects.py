@@ -132,7 +132,10 @@ def test_presets_keep_object_overrides():
     assert d["objects"] == {"cow": {"outline": False, "outline_color": [1, 0, 0]}}
     assert ChainParams.from_dict(d) == p
     assert "objects" not in ChainParams().to_dict()           # old presets: unchanged
-    assert ChainParams().set_object("cow", ObjectParams()).objects == ()
+    # an entry replaces the file's settings, so an all-default entry is kept (and saved)
+    q = ChainParams().set_object("cow", ObjectParams())
+    assert ChainParams.from_dict(json.loads(json.dumps(q.to_dict()))) == q
+    assert q.set_object("cow", None) == ChainParams()
     with pytest.raises(Exception, match="objects.cow"):
         ChainParams.from_dict({"objects": {"cow": {"toon_bands": 1}}})
 
@@ -220,3 +223,17 @@ def test_clicking_an_object_picks_it_through_the_id_buffer(scene_pipe):
     y, x = int(ys[len(ys) // 2]), int(xs[len(xs) // 2])
     assert pick(f, (x + 0.5) / SIZE[0], (y + 0.5) / SIZE[1]) == 3
     assert pick(f, 0.5 / SIZE[0], 0.5 / SIZE[1]) == 0           # the background corner
+
+
+def test_cli_says_a_broken_side_file_in_one_error_line_and_writes_the_image(tmp_path, cube_obj):
+    import subprocess
+    import sys
+    m = tmp_path / "box.obj"
+    m.write_text(cube_obj)
+    side_file(m).write_text("{oops")
+    r = subprocess.run([sys.executable, "-m", "pixelview", "render", str(m), "-o",
+                        str(tmp_path / "o.png"), "--size", "64x48"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0 and (tmp_path / "o.png").exists()
+    errs = [l for l in r.stderr.splitlines() if l.startswith("pixelview: error: ")]
+    assert len(errs) == 1 and "box.obj.pixelview.json: not JSON" in errs[0]

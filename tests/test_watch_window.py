@@ -88,3 +88,26 @@ def test_the_panel_toggle_switches_the_watch(watched):
     assert s["watch"]["files"] == []
     xvfb.xdotool(v.display, "click", 1)
     v.wait(lambda s: s["watch"]["enabled"] and s["watch"]["files"], 30, "the watch on")
+
+
+def test_clicking_an_object_selects_it_and_the_panel_edits_it(watched):
+    """Per-object settings (docs/objects.md): a left click on the model picks it through the
+    ID buffer; the objects section then edits it (outline off), which shows in the view and is
+    kept in the parameters a preset saves."""
+    v, _ = watched
+    s0 = v.wait_frames(3)
+    x, y, w, h = s0["view_rect"]
+    cx, cy = x + w // 2, WINDOW[1] - (y + h // 2)
+    xvfb.xdotool(v.display, "mousemove", cx, cy)
+    xvfb.xdotool(v.display, "click", 1)
+    s1 = v.wait(lambda s: s["selected_object"] == 1, 30, "the object selected")
+    before = grab_view(v, v.wait(lambda s: "objects.outline" in s["widgets"], 30, "the editor"))
+    s1 = v.state()
+    x0, y0, x1, y1 = s1["widgets"]["objects.outline"]
+    xvfb.xdotool(v.display, "mousemove", int(x0 + 8), int((y0 + y1) / 2))
+    xvfb.xdotool(v.display, "click", 1)
+    s2 = v.wait(lambda s: s["params"].get("objects"), 30, "the object's settings")
+    (name, settings), = s2["params"]["objects"].items()
+    assert settings == {"outline": False}
+    s2 = v.wait_frames(3)
+    assert not np.array_equal(grab_view(v, s2), before)

@@ -131,10 +131,9 @@ def read_side_file(model, items: list, warn, error) -> None:
         item.settings = s
 
 
-def effective(item, overrides: dict | None = None) -> ObjectParams:
-    """The item's settings: the model file's, then the panel / preset overrides (an
-    ObjectParams whose non-default fields win)."""
-    s = dict(item.settings)
-    if overrides is not None:
-        s.update(overrides.changed())
-    return ObjectParams(**s) if s else ObjectParams()
+def effective(item, override: ObjectParams | None = None) -> ObjectParams:
+    """The item's settings: the panel's / a preset's entry for it when there is one (it
+    replaces the file's), else the model file's."""
+    if override is not None:
+        return override
+    return ObjectParams(**item.settings) if item.settings else ObjectParams()

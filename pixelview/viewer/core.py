@@ -113,6 +113,8 @@ class ViewerCore:
         self._press: int | None = None   # a press not yet routed (see mouse_press)
         self._held = [0.0, 0.0]          # drag motion while the press is not yet routed
         self._wheel = 0.0                # wheel notches not yet routed
+        self._moved = 0.0                # pointer travel of the current press
+        self._click: tuple | None = None # a left click not yet routed (object picking)
         self.menu_height = 19.0  # measured each frame by ui.menu_bar
         self.resize(options.window_size, options.window_size)
         if options.model:
@@ -138,10 +140,13 @@ class ViewerCore:
         self.input.mouse_button(button, True)
         if self._drag is None and self._press is None:
             self._press, self._held = button, [0.0, 0.0]
+            self._moved = 0.0
 
     def mouse_release(self, x, y, button: int) -> None:
         self.input.mouse_pos(x, y)
         self.input.mouse_button(button, False)
+        if button == 0 and self._moved < 3.0 and (self._drag == 0 or self._press == 0):
+            self._click = (x, y)   # a click, not a drag: picks the object (after new_frame)
         if self._drag == button:
             self._drag = None
         if self._press == button:  # pressed and released within one frame: a click
@@ -149,6 +154,7 @@ class ViewerCore:
 
     def mouse_drag(self, x, y, dx, dy) -> None:
         self.input.mouse_pos(x, y)
+        self._moved += abs(dx) + abs(dy)
         if self._press is not None:
             self._held[0] += dx
             self._held[1] += dy
@@ -164,6 +170,36 @@ class ViewerCore:
     def scroll(self, dx, dy) -> None:
         self.input.wheel(dx, dy)
         self._wheel += dy
+
+    def image_uv(self, x, y) -> tuple[float, float] | None:
+        """Window position -> (u, v) on the shown image (0..1 from its top-left), or None."""
+        if self.frame is None:
+            return None
+        sx = self.fb_size[0] / self.window_size[0]
+        sy = self.fb_size[1] / self.window_size[1]
+        vx, vy, vw, vh = self.view_rect()
+        rx, ry, rw, rh = fit_rect(self.frame.size, (vw, vh))
+        fx, fy = x * sx - (vx + rx), (self.window_size[1] - y) * sy - (vy + ry)
+        if not (0 <= fx < rw and 0 <= fy < rh):
+            return None
+        return fx / rw, 1.0 - fy / rh
+
+    def _pick(self) -> None:
+        """A left click on the view (not on ImGui, not a drag) selects the object under it."""
+        click, self._click = self._click, None
+        if click is None or self.input.wants_mouse:
+            return
+        uv = self.image_uv(*click)
+        if uv is None:
+            return
+        from .objects_panel import pick
+        with self.gpu.activate():
+            oid = pick(self.frame, *uv)
+        self.panel.objects.select(oid)
+        if oid:
+            name = next((it.name for it in self.pipeline.scene.scene.items
+                         if it.object_id == oid), "?")
+            self.say(f"object {name} selected (panel > objects)", 3.0)
 
     def _route_pointer(self) -> None:
         """After new_frame: give held presses and wheel turns to the camera unless ImGui took
@@ -321,6 +357,8 @@ class ViewerCore:
                  8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
+        for e in getattr(result.scene, "errors", []) or []:
+            self.show_error(e)          # the model is loaded; the banner says what was not
         self._check_coverage = True    # the first frame of the new model: is anything seen?
 
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
@@ -493,12 +531,15 @@ class ViewerCore:
         io.delta_time = max(dt, 1e-4)
         imgui.new_frame()
         self._route_pointer()
+        self._pick()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
             self.panel.watch = self.follow.enabled
+            scene = self.pipeline.scene
             result = self.panel.draw(self.params, self.stage, self.stage_names(),
                                      top=top, height=self.window_size[1] - top,
-                                     editable_size=bool(self.options.render_size))
+                                     editable_size=bool(self.options.render_size),
+                                     items=scene.scene.items if scene is not None else ())
             self.params, self.stage = result.params, result.stage
             for a in result.actions:
                 self.do(a)
@@ -531,6 +572,7 @@ class ViewerCore:
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
             "rss": rss_bytes(), "watch": self.follow.state(),
+            "selected_object": self.panel.objects.selected,
             "imgui_textures": self.renderer.texture_count,
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,

@@ -19,6 +19,7 @@ from imgui_bundle import imgui
 
 from ..errors import ParamError
 from ..params import STAGES, ChainParams
+from .objects_panel import ObjectsSection
 
 # (stage, field, label): the parameters asked for by name, at the top of the panel
 TOP = (("lighting", "N", "N"), ("lighting", "M", "M"), ("lighting", "beta", "beta"),
@@ -95,6 +96,7 @@ class Panel:
         self.stage_range = [0.0, 1.0]
         self.expand_all = False  # open every stage group (tests, --expand-panel)
         self.watch = False       # the viewer's watch state, shown by the checkbox
+        self.objects = ObjectsSection()
 
     def _record(self, key: str, label_right: bool = True) -> None:
         """The last widget's frame (without the label on its right), in window pixels."""
@@ -119,7 +121,8 @@ class Panel:
         return params
 
     def draw(self, params: ChainParams, stage: str, stage_names, *, top: float,
-             height: float, editable_size: bool) -> PanelResult:
+             height: float, editable_size: bool, items=()) -> PanelResult:
+        """``items``: the model's draw items, for the objects section."""
         actions: set[str] = set()
         imgui.set_next_window_pos((0, top), imgui.Cond_.always)
         imgui.set_next_window_size((WIDTH, height), imgui.Cond_.always)
@@ -148,6 +151,9 @@ class Panel:
                                              editable_size)
                     if imgui.small_button(f"defaults##{s}"):
                         params = params.replace(**{s: cls()})
+            if self.expand_all:
+                imgui.set_next_item_open(True, imgui.Cond_.always)
+            params = self.objects.draw(params, list(items), self._record)
             imgui.separator()
             actions |= self._files()
             imgui.pop_item_width()
