@@ -32,7 +32,7 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="cap the OpenGL version the chain uses (330 = the OpenGL 3.3 path)")
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output", "lod")
                         if what == "model" else ("edge", "pixelate", "dither", "output"))
 
 

@@ -350,6 +350,24 @@ class SpritesParams(Params):
         parse_pitches(self.pitches)
 
 
+@dataclass(frozen=True)
+class LodParams(Params):
+    """Level of detail: meshes simplified for the block grid they are drawn on."""
+
+    mode: str = P("off", "meshes simplified for the block grid where they have more triangles "
+                  "than blocks ('auto' = on the fast path, lighting.resolution = block, whose "
+                  "error against the exact chain it leaves unchanged; 'on' = on both paths; "
+                  "'off' = the full meshes; the viewer on a software renderer starts on 'auto')",
+                  choices=("auto", "on", "off"), cli="--lod")
+    error: float = P(0.5, "the largest deviation of a simplified surface from the full mesh, "
+                     "in blocks on screen (the level drawn is the coarsest within it)",
+                     lo=0.05, hi=8.0, cli="--lod-error", log=True)
+
+    def active(self, block_gbuffer: bool) -> bool:
+        """Whether levels are drawn, for a G-buffer at the block grid or at full size."""
+        return self.mode == "on" or (self.mode == "auto" and block_gbuffer)
+
+
 def parse_pitches(text: str) -> tuple[float, ...]:
     """The pitch list of ``SpritesParams.pitches`` (empty: none given)."""
     out = []
@@ -375,6 +393,7 @@ STAGES = {
     "camera": CameraParams,
     "output": OutputParams,
     "sprites": SpritesParams,
+    "lod": LodParams,
 }
 
 
@@ -389,6 +408,7 @@ class ChainParams:
     camera: CameraParams = field(default_factory=CameraParams)
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
+    lod: LodParams = field(default_factory=LodParams)
 
     def to_dict(self) -> dict:
         return {name: getattr(self, name).to_dict() for name in STAGES}

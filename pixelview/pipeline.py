@@ -64,6 +64,7 @@ class Frame:
     textures: dict = field(default_factory=dict)   # stage name -> (texture, reader)
     timings: dict = field(default_factory=dict)    # ms per pass, CPU wall around ctx.finish()
     triangles: int = 0
+    triangles_drawn: int = 0   # after the levels of detail (= triangles without them)
     lights: int = 0
     camera: Camera | None = None
     light_set: Lights | None = None
@@ -237,6 +238,10 @@ class Pipeline:
         # the block image, the upscale made on demand (the viewer draws the block image into
         # the window with one nearest-neighbour draw; a headless read upscales on the CPU)
         self.present = "gpu"
+        # levels of detail: wait for a scene's levels before its first simplified frame (a
+        # headless render is the same image every time); the viewer draws the full mesh until
+        # they are built on the builder's thread
+        self.lod_wait = True
 
     def _make_passes(self, gpu: GPU) -> None:
         self.gbuffer = GBufferPass(gpu)
@@ -342,7 +347,10 @@ class Pipeline:
                       triangles=self.scene.triangle_count if self.scene else 0,
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu)
         tick = self._ticker(frame, timing)
-        self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1)
+        self.gbuffer.render(self.scene, camera, (w, h), P if block_light else 1,
+                            lod=self._lod_view(params, block_light, h / P))
+        if self.scene is not None:
+            frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h),
                              P if block_light else 1, params.output.background, write_lit=dump)
@@ -360,6 +368,15 @@ class Pipeline:
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    pre_pixelated=block_light, tick=tick, want_subpixel=dump or self.want_subpixel)
         return frame
+
+    def _lod_view(self, params: ChainParams, block_gbuffer: bool, grid_height: float):
+        """This frame's level-of-detail choice (None: the full meshes)."""
+        if self.scene is None or not params.lod.active(block_gbuffer):
+            return None
+        levels = self.scene.levels()
+        if self.lod_wait:
+            levels.wait()
+        return levels.view(grid_height, params.lod.error)
 
     def _stylize(self, image: np.ndarray, params: ChainParams, timing: bool | None) -> Frame:
         img = np.asarray(image)

@@ -77,8 +77,9 @@ class GBufferPass(Pass):
         self._size = size
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1) -> tuple[int, int]:
-        """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid."""
+               block: int = 1, lod=None) -> tuple[int, int]:
+        """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
+        ``lod``: a ``LodView`` (levels of detail) or None (full meshes)."""
         w, h = full_size
         size = (-(-w // block), -(-h // block))
         self._ensure(size)
@@ -88,7 +89,7 @@ class GBufferPass(Pass):
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            scene.draw(camera, camera.raster_proj(w, h, block))
+            scene.draw(camera, camera.raster_proj(w, h, block), lod=lod)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 

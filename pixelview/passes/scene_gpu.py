@@ -15,11 +15,12 @@ GL_SRGB8_ALPHA8 = 0x8C43
 
 class GPUItem:
     def __init__(self, item: DrawItem, vao: moderngl.VertexArray, program: moderngl.Program,
-                 texture: moderngl.Texture | None) -> None:
+                 texture: moderngl.Texture | None, content: list | None = None) -> None:
         self.item = item
         self.vao = vao
         self.program = program
         self.texture = texture
+        self.content = content     # the vertex buffers: levels of detail draw them too
 
 
 class SceneGPU:
@@ -32,6 +33,8 @@ class SceneGPU:
         self.center, self.radius = scene.center_radius()
         self.bounds = scene.bounds()
         self.items: list[GPUItem] = []
+        self.lod = None            # SceneLod, made when a frame first asks for levels
+        self.last_triangles = 0    # triangles the last draw submitted
         try:
             for item in scene.items:
                 self.items.append(self._upload(item))
@@ -67,7 +70,7 @@ class SceneGPU:
                             "4f", "in_color"))
         ibo = self.res.buffer(np.ascontiguousarray(item.indices, np.uint32))
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
-        return GPUItem(item, vao, prog, tex)
+        return GPUItem(item, vao, prog, tex, content)
 
     def pose(self, items) -> None:
         """New transforms for the uploaded items (``scene.animation.pose``): same order, same
@@ -79,11 +82,20 @@ class SceneGPU:
     def triangle_count(self) -> int:
         return self.scene.triangle_count
 
-    def draw(self, camera, proj: np.ndarray) -> None:
-        """Draw every item with ``proj`` (the raster projection) into the bound framebuffer."""
+    def levels(self):
+        """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
+        if self.lod is None:
+            from .scene_lod import SceneLod
+            self.lod = SceneLod(self)
+        return self.lod
+
+    def draw(self, camera, proj: np.ndarray, lod=None) -> None:
+        """Draw every item with ``proj`` (the raster projection) into the bound framebuffer;
+        ``lod`` (a ``LodView``) picks each item's level of detail."""
         ctx = self.gpu.ctx
         proj32 = tuple(proj.T.astype(np.float32).ravel())
-        for g in self.items:
+        self.last_triangles = 0
+        for i, g in enumerate(self.items):
             it = g.item
             mv = camera.model_view(it.transform)
             nm = np.linalg.inv(mv[:3, :3]).T
@@ -107,10 +119,15 @@ class SceneGPU:
             else:
                 ctx.enable(moderngl.CULL_FACE)
                 ctx.cull_face = "back"
-            g.vao.render(moderngl.TRIANGLES)
+            vao, tris = (g.vao, it.triangle_count) if lod is None else lod.pick(i, g, camera)
+            vao.render(moderngl.TRIANGLES)
+            self.last_triangles += tris
         ctx.disable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
 
     def release(self) -> None:
+        if self.lod is not None:
+            self.lod.release()
+            self.lod = None
         self.res.release()
         self.items.clear()

@@ -67,7 +67,7 @@ def argument_parser() -> argparse.ArgumentParser:
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
     p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
     return p
 
 
@@ -82,7 +82,9 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
-                         max_fps=a.max_fps, params=params, fast_on_software=not chosen)
+                         max_fps=a.max_fps, params=params, fast_on_software=not chosen,
+                         lod_on_software=a.preset is None
+                         and getattr(a, "p__lod__mode", None) is None)
 
 
 class ViewerApp(mglw.WindowConfig):

@@ -46,6 +46,7 @@ class ViewerOptions:
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
+    lod_on_software: bool = False               # and with levels of detail ('auto') there
 
 
 def is_software_renderer(gpu) -> bool:
@@ -70,6 +71,7 @@ class ViewerCore:
         # the window shows the block image with one nearest-neighbour draw (no W x H upscale
         # pass); a screenshot reads the block image and upscales it on the CPU
         pipeline.present = "blocks"
+        pipeline.lod_wait = False    # the full mesh until the levels are built (off this thread)
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -86,6 +88,10 @@ class ViewerCore:
             # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
             # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
             self.params = self.params.set("lighting", resolution="block")
+        if options.lod_on_software and self.software:
+            # levels of detail on the fast path: dense meshes drawn for the block grid
+            # (igea.ply 268k -> 17k triangles; docs/benchmarks.md, "Level of detail")
+            self.params = self.params.set("lod", mode="auto")
         if options.render_size:
             self.params = self.params.set("output", size=tuple(options.render_size))
         self.stage = "final"

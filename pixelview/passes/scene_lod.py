@@ -1,0 +1,89 @@
+"""The levels of detail of an uploaded scene (``scene.lod``) on the GPU: each item's levels are
+built on the builder's thread, uploaded as index buffers (over the item's own vertex buffers)
+on the render thread when first drawn, one vertex array per level, all owned here and freed by
+``release()``. The number of GPU objects is bounded by the levels, whatever the camera does."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..scene import lod as L
+
+
+class _ItemLevels:
+    def __init__(self, g) -> None:
+        pos = g.item.positions
+        self.future = L.BUILDER.submit(pos, g.item.indices)
+        if pos.shape[0]:
+            lo, hi = pos.min(axis=0).astype(np.float64), pos.max(axis=0).astype(np.float64)
+        else:
+            lo = hi = np.zeros(3)
+        self.center, self.radius = 0.5 * (lo + hi), 0.5 * float(np.linalg.norm(hi - lo))
+        self.vaos: dict[int, object] = {}
+        self.current: int | None = None
+
+
+class SceneLod:
+    """Levels for every item of ``scene`` (a ``SceneGPU``); ``view(grid_height, bound)`` is what
+    ``SceneGPU.draw`` asks for the vertex array of each item."""
+
+    def __init__(self, scene) -> None:
+        self.scene = scene
+        self.res = scene.gpu.resources("scene lod")
+        self.items = [_ItemLevels(g) for g in scene.items]
+
+    @property
+    def ready(self) -> bool:
+        return all(i.future.done() for i in self.items)
+
+    def wait(self, timeout: float | None = None) -> None:
+        for i in self.items:
+            i.future.result(timeout)
+
+    def levels(self, index: int) -> list | None:
+        """The item's levels (finest first), or None while they are being built (or failed:
+        the full mesh is drawn)."""
+        f = self.items[index].future
+        if not f.done() or f.exception() is not None:
+            return None
+        return f.result()
+
+    def view(self, grid_height: float, bound: float) -> "LodView":
+        return LodView(self, grid_height, bound)
+
+    def vao(self, index: int, g, level: int):
+        il = self.items[index]
+        if level == 0:
+            return g.vao
+        vao = il.vaos.get(level)
+        if vao is None:
+            lv = self.levels(index)[level]
+            ibo = self.res.buffer(np.ascontiguousarray(lv.indices, np.uint32))
+            vao = self.res.vertex_array(g.program, g.content, index_buffer=ibo)
+            il.vaos[level] = vao
+        return vao
+
+    def release(self) -> None:
+        self.res.release()
+        for i in self.items:
+            i.vaos.clear()
+
+
+class LodView:
+    """One frame's choice: the block grid's height and the error bound in blocks."""
+
+    def __init__(self, lod: SceneLod, grid_height: float, bound: float) -> None:
+        self.lod, self.grid_height, self.bound = lod, float(grid_height), float(bound)
+
+    def pick(self, index: int, g, camera) -> tuple[object, int]:
+        """The vertex array to draw item ``index`` with, and its triangle count."""
+        levels = self.lod.levels(index)
+        if levels is None or len(levels) == 1:
+            return g.vao, g.item.triangle_count
+        il = self.lod.items[index]
+        per_unit = L.blocks_per_unit(camera, g.item.transform, il.center, il.radius,
+                                     self.grid_height)
+        k = L.choose([lv.error for lv in levels], per_unit, self.bound, il.current,
+                     levels[0].triangle_count, L.projected_area(il.radius, per_unit))
+        il.current = k
+        return self.lod.vao(index, g, k), levels[k].triangle_count

@@ -1,0 +1,165 @@
+"""Levels of detail (issue 13): a simplified level keeps the silhouette within its error bound on
+the test models, levels carry the mesh's vertices, the choice has hysteresis, switching levels
+over 1,000 zoom steps does not grow GPU memory, and the CLI flag reaches the chain."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from pixelview.params import ChainParams
+from pixelview.pipeline import Pipeline
+from pixelview.scene import lod as L
+from pixelview.scene.load import load_scene
+
+from loader_util import MODELS
+
+MODEL_FILES = ("igea.ply", "SheenCloth.glb", "bunny.ply")
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    out = {}
+    for name in MODEL_FILES:
+        path = MODELS / name
+        if not path.exists():
+            pytest.skip(f"test model {name} missing")
+        out[name] = load_scene(path)
+    return out
+
+
+def _fast(size=(320, 180), P=2, **lod):
+    p = ChainParams().set("output", size=size).set("pixelate", pixel_size=P)
+    p = p.set("lighting", resolution="block")
+    return p.set("lod", **lod) if lod else p
+
+
+def _coverage(frame) -> np.ndarray:
+    return frame.read("depth") > 0.0      # the block-grid G-buffer: one sample a block
+
+
+def test_levels_keep_the_vertices_and_shrink(scenes):
+    for name, scene in scenes.items():
+        item = max(scene.items, key=lambda i: i.triangle_count)
+        levels = L.build_levels(item.positions, item.indices)
+        assert levels[0].error == 0.0
+        assert np.array_equal(levels[0].indices, item.indices)
+        assert len(levels) >= 4, (name, [lv.triangle_count for lv in levels])
+        n = item.positions.shape[0]
+        for a, b in zip(levels, levels[1:]):
+            assert b.error > a.error
+            assert b.triangle_count <= L.MIN_GAIN * a.triangle_count
+            assert b.indices.dtype == np.uint32 and int(b.indices.max()) < n
+
+
+@pytest.mark.parametrize("bound", [0.5, 2.0])
+def test_silhouette_within_the_error_bound(gpu, scenes, bound):
+    """The coverage of the level the chain picks for ``bound`` blocks lies within the bound
+    (plus the block a centre sample can fall either side of) of the full mesh's, both ways,
+    from several directions."""
+    pipe = Pipeline(gpu)
+    try:
+        for name, scene in scenes.items():
+            pipe.set_scene(scene)
+            for yaw, dist in ((35.0, 1.0), (150.0, 1.6), (-100.0, 0.8)):
+                p = _fast().set("camera", yaw=yaw, distance=dist)
+                full = _coverage(pipe.render(p.set("lod", mode="off")))
+                f = pipe.render(p.set("lod", mode="on", error=bound))
+                assert f.triangles_drawn < f.triangles, (name, yaw)   # a level was drawn
+                simple = _coverage(f)
+                r = math.ceil(bound) + 1
+                grow = lambda m: ndimage.binary_dilation(m, np.ones((3, 3), bool), r)  # noqa
+                assert not (simple & ~grow(full)).any(), (name, yaw, bound)
+                assert not (full & ~grow(simple)).any(), (name, yaw, bound)
+                changed = np.count_nonzero(simple != full) / max(1, np.count_nonzero(full))
+                assert changed < 0.1 * bound + 0.05, (name, yaw, changed)
+    finally:
+        pipe.release()
+
+
+def test_choice_has_hysteresis():
+    errors = [0.0, 1.0, 2.0, 4.0, 8.0]
+    # zooming in and out by 3 % around the point where level 2 reaches the bound
+    current, switches = None, 0
+    for i in range(200):
+        per_unit = 0.25 * (1.03 if i % 2 else 0.97)       # level 2: 0.485 / 0.515 blocks
+        k = L.choose(errors, per_unit, 0.5, current)
+        switches += current is not None and k != current
+        current = k
+    assert switches <= 1
+    assert L.choose(errors, 0.25, 0.5, None) == 1          # 2 x 0.25 > 0.5: level 1
+    assert L.choose(errors, 0.25, 0.5, 3) == 1             # too coarse: finer at once
+    assert L.choose(errors, 0.1, 0.5, 1) == 1              # level 3 at 0.4 > 0.35: stays
+    assert L.choose(errors, 0.05, 0.5, 1) == 3             # 0.2 <= 0.35: coarser
+    # a mesh with fewer triangles than blocks is drawn whole
+    assert L.choose(errors, 0.05, 0.5, None, triangles=100, area=1000.0) == 0
+
+
+def test_levels_are_built_off_the_calling_thread_and_cached(scenes):
+    item = scenes["bunny.ply"].items[0]
+    seen = []
+    fut = L.BUILDER.submit(item.positions, item.indices)
+    fut.add_done_callback(lambda f: seen.append(threading.current_thread().name))
+    levels = fut.result(60)
+    assert L.BUILDER.submit(item.positions.copy(), item.indices.copy()) is fut   # by content
+    assert fut.result() is levels
+    assert threading.current_thread().name not in seen[:1] or seen == []
+
+
+def test_viewer_draws_the_full_mesh_until_the_levels_are_built(gpu, scenes):
+    pipe = Pipeline(gpu)
+    try:
+        pipe.lod_wait = False
+        pipe.set_scene(scenes["igea.ply"])
+        f = pipe.render(_fast(mode="auto"))
+        lod = pipe.scene.lod
+        assert f.triangles_drawn == f.triangles or lod.ready
+        lod.wait(120)
+        f = pipe.render(_fast(mode="auto"))
+        assert f.triangles_drawn < f.triangles / 4
+        # the paper path stays on the full mesh in 'auto'
+        p = ChainParams().set("output", size=(320, 180)).set("lod", mode="auto")
+        assert pipe.render(p).triangles_drawn == f.triangles
+    finally:
+        pipe.release()
+
+
+def test_thousand_zoom_steps_do_not_leak_gpu_memory(gpu, scenes):
+    pipe = Pipeline(gpu)
+    try:
+        pipe.set_scene(scenes["SheenCloth.glb"])
+        base = _fast(size=(160, 90), mode="on", error=0.5)
+        steps = 1000
+        zoom = np.exp(np.sin(np.linspace(0.0, 8 * np.pi, steps)) * np.log(6.0))  # 1/6 .. 6
+        drawn, bytes_ = set(), []
+        for i, z in enumerate(zoom):
+            f = pipe.render(base.set("camera", distance=float(z)))
+            drawn.add(f.triangles_drawn)
+            bytes_.append(gpu.tracker.bytes)
+        levels = len(pipe.scene.lod.levels(0))
+        assert len(drawn) >= 4                      # the zoom went through several levels
+        assert len(pipe.scene.lod.items[0].vaos) <= levels - 1
+        quarter = steps // 4                        # one zoom cycle: every level uploaded
+        assert max(bytes_[quarter:]) == min(bytes_[quarter:]) == bytes_[-1]
+    finally:
+        pipe.release()
+
+
+def test_cli_flag(tmp_path):
+    out = tmp_path / "b.png"
+    r = subprocess.run([sys.executable, "-m", "pixelview", "render", str(MODELS / "bunny.ply"),
+                        "-o", str(out), "--size", "160x90", "--lod", "on", "--lod-error", "1"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert out.exists()
+    r = subprocess.run([sys.executable, "-m", "pixelview", "render", str(MODELS / "bunny.ply"),
+                        "-o", str(out), "--lod", "sometimes"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert r.stderr.startswith("pixelview: error: ") and "--lod" in r.stderr
