@@ -93,23 +93,31 @@ def test_choice_has_hysteresis():
         switches += current is not None and k != current
         current = k
     assert switches <= 1
-    assert L.choose(errors, 0.25, 0.5, None) == 1          # 2 x 0.25 > 0.5: level 1
-    assert L.choose(errors, 0.25, 0.5, 3) == 1             # too coarse: finer at once
-    assert L.choose(errors, 0.1, 0.5, 1) == 1              # level 3 at 0.4 > 0.35: stays
+    assert L.choose(errors, 0.26, 0.5, None) == 1          # 2 x 0.26 > 0.5: level 1
+    assert L.choose(errors, 0.26, 0.5, 3) == 1             # too coarse: finer at once
+    assert L.choose(errors, 0.1, 0.5, None) == 3           # 4 x 0.1 <= 0.5
+    assert L.choose(errors, 0.1, 0.5, 2) == 2              # but 0.4 > 0.7 x 0.5: stays
     assert L.choose(errors, 0.05, 0.5, 1) == 3             # 0.2 <= 0.35: coarser
     # a mesh with fewer triangles than blocks is drawn whole
     assert L.choose(errors, 0.05, 0.5, None, triangles=100, area=1000.0) == 0
 
 
-def test_levels_are_built_off_the_calling_thread_and_cached(scenes):
+def test_levels_are_built_off_the_calling_thread_and_cached(scenes, monkeypatch):
     item = scenes["bunny.ply"].items[0]
+    positions = item.positions * np.float32(1.5)     # new content: not in the cache yet
     seen = []
-    fut = L.BUILDER.submit(item.positions, item.indices)
-    fut.add_done_callback(lambda f: seen.append(threading.current_thread().name))
+    build = L.build_levels
+
+    def spy(*a):
+        seen.append(threading.current_thread().name)
+        return build(*a)
+    monkeypatch.setattr(L, "build_levels", spy)
+    builder = L.LevelBuilder()
+    fut = builder.submit(positions, item.indices)
     levels = fut.result(60)
-    assert L.BUILDER.submit(item.positions.copy(), item.indices.copy()) is fut   # by content
-    assert fut.result() is levels
-    assert threading.current_thread().name not in seen[:1] or seen == []
+    assert seen and seen[0] != threading.current_thread().name and seen[0].startswith("lod")
+    assert builder.submit(positions.copy(), item.indices.copy()) is fut   # by content
+    assert fut.result() is levels and len(seen) == 1
 
 
 def test_viewer_draws_the_full_mesh_until_the_levels_are_built(gpu, scenes):

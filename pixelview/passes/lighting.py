@@ -13,10 +13,13 @@ import math
 import moderngl
 import numpy as np
 
+from ..gpu.context import float32
 from ..params import LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
+from .outputs import (Output, read_channel, read_float, read_rgb,
+                      read_unorm)
 from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
@@ -53,6 +56,11 @@ def toon_uniforms(params: LightingParams) -> dict:
 
 class GBufferPass(Pass):
     name = "gbuffer"
+    # depth: the view-space distance (its range is the camera's near..far, Frame.stage_range)
+    outputs = (Output("depth", read_channel(3), channel=3), Output("normal", read_rgb,
+                                                                   range=(-1.0, 1.0)),
+               Output("ids", read_float, view="never"),
+               Output("albedo", read_unorm, view="never"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -96,6 +104,8 @@ class GBufferPass(Pass):
 
 class LightingPass(Pass):
     name = "lighting"
+    outputs = (Output("lit", read_rgb), Output("color", read_unorm, view="never"),
+               Output("gray", read_float, range=(0.0, 255.0)))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -129,9 +139,9 @@ class LightingPass(Pass):
         n = len(lights)
         data = np.zeros((MAX_LIGHTS * 2, 4), np.float32)
         vpos = camera.to_view(lights.positions)
-        data[0:2 * n:2, :3] = vpos
-        data[0:2 * n:2, 3] = math.sqrt(params.N) * np.asarray(lights.I, np.float64)
-        data[1:2 * n:2, 0] = params.M * params.Ks * np.asarray(lights.Ip, np.float64)
+        data[0:2 * n:2, :3] = float32(vpos)
+        data[0:2 * n:2, 3] = float32(math.sqrt(params.N) * np.asarray(lights.I, np.float64))
+        data[1:2 * n:2, 0] = float32(params.M * params.Ks * np.asarray(lights.Ip, np.float64))
         raw = data.tobytes()
         if raw != self._ubo_data:
             self.ubo.orphan()         # fresh storage: a write into storage in use would wait

@@ -13,7 +13,11 @@ from ..scene import lod as L
 class _ItemLevels:
     def __init__(self, g) -> None:
         pos = g.item.positions
-        self.future = L.BUILDER.submit(pos, g.item.indices)
+        # a skinned or morphed mesh is drawn whole: its joint weights and morph deltas would be
+        # carried (a level keeps the vertices), but the error bound is measured in the rest
+        # pose, and a pose can stretch a simplified triangle beyond it
+        self.future = L.BUILDER.submit(pos, g.item.indices) if not g.item.deforms else \
+            L.whole(g.item.indices)
         if pos.shape[0]:
             lo, hi = pos.min(axis=0).astype(np.float64), pos.max(axis=0).astype(np.float64)
         else:

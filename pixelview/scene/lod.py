@@ -131,6 +131,13 @@ class LevelBuilder:
             return fut
 
 
+def whole(indices: np.ndarray) -> Future:
+    """A finished build of the full mesh only (a mesh that is drawn whole)."""
+    f: Future = Future()
+    f.set_result([Level(np.ascontiguousarray(indices, np.uint32), 0.0)])
+    return f
+
+
 #: the process's builder (one worker: it competes with the render thread for the CPU)
 BUILDER = LevelBuilder()
 

@@ -5,6 +5,7 @@ applies the same cleanup to all of them:
 
 1. triangles with an index outside ``0..n-1`` are dropped (counted);
 2. triangles touching a NaN/Inf vertex are dropped (counted);
+   so are triangles touching a vertex beyond :data:`MAX_COORDINATE` (counted);
 3. zero-area triangles are dropped (counted): repeated indices, or corners so nearly collinear
    that ``|e1 x e2| <= 1e-10 |e1| |e2|``;
 4. vertices no triangle uses are removed (not a warning: they never render);
@@ -26,11 +27,20 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .model import DrawItem, Material
+from .model import DrawItem, Material, MorphTargets, SkinWeights
+
+#: Largest coordinate magnitude accepted, in model units, for a vertex (in its mesh's frame)
+#: and for an item's world bounds. 1e12 holds Earth-centred coordinates in millimetres (6.4e9)
+#: with room to spare; beyond it the chain's float32 values overflow (a light's intensity is
+#: scaled by the squared scene radius: (1e20)^2 is past float32's 3.4e38) and a model framed
+#: with such an outlier shrinks below a pixel. Vertices beyond it are treated like NaN ones.
+MAX_COORDINATE = 1e12
 
 #: Dihedral angle above which an edge is sharp: the normals split there (flat shading on each
 #: side). 40 degrees keeps a decimated bunny smooth and a CAD part's 45/90 degree edges crisp.
 CREASE_ANGLE_DEG = 40.0
+#: MeshPart fields indexed by vertex that the cleanup carries along
+VERTEX_EXTRAS = ("skin_joints", "skin_weights", "morph_positions", "morph_normals")
 
 
 @dataclass
@@ -48,6 +58,12 @@ class MeshPart:
     # OBJ, PLY and STL carry no double-sided flag: they are drawn double-sided unless the mesh
     # is closed with consistent outward winding (then no back face can ever be seen)
     cull_if_closed: bool = False
+    # glTF skinning and morph targets, per vertex (they follow the cleanup's vertex remapping):
+    # joints / weights n x k; morph deltas n x T x 3 (vertex axis first)
+    skin_joints: np.ndarray | None = None
+    skin_weights: np.ndarray | None = None
+    morph_positions: np.ndarray | None = None
+    morph_normals: np.ndarray | None = None
 
 
 def finalize(part: MeshPart, ctx) -> DrawItem | None:
@@ -77,6 +93,15 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
             ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
                      f"{int((~finite).sum())} NaN/Inf vertices")
             faces = faces[~touch]
+    far = finite & ~(np.abs(np.where(finite[:, None], pos, 0.0)) <= MAX_COORDINATE).all(axis=1)
+    if far.any() and faces.size:
+        touch = far[faces].any(axis=1)
+        if touch.any():
+            big = float(np.abs(pos[far]).max())
+            ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
+                     f"{int(far.sum())} vertices beyond the coordinate range "
+                     f"(|x| <= {MAX_COORDINATE:.0e}; largest {big:.3g})")
+            faces = faces[~touch]
 
     if faces.size:
         degen = _zero_area(pos, faces)
@@ -99,6 +124,8 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     normals = _take(part.normals, keep, 3)
     uvs = _take(part.uvs, keep, 2)
     colors = _take(part.colors, keep, 4)
+    extra = {k: None if getattr(part, k) is None else np.asarray(getattr(part, k))[keep]
+             for k in VERTEX_EXTRAS}
 
     # normals
     if normals is not None:
@@ -120,6 +147,7 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
         pos = pos[src]
         uvs = None if uvs is None else uvs[src]
         colors = None if colors is None else colors[src]
+        extra = {k: None if v is None else v[src] for k, v in extra.items()}
 
     if uvs is not None:
         uvs = np.asarray(uvs, dtype=np.float64)
@@ -139,7 +167,20 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     shift = np.eye(4)
     shift[:3, 3] = centre
     transform = np.asarray(part.transform, dtype=np.float64) @ shift
+    skin = morph = None
+    if extra["skin_joints"] is not None:
+        skin = SkinWeights(skin=-1, joints=np.ascontiguousarray(extra["skin_joints"], np.uint16),
+                           weights=np.ascontiguousarray(extra["skin_weights"], np.float32))
+    if extra["morph_positions"] is not None:
+        mn = extra["morph_normals"]
+        morph = MorphTargets(
+            positions=np.ascontiguousarray(extra["morph_positions"].transpose(1, 0, 2),
+                                           np.float32),
+            normals=None if mn is None else np.ascontiguousarray(mn.transpose(1, 0, 2),
+                                                                 np.float32),
+            weights=np.zeros(extra["morph_positions"].shape[1]))
     return DrawItem(
+        skin=skin, morph=morph,
         name=part.name,
         positions=np.ascontiguousarray((pos - centre).astype(np.float32)),
         normals=np.ascontiguousarray(normals.astype(np.float32)),

@@ -19,14 +19,18 @@ from imgui_bundle import imgui, implot
 
 from ..errors import PixelviewError
 from ..params import ChainParams
+from ..plan import KEEPABLE
+from ..request import RenderRequest
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
+from .follow import Follower
 from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
 from ..presets import load_preset, save_preset, save_screenshot
+from ..visibility import empty_frame_warning
 from .shortcuts import draw_help, find as find_shortcut
 from . import ui
 
@@ -47,6 +51,7 @@ class ViewerOptions:
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
     lod_on_software: bool = False               # and with levels of detail ('auto') there
+    watch: bool = False                         # reload the model when its files change
 
 
 def is_software_renderer(gpu) -> bool:
@@ -70,8 +75,7 @@ class ViewerCore:
         self.gpu, self.pipeline, self.options = gpu, pipeline, options
         # the window shows the block image with one nearest-neighbour draw (no W x H upscale
         # pass); a screenshot reads the block image and upscales it on the CPU
-        pipeline.present = "blocks"
-        pipeline.lod_wait = False    # the full mesh until the levels are built (off this thread)
+        self.present = "blocks"
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -81,6 +85,7 @@ class ViewerCore:
         self.renderer = ImGuiRenderer(gpu)
         self.blit = ScreenBlit(gpu)
         self.loader = BackgroundLoader(load_fn)
+        self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
@@ -101,6 +106,7 @@ class ViewerCore:
         self.error: str | None = None
         self.message: tuple[str, float] | None = None  # (text, shown until)
         self._range_stage = "final"
+        self._check_coverage = False    # set by a new model: warn if its first frame is empty
         self.last_screenshot: str | None = None
         self.last_sprites: str | None = None
         self.show_panel = self.show_overlay = True
@@ -231,6 +237,9 @@ class ViewerCore:
             self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
         elif action in ("lights_up", "lights_down"):
             self._step("lighting", "lights", 1 if action.endswith("up") else -1)
+        elif action == "toggle_watch":
+            self.follow.set_enabled(not self.follow.enabled)
+            self.say("watching the model's files" if self.follow.enabled else "watch off", 3.0)
         elif action == "fullscreen":
             self.fullscreen_requested = True
         elif action == "escape":
@@ -296,6 +305,7 @@ class ViewerCore:
             return
         if not result.ok:
             self.show_error(result.error)
+            self.follow.loaded(result.path, result)   # watch it: a fixed file loads
             return
         try:
             self.pipeline.set_scene(result.scene)  # the GPU upload, on the render thread
@@ -304,6 +314,7 @@ class ViewerCore:
             self.show_error(error_line(result.path, e))
             return
         self.model = result.path
+        self.follow.loaded(result.path, result.scene)
         tris = getattr(result.scene, "triangle_count", 0)
         self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
         self.error = None
@@ -315,20 +326,23 @@ class ViewerCore:
                  8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
+        self._check_coverage = True    # the first frame of the new model: is anything seen?
 
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
         """Render the chain and the UI into ``target`` (sized ``fb_size``)."""
         self.stats.tick()
+        self.follow.tick(self)
         self._poll_loader()
         size = self.render_size()
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
         try:
-            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them
-            self.pipeline.timing = self.show_overlay
+            # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
-            self.frame = self.pipeline.render(self.params,
-                                              dump=self.stage in ("lit", "subpixel"))
+            keep = (self.stage,) if self.stage in KEEPABLE else ()
+            self.frame = self.pipeline.render(
+                self.params, RenderRequest(keep=keep, timing=self.show_overlay,
+                                           present=self.present, lod_wait=False))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -336,20 +350,25 @@ class ViewerCore:
         target.viewport = (0, 0) + self.fb_size
         target.clear(*CLEAR, 1.0)
         if self.frame is not None:
+            if self._check_coverage:
+                self._check_coverage = False
+                self._warn_if_empty()
             self._draw_stage(target)
         self._run_pending()
         self._ui(dt)
         self.renderer.render(imgui.get_draw_data(), target)
 
+    def _warn_if_empty(self) -> None:
+        """A banner (and a warning line) when the new model's first frame is all background."""
+        scene = getattr(self.pipeline.scene, "scene", None)
+        text = empty_frame_warning(self.frame, scene)
+        if text:
+            self.say(f"warning: {text}", 12.0)
+
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
-        dither anchors), before 'dithered'."""
-        from ..pipeline import OPTIONAL_STAGES
-
-        names = list(self.pipeline.stage_names)
-        extra = [s for s in OPTIONAL_STAGES if self.frame is not None and s in self.frame.stages]
-        i = names.index("dithered") if "dithered" in names else len(names)
-        return tuple(names[:i] + extra + names[i:])
+        dither anchors), in chain order."""
+        return self.pipeline.stage_names_of(self.frame)
 
     def _draw_stage(self, target) -> None:
         name = self.stage if self.stage in self.stage_names() else "final"
@@ -481,6 +500,7 @@ class ViewerCore:
         self._route_pointer()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
+            self.panel.watch = self.follow.enabled
             result = self.panel.draw(self.params, self.stage, self.stage_names(),
                                      top=top, height=self.window_size[1] - top,
                                      editable_size=bool(self.options.render_size))
@@ -515,7 +535,7 @@ class ViewerCore:
             "framebuffer_size": list(self.fb_size),
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
-            "rss": rss_bytes(),
+            "rss": rss_bytes(), "watch": self.follow.state(),
             "imgui_textures": self.renderer.texture_count,
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
@@ -524,6 +544,7 @@ class ViewerCore:
         }
 
     def release(self) -> None:
+        self.follow.close()
         self.loader.close()
         self.renderer.release()
         self.blit.release()
