@@ -143,18 +143,23 @@ def test_thousand_zoom_steps_do_not_leak_gpu_memory(gpu, scenes):
     try:
         pipe.set_scene(scenes["SheenCloth.glb"])
         base = _fast(size=(160, 90), mode="on", error=0.5)
-        steps = 1000
-        zoom = np.exp(np.sin(np.linspace(0.0, 8 * np.pi, steps)) * np.log(6.0))  # 1/6 .. 6
-        drawn, bytes_ = set(), []
-        for i, z in enumerate(zoom):
+        pipe.render(base.set("lod", mode="off"))
+        before = gpu.tracker.bytes                  # the chain and the scene, no levels
+        steps = 1000                                # four zoom cycles, 1/6 .. 6 x the distance
+        zoom = np.exp(np.sin(np.linspace(0.0, 8 * np.pi, steps)) * np.log(6.0))
+        drawn, bytes_, objects = set(), [], []
+        for z in zoom:
             f = pipe.render(base.set("camera", distance=float(z)))
             drawn.add(f.triangles_drawn)
             bytes_.append(gpu.tracker.bytes)
-        levels = len(pipe.scene.lod.levels(0))
+            objects.append(gpu.tracker.count)
+        levels = pipe.scene.lod.levels(0)
         assert len(drawn) >= 4                      # the zoom went through several levels
-        assert len(pipe.scene.lod.items[0].vaos) <= levels - 1
-        quarter = steps // 4                        # one zoom cycle: every level uploaded
-        assert max(bytes_[quarter:]) == min(bytes_[quarter:]) == bytes_[-1]
+        assert len(pipe.scene.lod.items[0].vaos) <= len(levels) - 1
+        # at most every level's index buffer once, whatever the zoom did
+        assert max(bytes_) <= before + sum(lv.indices.nbytes for lv in levels[1:])
+        last = steps // 4                           # the last cycle allocates nothing
+        assert len(set(bytes_[-last:])) == 1 and len(set(objects[-last:])) == 1
     finally:
         pipe.release()
 
