@@ -37,6 +37,8 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
     if what == "model":
+        from .scene import limits
+        limits.add_arguments(p)
         p.add_argument("--watch", action="store_true",
                        help="re-render whenever the model or a file it references changes on "
                        "disk, until Ctrl-C (docs/watch.md)")
@@ -82,6 +84,9 @@ def _run_chain(args) -> int:
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
     params = _params(args)
+    if args.command == "render":
+        from .scene import limits
+        limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
     if getattr(args, "watch", False):
         from .watch import follow
