@@ -50,6 +50,15 @@ WORKER = textwrap.dedent("""
             assert np.isfinite(it.transform).all()
             for w in s.warnings:
                 assert "\\n" not in w
+        if any(it.deforms for it in s.items):      # posed vertices stay finite
+            from pixelview.scene.animation import deform, pose
+            for a in list(range(len(s.animations)))[:3] or [None]:
+                d = 0.0 if a is None else s.animations[a].duration
+                for t in (0.0, 0.5 * d, d):
+                    for it in pose(s, a, t).items:
+                        assert np.isfinite(deform(it)).all()
+                        if it.joint_matrices is not None:
+                            assert np.isfinite(it.joint_matrices).all()
 
     print("READY", flush=True)
     for line in sys.stdin:
@@ -192,7 +201,10 @@ def build_cases(out: Path) -> list:
 
     # glTF JSON mutations (external .bin / .png beside the file)
     for rel, count in [("BoxTextured-glTF", 60), ("SimpleSparseAccessor", 30),
-                       ("one_face_mirror", 25)]:
+                       ("one_face_mirror", 25),
+                       # skins, morph targets, weights channels (docs/animation.md)
+                       ("animated/blender_skinned_cylinder", 25),
+                       ("animated/blender_morphed_cube", 20), ("animated/SimpleMorph", 15)]:
         src = MODELS / rel
         gltf = next(src.glob("*.gltf"))
         tree = json.loads(gltf.read_text())
@@ -206,7 +218,10 @@ def build_cases(out: Path) -> list:
     for path, jcount, bcount in [(MODELS / "Box_Draco.glb", 40, 40),
                                  (MODELS / "CesiumMilkTruck.glb", 25, 25),
                                  (default_glb, 15, 20),
-                                 (MODELS / "BoxWithInfinites.glb", 5, 10)]:
+                                 (MODELS / "BoxWithInfinites.glb", 5, 10),
+                                 (MODELS / "animated" / "RiggedSimple" / "RiggedSimple.glb",
+                                  25, 15),
+                                 (MODELS / "animated" / "greenman" / "greenman.glb", 15, 10)]:
         tree, binary = read_glb(path)
         data = path.read_bytes()
         for _ in range(n(jcount)):

@@ -138,7 +138,9 @@ def joint_matrices(scene: Scene, item, world: dict) -> tuple[np.ndarray, np.ndar
     eye = np.eye(4)
     jw = np.array([world.get(j, eye) for j in skin.joints]) @ skin.inverse_bind
     ref = np.eye(4)
-    ref[:3, 3] = np.array([world.get(j, eye)[:3, 3] for j in skin.joints]).mean(axis=0)
+    centre = np.array([world.get(j, eye)[:3, 3] for j in skin.joints]).mean(axis=0)
+    if np.isfinite(centre).all() and np.abs(centre).max() < 1e15:
+        ref[:3, 3] = centre
     inv = np.eye(4)
     inv[:3, 3] = -ref[:3, 3]
     mats = np.concatenate([jw, eye[None]]) @ item.offset

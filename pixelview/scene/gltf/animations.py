@@ -48,7 +48,7 @@ def _checked_channel(doc, ch, samplers, nodes, targets, cw) -> AnimationChannel:
     if not isinstance(ch, dict) or not isinstance(ch.get("target"), dict):
         raise Bad(f"{cw}: no target")
     path = ch["target"].get("path")
-    if path not in ANIMATED_PATHS:
+    if not isinstance(path, str) or path not in ANIMATED_PATHS:
         raise Bad(f"{cw}: unknown path {path!r}")
     ni = ch["target"].get("node")
     if not is_int(ni) or int(ni) not in nodes:
