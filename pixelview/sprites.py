@@ -366,6 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    from .scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
     p.add_argument("--watch", action="store_true",
@@ -433,6 +435,8 @@ def main(argv=None) -> int:
     from .presets import load_preset
 
     args = build_parser().parse_args(list(argv or []))
+    from .scene import limits
+    limits.from_args(args)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")

@@ -70,12 +70,16 @@ def argument_parser() -> argparse.ArgumentParser:
     p.add_argument("--watch", action="store_true",
                    help="reload the model when it or a file it references changes on disk "
                    "(also a panel toggle; docs/watch.md)")
+    from ..scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
     return p
 
 
 def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     a = argument_parser().parse_args(argv)
+    from ..scene import limits
+    limits.from_args(a)      # the process default: every model the viewer loads
     try:
         params = params_from_args(a, load_preset(a.preset) if a.preset else None)
     except PixelviewError as e:
