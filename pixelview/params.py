@@ -342,12 +342,38 @@ class SpritesParams(Params):
                        lo=-1, hi=63, cli="--animation")
     frames: int = P(8, "animation frames per view, evenly over one loop (a model without the "
                     "animation gets 1)", lo=1, hi=64, cli="--frames")
+    clips: str = P("", "the clips the sheet plays: 'all', 'none', or names / indices separated "
+                   "by commas ('' = the one 'animation' names)", cli="--clips")
+    fps: float = P(0.0, "stepped frames per second: a clip gets round(duration x fps) frames "
+                   "(0 = 'frames' evenly over each clip)", lo=0.0, hi=240.0, cli="--fps")
+    loop: bool = P(True, "clips loop: the last frame is not the first one again (off: the "
+                   "clip's last key is a frame too)", cli="--loop")
+    in_place: bool = P(False, "root motion removed: the character walks on the spot (the "
+                       "root's horizontal translation taken off)", cli="--in-place")
     lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
                     "a fixed light, as a game character does); 'world' = lights fixed to the "
                     "model", choices=("camera", "world"), cli="--sprite-lights")
 
     def _check(self) -> None:
         parse_pitches(self.pitches)
+
+
+@dataclass(frozen=True)
+class LodParams(Params):
+    """Level of detail: meshes simplified for the block grid they are drawn on."""
+
+    mode: str = P("off", "meshes simplified for the block grid where they have more triangles "
+                  "than blocks ('auto' = on the fast path, lighting.resolution = block, whose "
+                  "error against the exact chain it leaves unchanged; 'on' = on both paths; "
+                  "'off' = the full meshes; the viewer on a software renderer starts on 'auto')",
+                  choices=("auto", "on", "off"), cli="--lod")
+    error: float = P(0.5, "the largest deviation of a simplified surface from the full mesh, "
+                     "in blocks on screen (the level drawn is the coarsest within it)",
+                     lo=0.05, hi=8.0, cli="--lod-error", log=True)
+
+    def active(self, block_gbuffer: bool) -> bool:
+        """Whether levels are drawn, for a G-buffer at the block grid or at full size."""
+        return self.mode == "on" or (self.mode == "auto" and block_gbuffer)
 
 
 def parse_pitches(text: str) -> tuple[float, ...]:
@@ -409,6 +435,7 @@ STAGES = {
     "camera": CameraParams,
     "output": OutputParams,
     "sprites": SpritesParams,
+    "lod": LodParams,
 }
 
 
@@ -423,6 +450,7 @@ class ChainParams:
     camera: CameraParams = field(default_factory=CameraParams)
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
+    lod: LodParams = field(default_factory=LodParams)
     #: per-object settings set in the panel or a preset: ((object name, ObjectParams), ...),
     #: sorted by name; an entry replaces the model file's settings of that object
     #: (docs/objects.md)

@@ -105,24 +105,36 @@ class Pipeline:
                 self.scene.release()
             self.scene = new
 
-    def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False) -> None:
+    def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
+        """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
+        scene's clip ``animation``, computed once per clip."""
+        from .scene.animation import clip_bounds
+
+        key = (animation, in_place)
+        cache = self.scene.clip_bounds
+        if key not in cache:
+            cache[key] = clip_bounds(self.scene.scene, animation, in_place)
+        return cache[key]
+
+    def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
+                 framing: np.ndarray | None = None) -> None:
         """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
         rest pose). Transforms, joint matrices and morph weights change, no vertex data is
-        uploaded. The camera frames the clip's bounds over its whole duration (computed once
-        per clip), so nothing jumps while it plays; the rest pose frames the scene's bounds.
-        ``in_place``: the root's horizontal motion removed (docs/animation.md)."""
+        uploaded. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
+        over its whole duration, so nothing jumps while it plays; the rest pose frames the
+        scene's bounds. ``in_place``: the root's horizontal motion removed
+        (docs/animation.md)."""
         if self.scene is None:
             return
-        from .scene.animation import clip_bounds, pose
+        from .scene.animation import pose
 
         sc = self.scene
-        if animation is None:
+        if framing is not None:
+            sc.frame(framing)
+        elif animation is None:
             sc.frame(sc.scene.bounds())
         else:
-            key = (animation, in_place)
-            if key not in sc.clip_bounds:
-                sc.clip_bounds[key] = clip_bounds(sc.scene, animation, in_place)
-            sc.frame(sc.clip_bounds[key][0])
+            sc.frame(self.clip_bounds(animation, in_place)[0])
         sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items)
 
     # -- frames -----------------------------------------------------------------------------
@@ -197,7 +209,10 @@ class Pipeline:
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu,
                       plan=plan, request=request)
         tick = self._ticker(frame, request.timing)
-        self.gbuffer.render(self.scene, camera, (w, h), block)
+        self.gbuffer.render(self.scene, camera, (w, h), block,
+                            lod=self._lod_view(params, request, block > 1, h / P))
+        if self.scene is not None:
+            frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
         objs = ObjectBinding(self.objects.texture, self.gbuffer.ids, 1 if block > 1 else P,
@@ -217,6 +232,16 @@ class Pipeline:
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    plan, tick, objs)
         return frame
+
+    def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
+                  grid_height: float):
+        """This frame's level-of-detail choice (None: the full meshes)."""
+        if self.scene is None or not params.lod.active(block_gbuffer):
+            return None
+        levels = self.scene.levels()
+        if request.lod_wait:
+            levels.wait()
+        return levels.view(grid_height, params.lod.error)
 
     def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
         plan = chain_plan(params, "image", request.keep)

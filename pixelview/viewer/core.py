@@ -50,6 +50,7 @@ class ViewerOptions:
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
+    lod_on_software: bool = False               # and with levels of detail ('auto') there
     watch: bool = False                         # reload the model when its files change
 
 
@@ -92,6 +93,10 @@ class ViewerCore:
             # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
             # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
             self.params = self.params.set("lighting", resolution="block")
+        if options.lod_on_software and self.software:
+            # levels of detail on the fast path: dense meshes drawn for the block grid
+            # (igea.ply 268k -> 17k triangles; docs/benchmarks.md, "Level of detail")
+            self.params = self.params.set("lod", mode="auto")
         if options.render_size:
             self.params = self.params.set("output", size=tuple(options.render_size))
         self.stage = "final"
@@ -104,6 +109,7 @@ class ViewerCore:
         self._check_coverage = False    # set by a new model: warn if its first frame is empty
         self.last_screenshot: str | None = None
         self.last_sprites: str | None = None
+        self.last_sprite_files: list[str] = []
         self.show_panel = self.show_overlay = True
         self.show_help = False
         self.quit_requested = False
@@ -375,7 +381,7 @@ class ViewerCore:
             keep = (self.stage,) if self.stage in KEEPABLE else ()
             self.frame = self.pipeline.render(
                 self.params, RenderRequest(keep=keep, timing=self.show_overlay,
-                                           present=self.present))
+                                           present=self.present, lod_wait=False))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -475,7 +481,9 @@ class ViewerCore:
 
     def export_sprites(self) -> Path | None:
         """A sprite sheet of the current model with the current parameters."""
-        from ..sprites import SPRITE_DEFAULTS, render_sheet, write_sheet
+        from ..export.formats import write_formats
+        from ..export.trim import trim_sheet
+        from ..sprites import SPRITE_DEFAULTS, render_sheet
 
         if self.pipeline.scene is None:
             self.show_error("no model to make sprites of")
@@ -490,12 +498,18 @@ class ViewerCore:
         out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{stamp}.png"
         try:
             sheet = render_sheet(self.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
-            written = write_sheet(sheet, out, p)
+            if self.panel.sprite_trim:
+                sheet = trim_sheet(sheet)
+            written = write_formats(sheet, out, p, self.panel.sprite_formats or ["png"],
+                                    name=stem)
         except (OSError, PixelviewError) as e:
             self.show_error(f"sprites: {e}")
             return None
         self.last_sprites = str(written[0].resolve())
-        self.say(f"sprite sheet ({len(sheet.cells)} sprites) saved to {self.last_sprites}", 12.0)
+        self.last_sprite_files = [str(w.resolve()) for w in written]
+        self.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
+                 f"{', '.join(self.panel.sprite_formats or ['png'])}) saved beside "
+                 f"{self.last_sprites}", 12.0)
         return written[0]
 
     def screenshot(self) -> Path | None:
