@@ -130,6 +130,10 @@ class Panel:
         imgui.set_next_window_size((WIDTH, height), imgui.Cond_.always)
         flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | \
             imgui.WindowFlags_.no_collapse
+        # compact rows: the panel holds the top row, nine groups, the objects and the file
+        # actions within a 640-pixel window (tests/test_viewer_window.py wants it so)
+        imgui.push_style_var(imgui.StyleVar_.frame_padding, (4.0, 1.0))
+        imgui.push_style_var(imgui.StyleVar_.item_spacing, (8.0, 3.0))
         visible, _ = imgui.begin("Parameters", None, flags)
         if visible:
             imgui.push_item_width(150)
@@ -160,6 +164,7 @@ class Panel:
             actions |= self._files()
             imgui.pop_item_width()
         imgui.end()
+        imgui.pop_style_var(2)
         return PanelResult(params, stage, actions)
 
     def _stage_combo(self, stage: str, stage_names) -> str:
@@ -194,12 +199,6 @@ class Panel:
 
     def _files(self) -> set[str]:
         actions = set()
-        if imgui.checkbox("watch the model file##watch", self.watch)[0]:
-            actions.add("toggle_watch")
-        self._record("watch", label_right=False)
-        _tooltip("reload the model when it or a file it references (.bin, textures, .mtl, "
-                 "MODEL.pixelview.json) changes on disk; the camera and the parameters stay "
-                 "(--watch)")
         if imgui.button("Screenshot (F12)"):
             actions.add("screenshot")
         self._record("screenshot", label_right=False)
@@ -208,6 +207,13 @@ class Panel:
         _, self.screenshot_scale = imgui.slider_int("upscale##shot", self.screenshot_scale, 1, 8)
         imgui.pop_item_width()
         _tooltip("nearest-neighbour integer upscale of the screenshot")
+        imgui.same_line()
+        if imgui.checkbox("watch##watch", self.watch)[0]:
+            actions.add("toggle_watch")
+        self._record("watch", label_right=False)
+        _tooltip("watch the model file: reload the model when it or a file it references (.bin, "
+                 "textures, .mtl, MODEL.pixelview.json) changes on disk; the camera and the "
+                 "parameters stay (--watch)")
         if imgui.button("Palette from frame"):
             actions.add("freeze_palette")
         self._record("freeze_palette", label_right=False)
