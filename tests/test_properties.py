@@ -44,6 +44,8 @@ def field_strategy(stage: str, f: dataclasses.Field):
         return st.booleans()
     if isinstance(default, tuple):
         return st.tuples(*[st.floats(0.0, 1.0)] * len(default))
+    if isinstance(default, str):     # free text (toon thresholds): validated by its own tests
+        return st.just(default)
     lo, hi = m.get("lo"), m.get("hi")
     hi = min(hi, CAPS.get((stage, f.name), hi))
     if isinstance(default, int):
