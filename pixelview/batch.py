@@ -139,6 +139,13 @@ def run_serial(jobs, on_result) -> list[JobResult]:
     return out
 
 
+def _size(path: str) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
+
+
 def run_processes(jobs, n: int, on_result) -> list[JobResult]:
     """``jobs`` on ``n`` spawned worker processes (each its own GL context)."""
     import multiprocessing as mp
@@ -148,7 +155,9 @@ def run_processes(jobs, n: int, on_result) -> list[JobResult]:
     results = {}
     with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"),
                              initializer=_init_worker, initargs=(threads,)) as pool:
-        futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
+        # the largest files first: the long jobs start early and the short ones fill the gaps
+        order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i].model))
+        futures = {pool.submit(run_job, jobs[i]): i for i in order}
         for fut in as_completed(futures):
             i = futures[fut]
             try:

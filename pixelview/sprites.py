@@ -204,7 +204,9 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                 tag = f"p{pitch:+05.1f} d{c:02d}"
                 tags.append({"name": f"{clip.name} {tag}" if animated and len(clips) > 1
                              else tag, "from": index, "to": index + clip.frames - 1,
-                             "direction": "forward"})
+                             "direction": "forward",
+                             # Aseprite's field: "0" = loop forever, "1" = play once
+                             "repeat": "0" if params.sprites.loop else "1"})
                 index += clip.frames
                 row0 += clip.frames
         if palette is None and pipe.dither.palette is not None:

@@ -137,3 +137,14 @@ def test_a_quick_run_without_out_never_writes_into_docs(tmp_path, monkeypatch):
     assert bench.out_dir(bench.build_parser().parse_args([])) == bench.Path("docs")
     explicit = bench.out_dir(bench.build_parser().parse_args(["--quick", "--out", "docs"]))
     assert explicit == bench.Path("docs")
+
+
+def test_the_sprite_section_reports_frame_time_and_batch_rates(quick):
+    out, res = quick
+    s = res["sprites"]
+    assert s["frame"]["ms_per_frame"] > 0 and s["frame"]["frames"] >= 2
+    bt = s["batch"]
+    assert {r["jobs"] for r in bt["runs"]} == {1, 2} and all(r["ok"] for r in bt["runs"])
+    assert bt["models_per_minute"]["1"] > 0 and bt["speedup"] > 0
+    md = (out / "benchmarks.md").read_text()
+    assert "## Sprites (issue 11)" in md and "models / minute" in md

@@ -293,3 +293,18 @@ def test_viewer_sprite_export_offers_the_same_formats(headless_viewer, tmp_path)
     assert files == ["aseprite", "gif", "gif"]
     ase = ase_reader.read(next(p for p in v.core.last_sprite_files if p.endswith(".aseprite")))
     assert len(ase["frames"]) == 2 and ase["depth"] == 8 and len(ase["tags"]) == 2
+
+
+def test_a_clip_played_once_is_played_once_in_every_format(truck, tmp_path):
+    p = truck_params(loop=False).set("dither", palette="pico8")
+    _, written, _ = sheet_files(truck, tmp_path, ["aseprite", "godot", "gif", "apng"], p=p)
+    atlas = json.loads((tmp_path / "t.json").read_text())
+    assert {t["repeat"] for t in atlas["meta"]["frameTags"]} == {"1"}
+    ase = ase_reader.read(tmp_path / "t.aseprite")
+    assert {t["repeat"] for t in ase["tags"]} == {1}
+    tres = (tmp_path / "t.tres").read_text()
+    assert '"loop": false' in tres and '"loop": true' not in tres
+    for w in written:
+        if w.suffix in (".gif", ".apng"):
+            with Image.open(w) as im:
+                assert im.info.get("loop", 1) != 0, w.name     # not "forever"

@@ -242,6 +242,8 @@ def viewer_block(res: dict) -> str:
 
 
 def write(res: dict, plots: list[str], analysis: str) -> str:
+    from .sprites import sprites_block
+
     cs = res["cases"]
     img = lambda n: f"![{n}](bench/{n})" if n in plots else ""  # noqa: E731
     parts = [
@@ -363,6 +365,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         report_needs.viewer_present_note(res),
         "",
         report_needs.present_block(res),
+        "",
+        sprites_block(res),
         "",
     ]
     if not plots:

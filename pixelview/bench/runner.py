@@ -455,7 +455,13 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present")
+            "present", "sprites")
+
+
+def section_sprites(b: Bench) -> dict:
+    from .sprites import sprite_rows
+
+    return sprite_rows(b)
 
 
 def section_present(b: Bench) -> list:
