@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .color import to_codes
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
 from .request import RenderRequest
@@ -132,7 +133,7 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
     with setup as p:
         _, blocks = _render_cell(pipe, _cell_params(p, pitch, yaw), setup.request)
     S = p.sprites.sprite_size
-    return np.rint(blocks * 255).astype(np.uint8)[:S, :S]
+    return to_codes(blocks)[:S, :S]
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
@@ -182,8 +183,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                         pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
                     f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
                                              setup.request)
-                    img = (np.rint(blocks * 255).astype(np.uint8) if blocks.dtype != np.uint8
-                           else blocks)
+                    img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     sheet[y:y + S, x:x + S] = img[:S, :S]
                     px, py = origin_pivot(f)
@@ -223,7 +223,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                    "pixel_size": params.pixelate.pixel_size,
                    "palette": None if palette is None else
                    [f"{r:02x}{g:02x}{b:02x}" for r, g, b in
-                    np.floor(np.asarray(palette) * 255 + 0.5).astype(int)]}
+                    to_codes(palette, int)]}
         if want:
             near, far = depth_range([b["depth"] for _, _, b in bufs])
             full = {"depth": np.zeros(sheet.shape[:2], np.uint16),
@@ -368,6 +368,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    from .scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
     p.add_argument("--watch", action="store_true",
@@ -435,6 +437,8 @@ def main(argv=None) -> int:
     from .presets import load_preset
 
     args = build_parser().parse_args(list(argv or []))
+    from .scene import limits
+    limits.from_args(args)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")

@@ -67,8 +67,5 @@ def test_window_draw_of_the_block_image_is_the_upscaled_image(gpu, pipeline, siz
         assert np.array_equal(shown[0], shown[1])
     finally:
         with gpu.activate():
-            # releasing the framebuffer that is bound makes moderngl's next bind fail
-            # (GL_INVALID_OPERATION in the next render): bind one of the chain's first
-            pipeline.composite.out.fbo.use()
             res.release()
             blit.release()

@@ -51,6 +51,8 @@ class SceneGPU:
         #: (animation, in_place) -> (clip AABB, largest displacement), filled by the pipeline
         self.clip_bounds: dict = {}
         self.items: list[GPUItem] = []
+        self.lod = None            # SceneLod, made when a frame first asks for levels
+        self.last_triangles = 0    # triangles the last draw submitted
         try:
             for item in scene.items:
                 self.items.append(self._upload(item))
@@ -153,11 +155,20 @@ class SceneGPU:
     def triangle_count(self) -> int:
         return self.scene.triangle_count
 
-    def draw(self, camera, proj: np.ndarray) -> None:
-        """Draw every item with ``proj`` (the raster projection) into the bound framebuffer."""
+    def levels(self):
+        """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
+        if self.lod is None:
+            from .scene_lod import SceneLod
+            self.lod = SceneLod(self)
+        return self.lod
+
+    def draw(self, camera, proj: np.ndarray, lod=None) -> None:
+        """Draw every item with ``proj`` (the raster projection) into the bound framebuffer;
+        ``lod`` (a ``LodView``) picks each item's level of detail."""
         ctx = self.gpu.ctx
         proj32 = tuple(float32(proj.T).ravel())
-        for g in self.items:
+        self.last_triangles = 0
+        for i, g in enumerate(self.items):
             it = g.item
             mv = camera.model_view(it.transform)
             nm = np.linalg.inv(mv[:3, :3]).T
@@ -182,7 +193,9 @@ class SceneGPU:
             else:
                 ctx.enable(moderngl.CULL_FACE)
                 ctx.cull_face = "back"
-            g.vao.render(moderngl.TRIANGLES)
+            vao, tris = (g.vao, it.triangle_count) if lod is None else lod.pick(i, g, camera)
+            vao.render(moderngl.TRIANGLES)
+            self.last_triangles += tris
         ctx.disable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
 
@@ -235,5 +248,8 @@ class SceneGPU:
         return data[:, :3], data[:, 3:]
 
     def release(self) -> None:
+        if self.lod is not None:
+            self.lod.release()
+            self.lod = None
         self.res.release()
         self.items.clear()
