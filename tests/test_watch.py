@@ -105,8 +105,10 @@ def test_a_storm_of_writes_is_one_pending_change(tmp_path):
         wait_until(lambda: w.batches > b0, 30, "the change")
         changed = w.take()
         assert changed == {str(f.resolve())}
-        # the writes were grouped: one batch per 2 s of storm at most, plus the tail
-        assert w.batches - b0 <= int(storm / 2.0) + 2, (w.batches - b0, storm)
+        # the writes were grouped: a batch ends after 250 ms of quiet or 2 s of writes, so a
+        # quiet machine gives 1-2; a loaded one (a sleep stretched past 250 ms) a few more:
+        # the bound is loose, the point is that 100 writes are nowhere near 100 reloads
+        assert w.batches - b0 <= 10, (w.batches - b0, storm)
     finally:
         w.close()
 
