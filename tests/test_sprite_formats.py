@@ -5,6 +5,7 @@ and the output-format refusals of every command that writes images."""
 from __future__ import annotations
 
 import json
+import os
 import re
 
 import numpy as np
@@ -308,3 +309,57 @@ def test_a_clip_played_once_is_played_once_in_every_format(truck, tmp_path):
         if w.suffix in (".gif", ".apng"):
             with Image.open(w) as im:
                 assert im.info.get("loop", 1) != 0, w.name     # not "forever"
+
+
+GODOT3_SCRIPT = """extends SceneTree
+func _init():
+\tvar sf = load("res://t.godot3.tres")
+\tvar out = []
+\tfor a in sf.get_animation_names():
+\t\tvar frames = []
+\t\tfor i in range(sf.get_frame_count(a)):
+\t\t\tvar t = sf.get_frame(a, i)
+\t\t\tframes.append([t.region.position.x, t.region.position.y, t.region.size.x,
+\t\t\t\tt.region.size.y, t.margin.position.x, t.margin.position.y, t.get_size().x,
+\t\t\t\tt.get_size().y])
+\t\tout.append({"name": a, "speed": sf.get_animation_speed(a),
+\t\t\t"loop": sf.get_animation_loop(a), "frames": frames})
+\tprint("PIXELVIEW " + to_json(out))
+\tquit()
+"""
+
+
+def test_godot3_resource_loads_in_a_real_headless_godot3(truck, tmp_path):
+    """Debian's godot3-server, when installed (apt install godot3-server): the editor imports
+    the sheet, then a script loads the SpriteFrames and prints what Godot read."""
+    import shutil
+    import subprocess
+
+    godot = shutil.which("godot3-server")
+    if godot is None:
+        pytest.skip("godot3-server is not installed")
+    proj = tmp_path / "proj"
+    proj.mkdir()
+    sheet_files(truck, proj, ["godot3"], trim=True)
+    (proj / "project.godot").write_text('config_version=4\n\n[application]\nconfig/name="t"\n')
+    (proj / "load.gd").write_text(GODOT3_SCRIPT)
+    env = dict(os.environ, HOME=str(tmp_path))         # Godot writes its settings there
+    subprocess.run([godot, "--path", str(proj), "--editor", "--quit"], env=env,
+                   capture_output=True, timeout=120, check=True)
+    r = subprocess.run([godot, "--path", str(proj), "-s", "load.gd"], env=env,
+                       capture_output=True, text=True, timeout=120)
+    line = [ln for ln in r.stdout.splitlines() if ln.startswith("PIXELVIEW ")]
+    assert line, r.stdout + r.stderr
+    anims = json.loads(line[0][len("PIXELVIEW "):])
+    atlas = json.loads((proj / "t.json").read_text())
+    frames = list(atlas["frames"].values())
+    tags = atlas["meta"]["frameTags"]
+    assert sorted(a["name"] for a in anims) == sorted(t["name"] for t in tags)
+    for a in anims:
+        t = next(t for t in tags if t["name"] == a["name"])
+        assert a["loop"] is True and len(a["frames"]) == t["to"] - t["from"] + 1
+        assert a["speed"] == pytest.approx(1000 / frames[t["from"]]["duration"], rel=1e-5)
+        for k, got in enumerate(a["frames"]):
+            f = frames[t["from"] + k]
+            r_, s_ = f["frame"], f["spriteSourceSize"]
+            assert got == [r_["x"], r_["y"], r_["w"], r_["h"], s_["x"], s_["y"], 24, 24]
