@@ -98,9 +98,7 @@ def auto_palette(colors, n: int, weights=None) -> np.ndarray:
 
 def write_hex(path, palette) -> None:
     """A Lospec ``.hex`` file (one RRGGBB a line) of an sRGB palette."""
-    from pathlib import Path
+    from .export.images import write_text
 
     codes = to_codes(palette, int)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text("".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes),
-                          encoding="utf-8")
+    write_text(path, "".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes))
