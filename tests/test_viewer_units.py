@@ -113,7 +113,10 @@ def test_shortcuts_are_unambiguous_and_all_handled(headless_viewer, tmp_path):
         v.core.key(s.key, False, s.ctrl, s.shift)
         after = (v.core.params, v.core.stage, v.core.show_help, v.core.show_panel,
                  v.core.show_overlay, v.core.browser.purpose, v.core._pending)
-        if s.action not in ("reset_view", "defaults"):  # no-ops at the defaults
+        # no-ops at the defaults, and the animation keys without an animated model (they act
+        # on the player: tests/test_viewer_animation.py)
+        if s.action not in ("reset_view", "defaults", "toggle_play", "step_forward",
+                            "step_back"):
             assert after != before, s
         v.frame()
         v.core.browser.close()

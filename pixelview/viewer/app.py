@@ -67,6 +67,8 @@ def argument_parser() -> argparse.ArgumentParser:
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
     p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
+    p.add_argument("--clip", metavar="NAME|INDEX",
+                   help="the animation clip to start playing (default: the model's first)")
     p.add_argument("--watch", action="store_true",
                    help="reload the model when it or a file it references changes on disk "
                    "(also a panel toggle; docs/watch.md)")
@@ -90,7 +92,7 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
-                         watch=a.watch)
+                         watch=a.watch, clip=a.clip)
 
 
 class ViewerApp(mglw.WindowConfig):

@@ -23,6 +23,7 @@ from ..plan import KEEPABLE
 from ..request import RenderRequest
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
+from .animation import AnimationPlayer
 from .follow import Follower
 from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
@@ -51,6 +52,7 @@ class ViewerOptions:
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
     watch: bool = False                         # reload the model when its files change
+    clip: str | None = None                     # the animation clip to start (name or index)
 
 
 def is_software_renderer(gpu) -> bool:
@@ -86,6 +88,7 @@ class ViewerCore:
         self.loader = BackgroundLoader(load_fn)
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
+        self.player = AnimationPlayer()
         self.params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
         if options.fast_on_software and self.software:
@@ -233,6 +236,10 @@ class ViewerCore:
             self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
         elif action in ("lights_up", "lights_down"):
             self._step("lighting", "lights", 1 if action.endswith("up") else -1)
+        elif action == "toggle_play":
+            self.player.toggle()
+        elif action in ("step_forward", "step_back"):
+            self.player.step(1 if action == "step_forward" else -1)
         elif action == "toggle_watch":
             self.follow.set_enabled(not self.follow.enabled)
             self.say("watching the model's files" if self.follow.enabled else "watch off", 3.0)
@@ -310,6 +317,7 @@ class ViewerCore:
             self.show_error(error_line(result.path, e))
             return
         self.model = result.path
+        self.player.reset(result.scene, self.options.clip)
         self.follow.loaded(result.path, result.scene)
         tris = getattr(result.scene, "triangle_count", 0)
         self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
@@ -332,6 +340,8 @@ class ViewerCore:
         size = self.render_size()
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
+        self.player.advance(dt)
+        self.player.apply(self.pipeline)       # the pose: joint / weight textures only
         try:
             # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
@@ -524,6 +534,7 @@ class ViewerCore:
                 self.save_preset(path)
             else:
                 self.load_preset(path)
+        self.player.draw(0.0, self.window_size[1], PANEL_WIDTH)
         ui.banners(self, left=PANEL_WIDTH if self.show_panel else 0)
         imgui.render()
 
@@ -540,6 +551,7 @@ class ViewerCore:
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
             "rss": rss_bytes(), "watch": self.follow.state(),
+            "animation": self.player.state(),
             "imgui_textures": self.renderer.texture_count,
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,

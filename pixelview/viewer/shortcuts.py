@@ -18,7 +18,8 @@ class Shortcut:
 
     @property
     def label(self) -> str:
-        names = {"EQUAL": "=", "MINUS": "-", "ESCAPE": "Esc"}
+        names = {"EQUAL": "=", "MINUS": "-", "ESCAPE": "Esc", "SPACE": "Space", "PERIOD": ".",
+                 "COMMA": ","}
         return ("Ctrl+" if self.ctrl else "") + ("Shift+" if self.shift else "") + \
             names.get(self.key, self.key)
 
@@ -39,6 +40,9 @@ SHORTCUTS = (
     Shortcut("L", "lights_up", "one light more"),
     Shortcut("L", "lights_down", "one light fewer", shift=True),
     Shortcut("D", "defaults", "reset every parameter to its default", ctrl=True),
+    Shortcut("SPACE", "toggle_play", "play / pause the animation clip"),
+    Shortcut("PERIOD", "step_forward", "animation: one frame (1/30 s) forward"),
+    Shortcut("COMMA", "step_back", "animation: one frame (1/30 s) back"),
     Shortcut("F11", "fullscreen", "toggle full screen"),
     Shortcut("ESCAPE", "escape", "close the open dialog or sheet; else quit"),
 )
