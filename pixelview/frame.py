@@ -25,6 +25,7 @@ class Frame:
     textures: dict = field(default_factory=dict)   # stage name -> (texture, passes.outputs.Output)
     timings: dict = field(default_factory=dict)    # ms per pass, CPU wall around ctx.finish()
     triangles: int = 0
+    triangles_drawn: int = 0   # after the levels of detail (= triangles without them)
     lights: int = 0
     camera: Camera | None = None
     light_set: Lights | None = None

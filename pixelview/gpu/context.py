@@ -127,6 +127,12 @@ class Resources:
             self._objs.clear()                           # buffers)
         for o in objs:
             self.gpu.tracker.remove(o)
+            if isinstance(o, moderngl.Framebuffer) and self.gpu.ctx.fbo is o \
+                    and o is not self.gpu._scratch_fbo:
+                # moderngl rebinds the framebuffer it bound last when it creates the next one:
+                # a released one is GL_INVALID_OPERATION then (a pipeline or a viewer target
+                # released while bound); park on the scratch framebuffer first
+                self.gpu.scratch_framebuffer().use()
             if hasattr(o, "release"):   # moderngl Query objects have no release()
                 o.release()
 

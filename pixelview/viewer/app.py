@@ -74,7 +74,7 @@ def argument_parser() -> argparse.ArgumentParser:
                    "(also a panel toggle; docs/watch.md)")
     from ..scene import limits
     limits.add_arguments(p)
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
     return p
 
 
@@ -92,6 +92,8 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
+                         lod_on_software=a.preset is None
+                         and getattr(a, "p__lod__mode", None) is None,
                          watch=a.watch, clip=a.clip)
 
 
