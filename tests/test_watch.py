@@ -203,3 +203,22 @@ def test_sprites_watch_needs_one_model(tmp_path, cube_obj):
                        timeout=120)
     assert r.returncode == 2 and r.stderr.strip().count("\n") == 0
     assert "--watch follows one model file" in r.stderr
+
+
+def test_a_reload_keeps_the_animation_clock():
+    from types import SimpleNamespace as NS
+
+    from pixelview.viewer.animation import AnimationPlayer
+    from pixelview.viewer.follow import reset_player
+
+    walk = NS(animations=[NS(name="idle", duration=1.0), NS(name="walk", duration=2.0)])
+    p = AnimationPlayer()
+    reset_player(p, walk, None, keep_time=False)
+    p.clip, p.time, p.playing = 1, 1.25, False
+    reset_player(p, walk, None, keep_time=True)          # the same model saved again
+    assert (p.names[p.clip], p.time, p.playing) == ("walk", 1.25, False)
+    reset_player(p, walk, None, keep_time=False)         # another model: from the start
+    assert (p.clip, p.time) == (0, 0.0)
+    p.clip, p.time = 1, 1.5
+    reset_player(p, NS(animations=[NS(name="idle", duration=1.0)]), None, keep_time=True)
+    assert (p.clip, p.time) == (0, 0.0)                  # the clip is gone: from the start

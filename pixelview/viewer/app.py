@@ -67,6 +67,8 @@ def argument_parser() -> argparse.ArgumentParser:
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
     p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
+    p.add_argument("--clip", metavar="NAME|INDEX",
+                   help="the animation clip to start playing (default: the model's first)")
     p.add_argument("--watch", action="store_true",
                    help="reload the model when it or a file it references changes on disk "
                    "(also a panel toggle; docs/watch.md)")
@@ -92,7 +94,7 @@ def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
                          lod_on_software=a.preset is None
                          and getattr(a, "p__lod__mode", None) is None,
-                         watch=a.watch)
+                         watch=a.watch, clip=a.clip)
 
 
 class ViewerApp(mglw.WindowConfig):

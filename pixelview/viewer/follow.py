@@ -18,6 +18,17 @@ from pathlib import Path
 from ..watch import FileWatcher, files_of
 
 
+def reset_player(player, scene, prefer, keep_time: bool) -> None:
+    """``player.reset`` for a new scene; on a reload of the same model (``keep_time``) the
+    clip playing (by name), its time and play state are kept when the reloaded model still has
+    that clip."""
+    clip = player.names[player.clip] if keep_time and player.clip is not None else None
+    t, playing = player.time, player.playing
+    player.reset(scene, clip if clip is not None else prefer)
+    if clip is not None and player.clip is not None and player.names[player.clip] == clip:
+        player.time, player.playing = t, playing
+
+
 class Follower:
     def __init__(self, enabled: bool = False) -> None:
         self.enabled = enabled
