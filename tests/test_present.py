@@ -69,3 +69,16 @@ def test_window_draw_of_the_block_image_is_the_upscaled_image(gpu, pipeline, siz
         with gpu.activate():
             res.release()
             blit.release()
+
+
+def test_the_viewer_draws_the_block_image_without_making_the_upscale(headless_viewer):
+    v = headless_viewer(size=(640, 400), open_default=True)
+    v.core.show_overlay = False
+    v.frame(2)
+    frame = v.core.frame
+    assert frame.presents_blocks          # the W x H image was never made for the window
+    final = frame.final_rgba8()[..., :3]
+    x, y, w, h = v.core.view_rect()
+    top = v.size[1] - (y + h)
+    shown = v.pixels()[top:top + h, x:x + w]
+    assert np.array_equal(shown[: h - 120], final[: h - 120])  # above the message banners

@@ -364,6 +364,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "",
         report_needs.present_block(res),
         "",
+        report_needs.lod_block(res),
+        "",
     ]
     if not plots:
         parts.append("(matplotlib is not installed: no plots; `pip install -e '.[bench]'`)")

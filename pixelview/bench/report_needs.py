@@ -53,3 +53,47 @@ def viewer_present_note(res: dict) -> str | None:
     return (f"Viewer, fast path, the same run: {new['fps']:.1f} FPS drawing the block image "
             f"against {old['fps']:.1f} FPS with the old upscale pass "
             f"({new['fps'] / old['fps']:.2f}x); load {_load([new['total'], old['total']])}.")
+
+
+def _pct(v) -> str:
+    return "-" if v is None else f"{100 * v:.1f}"
+
+
+def lod_block(res: dict) -> str | None:
+    lod = res.get("lod")
+    if not lod or not lod.get("rows"):
+        return None
+    body = []
+    for r in lod["rows"]:
+        base = r["settings"][0]["total"]["median_ms"]
+        sphere = next((x for x in lod["rows"] if x["model"] == "generated sphere"
+                       and x["path"] == r["path"]), None)
+        ref = sphere["settings"][0]["total"]["median_ms"] if sphere else None
+        for s in r["settings"]:
+            t = s["total"]
+            e = s["errors"]
+            body.append([
+                r["model"], r["path"],
+                "off" if s["error_blocks"] is None else f"on, {s['error_blocks']:g}",
+                f"{r['triangles']:,} / {s['drawn']:,}", _t(t),
+                f"{t['median_ms'] / base:.2f}x",
+                f"{t['median_ms'] / ref:.2f}x" if ref else "-",
+                "identical" if e["identical"] else f"{e['psnr_db']:.1f}",
+                f"{_pct(s.get('outline_near_precision'))} / "
+                f"{_pct(s.get('outline_near_recall'))}",
+                f"{t['load_before']:.2f} / {t['load_after']:.2f}"])
+    return "\n".join([
+        "## Level of detail (issue 13)",
+        "",
+        f"{lod['size'][0]}x{lod['size'][1]}, PixelSize {lod['P']}, 1 light, chain defaults; "
+        "`lod.mode = on` at each error bound (blocks) against the full mesh (`off`) on the same "
+        "path: the frame (levels built beforehand, off the timed frames), the triangles drawn, "
+        "the final image's PSNR against the full mesh's, and the outline blocks within one "
+        "block of the full mesh's (precision / recall, %). The ~1k-triangle sphere is the "
+        "goals' yardstick, measured in the same run; each row's settings alternate in batches "
+        "(each keeps its best).",
+        "",
+        _table(["model", "path", "LOD (blocks)", "triangles / drawn", "frame ms (IQR)",
+                "vs off", "vs 1k sphere", "PSNR dB vs off", "outline P / R within 1 block",
+                "load before / after"], body),
+    ])

@@ -456,7 +456,13 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present")
+            "present", "lod")
+
+
+def section_lod(b: Bench) -> dict:
+    from .lod_rows import lod_rows
+
+    return lod_rows(b)
 
 
 def section_present(b: Bench) -> list:
@@ -487,7 +493,9 @@ def run_all(b: Bench, only=None) -> dict:
         else:
             res[name] = globals()[f"section_{name}"](b)
         res.setdefault("section_seconds", {})[name] = round(time.perf_counter() - t, 2)
-    res["goals"] = section_goals(res, b.cases)
+    from .lod_rows import needs_goals
+
+    res["goals"] = section_goals(res, b.cases) + needs_goals(res)
     return res
 
 

@@ -1,7 +1,9 @@
 """The viewer's frame rate (issue 3): the same ``ViewerCore`` the window runs (chain, generated
 panel, statistics overlay, our ImGui renderer) on the bench's EGL context, drawing into an
 offscreen framebuffer of the window's size. What it leaves out is only the window system's
-swap and present (under Xvfb a copy of the framebuffer)."""
+swap and present (under Xvfb a copy of the framebuffer). The old rows are the viewer as it was
+before issue 13 (the W x H upscale pass, then its draw into the window; the overlay's per-pass
+times measured in every frame), measured in the same run."""
 
 from __future__ import annotations
 
@@ -30,17 +32,18 @@ def _viewer_sweep(gpu, window, warmup: int, frames: int) -> list:
     rows = []
     for label, resolution, present in (
             ("fast path (the viewer's start on llvmpipe)", "block", "blocks"),
-            ("fast path, old present path (W x H upscale pass, then the window draw)", "block",
-             "gpu"),
+            ("fast path, old path (W x H upscale pass, then the window draw; per-pass times "
+             "every frame)", "block", "gpu"),
             ("paper path (lighting.resolution = full)", "full", "blocks"),
-            ("paper path, old present path", "full", "gpu")):
+            ("paper path, old path", "full", "gpu")):
         res = gpu.resources("bench viewer window")
         target = res.framebuffer([res.texture(window, 4)])
         pipe = Pipeline(gpu)
         core = ViewerCore(gpu, pipe, load_scene,
                           ViewerOptions(window_size=window, model=str(default_scene_path())))
         try:
-            core.present = present      # the core chose "blocks"; the old path for comparison
+            if present == "gpu":        # the viewer as it was, for comparison in the same run
+                core.present, core.timing_every = "gpu", 1
             core.loader.wait()
             core.render(target, 1 / 60)
             core.params = core.params.set("lighting", resolution=resolution)

@@ -37,6 +37,10 @@ from . import ui
 CLEAR = (0.06, 0.06, 0.08)
 
 
+#: the overlay's per-pass times are measured in one frame of this many (docs/viewer.md)
+TIMING_EVERY = 10
+
+
 @dataclass
 class ViewerOptions:
     model: str | None = None
@@ -111,6 +115,8 @@ class ViewerCore:
         self.last_sprites: str | None = None
         self.last_sprite_files: list[str] = []
         self.show_panel = self.show_overlay = True
+        self.pass_times: dict = {}    # the last frame's per-pass times (the overlay's table)
+        self.timing_every = TIMING_EVERY
         self.show_help = False
         self.quit_requested = False
         self.fullscreen_requested = False
@@ -342,8 +348,10 @@ class ViewerCore:
             # the linear radiance and the sub-pixel offsets are kept only when shown
             keep = (self.stage,) if self.stage in KEEPABLE else ()
             self.frame = self.pipeline.render(
-                self.params, RenderRequest(keep=keep, timing=self.show_overlay,
+                self.params, RenderRequest(keep=keep, timing=self._timed_frame(),
                                            present=self.present, lod_wait=False))
+            if self.frame.timings:
+                self.pass_times = dict(self.frame.timings)
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -366,6 +374,14 @@ class ViewerCore:
         if text:
             self.say(f"warning: {text}", 12.0)
 
+    def _timed_frame(self) -> bool:
+        """Per-pass times (a ``ctx.finish()`` after every pass, which stops the passes from
+        overlapping) in one frame of every ``timing_every`` while the overlay shows them; the
+        overlay shows the last measured ones."""
+        every = max(1, int(self.timing_every))
+        return self.show_overlay and (self.stats.frames % every == 1 % every
+                                      or not self.pass_times)
+
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
         dither anchors), in chain order."""
@@ -373,11 +389,15 @@ class ViewerCore:
 
     def _draw_stage(self, target) -> None:
         name = self.stage if self.stage in self.stage_names() else "final"
+        blocks = name == "final" and self.frame.presents_blocks
         try:
-            tex = self.frame.final if name == "final" else self.frame.stage_texture(name)
+            # (the final image as its block image: asking for frame.final would make the
+            # W x H one)
+            tex = self.frame.stage_texture("final_blocks") if blocks else \
+                self.frame.final if name == "final" else self.frame.stage_texture(name)
         except (KeyError, PixelviewError) as e:
             self.show_error(f"stage {name}: {e}")
-            self.stage, tex = "final", self.frame.final
+            self.stage, tex, blocks = "final", self.frame.final, False
         if name != self._range_stage:       # a new stage view starts at its natural range
             self.panel.stage_range = list(self.frame.stage_range(name))
             self._range_stage = name
@@ -385,10 +405,9 @@ class ViewerCore:
         vx, vy, vw, vh = self.view_rect()
         crop, size = (1.0, 1.0), tex.size
         k = tex.size[0] / max(1, self.frame.size[0])
-        if name == "final" and self.frame.presents_blocks:
+        if blocks:
             # the block image, one nearest-neighbour draw into the window (no W x H upscale)
-            size = self.frame.size
-            tex, crop = self.frame.stage_texture("final_blocks"), self.frame.final_crop
+            size, crop = self.frame.size, self.frame.final_crop
             k = 1.0 / self.frame.pixel_size
         x, y, w, h = fit_rect(size, (vw, vh))
         # a snapped camera's sub-block remainder, in texels of the texture drawn
@@ -518,6 +537,7 @@ class ViewerCore:
                 self.do(a)
         if self.show_overlay:
             draw_overlay(self.stats, self.frame, self.window_size, self.gpu.tracker.bytes,
+                         timings=self.pass_times,
                          top=top)
         self.show_help = draw_help(self.show_help)
         picked = self.browser.draw()

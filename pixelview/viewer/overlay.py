@@ -44,7 +44,11 @@ class FrameStats:
         return 1e3 / self.frame_ms if self.frame_ms > 0 else 0.0
 
 
-def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: float) -> None:
+def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: float,
+                 timings: dict | None = None) -> None:
+    """``timings``: the per-pass times to show (the last frame that measured them; default:
+    ``frame.timings``)."""
+    timings = frame.timings if timings is None and frame is not None else (timings or {})
     vp = imgui.get_main_viewport()
     imgui.set_next_window_pos((vp.size.x - WIDTH - 8, top + 8), imgui.Cond_.always)
     imgui.set_next_window_size((WIDTH, 0), imgui.Cond_.always)
@@ -62,11 +66,11 @@ def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: 
             lod = f" (drawn {drawn:,}: level of detail)" if drawn != frame.triangles else ""
             imgui.text(f"triangles {frame.triangles:,}{lod}   lights {frame.lights}")
         imgui.text(f"GPU memory (tracked) {gpu_bytes / 2**20:.1f} MiB")
-        if frame is not None and frame.timings:
+        if timings:
             imgui.separator()
             imgui.text(TIMING_LABEL)
             if imgui.begin_table("passes", 2):
-                for name, ms in frame.timings.items():
+                for name, ms in timings.items():
                     imgui.table_next_row()
                     imgui.table_next_column()
                     imgui.text(name)
@@ -76,7 +80,7 @@ def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: 
                 imgui.table_next_column()
                 imgui.text("sum")
                 imgui.table_next_column()
-                imgui.text(f"{sum(frame.timings.values()):8.3f}")
+                imgui.text(f"{sum(timings.values()):8.3f}")
                 imgui.end_table()
         _plot(stats)
     imgui.end()

@@ -1,0 +1,146 @@
+"""Levels of detail against the full mesh (issue 13): for each dense test model on the paper and
+the fast path, the frame with ``lod`` off and on at a few error bounds, the triangles drawn,
+and the error of the final image against the full mesh's (PSNR, outline blocks within one
+block: precision / recall), beside the ~1k-triangle sphere measured in the same run (the goals
+are ratios to it). Each row's two frames (off / on) alternate in batches, so a burst of load
+from another process falls on both."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from ..pipeline import Pipeline
+from ..request import RenderRequest
+from . import cases as C, scenes
+from .accuracy import image_errors
+from .timing import loadavg, measure
+
+#: the models of the LOD rows (the dense ones of the triangle table)
+LOD_MODELS = ("igea.ply", "SheenCloth.glb", "bunny.ply")
+#: error bounds (blocks) of the rows; the default (params.LodParams.error) among them
+LOD_ERRORS = (0.25, 0.5, 1.0)
+
+
+def _outline(frame) -> np.ndarray:
+    return (frame.read("outline") > 0.5).copy() if "outline" in frame.stages else None
+
+
+def outline_near(got: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
+    """Precision / recall of outline blocks within one block (3 x 3) of the other's."""
+    near = np.ones((3, 3), bool)
+    p = float((got & ndimage.binary_dilation(ref, near)).sum()) / max(1, int(got.sum()))
+    r = float((ref & ndimage.binary_dilation(got, near)).sum()) / max(1, int(ref.sum()))
+    return round(p, 6), round(r, 6)
+
+
+def _timed(b, pipe, params) -> dict:
+    cs = b.cases
+    st = measure(lambda: pipe.render(params), b.gpu.finish, cs.warmup, cs.frames)
+    return st.to_dict()
+
+
+def lod_rows(b) -> dict:
+    cs = b.cases
+    size, P = cs.main_size, cs.main_P
+    models = [("generated sphere", scenes.sphere_scene(1010))]
+    models += scenes.model_scenes(LOD_MODELS) if not cs.quick else \
+        scenes.model_scenes(("bunny.ply",))
+    errors = LOD_ERRORS if not cs.quick else (0.5,)
+    rows = []
+    for name, scene in models:
+        for path, fn in C.PATHS.items():
+            base = fn(C.base_params(size, P))
+            pipe = Pipeline(b.gpu)
+            try:
+                pipe.set_scene(scene)
+                full = pipe.render(base.set("lod", mode="off"), RenderRequest())
+                ref8, ref_out = full.final_rgba8()[..., :3].copy(), _outline(full)
+                settings = [("off", None)] + ([] if name == "generated sphere" else
+                                              [("on", e) for e in errors])
+                row = {"model": name, "path": path, "size": list(size), "P": P,
+                       "triangles": scene.triangle_count, "load_before": loadavg(),
+                       "settings": []}
+                for mode, err in settings:
+                    p = base.set("lod", mode=mode) if err is None else \
+                        base.set("lod", mode=mode, error=err)
+                    f = pipe.render(p)          # waits for the levels (RenderRequest default)
+                    s = {"lod": mode, "error_blocks": err, "drawn": f.triangles_drawn,
+                         "params": p}
+                    got8 = f.final_rgba8()[..., :3]
+                    s["errors"] = image_errors(got8, ref8)
+                    out = _outline(f)
+                    if out is not None and ref_out is not None:
+                        pr = outline_near(out, ref_out)
+                        s["outline_near_precision"], s["outline_near_recall"] = pr
+                    row["settings"].append(s)
+                for _ in range(max(1, cs.batches)):          # alternating batches, best kept
+                    for s in row["settings"]:
+                        t = _timed(b, pipe, s["params"])
+                        if "total" not in s or t["median_ms"] < s["total"]["median_ms"]:
+                            s["total"] = t
+                for s in row["settings"]:
+                    del s["params"]
+                row["load_after"] = loadavg()
+            finally:
+                pipe.release()
+            for s in row["settings"]:
+                b.say(f"lod {name} {path} {s['lod']} {s['error_blocks']}: "
+                      f"{s['total']['median_ms']:.2f} ms, {s['drawn']} triangles, "
+                      f"PSNR {s['errors']['psnr_db']}, outline P/R "
+                      f"{s.get('outline_near_precision')} / {s.get('outline_near_recall')}")
+            rows.append(row)
+    return {"size": list(size), "P": P, "errors": list(errors), "rows": rows}
+
+
+#: issue 13's goals (ratios within one run)
+NEEDS_GOALS = {"lod_fast_ratio": 1.2, "lod_paper_ratio": 1.1, "lod_outline": 0.98,
+               "viewer_speedup": 1.3}
+GOAL_MODELS = ("igea.ply", "SheenCloth.glb")
+
+
+def needs_goals(res: dict) -> list:
+    """Issue 13's goals: the dense models with LOD at the default bound against the ~1k-triangle
+    sphere of the same run, their outlines against the full mesh, the viewer's new present
+    path against the old one."""
+    from ..params import LodParams
+    from .runner import _goal
+
+    G = NEEDS_GOALS
+    goals = []
+    lod = res.get("lod") or {}
+    rows = lod.get("rows", [])
+    default = LodParams().error
+
+    def setting(row, err):
+        return next((s for s in row["settings"] if s["error_blocks"] == err), None)
+
+    for path, key in (("fast", "lod_fast_ratio"), ("paper", "lod_paper_ratio")):
+        sphere = next((r for r in rows if r["model"] == "generated sphere"
+                       and r["path"] == path), None)
+        if sphere is None:
+            continue
+        base = sphere["settings"][0]["total"]["median_ms"]
+        for r in rows:
+            if r["model"] not in GOAL_MODELS or r["path"] != path:
+                continue
+            s = setting(r, default)
+            if s is None:
+                continue
+            goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
+                               f"{sphere['triangles']}-triangle sphere ({path} path)",
+                               s["total"]["median_ms"] / base, G[key], "x"))
+            for what in ("precision", "recall"):
+                v = s.get(f"outline_near_{what}")
+                if v is not None:
+                    goals.append(_goal(f"{r['model']} LOD outline {what} within one block "
+                                       f">= {G['lod_outline']:.0%} of the full mesh's ({path})",
+                                       v, G["lod_outline"], "share", at_most=False))
+    view = res.get("viewer") or []
+    new = next((r for r in view if r.get("present") == "blocks" and "fast" in r["label"]), None)
+    old = next((r for r in view if r.get("present") == "gpu" and "fast" in r["label"]), None)
+    if new and old:
+        goals.append(_goal(f"viewer FPS (fast path) >= {G['viewer_speedup']:g}x the old present "
+                           "path's (same run)", new["fps"] / old["fps"], G["viewer_speedup"],
+                           "x", at_most=False))
+    return goals
