@@ -456,13 +456,19 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present", "lod")
+            "present", "sprites", "lod")
 
 
 def section_lod(b: Bench) -> dict:
     from .lod_rows import lod_rows
 
     return lod_rows(b)
+
+
+def section_sprites(b: Bench) -> dict:
+    from .sprites import sprite_rows
+
+    return sprite_rows(b)
 
 
 def section_present(b: Bench) -> list:
