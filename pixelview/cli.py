@@ -1,6 +1,10 @@
 """pixelview's command line: argument parsing, then library calls, nothing else.
 
-Bad input ends in one line on stderr and a non-zero exit, never a traceback.
+Every command is a real subcommand of one parser (``COMMANDS``): its module adds its options
+(``add_arguments(parser)``) and runs the parsed arguments (``run(args)``); a new option goes
+into that module's ``add_arguments``, a new command into ``COMMANDS``. ``pixelview [MODEL]``
+without a command is ``pixelview view [MODEL]``. Bad input ends in one line on stderr and a
+non-zero exit, never a traceback.
 """
 
 from __future__ import annotations
@@ -8,6 +12,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from dataclasses import dataclass
+from importlib import import_module
 from typing import Sequence
 
 from . import __version__
@@ -15,7 +21,39 @@ from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
 
-COMMANDS = ("view", "render", "stylize", "bench", "sprites")
+@dataclass(frozen=True)
+class Command:
+    """A subcommand: ``module`` (relative to the package) provides the functions named
+    ``add`` (``add(parser)``: its options) and ``run`` (``run(args) -> int``); ``usage`` is its
+    line in ``pixelview --help``."""
+
+    name: str
+    help: str
+    module: str
+    usage: str
+    add: str = "add_arguments"
+    run: str = "run"
+
+
+COMMANDS = (
+    Command("view", "open the viewer (default)", ".viewer.options",
+            "pixelview [MODEL] [options]          the viewer (the bundled scene without MODEL)"),
+    Command("render", "render a model (glTF, GLB, OBJ, PLY, STL)", ".cli",
+            "pixelview render MODEL -o OUT.png    headless render through the whole chain",
+            add="add_model_arguments", run="run_chain"),
+    Command("stylize", "pixelate and dither a 2-D image", ".cli",
+            "pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image",
+            add="add_image_arguments", run="run_chain"),
+    Command("sprites", "sprite sheets, .aseprite, Godot, GIF/APNG (docs/sprites.md)",
+            ".sprites",
+            "pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG"),
+    Command("bench", "speed and accuracy report (docs/benchmarks.md)", ".bench",
+            "pixelview bench [--quick]            speed and accuracy report "
+            "(docs/benchmarks.md)\n"
+            "  pixelview bench stability            crawl and flicker under camera moves "
+            "(docs/stability.md)", run="command"),
+)
+NAMES = tuple(c.name for c in COMMANDS)
 
 
 def _common(p: argparse.ArgumentParser, what: str) -> None:
@@ -49,23 +87,28 @@ def build_parser() -> argparse.ArgumentParser:
         prog="pixelview", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Live pixel art from glTF, GLB, OBJ, PLY and STL models, on the GPU "
                     "(Hou et al. 2023, real-time pixelated non-photorealistic rendering).",
-        epilog="  pixelview [MODEL] [options]          the viewer (the bundled scene without "
-               "MODEL); 'pixelview view --help'\n"
-               "  pixelview render MODEL -o OUT.png    headless render through the whole chain\n"
-               "  pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image\n"
-               "  pixelview bench [--quick]            speed and accuracy report "
-               "(docs/benchmarks.md)\n"
-               "  pixelview bench --stability          crawl and flicker under camera moves "
-               "(docs/stability.md)\n"
-               "  pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG "
-               "('pixelview sprites --help', docs/sprites.md)")
+        epilog="\n".join("  " + c.usage for c in COMMANDS)
+               + "\n  pixelview COMMAND --help             every option of a command")
     p.add_argument("--version", action="version", version=f"pixelview {__version__}",
                    help="print the version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    sub.add_parser("view", help="open the viewer (default)", add_help=False)
-    _common(sub.add_parser("render", help="render a model (glTF, GLB, OBJ, PLY, STL)"), "model")
-    _common(sub.add_parser("stylize", help="pixelate and dither a 2-D image"), "image")
+    for c in COMMANDS:
+        module = import_module(c.module, __package__)
+        sp = sub.add_parser(c.name, help=c.help,
+                            description=getattr(module, "DESCRIPTION", None) or c.help)
+        getattr(module, c.add)(sp)
+        sp.set_defaults(run=getattr(module, c.run))
     return p
+
+
+def add_model_arguments(p: argparse.ArgumentParser) -> None:
+    """``pixelview render``'s options."""
+    _common(p, "model")
+
+
+def add_image_arguments(p: argparse.ArgumentParser) -> None:
+    """``pixelview stylize``'s options."""
+    _common(p, "image")
 
 
 def _params(args) -> ChainParams:
@@ -75,7 +118,8 @@ def _params(args) -> ChainParams:
     return params_from_args(args, base)
 
 
-def _run_chain(args) -> int:
+def run_chain(args) -> int:
+    """``pixelview render`` / ``stylize`` with parsed ``args``."""
     from .gpu.context import GPU
     from .export.images import check_output_folder, image_format
 
@@ -144,20 +188,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     import warnings
     warnings.showwarning = _warning_line
-    if not argv or argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version"):
-        argv = ["view"] + argv
+    if not argv or argv[0] not in NAMES and argv[0] not in ("-h", "--help", "--version"):
+        argv = ["view"] + argv          # the default command
     try:
-        if argv[0] == "view":
-            from .viewer.app import run_viewer
-            return run_viewer(argv[1:])
-        if argv[0] == "bench" and "--stability" in argv[1:]:
-            from .stability import main as stability_main
-            return stability_main([a for a in argv[1:] if a != "--stability"])
-        if argv[0] in ("bench", "sprites"):
-            from importlib import import_module
-            return import_module(f".{argv[0]}", __package__).main(argv[1:])
         args = build_parser().parse_args(argv)
-        return _run_chain(args)
+        args.argv = argv[1:]            # the command's own words (the bench report quotes them)
+        return args.run(args)
     except PixelviewError as e:
         print(f"pixelview: error: {e}", file=sys.stderr)
         return 2

@@ -45,12 +45,26 @@ def parse_color(text: str) -> tuple:
     return tuple(parts)
 
 
-def parse_size(text: str) -> tuple:
+def parse_size(text: str, limit: int | None = None) -> tuple[int, int]:
+    """``'WxH'`` -> ``(W, H)``: the one size syntax of every command (``--size``,
+    ``--render-size``, ``--window-size``, the stability run). ``limit``: the largest side
+    accepted here (else the parameter schema judges the range)."""
     try:
-        w, h = text.lower().split("x")
-        return (int(w), int(h))
+        w, h = (int(v) for v in str(text).lower().split("x"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a size: {text!r} (use WxH, e.g. 1280x720)")
+        raise argparse.ArgumentTypeError(f"not a size: {text!r} (use WxH, e.g. 1280x720)") \
+            from None
+    if limit is not None and not (1 <= w <= limit and 1 <= h <= limit):
+        raise argparse.ArgumentTypeError(f"size out of range: {text} (1..{limit} a side)")
+    return (w, h)
+
+
+def size_type(limit: int | None = None):
+    """``parse_size`` as an argparse ``type`` with a ``limit``."""
+    def parse(text: str) -> tuple[int, int]:
+        return parse_size(text, limit)
+    parse.__name__ = "size"
+    return parse
 
 
 def add_param_arguments(parser: argparse.ArgumentParser, stages=None, skip=()) -> None:

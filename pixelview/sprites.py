@@ -343,11 +343,22 @@ def model_files(folder) -> list[Path]:
                   if p.is_file() and p.suffix.lower() in READERS)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .export.formats import FORMATS
-    from .params_cli import OneLineParser, add_param_arguments
+DESCRIPTION = __doc__.split("\n\n")[0]
 
-    p = OneLineParser(prog="pixelview sprites", description=__doc__.split("\n\n")[0])
+
+def build_parser() -> argparse.ArgumentParser:
+    from .params_cli import OneLineParser
+
+    p = OneLineParser(prog="pixelview sprites", description=DESCRIPTION)
+    add_arguments(p)
+    return p
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``pixelview sprites``."""
+    from .export.formats import FORMATS
+    from .params_cli import add_param_arguments
+
     p.add_argument("input", metavar="MODEL", help="a model file, or a folder of models")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png",
                    help="the sheet (.png or lossless .webp); for a folder, the folder the "
@@ -371,7 +382,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--watch", action="store_true",
                    help="re-render the sheet whenever the model or a file it references "
                    "changes on disk, until Ctrl-C (docs/watch.md)")
-    return p
 
 
 def plan_jobs(args, params: ChainParams, formats) -> list:
@@ -427,12 +437,16 @@ def _watch_job(job) -> int:
 
 
 def main(argv=None) -> int:
+    return run(build_parser().parse_args(list(argv or [])))
+
+
+def run(args) -> int:
+    """``pixelview sprites`` with parsed ``args``."""
     from .batch import run_batch
     from .export.formats import parse_formats
     from .params_cli import params_from_args
     from .presets import load_preset
 
-    args = build_parser().parse_args(list(argv or []))
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")

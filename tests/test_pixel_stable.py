@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from pixelview import stability as st
+from pixelview.bench import stability as st
 from pixelview.params import ChainParams
 from pixelview.request import RenderRequest
 from pixelview.passes.anchors import half_extent, lattice_offset, surface_uniforms

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from pixelview.reference import subpixel_study as S
+from pixelview.bench import subpixel_study as S
 from pixelview.reference.synthetic import (edge_line, halfplane_coverage, straight_edge,
                                            supersampled_coverage)
 

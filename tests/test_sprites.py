@@ -110,7 +110,7 @@ def test_render_command_writes_buffers_beside_the_image(tmp_path, cube_obj):
 
 
 def test_bench_stability_dispatches_to_the_stability_module(tmp_path, capsys):
-    rc = cli.main(["bench", "--stability", "--size", "64x40", "--frames", "2"])
+    rc = cli.main(["bench", "stability", "--size", "64x40", "--frames", "2"])
     out = capsys.readouterr().out
     assert rc == 0 and "| orthographic | pan | snap | block" in out
 

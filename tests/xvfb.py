@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-STATE_EVERY = 5  # pixelview.viewer.app.STATE_EVERY: frames between two state-file writes
+STATE_EVERY = 5  # pixelview.viewer.options.STATE_EVERY: frames between two state-file writes
 SCREEN = (1280, 800)
 
 

@@ -24,10 +24,27 @@ import time
 from pathlib import Path
 
 
+DESCRIPTION = __doc__.split("\n\n")[0]
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from ..params_cli import OneLineParser
+
+    p = OneLineParser(prog="pixelview bench", description=DESCRIPTION)
+    add_arguments(p)
+    return p
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``pixelview bench`` and its subcommand ``stability``."""
+    from . import stability
+    from ..params_cli import OneLineParser
     from .runner import SECTIONS
 
-    p = argparse.ArgumentParser(prog="pixelview bench", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="bench_command", metavar="STUDY", parser_class=OneLineParser)
+    stability.add_arguments(sub.add_parser(
+        "stability", help="crawl and flicker under camera moves (docs/stability.md)",
+        description=stability.DESCRIPTION))
     p.add_argument("--quick", action="store_true",
                    help="small cases and few frames: the same code path in under a minute")
     p.add_argument("--out", default=None, metavar="DIR",
@@ -42,7 +59,6 @@ def build_parser() -> argparse.ArgumentParser:
                         "batch (default 2, quick 1): other processes only ever add time")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
-    return p
 
 
 def quick_out() -> Path:
@@ -62,6 +78,12 @@ def out_dir(args) -> Path:
 
 def run(argv=None) -> dict:
     """Run the benchmark; returns the results dict (also written to ``<out>/bench/bench.json``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    return run_args(build_parser().parse_args(argv), argv)
+
+
+def run_args(args, argv=()) -> dict:
+    """The benchmark of parsed ``args`` (``argv``: the command line, for the report)."""
     from ..gpu.context import GPU
     from . import analysis, plots, report
     from .cases import Cases
@@ -69,8 +91,6 @@ def run(argv=None) -> dict:
     from .runner import Bench, run_all
     from .timing import loadavg
 
-    argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
     cases = Cases.make(args.quick)
     if args.frames:
         cases.frames = max(1, args.frames)
@@ -122,6 +142,19 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def main(argv=None) -> int:
-    run(argv)
+def command(args) -> int:
+    """``pixelview bench [STUDY]`` with parsed ``args`` (``args.argv``: the words after
+    ``bench``, quoted in the report)."""
+    if args.bench_command == "stability":
+        from . import stability
+
+        return stability.command(args)
+    run_args(args, getattr(args, "argv", ()))
     return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    args.argv = argv
+    return command(args)

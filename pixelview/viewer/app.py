@@ -10,7 +10,6 @@ to ``ViewerCore`` (``core.py``), which holds everything that is not the window.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -24,10 +23,8 @@ from moderngl_window.timers.clock import Timer
 from ..errors import PixelviewError
 from ..gpu.context import GPU
 from .core import ViewerCore, ViewerOptions
-from ..params_cli import OneLineParser, add_param_arguments, params_from_args
-from ..presets import load_preset
+from .options import STATE_EVERY, argument_parser, options_from_args
 
-STATE_EVERY = 5  # frames between two writes of --state-file
 MGLW_BUTTONS = {1: 0, 2: 1, 3: 2}  # moderngl-window (left, right, middle) -> ImGui numbering
 
 
@@ -39,54 +36,12 @@ def default_backend():
     return Pipeline, load_scene
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, not {text!r}") from None
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        raise argparse.ArgumentTypeError(f"size out of range: {text}")
-    return w, h
-
-
-def argument_parser() -> argparse.ArgumentParser:
-    p = OneLineParser(prog="pixelview", description="Live pixel art from 3-D models: the viewer. "
-                      "Every chain parameter below sets the starting value of its slider.")
-    p.add_argument("model", nargs="?", help="glTF / GLB / OBJ / PLY / STL file to open "
-                   "(default: the bundled scene)")
-    p.add_argument("--screenshot-dir", default="screenshots",
-                   help="where F12 writes screenshots (default ./screenshots)")
-    p.add_argument("--render-size", type=_size, metavar="WxH",
-                   help="fixed render size (default: follow the window)")
-    p.add_argument("--scale", type=int, default=1,
-                   help="window pixels per render pixel when following the window")
-    p.add_argument("--window-size", type=_size, default=(1280, 720), metavar="WxH")
-    p.add_argument("--preset", help="start with the parameters of a .json preset or a "
-                   "screenshot .png")
-    p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
-                   f"{STATE_EVERY} frames (for tests and automation)")
-    p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
-    p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
-    p.add_argument("--watch", action="store_true",
-                   help="reload the model when it or a file it references changes on disk "
-                   "(also a panel toggle; docs/watch.md)")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
-    return p
-
-
 def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
     a = argument_parser().parse_args(argv)
     try:
-        params = params_from_args(a, load_preset(a.preset) if a.preset else None)
+        return options_from_args(a)
     except PixelviewError as e:
         raise SystemExit(f"pixelview: error: {e}") from None
-    # the user chose where lighting runs (an option or a preset): the viewer keeps it
-    chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
-    return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
-                         render_size=a.render_size, scale=max(1, a.scale),
-                         window_size=a.window_size, state_file=a.state_file, frames=a.frames,
-                         max_fps=a.max_fps, params=params, fast_on_software=not chosen,
-                         watch=a.watch)
 
 
 class ViewerApp(mglw.WindowConfig):

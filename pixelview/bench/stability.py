@@ -1,4 +1,4 @@
-"""``pixelview bench --stability``: how much of the image changes under small camera moves
+"""``pixelview bench stability``: how much of the image changes under small camera moves
 beyond what the motion itself explains (``docs/stability.md``).
 
 Metric (``spurious_change``): for two consecutive frames A and B, every pixel of B that shows
@@ -34,12 +34,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import ChainParams
-from .pipeline import headless_pipeline
-from .request import RenderRequest
-from .scene.camera import Camera
-from .scene.default import load_default_scene
-from .scene.load import load_scene
+from ..params import ChainParams
+from ..params_cli import OneLineParser, parse_size
+from ..pipeline import headless_pipeline
+from ..request import RenderRequest
+from ..scene.camera import Camera
+from ..scene.default import load_default_scene
+from ..scene.load import load_scene
 
 PAN_STEP = (0.25, 0.1)     # blocks per frame (x right, y up)
 DISTANCE = 0.6             # camera.distance: the bounding sphere frames loosely
@@ -304,20 +305,31 @@ def change_map(a: FrameData, b: FrameData) -> np.ndarray:
     return out
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="pixelview bench --stability", description=__doc__
-                                 .split("\n\n")[0])
+DESCRIPTION = __doc__.split("\n\n")[0]
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """The options of ``pixelview bench stability``."""
     ap.add_argument("--model", help="model to render (default: the bundled scene)")
-    ap.add_argument("--size", default="320x200", help="render size WxH (default 320x200)")
+    ap.add_argument("--size", default=(320, 200), type=parse_size, metavar="WxH",
+                    help="render size (default 320x200)")
     ap.add_argument("--frames", type=int, default=9, help="frames per sequence (default 9)")
     ap.add_argument("--pixel-size", type=int, default=None, help="PixelSize (default: schema)")
     ap.add_argument("--output", "-o", help="write the Markdown report here (e.g. "
                     "docs/stability.md)")
     ap.add_argument("--images", help="write example PNGs into this folder")
-    args = ap.parse_args([a for a in (argv or []) if a != "--stability"])
-    from .params_cli import parse_size
 
-    size = parse_size(args.size)
+
+def main(argv=None) -> int:
+    """``python -m pixelview.bench.stability`` (the same as ``pixelview bench stability``)."""
+    ap = OneLineParser(prog="pixelview bench stability", description=DESCRIPTION)
+    add_arguments(ap)
+    return command(ap.parse_args(list(argv or [])))
+
+
+def command(args) -> int:
+    """``pixelview bench stability`` with parsed ``args``."""
+    size = tuple(args.size)
     base = ChainParams().set("camera", distance=DISTANCE)
     if args.pixel_size:
         base = base.set("pixelate", pixel_size=args.pixel_size)
@@ -423,9 +435,9 @@ def write_report(rows, variants, path, images, size, frames, model, base, second
     body = [
         "# Pixel stability: what changes when the camera moves",
         "",
-        "Produced by `pixelview bench --stability -o docs/stability.md --images docs/images` "
+        "Produced by `pixelview bench stability -o docs/stability.md --images docs/images` "
         f"({model or 'the bundled scene'}, {size[0]}x{size[1]}, PixelSize {P}, {frames} frames "
-        f"a sequence, {seconds:.0f} s on Mesa llvmpipe). Method: `pixelview/stability.py` "
+        f"a sequence, {seconds:.0f} s on Mesa llvmpipe). Method: `pixelview/bench/stability.py` "
         "(module docstring); definitions below.",
         "",
         "- **spurious**: pixels whose colour changed although the surface point they show was "

@@ -1,7 +1,7 @@
 """Measures the palette dither rules of stage 9 (``docs/palettes.md``): the original 'segment'
 rule against 'pair', on the float64 reference.
 
-    python -m pixelview.reference.palette_study -o docs/palettes.md --images docs/images
+    python -m pixelview.bench.palette_study -o docs/palettes.md --images docs/images
 
 Error measures, all in OKLab (x 100, so 1 unit ~ half a just-noticeable difference):
 
@@ -24,9 +24,9 @@ import numpy as np
 from scipy import ndimage
 
 from ..params import DitherParams
-from .color import srgb_decode
-from .dither import dither
-from .palette_rule import oklab
+from ..reference.color import srgb_decode
+from ..reference.dither import dither
+from ..reference.palette_rule import oklab
 
 PALETTES = ("pico8", "nes", "cga", "gameboy", "grey4")
 

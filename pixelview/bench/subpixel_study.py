@@ -16,7 +16,7 @@ Rules compared:
 - ``axis3``: ``edges.subpixel_axis3``, the first reading: 3 samples around the pixel only,
   vertex clamped to [-0.5, 0.5].
 
-Run ``python -m pixelview.reference.subpixel_study`` (``--help`` for the options).
+Run ``python -m pixelview.bench.subpixel_study`` (``--help`` for the options).
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ import sys
 import numpy as np
 
 from ..params import EdgeParams
-from .color import srgb_decode, srgb_encode
-from .edges import canny, subpixel_axis3
-from .synthetic import edge_line, halfplane_coverage
+from ..reference.color import srgb_decode, srgb_encode
+from ..reference.edges import canny, subpixel_axis3
+from ..reference.synthetic import edge_line, halfplane_coverage
 
 #: angles of the edge normal in degrees: axis, diagonal, the NMS sector borders and irrational
 #: ones (10 e, 10 pi, 180/pi, 45 sqrt 2, 5 sqrt 2)

@@ -1,0 +1,63 @@
+"""The viewer's command-line options (``pixelview view``), without importing the window code:
+``pixelview render --help`` builds every subcommand's parser and must stay light."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+
+STATE_EVERY = 5  # frames between two writes of --state-file
+MAX_SIDE = 16384
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", nargs="?", help="glTF / GLB / OBJ / PLY / STL file to open "
+                   "(default: the bundled scene)")
+    p.add_argument("--screenshot-dir", default="screenshots",
+                   help="where F12 writes screenshots (default ./screenshots)")
+    p.add_argument("--render-size", type=size_type(MAX_SIDE), metavar="WxH",
+                   help="fixed render size (default: follow the window)")
+    p.add_argument("--scale", type=int, default=1,
+                   help="window pixels per render pixel when following the window")
+    p.add_argument("--window-size", type=size_type(MAX_SIDE), default=(1280, 720),
+                   metavar="WxH")
+    p.add_argument("--preset", help="start with the parameters of a .json preset or a "
+                   "screenshot .png")
+    p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
+                   f"{STATE_EVERY} frames (for tests and automation)")
+    p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
+    p.add_argument("--max-fps", type=float, default=60.0, help="frame rate cap (0: none)")
+    p.add_argument("--watch", action="store_true",
+                   help="reload the model when it or a file it references changes on disk "
+                   "(also a panel toggle; docs/watch.md)")
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
+
+
+def argument_parser() -> argparse.ArgumentParser:
+    p = OneLineParser(prog="pixelview", description="Live pixel art from 3-D models: the viewer. "
+                      "Every chain parameter below sets the starting value of its slider.")
+    add_arguments(p)
+    return p
+
+
+def options_from_args(a):
+    """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
+    from ..presets import load_preset
+    from .core import ViewerOptions
+
+    params = params_from_args(a, load_preset(a.preset) if a.preset else None)
+    # the user chose where lighting runs (an option or a preset): the viewer keeps it
+    chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
+    return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
+                         render_size=a.render_size, scale=max(1, a.scale),
+                         window_size=a.window_size, state_file=a.state_file, frames=a.frames,
+                         max_fps=a.max_fps, params=params, fast_on_software=not chosen,
+                         watch=a.watch)
+
+
+def run(args) -> int:
+    """``pixelview view``: open the window."""
+    from .app import run_viewer
+
+    return run_viewer(options_from_args(args))
