@@ -75,10 +75,12 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
     if what == "model":
+        from .scene import limits
+        limits.add_arguments(p)
         p.add_argument("--watch", action="store_true",
                        help="re-render whenever the model or a file it references changes on "
                        "disk, until Ctrl-C (docs/watch.md)")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output")
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output", "lod")
                         if what == "model" else ("edge", "pixelate", "dither", "output"))
 
 
@@ -126,6 +128,9 @@ def run_chain(args) -> int:
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
     params = _params(args)
+    if args.command == "render":
+        from .scene import limits
+        limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
     if getattr(args, "watch", False):
         from .watch import follow

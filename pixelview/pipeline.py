@@ -207,7 +207,10 @@ class Pipeline:
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu,
                       plan=plan, request=request)
         tick = self._ticker(frame, request.timing)
-        self.gbuffer.render(self.scene, camera, (w, h), block)
+        self.gbuffer.render(self.scene, camera, (w, h), block,
+                            lod=self._lod_view(params, request, block > 1, h / P))
+        if self.scene is not None:
+            frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit)
@@ -223,6 +226,16 @@ class Pipeline:
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    plan, tick)
         return frame
+
+    def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
+                  grid_height: float):
+        """This frame's level-of-detail choice (None: the full meshes)."""
+        if self.scene is None or not params.lod.active(block_gbuffer):
+            return None
+        levels = self.scene.levels()
+        if request.lod_wait:
+            levels.wait()
+        return levels.view(grid_height, params.lod.error)
 
     def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
         plan = chain_plan(params, "image", request.keep)

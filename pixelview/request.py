@@ -17,6 +17,9 @@ the request says what the caller needs from this frame:
   'blocks' = only the block image, the W x H texture made on demand (a viewer draws the block
   image into the window with one nearest-neighbour draw; a headless read repeats the blocks on
   the CPU: docs/performance.md, the path to the screen). The same pixels either way.
+- ``lod_wait``: with levels of detail on (``params.lod``), wait for a scene's levels before its
+  first simplified frame (True: a headless render is the same image every time) or draw the
+  full mesh until the builder's thread has them (False: the viewer never stalls).
 
 More fields (a pose and time for animation, per-object settings) are added here, with defaults
 that leave today's frames as they are.
@@ -39,6 +42,7 @@ class RenderRequest:
     framing: str = "view"
     lights_yaw: float | None = None
     present: str = "gpu"
+    lod_wait: bool = True
 
     def __post_init__(self) -> None:
         keep = frozenset(self.keep)

@@ -377,6 +377,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    from .scene import limits
+    limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
                             "sprites"), skip={("output", "size"), ("output", "transparent")})
     p.add_argument("--watch", action="store_true",
@@ -447,6 +449,8 @@ def run(args) -> int:
     from .params_cli import params_from_args
     from .presets import load_preset
 
+    from .scene import limits
+    limits.from_args(args)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")

@@ -50,6 +50,7 @@ class ViewerOptions:
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
+    lod_on_software: bool = False               # and with levels of detail ('auto') there
     watch: bool = False                         # reload the model when its files change
 
 
@@ -92,6 +93,10 @@ class ViewerCore:
             # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
             # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
             self.params = self.params.set("lighting", resolution="block")
+        if options.lod_on_software and self.software:
+            # levels of detail on the fast path: dense meshes drawn for the block grid
+            # (igea.ply 268k -> 17k triangles; docs/benchmarks.md, "Level of detail")
+            self.params = self.params.set("lod", mode="auto")
         if options.render_size:
             self.params = self.params.set("output", size=tuple(options.render_size))
         self.stage = "final"
@@ -338,7 +343,7 @@ class ViewerCore:
             keep = (self.stage,) if self.stage in KEEPABLE else ()
             self.frame = self.pipeline.render(
                 self.params, RenderRequest(keep=keep, timing=self.show_overlay,
-                                           present=self.present))
+                                           present=self.present, lod_wait=False))
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))

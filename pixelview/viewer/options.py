@@ -31,7 +31,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--watch", action="store_true",
                    help="reload the model when it or a file it references changes on disk "
                    "(also a panel toggle; docs/watch.md)")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera"))
+    from ..scene import limits
+    limits.add_arguments(p)
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
 
 
 def argument_parser() -> argparse.ArgumentParser:
@@ -44,8 +46,10 @@ def argument_parser() -> argparse.ArgumentParser:
 def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
     from ..presets import load_preset
+    from ..scene import limits
     from .core import ViewerOptions
 
+    limits.from_args(a)      # the process default: every model the viewer loads
     params = params_from_args(a, load_preset(a.preset) if a.preset else None)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it
     chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
@@ -53,6 +57,8 @@ def options_from_args(a):
                          render_size=a.render_size, scale=max(1, a.scale),
                          window_size=a.window_size, state_file=a.state_file, frames=a.frames,
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
+                         lod_on_software=a.preset is None
+                         and getattr(a, "p__lod__mode", None) is None,
                          watch=a.watch)
 
 
