@@ -31,6 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--watch", action="store_true",
                    help="reload the model when it or a file it references changes on disk "
                    "(also a panel toggle; docs/watch.md)")
+    p.add_argument("--clip", metavar="NAME|INDEX",
+                   help="the animation clip to start playing (default: the model's first)")
     from ..scene import limits
     limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
@@ -59,7 +61,7 @@ def options_from_args(a):
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
                          lod_on_software=a.preset is None
                          and getattr(a, "p__lod__mode", None) is None,
-                         watch=a.watch)
+                         watch=a.watch, clip=a.clip)
 
 
 def run(args) -> int:
