@@ -5,7 +5,8 @@ and a folder batch's models per minute at 1 and 2 jobs.
   a 128 x 128 render per frame, the whole chain, the block image read back), timed around
   ``render_sheet`` after one warm-up sheet; then the files (png + aseprite + gif) timed apart.
 - Batch: ``pixelview sprites FOLDER`` as a real process over shared test models (those present;
-  four animated, so a model is a real sheet of 64 frames and not only process start-up), ``--jobs 1`` and ``--jobs 2`` alternating, each batch's load average before and after
+  four animated, so a model is a real sheet of 128 frames (8 directions x 2 pitches x 8) and
+  not only process start-up: each process pays about 3 s of imports, trimesh's most of it), ``--jobs 1`` and ``--jobs 2`` alternating, each batch's load average before and after
   recorded; the best of each kept (other processes only ever add time). On a machine shared
   with other work the ratio is what it measured, not what two idle cores give.
 """
@@ -25,8 +26,8 @@ BATCH_MODELS = ("CesiumMilkTruck.glb", "animated/lumberjack/lumberjack.glb",
                 "animated/greenman/greenman.glb",
                 "animated/luanti_spider/gltf_spider_animated.gltf", "bunny.ply", "spot.obj",
                 "igea.ply", "Spider_ascii.stl")
-BATCH_ARGS = ("--directions", "8", "--size", "64", "--pixel-size", "2", "--palette", "pico8",
-              "--frames", "8", "--format", "png", "aseprite")
+BATCH_ARGS = ("--directions", "8", "--pitches", "20,45", "--size", "64", "--pixel-size", "2",
+              "--palette", "pico8", "--frames", "8", "--format", "png", "aseprite")
 
 
 def frame_time(b, directions: int = 8, size: int = 64, reps: int = 3) -> dict:
