@@ -151,8 +151,8 @@ def test_godot4_spriteframes_regions_animations_and_canvas_texture(truck, tmp_pa
             seconds = f["duration"] / a["speed"]
             assert seconds == pytest.approx(frames[t["from"] + k]["duration"] / 1000, abs=1e-6)
     g3 = (tmp_path / "t.godot3.tres").read_text()
-    assert "format=2" in g3 and g3.count('type="AtlasTexture"') == len(frames)
-    assert g3.count('"name": "') == len(tags)
+    assert "format=2" in g3 and g3.count('type="AtlasTexture"') == 2 * len(frames)
+    assert g3.count('"name": "') == 2 * len(tags) and 'path="t.normal.png"' in g3
 
 
 def gif_timeline(path):
@@ -321,7 +321,7 @@ func _init():
 \t\t\tvar t = sf.get_frame(a, i)
 \t\t\tframes.append([t.region.position.x, t.region.position.y, t.region.size.x,
 \t\t\t\tt.region.size.y, t.margin.position.x, t.margin.position.y, t.get_size().x,
-\t\t\t\tt.get_size().y])
+\t\t\t\tt.get_size().y, t.atlas.resource_path])
 \t\tout.append({"name": a, "speed": sf.get_animation_speed(a),
 \t\t\t"loop": sf.get_animation_loop(a), "frames": frames})
 \tprint("PIXELVIEW " + to_json(out))
@@ -340,7 +340,8 @@ def test_godot3_resource_loads_in_a_real_headless_godot3(truck, tmp_path):
         pytest.skip("godot3-server is not installed")
     proj = tmp_path / "proj"
     proj.mkdir()
-    sheet_files(truck, proj, ["godot3"], trim=True)
+    p = truck_params().set("dither", palette="pico8").set("output", buffers=True)
+    sheet_files(truck, proj, ["godot3"], p=p, trim=True)
     (proj / "project.godot").write_text('config_version=4\n\n[application]\nconfig/name="t"\n')
     (proj / "load.gd").write_text(GODOT3_SCRIPT)
     env = dict(os.environ, HOME=str(tmp_path))         # Godot writes its settings there
@@ -354,12 +355,14 @@ def test_godot3_resource_loads_in_a_real_headless_godot3(truck, tmp_path):
     atlas = json.loads((proj / "t.json").read_text())
     frames = list(atlas["frames"].values())
     tags = atlas["meta"]["frameTags"]
-    assert sorted(a["name"] for a in anims) == sorted(t["name"] for t in tags)
-    for a in anims:
-        t = next(t for t in tags if t["name"] == a["name"])
+    names = [t["name"] for t in tags]
+    assert sorted(a["name"] for a in anims) == sorted(names + [n + "_normal" for n in names])
+    for a in anims:                    # NAME_normal: the same regions, in the normal sheet
+        t = next(t for t in tags if a["name"] in (t["name"], t["name"] + "_normal"))
         assert a["loop"] is True and len(a["frames"]) == t["to"] - t["from"] + 1
         assert a["speed"] == pytest.approx(1000 / frames[t["from"]]["duration"], rel=1e-5)
         for k, got in enumerate(a["frames"]):
             f = frames[t["from"] + k]
             r_, s_ = f["frame"], f["spriteSourceSize"]
-            assert got == [r_["x"], r_["y"], r_["w"], r_["h"], s_["x"], s_["y"], 24, 24]
+            sheet = "res://t.normal.png" if a["name"].endswith("_normal") else "res://t.png"
+            assert got == [r_["x"], r_["y"], r_["w"], r_["h"], s_["x"], s_["y"], 24, 24, sheet]

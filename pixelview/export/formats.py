@@ -79,7 +79,8 @@ def write_formats(sheet, path, params, formats, scale: int = 1, name: str | None
     if "godot" in formats:
         written.append(godot.write(desc, path.with_suffix(".tres"), path, normal, version=4))
     if "godot3" in formats:
-        written.append(godot.write(desc, path.with_suffix(".godot3.tres"), path, version=3))
+        written.append(godot.write(desc, path.with_suffix(".godot3.tres"), path, normal,
+                                   version=3))
     if "gif" in formats:
         written += preview.write_gifs(desc, path.with_suffix(""))
     if "apng" in formats:

@@ -10,8 +10,9 @@ frame's ``duration`` its length relative to that one. With a normal sheet the at
 
 Godot 3 (``format=2``, ``--format godot3``): the same regions; Godot 3's SpriteFrames has no
 per-frame duration, so a tag's frames are repeated to the nearest multiple of its shortest
-frame at ``speed`` = 1000 / that frame's ms; Godot 3's CanvasTexture does not exist, so the
-normal sheet is left to the sprite's ``normal_map`` property.
+frame at ``speed`` = 1000 / that frame's ms; Godot 3 has no CanvasTexture, so with a normal
+sheet every animation gets a twin ``NAME_normal`` over it (how Godot 3's AnimatedSprite finds
+its normal maps).
 
 Texture paths are relative to the ``.tres`` (Godot resolves a path without ``res://`` against
 the resource's own folder), so sheet, normal sheet and resource move together.
@@ -69,28 +70,39 @@ def godot4(desc: SheetDesc, image: str, normal: str | None = None) -> str:
                      + [f"[resource]\nanimations = [{', '.join(anims)}]\n"])
 
 
-def godot3(desc: SheetDesc, image: str) -> str:
-    """The Godot 3 resource text (``format=2``)."""
+def godot3(desc: SheetDesc, image: str, normal: str | None = None) -> str:
+    """The Godot 3 resource text (``format=2``); with ``normal`` every animation gets a twin
+    ``NAME_normal`` over the normal sheet, Godot 3's way of giving an AnimatedSprite its
+    normal maps."""
     subs, anims = [], []
-    for i, f in enumerate(desc.frames):
-        x, y, w, h = f.rect
-        text = (f'[sub_resource type="AtlasTexture" id={i + 1}]\n'
-                f'atlas = ExtResource( 1 )\nregion = Rect2( {x}, {y}, {w}, {h} )\n')
-        if (w, h) != f.source or f.offset != (0, 0):
-            text += (f"margin = Rect2( {f.offset[0]}, {f.offset[1]}, {f.source[0] - w}, "
-                     f"{f.source[1] - h} )\n")
-        subs.append(text + "filter_clip = true\n")
-    for tag in desc.tags:
-        base, ms = _timing(desc, tag)
-        refs = []
-        for i, m in zip(tag.frames, ms):
-            refs += [f"SubResource( {i + 1} )"] * max(1, round(m / base))
-        anims.append(f'{{\n"frames": [ {", ".join(refs)} ],\n'
-                     f'"loop": {"true" if tag.loop else "false"},\n'
-                     f'"name": {json.dumps(tag.name)},\n"speed": {_num(1000.0 / base)}\n}}')
-    head = f'[gd_resource type="SpriteFrames" load_steps={len(subs) + 2} format=2]\n'
-    ext = f'[ext_resource path="{image}" type="Texture" id=1]\n'
-    return "\n".join([head, ext] + subs + [f"[resource]\nanimations = [ {', '.join(anims)} ]\n"])
+    sheets = [(1, "")] + ([(2, "_normal")] if normal is not None else [])
+    for ext_id, _ in sheets:
+        for i, f in enumerate(desc.frames):
+            x, y, w, h = f.rect
+            text = (f'[sub_resource type="AtlasTexture" id={len(subs) + 1}]\n'
+                    f'atlas = ExtResource( {ext_id} )\nregion = Rect2( {x}, {y}, {w}, {h} )\n')
+            if (w, h) != f.source or f.offset != (0, 0):
+                text += (f"margin = Rect2( {f.offset[0]}, {f.offset[1]}, {f.source[0] - w}, "
+                         f"{f.source[1] - h} )\n")
+            subs.append(text + "filter_clip = true\n")
+    n = len(desc.frames)
+    for k, (_, suffix) in enumerate(sheets):
+        for tag in desc.tags:
+            base, ms = _timing(desc, tag)
+            refs = []
+            for i, m in zip(tag.frames, ms):
+                refs += [f"SubResource( {k * n + i + 1} )"] * max(1, round(m / base))
+            anims.append(f'{{\n"frames": [ {", ".join(refs)} ],\n'
+                         f'"loop": {"true" if tag.loop else "false"},\n'
+                         f'"name": {json.dumps(tag.name + suffix)},\n'
+                         f'"speed": {_num(1000.0 / base)}\n}}')
+    head = (f'[gd_resource type="SpriteFrames" load_steps={len(subs) + len(sheets) + 1} '
+            f'format=2]\n')
+    ext = [f'[ext_resource path="{image}" type="Texture" id=1]']
+    if normal is not None:
+        ext.append(f'[ext_resource path="{normal}" type="Texture" id=2]')
+    return "\n".join([head, "\n".join(ext) + "\n"] + subs
+                     + [f"[resource]\nanimations = [ {', '.join(anims)} ]\n"])
 
 
 def write(desc: SheetDesc, path, image_path, normal_path=None, version: int = 4) -> Path:
@@ -98,8 +110,6 @@ def write(desc: SheetDesc, path, image_path, normal_path=None, version: int = 4)
 
     path = Path(path)
     rel = Path(image_path).name
-    if version == 3:
-        text = godot3(desc, rel)
-    else:
-        text = godot4(desc, rel, None if normal_path is None else Path(normal_path).name)
+    nrel = None if normal_path is None else Path(normal_path).name
+    text = godot3(desc, rel, nrel) if version == 3 else godot4(desc, rel, nrel)
     return write_text(path, text)
