@@ -1,7 +1,7 @@
 """Measures the palette dither rules of stage 9 (``docs/palettes.md``): the original 'segment'
 rule against 'pair', on the float64 reference.
 
-    python -m pixelview.reference.palette_study -o docs/palettes.md --images docs/images
+    python -m pixelview.bench.palette_study -o docs/palettes.md --images docs/images
 
 Error measures, all in OKLab (x 100, so 1 unit ~ half a just-noticeable difference):
 
@@ -23,10 +23,11 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from ..color import to_codes
 from ..params import DitherParams
-from .color import srgb_decode
-from .dither import dither
-from .palette_rule import oklab
+from ..reference.color import srgb_decode
+from ..reference.dither import dither
+from ..reference.palette_rule import oklab
 
 PALETTES = ("pico8", "nes", "cga", "gameboy", "grey4")
 
@@ -63,7 +64,7 @@ def renders_error(images, pal, rule: str) -> dict:
     area, hue = [], []
     for img, cov in images:
         out = dither(img, DitherParams(palette_rule=rule), palette=pal)
-        q = np.floor(np.clip(img, 0, 1) * 255 + 0.5) / 255
+        q = to_codes(img, np.float64) / 255
         box = lambda a: np.stack([ndimage.uniform_filter(srgb_decode(a)[..., k], 8,
                                                          mode="nearest") for k in range(3)], -1)
         a = oklab(box(q)[cov])
@@ -145,13 +146,13 @@ def comparison_image(images, path, palette="pico8") -> None:
         for a, m in ((crop, ccov), (grey, None), (hue, None)):
             d = a if src is None else dither(a, DitherParams(palette_rule=src), palette=pal)
             if m is not None:               # the chain does not dither the background
-                d = np.where(m[..., None], d, np.floor(np.clip(a, 0, 1) * 255 + 0.5) / 255)
+                d = np.where(m[..., None], d, to_codes(a, np.float64) / 255)
             parts.append(d)
             parts.append(np.full((3, w, 3), 0.1))
         cols.append(np.concatenate(parts, 0))
         cols.append(np.full((cols[-1].shape[0], 3, 3), 0.1))
     out = np.concatenate(cols, 1)
-    Image.fromarray((out * 255 + 0.5).astype(np.uint8)).resize(
+    Image.fromarray(to_codes(out)).resize(
         (out.shape[1] * 4, out.shape[0] * 4), Image.NEAREST).save(path)
 
 
