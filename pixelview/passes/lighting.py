@@ -15,7 +15,7 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import LightingParams, toon_thresholds
+from ..params import MAX_TOON_BANDS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test
@@ -81,8 +81,9 @@ class GBufferPass(Pass):
         self._size = size
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1) -> tuple[int, int]:
-        """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid."""
+               block: int = 1, lod=None) -> tuple[int, int]:
+        """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
+        ``lod``: a ``LodView`` (levels of detail) or None (full meshes)."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
@@ -92,7 +93,7 @@ class GBufferPass(Pass):
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            scene.draw(camera, camera.raster_proj(w, h, block))
+            scene.draw(camera, camera.raster_proj(w, h, block), lod=lod)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 
@@ -144,7 +145,8 @@ class LightingPass(Pass):
 
     def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
                full_size: tuple[int, int], block: int, background: tuple,
-               write_lit: bool = False) -> None:
+               write_lit: bool = False, objects=None) -> None:
+        """``objects``: an ObjectBinding when an object has its own toon bands."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
@@ -156,7 +158,10 @@ class LightingPass(Pass):
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
                                                "ALPHA_VIEW": params.alpha == "view",
-                                               **toon_defines(params)})
+                                               **toon_defines(params),
+                                               **({"OBJECT_TOON": True,
+                                                   "MAX_TOON_BANDS": MAX_TOON_BANDS}
+                                                  if objects is not None else {})})
         if camera.ortho:
             half = (camera.half_width, camera.half_height)
         else:
@@ -178,5 +183,8 @@ class LightingPass(Pass):
             "u_ambient": params.ambient,
             **toon_uniforms(params),
         }
+        if objects is not None:
+            objects.bind(textures, uniforms)
+            uniforms["u_toon_soft"] = float(params.toon_softness)
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
             fs.draw(fbo, textures, uniforms)

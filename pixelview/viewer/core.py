@@ -23,7 +23,8 @@ from ..plan import KEEPABLE
 from ..request import RenderRequest
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
-from .follow import Follower
+from .animation import AnimationPlayer
+from .follow import Follower, reset_player
 from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
@@ -35,6 +36,10 @@ from .shortcuts import draw_help, find as find_shortcut
 from . import ui
 
 CLEAR = (0.06, 0.06, 0.08)
+
+
+#: the overlay's per-pass times are measured in one frame of this many (docs/viewer.md)
+TIMING_EVERY = 10
 
 
 @dataclass
@@ -50,7 +55,9 @@ class ViewerOptions:
     params: ChainParams | None = None
     open_default: bool = True                   # open the bundled scene when no model is given
     fast_on_software: bool = False              # start on the fast path on a software renderer
+    lod_on_software: bool = False               # and with levels of detail ('auto') there
     watch: bool = False                         # reload the model when its files change
+    clip: str | None = None                     # the animation clip to start (name or index)
 
 
 def is_software_renderer(gpu) -> bool:
@@ -86,12 +93,17 @@ class ViewerCore:
         self.loader = BackgroundLoader(load_fn)
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
+        self.player = AnimationPlayer()
         self.params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
         if options.fast_on_software and self.software:
             # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
             # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
             self.params = self.params.set("lighting", resolution="block")
+        if options.lod_on_software and self.software:
+            # levels of detail on the fast path: dense meshes drawn for the block grid
+            # (igea.ply 268k -> 17k triangles; docs/benchmarks.md, "Level of detail")
+            self.params = self.params.set("lod", mode="auto")
         if options.render_size:
             self.params = self.params.set("output", size=tuple(options.render_size))
         self.stage = "final"
@@ -106,6 +118,8 @@ class ViewerCore:
         self.last_sprites: str | None = None
         self.last_sprite_files: list[str] = []
         self.show_panel = self.show_overlay = True
+        self.pass_times: dict = {}    # the last frame's per-pass times (the overlay's table)
+        self.timing_every = TIMING_EVERY
         self.show_help = False
         self.quit_requested = False
         self.fullscreen_requested = False
@@ -114,6 +128,8 @@ class ViewerCore:
         self._press: int | None = None   # a press not yet routed (see mouse_press)
         self._held = [0.0, 0.0]          # drag motion while the press is not yet routed
         self._wheel = 0.0                # wheel notches not yet routed
+        self._moved = 0.0                # pointer travel of the current press
+        self._click: tuple | None = None # a left click not yet routed (object picking)
         self.menu_height = 19.0  # measured each frame by ui.menu_bar
         self.resize(options.window_size, options.window_size)
         if options.model:
@@ -139,10 +155,13 @@ class ViewerCore:
         self.input.mouse_button(button, True)
         if self._drag is None and self._press is None:
             self._press, self._held = button, [0.0, 0.0]
+            self._moved = 0.0
 
     def mouse_release(self, x, y, button: int) -> None:
         self.input.mouse_pos(x, y)
         self.input.mouse_button(button, False)
+        if button == 0 and self._moved < 3.0 and (self._drag == 0 or self._press == 0):
+            self._click = (x, y)   # a click, not a drag: picks the object (after new_frame)
         if self._drag == button:
             self._drag = None
         if self._press == button:  # pressed and released within one frame: a click
@@ -150,6 +169,7 @@ class ViewerCore:
 
     def mouse_drag(self, x, y, dx, dy) -> None:
         self.input.mouse_pos(x, y)
+        self._moved += abs(dx) + abs(dy)
         if self._press is not None:
             self._held[0] += dx
             self._held[1] += dy
@@ -165,6 +185,36 @@ class ViewerCore:
     def scroll(self, dx, dy) -> None:
         self.input.wheel(dx, dy)
         self._wheel += dy
+
+    def image_uv(self, x, y) -> tuple[float, float] | None:
+        """Window position -> (u, v) on the shown image (0..1 from its top-left), or None."""
+        if self.frame is None:
+            return None
+        sx = self.fb_size[0] / self.window_size[0]
+        sy = self.fb_size[1] / self.window_size[1]
+        vx, vy, vw, vh = self.view_rect()
+        rx, ry, rw, rh = fit_rect(self.frame.size, (vw, vh))
+        fx, fy = x * sx - (vx + rx), (self.window_size[1] - y) * sy - (vy + ry)
+        if not (0 <= fx < rw and 0 <= fy < rh):
+            return None
+        return fx / rw, 1.0 - fy / rh
+
+    def _pick(self) -> None:
+        """A left click on the view (not on ImGui, not a drag) selects the object under it."""
+        click, self._click = self._click, None
+        if click is None or self.input.wants_mouse:
+            return
+        uv = self.image_uv(*click)
+        if uv is None:
+            return
+        from .objects_panel import pick
+        with self.gpu.activate():
+            oid = pick(self.frame, *uv)
+        self.panel.objects.select(oid)
+        if oid:
+            name = next((it.name for it in self.pipeline.scene.scene.items
+                         if it.object_id == oid), "?")
+            self.say(f"object {name} selected (panel > objects)", 3.0)
 
     def _route_pointer(self) -> None:
         """After new_frame: give held presses and wheel turns to the camera unless ImGui took
@@ -233,6 +283,10 @@ class ViewerCore:
             self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
         elif action in ("lights_up", "lights_down"):
             self._step("lighting", "lights", 1 if action.endswith("up") else -1)
+        elif action == "toggle_play":
+            self.player.toggle()
+        elif action in ("step_forward", "step_back"):
+            self.player.step(1 if action == "step_forward" else -1)
         elif action == "toggle_watch":
             self.follow.set_enabled(not self.follow.enabled)
             self.say("watching the model's files" if self.follow.enabled else "watch off", 3.0)
@@ -309,7 +363,9 @@ class ViewerCore:
             traceback.print_exc()
             self.show_error(error_line(result.path, e))
             return
+        same = result.path == self.model           # a reload (watch): the clock goes on
         self.model = result.path
+        reset_player(self.player, result.scene, self.options.clip, keep_time=same)
         self.follow.loaded(result.path, result.scene)
         tris = getattr(result.scene, "triangle_count", 0)
         self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
@@ -322,6 +378,8 @@ class ViewerCore:
                  8.0 if note else 4.0)
         for w in getattr(result.scene, "warnings", []) or []:
             print(f"pixelview: warning: {w}", flush=True)
+        for e in getattr(result.scene, "errors", []) or []:
+            self.show_error(e)          # the model is loaded; the banner says what was not
         self._check_coverage = True    # the first frame of the new model: is anything seen?
 
     def render(self, target: moderngl.Framebuffer, dt: float) -> None:
@@ -332,13 +390,17 @@ class ViewerCore:
         size = self.render_size()
         if tuple(self.params.output.size) != size:
             self.params = self.params.set("output", size=size)
+        self.player.advance(dt)
+        self.player.apply(self.pipeline)       # the pose: joint / weight textures only
         try:
             # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
             keep = (self.stage,) if self.stage in KEEPABLE else ()
             self.frame = self.pipeline.render(
-                self.params, RenderRequest(keep=keep, timing=self.show_overlay,
-                                           present=self.present))
+                self.params, RenderRequest(keep=keep, timing=self._timed_frame(),
+                                           present=self.present, lod_wait=False))
+            if self.frame.timings:
+                self.pass_times = dict(self.frame.timings)
         except PixelviewError as e:
             self.frame = None
             self.show_error(str(e))
@@ -361,6 +423,14 @@ class ViewerCore:
         if text:
             self.say(f"warning: {text}", 12.0)
 
+    def _timed_frame(self) -> bool:
+        """Per-pass times (a ``ctx.finish()`` after every pass, which stops the passes from
+        overlapping) in one frame of every ``timing_every`` while the overlay shows them; the
+        overlay shows the last measured ones."""
+        every = max(1, int(self.timing_every))
+        return self.show_overlay and (self.stats.frames % every == 1 % every
+                                      or not self.pass_times)
+
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
         dither anchors), in chain order."""
@@ -368,11 +438,15 @@ class ViewerCore:
 
     def _draw_stage(self, target) -> None:
         name = self.stage if self.stage in self.stage_names() else "final"
+        blocks = name == "final" and self.frame.presents_blocks
         try:
-            tex = self.frame.final if name == "final" else self.frame.stage_texture(name)
+            # (the final image as its block image: asking for frame.final would make the
+            # W x H one)
+            tex = self.frame.stage_texture("final_blocks") if blocks else \
+                self.frame.final if name == "final" else self.frame.stage_texture(name)
         except (KeyError, PixelviewError) as e:
             self.show_error(f"stage {name}: {e}")
-            self.stage, tex = "final", self.frame.final
+            self.stage, tex, blocks = "final", self.frame.final, False
         if name != self._range_stage:       # a new stage view starts at its natural range
             self.panel.stage_range = list(self.frame.stage_range(name))
             self._range_stage = name
@@ -380,10 +454,9 @@ class ViewerCore:
         vx, vy, vw, vh = self.view_rect()
         crop, size = (1.0, 1.0), tex.size
         k = tex.size[0] / max(1, self.frame.size[0])
-        if name == "final" and self.frame.presents_blocks:
+        if blocks:
             # the block image, one nearest-neighbour draw into the window (no W x H upscale)
-            size = self.frame.size
-            tex, crop = self.frame.stage_texture("final_blocks"), self.frame.final_crop
+            size, crop = self.frame.size, self.frame.final_crop
             k = 1.0 / self.frame.pixel_size
         x, y, w, h = fit_rect(size, (vw, vh))
         # a snapped camera's sub-block remainder, in texels of the texture drawn
@@ -502,17 +575,21 @@ class ViewerCore:
         io.delta_time = max(dt, 1e-4)
         imgui.new_frame()
         self._route_pointer()
+        self._pick()
         top = self.menu_height = ui.menu_bar(self)
         if self.show_panel:
             self.panel.watch = self.follow.enabled
+            scene = self.pipeline.scene
             result = self.panel.draw(self.params, self.stage, self.stage_names(),
                                      top=top, height=self.window_size[1] - top,
-                                     editable_size=bool(self.options.render_size))
+                                     editable_size=bool(self.options.render_size),
+                                     items=scene.scene.items if scene is not None else ())
             self.params, self.stage = result.params, result.stage
             for a in result.actions:
                 self.do(a)
         if self.show_overlay:
             draw_overlay(self.stats, self.frame, self.window_size, self.gpu.tracker.bytes,
+                         timings=self.pass_times,
                          top=top)
         self.show_help = draw_help(self.show_help)
         picked = self.browser.draw()
@@ -524,6 +601,7 @@ class ViewerCore:
                 self.save_preset(path)
             else:
                 self.load_preset(path)
+        self.player.draw(0.0, self.window_size[1], PANEL_WIDTH)
         ui.banners(self, left=PANEL_WIDTH if self.show_panel else 0)
         imgui.render()
 
@@ -540,6 +618,8 @@ class ViewerCore:
             "render_size": list(self.frame.size) if self.frame else None,
             "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
             "rss": rss_bytes(), "watch": self.follow.state(),
+            "selected_object": self.panel.objects.selected,
+            "animation": self.player.state(),
             "imgui_textures": self.renderer.texture_count,
             "show_help": self.show_help, "dialog": self.browser.purpose,
             "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
