@@ -35,7 +35,7 @@ def test_every_command_says_what_is_missing(tmp_path, cube_obj, command):
     args = {"render": ["render", model, "-o", tmp_path / "o.png"],
             "sprites": ["sprites", model, "-o", tmp_path / "s.png"],
             "bench": ["bench", "--quick", "--out", tmp_path / "bench"],
-            "bench-stability": ["bench", "--stability", "--output", tmp_path / "stab.md"],
+            "bench-stability": ["bench", "stability", "--output", tmp_path / "stab.md"],
             "view": [model]}[command]
     r = run_without_gl(tmp_path, *args)
     assert r.returncode == 2, (r.returncode, r.stdout[-2000:], r.stderr[-2000:])
