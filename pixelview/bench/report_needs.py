@@ -24,7 +24,9 @@ def present_block(res: dict) -> str | None:
     rows = res.get("present")
     if not rows:
         return None
-    body = [[r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"], _t(r["gpu"]), _t(r["blocks"]),
+    body = [[r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"],
+             f"{_t(r['gpu'])}; CPU {r['gpu']['cpu_median_ms']:.2f}",
+             f"{_t(r['blocks'])}; CPU {r['blocks']['cpu_median_ms']:.2f}",
              f"{r['speedup']:.2f}x", "yes" if r["identical"] else "**no**",
              f"{r['load_before']:.2f} / {r['load_after']:.2f}"] for r in rows]
     return "\n".join([
@@ -69,6 +71,7 @@ def lod_block(res: dict) -> str | None:
         sphere = next((x for x in lod["rows"] if x["model"] == "generated sphere"
                        and x["path"] == r["path"]), None)
         ref = sphere["settings"][0]["total"]["median_ms"] if sphere else None
+        ref_cpu = sphere["settings"][0]["total"]["cpu_median_ms"] if sphere else None
         for s in r["settings"]:
             t = s["total"]
             e = s["errors"]
@@ -76,8 +79,10 @@ def lod_block(res: dict) -> str | None:
                 r["model"], r["path"],
                 "off" if s["error_blocks"] is None else f"on, {s['error_blocks']:g}",
                 f"{r['triangles']:,} / {s['drawn']:,}", _t(t),
+                f"{t['cpu_median_ms']:.2f}",
                 f"{t['median_ms'] / base:.2f}x",
-                f"{t['median_ms'] / ref:.2f}x" if ref else "-",
+                f"{t['median_ms'] / ref:.2f}x / {t['cpu_median_ms'] / ref_cpu:.2f}x"
+                if ref else "-",
                 "identical" if e["identical"] else f"{e['psnr_db']:.1f}",
                 f"{_pct(s.get('outline_near_precision'))} / "
                 f"{_pct(s.get('outline_near_recall'))}",
@@ -91,9 +96,10 @@ def lod_block(res: dict) -> str | None:
         "the final image's PSNR against the full mesh's, and the outline blocks within one "
         "block of the full mesh's (precision / recall, %). The ~1k-triangle sphere is the "
         "goals' yardstick, measured in the same run; each row's settings alternate in batches "
-        "(each keeps its best).",
+        "(each keeps its best). CPU ms = this process's CPU time per frame (llvmpipe's threads "
+        "included), which other processes on the machine disturb much less than wall time.",
         "",
         _table(["model", "path", "LOD (blocks)", "triangles / drawn", "frame ms (IQR)",
-                "vs off", "vs 1k sphere", "PSNR dB vs off", "outline P / R within 1 block",
+                "CPU ms", "vs off", "vs 1k sphere (wall / CPU)", "PSNR dB vs off", "outline P / R within 1 block",
                 "load before / after"], body),
     ])
