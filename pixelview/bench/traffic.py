@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
-from ..passes.base import Fullscreen
-
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
 
 
@@ -21,8 +19,9 @@ def texture_bytes(tex) -> int:
 
 
 @contextmanager
-def record():
-    """Collects ``(fragment, bytes read, bytes written)`` for every fullscreen draw inside."""
+def record(gpu):
+    """Collects ``(fragment, bytes read, bytes written)`` for every fullscreen draw on ``gpu``
+    inside."""
     log: list = []
 
     def observer(fs, fbo, textures):
@@ -30,12 +29,8 @@ def record():
         written = sum(texture_bytes(t) for t in fbo.color_attachments)
         log.append((fs.fragment, read, written))
 
-    old = Fullscreen.observer
-    Fullscreen.observer = observer
-    try:
+    with gpu.observe(observer):
         yield log
-    finally:
-        Fullscreen.observer = old
 
 
 PASS_OF_SHADER = {
@@ -49,7 +44,7 @@ PASS_OF_SHADER = {
 
 def frame_traffic(pipe, params, coverage: float) -> dict:
     """Render one frame of ``params`` with ``pipe`` and return bytes per pass (read + written)."""
-    with record() as log:
+    with record(pipe.gpu) as log:
         frame = pipe.render(params)
         pipe.gpu.finish()
     per: dict = {}

@@ -6,6 +6,8 @@ explicitly to every pass; nothing in pixelview reaches a global context.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import moderngl
 import numpy as np
 
@@ -162,8 +164,20 @@ class GPU:
         self._scratch_fbo = None
         self._released = False
         self.frame_index = 0      # counts the chain's frames (Target.used, sweep_targets)
+        # ``observer(fullscreen, fbo, textures)`` before every fullscreen draw on this GPU (the
+        # benchmark counts the bytes each pass moves, ``observe``); none costs nothing
+        self.draw_observers: tuple = ()
         if own_context:
             _current[0] = self   # moderngl makes a new standalone context current
+
+    @contextmanager
+    def observe(self, observer):
+        """Call ``observer(fullscreen, fbo, textures)`` before every fullscreen draw inside."""
+        self.draw_observers = self.draw_observers + (observer,)
+        try:
+            yield observer
+        finally:
+            self.draw_observers = tuple(o for o in self.draw_observers if o is not observer)
 
     @classmethod
     def headless(cls, max_version: int | None = None) -> "GPU":

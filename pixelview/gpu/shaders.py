@@ -5,6 +5,12 @@ holds one GLSL file per stage and shared includes under ``shaders/common/``. Fil
 ``#version`` line: the library writes the version the context uses, then the defines, then the
 file with its ``#include "name"`` lines resolved (once each). A missing file or include fails
 loudly. Programs are cached by (files, defines) and released with the library.
+
+A shader's interface is what its files declare (``interface(name)``): the defines it reads
+(every upper-case name its text, includes resolved, mentions) and its ``uniform`` declarations.
+A define or a uniform a caller passes that the shader does not declare is a ``GPUError``, so a
+misspelt name fails loudly instead of compiling a silently different program (a declared
+uniform that the compiler optimised away is still skipped quietly).
 """
 
 from __future__ import annotations
@@ -18,6 +24,10 @@ import moderngl
 from ..errors import GPUError
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.M)
+_UPPER = re.compile(r"\b[A-Z_][A-Z0-9_]*\b")
+_UNIFORM = re.compile(r"\buniform\s+(?:(?:lowp|mediump|highp|layout\s*\([^)]*\))\s+)*"
+                      r"\w+\s+(\w+)\s*(?:\[|;|=)")
+_UNIFORM_BLOCK = re.compile(r"\buniform\s+(\w+)\s*\{")
 
 
 def shader_dir() -> Path:
@@ -46,6 +56,14 @@ def load_source(name: str, root: Path | None = None) -> str:
         return _INCLUDE.sub(lambda m: expand(m.group(1), chain + (n,)), text)
 
     return expand(name, ())
+
+
+def interface(name: str, root: Path | None = None) -> tuple[frozenset, frozenset]:
+    """``(defines, uniforms)`` that shader ``name`` declares (includes resolved): the upper-case
+    names its text mentions, and its uniforms and uniform blocks."""
+    text = load_source(name, root)
+    uniforms = set(_UNIFORM.findall(text)) | set(_UNIFORM_BLOCK.findall(text))
+    return frozenset(_UPPER.findall(text)), frozenset(uniforms)
 
 
 def assemble(name: str, version: int, defines: dict | None = None,
@@ -79,6 +97,22 @@ class ShaderLibrary:
         self._cache: OrderedDict[tuple, object] = OrderedDict()
         self._pinned: set[tuple] = set()
         self._listeners: list = []
+        self._interfaces: dict = {}     # file name -> interface(name): read once
+
+    def interface(self, *files: str) -> tuple[frozenset, frozenset]:
+        """The defines and uniforms that the shader ``files`` together declare."""
+        for f in files:
+            if f not in self._interfaces:
+                self._interfaces[f] = interface(f)
+        defines = frozenset().union(*(self._interfaces[f][0] for f in files))
+        uniforms = frozenset().union(*(self._interfaces[f][1] for f in files))
+        return defines, uniforms
+
+    def check_defines(self, defines, *files: str) -> None:
+        """GPUError unless every define in ``defines`` is read by one of the shader ``files``."""
+        unknown = sorted(set(defines or ()) - self.interface(*files)[0])
+        if unknown:
+            raise GPUError(f"{' + '.join(files)} reads no define {', '.join(unknown)}")
 
     def _get(self, key, build, pin: bool):
         if key in self._cache:
@@ -113,6 +147,7 @@ class ShaderLibrary:
                tuple(sorted(kw.items())))
 
         def build():
+            self.check_defines(defines, vertex, fragment)
             v = self.gpu.glsl_version
             try:
                 return self.gpu.ctx.program(vertex_shader=assemble(vertex, v, defines),
@@ -127,6 +162,7 @@ class ShaderLibrary:
         key = ("c", name, tuple(sorted((defines or {}).items())))
 
         def build():
+            self.check_defines(defines, name)
             try:
                 return self.gpu.ctx.compute_shader(assemble(name, 430, defines))
             except moderngl.Error as e:

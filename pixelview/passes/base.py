@@ -11,6 +11,7 @@ from contextlib import contextmanager
 
 import moderngl
 
+from ..errors import GPUError
 from ..gpu.context import GPU, Resources
 
 
@@ -71,19 +72,19 @@ def sweep_targets(resources, frame_index: int) -> None:
 class Fullscreen:
     """A fragment shader drawn over a whole target (one triangle, no vertex buffer)."""
 
-    #: ``observer(fullscreen, fbo, textures)`` is called before every draw when set (the
-    #: benchmark counts the bytes each pass reads and writes with it); None costs nothing
-    observer = None
-
     def __init__(self, gpu: GPU, res: Resources, fragment: str, defines: dict | None = None,
                  vertex: str = "common/fullscreen.vert") -> None:
         self.gpu = gpu
         self.fragment = fragment
         self.program = gpu.shaders.program(vertex, fragment, defines)
+        self.uniforms = gpu.shaders.interface(vertex, fragment)[1]
         self.vao = res.vertex_array(self.program, [])
 
     def set(self, name: str, value) -> None:
-        """Set a uniform if the program uses it (unused uniforms are optimised away)."""
+        """Set a uniform the shader declares (GPUError for one it does not: a misspelt name);
+        one the compiler optimised away is skipped."""
+        if name not in self.uniforms:
+            raise GPUError(f"{self.fragment} declares no uniform {name!r}")
         if name in self.program:
             member = self.program[name]
             if member.dimension == 1 and isinstance(value, (list, tuple)):
@@ -96,8 +97,8 @@ class Fullscreen:
 
     def draw(self, fbo: moderngl.Framebuffer, textures: dict | None = None,
              uniforms: dict | None = None, viewport=None) -> None:
-        if Fullscreen.observer is not None:
-            Fullscreen.observer(self, fbo, textures or {})
+        for observe in self.gpu.draw_observers:
+            observe(self, fbo, textures or {})
         for unit, (name, tex) in enumerate((textures or {}).items()):
             tex.use(unit)
             self.set(name, unit)
