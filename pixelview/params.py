@@ -408,6 +408,8 @@ class ObjectParams(Params):
     dither: bool = P(True, "dither the object's blocks (off: plain nearest quantisation)")
     toon_bands: int = P(-1, "toon bands of this object (-1 = lighting.toon_bands, 0 = off, "
                         "2..16 evenly spaced)", lo=-1, hi=MAX_TOON_BANDS)
+    palette: str = P("", "this object's palette: a built-in name or a .hex / .gpl file ('' = "
+                     "dither.palette)")
 
     def _check(self) -> None:
         if self.toon_bands == 1:
@@ -416,6 +418,9 @@ class ObjectParams(Params):
         if len(c) not in (0, 3) or any(isinstance(x, bool) or not isinstance(x, (int, float))
                                        or not 0.0 <= x <= 1.0 for x in c):
             raise ParamError("object outline_color must be three numbers in 0..1 (or empty)")
+        if self.palette.strip().lower() == "auto":
+            raise ParamError("object palette cannot be 'auto' (the frame's palette is the "
+                             "chain's dither.palette)")
 
     @property
     def stage(self) -> str:

@@ -26,7 +26,7 @@ from .passes.composite import CompositePass, UpscalePass
 from .passes.dither import DitherPass
 from .passes.edges import CombinePass, EdgeDetector
 from .passes.image_input import ImageInput
-from .passes.objects import ObjectBinding, ObjectTable
+from .passes.objects import ObjectBinding, ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass
 from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
@@ -93,6 +93,8 @@ class Pipeline:
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
+        self.palette_select = PaletteSelectPass(gpu)
+        self.object_dithers: list[DitherPass] = []    # one per object palette in use
         self.block_gray = Target(self.image_input.res, 1, "f4")
 
     # -- scene ------------------------------------------------------------------------------
@@ -159,6 +161,7 @@ class Pipeline:
         return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
                 self.dither, self.anchor, self.block_outline, self.outline_union,
                 self.composite, self.upscale, self.image_input, self.objects,
+                self.palette_select, *self.object_dithers,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:
@@ -311,6 +314,9 @@ class Pipeline:
                                       objects=objects if objects and "dither" in
                                       objects.features else None)
         frame.palette = self.dither.palette
+        if objects is not None and "palette" in objects.features:
+            dithered = self._object_palettes(pixelated, dithered, dp, thresholds, edge_class,
+                                             pp.highlight, objects)
         self._keep(frame, "dithered", dithered)
         tick("dither")
         blocks = self.composite.render(dithered, outline, pp, params.output,
@@ -325,6 +331,20 @@ class Pipeline:
         else:
             self._keep(frame, "final", self.upscale.render(blocks, frame.size, P))
         tick("final")
+
+    def _object_palettes(self, pixelated, dithered, dp, thresholds, edge_class, highlight,
+                         objects):
+        """Per-object palettes (docs/objects.md): the dither once more with each object
+        palette, its objects' blocks selected into the chain's dither."""
+        for k, spec in enumerate(self.objects.palettes, start=1):
+            if len(self.object_dithers) < k:
+                self.object_dithers.append(DitherPass(self.gpu))
+            dk = self.object_dithers[k - 1].render(
+                pixelated, dp.replace(palette=spec), thresholds=thresholds,
+                edge_class=edge_class, highlight=highlight,
+                objects=objects if "dither" in objects.features else None)
+            dithered = self.palette_select.render(dithered, dk, k, objects)
+        return dithered
 
     def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):
         """Canny (and geometry edges) on screen pixels, then pixelation with the edges; the

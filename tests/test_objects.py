@@ -57,7 +57,7 @@ def cube_gltf(tmp_path, node_extras=None, mat_extras=None, name="cube.gltf"):
 # --- every key, from extras and from the side file ------------------------------------------
 
 KEYS = {"outline": False, "outline_color": [1.0, 0.5, 0.0], "edges": False, "dither": False,
-        "toon_bands": 3}
+        "toon_bands": 3, "palette": "gameboy"}
 
 
 @pytest.mark.parametrize("key", sorted(KEYS))
@@ -82,6 +82,17 @@ def test_node_extras_win_over_material_extras_and_hex_colours(tmp_path):
                      mat_extras={"pixelview": {"outline": False, "outline_color": "#ff8000"}})
     s = load_scene(path).items[0].settings
     assert s == {"outline": True, "dither": False, "outline_color": (1.0, 128 / 255, 0.0)}
+
+
+def test_a_palette_file_is_found_beside_the_model_and_a_bad_one_is_warned(tmp_path):
+    (tmp_path / "mine.hex").write_text("000000\nffffff\n")
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"palette": "mine.hex"}})
+    assert load_scene(path).items[0].settings == {"palette": str(tmp_path / "mine.hex")}
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"palette": "nothing.hex",
+                                                          "outline": False}})
+    s = load_scene(path)
+    assert s.items[0].settings == {"outline": False}
+    assert any("node 'Box'" in w and "'palette'" in w for w in s.warnings)
 
 
 def test_unknown_keys_and_wrong_types_warn_naming_object_and_key(tmp_path):
@@ -154,7 +165,9 @@ def object_params(scene, base: ChainParams) -> ChainParams:
     return (base.set_object(n[1], ObjectParams(outline_color=(1.0, 0.0, 0.0)))
             .set_object(n[2], ObjectParams(outline=False, dither=False, toon_bands=3))
             .set_object(n[3], ObjectParams(edges=False, toon_bands=0))
-            .set_object(n[4], ObjectParams(dither=False, outline_color=(0.0, 1.0, 0.0))))
+            .set_object(n[4], ObjectParams(dither=False, outline_color=(0.0, 1.0, 0.0)))
+            .set_object(n[0], ObjectParams(palette="gameboy"))
+            .set_object(n[6], ObjectParams(palette="pico8", dither=False)))
 
 
 def test_defaults_compile_nothing_per_object(scene_pipe):
@@ -177,7 +190,7 @@ def test_per_object_stages_match_the_reference(scene_pipe, case):
             "wide_outline": base.set("pixelate", outline_width=2)}[case]
     p = object_params(scene, base)
     settings = resolve(scene, p)
-    assert features(settings) == {"toon", "dither", "outline"}
+    assert features(settings) == {"toon", "dither", "outline", "palette"}
     f = pipe.render(p, RenderRequest.everything())
     W, H = f.size
     P = p.pixelate.pixel_size
@@ -203,6 +216,10 @@ def test_per_object_stages_match_the_reference(scene_pipe, case):
     assert np.array_equal(got_d, want)
     off = np.isin(bids, [3, 5]) & fg
     assert off.sum() > 20      # the dither-off objects are on screen
+    from pixelview.palettes import load_palette
+    gb = np.floor(load_palette("gameboy") * 255 + 0.5)
+    mine = (bids == 1) & fg
+    assert mine.sum() > 10 and all((gb == c).all(axis=1).any() for c in got_d[mine])
     # composite: from the GPU's dithered blocks and outline mask, exact
     outline = f.read("outline") > 0.5
     ref_c = robj.composite_blocks(got_d / 255.0, outline, bids, settings, p)

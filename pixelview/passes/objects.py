@@ -18,11 +18,20 @@ from .base import Pass
 MAX_OBJECTS = 16383     # the table's width (texture width limit 16384, id 0 = background)
 
 
-def table_rows(settings: list[ObjectParams]) -> np.ndarray:
-    """2 x (n + 1) x 4 float32: the table of docs/objects.md for objects 1..n (row 0 = the
-    background, all as the chain)."""
+def object_palettes(settings: list[ObjectParams], chain_palette: str) -> list[str]:
+    """The distinct object palettes that differ from the chain's, in order of first use."""
+    out: list[str] = []
+    for s in settings:
+        if s.palette and s.palette != chain_palette and s.palette not in out:
+            out.append(s.palette)
+    return out
+
+
+def table_rows(settings: list[ObjectParams], palettes=()) -> np.ndarray:
+    """3 x (n + 1) x 4 float32: the table of docs/objects.md for objects 1..n (row 0 = the
+    background, all as the chain); ``palettes``: ``object_palettes``."""
     n = len(settings)
-    t = np.zeros((2, n + 1, 4), np.float32)
+    t = np.zeros((3, n + 1, 4), np.float32)
     t[0, :, 0] = -1.0
     t[0, :, 1:4] = 1.0
     for i, s in enumerate(settings, start=1):
@@ -30,12 +39,17 @@ def table_rows(settings: list[ObjectParams]) -> np.ndarray:
         if s.outline_color:
             t[1, i, :3] = s.outline_color
             t[1, i, 3] = 1.0
+        if s.palette in palettes:
+            t[2, i, 0] = palettes.index(s.palette) + 1
     return t
 
 
-def features(settings: list[ObjectParams]) -> frozenset:
-    """Which per-object stages run: 'toon' (lighting), 'dither', 'outline' (composite)."""
+def features(settings: list[ObjectParams], chain_palette: str = "") -> frozenset:
+    """Which per-object stages run: 'toon' (lighting), 'dither', 'palette' (dither and the
+    palette select), 'outline' (composite)."""
     f = set()
+    if object_palettes(settings, chain_palette):
+        f.add("palette")
     for s in settings:
         if s.toon_bands != -1:
             f.add("toon")
@@ -76,15 +90,17 @@ class ObjectTable(Pass):
         self.texture = None
         self._data = None
         self.features: frozenset = frozenset()
+        self.palettes: list[str] = []
 
     def update(self, scene, params: ChainParams) -> frozenset:
         settings = resolve(scene, params)
-        self.features = features(settings)
+        self.features = features(settings, params.dither.palette)
         if not self.features:
             return self.features
-        t = table_rows(settings)
+        self.palettes = object_palettes(settings, params.dither.palette)
+        t = table_rows(settings, self.palettes)
         raw = t.tobytes()
-        size = (t.shape[1], 2)
+        size = (t.shape[1], 3)
         if self.texture is None or self.texture.size != size:
             if self.texture is not None:
                 self.res.release(self.texture)
@@ -94,3 +110,26 @@ class ObjectTable(Pass):
             self.texture.write(raw)
             self._data = raw
         return self.features
+
+
+class PaletteSelectPass(Pass):
+    """Per-object palettes: the chain's dither with each object palette's blocks taken from the
+    dither with that palette (``palette_select.frag``); two targets used in turn."""
+
+    name = "palette_select"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        from .base import Target
+        self.targets = [Target(self.res, 4, "f1"), Target(self.res, 4, "f1")]
+        self._turn = 0
+
+    def render(self, base, other, index: int, objects: ObjectBinding):
+        out = self.targets[self._turn]
+        self._turn ^= 1
+        out.ensure(base.size)
+        tex = {"u_base": base, "u_other": other}
+        uni = {"u_index": int(index)}
+        objects.bind(tex, uni)
+        self.fullscreen("palette_select.frag").draw(out.fbo, tex, uni)
+        return out.texture

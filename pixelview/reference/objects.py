@@ -45,13 +45,25 @@ def block_ids(ids, W: int, H: int, P: int, block_res: bool = False) -> np.ndarra
     return i[g.cy[:, None], g.cx[None, :]]
 
 
-def dither_with_objects(block_C, params: ChainParams, bids, settings, palette=None):
-    """Stage 9 with the blocks of dither-off objects quantised plainly (mode 'none')."""
-    d = dither(block_C, params.dither, palette=palette)
-    off = _lookup(bids, settings, "dither", True).astype(bool) == False  # noqa: E712
+def _dither_one(block_C, dp, off, palette=None):
+    d = dither(block_C, dp, palette=palette)
     if off.any():
-        plain = dither(block_C, params.dither.replace(mode="none"), palette=palette)
+        plain = dither(block_C, dp.replace(mode="none"), palette=palette)
         d = np.where(off[..., None], plain, d)
+    return d
+
+
+def dither_with_objects(block_C, params: ChainParams, bids, settings, palette=None):
+    """Stage 9 with the blocks of dither-off objects quantised plainly (mode 'none') and the
+    blocks of an object with its own palette dithered with that palette."""
+    off = _lookup(bids, settings, "dither", True).astype(bool) == False  # noqa: E712
+    d = _dither_one(block_C, params.dither, off, palette)
+    pals = _lookup(bids, settings, "palette", "")
+    for spec in sorted({s.palette for s in settings} - {"", params.dither.palette}):
+        mine = pals == spec
+        if mine.any():
+            d = np.where(mine[..., None],
+                         _dither_one(block_C, params.dither.replace(palette=spec), off), d)
     return d
 
 

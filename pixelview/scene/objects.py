@@ -44,9 +44,22 @@ def _color(v):
     return tuple(v) if isinstance(v, list) else v
 
 
-def check_settings(raw, where: str, warn) -> dict:
+def _palette(v, base):
+    """A palette key: a built-in name, else a file (relative to the model's folder), loaded
+    once to check it. Raises ParamError."""
+    from ..palettes import BUILTIN, load_palette
+    if v.strip().lower() in BUILTIN or not v.strip():
+        return v
+    p = Path(v)
+    if not p.is_absolute() and base is not None:
+        p = Path(base) / p
+    load_palette(p)
+    return str(p)
+
+
+def check_settings(raw, where: str, warn, base=None) -> dict:
     """The valid entries of one ``pixelview`` mapping; every bad one warned (``where`` names the
-    object) and dropped."""
+    object) and dropped. ``base``: the model's folder (palette files are found from there)."""
     if not isinstance(raw, dict):
         warn(f"{where}: '{KEY}' settings must be a mapping, not {type(raw).__name__}; ignored")
         return {}
@@ -60,12 +73,16 @@ def check_settings(raw, where: str, warn) -> dict:
         default = getattr(ObjectParams(), k)
         ok_type = (isinstance(v, bool) if isinstance(default, bool) else
                    isinstance(v, int) and not isinstance(v, bool) if isinstance(default, int)
+                   else isinstance(v, str) if isinstance(default, str)
                    else isinstance(v, tuple))
         if not ok_type:
-            want = {bool: "true or false", int: "an integer", tuple: "[r, g, b] or '#rrggbb'"}
+            want = {bool: "true or false", int: "an integer", tuple: "[r, g, b] or '#rrggbb'",
+                    str: "a palette name or file"}
             warn(f"{where}: {KEY} key {k!r} must be {want[type(default)]}, not {v!r}; ignored")
             continue
         try:
+            if k == "palette":
+                v = _palette(v, base)
             ObjectParams(**{k: v})
         except (ParamError, TypeError) as e:
             warn(f"{where}: {KEY} key {k!r}: {e}; ignored")
@@ -74,14 +91,15 @@ def check_settings(raw, where: str, warn) -> dict:
     return out
 
 
-def gltf_settings(tree: dict, items: list, warn) -> None:
+def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
     """``extras.pixelview`` of each item's material (matched by name) and node, into
     ``item.settings``."""
     mats = {}
     for i, m in enumerate(tree.get("materials") or []):
         if isinstance(m, dict) and isinstance(m.get("extras"), dict) and KEY in m["extras"]:
             name = m.get("name") if isinstance(m.get("name"), str) else f"material {i}"
-            mats.setdefault(name, check_settings(m["extras"][KEY], f"material '{name}'", warn))
+            mats.setdefault(name, check_settings(m["extras"][KEY], f"material '{name}'", warn,
+                                                 base))
     nodes = tree.get("nodes") if isinstance(tree.get("nodes"), list) else []
     node_settings: dict[int, dict] = {}
     for item in items:
@@ -93,7 +111,7 @@ def gltf_settings(tree: dict, items: list, warn) -> None:
             if isinstance(ex, dict) and KEY in ex:
                 if ni not in node_settings:
                     name = node.get("name") if isinstance(node.get("name"), str) else f"node {ni}"
-                    node_settings[ni] = check_settings(ex[KEY], f"node '{name}'", warn)
+                    node_settings[ni] = check_settings(ex[KEY], f"node '{name}'", warn, base)
                 s.update(node_settings[ni])
         if s:
             item.settings = {**item.settings, **s}
@@ -120,7 +138,8 @@ def read_side_file(model, items: list, warn, error) -> None:
         return
     items_by = {it.name for it in items}
     mats_by = {it.material.name for it in items}
-    checked = {k: check_settings(v, f"{name}: '{k}'", warn) for k, v in doc.items()}
+    checked = {k: check_settings(v, f"{name}: '{k}'", warn, path.parent)
+               for k, v in doc.items()}
     for k in doc:
         if k not in items_by and k not in mats_by:
             warn(f"{name}: no object or material named {k!r}; its settings are unused")

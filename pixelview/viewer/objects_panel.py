@@ -27,6 +27,7 @@ class ObjectsSection:
     def __init__(self) -> None:
         self.selected: int = 0        # object id (DrawItem.object_id); 0 = none
         self.open_request = False     # open the section next frame (an object was clicked)
+        self.error: str | None = None  # the last refused edit (a palette that does not load)
 
     def select(self, object_id: int) -> None:
         self.selected = int(object_id)
@@ -96,4 +97,24 @@ class ObjectsSection:
             bands = 0 if cur.toon_bands >= 2 else 2
         kw["toon_bands"] = bands
         kw["outline_color"] = tuple(kw["outline_color"])
-        return ObjectParams(**kw)
+        changed, pal = imgui.input_text("palette##object", cur.palette)
+        record("objects.palette")
+        imgui.set_item_tooltip("a built-in palette name or a .hex / .gpl file ('' = the chain's "
+                               "dither.palette); applied when it loads")
+        if changed:
+            from ..errors import ParamError
+            from ..palettes import load_palette
+            try:
+                if pal.strip():
+                    load_palette(pal)
+                kw["palette"] = pal.strip()
+                self.error = None
+            except ParamError as e:
+                self.error = str(e)
+        if self.error:
+            imgui.text_colored((1.0, 0.45, 0.4, 1.0), self.error)
+        try:
+            return ObjectParams(**kw)
+        except Exception as e:  # noqa: BLE001 - a value the schema refuses stays out
+            self.error = str(e)
+            return cur

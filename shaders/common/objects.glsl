@@ -2,6 +2,7 @@
 // pixel or of a block's centre sample, and the object table (ObjectTable, passes/objects.py):
 //   texel (id, 0) = (toon bands: -1 the chain's / 0 off / n, outline, edges, dither) (1 = on)
 //   texel (id, 1) = (outline colour sRGB, 1 if the object has its own colour)
+//   texel (id, 2).x = the object's palette: 0 = the chain's, k = ObjectTable.palettes[k - 1]
 // Row id 0 is the background: every setting as the chain.
 uniform sampler2D u_ids;        // R32F object ids: the full-resolution or the block G-buffer
 uniform sampler2D u_objects;    // (objects + 1) x 2 RGBA32F
@@ -22,3 +23,4 @@ int block_object(ivec2 b) {
 
 vec4 object_flags(int id) { return texelFetch(u_objects, ivec2(id, 0), 0); }
 vec4 object_color(int id) { return texelFetch(u_objects, ivec2(id, 1), 0); }
+int object_palette(int id) { return int(texelFetch(u_objects, ivec2(id, 2), 0).x + 0.5); }

@@ -37,5 +37,5 @@ def read_gltf(ctx, data: bytes) -> ReadResult:
     load_buffers(doc)
     result = build_scene(doc)
     from ..objects import gltf_settings
-    gltf_settings(tree, result.items, ctx.warn)      # extras.pixelview, docs/objects.md
+    gltf_settings(tree, result.items, ctx.warn, ctx.path.parent)      # extras.pixelview, docs/objects.md
     return result
