@@ -6,14 +6,12 @@ dither anchors and a sprite sheet. Run from the repository root:
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 OUT = ROOT / "docs" / "images"
 
 

@@ -13,9 +13,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 
-import xvfb  # noqa: E402
+from pixelview.testing import xvfb  # noqa: E402
 
 from pixelview.params import ChainParams  # noqa: E402
 from pixelview.presets import save_preset  # noqa: E402

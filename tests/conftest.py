@@ -1,6 +1,6 @@
 """Shared fixtures: one headless GPU per session (EGL, llvmpipe here), a forced OpenGL 3.3 one,
 a check that no test leaves a GL error behind, and the window fixtures of the viewer tests
-(an X display, tests/xvfb.py)."""
+(an X display, pixelview/testing/xvfb.py)."""
 
 from __future__ import annotations
 
@@ -38,8 +38,8 @@ def _display_works(display: str) -> bool:
 
 @pytest.fixture(scope="session")
 def x_display():
-    """DISPLAY if one is set and answers, else a private Xvfb started here (installed through
-    scripts/setup-system when missing). Skips only when no Xvfb can be had."""
+    """DISPLAY if one is set and answers, else a private Xvfb started here (the X tools come
+    from scripts/setup-system, which make and CI run). Skips only when no Xvfb can be had."""
     if os.environ.get("DISPLAY") and _display_works(os.environ["DISPLAY"]):
         yield os.environ["DISPLAY"]
         return

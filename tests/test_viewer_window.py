@@ -3,7 +3,7 @@
 One viewer process (``python -m pixelview.viewer --demo``) runs for the module. The screen is
 captured with ImageMagick's ``import -window root`` (the X server's pixels, not the app's
 framebuffer); input is synthetic X input through xdotool (XTEST); the file drop is a real XDND
-drag (tests/xvfb.py) handled by pyglet's own XDND code. The app reports its state (camera,
+drag (pixelview/testing/xvfb.py) handled by pyglet's own XDND code. The app reports its state (camera,
 model, error, widget rectangles) in ``--state-file``.
 """
 

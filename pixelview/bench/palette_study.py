@@ -85,13 +85,8 @@ def render_images(size=(480, 300)):
     out = []
     with headless_pipeline() as pipe:
         scenes = [load_default_scene()]
-        try:
-            import sys
-            sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
-            from scenes import primitive_scene
-            scenes.append(primitive_scene())
-        except ImportError:
-            pass
+        from ..testing.scenes import primitive_scene
+        scenes.append(primitive_scene())
         for sc in scenes:
             pipe.set_scene(sc)
             for yaw in (35.0, 120.0):
