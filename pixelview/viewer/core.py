@@ -186,35 +186,12 @@ class ViewerCore:
         self.input.wheel(dx, dy)
         self._wheel += dy
 
-    def image_uv(self, x, y) -> tuple[float, float] | None:
-        """Window position -> (u, v) on the shown image (0..1 from its top-left), or None."""
-        if self.frame is None:
-            return None
-        sx = self.fb_size[0] / self.window_size[0]
-        sy = self.fb_size[1] / self.window_size[1]
-        vx, vy, vw, vh = self.view_rect()
-        rx, ry, rw, rh = fit_rect(self.frame.size, (vw, vh))
-        fx, fy = x * sx - (vx + rx), (self.window_size[1] - y) * sy - (vy + ry)
-        if not (0 <= fx < rw and 0 <= fy < rh):
-            return None
-        return fx / rw, 1.0 - fy / rh
-
     def _pick(self) -> None:
         """A left click on the view (not on ImGui, not a drag) selects the object under it."""
         click, self._click = self._click, None
-        if click is None or self.input.wants_mouse:
-            return
-        uv = self.image_uv(*click)
-        if uv is None:
-            return
-        from .objects_panel import pick
-        with self.gpu.activate():
-            oid = pick(self.frame, *uv)
-        self.panel.objects.select(oid)
-        if oid:
-            name = next((it.name for it in self.pipeline.scene.scene.items
-                         if it.object_id == oid), "?")
-            self.say(f"object {name} selected (panel > objects)", 3.0)
+        if click is not None and not self.input.wants_mouse:
+            from .objects_panel import pick_click
+            pick_click(self, *click)
 
     def _route_pointer(self) -> None:
         """After new_frame: give held presses and wheel turns to the camera unless ImGui took

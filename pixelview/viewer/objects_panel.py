@@ -23,6 +23,37 @@ def pick(frame, u: float, v: float) -> int:
     return int(np.rint(ids[min(h - 1, int(v * h)), min(w - 1, int(u * w))]))
 
 
+def image_uv(core, x, y) -> tuple[float, float] | None:
+    """Window position -> (u, v) on the image the viewer shows (0..1 from its top-left)."""
+    from .blit import fit_rect
+
+    if core.frame is None:
+        return None
+    sx = core.fb_size[0] / core.window_size[0]
+    sy = core.fb_size[1] / core.window_size[1]
+    vx, vy, vw, vh = core.view_rect()
+    rx, ry, rw, rh = fit_rect(core.frame.size, (vw, vh))
+    fx, fy = x * sx - (vx + rx), (core.window_size[1] - y) * sy - (vy + ry)
+    if not (0 <= fx < rw and 0 <= fy < rh):
+        return None
+    return fx / rw, 1.0 - fy / rh
+
+
+def pick_click(core, x, y) -> int:
+    """A click at window ``(x, y)``: select the object under it in the panel (0: none)."""
+    uv = image_uv(core, x, y)
+    if uv is None:
+        return 0
+    with core.gpu.activate():
+        oid = pick(core.frame, *uv)
+    core.panel.objects.select(oid)
+    if oid:
+        name = next((it.name for it in core.pipeline.scene.scene.items
+                     if it.object_id == oid), "?")
+        core.say(f"object {name} selected (panel > objects)", 3.0)
+    return oid
+
+
 class ObjectsSection:
     def __init__(self) -> None:
         self.selected: int = 0        # object id (DrawItem.object_id); 0 = none
