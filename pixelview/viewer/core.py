@@ -291,15 +291,19 @@ class ViewerCore:
         self.loader.request(path)
 
     def load_preset(self, path) -> None:
+        ignored: list[str] = []
         try:
-            loaded = load_preset(path)
+            loaded = load_preset(path, warn=ignored.append)
         except PixelviewError as e:
             self.show_error(str(e))
             return
+        for w in ignored:
+            print(f"pixelview: warning: {Path(path).name}: {w}", flush=True)
         if not self.options.render_size:  # the render size follows the window, not the preset
             loaded = loaded.set("output", size=self.params.output.size)
         self.params = loaded
-        self.say(f"preset loaded from {path}")
+        note = f" ({len(ignored)} unknown keys ignored: {ignored[0]}...)" if ignored else ""
+        self.say(f"preset loaded from {path}{note}")
 
     def show_error(self, text: str) -> None:
         self.error = text
