@@ -146,14 +146,32 @@ def _size(path: str) -> int:
         return 0
 
 
-def run_processes(jobs, n: int, on_result) -> list[JobResult]:
-    """``jobs`` on ``n`` spawned worker processes (each its own GL context)."""
+# imported once in the fork server, so the workers forked from it start without importing
+# them again (about 3 s of CPU each, trimesh's most of it); no GL context exists there
+PRELOAD = ["pixelview.batch", "pixelview.sprites", "pixelview.pipeline", "pixelview.scene.load",
+           "pixelview.export.formats", "trimesh"]
+
+
+def _context():
+    """Worker processes forked from a clean server process that has the heavy modules
+    imported (``forkserver``); ``spawn`` where there is no fork."""
     import multiprocessing as mp
+
+    try:
+        ctx = mp.get_context("forkserver")
+    except ValueError:
+        return mp.get_context("spawn")
+    ctx.set_forkserver_preload(PRELOAD)
+    return ctx
+
+
+def run_processes(jobs, n: int, on_result) -> list[JobResult]:
+    """``jobs`` on ``n`` worker processes (each its own GL context)."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     threads = max(1, (os.cpu_count() or 1) // n)
     results = {}
-    with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"),
+    with ProcessPoolExecutor(max_workers=n, mp_context=_context(),
                              initializer=_init_worker, initargs=(threads,)) as pool:
         # the largest files first: the long jobs start early and the short ones fill the gaps
         order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i].model))

@@ -64,24 +64,15 @@ def frame_time(b, directions: int = 8, size: int = 64, reps: int = 3) -> dict:
     return row
 
 
-def _children_cpu() -> float:
-    import resource
-
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
-
-
 def _batch(folder: Path, out: Path, jobs: int) -> dict:
     env = dict(os.environ)
     load0 = loadavg()
-    cpu0 = _children_cpu()
     t = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "pixelview", "sprites", str(folder), "-o",
                         str(out), "--jobs", str(jobs), *BATCH_ARGS], capture_output=True,
                        text=True, env=env)
     dt = time.perf_counter() - t
-    return {"jobs": jobs, "seconds": dt, "cpu_seconds": _children_cpu() - cpu0,
-            "ok": r.returncode == 0,
+    return {"jobs": jobs, "seconds": dt, "ok": r.returncode == 0,
             "load_before": load0, "load_after": loadavg()}
 
 
@@ -144,13 +135,12 @@ def sprites_block(res: dict) -> str | None:
             f"{len(bt['models'])} shared test models ({', '.join(bt['models'])}), a real "
             f"process per run, {bt['cores']} cores; best of each, runs alternating:",
             "",
-            "| jobs | models / minute | runs: wall s (CPU s of the process tree; load before / "
-            "after) |",
+            "| jobs | models / minute | runs: wall s (load before / after) |",
             "|---|---|---|",
         ]
         for j in ("1", "2"):
-            runs = ", ".join(f"{r['seconds']:.1f} ({r.get('cpu_seconds', 0):.1f} CPU; "
-                             f"{r['load_before']:.2f} / {r['load_after']:.2f})"
+            runs = ", ".join(f"{r['seconds']:.1f} ({r['load_before']:.2f} / "
+                             f"{r['load_after']:.2f})"
                              for r in bt["runs"]
                              if str(r["jobs"]) == j)
             lines.append(f"| {j} | {mpm[j]:.1f} | {runs} |")
@@ -164,7 +154,5 @@ def sprites_block(res: dict) -> str | None:
                 f"{max(loads):.1f} on {bt['cores']} cores (other processes wanting "
                 f"{min(loads) / bt['cores']:.1f}-{max(loads) / bt['cores']:.1f}x the machine), "
                 "so a second worker process mostly competed for the same share of CPU; this "
-                "run cannot show the two-core scaling. Each worker process also pays its own "
-                "start (about 3 s of imports, most of it trimesh, and the shader programs), "
-                "which a serial run pays once.")
+                "run cannot show the two-core scaling.")
     return "\n".join(lines)
