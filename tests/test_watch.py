@@ -105,8 +105,10 @@ def test_a_storm_of_writes_is_one_pending_change(tmp_path):
         wait_until(lambda: w.batches > b0, 30, "the change")
         changed = w.take()
         assert changed == {str(f.resolve())}
-        # the writes were grouped: one batch per 2 s of storm at most, plus the tail
-        assert w.batches - b0 <= int(storm / 2.0) + 2, (w.batches - b0, storm)
+        # the writes were grouped: a batch ends after 250 ms of quiet or 2 s of writes, so a
+        # quiet machine gives 1-2; a loaded one (a sleep stretched past 250 ms) a few more:
+        # the bound is loose, the point is that 100 writes are nowhere near 100 reloads
+        assert w.batches - b0 <= 10, (w.batches - b0, storm)
     finally:
         w.close()
 
@@ -201,3 +203,22 @@ def test_sprites_watch_needs_one_model(tmp_path, cube_obj):
                        timeout=120)
     assert r.returncode == 2 and r.stderr.strip().count("\n") == 0
     assert "--watch follows one model file" in r.stderr
+
+
+def test_a_reload_keeps_the_animation_clock():
+    from types import SimpleNamespace as NS
+
+    from pixelview.viewer.animation import AnimationPlayer
+    from pixelview.viewer.follow import reset_player
+
+    walk = NS(animations=[NS(name="idle", duration=1.0), NS(name="walk", duration=2.0)])
+    p = AnimationPlayer()
+    reset_player(p, walk, None, keep_time=False)
+    p.clip, p.time, p.playing = 1, 1.25, False
+    reset_player(p, walk, None, keep_time=True)          # the same model saved again
+    assert (p.names[p.clip], p.time, p.playing) == ("walk", 1.25, False)
+    reset_player(p, walk, None, keep_time=False)         # another model: from the start
+    assert (p.clip, p.time) == (0, 0.0)
+    p.clip, p.time = 1, 1.5
+    reset_player(p, NS(animations=[NS(name="idle", duration=1.0)]), None, keep_time=True)
+    assert (p.clip, p.time) == (0, 0.0)                  # the clip is gone: from the start
