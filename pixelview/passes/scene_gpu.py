@@ -146,10 +146,11 @@ class SceneGPU:
     def pose(self, items) -> None:
         """New transforms for the uploaded items (``scene.animation.pose``): same order, same
         vertex data; nothing is uploaded again."""
-        for g, it in zip(self.items, items):
-            g.item = it
-            if it.deforms:
-                self._write_pose(g)
+        with self.gpu.activate():         # texture writes go to this GPU's context
+            for g, it in zip(self.items, items):
+                g.item = it
+                if it.deforms:
+                    self._write_pose(g)
 
     @property
     def triangle_count(self) -> int:
