@@ -366,6 +366,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "",
         report_needs.present_block(res),
         "",
+        report_needs.lod_block(res),
+        "",
         sprites_block(res),
         "",
     ]
