@@ -412,6 +412,14 @@ class ObjectParams(Params):
                      "dither.palette)")
 
     def _check(self) -> None:
+        for name in ("outline", "edges", "dither"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParamError(f"object {name} must be true or false, not "
+                                 f"{getattr(self, name)!r}")
+        if isinstance(self.toon_bands, bool) or not isinstance(self.toon_bands, int):
+            raise ParamError(f"object toon_bands must be an integer, not {self.toon_bands!r}")
+        if not isinstance(self.palette, str):
+            raise ParamError(f"object palette must be a name or a file, not {self.palette!r}")
         if self.toon_bands == 1:
             raise ParamError("object toon_bands must be -1 (the chain's), 0 (off) or 2..16")
         c = self.outline_color

@@ -254,3 +254,35 @@ def test_cli_says_a_broken_side_file_in_one_error_line_and_writes_the_image(tmp_
     assert r.returncode == 0 and (tmp_path / "o.png").exists()
     errs = [l for l in r.stderr.splitlines() if l.startswith("pixelview: error: ")]
     assert len(errs) == 1 and "box.obj.pixelview.json: not JSON" in errs[0]
+
+
+@pytest.mark.parametrize("bad", [{"outline": "yes"}, {"toon_bands": 2.5}, {"palette": 3},
+                                 {"outline_color": [1, 0]}, {"glow": True}])
+def test_a_preset_with_bad_object_settings_is_one_line(tmp_path, bad):
+    from pixelview.errors import PixelviewError
+    from pixelview.presets import load_preset
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"objects": {"cow": bad}}))
+    with pytest.raises(PixelviewError) as e:
+        load_preset(f)
+    assert "objects.cow" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_render_with_a_preset_applies_its_object_settings(tmp_path):
+    import subprocess
+    import sys
+    from pixelview.presets import save_preset
+    model = Path(__file__).resolve().parent.parent / "assets" / "default_scene.glb"
+    preset = save_preset(tmp_path / "p.json", ChainParams().set_object(
+        "sphere", ObjectParams(outline=False, dither=False)))
+    outs = []
+    for extra in ([], ["--preset", str(preset)]):
+        out = tmp_path / f"o{len(outs)}.png"
+        r = subprocess.run([sys.executable, "-m", "pixelview", "render", str(model), "-o",
+                            str(out), "--size", "160x100", *extra], capture_output=True,
+                           text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        outs.append(out)
+    from PIL import Image
+    a, b = (np.asarray(Image.open(o).convert("RGB")) for o in outs)
+    assert not np.array_equal(a, b)

@@ -132,6 +132,10 @@ def test_follow_rerenders_on_change_keeps_going_after_errors_and_deletion(tmp_pa
         wait_until(lambda: counts == [12] and said, 60, "the first render")
         wait_until(lambda: counts[-1:] == [6], 30, "the re-render",
                    act=lambda: f.write_text(PYRAMID_OBJ))
+        n = len(counts)
+        side = side_file(f)                             # the side file is watched too
+        wait_until(lambda: len(counts) > n, 30, "the side file's re-render",
+                   act=lambda: side.write_text('{"x": {"outline": false}}'))
         f.write_text("garbage\n")                         # broken: one line, the loop goes on
         wait_until(lambda: errors, 30, "the error")
         assert "m.obj: nothing to render" in errors[0] and "\n" not in errors[0]
