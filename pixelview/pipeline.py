@@ -194,7 +194,9 @@ class Pipeline:
 
     def _render(self, params: ChainParams, request: RenderRequest) -> Frame:
         """Render the scene through the chain."""
-        plan = chain_plan(params, "gbuffer", request.keep)
+        # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
+        feats = self.objects.update(self.scene.scene if self.scene else None, params)
+        plan = chain_plan(params, "gbuffer", request.keep, objects=feats)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         if self.scene is not None:
@@ -217,12 +219,11 @@ class Pipeline:
         if self.scene is not None:
             frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
-        feats = self.objects.update(self.scene.scene if self.scene else None, params)
         objs = ObjectBinding(self.objects.texture, self.gbuffer.ids, 1 if block > 1 else P,
-                             feats) if feats else None
+                             plan.objects) if plan.objects else None
         self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit,
-                             objects=objs if "toon" in feats else None)
+                             objects=objs if "toon" in plan.objects else None)
         tick("lighting")
         if plan.keep_lit:
             self._keep(frame, "lit", self.lighting.lit.texture)

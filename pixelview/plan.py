@@ -59,6 +59,9 @@ class ChainPlan:
     - ``dither_anchor``: 'screen' (no threshold texture), 'block' or 'surface'.
     - ``auto_palette``: fit a palette to this frame's blocks before the dither.
     - ``upscale``: expand the block grid to the frame (PixelSize > 1).
+    - ``objects``: the per-object stages the scene's objects ask for (docs/objects.md):
+      'toon' (lighting), 'dither', 'palette' (a dither per object palette and the palette
+      select), 'outline' (composite); empty for an image or a scene without settings.
     """
 
     source: str
@@ -76,6 +79,7 @@ class ChainPlan:
     dither_anchor: str
     auto_palette: bool
     upscale: bool
+    objects: frozenset = frozenset()
 
     @property
     def pre_pixelated(self) -> bool:
@@ -96,7 +100,8 @@ class ChainPlan:
         """The stages in the order they run, with their modes."""
         s: list[Step] = []
         if self.source == "gbuffer":
-            s += [Step("gbuffer", self.lighting), Step("lighting", self.lighting)]
+            light = self.lighting + (":objects" if "toon" in self.objects else "")
+            s += [Step("gbuffer", self.lighting), Step("lighting", light)]
         else:
             s.append(Step("upload"))
         edge_mode = "+".join(m for m, on in (("canny", self.canny),
@@ -117,7 +122,10 @@ class ChainPlan:
             s.append(Step("dither_anchor", self.dither_anchor))
         if self.auto_palette:
             s.append(Step("auto_palette"))
-        s += [Step("dither"), Step("composite")]
+        s.append(Step("dither", "objects" if {"dither", "palette"} & self.objects else ""))
+        if "palette" in self.objects:
+            s.append(Step("palette_select"))
+        s.append(Step("composite", "objects" if "outline" in self.objects else ""))
         if self.upscale:
             s.append(Step("upscale"))
         return tuple(s)
@@ -126,10 +134,14 @@ class ChainPlan:
         return " -> ".join(str(s) for s in self.steps)
 
 
+OBJECT_STAGES = ("toon", "dither", "palette", "outline")
+
+
 def chain_plan(params: ChainParams, source: str = "gbuffer",
-               keep: frozenset | tuple = ()) -> ChainPlan:
+               keep: frozenset | tuple = (), objects: frozenset | tuple = ()) -> ChainPlan:
     """The plan of one frame of ``params`` on an input that offers ``source``; ``keep``: the
-    optional stages (``KEEPABLE``) to read back."""
+    optional stages (``KEEPABLE``) to read back; ``objects``: the per-object stages the scene's
+    settings ask for (``passes.objects.features``; an image has no objects)."""
     if source not in SOURCES:
         raise ValueError(f"plan source must be one of {SOURCES}, not {source!r}")
     ep, pp, dp = params.edge, params.pixelate, params.dither
@@ -171,4 +183,6 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         dither_anchor=dp.anchor if gbuffer or dp.anchor != "block" else "screen",
         auto_palette=dp.palette == "auto",
         upscale=pp.pixel_size > 1,
+        objects=frozenset(o for o in objects if o in OBJECT_STAGES) if gbuffer
+        else frozenset(),
     )

@@ -286,3 +286,16 @@ def test_render_with_a_preset_applies_its_object_settings(tmp_path):
     from PIL import Image
     a, b = (np.asarray(Image.open(o).convert("RGB")) for o in outs)
     assert not np.array_equal(a, b)
+
+
+def test_the_plan_carries_the_per_object_stages(scene_pipe):
+    from pixelview.plan import chain_plan
+    pipe, scene = scene_pipe
+    p = object_params(scene, ChainParams().set("output", size=SIZE))
+    f = pipe.render(p)
+    assert f.plan.objects == {"toon", "dither", "outline", "palette"}
+    names = [str(s) for s in f.plan.steps]
+    assert "lighting:full:objects" in names and "palette_select" in names
+    assert "dither:objects" in names and "composite:objects" in names
+    assert pipe.render(ChainParams().set("output", size=SIZE)).plan.objects == frozenset()
+    assert chain_plan(p, "image", objects={"dither"}).objects == frozenset()   # no ids
