@@ -1,0 +1,254 @@
+"""Hours of use: the viewer's own code (``ViewerCore``: chain, panel, overlay, ImGui renderer,
+loader, animation player, file watching) run for a fixed time, headless, with GPU bytes and RSS
+sampled.
+
+    python -m pixelview.testing.soak --minutes 60        # the long run (docs/robustness.md)
+    python -m pixelview.testing.soak --seconds 20        # what CI runs (tests/test_soak_command.py)
+
+Every frame changes a parameter (lighting, pixelation, dither, camera), every 37th switches the
+stage shown, every 150th shrinks and restores the 'window'. Every ``--load-every`` frames a
+model is opened from a rotation of real files: still models, animated ones (skins, morphs,
+node animation: the player runs them), broken ones (refused: the model stays). With watch on,
+the followed copy of a model is rewritten on disk every ``--touch-every`` frames, so the viewer
+reloads it as an artist's save would.
+
+Verdict (exit 0 when both hold): the GPU bytes of everything but the scene upload (chain,
+UI), sampled on one frame of the base parameters, are identical at every sample after the
+warm-up; each model's scene upload costs the same bytes at every load; the RSS after
+``malloc_trim`` never exceeds the first sample after the warm-up by more than 5 % (plus 8 MiB
+for the allocator's granularity).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+MODELS = Path(os.environ.get("PIXELVIEW_TESTDATA", "/work/shared/testdata/models"))
+ROTATION = ("BoxTextured-glTF/BoxTextured.gltf", "animated/RiggedSimple/RiggedSimple.glb",
+            "validator/invalid_magic.glb", "spot.obj", "animated/AnimatedMorphCube/"
+            "AnimatedMorphCube.gltf", "CesiumMilkTruck.glb", "MissingBin/BoxTextured.gltf",
+            "animated/simple_skin/simple_skin.gltf", "bunny.ply", "BoxWithInfinites.glb")
+WATCHED = "tinyobjloader/cornell_box.obj"
+BASE = (320, 200)
+CHANGES = (
+    ("lighting", "N", lambda r: float(r.uniform(0, 4))),
+    ("lighting", "beta", lambda r: float(r.uniform(1, 256))),
+    ("lighting", "lights", lambda r: int(r.integers(1, 9))),
+    ("pixelate", "pixel_size", lambda r: int(r.integers(1, 13))),
+    ("pixelate", "outline", lambda r: bool(r.integers(0, 2))),
+    ("dither", "levels", lambda r: int(r.integers(2, 17))),
+    ("dither", "palette", lambda r: str(r.choice(["", "pico8", "gameboy"]))),
+    ("camera", "yaw", lambda r: float(r.uniform(-180, 180))),
+    ("camera", "distance", lambda r: float(r.uniform(0.5, 3))),
+)
+
+
+@dataclass
+class Report:
+    seconds: float = 0.0
+    frames: int = 0
+    loads: int = 0
+    refused: int = 0
+    reloads: int = 0
+    animated_frames: int = 0
+    samples: list = field(default_factory=list)      # (seconds, frame, ui+chain bytes, rss)
+    scene_bytes: dict = field(default_factory=dict)  # model -> bytes of each upload
+    problems: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+    def table(self) -> str:
+        rows = [f"| {t:.0f} s | {n} | {g:,} | {r / 2**20:.1f} |" for t, n, g, r in self.samples]
+        return "\n".join(["| time | frame | GPU bytes (chain + UI) | RSS MiB |",
+                          "|---|---|---|---|", *rows])
+
+    def summary(self) -> str:
+        g = [s[2] for s in self.samples]
+        r = [s[3] / 2**20 for s in self.samples]
+        head = (f"{self.seconds / 60:.1f} min, {self.frames:,} frames "
+                f"({self.animated_frames:,} with an animation playing), {self.loads} loads, "
+                f"{self.refused} refused files, {self.reloads} watch reloads; "
+                f"{len(self.samples)} samples after the warm-up")
+        if g:
+            head += (f": GPU bytes {min(g):,} to {max(g):,}, RSS {min(r):.1f} to {max(r):.1f} "
+                     "MiB")
+        verdict = "flat" if self.ok else "NOT flat: " + "; ".join(self.problems[:5])
+        return f"{head}. Verdict: {verdict}."
+
+
+def trim_heap() -> None:
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
+class _Viewer:
+    """ViewerCore on a headless context, drawing into an offscreen 'window'."""
+
+    def __init__(self, size, watch: bool) -> None:
+        from ..gpu.context import GPU
+        from ..pipeline import Pipeline
+        from ..scene.load import load_scene
+        from ..viewer.core import ViewerCore, ViewerOptions
+
+        self.gpu = GPU.headless()
+        self._current = self.gpu.activate()
+        self._current.__enter__()
+        self.res = self.gpu.resources("soak window")
+        self.target = self.res.framebuffer([self.res.texture(size, 4)])
+        self.pipeline = Pipeline(self.gpu)
+        self.core = ViewerCore(self.gpu, self.pipeline, load_scene, ViewerOptions(
+            window_size=size, open_default=False, watch=watch,
+            screenshot_dir=tempfile.gettempdir()))
+
+    def frame(self, dt: float = 1 / 60) -> None:
+        self.core.render(self.target, dt)
+
+    def release(self) -> None:
+        self.core.release()
+        self.pipeline.release()
+        self.res.release()
+        self._current.__exit__(None, None, None)
+        self.gpu.release()
+
+
+def _ui_chain_bytes(gpu) -> int:
+    return sum(b for owner, b in gpu.tracker.by_owner().items() if not owner.startswith("scene"))
+
+
+def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
+         sample_every: float = 10.0, seed: int = 14, say=print) -> Report:
+    """Run for ``seconds``. The warm-up is one full rotation of the models (every model, shader
+    variant and texture size seen once); samples follow, each on the watched model (reloaded
+    for it) and the base parameters: like with like."""
+    rng = np.random.default_rng(seed)
+    rep = Report()
+    rotation = [MODELS / m for m in ROTATION if (MODELS / m).is_file()]
+    with tempfile.TemporaryDirectory(prefix="pixelview-soak-") as tmp:
+        watched = Path(tmp) / "watched" / Path(WATCHED).name
+        shutil.copytree((MODELS / WATCHED).parent, watched.parent)
+        original = watched.read_bytes()
+        v = _Viewer(BASE, watch=True)
+        core = v.core
+        try:
+            base = core.params
+            core.open(str(watched))
+            core.loader.wait()
+            t0 = time.perf_counter()
+            next_sample = None
+            cycle = len(rotation) * 3 // 2 + 1     # loads in one rotation (every 3rd: watched)
+            n = k = 0
+            while time.perf_counter() - t0 < seconds:
+                n += 1
+                stage, name, draw = CHANGES[n % len(CHANGES)]
+                core.params = core.params.set(stage, **{name: draw(rng)})
+                if n % 37 == 0:
+                    names = v.pipeline.stage_names
+                    core.stage = names[(n // 37) % len(names)]
+                if n % 150 == 75:
+                    core.resize((280, 180), (280, 180))
+                elif n % 150 == 80:
+                    core.resize(BASE, BASE)
+                if n % load_every == 0:
+                    path = rotation[(k - k // 3) % len(rotation)] if k % 3 != 2 else watched
+                    k += 1
+                    _load(v, path, rep)
+                if n % touch_every == 0 and core.model == str(watched):
+                    # an artist's save: the same model, written again (a comment line changes)
+                    watched.write_bytes(original + f"# save {n}\n".encode())
+                v.frame()
+                if core.player.playing:
+                    rep.animated_frames += 1
+                if next_sample is None and k >= cycle:
+                    next_sample = time.perf_counter()          # the warm-up is over
+                if (next_sample is not None and time.perf_counter() >= next_sample
+                        and core.fb_size == BASE):
+                    _load(v, watched, rep)
+                    _sample(v, base, rep, n, time.perf_counter() - t0)
+                    say(f"soak {rep.samples[-1][0]:.0f} s: frame {n}, gpu "
+                        f"{rep.samples[-1][2]:,} B, rss {rep.samples[-1][3] / 2**20:.1f} MiB")
+                    next_sample = time.perf_counter() + sample_every
+            rep.seconds = time.perf_counter() - t0
+            rep.frames = n
+            rep.reloads = core.follow.reloads
+        finally:
+            v.release()
+    _judge(rep)
+    return rep
+
+
+def _load(v, path: Path, rep: Report) -> None:
+    core = v.core
+    before = core.error
+    core.open(str(path))
+    core.loader.wait()
+    v.frame()
+    if core.model == str(path) and core.error is None:
+        rep.loads += 1
+        up = v.gpu.tracker.by_owner().get("scene", 0)
+        rep.scene_bytes.setdefault(path.name, set()).add(up)
+    elif core.error is not None and core.error != before:
+        rep.refused += 1
+
+
+def _sample(v, base, rep: Report, n: int, t: float) -> None:
+    core = v.core
+    current, stage = core.params, core.stage
+    core.params, core.stage = base, "final"
+    v.frame()
+    gc.collect()
+    trim_heap()
+    from ..viewer.core import rss_bytes
+
+    rep.samples.append((t, n, _ui_chain_bytes(v.gpu), rss_bytes()))
+    core.params, core.stage = current, stage
+
+
+def _judge(rep: Report) -> None:
+    if len(rep.samples) < 2:
+        rep.problems.append(f"only {len(rep.samples)} samples (run longer)")
+        return
+    g0, r0 = rep.samples[0][2], rep.samples[0][3]
+    if any(g != g0 for _, _, g, _ in rep.samples):
+        rep.problems.append(f"GPU bytes changed: {sorted({g for _, _, g, _ in rep.samples})}")
+    worst = max(r for *_, r in rep.samples)
+    if worst > 1.05 * r0 + 8 * 2**20:
+        rep.problems.append(f"RSS grew from {r0 / 2**20:.1f} to {worst / 2**20:.1f} MiB")
+    for name, ups in rep.scene_bytes.items():
+        if len(ups) > 1:
+            rep.problems.append(f"{name}'s upload cost {sorted(ups)} bytes at different loads")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m pixelview.testing.soak",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("--minutes", type=float, default=None)
+    ap.add_argument("--seconds", type=float, default=None)
+    ap.add_argument("--sample-every", type=float, default=None, help="seconds between samples")
+    ap.add_argument("--load-every", type=int, default=60, help="frames between model loads")
+    args = ap.parse_args(argv)
+    seconds = args.seconds if args.seconds is not None else 60.0 * (args.minutes or 60.0)
+    every = args.sample_every or max(2.0, min(60.0, seconds / 30))
+    rep = soak(seconds, load_every=args.load_every, sample_every=every)
+    print(rep.summary())
+    print(rep.table())
+    return 0 if rep.ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
