@@ -8,14 +8,12 @@ root:
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
 OUT = ROOT / "docs" / "images"
 
 SETTINGS = {"spot": {"outline_color": (0.9, 0.1, 0.1)},
@@ -25,7 +23,7 @@ SETTINGS = {"spot": {"outline_color": (0.9, 0.1, 0.1)},
 
 
 def main() -> int:
-    from beyond_images import label
+    from pixelview.testing.pictures import label
     from pixelview.params import ChainParams, ObjectParams
     from pixelview.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene

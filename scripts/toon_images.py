@@ -6,14 +6,12 @@ light and both, side by side, on the bundled scene and on the cow. Run from the 
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
 OUT = ROOT / "docs" / "images"
 
 #: (label, lighting changes): the columns of the picture
@@ -25,7 +23,7 @@ LOOKS = (("paper lighting", {}),
 
 
 def main() -> int:
-    from beyond_images import label
+    from pixelview.testing.pictures import label
     from pixelview.params import ChainParams
     from pixelview.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene
