@@ -256,8 +256,17 @@ def test_cli_says_a_broken_side_file_in_one_error_line_and_writes_the_image(tmp_
     assert len(errs) == 1 and "box.obj.pixelview.json: not JSON" in errs[0]
 
 
+def test_a_preset_with_an_unknown_object_key_warns_and_loads(tmp_path, capsys):
+    from pixelview.presets import load_preset
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"objects": {"cow": {"glow": True, "dither": False}}}))
+    p = load_preset(f)          # the presets' rule (issue 14): unknown keys ignored, warned
+    assert p.object("cow") == ObjectParams(dither=False)
+    assert "objects.cow.'glow'" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("bad", [{"outline": "yes"}, {"toon_bands": 2.5}, {"palette": 3},
-                                 {"outline_color": [1, 0]}, {"glow": True}])
+                                 {"outline_color": [1, 0]}])
 def test_a_preset_with_bad_object_settings_is_one_line(tmp_path, bad):
     from pixelview.errors import PixelviewError
     from pixelview.presets import load_preset
