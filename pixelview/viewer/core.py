@@ -25,15 +25,14 @@ from . import camera_control as cam_ctl
 from .blit import ScreenBlit, fit_rect
 from .animation import AnimationPlayer
 from .follow import Follower, reset_player
-from .file_browser import MODEL_EXTENSIONS, PRESET_EXTENSIONS, FileBrowser
+from .file_browser import PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
-from ..presets import load_preset, save_preset, save_screenshot
 from ..visibility import empty_frame_warning
-from .shortcuts import draw_help, find as find_shortcut
-from . import ui
+from .shortcuts import draw_help
+from . import actions, exports, ui
 
 CLEAR = (0.06, 0.06, 0.08)
 
@@ -209,9 +208,9 @@ class ViewerCore:
     def key(self, name: str, down: bool, ctrl: bool = False, shift: bool = False) -> None:
         self.input.key(name, down)
         if down and not imgui.get_io().want_text_input:
-            s = find_shortcut(name, ctrl, shift)
-            if s is not None:
-                self.do(s.action)
+            a = actions.find(name, ctrl, shift)
+            if a is not None:
+                self.do(a.name)
 
     def text(self, chars: str) -> None:
         self.input.text(chars)
@@ -231,53 +230,19 @@ class ViewerCore:
         self.params = self.params.replace(camera=cam)
 
     def do(self, action: str) -> None:
-        """Run a named action (shortcuts, menu items and buttons all come here)."""
-        p = self.params
-        if action == "toggle_help":
-            self.show_help = not self.show_help
-        elif action == "toggle_panel":
-            self.show_panel = not self.show_panel
-        elif action == "toggle_overlay":
-            self.show_overlay = not self.show_overlay
-        elif action == "reset_view":
-            self._set_camera(cam_ctl.reset(p.camera))
-        elif action == "defaults":
-            self.params = ChainParams().set("output", size=p.output.size)
-        elif action in ("screenshot", "save_preset_path", "load_preset_path", "freeze_palette",
-                        "export_sprites"):
-            self._pending.add(action)
-        elif action == "open_model":
-            self.browser.open("model", MODEL_EXTENSIONS)
-        elif action == "load_preset":
-            self.browser.open("preset", PRESET_EXTENSIONS)
-        elif action == "save_preset":
-            self.browser.open("preset", (".json",), save=True, name="preset.json")
-        elif action in ("next_stage", "prev_stage"):
-            names = list(self.stage_names())
-            i = names.index(self.stage) if self.stage in names else len(names) - 1
-            self.stage = names[(i + (1 if action == "next_stage" else -1)) % len(names)]
-        elif action in ("pixel_size_up", "pixel_size_down"):
-            self._step("pixelate", "pixel_size", 1 if action.endswith("up") else -1)
-        elif action in ("lights_up", "lights_down"):
-            self._step("lighting", "lights", 1 if action.endswith("up") else -1)
-        elif action == "toggle_play":
-            self.player.toggle()
-        elif action in ("step_forward", "step_back"):
-            self.player.step(1 if action == "step_forward" else -1)
-        elif action == "toggle_watch":
-            self.follow.set_enabled(not self.follow.enabled)
-            self.say("watching the model's files" if self.follow.enabled else "watch off", 3.0)
-        elif action == "fullscreen":
-            self.fullscreen_requested = True
-        elif action == "escape":
-            if self.browser.is_open:
-                self.browser.close()
-            elif self.show_help:
-                self.show_help = False
-            else:
-                self.quit_requested = True
-        elif action == "quit":
-            self.quit_requested = True
+        """Run the action ``action`` of the registry (viewer/actions.py): shortcuts, menu items
+        and buttons all come here; an unknown name is a ValueError."""
+        a = actions.get(action)
+        if a.deferred:
+            self._pending.add(a.name)
+        else:
+            a.run(self)
+
+    def cycle_stage(self, step: int) -> None:
+        """Show the next (``step`` = 1) or previous (-1) stage of the chain."""
+        names = list(self.stage_names())
+        i = names.index(self.stage) if self.stage in names else len(names) - 1
+        self.stage = names[(i + step) % len(names)]
 
     def _step(self, stage: str, name: str, delta: int) -> None:
         """One step of an integer parameter, kept inside the schema's lo..hi."""
@@ -291,15 +256,7 @@ class ViewerCore:
         self.loader.request(path)
 
     def load_preset(self, path) -> None:
-        try:
-            loaded = load_preset(path)
-        except PixelviewError as e:
-            self.show_error(str(e))
-            return
-        if not self.options.render_size:  # the render size follows the window, not the preset
-            loaded = loaded.set("output", size=self.params.output.size)
-        self.params = loaded
-        self.say(f"preset loaded from {path}")
+        exports.load_preset(self, path)
 
     def show_error(self, text: str) -> None:
         self.error = text
@@ -444,108 +401,11 @@ class ViewerCore:
             self.stage = "final"
 
     def _run_pending(self) -> None:
+        """The deferred actions asked for since the last frame, in the registry's order."""
         pending, self._pending = self._pending, set()
-        if "screenshot" in pending:
-            self.screenshot()
-        if "save_preset_path" in pending:
-            self.save_preset(self.panel.preset_path)
-        if "load_preset_path" in pending:
-            self.load_preset(self.panel.preset_path)
-        if "freeze_palette" in pending:
-            self.freeze_palette()
-        if "export_sprites" in pending:
-            self.export_sprites()
-
-    def freeze_palette(self) -> Path | None:
-        """The automatic palette of this frame, saved as .hex and set as dither.palette."""
-        from ..auto_palette import auto_palette, write_hex
-        from ..gpu.context import read_texture
-
-        if self.frame is None or "pixelated" not in self.frame.stages:
-            self.show_error("no frame to take a palette from")
-            return None
-        n = self.params.dither.auto_colors
-        if self.params.dither.palette == "auto" and self.frame.palette is not None:
-            pal = self.frame.palette
-        else:
-            with self.gpu.activate():
-                tex = self.frame.stage_texture("pixelated")
-                blocks = read_texture(tex).astype("float64")
-            if tex.dtype == "f1":
-                blocks /= 255.0
-            cov = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else blocks[..., 0] >= 0
-            pal = auto_palette(blocks[..., :3][cov], n)
-        name = f"palette-{len(pal)}-{time.strftime('%Y%m%d-%H%M%S')}.hex"
-        path = Path(self.options.screenshot_dir) / name
-        try:
-            write_hex(path, pal)
-        except OSError as e:
-            self.show_error(f"palette: {e.strerror or e}")
-            return None
-        self.params = self.params.set("dither", palette=str(path))
-        self.say(f"palette of {len(pal)} colours saved to {path.resolve()} and in use")
-        return path
-
-    def export_sprites(self) -> Path | None:
-        """A sprite sheet of the current model with the current parameters."""
-        from ..export.formats import write_formats
-        from ..export.trim import trim_sheet
-        from ..sprites import SPRITE_DEFAULTS, render_sheet
-
-        if self.pipeline.scene is None:
-            self.show_error("no model to make sprites of")
-            return None
-        p = self.params
-        for stage, kv in SPRITE_DEFAULTS.items():
-            if stage == "camera":
-                kv = {"snap": True}          # the projection stays the one in the panel
-            p = p.set(stage, **kv)
-        stem = Path(self.model).stem if self.model else "sprites"
-        stamp = time.strftime("%Y%m%d-%H%M%S")
-        out = Path(self.options.screenshot_dir) / f"{stem}-sprites-{stamp}.png"
-        try:
-            sheet = render_sheet(self.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
-            if self.panel.sprite_trim:
-                sheet = trim_sheet(sheet)
-            written = write_formats(sheet, out, p, self.panel.sprite_formats or ["png"],
-                                    name=stem)
-        except (OSError, PixelviewError) as e:
-            self.show_error(f"sprites: {e}")
-            return None
-        self.last_sprites = str(written[0].resolve())
-        self.last_sprite_files = [str(w.resolve()) for w in written]
-        self.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
-                 f"{', '.join(self.panel.sprite_formats or ['png'])}) saved beside "
-                 f"{self.last_sprites}", 12.0)
-        return written[0]
-
-    def screenshot(self) -> Path | None:
-        if self.frame is None:
-            self.show_error("no frame to save")
-            return None
-        try:
-            path = save_screenshot(self.frame.final_rgba8(), self.params,
-                                   self.options.screenshot_dir, self.panel.screenshot_scale)
-        except (OSError, PixelviewError) as e:
-            self.show_error(f"screenshot: {e}")
-            return None
-        self.last_screenshot = str(path.resolve())
-        if self.params.output.buffers:
-            from ..buffers import write_frame_buffers
-            w, h = self.frame.size
-            k = self.panel.screenshot_scale
-            with self.gpu.activate():
-                write_frame_buffers(path, self.frame, (w * k, h * k))
-        self.say(f"screenshot saved to {self.last_screenshot}", 12.0)
-        return path
-
-    def save_preset(self, path) -> None:
-        try:
-            out = save_preset(path, self.params)
-        except OSError as e:
-            self.show_error(f"preset {path}: {e.strerror or e}")
-            return
-        self.say(f"preset saved to {out.resolve()}")
+        for a in actions.ACTIONS:
+            if a.name in pending:
+                a.run(self)
 
     def _ui(self, dt: float) -> None:
         io = imgui.get_io()
@@ -575,7 +435,7 @@ class ViewerCore:
             if purpose == "model":
                 self.open(path)
             elif self.browser.save:
-                self.save_preset(path)
+                exports.save_preset(self, path)
             else:
                 self.load_preset(path)
         self.player.draw(0.0, self.window_size[1], PANEL_WIDTH)

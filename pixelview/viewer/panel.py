@@ -17,6 +17,8 @@ import math
 
 from imgui_bundle import imgui
 
+from . import actions as registry
+
 from ..errors import ParamError
 from ..params import STAGES, ChainParams
 from .objects_panel import ObjectsSection
@@ -142,10 +144,10 @@ class Panel:
                 params = self._field(params, s, fields[s][name], label, f"top.{name}",
                                      editable_size)
             stage = self._stage_combo(stage, stage_names)
-            if imgui.button("Reset all to defaults"):
+            if imgui.button(registry.button("defaults")):
                 actions.add("defaults")
             imgui.same_line()
-            if imgui.button("Reset view (R)"):
+            if imgui.button(registry.button("reset_view")):
                 actions.add("reset_view")
             imgui.separator()
             for s, cls in STAGES.items():
@@ -199,7 +201,7 @@ class Panel:
 
     def _files(self) -> set[str]:
         actions = set()
-        if imgui.button("Screenshot (F12)"):
+        if imgui.button(registry.button("screenshot")):
             actions.add("screenshot")
         self._record("screenshot", label_right=False)
         imgui.same_line()
@@ -214,26 +216,26 @@ class Panel:
         _tooltip("watch the model file: reload the model when it or a file it references (.bin, "
                  "textures, .mtl, MODEL.pixelview.json) changes on disk; the camera and the "
                  "parameters stay (--watch)")
-        if imgui.button("Palette from frame"):
+        if imgui.button(registry.button("freeze_palette")):
             actions.add("freeze_palette")
         self._record("freeze_palette", label_right=False)
         _tooltip("fit dither.auto_colors colours to this frame, save them as a .hex file beside "
                  "the screenshots and use it as dither.palette")
         imgui.same_line()
-        if imgui.button("Export sprite sheet"):
+        if imgui.button(registry.button("export_sprites")):
             actions.add("export_sprites")
         self._record("export_sprites", label_right=False)
         _tooltip("render the model from sprites.directions x sprites.pitches views into the "
                  "formats ticked below (+ buffers with output.buffers) beside the screenshots")
         self._sprite_formats()
         _, self.preset_path = imgui.input_text("preset##path", self.preset_path)
-        if imgui.button("Save preset"):
+        if imgui.button(registry.button("save_preset_path")):
             actions.add("save_preset_path")
         imgui.same_line()
-        if imgui.button("Load preset"):
+        if imgui.button(registry.button("load_preset_path")):
             actions.add("load_preset_path")
         imgui.same_line()
-        if imgui.button("Browse..."):
+        if imgui.button(registry.button("load_preset")):
             actions.add("load_preset")
         self._record("browse", label_right=False)
         return actions

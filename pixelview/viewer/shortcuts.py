@@ -1,5 +1,5 @@
-"""Keyboard shortcuts and the mouse controls: one table, read by the key handler and by the
-on-screen help sheet (H), so the sheet cannot drift from what the keys do."""
+"""The help sheet (H): the key bindings of the action registry (viewer/actions.py) and the mouse
+controls, so the sheet cannot drift from what the keys do."""
 
 from __future__ import annotations
 
@@ -7,45 +7,22 @@ from dataclasses import dataclass
 
 from imgui_bundle import imgui
 
+from .actions import ACTIONS, key_label
+
 
 @dataclass(frozen=True)
 class Shortcut:
     key: str           # pyglet key name (pyglet.window.key.symbol_string)
-    action: str        # what ViewerCore.do() runs
+    action: str        # the action of viewer/actions.py it runs
     doc: str
     ctrl: bool = False
     shift: bool = False
-
-    @property
-    def label(self) -> str:
-        names = {"EQUAL": "=", "MINUS": "-", "ESCAPE": "Esc", "SPACE": "Space", "PERIOD": ".",
-                 "COMMA": ","}
-        return ("Ctrl+" if self.ctrl else "") + ("Shift+" if self.shift else "") + \
-            names.get(self.key, self.key)
+    label: str = ""
 
 
-SHORTCUTS = (
-    Shortcut("H", "toggle_help", "show / hide this help sheet"),
-    Shortcut("R", "reset_view", "reset the camera to the default view"),
-    Shortcut("F12", "screenshot", "screenshot: final image + parameters as PNG"),
-    Shortcut("O", "open_model", "open a model file", ctrl=True),
-    Shortcut("S", "save_preset", "save the parameters as a JSON preset", ctrl=True),
-    Shortcut("L", "load_preset", "load a preset (.json or a screenshot .png)", ctrl=True),
-    Shortcut("P", "toggle_panel", "show / hide the parameter panel"),
-    Shortcut("I", "toggle_overlay", "show / hide the statistics overlay"),
-    Shortcut("V", "next_stage", "show the next stage of the chain"),
-    Shortcut("V", "prev_stage", "show the previous stage", shift=True),
-    Shortcut("EQUAL", "pixel_size_up", "PixelSize + 1"),
-    Shortcut("MINUS", "pixel_size_down", "PixelSize - 1"),
-    Shortcut("L", "lights_up", "one light more"),
-    Shortcut("L", "lights_down", "one light fewer", shift=True),
-    Shortcut("D", "defaults", "reset every parameter to its default", ctrl=True),
-    Shortcut("SPACE", "toggle_play", "play / pause the animation clip"),
-    Shortcut("PERIOD", "step_forward", "animation: one frame (1/30 s) forward"),
-    Shortcut("COMMA", "step_back", "animation: one frame (1/30 s) back"),
-    Shortcut("F11", "fullscreen", "toggle full screen"),
-    Shortcut("ESCAPE", "escape", "close the open dialog or sheet; else quit"),
-)
+#: the key bindings of the action registry, in its order (what the help sheet lists)
+SHORTCUTS = tuple(Shortcut(a.key, a.name, a.doc, a.ctrl, a.shift, key_label(a))
+                  for a in ACTIONS if a.key is not None)
 
 MOUSE = (
     ("left drag", "orbit (yaw, pitch)"),
@@ -53,13 +30,6 @@ MOUSE = (
     ("wheel", "zoom (camera distance)"),
     ("drop a file", "load a model (.json / .png: a preset)"),
 )
-
-
-def find(key: str, ctrl: bool, shift: bool) -> Shortcut | None:
-    for s in SHORTCUTS:
-        if s.key == key and s.ctrl == ctrl and s.shift == shift:
-            return s
-    return None
 
 
 def draw_help(open_: bool) -> bool:

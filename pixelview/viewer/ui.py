@@ -8,14 +8,17 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
-from .shortcuts import SHORTCUTS
+from . import actions
 
 ERROR_BG = (0.55, 0.08, 0.08, 0.92)
 INFO_BG = (0.10, 0.30, 0.18, 0.92)
 
 
-def _label(action: str) -> str:
-    return next((s.label for s in SHORTCUTS if s.action == action), "")
+def _item(core, name: str, selected: bool = False, label: str | None = None) -> None:
+    """A menu item running action ``name``, its text and shortcut from the registry."""
+    a = actions.get(name)
+    if imgui.menu_item(label or a.label, actions.key_label(a), selected)[0]:
+        core.do(name)
 
 
 def menu_bar(core) -> float:
@@ -23,22 +26,17 @@ def menu_bar(core) -> float:
     if not imgui.begin_main_menu_bar():
         return 0.0
     if imgui.begin_menu("File"):
-        for text, action in (("Open model...", "open_model"), ("Load preset...", "load_preset"),
-                             ("Save preset...", "save_preset"), ("Screenshot", "screenshot")):
-            if imgui.menu_item(text, _label(action), False)[0]:
-                core.do(action)
+        for name in ("open_model", "load_preset", "save_preset", "screenshot"):
+            _item(core, name)
         imgui.separator()
-        if imgui.menu_item("Quit", "Esc", False)[0]:
+        if imgui.menu_item("Quit", actions.key_label(actions.get("escape")), False)[0]:
             core.do("quit")
         imgui.end_menu()
     if imgui.begin_menu("View"):
-        for text, action, on in (("Parameter panel", "toggle_panel", core.show_panel),
-                                 ("Statistics", "toggle_overlay", core.show_overlay),
-                                 ("Help sheet", "toggle_help", core.show_help)):
-            if imgui.menu_item(text, _label(action), on)[0]:
-                core.do(action)
-        if imgui.menu_item("Reset view", _label("reset_view"), False)[0]:
-            core.do("reset_view")
+        for name, on in (("toggle_panel", core.show_panel), ("toggle_overlay", core.show_overlay),
+                         ("toggle_help", core.show_help)):
+            _item(core, name, on)
+        _item(core, "reset_view")
         if imgui.begin_menu("Stage"):
             for name in core.stage_names():
                 if imgui.menu_item(name, "", core.stage == name)[0]:

@@ -1,0 +1,131 @@
+"""What the viewer writes and reads besides models: screenshots, sprite sheets, the palette of
+a frame, presets. Each is a function of the ``ViewerCore`` (the actions of viewer/actions.py
+call them), and every failure reaches the banner one way: ``report``.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .. import presets
+from ..errors import PixelviewError
+
+
+def reason(e: Exception) -> str:
+    """The one-line cause of an error: an OSError's message (and file), else its text."""
+    if isinstance(e, OSError) and e.strerror:
+        return f"{e.strerror} ({e.filename})" if e.filename else e.strerror
+    return str(e)
+
+
+def report(core, what: str, e: Exception) -> None:
+    """Show ``what: cause`` in the error banner (and the log); returns None for the caller."""
+    core.show_error(f"{what}: {reason(e)}")
+    return None
+
+
+def load_preset(core, path) -> None:
+    """Use the preset at ``path`` (a .json or a pixelview PNG); the render size stays the
+    window's."""
+    try:
+        loaded = presets.load_preset(path)
+    except PixelviewError as e:
+        report(core, "preset", e)
+        return
+    if not core.options.render_size:  # the render size follows the window, not the preset
+        loaded = loaded.set("output", size=core.params.output.size)
+    core.params = loaded
+    core.say(f"preset loaded from {path}")
+
+
+def freeze_palette(core) -> Path | None:
+    """The automatic palette of this frame, saved as .hex and set as dither.palette."""
+    from ..auto_palette import auto_palette, write_hex
+    from ..gpu.context import read_texture
+
+    if core.frame is None or "pixelated" not in core.frame.stages:
+        core.show_error("no frame to take a palette from")
+        return None
+    n = core.params.dither.auto_colors
+    if core.params.dither.palette == "auto" and core.frame.palette is not None:
+        pal = core.frame.palette
+    else:
+        with core.gpu.activate():
+            tex = core.frame.stage_texture("pixelated")
+            blocks = read_texture(tex).astype("float64")
+        if tex.dtype == "f1":
+            blocks /= 255.0
+        cov = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else blocks[..., 0] >= 0
+        pal = auto_palette(blocks[..., :3][cov], n)
+    name = f"palette-{len(pal)}-{time.strftime('%Y%m%d-%H%M%S')}.hex"
+    path = Path(core.options.screenshot_dir) / name
+    try:
+        write_hex(path, pal)
+    except OSError as e:
+        return report(core, "palette", e)
+    core.params = core.params.set("dither", palette=str(path))
+    core.say(f"palette of {len(pal)} colours saved to {path.resolve()} and in use")
+    return path
+
+
+def export_sprites(core) -> Path | None:
+    """A sprite sheet of the current model with the current parameters."""
+    from ..export.formats import write_formats
+    from ..export.trim import trim_sheet
+    from ..sprites import SPRITE_DEFAULTS, render_sheet
+
+    if core.pipeline.scene is None:
+        core.show_error("no model to make sprites of")
+        return None
+    p = core.params
+    for stage, kv in SPRITE_DEFAULTS.items():
+        if stage == "camera":
+            kv = {"snap": True}          # the projection stays the one in the panel
+        p = p.set(stage, **kv)
+    stem = Path(core.model).stem if core.model else "sprites"
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    out = Path(core.options.screenshot_dir) / f"{stem}-sprites-{stamp}.png"
+    try:
+        sheet = render_sheet(core.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
+        if core.panel.sprite_trim:
+            sheet = trim_sheet(sheet)
+        written = write_formats(sheet, out, p, core.panel.sprite_formats or ["png"],
+                                name=stem)
+    except (OSError, PixelviewError) as e:
+        return report(core, "sprites", e)
+    core.last_sprites = str(written[0].resolve())
+    core.last_sprite_files = [str(w.resolve()) for w in written]
+    core.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
+             f"{', '.join(core.panel.sprite_formats or ['png'])}) saved beside "
+             f"{core.last_sprites}", 12.0)
+    return written[0]
+
+
+def screenshot(core) -> Path | None:
+    if core.frame is None:
+        core.show_error("no frame to save")
+        return None
+    try:
+        path = presets.save_screenshot(core.frame.final_rgba8(), core.params,
+                                       core.options.screenshot_dir, core.panel.screenshot_scale)
+    except (OSError, PixelviewError) as e:
+        return report(core, "screenshot", e)
+    core.last_screenshot = str(path.resolve())
+    if core.params.output.buffers:
+        from ..buffers import write_frame_buffers
+        w, h = core.frame.size
+        k = core.panel.screenshot_scale
+        with core.gpu.activate():
+            write_frame_buffers(path, core.frame, (w * k, h * k))
+    core.say(f"screenshot saved to {core.last_screenshot}", 12.0)
+    return path
+
+
+def save_preset(core, path) -> None:
+    try:
+        out = presets.save_preset(path, core.params)
+    except OSError as e:
+        report(core, f"preset {path}", e)
+        return
+    core.say(f"preset saved to {out.resolve()}")
