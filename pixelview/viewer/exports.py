@@ -28,15 +28,19 @@ def report(core, what: str, e: Exception) -> None:
 def load_preset(core, path) -> None:
     """Use the preset at ``path`` (a .json or a pixelview PNG); the render size stays the
     window's."""
+    ignored: list[str] = []
     try:
-        loaded = presets.load_preset(path)
+        loaded = presets.load_preset(path, warn=ignored.append)
     except PixelviewError as e:
         report(core, "preset", e)
         return
+    for w in ignored:
+        print(f"pixelview: warning: {Path(path).name}: {w}", flush=True)
     if not core.options.render_size:  # the render size follows the window, not the preset
         loaded = loaded.set("output", size=core.params.output.size)
     core.params = loaded
-    core.say(f"preset loaded from {path}")
+    note = f" ({len(ignored)} unknown keys ignored: {ignored[0]}...)" if ignored else ""
+    core.say(f"preset loaded from {path}{note}")
 
 
 def freeze_palette(core) -> Path | None:
