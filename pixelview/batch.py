@@ -32,6 +32,7 @@ class SpriteJob:
     scale: int = 1
     trim: bool = False
     gl_version: int | None = None
+    limits: dict | None = None        # scene.limits.LoadLimits fields (the CLI's --max-* flags)
 
 
 @dataclass
@@ -73,6 +74,10 @@ def run_job(job: SpriteJob) -> JobResult:
     res = JobResult(model=job.model)
     t0 = time.perf_counter()
     try:
+        if job.limits is not None:       # a worker process starts at the defaults
+            from .scene import limits
+
+            limits.configure(limits.LoadLimits(**job.limits))
         pipe = _pipeline(job.gl_version)
         written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
                                job.scale, job.formats, job.trim, warn=res.warnings.append)

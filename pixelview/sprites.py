@@ -388,7 +388,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "changes on disk, until Ctrl-C (docs/watch.md)")
 
 
-def plan_jobs(args, params: ChainParams, formats) -> list:
+def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
     """The batch's jobs, after every check that needs no rendering: the output folder, the
     sheet format, two models writing one name."""
     from .batch import SpriteJob
@@ -419,8 +419,11 @@ def plan_jobs(args, params: ChainParams, formats) -> list:
         pairs = [(src, Path(args.output))]
     if args.scheduler:      # workers elsewhere: the same absolute paths on a shared disk
         pairs = [(m.resolve(), o.resolve()) for m, o in pairs]
+    import dataclasses
+
     d = params.to_dict()
-    return [SpriteJob(str(m), str(o), d, formats, args.scale, args.trim, args.gl_version)
+    lim = None if limits is None else dataclasses.asdict(limits)
+    return [SpriteJob(str(m), str(o), d, formats, args.scale, args.trim, args.gl_version, lim)
             for m, o in pairs]
 
 
@@ -452,13 +455,13 @@ def run(args) -> int:
     from .presets import load_preset
 
     from .scene import limits
-    limits.from_args(args)
+    load_limits = limits.from_args(args)          # also carried by every job (workers)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")
     base = load_preset(args.preset) if args.preset else ChainParams()
     params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
-    jobs = plan_jobs(args, params, formats)
+    jobs = plan_jobs(args, params, formats, load_limits)
     if args.watch:
         if len(jobs) != 1 or args.scheduler:
             raise PixelviewError("--watch follows one model file, not a folder")

@@ -100,3 +100,15 @@ def test_a_dask_address_that_does_not_answer_is_a_quick_one_line_error(models, t
     assert "no Dask scheduler answers at tcp://127.0.0.1" in lines[0]
     assert dt < 60                       # 5 s connect timeout; the loose bound of the guide
     assert not (tmp_path / "x").exists() or not list((tmp_path / "x").iterdir())
+
+
+def test_load_limits_reach_the_worker_processes(tmp_path, cube_obj):
+    d = tmp_path / "m"
+    d.mkdir()
+    for n in ("a", "b"):
+        (d / f"{n}.obj").write_text(cube_obj)
+    r = run("sprites", d, "-o", tmp_path / "out", "--jobs", "2", "--directions", "1",
+            "--size", "8", "--max-triangles", "5")
+    errors = [ln for ln in r.stderr.splitlines() if "pixelview: error:" in ln]
+    assert r.returncode == 1 and len(errors) == 2, r.stderr
+    assert all("over the limit of 5" in e and "--max-triangles" in e for e in errors)
