@@ -217,6 +217,18 @@ def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
     with pytest.raises(ParamError, match="400 colours.*apng"):
         write_gifs(desc, tmp_path / "many")
     assert not list(tmp_path.iterdir())                   # nothing half-written
+    # through the sprite writer: refused before the sheet's other formats are written
+    from pixelview.sprites import Sheet
+
+    atlas = {"frames": {"f": {"frame": {"x": 0, "y": 0, "w": 20, "h": 20}, "duration": 100,
+                              "spriteSourceSize": {"x": 0, "y": 0, "w": 20, "h": 20},
+                              "sourceSize": {"w": 20, "h": 20}}},
+             "meta": {"frameTags": [{"name": "t", "from": 0, "to": 0}], "size": {"w": 20,
+                                                                                 "h": 20}}}
+    with pytest.raises(ParamError, match="apng"):
+        write_formats(Sheet(image=img, atlas=atlas), tmp_path / "s.png", ChainParams(),
+                      ["png", "aseprite", "gif"])
+    assert not list(tmp_path.iterdir())
 
 
 def test_trim_keeps_every_frame_and_its_place(truck, tmp_path):

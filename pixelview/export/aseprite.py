@@ -67,11 +67,18 @@ def _frame(chunks: list[bytes], duration_ms: int) -> bytes:
                        int(duration_ms), n) + body
 
 
-def encode(desc: SheetDesc) -> bytes:
-    """The file's bytes."""
+def check(desc: SheetDesc) -> None:
+    """ParamError when ``desc`` does not fit the format's 16-bit fields."""
     W, H = desc.source_size
     if W > 65535 or H > 65535 or len(desc.frames) > 65535:
-        raise ParamError(f"{desc.name}: too large for an .aseprite file")
+        raise ParamError(f"{desc.name}: {W}x{H} pixels, {len(desc.frames)} frames: too large "
+                         "for an .aseprite file (16-bit sizes and frame counts)")
+
+
+def encode(desc: SheetDesc) -> bytes:
+    """The file's bytes."""
+    check(desc)
+    W, H = desc.source_size
     names = list(desc.layers)
     want_indexed = desc.palette is not None and names == ["color"]
     table = transparent = index = None

@@ -68,11 +68,16 @@ def write_formats(sheet, path, params, formats, scale: int = 1, name: str | None
 
     path = Path(path)
     formats = parse_formats(formats)
+    desc = scaled(from_atlas(name or path.stem, sheet.image, sheet.atlas, sheet.buffers,
+                             sheet.palette), scale)
+    # every refusal before the first file: a sheet is written in all its formats or none
+    if "gif" in formats:
+        preview.check_gif(desc)
+    if "aseprite" in formats:
+        aseprite.check(desc)
     written = []
     if "png" in formats or "godot" in formats or "godot3" in formats:
         written += write_sheet(sheet, path, params, scale)
-    desc = scaled(from_atlas(name or path.stem, sheet.image, sheet.atlas, sheet.buffers,
-                             sheet.palette), scale)
     if "aseprite" in formats:
         written.append(aseprite.write(desc, path.with_suffix(".aseprite")))
     normal = buffer_paths(path)["normal"] if sheet.buffers is not None else None

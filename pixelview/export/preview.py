@@ -26,16 +26,21 @@ def preview_paths(desc: SheetDesc, stem, ext: str) -> list[Path]:
     return [stem.with_name(f"{stem.name}.{safe_name(t.name)}.{ext}") for t in desc.tags]
 
 
+def check_gif(desc: SheetDesc):
+    """The GIF colour table of ``desc``, or ParamError with the reason (before any file)."""
+    alpha = desc.color[..., 3]
+    if np.any((alpha > 0) & (alpha < 255)):
+        raise ParamError(f"{desc.name}: partly transparent pixels have no GIF colour: use "
+                         "--format apng")
+    return colour_table(desc)
+
+
 def write_gifs(desc: SheetDesc, stem) -> list[Path]:
     from PIL import Image
 
     from .images import atomic
 
-    alpha = desc.color[..., 3]
-    if np.any((alpha > 0) & (alpha < 255)):
-        raise ParamError(f"{desc.name}: partly transparent pixels have no GIF colour: use "
-                         "--format apng")
-    table, transparent, index = colour_table(desc)
+    table, transparent, index = check_gif(desc)
     flat_pal = table[:, :3].reshape(-1).tolist()
     out = []
     for tag, path in zip(desc.tags, preview_paths(desc, stem, "gif")):
