@@ -308,3 +308,17 @@ def test_the_plan_carries_the_per_object_stages(scene_pipe):
     assert "dither:objects" in names and "composite:objects" in names
     assert pipe.render(ChainParams().set("output", size=SIZE)).plan.objects == frozenset()
     assert chain_plan(p, "image", objects={"dither"}).objects == frozenset()   # no ids
+
+
+@pytest.mark.parametrize("model", ["bunny.ply", "Spider_ascii.stl"])
+def test_side_file_for_ply_and_stl(tmp_path, model):
+    src = MODELS / model
+    if not src.exists():
+        pytest.skip("test models not here")
+    m = tmp_path / model
+    shutil.copy(src, m)
+    name = load_scene(m).items[0].name
+    side_file(m).write_text(json.dumps({name: {"dither": False, "outline_color": "#00ff00"}}))
+    s = load_scene(m)
+    assert s.items[0].settings == {"dither": False, "outline_color": (0.0, 1.0, 0.0)}
+    assert s.warnings == [] or all("pixelview" not in w for w in s.warnings)
