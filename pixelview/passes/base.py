@@ -156,3 +156,18 @@ def depth_test(gpu: GPU, func: str):
     finally:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST)
+
+
+def mrt_framebuffer(res, cached, *textures, depth=None, depth_write: bool = True):
+    """(framebuffer, textures) over ``textures`` (and the ``depth`` attachment): the cached one
+    while they are the same texture objects, else a new one (the old released)."""
+    key = textures + (depth,)
+    if cached is not None and len(cached[1]) == len(key) and \
+            all(a is b for a, b in zip(cached[1], key)):
+        return cached
+    if cached is not None:
+        res.release(cached[0])
+    fbo = res.framebuffer(list(textures), depth)
+    if depth is not None and not depth_write:
+        fbo.depth_mask = False
+    return fbo, key

@@ -18,10 +18,9 @@ from ..color import blocks_along, srgb_decode, to_codes
 from ..params import MAX_TOON_BANDS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
-from .base import Pass, Target, depth_test
+from .base import Pass, Target, depth_test, mrt_framebuffer
 from .outputs import (Output, read_channel, read_float, read_rgb,
                       read_unorm)
-from .edges import mrt_framebuffer
 from .scene_gpu import SceneGPU
 
 MAX_LIGHTS = 128
