@@ -19,6 +19,8 @@ import sys
 import threading
 from pathlib import Path
 
+from .scene.objects import side_file   # MODEL.pixelview.json (docs/objects.md)
+
 #: quiet time (ms) after the last write before a change is reported
 SETTLE_MS = 250
 #: longest time (ms) that changes are grouped while writes go on
@@ -110,7 +112,6 @@ class FileWatcher:
         self._files = frozenset()
 
 
-from .scene.objects import side_file  # noqa: E402 - MODEL.pixelview.json, docs/objects.md
 
 
 def files_of(scene_or_error, model) -> list[str]:
