@@ -11,6 +11,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..request import RenderRequest
+
+#: a frame with per-pass times (every pass followed by ctx.finish())
+TIMED = RenderRequest(timing=True)
+#: a frame keeping every optional stage (the accuracy rows compare them)
+KEEP_ALL = RenderRequest.everything()
+
 
 def loadavg() -> float:
     try:
@@ -89,3 +96,15 @@ def per_pass(render, frames: int) -> dict:
             acc.setdefault(k, []).append(v)
     return {k: round(float(np.median(v)), 4) for k, v in acc.items()}
 
+
+def merge_best(prev: dict, new: dict) -> dict:
+    """``prev`` with the better timing of the two (lower median), per pass the lower median,
+    and every batch's median in ``total.batch_medians_ms``."""
+    meds = prev["total"].get("batch_medians_ms", [prev["total"]["median_ms"]]) + \
+        [new["total"]["median_ms"]]
+    out = dict(prev)
+    if new["total"]["median_ms"] < prev["total"]["median_ms"]:
+        out["total"] = new["total"]
+    out["total"] = dict(out["total"], batch_medians_ms=meds)
+    out["passes"] = {k: min(v, new["passes"].get(k, v)) for k, v in prev["passes"].items()}
+    return out
