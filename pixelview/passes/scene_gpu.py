@@ -53,6 +53,11 @@ class SceneGPU:
         self.items: list[GPUItem] = []
         self.lod = None            # SceneLod, made when a frame first asks for levels
         self.last_triangles = 0    # triangles the last draw submitted
+        # instances share their arrays (and their material's texture): each is uploaded once
+        # (20,000 instances of a textured box uploaded 20,000 textures: past a minute on
+        # llvmpipe, found by the render fuzz harness)
+        self._buffers: dict = {}
+        self._textures: dict = {}
         try:
             for item in scene.items:
                 self.items.append(self._upload(item))
@@ -63,6 +68,8 @@ class SceneGPU:
     def _upload(self, item: DrawItem) -> GPUItem:
         tex = None
         if item.material.texture is not None and item.uvs is not None:
+            tex = self._textures.get(id(item.material.texture))
+        if tex is None and item.material.texture is not None and item.uvs is not None:
             img = np.ascontiguousarray(item.material.texture[::-1])  # v = 0 is the bottom row
             h, w = img.shape[:2]
             tex = self.res.texture((w, h), 4, "f1", data=img.tobytes(),
@@ -70,6 +77,7 @@ class SceneGPU:
             tex.build_mipmaps()
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = True
+            self._textures[id(item.material.texture)] = tex
             # no anisotropic filtering: the chain samples a texture once per pixel (or block)
             # and pixelates it; on llvmpipe 4x anisotropy cost 3.7 of 17 ms of the G-buffer
         defines = {"HAS_UV": item.uvs is not None and tex is not None,
@@ -82,16 +90,12 @@ class SceneGPU:
             defines["HAS_MORPH"] = True
             defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
         prog = self.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines, pin=True)
-        content = [(self.res.buffer(np.ascontiguousarray(item.positions, np.float32)),
-                    "3f", "in_position"),
-                   (self.res.buffer(np.ascontiguousarray(item.normals, np.float32)),
-                    "3f", "in_normal")]
+        content = [(self._buffer(item.positions, np.float32), "3f", "in_position"),
+                   (self._buffer(item.normals, np.float32), "3f", "in_normal")]
         if defines["HAS_UV"]:
-            content.append((self.res.buffer(np.ascontiguousarray(item.uvs, np.float32)),
-                            "2f", "in_uv"))
+            content.append((self._buffer(item.uvs, np.float32), "2f", "in_uv"))
         if defines["HAS_COLOR"]:
-            content.append((self.res.buffer(np.ascontiguousarray(item.colors, np.float32)),
-                            "4f", "in_color"))
+            content.append((self._buffer(item.colors, np.float32), "4f", "in_color"))
         if item.skin is not None:
             j, w = item.skin.joints, item.skin.weights
             for k in range(item.skin.influences // 4):
@@ -101,7 +105,7 @@ class SceneGPU:
                 content.append((self.res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4],
                                                                      np.float32)),
                                 "4f", f"in_weights{k}"))
-        ibo = self.res.buffer(np.ascontiguousarray(item.indices, np.uint32))
+        ibo = self._buffer(item.indices, np.uint32)
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
         g = GPUItem(item, vao, prog, tex, defines, content)
         if item.skin is not None:
@@ -113,6 +117,15 @@ class SceneGPU:
             g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
         self._write_pose(g)
         return g
+
+    def _buffer(self, array, dtype) -> moderngl.Buffer:
+        """The buffer of ``array`` (uploaded on first use: instances share their arrays; the
+        scene's items keep the arrays alive, so their ids stay unique)."""
+        key = (id(array), np.dtype(dtype).str)
+        buf = self._buffers.get(key)
+        if buf is None:
+            buf = self._buffers[key] = self.res.buffer(np.ascontiguousarray(array, dtype))
+        return buf
 
     def _morph_texture(self, item: DrawItem) -> moderngl.Texture:
         m = item.morph
@@ -253,4 +266,6 @@ class SceneGPU:
             self.lod.release()
             self.lod = None
         self.res.release()
+        self._buffers.clear()
+        self._textures.clear()
         self.items.clear()
