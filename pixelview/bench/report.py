@@ -241,6 +241,12 @@ def viewer_block(res: dict) -> str:
                    "load before / after"], rows)
 
 
+def animation_block(res: dict) -> str | None:
+    from .animation_rows import animation_block as block
+
+    return block(res)
+
+
 def write(res: dict, plots: list[str], analysis: str) -> str:
     from .sprites import sprites_block
 
@@ -369,6 +375,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         report_needs.lod_block(res),
         "",
         sprites_block(res),
+        "",
+        animation_block(res),
         "",
     ]
     if not plots:

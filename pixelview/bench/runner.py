@@ -456,7 +456,13 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present", "sprites", "lod")
+            "present", "sprites", "lod", "animation")
+
+
+def section_animation(b: Bench) -> dict:
+    from .animation_rows import animation_rows
+
+    return animation_rows(b)
 
 
 def section_lod(b: Bench) -> dict:

@@ -30,76 +30,140 @@ def trs_matrix(t, r, s) -> np.ndarray:
     return m
 
 
-def _slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
-    d = float(np.dot(a, b))
-    if d < 0.0:            # the shorter way round
-        b, d = -b, -d
-    if d > 1.0 - 1e-10:    # (nearly) equal: lerp (and renormalise); a looser threshold
-        # (0.9995 is common) is off by up to 4e-5 of the radius on SimpleSkin
-        q = a + u * (b - a)
-    else:
-        th = np.arccos(min(d, 1.0))
-        q = (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
-    return q / max(float(np.linalg.norm(q)), 1e-300)
+def trs_matrices(t: np.ndarray, q: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """N x 4 x 4 ``T R S`` matrices from N x 3 translations, N x 4 quaternions (x, y, z, w;
+    normalised here) and N x 3 scales, at once."""
+    q = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-300)
+    x, y, z, w = q.T
+    r = np.empty((len(q), 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - z * w)
+    r[:, 0, 2] = 2 * (x * z + y * w)
+    r[:, 1, 0] = 2 * (x * y + z * w)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - x * w)
+    r[:, 2, 0] = 2 * (x * z - y * w)
+    r[:, 2, 1] = 2 * (y * z + x * w)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    m = np.zeros((len(q), 4, 4))
+    m[:, :3, :3] = r * s[:, None, :]
+    m[:, :3, 3] = t
+    m[:, 3, 3] = 1.0
+    return m
 
 
-def sample(ch: AnimationChannel, t: float) -> np.ndarray:
-    """The channel's value at time ``t`` (clamped to its first and last key)."""
-    times = ch.times
-    cubic = ch.interpolation == "CUBICSPLINE"
-    vals = ch.values
-    key = (lambda i: vals[i, 1]) if cubic else (lambda i: vals[i])
-    if t <= times[0] or len(times) == 1:
+def _slerp_rows(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
+    """Row-wise slerp of C x 4 unit quaternions, the shorter way round; lerp (renormalised)
+    where the keys are (nearly) equal: ``dot > 1 - 1e-10`` (the common 0.9995 threshold is off
+    by up to 4e-5 of the radius on SimpleSkin)."""
+    d = np.einsum("ij,ij->i", a, b)
+    b = np.where(d[:, None] < 0, -b, b)
+    d = np.abs(d)
+    near = d > 1.0 - 1e-10
+    th = np.arccos(np.minimum(d, 1.0))
+    st = np.where(near, 1.0, np.sin(th))
+    wa = np.where(near, 1.0 - u, np.sin((1.0 - u) * th) / st)
+    wb = np.where(near, u, np.sin(u * th) / st)
+    return wa[:, None] * a + wb[:, None] * b
+
+
+def sample_values(times: np.ndarray, values: np.ndarray, interpolation: str, path: str,
+                  t: float) -> np.ndarray:
+    """C channels with the same key ``times`` at once: ``values`` C x n x k (C x n x 3 x k for
+    CUBICSPLINE: in-tangent, value, out-tangent); returns C x k at time ``t`` (clamped to the
+    first and last key)."""
+    cubic = interpolation == "CUBICSPLINE"
+    key = (lambda i: values[:, i, 1]) if cubic else (lambda i: values[:, i])
+    n = len(times)
+    if t <= times[0] or n == 1:
         v = key(0)
     elif t >= times[-1]:
-        v = key(len(times) - 1)
+        v = key(n - 1)
     else:
         i = int(np.searchsorted(times, t, side="right")) - 1
         t0, t1 = float(times[i]), float(times[i + 1])
         dt = t1 - t0
         u = (t - t0) / dt if dt > 0 else 0.0
-        if ch.interpolation == "STEP":
+        if interpolation == "STEP":
             v = key(i)
         elif cubic:
-            p0, m0 = vals[i, 1], dt * vals[i, 2]        # value, out-tangent of key i
-            p1, m1 = vals[i + 1, 1], dt * vals[i + 1, 0]  # value, in-tangent of key i + 1
+            p0, m0 = values[:, i, 1], dt * values[:, i, 2]          # value, out-tangent of i
+            p1, m1 = values[:, i + 1, 1], dt * values[:, i + 1, 0]  # value, in-tangent of i+1
             u2, u3 = u * u, u * u * u
             v = ((2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0
                  + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * m1)
-        elif ch.path == "rotation":
-            v = _slerp(np.asarray(key(i), np.float64), np.asarray(key(i + 1), np.float64), u)
+        elif path == "rotation":
+            v = _slerp_rows(key(i), key(i + 1), u)
         else:
             v = (1 - u) * key(i) + u * key(i + 1)
     v = np.asarray(v, np.float64)
-    if ch.path == "rotation":
-        v = v / max(float(np.linalg.norm(v)), 1e-300)
+    if path == "rotation":
+        v = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
     return v
+
+
+def sample(ch: AnimationChannel, t: float) -> np.ndarray:
+    """The channel's value at time ``t`` (clamped to its first and last key)."""
+    return sample_values(ch.times, ch.values[None], ch.interpolation, ch.path, t)[0]
+
+
+def _groups(animation: Animation) -> list:
+    """The clip's channels grouped by (path, interpolation, key times): each group sampled in
+    one vectorised call (exporters share one time accessor across a clip's channels)."""
+    if animation.groups is None:
+        by: dict = {}
+        for ch in animation.channels:
+            k = (ch.path, ch.interpolation, ch.values.shape[1:], ch.times.tobytes())
+            by.setdefault(k, []).append(ch)
+        animation.groups = [(chs[0].path, chs[0].interpolation, chs[0].times,
+                             [c.node for c in chs], np.stack([c.values for c in chs]))
+                            for chs in by.values()]
+    return animation.groups
 
 
 def _overrides(animation: Animation | None, t: float) -> dict:
     over: dict = {}
     if animation is not None:
-        for ch in animation.channels:
-            over.setdefault(ch.node, {})[ch.path] = sample(ch, t)
+        for path, interp, times, nodes, values in _groups(animation):
+            vals = sample_values(times, values, interp, path, t)
+            for n, v in zip(nodes, vals):
+                over.setdefault(n, {})[path] = v
     return over
 
 
 def world_matrices(scene: Scene, animation: Animation | None, t: float,
                    over: dict | None = None) -> dict:
-    """Node index -> world matrix at time ``t`` (without an animation: the rest pose)."""
+    """Node index -> world matrix at time ``t`` (without an animation: the rest pose). The
+    local matrices are made at once and composed level by level (a batched product per depth
+    of the tree), not node by node."""
     if over is None:
         over = _overrides(animation, t)
-    world: dict = {}
-    for ni in scene.node_order:
-        node = scene.nodes[ni]
-        if node.matrix is not None:
-            local = node.matrix
-        else:
-            o = over.get(ni, {})
-            local = trs_matrix(o.get("translation", node.translation),
-                               o.get("rotation", node.rotation), o.get("scale", node.scale))
-        world[ni] = local if node.parent is None else world[node.parent] @ local
-    return world
+    order = scene.node_order
+    if not order:
+        return {}
+    nodes = [scene.nodes[n] for n in order]
+    ts = np.array([over.get(n, {}).get("translation", nd.translation)
+                   for n, nd in zip(order, nodes)], np.float64)
+    qs = np.array([over.get(n, {}).get("rotation", nd.rotation)
+                   for n, nd in zip(order, nodes)], np.float64)
+    ss = np.array([over.get(n, {}).get("scale", nd.scale)
+                   for n, nd in zip(order, nodes)], np.float64)
+    local = trs_matrices(ts, qs, ss)
+    for k, nd in enumerate(nodes):
+        if nd.matrix is not None:
+            local[k] = nd.matrix
+    pos = {n: k for k, n in enumerate(order)}
+    depth = np.zeros(len(order), int)
+    parent = np.full(len(order), -1)
+    for k, nd in enumerate(nodes):           # parents come first in node_order
+        if nd.parent is not None and nd.parent in pos:
+            parent[k] = pos[nd.parent]
+            depth[k] = depth[parent[k]] + 1
+    world = local.copy()
+    for d in range(1, int(depth.max()) + 1):
+        idx = np.flatnonzero(depth == d)
+        world[idx] = world[parent[idx]] @ local[idx]
+    return dict(zip(order, world))
 
 
 def root_node(scene: Scene, animation: Animation) -> int | None:

@@ -172,6 +172,8 @@ class Animation:
     name: str
     channels: list
     duration: float
+    #: the channels grouped for vectorised sampling (``scene.animation``), made on first use
+    groups: list | None = field(default=None, init=False, repr=False, compare=False)
 
 
 @dataclass
