@@ -20,7 +20,7 @@ in vec4 in_weights0;
 in uvec4 in_joints1;
 in vec4 in_weights1;
 #endif
-uniform sampler2D u_joints;        // RGBA32F, 4 x (J + 1): texel (c, j) = column c of joint j
+uniform sampler2D u_joints;        // RGBA32F, 3 x (J + 1): texel (r, j) = row r of joint j
 #endif
 #ifdef HAS_MORPH
 uniform sampler2D u_morph_deltas;  // RGBA32F, row-major texels: (target, vertex, [pos, normal])
@@ -45,10 +45,14 @@ vec4 morph_texel(int i) {
 #endif
 
 #ifdef HAS_SKIN
-mat4 joint(uint j) {
-    int r = int(j);
-    return mat4(texelFetch(u_joints, ivec2(0, r), 0), texelFetch(u_joints, ivec2(1, r), 0),
-                texelFetch(u_joints, ivec2(2, r), 0), texelFetch(u_joints, ivec2(3, r), 0));
+// the three rows of joint j's affine matrix, weighted into r0..r2; an influence of weight 0
+// (most vertices use fewer than their slots) costs no fetch
+void add_joint(uint j, float w, inout vec4 r0, inout vec4 r1, inout vec4 r2) {
+    if (w == 0.0) return;
+    int k = int(j);
+    r0 += w * texelFetch(u_joints, ivec2(0, k), 0);
+    r1 += w * texelFetch(u_joints, ivec2(1, k), 0);
+    r2 += w * texelFetch(u_joints, ivec2(2, k), 0);
 }
 #endif
 
@@ -66,18 +70,25 @@ void main() {
     }
 #endif
 #ifdef HAS_SKIN
-    mat4 b = in_weights0.x * joint(in_joints0.x) + in_weights0.y * joint(in_joints0.y)
-           + in_weights0.z * joint(in_joints0.z) + in_weights0.w * joint(in_joints0.w);
+    vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);   // rows of the blended matrix B
+    add_joint(in_joints0.x, in_weights0.x, r0, r1, r2);
+    add_joint(in_joints0.y, in_weights0.y, r0, r1, r2);
+    add_joint(in_joints0.z, in_weights0.z, r0, r1, r2);
+    add_joint(in_joints0.w, in_weights0.w, r0, r1, r2);
 #ifdef SKIN_8
-    b += in_weights1.x * joint(in_joints1.x) + in_weights1.y * joint(in_joints1.y)
-       + in_weights1.z * joint(in_joints1.z) + in_weights1.w * joint(in_joints1.w);
+    add_joint(in_joints1.x, in_weights1.x, r0, r1, r2);
+    add_joint(in_joints1.y, in_weights1.y, r0, r1, r2);
+    add_joint(in_joints1.z, in_weights1.z, r0, r1, r2);
+    add_joint(in_joints1.w, in_weights1.w, r0, r1, r2);
 #endif
-    pos = (b * vec4(pos, 1.0)).xyz;
+    vec4 p4 = vec4(pos, 1.0);
+    pos = vec3(dot(r0, p4), dot(r1, p4), dot(r2, p4));
     // the cofactor matrix is det(A) A^-T: the inverse transpose without a division, exact
-    // for the non-uniform scale a blend of rotations produces; sign(det) keeps the side
-    mat3 a = mat3(b);
-    mat3 cof = mat3(cross(a[1], a[2]), cross(a[2], a[0]), cross(a[0], a[1]));
-    nrm = cof * nrm * (dot(a[0], cross(a[1], a[2])) < 0.0 ? -1.0 : 1.0);
+    // for the non-uniform scale a blend of rotations produces; sign(det) keeps the side.
+    // With A's rows a_i: cof(A) = [a1 x a2, a2 x a0, a0 x a1] as rows (cof(A^T) = cof(A)^T)
+    vec3 a0 = r0.xyz, a1 = r1.xyz, a2 = r2.xyz;
+    vec3 c0 = cross(a1, a2), c1 = cross(a2, a0), c2 = cross(a0, a1);
+    nrm = vec3(dot(c0, nrm), dot(c1, nrm), dot(c2, nrm)) * (dot(a0, c0) < 0.0 ? -1.0 : 1.0);
 #endif
     vec4 p = u_model_view * vec4(pos, 1.0);
     v_normal = u_normal_matrix * nrm;

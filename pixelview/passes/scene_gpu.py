@@ -26,7 +26,7 @@ class GPUItem:
         self.texture = texture
         self.defines = defines
         self.content = content          # (buffer, format, attribute) of the vertex array
-        self.joints: moderngl.Texture | None = None         # 4 x (J + 1) RGBA32F
+        self.joints: moderngl.Texture | None = None         # 3 x (J + 1) RGBA32F
         self.morph_deltas: moderngl.Texture | None = None
         self.morph_weights: moderngl.Texture | None = None  # T x 1 R32F
 
@@ -107,7 +107,7 @@ class SceneGPU:
         if item.skin is not None:
             rows = int(item.skin.joints.max()) + 1 if item.joint_matrices is None else \
                 len(item.joint_matrices)
-            g.joints = self.res.texture((4, max(rows, 1)), 4, "f4")
+            g.joints = self.res.texture((3, max(rows, 1)), 4, "f4")
         if item.morph is not None:
             g.morph_deltas = self._morph_texture(item)
             g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
@@ -130,9 +130,9 @@ class SceneGPU:
         if g.joints is not None and it.joint_matrices is not None:
             m = np.asarray(it.joint_matrices, np.float64)
             rows = g.joints.size[1]
-            data = np.zeros((rows, 4, 4), np.float32)
+            data = np.zeros((rows, 3, 4), np.float32)
             n = min(rows, len(m))
-            data[:n] = m[:n].transpose(0, 2, 1)            # texel c of row j = column c
+            data[:n] = m[:n, :3, :]                  # texel r of texture row j = matrix row r
             g.joints.write(np.nan_to_num(data).tobytes())
         if g.morph_weights is not None:
             w = it.morph_weights if it.morph_weights is not None else it.morph.weights
