@@ -32,6 +32,7 @@ class SpriteJob:
     scale: int = 1
     trim: bool = False
     gl_version: int | None = None
+    limits: dict | None = None        # scene.limits.LoadLimits fields (the CLI's --max-* flags)
 
 
 @dataclass
@@ -73,6 +74,10 @@ def run_job(job: SpriteJob) -> JobResult:
     res = JobResult(model=job.model)
     t0 = time.perf_counter()
     try:
+        if job.limits is not None:       # a worker process starts at the defaults
+            from .scene import limits
+
+            limits.configure(limits.LoadLimits(**job.limits))
         pipe = _pipeline(job.gl_version)
         written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
                                job.scale, job.formats, job.trim, warn=res.warnings.append)
@@ -146,14 +151,32 @@ def _size(path: str) -> int:
         return 0
 
 
-def run_processes(jobs, n: int, on_result) -> list[JobResult]:
-    """``jobs`` on ``n`` spawned worker processes (each its own GL context)."""
+# imported once in the fork server, so the workers forked from it start without importing
+# them again (about 3 s of CPU each, trimesh's most of it); no GL context exists there
+PRELOAD = ["pixelview.batch", "pixelview.sprites", "pixelview.pipeline", "pixelview.scene.load",
+           "pixelview.export.formats", "trimesh"]
+
+
+def _context():
+    """Worker processes forked from a clean server process that has the heavy modules
+    imported (``forkserver``); ``spawn`` where there is no fork."""
     import multiprocessing as mp
+
+    try:
+        ctx = mp.get_context("forkserver")
+    except ValueError:
+        return mp.get_context("spawn")
+    ctx.set_forkserver_preload(PRELOAD)
+    return ctx
+
+
+def run_processes(jobs, n: int, on_result) -> list[JobResult]:
+    """``jobs`` on ``n`` worker processes (each its own GL context)."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     threads = max(1, (os.cpu_count() or 1) // n)
     results = {}
-    with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"),
+    with ProcessPoolExecutor(max_workers=n, mp_context=_context(),
                              initializer=_init_worker, initargs=(threads,)) as pool:
         # the largest files first: the long jobs start early and the short ones fill the gaps
         order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i].model))

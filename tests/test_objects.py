@@ -256,8 +256,17 @@ def test_cli_says_a_broken_side_file_in_one_error_line_and_writes_the_image(tmp_
     assert len(errs) == 1 and "box.obj.pixelview.json: not JSON" in errs[0]
 
 
+def test_a_preset_with_an_unknown_object_key_warns_and_loads(tmp_path, capsys):
+    from pixelview.presets import load_preset
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"objects": {"cow": {"glow": True, "dither": False}}}))
+    p = load_preset(f)          # the presets' rule (issue 14): unknown keys ignored, warned
+    assert p.object("cow") == ObjectParams(dither=False)
+    assert "objects.cow.'glow'" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("bad", [{"outline": "yes"}, {"toon_bands": 2.5}, {"palette": 3},
-                                 {"outline_color": [1, 0]}, {"glow": True}])
+                                 {"outline_color": [1, 0]}])
 def test_a_preset_with_bad_object_settings_is_one_line(tmp_path, bad):
     from pixelview.errors import PixelviewError
     from pixelview.presets import load_preset
@@ -286,3 +295,16 @@ def test_render_with_a_preset_applies_its_object_settings(tmp_path):
     from PIL import Image
     a, b = (np.asarray(Image.open(o).convert("RGB")) for o in outs)
     assert not np.array_equal(a, b)
+
+
+def test_the_plan_carries_the_per_object_stages(scene_pipe):
+    from pixelview.plan import chain_plan
+    pipe, scene = scene_pipe
+    p = object_params(scene, ChainParams().set("output", size=SIZE))
+    f = pipe.render(p)
+    assert f.plan.objects == {"toon", "dither", "outline", "palette"}
+    names = [str(s) for s in f.plan.steps]
+    assert "lighting:full:objects" in names and "palette_select" in names
+    assert "dither:objects" in names and "composite:objects" in names
+    assert pipe.render(ChainParams().set("output", size=SIZE)).plan.objects == frozenset()
+    assert chain_plan(p, "image", objects={"dither"}).objects == frozenset()   # no ids

@@ -135,14 +135,24 @@ def sprites_block(res: dict) -> str | None:
             f"{len(bt['models'])} shared test models ({', '.join(bt['models'])}), a real "
             f"process per run, {bt['cores']} cores; best of each, runs alternating:",
             "",
-            "| jobs | models / minute | runs (s, load before / after) |",
+            "| jobs | models / minute | runs: wall s (load before / after) |",
             "|---|---|---|",
         ]
         for j in ("1", "2"):
             runs = ", ".join(f"{r['seconds']:.1f} ({r['load_before']:.2f} / "
-                             f"{r['load_after']:.2f})" for r in bt["runs"]
+                             f"{r['load_after']:.2f})"
+                             for r in bt["runs"]
                              if str(r["jobs"]) == j)
             lines.append(f"| {j} | {mpm[j]:.1f} | {runs} |")
+        loads = [v for r in bt["runs"] for v in (r["load_before"], r["load_after"])]
+        met = bt["speedup"] >= 1.7
         lines += ["", f"Speed-up with 2 jobs: **{bt['speedup']:.2f}x** (goal >= 1.7x on 2 idle "
-                      "cores; the load columns say how idle they were)."]
+                      f"cores: {'met' if met else '**not met on this run**'})."]
+        if min(loads) > 0.5 * bt["cores"]:
+            lines.append(
+                f"The cores were not idle: the load average stayed {min(loads):.1f}-"
+                f"{max(loads):.1f} on {bt['cores']} cores (other processes wanting "
+                f"{min(loads) / bt['cores']:.1f}-{max(loads) / bt['cores']:.1f}x the machine), "
+                "so a second worker process mostly competed for the same share of CPU; this "
+                "run cannot show the two-core scaling.")
     return "\n".join(lines)
