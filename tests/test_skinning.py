@@ -26,7 +26,7 @@ BAR_IDX = np.array([[0, 2, 3], [0, 3, 1], [2, 4, 5], [2, 5, 3]])
 
 
 def bar(tmp_path, joints=None, weights=None, jtype=5123, wtype=5126, sets=1, ibm=True,
-        anim=True, edit=None, name="bar.glb"):
+        anim=True, edit=None, name="bar.glb", times=(0.0, 1.0), second_skin=False):
     """A skinned bar; the elbow turns 90 degrees about z over 1 s. ``edit(tree)`` breaks it."""
     b = GltfBuilder()
     if joints is None:
@@ -52,9 +52,12 @@ def bar(tmp_path, joints=None, weights=None, jtype=5123, wtype=5126, sets=1, ibm
         skin["inverseBindMatrices"] = b.accessor(inv.transpose(0, 2, 1).reshape(2, 16),
                                                  atype="MAT4")
     b.tree["skins"] = [skin]
+    if second_skin:     # the same mesh again, bound to the same joints without inverse binds
+        b.node(mesh, name="skinned again", skin=1)
+        b.tree["skins"].append({"joints": [root, 1]})
     if anim:
         s = math.sin(math.pi / 4)
-        times = b.accessor(np.array([0.0, 1.0], np.float32))
+        times = b.accessor(np.array(times, np.float32))
         rot = b.accessor(np.array([[0, 0, 0, 1], [0, 0, s, s]], np.float32))
         b.tree["animations"] = [{"name": "bend", "samplers": [{"input": times, "output": rot}],
                                  "channels": [{"sampler": 0,
@@ -313,3 +316,26 @@ def test_fps_times():
     once = fps_times(a, 12, loop=False)
     assert len(once) == 13 and once[-1] == 1.0
     assert len(fps_times(Animation("x", [], 0.0), 12)) == 1
+
+
+@pytest.mark.parametrize("times,expect", [((1.0, 0.0), "not finite and ascending"),
+                                          ((0.0, float("nan")), "not finite and ascending")])
+def test_sampler_times_that_fall_or_are_nan_skip_the_channel(tmp_path, times, expect):
+    s = load_scene(bar(tmp_path, times=times))
+    assert any(expect in w and "channel 0" in w for w in s.warnings), s.warnings
+    assert s.animations == []
+    assert np.isfinite(deform(s.items[0])).all()
+
+
+def test_several_skins_on_one_mesh(tmp_path, pipeline):
+    s = load_scene(bar(tmp_path, second_skin=True))
+    assert sorted(it.skin.skin for it in s.items) == [0, 1] and len(s.skins) == 2
+    ps = pose(s, 0, 1.0)
+    a, b = (deform(it) for it in ps.items)
+    assert not np.allclose(a, b)                         # the two binds differ
+    pipeline.set_scene(s)
+    pipeline.scene.pose(ps.items)
+    for i, it in enumerate(s.items):
+        gp, _ = pipeline.scene.capture(i, np.eye(4))
+        rp, _ = posed_item(s, it, s.animations[0], 1.0)
+        assert np.abs(gp - rp).max() < 1e-5
