@@ -1,9 +1,9 @@
 """Levels of detail against the full mesh (issue 13): for each dense test model on the paper and
 the fast path, the frame with ``lod`` off and on at a few error bounds, the triangles drawn,
 and the error of the final image against the full mesh's (PSNR, outline blocks within one
-block: precision / recall), beside the ~1k-triangle sphere measured in the same run (the goals
-are ratios to it). Each row's two frames (off / on) alternate in batches, so a burst of load
-from another process falls on both."""
+block: precision / recall), beside the ~1k-triangle sphere (the goals are ratios to it). A
+row's settings and the sphere alternate in batches, so a burst of load from another process
+falls on all of them."""
 
 from __future__ import annotations
 
@@ -48,12 +48,15 @@ def lod_rows(b) -> dict:
         scenes.model_scenes(("bunny.ply",))
     errors = LOD_ERRORS if not cs.quick else (0.5,)
     rows = []
+    sphere = models[0][1]
     for name, scene in models:
         for path, fn in C.PATHS.items():
             base = fn(C.base_params(size, P))
             pipe = Pipeline(b.gpu)
+            yard = Pipeline(b.gpu)      # the ~1k-triangle sphere, timed in the same batches
             try:
                 pipe.set_scene(scene)
+                yard.set_scene(sphere)
                 full = pipe.render(base.set("lod", mode="off"), RenderRequest())
                 ref8, ref_out = full.final_rgba8()[..., :3].copy(), _outline(full)
                 settings = [("off", None)] + ([] if name == "generated sphere" else
@@ -79,11 +82,17 @@ def lod_rows(b) -> dict:
                         t = _timed(b, pipe, s["params"])
                         if "total" not in s or t["median_ms"] < s["total"]["median_ms"]:
                             s["total"] = t
+                    t = _timed(b, yard, base.set("lod", mode="off"))
+                    if "sphere_total" not in row or \
+                            t["median_ms"] < row["sphere_total"]["median_ms"]:
+                        row["sphere_total"] = t
+                row["sphere_triangles"] = sphere.triangle_count
                 for s in row["settings"]:
                     del s["params"]
                 row["load_after"] = loadavg()
             finally:
                 pipe.release()
+                yard.release()
             for s in row["settings"]:
                 b.say(f"lod {name} {path} {s['lod']} {s['error_blocks']}: "
                       f"{s['total']['median_ms']:.2f} ms, {s['drawn']} triangles, "
@@ -116,19 +125,15 @@ def needs_goals(res: dict) -> list:
         return next((s for s in row["settings"] if s["error_blocks"] == err), None)
 
     for path, key in (("fast", "lod_fast_ratio"), ("paper", "lod_paper_ratio")):
-        sphere = next((r for r in rows if r["model"] == "generated sphere"
-                       and r["path"] == path), None)
-        if sphere is None:
-            continue
-        base = sphere["settings"][0]["total"]["median_ms"]
         for r in rows:
-            if r["model"] not in GOAL_MODELS or r["path"] != path:
+            if r["model"] not in GOAL_MODELS or r["path"] != path or "sphere_total" not in r:
                 continue
             s = setting(r, default)
             if s is None:
                 continue
+            base = r["sphere_total"]["median_ms"]     # timed in the same batches as the row
             goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
-                               f"{sphere['triangles']}-triangle sphere ({path} path)",
+                               f"{r['sphere_triangles']}-triangle sphere ({path} path)",
                                s["total"]["median_ms"] / base, G[key], "x"))
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")

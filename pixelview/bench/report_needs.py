@@ -68,10 +68,9 @@ def lod_block(res: dict) -> str | None:
     body = []
     for r in lod["rows"]:
         base = r["settings"][0]["total"]["median_ms"]
-        sphere = next((x for x in lod["rows"] if x["model"] == "generated sphere"
-                       and x["path"] == r["path"]), None)
-        ref = sphere["settings"][0]["total"]["median_ms"] if sphere else None
-        ref_cpu = sphere["settings"][0]["total"]["cpu_median_ms"] if sphere else None
+        yard = r.get("sphere_total")           # the sphere, timed in the row's batches
+        ref = yard["median_ms"] if yard else None
+        ref_cpu = yard["cpu_median_ms"] if yard else None
         for s in r["settings"]:
             t = s["total"]
             e = s["errors"]
@@ -95,8 +94,8 @@ def lod_block(res: dict) -> str | None:
         "path: the frame (levels built beforehand, off the timed frames), the triangles drawn, "
         "the final image's PSNR against the full mesh's, and the outline blocks within one "
         "block of the full mesh's (precision / recall, %). The ~1k-triangle sphere is the "
-        "goals' yardstick, measured in the same run; each row's settings alternate in batches "
-        "(each keeps its best). CPU ms = this process's CPU time per frame (llvmpipe's threads "
+        "goals' yardstick: each row's settings and the sphere on the same path alternate in "
+        "batches (each keeps its best), so 'vs 1k sphere' is a ratio within the row's batches. CPU ms = this process's CPU time per frame (llvmpipe's threads "
         "included), which other processes on the machine disturb much less than wall time.",
         "",
         _table(["model", "path", "LOD (blocks)", "triangles / drawn", "frame ms (IQR)",
