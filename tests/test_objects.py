@@ -254,3 +254,71 @@ def test_cli_says_a_broken_side_file_in_one_error_line_and_writes_the_image(tmp_
     assert r.returncode == 0 and (tmp_path / "o.png").exists()
     errs = [l for l in r.stderr.splitlines() if l.startswith("pixelview: error: ")]
     assert len(errs) == 1 and "box.obj.pixelview.json: not JSON" in errs[0]
+
+
+def test_a_preset_with_an_unknown_object_key_warns_and_loads(tmp_path, capsys):
+    from pixelview.presets import load_preset
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"objects": {"cow": {"glow": True, "dither": False}}}))
+    p = load_preset(f)          # the presets' rule (issue 14): unknown keys ignored, warned
+    assert p.object("cow") == ObjectParams(dither=False)
+    assert "objects.cow.'glow'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("bad", [{"outline": "yes"}, {"toon_bands": 2.5}, {"palette": 3},
+                                 {"outline_color": [1, 0]}])
+def test_a_preset_with_bad_object_settings_is_one_line(tmp_path, bad):
+    from pixelview.errors import PixelviewError
+    from pixelview.presets import load_preset
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"objects": {"cow": bad}}))
+    with pytest.raises(PixelviewError) as e:
+        load_preset(f)
+    assert "objects.cow" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_render_with_a_preset_applies_its_object_settings(tmp_path):
+    import subprocess
+    import sys
+    from pixelview.presets import save_preset
+    model = Path(__file__).resolve().parent.parent / "assets" / "default_scene.glb"
+    preset = save_preset(tmp_path / "p.json", ChainParams().set_object(
+        "sphere", ObjectParams(outline=False, dither=False)))
+    outs = []
+    for extra in ([], ["--preset", str(preset)]):
+        out = tmp_path / f"o{len(outs)}.png"
+        r = subprocess.run([sys.executable, "-m", "pixelview", "render", str(model), "-o",
+                            str(out), "--size", "160x100", *extra], capture_output=True,
+                           text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        outs.append(out)
+    from PIL import Image
+    a, b = (np.asarray(Image.open(o).convert("RGB")) for o in outs)
+    assert not np.array_equal(a, b)
+
+
+def test_the_plan_carries_the_per_object_stages(scene_pipe):
+    from pixelview.plan import chain_plan
+    pipe, scene = scene_pipe
+    p = object_params(scene, ChainParams().set("output", size=SIZE))
+    f = pipe.render(p)
+    assert f.plan.objects == {"toon", "dither", "outline", "palette"}
+    names = [str(s) for s in f.plan.steps]
+    assert "lighting:full:objects" in names and "palette_select" in names
+    assert "dither:objects" in names and "composite:objects" in names
+    assert pipe.render(ChainParams().set("output", size=SIZE)).plan.objects == frozenset()
+    assert chain_plan(p, "image", objects={"dither"}).objects == frozenset()   # no ids
+
+
+@pytest.mark.parametrize("model", ["bunny.ply", "Spider_ascii.stl"])
+def test_side_file_for_ply_and_stl(tmp_path, model):
+    src = MODELS / model
+    if not src.exists():
+        pytest.skip("test models not here")
+    m = tmp_path / model
+    shutil.copy(src, m)
+    name = load_scene(m).items[0].name
+    side_file(m).write_text(json.dumps({name: {"dither": False, "outline_color": "#00ff00"}}))
+    s = load_scene(m)
+    assert s.items[0].settings == {"dither": False, "outline_color": (0.0, 1.0, 0.0)}
+    assert s.warnings == [] or all("pixelview" not in w for w in s.warnings)
