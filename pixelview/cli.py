@@ -45,7 +45,7 @@ COMMANDS = (
             "pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image",
             add="add_image_arguments", run="run_chain"),
     Command("sprites", "sprite sheets, .aseprite, Godot, GIF/APNG (docs/sprites.md)",
-            ".sprites",
+            ".sprites_cli",
             "pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG"),
     Command("bench", "speed and accuracy report (docs/benchmarks.md)", ".bench",
             "pixelview bench [--quick]            speed and accuracy report "
