@@ -402,7 +402,6 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
         out_dir = Path(args.output)
         if out_dir.suffix.lower() in (".png", ".webp", ".jpg", ".jpeg"):
             raise PixelviewError("for a folder of models, -o names a folder")
-        check_output_folder(out_dir, folder=True)
         by_name = {}
         for m in models:
             key = m.stem.lower()
@@ -410,6 +409,7 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
                 raise PixelviewError(f"{by_name[key].name} and {m.name} would both write "
                                      f"{out_dir / (m.stem + '.png')}: rename one")
             by_name[key] = m
+        check_output_folder(out_dir, folder=True)     # made here when its parent exists
         pairs = [(m, out_dir / f"{m.stem}.png") for m in models]
     else:
         if not src.exists():

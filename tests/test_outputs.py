@@ -65,6 +65,9 @@ def test_render_format_by_extension(tmp_path, cube):
     assert r.returncode == 0 and (out / "a.jpg").read_bytes()[:2] == b"\xff\xd8", r.stderr
     r = run("render", cube, "-o", tmp_path / "no" / "such" / "a.png", *common)
     one_line_error(r, "does not exist")
+    if os.path.isdir("/proc"):          # unwritable even for root: refused before rendering
+        one_line_error(run("render", cube, "-o", "/proc/a.png", *common), "/proc",
+                       "not writable")
 
 
 def test_stylize_format_by_extension(tmp_path):
@@ -100,6 +103,9 @@ def test_sprites_outputs_formats_and_batch_names(tmp_path, cube):
     (cube.parent / "cube.ply").unlink()
     one_line_error(run("sprites", cube.parent, "-o", blocker / "sheets", *small),
                    "not a folder")
+    if os.path.isdir("/proc"):
+        one_line_error(run("sprites", cube.parent, "-o", "/proc/sheets", *small),
+                       "/proc/sheets", "not writable")
     os.chmod(out, 0o500)
     try:
         if not os.access(out, os.W_OK):                # root writes anywhere: skip that part

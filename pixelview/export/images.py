@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +50,15 @@ def check_output_folder(path, folder: bool = False) -> Path:
                          "folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise ParamError(f"{probe}: the output folder is not writable")
+    try:                 # the real test (root passes os.access; /proc, a read-only mount...)
+        if folder and not where.exists():
+            where.mkdir()
+        fd, name = tempfile.mkstemp(prefix=".pixelview-probe-", dir=where)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as e:
+        raise ParamError(f"{where}: the output folder is not writable "
+                         f"({e.strerror or e})") from None
     return where
 
 
