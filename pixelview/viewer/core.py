@@ -22,7 +22,7 @@ from ..params import ChainParams
 from ..plan import KEEPABLE
 from ..request import RenderRequest
 from . import camera_control as cam_ctl
-from .blit import ScreenBlit, fit_rect
+from .blit import ScreenBlit
 from .animation import AnimationPlayer
 from .follow import Follower, reset_player
 from .file_browser import PRESET_EXTENSIONS, FileBrowser
@@ -32,6 +32,7 @@ from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
 from ..visibility import empty_frame_warning
 from .shortcuts import draw_help
+from .stage_view import draw_stage
 from . import actions, exports, ui
 
 CLEAR = (0.06, 0.06, 0.08)
@@ -371,34 +372,7 @@ class ViewerCore:
         return self.pipeline.stage_names_of(self.frame)
 
     def _draw_stage(self, target) -> None:
-        name = self.stage if self.stage in self.stage_names() else "final"
-        blocks = name == "final" and self.frame.presents_blocks
-        try:
-            # (the final image as its block image: asking for frame.final would make the
-            # W x H one)
-            tex = self.frame.stage_texture("final_blocks") if blocks else \
-                self.frame.final if name == "final" else self.frame.stage_texture(name)
-        except (KeyError, PixelviewError) as e:
-            self.show_error(f"stage {name}: {e}")
-            self.stage, tex, blocks = "final", self.frame.final, False
-        if name != self._range_stage:       # a new stage view starts at its natural range
-            self.panel.stage_range = list(self.frame.stage_range(name))
-            self._range_stage = name
-        rng = (0.0, 1.0) if name == "final" else self.panel.stage_range
-        vx, vy, vw, vh = self.view_rect()
-        crop, size = (1.0, 1.0), tex.size
-        k = tex.size[0] / max(1, self.frame.size[0])
-        if blocks:
-            # the block image, one nearest-neighbour draw into the window (no W x H upscale)
-            size, crop = self.frame.size, self.frame.final_crop
-            k = 1.0 / self.frame.pixel_size
-        x, y, w, h = fit_rect(size, (vw, vh))
-        # a snapped camera's sub-block remainder, in texels of the texture drawn
-        sx, sy = self.frame.display_shift
-        if not self.blit.draw(tex, target, (vx + x, vy + y, w, h), rng, crop=crop,
-                              channel=self.frame.stage_channel(name), shift=(sx * k, sy * k)):
-            self.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
-            self.stage = "final"
+        draw_stage(self, target)
 
     def _run_pending(self) -> None:
         """The deferred actions asked for since the last frame, in the registry's order."""
