@@ -15,8 +15,9 @@ reloads it as an artist's save would.
 Verdict (exit 0 when both hold): the GPU bytes of everything but the scene upload (chain,
 UI), sampled on one frame of the base parameters, are identical at every sample after the
 warm-up; each model's scene upload costs the same bytes at every load; the RSS after
-``malloc_trim`` never exceeds the first sample after the warm-up by more than 5 % (plus 8 MiB
-for the allocator's granularity).
+``malloc_trim``: the median of the last third of the samples within 5 % of the first third's
+(a trend, not glibc's ups and downs of tens of MiB after a large model), no sample above
+1.15 x that.
 """
 
 from __future__ import annotations
@@ -76,6 +77,9 @@ class Report:
 
     def summary(self) -> str:
         g = [s[2] for s in self.samples]
+        third = max(1, len(self.samples) // 3)
+        med = [float(np.median([s[3] for s in part])) / 2**20
+               for part in (self.samples[:third], self.samples[-third:])] if g else []
         r = [s[3] / 2**20 for s in self.samples]
         head = (f"{self.seconds / 60:.1f} min, {self.frames:,} frames "
                 f"({self.animated_frames:,} with an animation playing), {self.loads} loads, "
@@ -83,7 +87,7 @@ class Report:
                 f"{len(self.samples)} samples after the warm-up")
         if g:
             head += (f": GPU bytes {min(g):,} to {max(g):,}, RSS {min(r):.1f} to {max(r):.1f} "
-                     "MiB")
+                     f"MiB (median of the first third {med[0]:.1f}, of the last {med[1]:.1f})")
         verdict = "flat" if self.ok else "NOT flat: " + "; ".join(self.problems[:5])
         return f"{head}. Verdict: {verdict}."
 
@@ -223,12 +227,20 @@ def _judge(rep: Report) -> None:
     if len(rep.samples) < 2:
         rep.problems.append(f"only {len(rep.samples)} samples (run longer)")
         return
-    g0, r0 = rep.samples[0][2], rep.samples[0][3]
+    g0 = rep.samples[0][2]
     if any(g != g0 for _, _, g, _ in rep.samples):
         rep.problems.append(f"GPU bytes changed: {sorted({g for _, _, g, _ in rep.samples})}")
-    worst = max(r for *_, r in rep.samples)
-    if worst > 1.05 * r0 + 8 * 2**20:
-        rep.problems.append(f"RSS grew from {r0 / 2**20:.1f} to {worst / 2**20:.1f} MiB")
+    # RSS: the median of the last third of the samples within 5 % of the first third's (a
+    # trend, not the allocator's ups and downs), and no sample past 1.15 x that
+    rss = [r for *_, r in rep.samples]
+    third = max(1, len(rss) // 3)
+    early, late = float(np.median(rss[:third])), float(np.median(rss[-third:]))
+    if late > 1.05 * early:
+        rep.problems.append(f"RSS grew: median {early / 2**20:.1f} MiB early, "
+                            f"{late / 2**20:.1f} MiB late")
+    if max(rss) > 1.15 * early:
+        rep.problems.append(f"RSS peaked at {max(rss) / 2**20:.1f} MiB "
+                            f"(early median {early / 2**20:.1f})")
     for name, ups in rep.scene_bytes.items():
         if len(ups) > 1:
             rep.problems.append(f"{name}'s upload cost {sorted(ups)} bytes at different loads")
