@@ -145,3 +145,45 @@ def test_bad_limit_values_are_one_line_errors(tmp_path, cube_obj):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("pixelview: error: argument "
                                                        "--max-vertices"), r.stderr
+
+
+def test_viewer_load_shows_progress_and_can_be_cancelled(headless_viewer, tmp_path, cube_obj):
+    """A big OBJ (a 1.6M-triangle grid, several seconds of parsing here): the loading banner
+    names the phase, Esc cancels it (the model stays, the viewer says so), and a second drop
+    during a load cancels the first and loads the second."""
+    from loader_util import wavy_grid
+
+    v, f = wavy_grid(801, 601)
+    big = tmp_path / "big.obj"
+    with open(big, "w") as fh:
+        fh.write("".join(f"v {a:.5f} {b:.5f} {c:.5f}\n" for a, b, c in v.tolist()))
+        fh.write("".join(f"f {a} {b} {c}\n" for a, b, c in (f + 1).tolist()))
+    cube = tmp_path / "cube.obj"
+    cube.write_text(cube_obj)
+    view = headless_viewer(size=(320, 200))
+    view.core.drop([cube])
+    view.core.loader.wait()
+    view.frame()
+    assert view.core.model == str(cube)
+
+    view.core.drop([big])
+    deadline = time.perf_counter() + 60
+    while view.core.loader.progress in ("", "starting") and time.perf_counter() < deadline:
+        time.sleep(0.01)
+    assert view.core.loader.progress.split()[0] in ("reading", "parsing", "cleaning",
+                                                    "normals")
+    view.core.do("escape")                      # Esc during a load cancels it
+    view.core.loader.wait()
+    view.frame()
+    assert view.core.model == str(cube) and not view.core.quit_requested
+    assert "cancelled" in (view.core.state()["message"] or "")
+
+    other = tmp_path / "other.obj"
+    other.write_text(cube_obj)
+    view.core.drop([big])                       # a second drop during a load: the newest wins
+    view.core.drop([other])
+    view.core.loader.wait()
+    view.frame()                                # the cancelled result; 'other' starts
+    view.core.loader.wait()
+    view.frame()
+    assert view.core.model == str(other) and view.core.error is None

@@ -19,12 +19,20 @@ class LoadContext:
     def __init__(self, path: str | os.PathLike, limits: LoadLimits | None = None):
         self.path = Path(path)
         self.limits = limits or LoadLimits()
+        from .progress import current
+        self.progress = current()
         self.name = self.path.name or str(self.path)
         self.resolver = SafeResolver(self.path.parent if str(self.path.parent) else ".")
         self.warnings: list[str] = []
         self._dropped_warnings = 0
         #: texture pixels decoded so far (see images.MAX_TOTAL_PIXELS)
         self.texture_pixels = 0
+
+    def step(self, stage: str, detail: str = "") -> None:
+        """A phase of the load begins: reported to a tracking caller, where a cancellation
+        takes effect (see :mod:`.progress`)."""
+        if self.progress is not None:
+            self.progress.step(self, stage, detail)
 
     def fail(self, cause: str) -> NoReturn:
         raise LoadError(self.path, cause)

@@ -157,6 +157,7 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
         raise LoadError(path, f"file of {st.st_size / 2**20:,.0f} MiB, over the limit of "
                               f"{limits.file_mb:,} MiB ({limits.flag('file_mb')} raises it)")
     ctx = LoadContext(path, limits)
+    ctx.step("reading", f"{st.st_size / 2**20:,.1f} MiB")
     try:
         with open(path, "rb") as f:
             _sniff(ctx, ext, f.read(_HEAD))    # binary named .obj: refused before reading it
@@ -165,6 +166,7 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
     except OSError as e:
         raise LoadError(path, f"cannot read ({e.strerror or type(e).__name__})") from None
     _precheck(ctx, ext, data)
+    ctx.step("parsing")
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")

@@ -70,6 +70,8 @@ class MeshPart:
 def finalize(part: MeshPart, ctx) -> DrawItem | None:
     """The cleaned :class:`DrawItem`, or None (with a warning) when no triangle is left."""
     label = f"mesh '{part.name}'"
+    if hasattr(ctx, "step"):
+        ctx.step("cleaning up", label)
     pos = np.asarray(part.positions, dtype=np.float64).reshape(-1, 3)
     n = pos.shape[0]
     faces = np.asarray(part.faces).reshape(-1, 3)
@@ -143,6 +145,8 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
                 normals = None  # all unusable: compute as if absent
                 ctx.warn(f"{label}: all {ok.size} normals zero/NaN, recomputed")
     if normals is None:
+        if hasattr(ctx, "step"):
+            ctx.step("normals", label)
         src, normals, faces = crease_normals(pos, faces,
                                              keep_vertices=uvs is not None or colors is not None)
         pos = pos[src]

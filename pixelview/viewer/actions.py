@@ -45,6 +45,8 @@ def _escape(core) -> None:
         core.browser.close()
     elif core.show_help:
         core.show_help = False
+    elif core.loader.busy:
+        core.loader.cancel()          # a load in progress: Esc stops it, the model stays
     else:
         core.quit_requested = True
 
@@ -101,8 +103,8 @@ ACTIONS: tuple[Action, ...] = (
            lambda c: c.player.step(-1), key="COMMA"),
     Action("fullscreen", "Full screen", "toggle full screen",
            _set("fullscreen_requested", True), key="F11"),
-    Action("escape", "Close", "close the open dialog or sheet; else quit", _escape,
-           key="ESCAPE"),
+    Action("escape", "Close", "close the open dialog or sheet, or cancel a load; else quit",
+           _escape, key="ESCAPE"),
     # without a key
     Action("quit", "Quit", "quit", _set("quit_requested", True)),
     Action("toggle_watch", "Watch the model", "reload the model when its files change",

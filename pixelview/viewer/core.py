@@ -288,6 +288,10 @@ class ViewerCore:
         result = self.loader.poll()
         if result is None:
             return
+        if result.cancelled:
+            if self.loader.busy is None:         # not replaced by a newer request
+                self.say(f"load of {Path(result.path).name} cancelled; the model stays", 4.0)
+            return
         if not result.ok:
             self.show_error(result.error)
             self.follow.loaded(result.path, result)   # watch it: a fixed file loads

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..errors import PixelviewError
+from ..scene.progress import LoadCancelled, LoadProgress, tracking
 
 
 @dataclass
@@ -24,6 +25,7 @@ class LoadResult:
     scene: Any = None
     error: str | None = None
     seconds: float = 0.0
+    cancelled: bool = False     # cancelled by the user (or by a newer request)
     files: list | None = None   # a failed load: the files it had read (LoadError.files)
 
     @property
@@ -47,27 +49,54 @@ class BackgroundLoader:
         self._running: tuple[str, Future] | None = None
         self._queued: str | None = None
         self._started = 0.0
+        self._progress = LoadProgress()
 
-    def _parse(self, path: str) -> LoadResult:
+    def _parse(self, path: str, progress: LoadProgress) -> LoadResult:
         t0 = time.perf_counter()
         try:
-            scene = self.load_fn(path)
+            with tracking(progress):
+                scene = self.load_fn(path)
+        except LoadCancelled:
+            return LoadResult(path, error="cancelled", seconds=time.perf_counter() - t0,
+                              cancelled=True)
         except Exception as e:  # noqa: BLE001 - reported to the user as one line
             return LoadResult(path, error=error_line(path, e), seconds=time.perf_counter() - t0,
                               files=getattr(e, "files", None))
         return LoadResult(path, scene=scene, seconds=time.perf_counter() - t0)
 
     def request(self, path) -> None:
+        """Parse ``path``. While another parse runs, that one is cancelled (at its next phase)
+        and ``path`` starts when it has stopped: the newest request wins, and only one parse
+        ever runs."""
         path = os.fspath(path)
         with self._lock:
             if self._running is None:
                 self._start(path)
             else:
                 self._queued = path
+                if self._running[0] != path:
+                    self._progress.cancel()
+
+    def cancel(self) -> bool:
+        """Cancel the running parse (its result comes back from ``poll`` as cancelled) and
+        drop a queued one. False when nothing was running."""
+        with self._lock:
+            self._queued = None
+            if self._running is None:
+                return False
+            self._progress.cancel()
+            return True
+
+    @property
+    def progress(self) -> str:
+        """What the running parse is doing ('parsing', 'normals mesh ...'), or ''."""
+        with self._lock:
+            return self._progress.text if self._running else ""
 
     def _start(self, path: str) -> None:
         self._started = time.perf_counter()
-        self._running = (path, self._pool.submit(self._parse, path))
+        self._progress = LoadProgress()
+        self._running = (path, self._pool.submit(self._parse, path, self._progress))
 
     def poll(self) -> LoadResult | None:
         """The finished load, if one finished since the last call (else None)."""

@@ -102,7 +102,12 @@ def banners(core, left: float) -> None:
     if busy:
         imgui.set_next_window_pos((left + (w - left) * 0.5, 60), imgui.Cond_.always, (0.5, 0.0))
         flags = (imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.always_auto_resize
-                 | imgui.WindowFlags_.no_saved_settings | imgui.WindowFlags_.no_inputs)
+                 | imgui.WindowFlags_.no_saved_settings)
         if imgui.begin("##loading", None, flags)[0]:
-            _spinner(f"loading {Path(busy).name}  {core.loader.elapsed:.1f} s")
+            step = core.loader.progress
+            _spinner(f"loading {Path(busy).name}: {step or 'starting'}  "
+                     f"{core.loader.elapsed:.1f} s")
+            imgui.same_line()
+            if imgui.small_button("Cancel##load"):
+                core.loader.cancel()
         imgui.end()
