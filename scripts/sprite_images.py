@@ -74,16 +74,14 @@ def main(out_dir: Path) -> None:
                 im.seek(k)
                 big.append(up(np.asarray(im.convert("RGBA")), 3))
                 durations.append(im.info["duration"])
-        # the docs GIF: the written preview, upscaled x3 with the same colour table
-        with Image.open(gif) as im:
-            frames = []
-            for k in range(im.n_frames):
-                im.seek(k)
-                f = im.copy()
-                frames.append(f.resize((f.width * 3, f.height * 3), Image.NEAREST))
-            frames[0].save(out_dir / "sprites_gif_preview.gif", save_all=True,
-                           append_images=frames[1:], duration=durations, loop=0, disposal=2,
-                           transparency=im.info.get("transparency", 0), optimize=False)
+        # the docs GIF: the writer's own output at --scale 3 (the same colour table)
+        big_sheet = Path(tmp) / "x3" / "lumberjack.png"
+        big_sheet.parent.mkdir()
+        subprocess.run([sys.executable, "-m", "pixelview", "sprites", str(MODEL), "-o",
+                        str(big_sheet), *ARGS, "--scale", "3", "--format", "gif"], check=True,
+                       capture_output=True)
+        (out_dir / "sprites_gif_preview.gif").write_bytes(
+            (big_sheet.parent / gif.name).read_bytes())
         strip = np.concatenate([over(f) for f in big], axis=1)
         label(Image.fromarray(strip), f"{gif.name}: {len(big)} frames, "
               f"{', '.join(str(d) for d in durations)} ms (read back with Pillow)") \
