@@ -78,3 +78,22 @@ def plan_clips(animations: list, sp) -> list:
             dur = (max(1, int(round(1000.0 * a.duration / len(times)))),) * len(times)
         plans.append(ClipPlan(i, a.name, tuple(float(t) for t in times), dur))
     return plans
+
+
+def frame_clips(pipe, clips: list, in_place: bool) -> list:
+    """Frame the union of the clips' bounds for the whole sheet (every frame of every clip and
+    direction at one scale and centre: with the snapped camera the model's origin stays on the
+    block grid); warnings for clips that move nothing visible."""
+    if pipe.scene is None or clips[0].index is None:
+        return []
+    warnings, boxes = [], []
+    radius = pipe.scene.radius
+    for c in clips:
+        box, moved = pipe.clip_bounds(c.index, in_place)
+        boxes.append(box)
+        if moved <= 1e-6 * radius and c.frames > 1:
+            warnings.append(f"clip '{c.name}' moves nothing visible: its {c.frames} frames are "
+                            "the same picture")
+    b = np.array(boxes)
+    pipe.scene.frame(np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)]))
+    return warnings

@@ -43,7 +43,7 @@ from .color import to_codes
 from .errors import ParamError, PixelviewError
 from .params import ChainParams, parse_pitches
 from .request import RenderRequest
-from .sprite_clips import plan_clips
+from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
                    "output": {"transparent": True}}
@@ -111,7 +111,7 @@ class _SheetSetup:
         self.clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
                                 params.sprites)
         self.animated = self.clips[0].index is not None
-        self.warnings = _frame_clips(pipe, self.clips, params.sprites.in_place)
+        self.warnings = frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
         self.params = params.set("camera", distance=params.camera.distance
                                  * fill_scale(pipe, params))
@@ -244,25 +244,6 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                      "pixelview": meta_pv},
         }
         return result
-
-
-def _frame_clips(pipe, clips: list, in_place: bool) -> list:
-    """Frame the union of the clips' bounds for the whole sheet (every frame of every clip and
-    direction at one scale and centre: with the snapped camera the model's origin stays on the
-    block grid); warnings for clips that move nothing visible."""
-    if pipe.scene is None or clips[0].index is None:
-        return []
-    warnings, boxes = [], []
-    radius = pipe.scene.radius
-    for c in clips:
-        box, moved = pipe.clip_bounds(c.index, in_place)
-        boxes.append(box)
-        if moved <= 1e-6 * radius and c.frames > 1:
-            warnings.append(f"clip '{c.name}' moves nothing visible: its {c.frames} frames are "
-                            "the same picture")
-    b = np.array(boxes)
-    pipe.scene.frame(np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)]))
-    return warnings
 
 
 def fill_scale(pipe, params: ChainParams) -> float:
