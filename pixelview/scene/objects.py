@@ -95,7 +95,8 @@ def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
     """``extras.pixelview`` of each item's material (matched by name) and node, into
     ``item.settings``."""
     mats = {}
-    for i, m in enumerate(tree.get("materials") or []):
+    materials = tree.get("materials")
+    for i, m in enumerate(materials if isinstance(materials, list) else []):
         if isinstance(m, dict) and isinstance(m.get("extras"), dict) and KEY in m["extras"]:
             name = m.get("name") if isinstance(m.get("name"), str) else f"material {i}"
             mats.setdefault(name, check_settings(m["extras"][KEY], f"material '{name}'", warn,
