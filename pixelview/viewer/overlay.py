@@ -63,7 +63,7 @@ def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: 
             w, h = frame.size
             imgui.text(f"render {w} x {h}   window {window_size[0]} x {window_size[1]}")
             drawn = getattr(frame, "triangles_drawn", frame.triangles) or frame.triangles
-            lod = f" (drawn {drawn:,}: level of detail)" if drawn != frame.triangles else ""
+            lod = f" (LOD: {drawn:,} drawn)" if drawn != frame.triangles else ""
             imgui.text(f"triangles {frame.triangles:,}{lod}   lights {frame.lights}")
         imgui.text(f"GPU memory (tracked) {gpu_bytes / 2**20:.1f} MiB")
         if timings:
