@@ -62,9 +62,10 @@ def draw_overlay(stats: FrameStats, frame, window_size, gpu_bytes: int, *, top: 
         if frame is not None:
             w, h = frame.size
             imgui.text(f"render {w} x {h}   window {window_size[0]} x {window_size[1]}")
+            imgui.text(f"triangles {frame.triangles:,}   lights {frame.lights}")
             drawn = getattr(frame, "triangles_drawn", frame.triangles) or frame.triangles
-            lod = f" (LOD: {drawn:,} drawn)" if drawn != frame.triangles else ""
-            imgui.text(f"triangles {frame.triangles:,}{lod}   lights {frame.lights}")
+            if drawn != frame.triangles:
+                imgui.text(f"level of detail: {drawn:,} triangles drawn")
         imgui.text(f"GPU memory (tracked) {gpu_bytes / 2**20:.1f} MiB")
         if timings:
             imgui.separator()
