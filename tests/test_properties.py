@@ -50,7 +50,11 @@ def field_strategy(stage: str, f: dataclasses.Field):
     hi = min(hi, CAPS.get((stage, f.name), hi))
     if isinstance(default, int):
         s = st.integers(int(lo), int(hi))
-        return s.map(lambda v: v | 1) if f.name == "blur_size" else s
+        if f.name == "blur_size":
+            return s.map(lambda v: v | 1)
+        if f.name == "toon_bands":          # 0 (off) or 2..16: one band is no banding
+            return s.filter(lambda v: v != 1)
+        return s
     return st.floats(float(lo), float(hi), allow_nan=False, allow_infinity=False)
 
 
