@@ -18,16 +18,9 @@ from .model import Animation, AnimationChannel, Scene
 def trs_matrix(t, r, s) -> np.ndarray:
     """4 x 4 float64 from translation, rotation quaternion (x, y, z, w; normalised here) and
     scale: ``T R S``."""
-    x, y, z, w = np.asarray(r, np.float64) / max(float(np.linalg.norm(r)), 1e-300)
-    rot = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-    m = np.eye(4)
-    m[:3, :3] = rot * np.asarray(s, np.float64)[None, :]
-    m[:3, 3] = t
-    return m
+    return trs_matrices(np.asarray(t, np.float64).reshape(1, 3),
+                        np.asarray(r, np.float64).reshape(1, 4),
+                        np.asarray(s, np.float64).reshape(1, 3))[0]
 
 
 def trs_matrices(t: np.ndarray, q: np.ndarray, s: np.ndarray) -> np.ndarray:
