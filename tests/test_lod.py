@@ -176,3 +176,26 @@ def test_cli_flag(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and r.stderr.count("\n") == 1
     assert r.stderr.startswith("pixelview: error: ") and "--lod" in r.stderr
+
+
+def test_instances_share_their_levels_and_index_buffers(gpu, scenes):
+    import dataclasses
+
+    from pixelview.scene.model import Scene
+
+    item = scenes["bunny.ply"].items[0]
+    twin = dataclasses.replace(item, transform=item.transform @ np.diag([1.0, 1.0, 1.0, 1.0]),
+                               object_id=2)
+    twin.transform[0, 3] += 0.3
+    pipe = Pipeline(gpu)
+    try:
+        pipe.set_scene(Scene(items=[item, twin]))
+        f = pipe.render(_fast(mode="on", error=1.0))
+        assert f.triangles_drawn < f.triangles
+        lod = pipe.scene.lod
+        a, b = lod.items
+        assert a.mesh is b.mesh and a.future is b.future
+        used = {k for i in lod.items for k in i.vaos}
+        assert len(a.mesh.ibos) == len(used)     # one index buffer per level, not per item
+    finally:
+        pipe.release()

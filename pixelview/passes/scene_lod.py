@@ -10,19 +10,28 @@ import numpy as np
 from ..scene import lod as L
 
 
-class _ItemLevels:
-    def __init__(self, g) -> None:
-        pos = g.item.positions
+class _Mesh:
+    """The levels of one mesh (instances of it share them, and their index buffers)."""
+
+    def __init__(self, item) -> None:
+        pos = item.positions
         # a skinned or morphed mesh is drawn whole: its joint weights and morph deltas would be
         # carried (a level keeps the vertices), but the error bound is measured in the rest
-        # pose, and a pose can stretch a simplified triangle beyond it
-        self.future = L.BUILDER.submit(pos, g.item.indices) if not g.item.deforms else \
-            L.whole(g.item.indices)
+        # pose, and a pose can stretch a simplified triangle beyond it; a small one is whole
+        whole = item.deforms or item.triangle_count < L.MIN_TRIANGLES
+        self.future = L.whole(item.indices) if whole else L.BUILDER.submit(pos, item.indices)
         if pos.shape[0]:
             lo, hi = pos.min(axis=0).astype(np.float64), pos.max(axis=0).astype(np.float64)
         else:
             lo = hi = np.zeros(3)
         self.center, self.radius = 0.5 * (lo + hi), 0.5 * float(np.linalg.norm(hi - lo))
+        self.ibos: dict[int, object] = {}
+
+
+class _ItemLevels:
+    def __init__(self, mesh: _Mesh) -> None:
+        self.mesh = mesh
+        self.future, self.center, self.radius = mesh.future, mesh.center, mesh.radius
         self.vaos: dict[int, object] = {}
         self.current: int | None = None
 
@@ -34,7 +43,13 @@ class SceneLod:
     def __init__(self, scene) -> None:
         self.scene = scene
         self.res = scene.gpu.resources("scene lod")
-        self.items = [_ItemLevels(g) for g in scene.items]
+        meshes: dict = {}      # by the arrays an item draws (instances share them)
+        self.items = []
+        for g in scene.items:
+            key = (id(g.item.positions), id(g.item.indices), g.item.deforms)
+            if key not in meshes:
+                meshes[key] = _Mesh(g.item)
+            self.items.append(_ItemLevels(meshes[key]))
 
     @property
     def ready(self) -> bool:
@@ -61,8 +76,11 @@ class SceneLod:
             return g.vao
         vao = il.vaos.get(level)
         if vao is None:
-            lv = self.levels(index)[level]
-            ibo = self.res.buffer(np.ascontiguousarray(lv.indices, np.uint32))
+            ibo = il.mesh.ibos.get(level)
+            if ibo is None:
+                lv = self.levels(index)[level]
+                ibo = self.res.buffer(np.ascontiguousarray(lv.indices, np.uint32))
+                il.mesh.ibos[level] = ibo
             vao = self.res.vertex_array(g.program, g.content, index_buffer=ibo)
             il.vaos[level] = vao
         return vao
@@ -71,6 +89,7 @@ class SceneLod:
         self.res.release()
         for i in self.items:
             i.vaos.clear()
+            i.mesh.ibos.clear()
 
 
 class LodView:
