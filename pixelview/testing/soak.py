@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .headless_viewer import HeadlessViewer
+
 MODELS = Path(os.environ.get("PIXELVIEW_TESTDATA", "/work/shared/testdata/models"))
 ROTATION = ("BoxTextured-glTF/BoxTextured.gltf", "animated/RiggedSimple/RiggedSimple.glb",
             "validator/invalid_magic.glb", "spot.obj", "animated/AnimatedMorphCube/"
@@ -97,36 +99,6 @@ def trim_heap() -> None:
         pass
 
 
-class _Viewer:
-    """ViewerCore on a headless context, drawing into an offscreen 'window'."""
-
-    def __init__(self, size, watch: bool) -> None:
-        from ..gpu.context import GPU
-        from ..pipeline import Pipeline
-        from ..scene.load import load_scene
-        from ..viewer.core import ViewerCore, ViewerOptions
-
-        self.gpu = GPU.headless()
-        self._current = self.gpu.activate()
-        self._current.__enter__()
-        self.res = self.gpu.resources("soak window")
-        self.target = self.res.framebuffer([self.res.texture(size, 4)])
-        self.pipeline = Pipeline(self.gpu)
-        self.core = ViewerCore(self.gpu, self.pipeline, load_scene, ViewerOptions(
-            window_size=size, open_default=False, watch=watch,
-            screenshot_dir=tempfile.gettempdir()))
-
-    def frame(self, dt: float = 1 / 60) -> None:
-        self.core.render(self.target, dt)
-
-    def release(self) -> None:
-        self.core.release()
-        self.pipeline.release()
-        self.res.release()
-        self._current.__exit__(None, None, None)
-        self.gpu.release()
-
-
 def _ui_chain_bytes(gpu) -> int:
     return sum(b for owner, b in gpu.tracker.by_owner().items() if not owner.startswith("scene"))
 
@@ -143,7 +115,7 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
         watched = Path(tmp) / "watched" / Path(WATCHED).name
         shutil.copytree((MODELS / WATCHED).parent, watched.parent)
         original = watched.read_bytes()
-        v = _Viewer(BASE, watch=True)
+        v = HeadlessViewer(BASE, watch=True, screenshot_dir=tempfile.gettempdir())
         core = v.core
         try:
             base = core.params
