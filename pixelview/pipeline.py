@@ -214,8 +214,10 @@ class Pipeline:
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu,
                       plan=plan, request=request)
         tick = self._ticker(frame, request.timing)
-        self.gbuffer.render(self.scene, camera, (w, h), block,
-                            lod=self._lod_view(params, request, block > 1, h / P))
+        lod, waited = self._lod_view(params, request, block > 1, h / P)
+        if waited:
+            tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
+        self.gbuffer.render(self.scene, camera, (w, h), block, lod=lod)
         if self.scene is not None:
             frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
@@ -239,13 +241,15 @@ class Pipeline:
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):
-        """This frame's level-of-detail choice (None: the full meshes)."""
+        """This frame's level-of-detail choice (None: the full meshes), and whether it waited
+        for levels being built."""
         if self.scene is None or not params.lod.active(block_gbuffer):
-            return None
+            return None, False
         levels = self.scene.levels()
-        if request.lod_wait:
+        waited = request.lod_wait and not levels.ready
+        if waited:
             levels.wait()
-        return levels.view(grid_height, params.lod.error)
+        return levels.view(grid_height, params.lod.error), waited
 
     def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
         plan = chain_plan(params, "image", request.keep)

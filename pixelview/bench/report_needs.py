@@ -95,10 +95,11 @@ def lod_block(res: dict) -> str | None:
         "the final image's PSNR against the full mesh's, and the outline blocks within one "
         "block of the full mesh's (precision / recall, %). The ~1k-triangle sphere is the "
         "goals' yardstick: each row's settings and the sphere on the same path alternate in "
-        "batches (each keeps its best), so 'vs 1k sphere' is a ratio within the row's batches. CPU ms = this process's CPU time per frame (llvmpipe's threads "
-        "included), which other processes on the machine disturb much less than wall time.",
+        "batches (each keeps its best), so 'vs 1k sphere' is a ratio within the row's batches. "
+        "CPU ms = this process's CPU time per frame (llvmpipe's threads included), which "
+        "other processes on the machine disturb much less than wall time.",
         "",
         _table(["model", "path", "LOD (blocks)", "triangles / drawn", "frame ms (IQR)",
-                "CPU ms", "vs off", "vs 1k sphere (wall / CPU)", "PSNR dB vs off", "outline P / R within 1 block",
-                "load before / after"], body),
+                "CPU ms", "vs off", "vs 1k sphere (wall / CPU)", "PSNR dB vs off",
+                "outline P / R within 1 block", "load before / after"], body),
     ])
