@@ -81,17 +81,26 @@ def test_releasing_many_gpu_objects_is_linear():
         gpu.release()
 
 
-def test_twenty_thousand_nodes_render_and_exit_promptly(tmp_path):
-    """The fuzz case itself: 20,000 instances of one mesh through the CLI. The whole run took
-    4-6 s here (its clean-up 0.4 s); it took about 45 s before. Bound: 40 s for the process."""
+def test_twenty_thousand_nodes_render_and_clean_up_promptly(tmp_path):
+    """The fuzz case itself: 20,000 instances of one mesh, rendered, then everything released.
+    The clean-up took 0.36 s here (about 40 s before: it ran after the PNG was written, so the
+    process seemed to hang on exit). Bound: 5 s for the clean-up; the CLI run must exit 0 with
+    only our lines."""
+    from pixelview import headless
+    from pixelview.params import ChainParams
+
     path = tmp_path / "nodes.gltf"
     nodes_gltf(path, 20000)
+    result = headless.render_file(path, ChainParams().set("output", size=(160, 90)))
+    gpu = result.pipeline.gpu
     t0 = time.perf_counter()
-    r = run_cli("render", path, "-o", tmp_path / "n.png", "--size", "160x90")
+    result.release()                      # the pipeline and (its own) context
     took = time.perf_counter() - t0
+    assert gpu._released and gpu.tracker.count == 0
+    assert took < 5.0, took
+    r = run_cli("render", path, "-o", tmp_path / "n.png", "--size", "160x90")
     assert r.returncode == 0, r.stderr
     only_our_lines(r.stderr)
-    assert took < 40.0, took
 
 
 # -- 2. OBJ number clean-up in linear time ---------------------------------------------------
