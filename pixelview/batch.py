@@ -74,13 +74,13 @@ def run_job(job: SpriteJob) -> JobResult:
     res = JobResult(model=job.model)
     t0 = time.perf_counter()
     try:
-        if job.limits is not None:       # a worker process starts at the defaults
-            from .scene import limits
+        from .scene.limits import LoadLimits
 
-            limits.configure(limits.LoadLimits(**job.limits))
+        load_limits = LoadLimits(**job.limits) if job.limits is not None else None
         pipe = _pipeline(job.gl_version)
         written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
-                               job.scale, job.formats, job.trim, warn=res.warnings.append)
+                               job.scale, job.formats, job.trim, warn=res.warnings.append,
+                               limits=load_limits)
         res.written = [str(w) for w in written]
     except PixelviewError as e:
         res.error = str(e)

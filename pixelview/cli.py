@@ -128,22 +128,23 @@ def run_chain(args) -> int:
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
     params = _params(args)
+    load_limits = None
     if args.command == "render":
         from .scene import limits
-        limits.from_args(args)
+        load_limits = limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
     if getattr(args, "watch", False):
         from .watch import follow
         try:
-            return follow(args.input, lambda: _write_one(args, params, gpu))
+            return follow(args.input, lambda: _write_one(args, params, gpu, load_limits))
         finally:
             gpu.release()
-    _write_one(args, params, gpu)
+    _write_one(args, params, gpu, load_limits)
     gpu.release()
     return 0
 
 
-def _write_one(args, params, gpu):
+def _write_one(args, params, gpu, load_limits=None):
     """Render or stylize ``args.input`` once and write the outputs; returns the Result (its
     ``files``: what the model read)."""
     from . import headless
@@ -152,7 +153,8 @@ def _write_one(args, params, gpu):
     dump = args.dump_stages is not None
     request = headless.dump_request(timing=args.timing, dump=dump)
     if args.command == "render":
-        result = headless.render_file(args.input, params, gpu=gpu, request=request)
+        result = headless.render_file(args.input, params, gpu=gpu, request=request,
+                                      limits=load_limits)
     else:
         result = headless.stylize_file(args.input, params, gpu=gpu, request=request)
         params = params.set("output", size=result.frame.size)   # the image's own size

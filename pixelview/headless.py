@@ -89,12 +89,13 @@ HEADLESS = RenderRequest(present=PRESENT)
 
 
 def render_file(model, params: ChainParams, gpu: GPU | None = None,
-                request: RenderRequest = HEADLESS) -> Result:
-    """Load ``model`` and render it through the chain (``gpu``: a context to use, else a new
-    headless one that the Result owns)."""
+                request: RenderRequest = HEADLESS, limits=None) -> Result:
+    """Load ``model`` (within ``limits``, a scene.limits.LoadLimits; None: the defaults) and
+    render it through the chain (``gpu``: a context to use, else a new headless one that the
+    Result owns)."""
     from .scene.load import load_scene
 
-    scene = load_scene(model)
+    scene = load_scene(model, limits)
     own = gpu is None
     gpu = gpu or GPU.headless()
     pipe = Pipeline(gpu)

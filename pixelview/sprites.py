@@ -287,7 +287,8 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
 
 
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
-                 formats=("png",), trim: bool = False, warn=None) -> list[Path]:
+                 formats=("png",), trim: bool = False, warn=None,
+                 limits=None) -> list[Path]:
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
@@ -295,7 +296,7 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
     from .export.trim import trim_sheet
     from .scene.load import load_scene
 
-    scene = load_scene(model)
+    scene = load_scene(model, limits)
     for w in list(scene.warnings) + list(scene.errors):
         text = f"{Path(model).name}: {w}"
         if warn is None:

@@ -17,8 +17,9 @@ Defaults and why:
   file: 256 MiB of RGBA8 for one texture, 1 GiB for all.
 
 The flags (``--max-file-mb``, ``--max-vertices``, ``--max-triangles``, ``--max-texture-mpx``)
-are read by ``pixelview``, ``render`` and ``sprites``; :func:`configure` makes them the
-process's default, used by every ``load_scene`` call that is given no limits of its own.
+are read by ``pixelview``, ``render`` and ``sprites``, and each passes the resulting
+``LoadLimits`` to its loads (``load_scene(path, limits)``, the viewer's loader, every sprite job);
+there is no process-wide setting. A load given no limits uses these defaults.
 """
 
 from __future__ import annotations
@@ -62,17 +63,13 @@ class LoadLimits:
                      "raises it)")
 
 
-_default = [LoadLimits()]
+DEFAULT = LoadLimits()
 
 
 def default() -> LoadLimits:
-    """The limits ``load_scene`` uses when given none (see :func:`configure`)."""
-    return _default[0]
-
-
-def configure(limits: LoadLimits) -> None:
-    """Make ``limits`` the process default (the CLI does, from its flags)."""
-    _default[0] = limits
+    """The limits ``load_scene`` uses when given none. There is no process-wide setting: a
+    command passes the limits of its flags to every load (``load_scene(path, limits)``)."""
+    return DEFAULT
 
 
 def add_arguments(parser) -> None:
@@ -84,13 +81,10 @@ def add_arguments(parser) -> None:
 
 
 def from_args(args) -> LoadLimits:
-    """The limits named on the command line (the others at their defaults), also made the
-    process default."""
+    """The limits named on the command line (the others at their defaults)."""
     kw = {f.name: getattr(args, f"limit_{f.name}") for f in dataclasses.fields(LoadLimits)
           if getattr(args, f"limit_{f.name}", None) is not None}
-    limits = LoadLimits(**kw)
-    configure(limits)
-    return limits
+    return LoadLimits(**kw)
 
 
 def _positive(text: str) -> int:

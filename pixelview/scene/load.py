@@ -136,7 +136,7 @@ def supported_extensions() -> tuple[str, ...]:
 
 def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Scene:
     """Load a ``.glb .gltf .obj .ply .stl`` file. Raises LoadError only. ``limits``: the size
-    limits (default: :func:`.limits.default`, which the CLI sets from its flags)."""
+    limits (default: :func:`.limits.default`; the commands pass those of their flags)."""
     limits = limits or default_limits()
     path = Path(path)
     ext = path.suffix.lower()

@@ -8,6 +8,7 @@ ImGui numbers them (0 left, 1 right, 2 middle), keys as pyglet key names.
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 import traceback
@@ -58,6 +59,8 @@ class ViewerOptions:
     lod_on_software: bool = False               # and with levels of detail ('auto') there
     watch: bool = False                         # reload the model when its files change
     clip: str | None = None                     # the animation clip to start (name or index)
+    limits: object = None                       # scene.limits.LoadLimits of every load (None:
+                                                # the defaults)
 
 
 def is_software_renderer(gpu) -> bool:
@@ -90,6 +93,8 @@ class ViewerCore:
         self.input = ImGuiInput()
         self.renderer = ImGuiRenderer(gpu)
         self.blit = ScreenBlit(gpu)
+        if options.limits is not None:
+            load_fn = functools.partial(load_fn, limits=options.limits)
         self.loader = BackgroundLoader(load_fn)
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()

@@ -51,7 +51,7 @@ def options_from_args(a):
     from ..scene import limits
     from .core import ViewerOptions
 
-    limits.from_args(a)      # the process default: every model the viewer loads
+    load_limits = limits.from_args(a)      # every model the viewer loads
     params = params_from_args(a, load_preset(a.preset) if a.preset else None)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it
     chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
@@ -61,7 +61,7 @@ def options_from_args(a):
                          max_fps=a.max_fps, params=params, fast_on_software=not chosen,
                          lod_on_software=a.preset is None
                          and getattr(a, "p__lod__mode", None) is None,
-                         watch=a.watch, clip=a.clip)
+                         watch=a.watch, clip=a.clip, limits=load_limits)
 
 
 def run(args) -> int:
