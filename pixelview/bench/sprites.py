@@ -153,6 +153,6 @@ def sprites_block(res: dict) -> str | None:
                 f"The cores were not idle: the load average stayed {min(loads):.1f}-"
                 f"{max(loads):.1f} on {bt['cores']} cores (other processes wanting "
                 f"{min(loads) / bt['cores']:.1f}-{max(loads) / bt['cores']:.1f}x the machine), "
-                "so a second worker process mostly competed for the same share of CPU; this "
-                "run cannot show the two-core scaling.")
+                "so the ratio says as much about what the other processes left as about the "
+                "two-core scaling.")
     return "\n".join(lines)
