@@ -5,8 +5,9 @@ and a folder batch's models per minute at 1 and 2 jobs.
   a 128 x 128 render per frame, the whole chain, the block image read back), timed around
   ``render_sheet`` after one warm-up sheet; then the files (png + aseprite + gif) timed apart.
 - Batch: ``pixelview sprites FOLDER`` as a real process over shared test models (those present;
-  four animated, so a model is a real sheet of 128 frames (8 directions x 2 pitches x 8) and
-  not only process start-up: each process pays about 3 s of imports, trimesh's most of it), ``--jobs 1`` and ``--jobs 2`` alternating, each batch's load average before and after
+  four animated, so a model is a real sheet of 128 frames (8 directions x 2 pitches x 8), each
+  model twice: a batch of 16, so the batch's fixed start (about 4 s: the imports, trimesh's most
+  of them, the context and the shader programs) is not most of it), ``--jobs 1`` and ``--jobs 2`` alternating, each batch's load average before and after
   recorded; the best of each kept (other processes only ever add time). On a machine shared
   with other work the ratio is what it measured, not what two idle cores give.
 """
@@ -76,13 +77,16 @@ def _batch(folder: Path, out: Path, jobs: int) -> dict:
             "load_before": load0, "load_after": loadavg()}
 
 
-def batch_rates(b, models_dir: Path, batches: int = 2, limit: int | None = None) -> dict:
+def batch_rates(b, models_dir: Path, batches: int = 2, limit: int | None = None,
+                copies: int = 2) -> dict:
     present = [m for m in BATCH_MODELS if (models_dir / m).is_file()][:limit]
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "models"
         folder.mkdir()
-        for m in present:
-            (folder / Path(m).name).symlink_to(models_dir / m)
+        for copy in range(copies):          # a batch of a realistic size: each model twice
+            for m in present:
+                name = Path(m).name if copy == 0 else f"{Path(m).stem}-{copy}{Path(m).suffix}"
+                (folder / name).symlink_to(models_dir / m)
         runs = []
         for k in range(batches):
             for jobs in ((1, 2) if k % 2 == 0 else (2, 1)):
@@ -92,8 +96,9 @@ def batch_rates(b, models_dir: Path, batches: int = 2, limit: int | None = None)
                       f"(load {r['load_before']:.2f} -> {r['load_after']:.2f})")
     best = {j: min((r for r in runs if r["jobs"] == j), key=lambda r: r["seconds"])
             for j in (1, 2)}
-    per_min = {j: 60.0 * len(present) / best[j]["seconds"] for j in (1, 2)}
-    return {"models": [Path(m).name for m in present], "args": list(BATCH_ARGS), "runs": runs,
+    n_models = copies * len(present)
+    per_min = {j: 60.0 * n_models / best[j]["seconds"] for j in (1, 2)}
+    return {"models": [Path(m).name for m in present], "copies": copies, "args": list(BATCH_ARGS), "runs": runs,
             "models_per_minute": {str(j): per_min[j] for j in (1, 2)},
             "speedup": per_min[2] / per_min[1], "cores": os.cpu_count()}
 
@@ -106,7 +111,7 @@ def sprite_rows(b) -> dict:
     models = testdata_dir()
     if models is not None:
         res["batch"] = batch_rates(b, models, batches=1 if quick else 2,
-                                   limit=2 if quick else None)
+                                   limit=2 if quick else None, copies=1 if quick else 2)
     return res
 
 
@@ -132,8 +137,10 @@ def sprites_block(res: dict) -> str | None:
         lines += [
             "",
             f"Folder batch, `pixelview sprites FOLDER {' '.join(bt['args'])} --jobs N`, "
-            f"{len(bt['models'])} shared test models ({', '.join(bt['models'])}), a real "
-            f"process per run, {bt['cores']} cores; best of each, runs alternating:",
+            f"{len(bt['models'])} shared test models ({', '.join(bt['models'])})"
+            + (f", each {bt['copies']} times ({bt['copies'] * len(bt['models'])} models)"
+               if bt.get("copies", 1) > 1 else "")
+            + f", a real process per run, {bt['cores']} cores; best of each, runs alternating:",
             "",
             "| jobs | models / minute | runs: wall s (load before / after) |",
             "|---|---|---|",
