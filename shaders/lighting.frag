@@ -26,6 +26,7 @@ uniform float u_ambient;
 uniform float u_toon_t[TOON_BANDS - 1];  // the band edges t_k in cos(theta), ascending
 #endif
 #if defined(TOON_BANDS) || defined(OBJECT_TOON)
+const float TOON_SOFT_MIN = 1e-4;          // a softness below it is a hard step (toon())
 uniform float u_toon_soft;               // s: width of each edge's smoothstep (0 = a hard step)
 #endif
 #ifdef OBJECT_TOON
@@ -83,13 +84,14 @@ float spec_power(vec3 a, vec3 H) {
 #endif
 
 #ifdef TOON_BANDS
-// (T1): the band of c. GLSL's smoothstep(e0, e1, x) is undefined for e0 >= e1 (8.3): s = 0 is a
-// step, c >= t_k counting as above the edge.
+// (T1): the band of c. GLSL's smoothstep(e0, e1, x) is undefined for e0 >= e1 (8.3): s below
+// TOON_SOFT_MIN (0 included) is a step, c >= t_k counting as above the edge; a tinier s would give
+// t - s/2 == t + s/2 in float32.
 float toon(float c) {
     float b = 0.0;
     for (int k = 0; k < TOON_BANDS - 1; ++k) {
         float t = u_toon_t[k];
-        b += u_toon_soft > 0.0 ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
+        b += u_toon_soft >= TOON_SOFT_MIN ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
                                : step(t, c);
     }
     return b / float(TOON_BANDS - 1);
@@ -102,7 +104,7 @@ float toon_even(float c, int n) {
     float b = 0.0;
     for (int k = 1; k < MAX_TOON_BANDS; ++k) {
         float t = float(k) / float(n);
-        float e = u_toon_soft > 0.0 ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
+        float e = u_toon_soft >= TOON_SOFT_MIN ? smoothstep(t - 0.5 * u_toon_soft, t + 0.5 * u_toon_soft, c)
                                     : step(t, c);
         b += k < n ? e : 0.0;
     }

@@ -143,6 +143,9 @@ def test_the_sprite_section_reports_frame_time_and_batch_rates(quick):
     out, res = quick
     s = res["sprites"]
     assert s["frame"]["ms_per_frame"] > 0 and s["frame"]["frames"] >= 2
+    from pixelview.bench.scenes import testdata_dir
+    if testdata_dir() is None:
+        pytest.skip("the batch rows need the shared test models (../shared/testdata)")
     bt = s["batch"]
     assert {r["jobs"] for r in bt["runs"]} == {1, 2} and all(r["ok"] for r in bt["runs"])
     assert bt["models_per_minute"]["1"] > 0 and bt["speedup"] > 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -189,6 +190,18 @@ def test_toon_softness_is_a_smoothstep_centred_on_the_edge():
     t = np.clip((c - 0.3) / 0.2, 0, 1)
     np.testing.assert_allclose(toon_band(c, P), t * t * (3 - 2 * t), atol=1e-15)
     assert toon_band(np.array([0.4]), P)[0] == 0.5
+
+
+def test_a_vanishing_softness_is_a_hard_step_without_warnings():
+    """s below TOON_SOFT_MIN is a step (docs/toon.md): t - s/2 == t + s/2 would divide by 0."""
+    c = np.array([0.0, 0.39, 0.4, 0.41, 1.0])
+    hard = toon_band(c, LightingParams(toon_bands=2, toon_thresholds="0.4"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for s in (1e-300, 1e-9, 9.9e-5):
+            P = LightingParams(toon_bands=2, toon_thresholds="0.4", toon_softness=s)
+            np.testing.assert_array_equal(toon_band(c, P), hard)
+    np.testing.assert_array_equal(hard, [0.0, 0.0, 1.0, 1.0, 1.0])
 
 
 def test_toon_bands_in_shade_quantise_each_lights_cosine():

@@ -68,6 +68,11 @@ def _pow_guarded(base: np.ndarray, beta: float) -> np.ndarray:
     return np.where(b > 0.0, np.power(np.where(b > 0.0, b, 1.0), beta), 0.0)
 
 
+#: a toon softness below this is a hard step (docs/toon.md): smoothstep is undefined for
+#: e0 >= e1, and float32 cannot tell t - s/2 from t + s/2 for a tinier s
+TOON_SOFT_MIN = 1e-4
+
+
 def smoothstep(e0: float, e1: float, x: np.ndarray) -> np.ndarray:
     """GLSL's smoothstep: ``t = clamp((x - e0) / (e1 - e0), 0, 1)``, ``t^2 (3 - 2 t)``."""
     t = np.clip((x - e0) / (e1 - e0), 0.0, 1.0)
@@ -84,7 +89,7 @@ def toon_band(c: np.ndarray, params: LightingParams) -> np.ndarray:
     s = float(params.toon_softness)
     b = np.zeros_like(c)
     for t in ts:
-        b = b + (smoothstep(t - 0.5 * s, t + 0.5 * s, c) if s > 0.0
+        b = b + (smoothstep(t - 0.5 * s, t + 0.5 * s, c) if s >= TOON_SOFT_MIN
                  else (c >= t).astype(np.float64))
     return b / len(ts)
 
@@ -96,7 +101,7 @@ def toon_even(c: np.ndarray, n, softness: float) -> np.ndarray:
     b = np.zeros_like(c)
     for k in range(1, int(n.max())):
         t = k / n
-        e = smoothstep(t - 0.5 * softness, t + 0.5 * softness, c) if softness > 0.0 \
+        e = smoothstep(t - 0.5 * softness, t + 0.5 * softness, c) if softness >= TOON_SOFT_MIN \
             else (c >= t).astype(np.float64)
         b = b + np.where(k < n, e, 0.0)
     return b / (n - 1)
