@@ -77,6 +77,8 @@ def hostile_tree(draw):
         group = draw(st.sampled_from(sorted(STAGES)))
         if kind in ("value", "unknown_key") and not isinstance(tree.get(group), dict):
             kind = "group_type"
+        if kind == "value" and not tree[group]:         # a group without fields
+            kind = "unknown_key"
         if kind == "value":
             key = draw(st.sampled_from(sorted(tree[group])))
             tree[group][key] = draw(JSON)
