@@ -156,6 +156,22 @@ class ShaderLibrary:
                 raise GPUError(f"compiling {vertex} + {fragment}: {e}") from None
         return self._get(key, build, pin)
 
+    def feedback(self, vertex: str, varyings: tuple[str, ...], defines: dict | None = None,
+                 pin: bool = False) -> moderngl.Program:
+        """A vertex-only program whose ``varyings`` are captured by transform feedback, each
+        into its own buffer, in that order (GL 3.0)."""
+        key = ("f", vertex, tuple(varyings), tuple(sorted((defines or {}).items())))
+
+        def build():
+            self.check_defines(defines, vertex)
+            try:
+                return self.gpu.ctx.program(
+                    vertex_shader=assemble(vertex, self.gpu.glsl_version, defines),
+                    varyings=list(varyings), varyings_capture_mode="separate")
+            except moderngl.Error as e:
+                raise GPUError(f"compiling {vertex} (transform feedback): {e}") from None
+        return self._get(key, build, pin)
+
     def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
         if not self.gpu.compute:
             raise GPUError(f"{name} needs compute shaders (OpenGL 4.3)")

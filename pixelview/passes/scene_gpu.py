@@ -29,14 +29,12 @@ class GPUItem:
         self.joints: moderngl.Texture | None = None         # 3 x (J + 1) RGBA32F
         self.morph_deltas: moderngl.Texture | None = None
         self.morph_weights: moderngl.Texture | None = None  # T x 1 R32F
-
-
-class _Rebound:
-    """A GPUItem's deformation textures bound to another program (the capture variant)."""
-
-    def __init__(self, g: GPUItem, program) -> None:
-        self.__dict__.update(g.__dict__)
-        self.program = program
+        # a deforming item: shaders/deform.vert poses its vertices into ``posed`` (position,
+        # normal: n x 3 float32 each, object space) once per pose, and ``vao`` reads them
+        self.deform_program: moderngl.Program | None = None
+        self.deform_vao: moderngl.VertexArray | None = None
+        self.posed: tuple[moderngl.Buffer, moderngl.Buffer] | None = None
+        self.stale = False              # posed since the buffers were last written
 
 
 class SceneGPU:
@@ -83,31 +81,25 @@ class SceneGPU:
         defines = {"HAS_UV": item.uvs is not None and tex is not None,
                    "HAS_COLOR": item.colors is not None,
                    "HAS_TEXTURE": tex is not None}
-        if item.skin is not None:
-            defines["HAS_SKIN"] = True
-            defines["SKIN_8"] = item.skin.influences > 4
-        if item.morph is not None:
-            defines["HAS_MORPH"] = True
-            defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
         prog = self.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines, pin=True)
-        content = [(self._buffer(item.positions, np.float32), "3f", "in_position"),
-                   (self._buffer(item.normals, np.float32), "3f", "in_normal")]
+        rest = [(self._buffer(item.positions, np.float32), "3f", "in_position"),
+                (self._buffer(item.normals, np.float32), "3f", "in_normal")]
+        posed = None
+        if item.deforms:
+            n = int(item.positions.shape[0])
+            posed = tuple(self.res.buffer(reserve=max(n, 1) * 12) for _ in range(2))
+            content = [(posed[0], "3f", "in_position"), (posed[1], "3f", "in_normal")]
+        else:
+            content = list(rest)
         if defines["HAS_UV"]:
             content.append((self._buffer(item.uvs, np.float32), "2f", "in_uv"))
         if defines["HAS_COLOR"]:
             content.append((self._buffer(item.colors, np.float32), "4f", "in_color"))
-        if item.skin is not None:
-            j, w = item.skin.joints, item.skin.weights
-            for k in range(item.skin.influences // 4):
-                content.append((self.res.buffer(np.ascontiguousarray(j[:, 4 * k:4 * k + 4],
-                                                                     np.uint16)),
-                                "4u2", f"in_joints{k}"))
-                content.append((self.res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4],
-                                                                     np.float32)),
-                                "4f", f"in_weights{k}"))
         ibo = self._buffer(item.indices, np.uint32)
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
         g = GPUItem(item, vao, prog, tex, defines, content)
+        if posed is not None:
+            self._deformer(g, rest, posed)
         if item.skin is not None:
             rows = int(item.skin.joints.max()) + 1 if item.joint_matrices is None else \
                 len(item.joint_matrices)
@@ -117,6 +109,53 @@ class SceneGPU:
             g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
         self._write_pose(g)
         return g
+
+    def _deformer(self, g: GPUItem, rest: list, posed) -> None:
+        """The transform-feedback pass that poses ``g``'s vertices (``rest``: its rest-pose
+        position and normal buffers) into ``posed``: made once per item, run per pose."""
+        item = g.item
+        defines = {}
+        if item.skin is not None:
+            defines["HAS_SKIN"] = True
+            defines["SKIN_8"] = item.skin.influences > 4
+        if item.morph is not None:
+            defines["HAS_MORPH"] = True
+            defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
+        g.deform_program = self.gpu.shaders.feedback("deform.vert", ("v_position", "v_normal"),
+                                                     defines, pin=True)
+        content = list(rest)
+        if item.skin is not None:
+            j, w = item.skin.joints, item.skin.weights
+            for k in range(item.skin.influences // 4):
+                content.append((self.res.buffer(np.ascontiguousarray(j[:, 4 * k:4 * k + 4],
+                                                                     np.uint16)),
+                                "4u2", f"in_joints{k}"))
+                content.append((self.res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4],
+                                                                     np.float32)),
+                                "4f", f"in_weights{k}"))
+        content = [c for c in content if c[2] in g.deform_program]
+        g.deform_vao = self.res.vertex_array(g.deform_program, content)
+        g.posed = posed
+        g.stale = True
+
+    def _deform(self, g: GPUItem) -> None:
+        """Pose ``g``'s vertices into its posed buffers (no readback; rasterizer discard:
+        moderngl's ``transform`` enables it around the draw)."""
+        p = g.deform_program
+        if g.joints is not None:
+            g.joints.use(1)
+            p["u_joints"].value = 1
+        if g.morph_deltas is not None:
+            g.morph_deltas.use(2)
+            g.morph_weights.use(3)
+            p["u_morph_deltas"].value = 2
+            p["u_morph_weights"].value = 3
+            p["u_morph_count"].value = g.item.morph.count
+            p["u_morph_vertices"].value = int(g.item.positions.shape[0])
+        n = int(g.item.positions.shape[0])
+        if n:
+            g.deform_vao.transform(list(g.posed), moderngl.POINTS, vertices=n)
+        g.stale = False
 
     def _buffer(self, array, dtype) -> moderngl.Buffer:
         """The buffer of ``array`` (uploaded on first use: instances share their arrays; the
@@ -164,6 +203,7 @@ class SceneGPU:
                 g.item = it
                 if it.deforms:
                     self._write_pose(g)
+                    g.stale = True      # posed again at its next draw (or capture)
 
     @property
     def triangle_count(self) -> int:
@@ -199,7 +239,8 @@ class SceneGPU:
             if g.texture is not None:
                 g.texture.use(0)
                 p["u_texture"].value = 0
-            self._bind_deform(g)
+            if g.stale:
+                self._deform(g)
             # the raster projection flips y, which flips the winding: CCW faces arrive as CW
             ctx.front_face = "ccw" if it.mirrored else "cw"
             if it.material.double_sided:
@@ -212,20 +253,6 @@ class SceneGPU:
             self.last_triangles += tris
         ctx.disable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
-
-    @staticmethod
-    def _bind_deform(g: GPUItem) -> None:
-        p = g.program
-        if g.joints is not None:
-            g.joints.use(1)
-            p["u_joints"].value = 1
-        if g.morph_deltas is not None:
-            g.morph_deltas.use(2)
-            g.morph_weights.use(3)
-            p["u_morph_deltas"].value = 2
-            p["u_morph_weights"].value = 3
-            p["u_morph_count"].value = g.item.morph.count
-            p["u_morph_vertices"].value = int(g.item.positions.shape[0])
 
     def capture(self, index: int, model_view: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The posed vertices of item ``index`` as the G-buffer's vertex stage computes them,
@@ -246,13 +273,14 @@ class SceneGPU:
             out = ctx.buffer(reserve=n * 6 * 4)
             try:
                 self.gpu.scratch_framebuffer().use()
+                if g.stale:
+                    self._deform(g)
                 content = [c for c in g.content if c[2] in prog]
                 vao = ctx.vertex_array(prog, content)
                 prog["u_model_view"].value = tuple(mv.T.astype(np.float32).ravel())
                 prog["u_normal_matrix"].value = tuple(nm.T.astype(np.float32).ravel())
                 if "u_proj" in prog:
                     prog["u_proj"].value = tuple(np.eye(4, dtype=np.float32).ravel())
-                self._bind_deform(_Rebound(g, prog))
                 vao.transform(out, moderngl.POINTS, vertices=n)
                 data = np.frombuffer(out.read(), np.float32).reshape(n, 6).astype(np.float64)
                 vao.release()
