@@ -3,7 +3,7 @@
 Translation, rotation, scale and morph weights of nodes, with LINEAR (rotation: slerp), STEP
 and CUBICSPLINE interpolation, as the glTF 2.0 specification defines them (3.11). Posing
 changes the items' transforms, joint matrices and morph weights only: the vertex data (and its
-GPU upload) is shared; the vertices are deformed on the GPU (``shaders/gbuffer.vert``). The
+GPU upload) is shared; the vertices are deformed on the GPU (``shaders/deform.vert``). The
 CPU deformation here (:func:`deform`) serves the bounds only (framing a clip)."""
 
 from __future__ import annotations
