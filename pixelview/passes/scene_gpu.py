@@ -140,7 +140,10 @@ class SceneGPU:
 
     def _deform(self, g: GPUItem) -> None:
         """Pose ``g``'s vertices into its posed buffers (no readback; rasterizer discard:
-        moderngl's ``transform`` enables it around the draw)."""
+        moderngl's ``transform`` enables it around the draw). A complete framebuffer must be
+        bound (the G-buffer's in ``draw``, the scratch one in ``capture``): with the standalone
+        context's empty default one the draw is GL_INVALID_FRAMEBUFFER_OPERATION and writes
+        nothing."""
         p = g.deform_program
         if g.joints is not None:
             g.joints.use(1)
