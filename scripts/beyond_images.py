@@ -9,18 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image
+
+from pixelview.testing.pictures import label
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "images"
-
-
-def label(img: np.ndarray, text: str) -> np.ndarray:
-    im = Image.fromarray(img).convert("RGB")
-    d = ImageDraw.Draw(im)
-    d.rectangle((0, 0, 8 + 6 * len(text), 14), fill=(0, 0, 0))
-    d.text((4, 2), text, fill=(255, 255, 255))
-    return np.asarray(im)
 
 
 def main() -> int:
