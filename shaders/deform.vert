@@ -12,7 +12,15 @@ in vec4 in_weights0;
 in uvec4 in_joints1;
 in vec4 in_weights1;
 #endif
+#ifdef JOINT_ROWS
+// the rows in a uniform block when they fit (3 x (J + 1) vec4: row r of joint j at 3 j + r):
+// llvmpipe loads a uniform far faster than it runs a texel fetch
+layout(std140) uniform Joints { vec4 u_joint_rows[JOINT_ROWS]; };
+#define JOINT_ROW(r, k) u_joint_rows[3 * (k) + (r)]
+#else
 uniform sampler2D u_joints;        // RGBA32F, 3 x (J + 1): texel (r, j) = row r of joint j
+#define JOINT_ROW(r, k) texelFetch(u_joints, ivec2(r, k), 0)
+#endif
 #endif
 #ifdef HAS_MORPH
 uniform sampler2D u_morph_deltas;  // RGBA32F, row-major texels: (target, vertex, [pos, normal])
@@ -36,9 +44,9 @@ vec4 morph_texel(int i) {
 void add_joint(uint j, float w, inout vec4 r0, inout vec4 r1, inout vec4 r2) {
     if (w == 0.0) return;
     int k = int(j);
-    r0 += w * texelFetch(u_joints, ivec2(0, k), 0);
-    r1 += w * texelFetch(u_joints, ivec2(1, k), 0);
-    r2 += w * texelFetch(u_joints, ivec2(2, k), 0);
+    r0 += w * JOINT_ROW(0, k);
+    r1 += w * JOINT_ROW(1, k);
+    r2 += w * JOINT_ROW(2, k);
 }
 #endif
 

@@ -42,3 +42,27 @@ def test_skinned_once_per_pose_into_buffers_made_once(pipeline):
     assert pipeline.gpu.tracker.by_owner().get("scene", 0) == owners
     assert len(sg.res) == objects
     pipeline.set_pose(None)
+
+
+@pytest.mark.parametrize("joints", [128, 400], ids=["uniform-block", "texture"])
+def test_both_joint_stores_pose_like_the_reference(joints, pipeline):
+    """Up to 341 joints the deform pass reads the joint rows from a uniform block, past that
+    from a texture: both give the reference's posed vertices (tests/test_skinning_parity.py's
+    tolerance)."""
+    from pixelview.bench.animation_rows import skinned_tube
+    from pixelview.reference.skinning import posed_item
+    from pixelview.scene.animation import pose
+
+    scene = skinned_tube(rings=2 * joints, segments=6, joints=joints)
+    pipeline.set_scene(scene)
+    g = pipeline.scene.items[0]
+    store = type(g.joints).__name__
+    assert store == ("Buffer" if joints * 3 <= 1024 else "Texture")
+    anim = scene.animations[0]
+    t = 0.37 * anim.duration
+    pipeline.scene.pose(pose(scene, anim, t, bounds=False).items)
+    gp, _ = pipeline.scene.capture(0, np.eye(4))
+    rp, _ = posed_item(scene, scene.items[0], anim, t)
+    radius = scene.center_radius()[1]
+    assert np.abs(gp - rp).max() <= 2e-5 * radius
+    pipeline.set_pose(None)

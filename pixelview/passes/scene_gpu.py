@@ -15,6 +15,9 @@ GL_SRGB8_ALPHA8 = 0x8C43
 
 #: Width of the morph-delta texture (texels); its height follows the data.
 MORPH_TEXTURE_WIDTH = 4096
+#: Joint rows (vec4) a uniform block holds: GL's guaranteed 16 KiB block (341 joints); a larger
+#: skin reads its joints from a texture instead
+MAX_UNIFORM_JOINT_ROWS = 16384 // 16
 
 
 class GPUItem:
@@ -26,7 +29,8 @@ class GPUItem:
         self.texture = texture
         self.defines = defines
         self.content = content          # (buffer, format, attribute) of the vertex array
-        self.joints: moderngl.Texture | None = None         # 3 x (J + 1) RGBA32F
+        # the joint rows: a uniform buffer (3 (J + 1) vec4) or a 3 x (J + 1) RGBA32F texture
+        self.joints: moderngl.Buffer | moderngl.Texture | None = None
         self.morph_deltas: moderngl.Texture | None = None
         self.morph_weights: moderngl.Texture | None = None  # T x 1 R32F
         # a deforming item: shaders/deform.vert poses its vertices into ``posed`` (position,
@@ -98,12 +102,16 @@ class SceneGPU:
         ibo = self._buffer(item.indices, np.uint32)
         vao = self.res.vertex_array(prog, content, index_buffer=ibo)
         g = GPUItem(item, vao, prog, tex, defines, content)
+        rows = 0
+        if item.skin is not None:
+            rows = max(int(item.skin.joints.max()) + 1, 1 if item.joint_matrices is None
+                       else len(item.joint_matrices))
+            if 3 * rows <= MAX_UNIFORM_JOINT_ROWS:
+                g.joints = self.res.buffer(reserve=3 * rows * 16)
+            else:
+                g.joints = self.res.texture((3, rows), 4, "f4")
         if posed is not None:
             self._deformer(g, rest, posed)
-        if item.skin is not None:
-            rows = int(item.skin.joints.max()) + 1 if item.joint_matrices is None else \
-                len(item.joint_matrices)
-            g.joints = self.res.texture((3, max(rows, 1)), 4, "f4")
         if item.morph is not None:
             g.morph_deltas = self._morph_texture(item)
             g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
@@ -118,6 +126,8 @@ class SceneGPU:
         if item.skin is not None:
             defines["HAS_SKIN"] = True
             defines["SKIN_8"] = item.skin.influences > 4
+            if isinstance(g.joints, moderngl.Buffer):
+                defines["JOINT_ROWS"] = g.joints.size // 16
         if item.morph is not None:
             defines["HAS_MORPH"] = True
             defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
@@ -145,7 +155,10 @@ class SceneGPU:
         context's empty default one the draw is GL_INVALID_FRAMEBUFFER_OPERATION and writes
         nothing."""
         p = g.deform_program
-        if g.joints is not None:
+        if isinstance(g.joints, moderngl.Buffer):
+            p["Joints"].binding = 1
+            g.joints.bind_to_uniform_block(1)
+        elif g.joints is not None:
             g.joints.use(1)
             p["u_joints"].value = 1
         if g.morph_deltas is not None:
@@ -184,7 +197,8 @@ class SceneGPU:
         it = g.item
         if g.joints is not None and it.joint_matrices is not None:
             m = np.asarray(it.joint_matrices, np.float64)
-            rows = g.joints.size[1]
+            rows = g.joints.size[1] if isinstance(g.joints, moderngl.Texture) else \
+                g.joints.size // 48
             data = np.zeros((rows, 3, 4), np.float32)
             n = min(rows, len(m))
             data[:n] = m[:n, :3, :]                  # texel r of texture row j = matrix row r
