@@ -118,6 +118,7 @@ def run_args(args, argv=()) -> dict:
         gpu.release()
     names = [] if args.no_plots or not plots.available() else plots.write_all(res, bench_dir)
     res["plots"] = names
+    res["no_plots"] = bool(args.no_plots)
     with open(bench_dir / "bench.json", "w", encoding="utf-8") as f:
         json.dump(res, f, indent=1, default=_json_default)
     md = report.write(res, names, analysis.analysis(res))

@@ -380,5 +380,6 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "",
     ]
     if not plots:
-        parts.append("(matplotlib is not installed: no plots; `pip install -e '.[bench]'`)")
+        parts.append("(no plots: asked for with --no-plots)" if res.get("no_plots") else
+                     "(matplotlib is not installed: no plots; `pip install -e '.[bench]'`)")
     return "\n".join(p for p in parts if p is not None) + "\n"
