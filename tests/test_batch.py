@@ -4,14 +4,12 @@ byte for byte the serial run's files; a failing model is reported and the rest g
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import time
 
 import pytest
 
 from loader_util import MODELS
+from pixelview.testing.cli import run_cli
 
 SHARED = ["CesiumMilkTruck.glb", "Box_Draco.glb", "bunny.ply", "Spider_ascii.stl",
           "featuretype.STL", "polygonfaces.obj"]
@@ -20,10 +18,7 @@ ARGS = ["--directions", "2", "--size", "16", "--pixel-size", "2", "--frames", "2
 
 
 def run(*args, timeout=300):
-    env = dict(os.environ)
-    env.pop("PIXELVIEW_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "pixelview", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+    return run_cli(*args, timeout=timeout)
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,13 +13,11 @@ import pytest
 from PIL import Image
 
 from loader_util import MODELS  # noqa: E402
+from pixelview.testing.cli import run_cli
 
 
 def run(*args, timeout=120):
-    env = dict(os.environ)
-    env.pop("PIXELVIEW_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "pixelview", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+    return run_cli(*args, timeout=timeout)
 
 
 def assert_clean_failure(r, *words):

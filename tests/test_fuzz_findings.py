@@ -9,9 +9,6 @@ from __future__ import annotations
 
 import base64
 import json
-import os
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -21,13 +18,7 @@ from PIL import Image
 from pixelview.gpu.context import GPU
 from pixelview.scene.load import load_scene
 from pixelview.scene.mesh import MAX_COORDINATE
-
-
-def run_cli(*args, timeout=120):
-    env = dict(os.environ)
-    env.pop("PIXELVIEW_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "pixelview", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+from pixelview.testing.cli import run_cli
 
 
 def only_our_lines(stderr: str) -> list[str]:

@@ -10,10 +10,7 @@ imports and start take about 2 s on that loaded machine.
 
 from __future__ import annotations
 
-import os
 import struct
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -23,13 +20,7 @@ from loader_util import GltfBuilder, cube, model, png_claiming
 from pixelview.errors import LoadError
 from pixelview.scene.limits import LoadLimits
 from pixelview.scene.load import load_scene
-
-
-def run_cli(*args, timeout=120):
-    env = dict(os.environ)
-    env.pop("PIXELVIEW_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "pixelview", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+from pixelview.testing.cli import run_cli
 
 
 def refused(path, *words, limits=None, bound=2.0) -> str:

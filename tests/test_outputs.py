@@ -6,23 +6,19 @@ writes images (render, stylize, sprites), real processes."""
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from loader_util import MODELS
+from pixelview.testing.cli import run_cli
 
 IMAGE = MODELS / "fuze" / "fuze uv.jpg"
 
 
 def run(*args, timeout=120):
-    env = dict(os.environ)
-    env.pop("PIXELVIEW_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "pixelview", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+    return run_cli(*args, timeout=timeout)
 
 
 def one_line_error(r, *words):
