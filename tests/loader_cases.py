@@ -168,6 +168,13 @@ def write_cases(folder: Path) -> list:
                       [[0, 0, 0], [0, 0, 1], [1, 0, 0]], [[1, 0, 0], [0, 0, 1], [0, 1, 0]]],
                      np.float32)
     files["tetra.stl"] = stl_bytes(sharp)
+    s3 = sv[sf].copy()
+    s3[4, 0] = s3[8, 2] = np.nan                        # the same NaN bits in two facets
+    s3[12, 1] = s3[13, 0] = 1e20                        # the same far corner twice
+    s3[20, 2, 1] = -np.inf
+    s3[30] = s3[31]                                     # a duplicate facet
+    s3[40, :, 2] = np.where(s3[40, :, 2] == 0, -0.0, s3[40, :, 2])
+    files["soup_bad_twice.stl"] = stl_bytes(s3)
     files["solid_header_binary.stl"] = stl_bytes(v[f][:500], header=b"solid but binary")
 
     # OBJ
@@ -184,6 +191,34 @@ def write_cases(folder: Path) -> list:
     files["sphere.obj"] = obj_text(sv, sf)
     bad_obj = obj_text(v, f).replace("v 0.000000 0.000000", "v nan 0.000000", 1)
     files["grid_nan.obj"] = bad_obj
+    # OBJ text variants (the fast path and what falls back from it)
+    plain = obj_text(v, f)
+    files["grid_crlf.obj"] = plain.replace("\n", "\r\n")
+    files["grid_cr.obj"] = plain.replace("\n", "\r")
+    files["grid_comment_mid.obj"] = plain.replace("\nf ", "  # c\nf ", 3)
+    files["grid_tabs.obj"] = plain.replace("v ", "v\t", 5)
+    files["grid_spaces.obj"] = plain.replace("f ", "f  ", 7).replace("\nv ", "\n  v ", 4)
+    files["grid_trailing.obj"] = plain.replace("\n", " \n", 9)
+    files["grid_oname.obj"] = "o first\n" + plain + "o second\nf 1 2 3\n"
+    files["grid_gs.obj"] = "# head\ng g1\ns off\n" + plain.replace("\nf ", "\ns 1\nf ", 2)
+    files["grid_unused_nan.obj"] = "v nan nan nan\nv 1e20 0 0\n" + obj_text(v, f + 2)[:-1] + "\n"
+    files["grid_far.obj"] = plain.replace("v 0.000000 0.000000", "v 1e20 0.000000", 1)
+    files["grid_oob.obj"] = plain + f"f 1 2 {n + 3}\n"
+    files["grid_zero.obj"] = plain + "f 0 1 2\n"
+    files["grid_mixed.obj"] = obj_text(v, f) + "f 1 2 62 61\n"
+    files["grid_lines.obj"] = plain + "l 1 2\n"
+    files["grid_exp.obj"] = plain.replace("v 0.000000", "v 1.5e-3", 3).replace(
+        "v 0.200000", "v +2E+1", 2)
+    files["grid_badnum.obj"] = plain.replace("v 0.000000", "v 0x1A", 1)
+    files["grid_nan_tok.obj"] = plain.replace("v 0.000000", "v nan", 2).replace(
+        "v 0.200000", "v -inf", 1)
+    files["grid_bom.obj"] = "\ufeff" + plain
+    files["grid_utf8_comment.obj"] = "# caf\u00e9 cr\u00e9\u00e9\n" + plain
+    files["grid_v4.obj"] = plain.replace("\nv 0.000000 0.000000 0.000000\n",
+                                         "\nv 0.000000 0.000000 0.000000 1.0\n", 1)
+    files["grid_empty_lines.obj"] = plain.replace("\nf ", "\n\nf ", 5)
+    files["grid_noeol.obj"] = plain.rstrip("\n")
+    files["grid_points.obj"] = "\n".join(plain.split("\n")[:n]) + "\n"
     for name, body in files.items():
         p = folder / name
         p.write_bytes(body if isinstance(body, bytes) else body.encode())

@@ -54,7 +54,28 @@ def load_digest(path) -> dict:
         return {"error": str(e)}
 
 
+def add_missing() -> None:
+    """``--add-missing``: digests of generated cases not yet in the file, the others left as
+    they are. Run it with the OLD loader first on the path (a worktree of the commit before
+    the change: ``PYTHONPATH=OLD:tests python tests/loader_digest.py --add-missing``)."""
+    import tempfile
+
+    from loader_cases import write_cases
+    from pixelview.scene import mesh
+
+    if hasattr(mesh, "blocks"):
+        sys.exit("the memory-lean loader is on the path: digests must come from the old one")
+    out = json.loads(FROZEN.read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in write_cases(Path(tmp)):
+            out.setdefault("cases/" + name, load_digest(Path(tmp) / name))
+    FROZEN.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    print(f"{len(out)} entries in {FROZEN}")
+
+
 def main() -> None:
+    if sys.argv[1:] == ["--add-missing"]:
+        return add_missing()
     if FROZEN.exists():
         sys.exit(f"{FROZEN} exists: the digests are frozen (see the module docstring)")
     import tempfile

@@ -31,27 +31,18 @@ from .model import ReadResult, Scene
 _HEAD = 1 << 16   # bytes looked at before parsing (binary sniff, PLY header)
 
 
-def _gltf(ctx, data):
-    from .gltf import read_gltf
-    return read_gltf(ctx, data)
+#: extension -> (module, reader). Imported when first used; called directly (no wrapper frame
+#: that would hold the file's bytes while the reader runs)
+READERS = {".glb": (".gltf", "read_gltf"), ".gltf": (".gltf", "read_gltf"),
+           ".obj": (".obj", "read_obj"), ".ply": (".trimesh_formats", "read_ply"),
+           ".stl": (".trimesh_formats", "read_stl")}
 
 
-def _obj(ctx, data):
-    from .obj import read_obj
-    return read_obj(ctx, data)
+def _reader(ext: str):
+    import importlib
 
-
-def _ply(ctx, data):
-    from .trimesh_formats import read_ply
-    return read_ply(ctx, data)
-
-
-def _stl(ctx, data):
-    from .trimesh_formats import read_stl
-    return read_stl(ctx, data)
-
-
-READERS = {".glb": _gltf, ".gltf": _gltf, ".obj": _obj, ".ply": _ply, ".stl": _stl}
+    module, name = READERS[ext]
+    return getattr(importlib.import_module(module, __package__), name)
 
 
 def _sniff(ctx, ext: str, head: bytes) -> None:
@@ -159,7 +150,7 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
     ctx = LoadContext(path, limits)
     ctx.step("reading", f"{st.st_size / 2**20:,.1f} MiB")
     try:
-        with open(path, "rb") as f:
+        with open(path, "rb", buffering=0) as f:   # unbuffered: read() makes one copy
             _sniff(ctx, ext, f.read(_HEAD))    # binary named .obj: refused before reading it
             f.seek(0)
             data = f.read()
@@ -167,10 +158,14 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
         raise LoadError(path, f"cannot read ({e.strerror or type(e).__name__})") from None
     _precheck(ctx, ext, data)
     ctx.step("parsing")
+    # the reader holds the only reference to the file's bytes, so it can let them go once it
+    # has what it needs (a 100 MB PLY's bytes are freed before its normals are computed)
+    owned = [data]
+    del data
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            result = READERS[ext](ctx, data)
+            result = _reader(ext)(ctx, owned.pop())
     except LoadError as e:
         e.files = [Path(os.path.realpath(path))] + ctx.resolver.referenced  # what to watch
         raise

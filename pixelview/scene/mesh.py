@@ -15,6 +15,12 @@ applies the same cleanup to all of them:
    sharper ones);
 6. vertices are re-centred on their bounding-box centre in float64 and only then cast to float32;
    the centre is folded into the float64 transform.
+
+Memory (issue 14): positions stay in the dtype the reader gave (a float32 view of a PLY's
+records is never copied to float64 as a whole), faces in theirs until the one compact copy of
+the kept ones; every step works on blocks of :data:`~.normals.CHUNK` faces, and the normals and
+the culling check live in :mod:`.normals` and :mod:`.closed`. The output is bit-identical to
+the whole-array code this replaced (``tests/legacy_mesh.py``).
 """
 
 from __future__ import annotations
@@ -24,11 +30,15 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
-
 from ..color import srgb_decode
+from .closed import bounds, closed_outward
 from .model import DrawItem, Material, MorphTargets, SkinWeights
+from .normals import (CREASE_ANGLE_DEG, blocks, crease_normals, gather, index_dtype,
+                      vertex_normals, weld, zero_area)
+
+__all__ = ["MAX_COORDINATE", "CREASE_ANGLE_DEG", "MeshPart", "finalize", "world_boxes",
+           "closed_outward", "crease_normals", "vertex_normals", "weld", "fan_triangulate",
+           "srgb_to_linear"]
 
 #: Largest coordinate magnitude accepted, in model units, for a vertex (in its mesh's frame)
 #: and for an item's world bounds. 1e12 holds Earth-centred coordinates in millimetres (6.4e9)
@@ -37,20 +47,17 @@ from .model import DrawItem, Material, MorphTargets, SkinWeights
 #: with such an outlier shrinks below a pixel. Vertices beyond it are treated like NaN ones.
 MAX_COORDINATE = 1e12
 
-#: Dihedral angle above which an edge is sharp: the normals split there (flat shading on each
-#: side). 40 degrees keeps a decimated bunny smooth and a CAD part's 45/90 degree edges crisp.
-CREASE_ANGLE_DEG = 40.0
 #: MeshPart fields indexed by vertex that the cleanup carries along
 VERTEX_EXTRAS = ("skin_joints", "skin_weights", "morph_positions", "morph_normals")
 
 
 @dataclass
 class MeshPart:
-    """A reader's output: one mesh, one material, float64 positions (local) and a transform."""
+    """A reader's output: one mesh, one material, positions (local) and a transform."""
 
     name: str
-    positions: np.ndarray            # n x 3 float64
-    faces: np.ndarray                # m x 3 int64 (may still hold bad indices)
+    positions: np.ndarray            # n x 3 float64 or float32 (a strided view will do)
+    faces: np.ndarray                # m x 3 any integer dtype (may still hold bad indices)
     transform: np.ndarray            # 4 x 4 float64
     material: Material
     normals: np.ndarray | None = None    # n x 3
@@ -72,87 +79,86 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     label = f"mesh '{part.name}'"
     if hasattr(ctx, "step"):
         ctx.step("cleaning up", label)
-    pos = np.asarray(part.positions, dtype=np.float64).reshape(-1, 3)
+    pos = np.asarray(part.positions)
+    if pos.dtype not in (np.float32, np.float64) or not pos.dtype.isnative:
+        pos = pos.astype(np.float64)
+    pos = pos.reshape(-1, 3)
     n = pos.shape[0]
-    faces = np.asarray(part.faces).reshape(-1, 3)
+    faces = np.asarray(part.faces)
     if faces.dtype.kind not in "iu":
         faces = faces.astype(np.int64)
-    faces = faces.astype(np.int64, copy=False)
+    faces = faces.reshape(-1, 3)
     m0 = faces.shape[0]
     if m0 == 0 or n == 0:
         ctx.warn(f"{label}: no triangles, skipped")
         return None
 
-    bad = (faces < 0).any(axis=1) | (faces >= n).any(axis=1)
-    if bad.any():
-        ctx.warn(f"{label}: dropped {int(bad.sum())} of {m0} triangles with vertex indices out "
+    drop, counts, finite, far = _dropped(pos, faces)
+    if counts[1]:
+        ctx.warn(f"{label}: dropped {counts[1]} of {m0} triangles with vertex indices out "
                  f"of range (0..{n - 1})")
-        faces = faces[~bad]
-
-    finite = np.isfinite(pos).all(axis=1)
-    if not finite.all() and faces.size:
-        touch = ~finite[faces].all(axis=1)
-        if touch.any():
-            ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
-                     f"{int((~finite).sum())} NaN/Inf vertices")
-            faces = faces[~touch]
-    far = finite & ~(np.abs(np.where(finite[:, None], pos, 0.0)) <= MAX_COORDINATE).all(axis=1)
-    if far.any() and faces.size:
-        touch = far[faces].any(axis=1)
-        if touch.any():
-            big = float(np.abs(pos[far]).max())
-            ctx.warn(f"{label}: dropped {int(touch.sum())} triangles touching "
-                     f"{int(far.sum())} vertices beyond the coordinate range "
-                     f"(|x| <= {MAX_COORDINATE:.0e}; largest {big:.3g})")
-            faces = faces[~touch]
-
-    if faces.size:
-        degen = _zero_area(pos, faces)
-        if degen.any():
-            ctx.warn(f"{label}: dropped {int(degen.sum())} zero-area triangles")
-            faces = faces[~degen]
-
-    if faces.shape[0] == 0:
+    if counts[2]:
+        ctx.warn(f"{label}: dropped {counts[2]} triangles touching "
+                 f"{int((~finite).sum())} NaN/Inf vertices")
+    if counts[3]:
+        big = float(np.abs(gather(pos, far)).max())
+        ctx.warn(f"{label}: dropped {counts[3]} triangles touching "
+                 f"{int(far.sum())} vertices beyond the coordinate range "
+                 f"(|x| <= {MAX_COORDINATE:.0e}; largest {big:.3g})")
+    if counts[4]:
+        ctx.warn(f"{label}: dropped {counts[4]} zero-area triangles")
+    del finite, far
+    if counts[0] == 0:
         ctx.warn(f"{label}: no triangles left after cleanup, skipped")
         return None
 
-    # compact: keep only referenced vertices, in their original order
+    # compact: keep only referenced vertices, in their original order. The faces are copied
+    # (one contiguous array of the smallest index type) only when some were dropped or the
+    # vertices renumbered; else they stay what the reader gave (a view of the file's bytes)
+    it = index_dtype(n)
+    kept = np.flatnonzero(~drop) if drop is not None else None
+    del drop
     used = np.zeros(n, dtype=bool)
-    used[faces] = True
-    keep = np.flatnonzero(used)
-    remap = np.full(n, -1, dtype=np.int64)
-    remap[keep] = np.arange(keep.size)
-    faces = remap[faces]
-    pos = pos[keep]
+    for s, e in blocks(counts[0]):
+        used[_rows(faces, kept, s, e)] = True
+    keep = None if used.all() else np.flatnonzero(used)
+    del used
+    if keep is not None or kept is not None:
+        remap = None
+        if keep is not None:
+            remap = np.full(n, -1, dtype=it)
+            remap[keep] = np.arange(keep.size, dtype=it)
+        out = np.empty((counts[0], 3), dtype=it)
+        for s, e in blocks(counts[0]):
+            fc = _rows(faces, kept, s, e)
+            out[s:e] = fc if remap is None else remap[fc]
+        faces = out
+        del out, remap
+    del kept
+    if keep is not None:
+        pos = pos[keep]
     normals = _take(part.normals, keep, 3)
     uvs = _take(part.uvs, keep, 2)
     colors = _take(part.colors, keep, 4)
-    extra = {k: None if getattr(part, k) is None else np.asarray(getattr(part, k))[keep]
-             for k in VERTEX_EXTRAS}
+    extra = {k: None if getattr(part, k) is None else np.asarray(getattr(part, k))
+             if keep is None else np.asarray(getattr(part, k))[keep] for k in VERTEX_EXTRAS}
+    del keep
 
     # normals
     if normals is not None:
-        normals = np.asarray(normals, dtype=np.float64)
-        length = np.linalg.norm(normals, axis=1)
-        ok = np.isfinite(length) & (length > 1e-12)
-        normals = np.where(ok[:, None], normals / np.where(ok, length, 1.0)[:, None], 0.0)
-        if not ok.all():
-            if ok.any():
-                smooth = vertex_normals(pos, faces)
-                normals[~ok] = smooth[~ok]
-                ctx.warn(f"{label}: repaired {int((~ok).sum())} zero/NaN normals")
-            else:
-                normals = None  # all unusable: compute as if absent
-                ctx.warn(f"{label}: all {ok.size} normals zero/NaN, recomputed")
+        normals = _file_normals(ctx, label, pos, faces, normals)
     if normals is None:
         if hasattr(ctx, "step"):
             ctx.step("normals", label)
-        src, normals, faces = crease_normals(pos, faces,
+        handed = [faces]                  # crease_normals frees them once it is done
+        del faces
+        src, normals, faces = crease_normals(pos, handed,
                                              keep_vertices=uvs is not None or colors is not None)
         pos = pos[src]
         uvs = None if uvs is None else uvs[src]
         colors = None if colors is None else colors[src]
         extra = {k: None if v is None else v[src] for k, v in extra.items()}
+        del src
 
     if uvs is not None:
         uvs = np.asarray(uvs, dtype=np.float64)
@@ -163,11 +169,11 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     if colors is not None:
         colors = np.clip(np.nan_to_num(np.asarray(colors, dtype=np.float64), nan=1.0), 0.0, 1.0)
 
+    lo, hi = bounds(pos)
     material = part.material
-    if part.cull_if_closed and material.double_sided and closed_outward(pos, faces):
+    if part.cull_if_closed and material.double_sided and closed_outward(pos, faces, (lo, hi)):
         material = dataclasses.replace(material, double_sided=False)
 
-    lo, hi = pos.min(axis=0), pos.max(axis=0)
     centre = 0.5 * (lo + hi)
     shift = np.eye(4)
     shift[:3, 3] = centre
@@ -184,17 +190,95 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
             normals=None if mn is None else np.ascontiguousarray(mn.transpose(1, 0, 2),
                                                                  np.float32),
             weights=np.zeros(extra["morph_positions"].shape[1]))
+    out_pos = np.empty((pos.shape[0], 3), dtype=np.float32)
+    for s, e in blocks(pos.shape[0]):
+        out_pos[s:e] = gather(pos, slice(s, e)) - centre
+    del pos
     return DrawItem(
         skin=skin, morph=morph,
         name=part.name,
-        positions=np.ascontiguousarray((pos - centre).astype(np.float32)),
-        normals=np.ascontiguousarray(normals.astype(np.float32)),
-        indices=np.ascontiguousarray(faces.astype(np.uint32)),
+        positions=out_pos,
+        normals=np.ascontiguousarray(normals, dtype=np.float32),
+        indices=_uint32(faces),
         transform=transform,
         material=material,
         uvs=None if uvs is None else np.ascontiguousarray(uvs.astype(np.float32)),
         colors=None if colors is None else np.ascontiguousarray(colors.astype(np.float32)),
     )
+
+
+def _rows(faces, kept, s: int, e: int) -> np.ndarray:
+    """Rows ``s:e`` of the kept faces (``kept``: their row numbers, or None for all), int64."""
+    rows = faces[s:e] if kept is None else faces[kept[s:e]]
+    return np.asarray(rows, dtype=np.int64)
+
+
+def _dropped(pos, faces):
+    """Which faces the cleanup drops and why, in one pass over blocks of faces: ``(drop mask
+    or None, counts, finite, far)``; ``counts`` = [kept, bad index, NaN/Inf, too far,
+    zero area], each face counted under the first reason that applies (the order of the
+    steps in the module docstring)."""
+    n, m = pos.shape[0], faces.shape[0]
+    finite = np.empty(n, dtype=bool)
+    far = np.zeros(n, dtype=bool)
+    for s, e in blocks(n):
+        p = gather(pos, slice(s, e))
+        ok = np.isfinite(p).all(axis=1)
+        finite[s:e] = ok
+        far[s:e] = ok & ~(np.abs(np.where(ok[:, None], p, 0.0)) <= MAX_COORDINATE).all(axis=1)
+    any_bad, any_far = not finite.all(), bool(far.any())
+    counts = [0, 0, 0, 0, 0]
+    drop = np.zeros(m, dtype=bool)
+    for s, e in blocks(m):
+        fc = np.asarray(faces[s:e], dtype=np.int64)
+        why = np.zeros(e - s, dtype=np.uint8)
+        bad = (fc < 0).any(axis=1) | (fc >= n).any(axis=1)
+        why[bad] = 1
+        if bad.any():
+            fc = np.where(bad[:, None], 0, fc)
+        if any_bad:
+            why[(why == 0) & ~finite[fc].all(axis=1)] = 2
+        if any_far:
+            why[(why == 0) & far[fc].any(axis=1)] = 3
+        rest = np.flatnonzero(why == 0)
+        why[rest[zero_area(pos, fc[rest])]] = 4
+        for r in range(1, 5):
+            counts[r] += int(np.count_nonzero(why == r))
+        drop[s:e] = why > 0
+    counts[0] = m - sum(counts[1:])
+    return (drop if counts[0] < m else None), counts, finite, far
+
+
+def _file_normals(ctx, label, pos, faces, normals):
+    """The reader's normals, unit length, as float32; zero / NaN ones repaired (smooth
+    normals); None when none is usable."""
+    n = normals.shape[0]
+    out = np.empty((n, 3), dtype=np.float32)
+    ok = np.empty(n, dtype=bool)
+    for s, e in blocks(n):
+        v = np.asarray(normals[s:e], dtype=np.float64)
+        length = np.linalg.norm(v, axis=1)
+        good = np.isfinite(length) & (length > 1e-12)
+        ok[s:e] = good
+        out[s:e] = np.where(good[:, None], v / np.where(good, length, 1.0)[:, None], 0.0)
+    if ok.all():
+        return out
+    if not ok.any():
+        ctx.warn(f"{label}: all {ok.size} normals zero/NaN, recomputed")
+        return None             # all unusable: compute as if absent
+    smooth = vertex_normals(pos, faces)
+    out[~ok] = smooth[~ok]
+    ctx.warn(f"{label}: repaired {int((~ok).sum())} zero/NaN normals")
+    return out
+
+
+def _uint32(faces) -> np.ndarray:
+    if faces.dtype == np.uint32 and faces.flags.c_contiguous:
+        return faces
+    out = np.empty(faces.shape, dtype=np.uint32)
+    for s, e in blocks(faces.shape[0]):
+        out[s:e] = faces[s:e]
+    return out
 
 
 def world_boxes(items) -> np.ndarray:
@@ -219,190 +303,11 @@ def world_boxes(items) -> np.ndarray:
     return out
 
 
-def closed_outward(pos: np.ndarray, faces: np.ndarray) -> bool:
-    """True when the triangles (welded within 1e-6 of their extent) form closed surfaces
-    with consistent winding (every directed edge once, its reverse once) enclosing a positive
-    volume: then culling back faces hides nothing, and the rasteriser does half the work."""
-    if faces.shape[0] < 4:
-        return False
-    # readers' copies of one corner can differ in the last bits (2.7e-16 in an STL): weld on a
-    # grid of 1e-6 of the extent (a crack that narrow is invisible, so culling it hides nothing)
-    lo = pos.min(axis=0)
-    cell = max(float(np.max(pos.max(axis=0) - lo)), 1e-30) * 1e-6
-    ids, n = weld(np.rint((pos - lo) / cell))
-    f = ids[faces]
-    a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]]).astype(np.int64)
-    b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]]).astype(np.int64)
-    edges = np.sort(a * n + b)
-    if np.any(edges[1:] == edges[:-1]):          # a directed edge twice: inconsistent winding
-        return False
-    if not np.array_equal(edges, np.sort(b * n + a)):   # an edge without its twin: open
-        return False
-    p0, p1, p2 = pos[faces[:, 0]], pos[faces[:, 1]], pos[faces[:, 2]]
-    c = pos.mean(axis=0)
-    volume = float(np.sum((p0 - c) * _cross(p1 - c, p2 - c)))
-    return volume > 0.0
-
-
 def _take(a, keep, width):
     if a is None:
         return None
-    a = np.asarray(a)
-    return a.reshape(-1, width)[keep]
-
-
-def _cross(a, b):
-    """Row-wise cross product of two n x 3 arrays (faster than np.cross for this shape)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
-def _norm(a):
-    return np.sqrt(np.einsum("ij,ij->i", a, a))
-
-
-def _zero_area(pos, faces):
-    """Mask of triangles with a repeated index or (numerically) collinear corners."""
-    rep = ((faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2])
-           | (faces[:, 0] == faces[:, 2]))
-    p0 = pos[faces[:, 0]]
-    e1 = pos[faces[:, 1]] - p0
-    e2 = pos[faces[:, 2]] - p0
-    cross = _norm(_cross(e1, e2))
-    scale = _norm(e1) * _norm(e2)
-    return rep | ~(cross > 1e-10 * scale) | ~np.isfinite(cross)
-
-
-def _face_geometry(pos, faces):
-    """Unit face normals (m x 3) and corner angles (m x 3) in radians."""
-    p0, p1, p2 = pos[faces[:, 0]], pos[faces[:, 1]], pos[faces[:, 2]]
-    e01, e12, e20 = p1 - p0, p2 - p1, p0 - p2
-    fn = _cross(e01, -e20)
-    ln = _norm(fn)
-    fu = fn / np.where(ln > 0, ln, 1.0)[:, None]
-    # |a x b| is twice the triangle's area at every corner: atan2(2A, a.b) is accurate for
-    # tiny and obtuse angles alike
-    ang = np.empty(faces.shape, dtype=np.float64)
-    ang[:, 0] = np.arctan2(ln, -np.einsum("ij,ij->i", e01, e20))
-    ang[:, 1] = np.arctan2(ln, -np.einsum("ij,ij->i", e12, e01))
-    ang[:, 2] = np.arctan2(ln, -np.einsum("ij,ij->i", e20, e12))
-    return fu, ang
-
-
-def _normalize_rows(v):
-    ln = np.linalg.norm(v, axis=1)
-    return v / np.where(ln > 0, ln, 1.0)[:, None]
-
-
-def vertex_normals(pos, faces) -> np.ndarray:
-    """Smooth per-vertex normals: angle-weighted mean of the adjacent face normals."""
-    fu, ang = _face_geometry(pos, faces)
-    flat = faces.ravel()
-    w = (ang[:, :, None] * fu[:, None, :]).reshape(-1, 3)
-    out = np.stack([np.bincount(flat, weights=w[:, c], minlength=pos.shape[0])
-                    for c in range(3)], axis=1)
-    return _normalize_rows(out)
-
-
-def weld(pos) -> tuple[np.ndarray, int]:
-    """Ids that are equal exactly where positions are equal (-0.0 == 0.0), and their count."""
-    p = np.asarray(pos, dtype=np.float64) + 0.0
-    order = np.lexsort((p[:, 2], p[:, 1], p[:, 0]))
-    sp = p[order]
-    new = np.ones(len(p), dtype=bool)
-    new[1:] = (sp[1:] != sp[:-1]).any(axis=1)
-    gid = np.cumsum(new) - 1
-    wid = np.empty(len(p), dtype=np.int64)
-    wid[order] = gid
-    return wid, int(gid[-1]) + 1 if len(p) else 0
-
-
-def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertices: bool = True):
-    """Normals that are smooth across flat edges and split at sharp ones.
-
-    Corners (face, vertex) meeting at one position are joined when their faces share an edge
-    whose dihedral angle is below ``angle_deg`` (an edge used by exactly two faces; edges of
-    three or more faces are sharp). Each connected group of corners becomes one vertex with the
-    angle-weighted mean normal of its faces. Positions are compared exactly, so a triangle soup
-    (STL) and vertices split only for UV seams smooth as one surface.
-
-    ``keep_vertices``: output vertices keep the source vertices apart (needed when they carry
-    UVs or colours); False merges corners by position and normal group only (a triangle soup
-    then becomes an indexed mesh).
-
-    Returns ``(src, normals, faces)``: ``src`` the source vertex of each output vertex (vertices
-    are duplicated where a crease passes), unit ``normals`` (k x 3) and the re-indexed faces.
-    """
-    m = faces.shape[0]
-    fu, ang = _face_geometry(pos, faces)
-    wid, nw = weld(pos)
-    fw = wid[faces]                                    # m x 3 welded ids
-    del wid
-    cdt = np.int32 if 3 * m < 2**31 else np.int64      # corner ids (memory: 1.6M tris)
-
-    # every directed edge (slot k -> k+1) of every face, keyed by its unordered welded ends;
-    # ``clo``/``chi``: the corner at the edge's lower / higher welded id
-    a = fw.ravel()
-    b = fw[:, [1, 2, 0]].ravel()
-    del fw
-    ca = np.arange(3 * m, dtype=cdt)
-    cb = ca.reshape(m, 3)[:, [1, 2, 0]].ravel()
-    swap = a > b
-    key = np.where(swap, b, a) * np.int64(nw) + np.where(swap, a, b)
-    del a, b
-    clo = np.where(swap, cb, ca)
-    chi = np.where(swap, ca, cb)
-    del ca, cb, swap
-    order = np.argsort(key, kind="stable").astype(cdt)
-    ks = key[order]
-    del key
-    start = np.ones(ks.size, dtype=bool)
-    start[1:] = ks[1:] != ks[:-1]
-    del ks
-    gstart = np.flatnonzero(start)
-    del start
-    gsize = np.diff(np.append(gstart, 3 * m))
-    pair = gstart[gsize == 2]                          # manifold edges
-    del gstart, gsize
-    e1, e2 = order[pair], order[pair + 1]
-    del order, pair
-    cos_thr = np.cos(np.radians(angle_deg))
-    smooth = np.einsum("ij,ij->i", fu[e1 // 3], fu[e2 // 3]) >= cos_thr
-    e1, e2 = e1[smooth], e2[smooth]
-    rows = np.concatenate([clo[e1], chi[e1]])
-    cols = np.concatenate([clo[e2], chi[e2]])
-    del clo, chi, e1, e2, smooth
-    graph = csr_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(3 * m, 3 * m))
-    del rows, cols
-    ncomp, label = connected_components(graph, directed=False)
-    del graph
-
-    angf = ang.ravel()
-    cn = np.stack([np.bincount(label, weights=angf * np.repeat(fu[:, c], 3), minlength=ncomp)
-                   for c in range(3)], axis=1)
-    del angf
-    cn = _normalize_rows(cn)
-
-    # output vertex = (source vertex, corner group): keeps UV/colour seams of the source.
-    # Usually a group holds corners of one source vertex only, and the group id is the key.
-    src_corner = faces.ravel().astype(np.int64)
-    rep = np.empty(ncomp, dtype=np.int64)
-    rep[label] = np.arange(3 * m, dtype=np.int64)    # some corner of each group
-    if not keep_vertices or (src_corner[rep][label] == src_corner).all():
-        first, inverse = rep, label
-    else:
-        vkey = src_corner * np.int64(ncomp) + label
-        _, first, inverse = np.unique(vkey, return_index=True, return_inverse=True)
-    src = src_corner[first]
-    normals = cn[label[first]]
-    # a group whose faces cancel out (very rare) takes its first face's normal
-    zero = ~(np.abs(normals).sum(axis=1) > 0)
-    if zero.any():
-        normals[zero] = fu[first[zero] // 3]
-    return src, normals, inverse.reshape(m, 3).astype(np.int64, copy=False)
+    a = np.asarray(a).reshape(-1, width)
+    return a if keep is None else a[keep]
 
 
 def fan_triangulate(faces: np.ndarray) -> np.ndarray:

@@ -20,6 +20,7 @@ import io
 import numpy as np
 
 from .mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
+from .normals import blocks
 from .model import Material
 
 #: PLY element names that hold triangle strips
@@ -27,13 +28,23 @@ PLY_STRIP_ELEMENTS = ("tristrips", "tristrip", "triangle_strips")
 
 
 def read_ply(ctx, data: bytes) -> list:
-    from trimesh.exchange.ply import load_ply
+    from .ply_binary import read_views
 
-    kw = load_ply(io.BytesIO(data), resolver=None, fix_texture=False, skip_materials=True)
+    kw = read_views(data)          # the common binary layout: views of ``data``
+    if kw is not None:
+        # compact native copies of what is used; then the file's bytes can go
+        kw = {k: None if v is None else np.array(v, v.dtype.newbyteorder("="), order="C")
+              for k, v in kw.items()}
+        del data
+    else:
+        from trimesh.exchange.ply import load_ply
+
+        kw = load_ply(io.BytesIO(data), resolver=None, fix_texture=False, skip_materials=True)
     verts = kw.get("vertices")
     if verts is None or len(verts) == 0:
         return []
-    verts = np.asarray(verts, dtype=np.float64).reshape(-1, 3)
+    verts = np.asarray(verts)
+    verts = (verts if verts.dtype.kind == "f" else verts.astype(np.float64)).reshape(-1, 3)
     faces = kw.get("faces")
     raw = (kw.get("metadata") or {}).get("_ply_raw") or {}
     if faces is None or len(faces) == 0:
@@ -45,10 +56,10 @@ def read_ply(ctx, data: bytes) -> list:
     if faces.dtype == object:
         faces = np.concatenate([fan_triangulate(np.asarray(f, dtype=np.int64).reshape(1, -1))
                                 for f in faces]) if len(faces) else np.zeros((0, 3), np.int64)
-    faces = fan_triangulate(faces.astype(np.int64))
+    faces = fan_triangulate(faces if faces.dtype.kind in "iu" else faces.astype(np.int64))
     normals = kw.get("vertex_normals")
     if normals is not None:
-        normals = np.asarray(normals, dtype=np.float64)
+        normals = np.asarray(normals)
         if normals.shape != verts.shape:
             normals = None
     uvs = None
@@ -126,6 +137,18 @@ def read_stl(ctx, data: bytes) -> list:
                      f"file has {len(data)} bytes")
     elif len(data) < 84 and data[:5].lower() != b"solid":
         ctx.fail(f"not an STL file ({len(data)} bytes, shorter than a binary STL header)")
+    count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+    if count and len(data) == 84 + 50 * count:
+        # binary (what trimesh decides from the length too): the 50-byte records as a
+        # structured view, the soup welded here, the bytes let go before the cleanup
+        tri = np.frombuffer(data, dtype=_STL_RECORD, count=count, offset=84)["vertices"]
+        del data
+        verts, faces = weld_soup(tri)
+        del tri
+        part = MeshPart(name=ctx.path.stem, positions=verts, faces=faces, transform=np.eye(4),
+                        cull_if_closed=True, material=Material(name="default"))
+        item = finalize(part, ctx)
+        return [] if item is None else [item]
     kw = load_stl(io.BytesIO(data))
     parts = kw if isinstance(kw, list) else [kw]
     items = []
@@ -142,6 +165,43 @@ def read_stl(ctx, data: bytes) -> list:
         if item is not None:
             items.append(item)
     return items
+
+
+_STL_RECORD = np.dtype([("normals", "<f4", (3,)), ("vertices", "<f4", (3, 3)),
+                        ("attributes", "<u2")])
+
+
+def weld_soup(tri: np.ndarray):
+    """m x 3 x 3 float32 triangle corners -> (unique positions n x 3, faces m x 3 int32).
+
+    Corners merge where their three coordinates are the same bits (so -0.0 and 0.0 stay
+    apart, as they are in the soup), except NaN / Inf corners and corners beyond
+    :data:`~.mesh.MAX_COORDINATE`, which each keep a vertex of their own: the cleanup then sees
+    and counts exactly the vertices it saw in the soup, and its output does not depend on how
+    the vertices are numbered (it only compares positions and walks corners)."""
+    from .mesh import MAX_COORDINATE
+
+    m = tri.shape[0]
+    soup = np.ascontiguousarray(tri, dtype=np.float32).reshape(-1, 3)
+    bits = soup.view(np.uint32)
+    keys = [bits[:, 2], bits[:, 1], bits[:, 0]]
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.abs(soup) <= MAX_COORDINATE).all(axis=1)
+    if bad.any():                         # each of these its own vertex: a first sort key
+        keys.append(np.where(bad, np.arange(1, 3 * m + 1), 0))
+    order = np.lexsort(keys)
+    del keys
+    new = np.ones(3 * m, dtype=bool)
+    for s, e in blocks(3 * m - 1):
+        new[s + 1:e + 1] = (bits[order[s + 1:e + 1]] != bits[order[s:e]]).any(axis=1)
+    if bad.any():
+        new |= bad[order]
+    del bad
+    it = np.int32 if 3 * m < 2**31 else np.int64
+    ids = np.empty(3 * m, dtype=it)
+    ids[order] = np.cumsum(new, dtype=it) - 1
+    verts = soup[order[new]]
+    return verts, ids.reshape(m, 3)
 
 
 def _apply_face_colors(ctx, part: MeshPart, fc: np.ndarray) -> None:

@@ -1,0 +1,151 @@
+"""Peak memory of loading a large binary PLY, binary STL and OBJ (issue 14: under 4x the file).
+
+    python -m pixelview.testing.loader_memory [--mb 100] [--formats ply,stl,obj] [--keep DIR]
+
+Writes a subdivided sine sheet (the surface of ``tests/loader_util.wavy_grid``: a real surface
+with a normal per vertex to compute, no zeros) of about ``--mb`` MiB in each format into a
+temporary folder, then loads each file in a fresh process and reports the extra peak resident
+memory: the process's VmHWM after ``load_scene`` minus its VmHWM after the imports (the file's
+bytes, the parsed arrays, every temporary and the returned Scene all count). Prints a Markdown
+table; ``--json`` prints the rows as JSON (the CI test reads them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+CHILD = """
+import sys, time
+import numpy, scipy.sparse.csgraph, PIL.Image, trimesh  # imports are not the loader's memory
+from pixelview.scene.load import load_scene
+import pixelview.scene.mesh, pixelview.scene.obj, pixelview.scene.trimesh_formats
+
+def hwm():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
+
+base = hwm()
+t = time.perf_counter()
+s = load_scene(sys.argv[1])
+dt = time.perf_counter() - t
+print(s.triangle_count, s.vertex_count, dt, base, hwm())
+"""
+
+#: bytes per grid quad (two triangles, about one vertex) of each format as written here
+_PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 36}
+
+
+def surface(nx: int, ny: int):
+    """(nx - 1) x (ny - 1) quads of the sine sheet, two triangles each: float32 vertices,
+    int32 faces."""
+    x, y = np.meshgrid(np.linspace(0, 10, nx), np.linspace(0, 8, ny))
+    z = 0.3 * np.sin(x) * np.cos(y)
+    v = np.c_[x.ravel(), y.ravel(), z.ravel()].astype(np.float32)
+    i = np.arange(nx * ny, dtype=np.int32).reshape(ny, nx)
+    a, b, c, d = i[:-1, :-1], i[:-1, 1:], i[1:, :-1], i[1:, 1:]
+    f = np.c_[np.c_[a.ravel(), b.ravel(), d.ravel()],
+              np.c_[a.ravel(), d.ravel(), c.ravel()]].reshape(-1, 3)
+    return v, f
+
+
+def grid_for(mb: float, fmt: str) -> tuple[int, int]:
+    quads = mb * 2**20 / _PER_QUAD[fmt]
+    nx = int(np.sqrt(quads * 5 / 4)) + 1
+    return nx, int(quads / (nx - 1)) + 1
+
+
+def write_ply(path: Path, v, f) -> None:
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\n"
+            "property float x\nproperty float y\nproperty float z\n"
+            f"element face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n")
+    rec = np.empty(len(f), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    rec["n"] = 3
+    rec["i"] = f
+    with open(path, "wb") as out:
+        out.write(head.encode())
+        out.write(v.astype("<f4").tobytes())
+        out.write(rec.tobytes())
+
+
+def write_stl(path: Path, v, f) -> None:
+    rec = np.zeros(len(f), dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+    rec["v"] = v[f]
+    with open(path, "wb") as out:
+        out.write(b"pixelview loader_memory".ljust(80, b" "))
+        out.write(np.uint32(len(f)).tobytes())
+        out.write(rec.tobytes())
+
+
+def write_obj(path: Path, v, f) -> None:
+    with open(path, "w") as out:
+        out.write("# pixelview loader_memory: a sine sheet\no sheet\n")
+        for s in range(0, len(v), 1 << 16):
+            out.write("".join("v %.6f %.6f %.6f\n" % tuple(p) for p in v[s:s + (1 << 16)]))
+        for s in range(0, len(f), 1 << 16):
+            out.write("".join("f %d %d %d\n" % tuple(t) for t in f[s:s + (1 << 16)] + 1))
+
+
+WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj}
+
+
+def write(folder: Path, mb: float, fmt: str) -> Path:
+    v, f = surface(*grid_for(mb, fmt))
+    path = Path(folder) / f"sheet_{mb:g}mb.{fmt}"
+    WRITERS[fmt](path, v, f)
+    return path
+
+
+def measure(path: Path) -> dict:
+    """Loads ``path`` in a fresh process: triangles, vertices, seconds, extra peak bytes."""
+    r = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True,
+                       text=True, timeout=1800)
+    if r.returncode:
+        raise RuntimeError(f"loading {path.name} failed: {r.stderr.strip()[-400:]}")
+    tris, verts, dt, base, peak = r.stdout.split()
+    size = path.stat().st_size
+    extra = int(peak) - int(base)
+    return {"file": path.name, "format": path.suffix[1:], "bytes": size,
+            "triangles": int(tris), "vertices": int(verts), "seconds": float(dt),
+            "base_bytes": int(base), "extra_bytes": extra, "ratio": extra / size}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m pixelview.testing.loader_memory")
+    ap.add_argument("--mb", type=float, default=100.0, help="size of each file, in MiB")
+    ap.add_argument("--formats", default="ply,stl,obj")
+    ap.add_argument("--keep", help="write the files here (and keep them)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(args.keep or tmp)
+        folder.mkdir(parents=True, exist_ok=True)
+        for fmt in args.formats.split(","):
+            path = write(folder, args.mb, fmt)
+            rows.append(measure(path))
+            if not args.keep:
+                path.unlink()
+    if args.json:
+        print(json.dumps(rows))
+        return
+    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, python "
+          f"{sys.version.split()[0]}, numpy {np.__version__}")
+    print("| file | size | triangles | load time | extra peak | x file size |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['format'].upper()} | {r['bytes'] / 2**20:.1f} MiB | {r['triangles']:,} | "
+              f"{r['seconds']:.1f} s | {r['extra_bytes'] / 2**20:,.0f} MiB | "
+              f"{r['ratio']:.2f} |")
+
+
+if __name__ == "__main__":
+    main()

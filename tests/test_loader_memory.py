@@ -1,0 +1,183 @@
+"""Issue 14, the 100 MB model in bounded memory: the memory-lean loader gives the same arrays
+as the loader it replaced, and its peak memory stays under 4x the file size.
+
+Equality: ``finalize`` against the frozen copy of the old one (``tests/legacy_mesh.py``) on
+meshes built to reach every branch (soups, creases, UV seams, bowties, NaN / far / degenerate /
+out-of-range faces, repaired normals, closed shells both ways), once with the production block
+sizes and once with blocks of 64 faces (so every block loop runs many times); and whole loads
+of the shared models and of ``tests/loader_cases.py`` against the digests the old loader wrote
+(``tests/data/loader_digests.json``)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import legacy_mesh
+from loader_cases import write_cases
+from loader_digest import FROZEN, MODELS, load_digest
+from loader_util import wavy_grid
+from pixelview.scene import closed, mesh, normals
+from pixelview.scene.model import Material
+
+
+class Ctx:
+    def __init__(self):
+        self.warnings = []
+
+    def warn(self, msg):
+        self.warnings.append(msg)
+
+
+def _soup(v, f):
+    return v[f].reshape(-1, 3), np.arange(3 * len(f)).reshape(-1, 3)
+
+
+def _sphere(flip=False):
+    import trimesh
+
+    s = trimesh.creation.icosphere(subdivisions=2)
+    f = np.asarray(s.faces)
+    return np.asarray(s.vertices), f[:, ::-1] if flip else f
+
+
+def _box():
+    import trimesh
+
+    b = trimesh.creation.box()
+    return np.asarray(b.vertices), np.asarray(b.faces)
+
+
+def _cases():
+    rng = np.random.default_rng(7)
+    v, f = wavy_grid(41, 31)
+    out = {}
+    out["grid32"] = dict(positions=v, faces=f)
+    bad = v.astype(np.float64)
+    bad[[3, 40]] = np.nan
+    bad[77, 1] = -np.inf
+    bad[90] = 5e13
+    fb = f.copy()
+    fb[5] = [1, 1, 2]
+    fb[6] = [0, 0, 0]
+    fb[9] = [2, 3, len(v)]
+    fb[12] = [-4, 1, 2]
+    fb[14] = [fb[14, 0], fb[14, 0] + 1, fb[14, 0] + 2]      # collinear along a row
+    out["grid_bad"] = dict(positions=bad, faces=fb)
+    out["grid_unused"] = dict(positions=v, faces=f[::3])
+    out["grid_soup"] = dict(zip(("positions", "faces"), _soup(v.astype(np.float64), f)))
+    bv, bf = _box()
+    out["box"] = dict(positions=bv, faces=bf)
+    sp, sf = _soup(bv, bf)
+    sp[0] = -0.0 * sp[0] if (sp[0] == 0).any() else sp[0]
+    sp = sp.copy()
+    sp[sp == 0] = rng.choice([0.0, -0.0], size=int((sp == 0).sum()))
+    out["box_soup_signed_zero"] = dict(positions=sp, faces=sf)
+    s, t = _sphere()
+    out["sphere"] = dict(positions=s, faces=t)
+    out["sphere_inward"] = dict(positions=s, faces=_sphere(flip=True)[1])
+    out["sphere_soup32"] = dict(zip(("positions", "faces"), _soup(s.astype(np.float32), t)))
+    # UV seam: the grid's middle column duplicated with other UVs (a group of two sources)
+    nx = 41
+    seam = np.arange(20, len(v), nx)
+    vv = np.concatenate([v, v[seam]])
+    uv = np.concatenate([v[:, :2] / 10, v[seam, :2] / 10 + 0.5])
+    fs = f.copy()
+    right = (v[fs][:, :, 0] > v[seam[0], 0] + 1e-6).any(axis=1)
+    lookup = np.full(len(v), -1)
+    lookup[seam] = len(v) + np.arange(len(seam))
+    sub = fs[right]
+    sub = np.where(lookup[sub] >= 0, lookup[sub], sub)
+    fs[right] = sub
+    out["grid_uv_seam"] = dict(positions=vv, faces=fs, uvs=uv)
+    out["box_colors"] = dict(positions=bv, faces=bf, colors=rng.random((len(bv), 4)))
+    out["soup_colors"] = dict(zip(("positions", "faces"), _soup(bv, bf)),
+                              colors=rng.random((36, 4)))
+    # bowtie: two fans that meet at one vertex only
+    fan = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 5, 6], [0, 6, 7], [0, 7, 8]])
+    pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.1], [-1, 1, 0], [-1, -1, 0],
+                    [0, -1, 0.1], [1, -1, 0], [1, -2, 0]], np.float64)
+    out["bowtie"] = dict(positions=pts, faces=fan)
+    # an edge of three faces, and a cancelling pair of faces (a zero-sum normal group)
+    out["fin"] = dict(positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0],
+                                          [0, 0, 1.0]]),
+                      faces=np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]]))
+    out["cancel"] = dict(positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]]),
+                         faces=np.array([[0, 1, 2], [0, 2, 1]]))
+    nrm = np.tile([0.0, 0.0, 1.0], (len(v), 1))
+    nrm[[2, 9]] = 0.0
+    nrm[11] = np.nan
+    out["grid_normals"] = dict(positions=v, faces=f, normals=nrm)
+    out["grid_zero_normals"] = dict(positions=v, faces=f, normals=np.zeros((len(v), 3)))
+    # random triangles on a coarse lattice: many shared positions, creases, non-manifold edges
+    q = rng.integers(0, 4, (600, 3)).astype(np.float64)
+    out["lattice_soup"] = dict(positions=q, faces=rng.integers(0, 600, (900, 3)))
+    out["strided32"] = dict(positions=np.repeat(v, 2, axis=0)[::2],
+                            faces=np.repeat(f.astype(np.uint32), 2, axis=0)[::2])
+    out["skin"] = dict(positions=v, faces=f[::2],
+                       skin_joints=rng.integers(0, 4, (len(v), 4)),
+                       skin_weights=rng.random((len(v), 4)),
+                       morph_positions=rng.random((len(v), 2, 3)))
+    return out
+
+
+CASES = _cases()
+
+
+def _part(module, name, kw):
+    return module.MeshPart(name=name, transform=np.eye(4), cull_if_closed=True,
+                           material=Material(name="m"), **kw)
+
+
+def _same(a, b):
+    assert (a is None) == (b is None)
+    if a is None:
+        return
+    for k in ("positions", "normals", "indices", "uvs", "colors"):
+        x, y = getattr(a, k), getattr(b, k)
+        assert (x is None) == (y is None), k
+        if x is not None:
+            assert x.dtype == y.dtype and x.shape == y.shape, k
+            assert x.tobytes() == y.tobytes(), k
+    assert np.array_equal(a.transform, b.transform)
+    assert a.material.double_sided == b.material.double_sided
+    for k in ("skin", "morph"):
+        x, y = getattr(a, k), getattr(b, k)
+        assert (x is None) == (y is None)
+        if x is not None:
+            for fld in ("joints", "weights", "positions"):
+                if hasattr(x, fld):
+                    assert np.array_equal(getattr(x, fld), getattr(y, fld))
+
+
+@pytest.mark.parametrize("chunk", [None, 64])
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_finalize_matches_the_old_one(monkeypatch, name, chunk):
+    if chunk:
+        monkeypatch.setattr(normals, "CHUNK", chunk)
+        monkeypatch.setattr(closed, "_WHOLE_VOLUME", 100)
+    kw = CASES[name]
+    old_ctx, new_ctx = Ctx(), Ctx()
+    old = legacy_mesh.finalize(_part(legacy_mesh, name, dict(kw)), old_ctx)
+    new = mesh.finalize(_part(mesh, name, dict(kw)), new_ctx)
+    assert new_ctx.warnings == old_ctx.warnings
+    _same(new, old)
+
+
+def test_loads_match_the_old_loader(tmp_path):
+    """Every shared model and every generated case: the digests the old loader wrote."""
+    frozen = json.loads(FROZEN.read_text())
+    write_cases(tmp_path)
+    differ = []
+    for key, want in frozen.items():
+        path = tmp_path / key[6:] if key.startswith("cases/") else MODELS / key
+        if not path.exists():
+            continue                      # corpus absent: only the generated cases run
+        if load_digest(path) != want:
+            differ.append(key)
+    assert differ == []
