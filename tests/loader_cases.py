@@ -214,8 +214,8 @@ def write_cases(folder: Path) -> list:
         "v 0.200000", "v -inf", 1)
     files["grid_bom.obj"] = "\ufeff" + plain
     files["grid_utf8_comment.obj"] = "# caf\u00e9 cr\u00e9\u00e9\n" + plain
-    files["grid_v4.obj"] = plain.replace("\nv 0.000000 0.000000 0.000000\n",
-                                         "\nv 0.000000 0.000000 0.000000 1.0\n", 1)
+    files["grid_v4.obj"] = plain.replace("\n", " 1.0\n", 1)
+    files["grid_unused.obj"] = "v 5 5 5\n" + obj_text(v, f + 1)
     files["grid_empty_lines.obj"] = plain.replace("\nf ", "\n\nf ", 5)
     files["grid_noeol.obj"] = plain.rstrip("\n")
     files["grid_points.obj"] = "\n".join(plain.split("\n")[:n]) + "\n"

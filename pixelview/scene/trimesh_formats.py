@@ -142,9 +142,9 @@ def read_stl(ctx, data: bytes) -> list:
         # binary (what trimesh decides from the length too): the 50-byte records as a
         # structured view, the soup welded here, the bytes let go before the cleanup
         tri = np.frombuffer(data, dtype=_STL_RECORD, count=count, offset=84)["vertices"]
-        del data
-        verts, faces = weld_soup(tri)
-        del tri
+        soup = [np.ascontiguousarray(tri, dtype=np.float32).reshape(-1, 3)]
+        del data, tri
+        verts, faces = weld_soup(soup)
         part = MeshPart(name=ctx.path.stem, positions=verts, faces=faces, transform=np.eye(4),
                         cull_if_closed=True, material=Material(name="default"))
         item = finalize(part, ctx)
@@ -171,8 +171,9 @@ _STL_RECORD = np.dtype([("normals", "<f4", (3,)), ("vertices", "<f4", (3, 3)),
                         ("attributes", "<u2")])
 
 
-def weld_soup(tri: np.ndarray):
-    """m x 3 x 3 float32 triangle corners -> (unique positions n x 3, faces m x 3 int32).
+def weld_soup(soup):
+    """3m x 3 float32 triangle corners (or a one-element list holding them, which lets the
+    function free them) -> (unique positions n x 3, faces m x 3 int32).
 
     Corners merge where their three coordinates are the same bits (so -0.0 and 0.0 stay
     apart, as they are in the soup), except NaN / Inf corners and corners beyond
@@ -181,8 +182,9 @@ def weld_soup(tri: np.ndarray):
     the vertices are numbered (it only compares positions and walks corners)."""
     from .mesh import MAX_COORDINATE
 
-    m = tri.shape[0]
-    soup = np.ascontiguousarray(tri, dtype=np.float32).reshape(-1, 3)
+    if isinstance(soup, list):
+        soup = soup.pop()
+    m = soup.shape[0] // 3
     bits = soup.view(np.uint32)
     keys = [bits[:, 2], bits[:, 1], bits[:, 0]]
     with np.errstate(invalid="ignore"):
@@ -201,6 +203,7 @@ def weld_soup(tri: np.ndarray):
     ids = np.empty(3 * m, dtype=it)
     ids[order] = np.cumsum(new, dtype=it) - 1
     verts = soup[order[new]]
+    del soup, bits, order, new
     return verts, ids.reshape(m, 3)
 
 
