@@ -172,7 +172,8 @@ class ShaderLibrary:
                 raise GPUError(f"compiling {vertex} (transform feedback): {e}") from None
         return self._get(key, build, pin)
 
-    def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
+    def compute(self, name: str, defines: dict | None = None,
+                pin: bool = False) -> moderngl.ComputeShader:
         if not self.gpu.compute:
             raise GPUError(f"{name} needs compute shaders (OpenGL 4.3)")
         key = ("c", name, tuple(sorted((defines or {}).items())))
@@ -183,7 +184,7 @@ class ShaderLibrary:
                 return self.gpu.ctx.compute_shader(assemble(name, 430, defines))
             except moderngl.Error as e:
                 raise GPUError(f"compiling {name}: {e}") from None
-        return self._get(key, build, False)
+        return self._get(key, build, pin)
 
     def release(self) -> None:
         for p in self._cache.values():

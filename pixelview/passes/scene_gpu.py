@@ -9,6 +9,7 @@ import numpy as np
 
 from ..gpu.context import GPU, float32
 from ..scene.model import DrawItem, Scene, bounding_sphere
+from .deform import deformer
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -33,10 +34,10 @@ class GPUItem:
         self.joints: moderngl.Buffer | moderngl.Texture | None = None
         self.morph_deltas: moderngl.Texture | None = None
         self.morph_weights: moderngl.Texture | None = None  # T x 1 R32F
-        # a deforming item: shaders/deform.vert poses its vertices into ``posed`` (position,
-        # normal: n x 3 float32 each, object space) once per pose, and ``vao`` reads them
-        self.deform_program: moderngl.Program | None = None
-        self.deform_vao: moderngl.VertexArray | None = None
+        # a deforming item: its deform pass (``passes.deform``) poses its vertices into
+        # ``posed`` (position, normal: n x 3 float32 each, object space) once per pose, and
+        # ``vao`` reads them
+        self.deformer = None
         self.posed: tuple[moderngl.Buffer, moderngl.Buffer] | None = None
         self.stale = False              # posed since the buffers were last written
 
@@ -119,58 +120,18 @@ class SceneGPU:
         return g
 
     def _deformer(self, g: GPUItem, rest: list, posed) -> None:
-        """The transform-feedback pass that poses ``g``'s vertices (``rest``: its rest-pose
-        position and normal buffers) into ``posed``: made once per item, run per pose."""
-        item = g.item
-        defines = {}
-        if item.skin is not None:
-            defines["HAS_SKIN"] = True
-            defines["SKIN_8"] = item.skin.influences > 4
-            if isinstance(g.joints, moderngl.Buffer):
-                defines["JOINT_ROWS"] = g.joints.size // 16
-        if item.morph is not None:
-            defines["HAS_MORPH"] = True
-            defines["MORPH_STRIDE"] = 1 if item.morph.normals is None else 2
-        g.deform_program = self.gpu.shaders.feedback("deform.vert", ("v_position", "v_normal"),
-                                                     defines, pin=True)
-        content = list(rest)
-        if item.skin is not None:
-            j, w = item.skin.joints, item.skin.weights
-            for k in range(item.skin.influences // 4):
-                content.append((self.res.buffer(np.ascontiguousarray(j[:, 4 * k:4 * k + 4],
-                                                                     np.uint16)),
-                                "4u2", f"in_joints{k}"))
-                content.append((self.res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4],
-                                                                     np.float32)),
-                                "4f", f"in_weights{k}"))
-        content = [c for c in content if c[2] in g.deform_program]
-        g.deform_vao = self.res.vertex_array(g.deform_program, content)
+        """The deform pass that poses ``g``'s vertices (``rest``: its rest-pose position and
+        normal buffers) into ``posed`` (``passes.deform``: compute on GL 4.3, transform
+        feedback on 3.3): made once per item, run per pose."""
+        g.deformer = deformer(self.gpu, self.res, g, (rest[0][0], rest[1][0]), posed)
         g.posed = posed
         g.stale = True
 
     def _deform(self, g: GPUItem) -> None:
-        """Pose ``g``'s vertices into its posed buffers (no readback; rasterizer discard:
-        moderngl's ``transform`` enables it around the draw). A complete framebuffer must be
-        bound (the G-buffer's in ``draw``, the scratch one in ``capture``): with the standalone
-        context's empty default one the draw is GL_INVALID_FRAMEBUFFER_OPERATION and writes
-        nothing."""
-        p = g.deform_program
-        if isinstance(g.joints, moderngl.Buffer):
-            p["Joints"].binding = 1
-            g.joints.bind_to_uniform_block(1)
-        elif g.joints is not None:
-            g.joints.use(1)
-            p["u_joints"].value = 1
-        if g.morph_deltas is not None:
-            g.morph_deltas.use(2)
-            g.morph_weights.use(3)
-            p["u_morph_deltas"].value = 2
-            p["u_morph_weights"].value = 3
-            p["u_morph_count"].value = g.item.morph.count
-            p["u_morph_vertices"].value = int(g.item.positions.shape[0])
-        n = int(g.item.positions.shape[0])
-        if n:
-            g.deform_vao.transform(list(g.posed), moderngl.POINTS, vertices=n)
+        """Pose ``g``'s vertices into its posed buffers (no readback). A complete framebuffer
+        must be bound for the transform feedback path (the G-buffer's in ``draw``, the scratch
+        one in ``capture``)."""
+        g.deformer.run()
         g.stale = False
 
     def _buffer(self, array, dtype) -> moderngl.Buffer:

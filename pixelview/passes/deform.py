@@ -1,0 +1,131 @@
+"""The deform pass (docs/animation.md, "On the GPU"): a deforming item's vertices posed once per
+pose (morph deltas, linear blend skinning) into the posed position and normal buffers that the
+item's static G-buffer program draws.
+
+Two implementations of the same equations (``shaders/common/deform.glsl``): on GL 4.3 a compute
+shader (``deform.comp``) over shader storage buffers, on the GL 3.3 path transform feedback of
+a vertex-only program (``deform.vert``, rasterizer discard). llvmpipe runs a compute dispatch
+on all its cores but the vertex stage of a transform feedback draw on one: the 60,000-vertex
+tube of the benchmark poses in about half the time by compute."""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from ..gpu.context import GPU, Resources
+
+#: vertices per compute work group (llvmpipe: 128 to 512 alike, 1024 slower)
+GROUP = 256
+#: work groups per dispatch (GL guarantees 65535 in x); a larger item takes several
+MAX_GROUPS = 65535
+
+
+class Deformer:
+    """Poses one item (``g``, a ``scene_gpu.GPUItem`` with its joint store and morph textures
+    made) from its rest-pose buffers ``rest`` (position, normal: n x 3 float32) into
+    ``posed`` (two buffers of the same shape). Made once at upload, ``run()`` once per pose."""
+
+    def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
+        self.gpu = gpu
+        self.g = g
+        self.rest = rest
+        self.posed = posed
+        self.vertices = int(g.item.positions.shape[0])
+        skin = g.item.skin
+        # per set of four influences: (joints n x 4 uint16, weights n x 4 float32)
+        self.sets: list[tuple[moderngl.Buffer, moderngl.Buffer]] = []
+        if skin is not None:
+            j, w = skin.joints, skin.weights
+            for k in range(skin.influences // 4):
+                self.sets.append((
+                    res.buffer(np.ascontiguousarray(j[:, 4 * k:4 * k + 4], np.uint16)),
+                    res.buffer(np.ascontiguousarray(w[:, 4 * k:4 * k + 4], np.float32))))
+        self.defines = {}
+        if skin is not None:
+            self.defines["HAS_SKIN"] = True
+            self.defines["SKIN_8"] = skin.influences > 4
+            if isinstance(g.joints, moderngl.Buffer):
+                self.defines["JOINT_ROWS"] = g.joints.size // 16
+        if g.item.morph is not None:
+            self.defines["HAS_MORPH"] = True
+            self.defines["MORPH_STRIDE"] = 1 if g.item.morph.normals is None else 2
+
+    def _bind(self, prog) -> None:
+        """The joint store and the morph textures of the item, for ``prog``."""
+        g = self.g
+        if isinstance(g.joints, moderngl.Buffer):
+            prog["Joints"].binding = 1
+            g.joints.bind_to_uniform_block(1)
+        elif g.joints is not None:
+            g.joints.use(1)
+            prog["u_joints"].value = 1
+        if g.morph_deltas is not None:
+            g.morph_deltas.use(2)
+            g.morph_weights.use(3)
+            prog["u_morph_deltas"].value = 2
+            prog["u_morph_weights"].value = 3
+            prog["u_morph_count"].value = g.item.morph.count
+            prog["u_morph_vertices"].value = self.vertices
+
+    def run(self) -> None:
+        raise NotImplementedError
+
+
+class FeedbackDeformer(Deformer):
+    """The GL 3.3 path: transform feedback of ``deform.vert`` into the posed buffers."""
+
+    def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
+        super().__init__(gpu, res, g, rest, posed)
+        self.program = gpu.shaders.feedback("deform.vert", ("v_position", "v_normal"),
+                                            self.defines, pin=True)
+        content = [(rest[0], "3f", "in_position"), (rest[1], "3f", "in_normal")]
+        for k, (jb, wb) in enumerate(self.sets):
+            content += [(jb, "4u2", f"in_joints{k}"), (wb, "4f", f"in_weights{k}")]
+        content = [c for c in content if c[2] in self.program]
+        self.vao = res.vertex_array(self.program, content)
+
+    def run(self) -> None:
+        """A complete framebuffer must be bound (the G-buffer's in ``draw``, the scratch one in
+        ``capture``): with the standalone context's empty default one the draw is
+        GL_INVALID_FRAMEBUFFER_OPERATION and writes nothing. moderngl's ``transform`` enables
+        rasterizer discard around the draw; nothing is read back."""
+        self._bind(self.program)
+        if self.vertices:
+            self.vao.transform(list(self.posed), moderngl.POINTS, vertices=self.vertices)
+
+
+class ComputeDeformer(Deformer):
+    """The GL 4.3 path: ``deform.comp`` over the rest and posed buffers as shader storage."""
+
+    def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
+        super().__init__(gpu, res, g, rest, posed)
+        self.program = gpu.shaders.compute("deform.comp", dict(self.defines, DEFORM_GROUP=GROUP),
+                                           pin=True)
+
+    def run(self) -> None:
+        if not self.vertices:
+            return
+        p = self.program
+        self._bind(p)
+        self.rest[0].bind_to_storage_buffer(0)
+        self.rest[1].bind_to_storage_buffer(1)
+        for k, (jb, wb) in enumerate(self.sets):
+            jb.bind_to_storage_buffer(2 + 2 * k)
+            wb.bind_to_storage_buffer(3 + 2 * k)
+        self.posed[0].bind_to_storage_buffer(6)
+        self.posed[1].bind_to_storage_buffer(7)
+        p["u_vertices"].value = self.vertices
+        groups = -(-self.vertices // GROUP)
+        for first in range(0, groups, MAX_GROUPS):
+            p["u_first"].value = first * GROUP
+            p.run(min(MAX_GROUPS, groups - first))
+        # the posed buffers are read next as vertex attributes (the G-buffer draw, a capture)
+        self.gpu.ctx.memory_barrier(moderngl.VERTEX_ATTRIB_ARRAY_BARRIER_BIT)
+
+
+def deformer(gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> Deformer:
+    """The deform pass of item ``g`` for this GPU: compute on GL 4.3, transform feedback on the
+    GL 3.3 path."""
+    cls = ComputeDeformer if gpu.compute else FeedbackDeformer
+    return cls(gpu, res, g, rest, posed)
