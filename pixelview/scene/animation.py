@@ -114,49 +114,116 @@ def _groups(animation: Animation) -> list:
     return animation.groups
 
 
-def _overrides(animation: Animation | None, t: float) -> dict:
-    over: dict = {}
-    if animation is not None:
-        for path, interp, times, nodes, values in _groups(animation):
-            vals = sample_values(times, values, interp, path, t)
-            for n, v in zip(nodes, vals):
-                over.setdefault(n, {})[path] = v
-    return over
+class PoseTables:
+    """What posing a scene needs that does not change with time, made once per scene
+    (``tables``): the nodes of ``node_order`` as arrays (rest translations, rotations, scales;
+    the fixed matrices), the ancestor steps that compose the world matrices, and per clip and
+    per skin the positions of their nodes. A scene's node tree is read once (posing never
+    changes it)."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.nodes = scene.nodes
+        self.order = list(scene.node_order)
+        nodes = [scene.nodes[n] for n in self.order]
+        n = len(nodes)
+        self.pos = {node: k for k, node in enumerate(self.order)}
+        self.rest = {"translation": np.array([nd.translation for nd in nodes],
+                                             np.float64).reshape(n, 3),
+                     "rotation": np.array([nd.rotation for nd in nodes],
+                                          np.float64).reshape(n, 4),
+                     "scale": np.array([nd.scale for nd in nodes], np.float64).reshape(n, 3)}
+        self.fixed = np.array([k for k, nd in enumerate(nodes) if nd.matrix is not None], int)
+        self.fixed_matrices = np.array([nodes[k].matrix for k in self.fixed],
+                                       np.float64).reshape(-1, 4, 4)
+        parent = np.full(n, -1)
+        for k, nd in enumerate(nodes):            # a parent outside node_order: a root
+            if nd.parent is not None and nd.parent in self.pos:
+                parent[k] = self.pos[nd.parent]
+        # pointer jumping: after step i, world[k] is the product of the 2^i nearest locals
+        # up k's chain; log2(depth) batched products, not one per level of the tree
+        self.steps = []
+        anc = parent.copy()
+        while True:
+            live = np.flatnonzero(anc >= 0)
+            if not live.size:
+                break
+            self.steps.append((live, anc[live]))
+            anc[live] = anc[anc[live]]
+        self._clips: dict = {}                  # id(animation) -> (animation, tables)
+        self._skins: dict = {}                  # skin index -> joint positions
+        self._starts: dict = {}                 # id(animation) -> (animation, root start)
+
+    def valid_for(self, scene: Scene) -> bool:
+        return scene.nodes is self.nodes and scene.node_order == self.order
+
+    def clip(self, animation: Animation) -> list:
+        """Per channel group of ``animation``: (group, positions in ``node_order`` of its
+        channels' nodes, which channels those are)."""
+        hit = self._clips.get(id(animation))
+        if hit is None or hit[0] is not animation:
+            out = []
+            for grp in _groups(animation):
+                k = [i for i, node in enumerate(grp[3]) if node in self.pos]
+                out.append((grp, np.array([self.pos[grp[3][i]] for i in k], int),
+                            np.array(k, int)))
+            hit = self._clips[id(animation)] = (animation, out)
+        return hit[1]
+
+    def root_start(self, scene: Scene, animation: Animation) -> np.ndarray:
+        """The world position of the clip's root-motion node at its start (``root_node``)."""
+        hit = self._starts.get(id(animation))
+        if hit is None or hit[0] is not animation:
+            root = root_node(scene, animation)
+            start = self.world(animation, 0.0)[0][self.pos[root]][:3, 3].copy()
+            hit = self._starts[id(animation)] = (animation, start)
+        return hit[1]
+
+    def joints(self, skin_index: int, joints: list) -> np.ndarray:
+        """Positions of a skin's joints in the world array (a joint outside the node tree: the
+        identity slot at the end)."""
+        idx = self._skins.get(skin_index)
+        if idx is None:
+            idx = self._skins[skin_index] = np.array(
+                [self.pos.get(j, len(self.order)) for j in joints], int).reshape(-1)
+        return idx
+
+    def world(self, animation: Animation | None, t: float) -> tuple[np.ndarray, dict]:
+        """(len(node_order) + 1 x 4 x 4 world matrices, the last an identity; node -> animated
+        morph weights) at time ``t``."""
+        trs = {path: a.copy() for path, a in self.rest.items()}
+        weights: dict = {}
+        if animation is not None:
+            for (path, interp, times, nodes, values), at, which in self.clip(animation):
+                vals = sample_values(times, values, interp, path, t)
+                if path == "weights":
+                    weights.update(zip(nodes, vals))
+                elif at.size:
+                    trs[path][at] = vals[which]
+        n = len(self.order)
+        world = np.empty((n + 1, 4, 4))
+        world[:n] = trs_matrices(trs["translation"], trs["rotation"], trs["scale"])
+        world[n] = np.eye(4)
+        world[self.fixed] = self.fixed_matrices
+        for live, src in self.steps:
+            world[live] = world[src] @ world[live]
+        return world, weights
 
 
-def world_matrices(scene: Scene, animation: Animation | None, t: float,
-                   over: dict | None = None) -> dict:
+def tables(scene: Scene) -> PoseTables:
+    """The scene's ``PoseTables`` (made on first use)."""
+    t = scene.pose_tables
+    if t is None or not t.valid_for(scene):
+        t = scene.pose_tables = PoseTables(scene)
+    return t
+
+
+def world_matrices(scene: Scene, animation: Animation | None, t: float) -> dict:
     """Node index -> world matrix at time ``t`` (without an animation: the rest pose). The
-    local matrices are made at once and composed level by level (a batched product per depth
-    of the tree), not node by node."""
-    if over is None:
-        over = _overrides(animation, t)
-    order = scene.node_order
-    if not order:
-        return {}
-    nodes = [scene.nodes[n] for n in order]
-    ts = np.array([over.get(n, {}).get("translation", nd.translation)
-                   for n, nd in zip(order, nodes)], np.float64)
-    qs = np.array([over.get(n, {}).get("rotation", nd.rotation)
-                   for n, nd in zip(order, nodes)], np.float64)
-    ss = np.array([over.get(n, {}).get("scale", nd.scale)
-                   for n, nd in zip(order, nodes)], np.float64)
-    local = trs_matrices(ts, qs, ss)
-    for k, nd in enumerate(nodes):
-        if nd.matrix is not None:
-            local[k] = nd.matrix
-    pos = {n: k for k, n in enumerate(order)}
-    depth = np.zeros(len(order), int)
-    parent = np.full(len(order), -1)
-    for k, nd in enumerate(nodes):           # parents come first in node_order
-        if nd.parent is not None and nd.parent in pos:
-            parent[k] = pos[nd.parent]
-            depth[k] = depth[parent[k]] + 1
-    world = local.copy()
-    for d in range(1, int(depth.max()) + 1):
-        idx = np.flatnonzero(depth == d)
-        world[idx] = world[parent[idx]] @ local[idx]
-    return dict(zip(order, world))
+    local matrices are made at once and composed by pointer jumping (``PoseTables``), not
+    node by node."""
+    tab = tables(scene)
+    world, _ = tab.world(animation, t)
+    return dict(zip(tab.order, world))
 
 
 def root_node(scene: Scene, animation: Animation) -> int | None:
@@ -172,30 +239,42 @@ def root_node(scene: Scene, animation: Animation) -> int | None:
     return min(moved, key=lambda n: (depth(n), n)) if moved else None
 
 
+def _root_shift(scene: Scene, animation: Animation, root_world: np.ndarray) -> np.ndarray:
+    """The translation that takes the root's horizontal (glTF x, z: +y is up) displacement
+    since the clip's start off: the character walks on the spot."""
+    start = tables(scene).root_start(scene, animation)
+    d = root_world[:3, 3] - start
+    d[1] = 0.0
+    back = np.eye(4)
+    back[:3, 3] = -d
+    return back
+
+
 def remove_root_motion(scene: Scene, animation: Animation, world: dict, t: float) -> dict:
     """``world`` with the root node's horizontal (glTF x, z: +y is up) displacement since the
     clip's start taken off every node: the character walks on the spot."""
     root = root_node(scene, animation)
     if root is None or root not in world:
         return world
-    start = world_matrices(scene, animation, 0.0)[root][:3, 3]
-    d = world[root][:3, 3] - start
-    d[1] = 0.0
-    back = np.eye(4)
-    back[:3, 3] = -d
+    back = _root_shift(scene, animation, world[root])
     return {n: back @ m for n, m in world.items()}
 
 
-def joint_matrices(scene: Scene, item, world: dict) -> tuple[np.ndarray, np.ndarray]:
+def joint_matrices(scene: Scene, item, world) -> tuple[np.ndarray, np.ndarray]:
     """(reference transform R, J + 1 x 4 x 4 joint matrices relative to R) of a skinned item:
     ``R @ M_j = world(joint j) @ inverseBind_j @ offset`` (the offset re-centres the item's
     vertices), and ``M_J`` the bind-space identity. R is a translation to the joints' centre,
-    so the float32 matrices on the GPU stay small."""
+    so the float32 matrices on the GPU stay small. ``world``: node -> world matrix, or the
+    scene's ``PoseTables.world`` array."""
     skin = scene.skins[item.skin.skin]
     eye = np.eye(4)
-    jw = np.array([world.get(j, eye) for j in skin.joints]) @ skin.inverse_bind
+    if isinstance(world, np.ndarray):
+        wj = world[tables(scene).joints(item.skin.skin, skin.joints)]
+    else:
+        wj = np.array([world.get(j, eye) for j in skin.joints]).reshape(-1, 4, 4)
+    jw = wj @ skin.inverse_bind
     ref = np.eye(4)
-    centre = np.array([world.get(j, eye)[:3, 3] for j in skin.joints]).mean(axis=0)
+    centre = wj[:, :3, 3].mean(axis=0)
     if np.isfinite(centre).all() and np.abs(centre).max() < 1e15:
         ref[:3, 3] = centre
     inv = np.eye(4)
@@ -238,23 +317,25 @@ def pose(scene: Scene, animation: int | Animation | None, t: float, in_place: bo
     motion removed. ``bounds``: deforming items get their posed bounds (a CPU deformation;
     otherwise they keep the bounds they had)."""
     anim = scene.animations[animation] if isinstance(animation, int) else animation
-    over = _overrides(anim, t)
-    world = world_matrices(scene, anim, t, over)
+    tab = tables(scene)
+    world, weights = tab.world(anim, t)
     if in_place and anim is not None:
-        world = remove_root_motion(scene, anim, world, t)
+        root = root_node(scene, anim)
+        if root in tab.pos:
+            world[:-1] = _root_shift(scene, anim, world[tab.pos[root]]) @ world[:-1]
     items = []
     for it in scene.items:
-        if it.node is None or it.offset is None or it.node not in world:
+        if it.node is None or it.offset is None or it.node not in tab.pos:
             items.append(it)
             continue
         ch = {}
         if it.morph is not None:
-            w = over.get(it.node, {}).get("weights")
+            w = weights.get(it.node)
             ch["morph_weights"] = np.array(it.morph.weights if w is None else w, np.float64)
         if it.skin is not None:
             ch["transform"], ch["joint_matrices"] = joint_matrices(scene, it, world)
         else:
-            ch["transform"] = world[it.node] @ it.offset
+            ch["transform"] = world[tab.pos[it.node]] @ it.offset
         new = dataclasses.replace(it, **ch)
         if it.deforms and bounds:
             new.posed_bounds = _bounds(deform(new))

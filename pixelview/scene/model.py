@@ -206,6 +206,9 @@ class Scene:
     # problems that are errors but leave the model usable (a side file that is not JSON)
     errors: list = field(default_factory=list)
     skins: list = field(default_factory=list)          # Skin
+    #: what posing needs that does not change with time (``scene.animation.PoseTables``),
+    #: made on first use
+    pose_tables: object = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def triangle_count(self) -> int:
