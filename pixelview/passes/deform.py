@@ -75,6 +75,8 @@ class Deformer:
 class FeedbackDeformer(Deformer):
     """The GL 3.3 path: transform feedback of ``deform.vert`` into the posed buffers."""
 
+    compute = False
+
     def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
         super().__init__(gpu, res, g, rest, posed)
         self.program = gpu.shaders.feedback("deform.vert", ("v_position", "v_normal"),
@@ -97,6 +99,8 @@ class FeedbackDeformer(Deformer):
 
 class ComputeDeformer(Deformer):
     """The GL 4.3 path: ``deform.comp`` over the rest and posed buffers as shader storage."""
+
+    compute = True
 
     def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
         super().__init__(gpu, res, g, rest, posed)

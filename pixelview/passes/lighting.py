@@ -87,6 +87,8 @@ class GBufferPass(Pass):
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
         ctx = self.gpu.ctx
+        if scene is not None:
+            scene.deform()      # the posed items first, before the clear (SceneGPU.deform)
         self.fbo.use()
         self.fbo.viewport = (0, 0) + size
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)

@@ -61,6 +61,7 @@ class SceneGPU:
         # llvmpipe, found by the render fuzz harness)
         self._buffers: dict = {}
         self._textures: dict = {}
+        self._stale = False        # some item's posed buffers are stale (``deform``)
         try:
             for item in scene.items:
                 self.items.append(self._upload(item))
@@ -113,6 +114,7 @@ class SceneGPU:
                 g.joints = self.res.texture((3, rows), 4, "f4")
         if posed is not None:
             self._deformer(g, rest, posed)
+            self._stale = True
         if item.morph is not None:
             g.morph_deltas = self._morph_texture(item)
             g.morph_weights = self.res.texture((item.morph.count, 1), 1, "f4")
@@ -126,6 +128,21 @@ class SceneGPU:
         g.deformer = deformer(self.gpu, self.res, g, (rest[0][0], rest[1][0]), posed)
         g.posed = posed
         g.stale = True
+
+    def deform(self) -> None:
+        """Pose every deforming item posed since its buffers were last written. The G-buffer
+        pass calls this before it clears: the compute path's memory barrier makes llvmpipe
+        finish what is queued, and a clear finished on its own is a pass over the whole
+        G-buffer's memory (binned with the draws that follow it, llvmpipe clears each tile in
+        cache); measured on the 60k-vertex tube, 1 to 3 ms a frame."""
+        if not self._stale:
+            return
+        stale = [g for g in self.items if g.stale]
+        if any(not g.deformer.compute for g in stale):
+            self.gpu.scratch_framebuffer().use()     # transform feedback needs a framebuffer
+        for g in stale:
+            self._deform(g)
+        self._stale = False
 
     def _deform(self, g: GPUItem) -> None:
         """Pose ``g``'s vertices into its posed buffers (no readback). A complete framebuffer
@@ -182,6 +199,7 @@ class SceneGPU:
                 if it.deforms:
                     self._write_pose(g)
                     g.stale = True      # posed again at its next draw (or capture)
+                    self._stale = True
 
     @property
     def triangle_count(self) -> int:
