@@ -1,6 +1,7 @@
 """The deform pass (docs/animation.md, "On the GPU"): a deforming item is skinned once per pose
-by transform feedback into buffers it owns, made once at upload; a frame drawn again without a
-new pose skins nothing and gives the same pixels; posing allocates no GPU memory."""
+(a compute shader on GL 4.3, transform feedback on the GL 3.3 path) into buffers it owns, made
+once at upload; a frame drawn again without a new pose skins nothing and gives the same pixels;
+posing allocates no GPU memory; the two paths pose alike."""
 
 from __future__ import annotations
 
@@ -44,11 +45,13 @@ def test_skinned_once_per_pose_into_buffers_made_once(pipeline):
     pipeline.set_pose(None)
 
 
+@pytest.mark.parametrize("gl", ["pipeline", "pipeline33"], ids=["compute", "feedback"])
 @pytest.mark.parametrize("joints", [128, 400], ids=["uniform-block", "texture"])
-def test_both_joint_stores_pose_like_the_reference(joints, pipeline):
+def test_both_joint_stores_pose_like_the_reference(joints, gl, request):
     """Up to 341 joints the deform pass reads the joint rows from a uniform block, past that
     from a texture: both give the reference's posed vertices (tests/test_skinning_parity.py's
-    tolerance)."""
+    tolerance), on both deform paths."""
+    pipeline = request.getfixturevalue(gl)
     from pixelview.bench.animation_rows import skinned_tube
     from pixelview.reference.skinning import posed_item
     from pixelview.scene.animation import pose
@@ -66,3 +69,47 @@ def test_both_joint_stores_pose_like_the_reference(joints, pipeline):
     radius = scene.center_radius()[1]
     assert np.abs(gp - rp).max() <= 2e-5 * radius
     pipeline.set_pose(None)
+
+
+ANIMATED = MODELS / "animated"
+FILES = sorted(p for p in ANIMATED.glob("*/*") if p.suffix in (".gltf", ".glb")
+               and "validator" not in p.parts[-2]) if ANIMATED.is_dir() else []
+
+
+@pytest.mark.skipif(not FILES, reason="no animated test models")
+def test_compute_and_feedback_paths_agree(pipeline, pipeline33):
+    """deform.comp (GL 4.3) and deform.vert (transform feedback, GL 3.3) evaluate the same
+    equations (shaders/common/deform.glsl) in float32: on every animated test model (4 and 8
+    influences, position and normal morph deltas, 31 targets) their posed positions agree to
+    1e-6 of the model's radius and their normals to 1e-5 relative (float32 rounding, the
+    compilers may fuse multiply-adds differently), far inside the reference tolerances."""
+    from pixelview.scene.animation import pose
+
+    checked = set()
+    for path in FILES:
+        scene = load_scene(path)
+        _, radius = scene.center_radius()
+        anim = scene.animations[0] if scene.animations else None
+        t = 0.37 * anim.duration if anim is not None else 0.0
+        posed = pose(scene, anim, t, bounds=False).items
+        out = []
+        for p in (pipeline, pipeline33):
+            p.set_scene(scene)
+            p.scene.pose(posed)
+            out.append([p.scene.capture(i, np.eye(4)) for i in range(len(posed))])
+            kinds = {g.deformer.compute for g in p.scene.items if g.deformer}
+            assert kinds == {p is pipeline}, path.name
+        for i, ((cp, cn), (fp, fn)) in enumerate(zip(*out)):
+            if not scene.items[i].deforms:
+                continue
+            assert np.abs(cp - fp).max() <= 1e-6 * radius, f"{path.name} item {i}"
+            scale = np.maximum(np.linalg.norm(fn, axis=1), 1e-30)
+            assert (np.linalg.norm(cn - fn, axis=1) / scale).max() <= 1e-5, \
+                f"{path.name} item {i}"
+            it = scene.items[i]
+            checked.add("skin8" if it.skin is not None and it.skin.influences > 4 else
+                        "skin" if it.skin is not None else
+                        "morph-normals" if it.morph.normals is not None else "morph")
+    assert checked == {"skin", "skin8", "morph", "morph-normals"}, checked
+    pipeline.set_pose(None)
+    pipeline33.set_pose(None)

@@ -1,6 +1,7 @@
 """Skinning and morph targets: the G-buffer's vertex stage (read back by transform feedback,
 ``SceneGPU.capture``) against the float64 reference (``pixelview.reference.skinning``) on every
-animated test model, for every clip, at several times.
+animated test model, for every clip, at several times, on both deform paths: the compute shader
+(GL 4.5 context) and transform feedback (the GL 3.3 path).
 
 Tolerances: positions within 2e-5 of the model's radius (float32 joint matrices and a float32
 blend: about 10 ulp of the largest coordinate); normals within 0.2 degrees (the cofactor and the
@@ -33,12 +34,20 @@ def _cases(scene):
             yield a, f * d
 
 
+#: (fixture, whether its deform pass is the compute shader)
+PATHS = {"gl45-compute": ("pipeline", True), "gl33-feedback": ("pipeline33", False)}
+
+
 @pytest.mark.skipif(not FILES, reason="no animated test models")
+@pytest.mark.parametrize("gl", PATHS)
 @pytest.mark.parametrize("path", FILES, ids=[p.parent.name + "/" + p.name for p in FILES])
-def test_gpu_pose_matches_the_reference(path, pipeline):
+def test_gpu_pose_matches_the_reference(path, gl, request):
+    fixture, compute = PATHS[gl]
+    pipeline = request.getfixturevalue(fixture)
     scene = load_scene(path)
     assert any(it.deforms for it in scene.items), "an animated test model deforms"
     pipeline.set_scene(scene)
+    assert all(g.deformer.compute == compute for g in pipeline.scene.items if g.deformer)
     _, radius = scene.center_radius()
     checked = 0
     for a, t in _cases(scene):
