@@ -3,8 +3,9 @@ against the same mesh unskinned (goal <= 1.15x), a generated 60k-vertex tube wit
 and the CPU time per frame to evaluate a clip and its joint matrices.
 
 A skinned frame is what the viewer does each frame: ``set_pose`` (sample the clip, compose the
-joint matrices in float64, write the joint texture) and then the chain; the unskinned twin is
-the same vertex data drawn with the static program (no skin attributes, no joint texture).
+joint matrices in float64, write the joint rows) and then the chain, whose G-buffer pass first
+runs the deform pass (compute on GL 4.3, transform feedback on 3.3); the unskinned twin is the
+same vertex data drawn with the static program (no deform pass, no joint rows).
 The two alternate in batches, each keeping its least disturbed one, so load from other
 processes falls on both.
 """
@@ -174,9 +175,10 @@ def animation_block(res: dict) -> str | None:
             f"{c['pose_ms']['cpu_median_ms']:.3f}"] for c in a["cpu"]]
     lines = ["## Skinning and morph targets (issue 10)", "",
              "A skinned frame (the clip sampled, the joint matrices composed in float64 and "
-             "written to the joint texture, then the chain on the posed mesh) against the same "
-             "vertex data drawn unskinned with the static program, in one run, alternating "
-             "batches (`pixelview/bench/animation_rows.py`; docs/animation.md).", ""]
+             "written to the joint rows, the deform pass, then the chain on the posed mesh) "
+             "against the same vertex data drawn unskinned with the static program, in one "
+             "run, alternating batches (`pixelview/bench/animation_rows.py`; "
+             "docs/animation.md).", ""]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in body]
