@@ -47,7 +47,7 @@ def _coverage(frame) -> np.ndarray:
 def test_levels_keep_the_vertices_and_shrink(scenes):
     for name, scene in scenes.items():
         item = max(scene.items, key=lambda i: i.triangle_count)
-        levels = L.build_levels(item.positions, item.indices)
+        levels = L.build_levels(item.positions, item.indices, item.normals)
         assert levels[0].error == 0.0
         assert np.array_equal(levels[0].indices, item.indices)
         assert len(levels) >= 4, (name, [lv.triangle_count for lv in levels])

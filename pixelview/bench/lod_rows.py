@@ -52,24 +52,29 @@ def lod_rows(b) -> dict:
     for name, scene in models:
         for path, fn in C.PATHS.items():
             base = fn(C.base_params(size, P))
-            pipe = Pipeline(b.gpu)
+            settings = [("off", None)] + ([] if name == "generated sphere" else
+                                          [("on", e) for e in errors])
+            # a pipeline per setting: a level is picked with hysteresis, so one pipeline
+            # stepping through the bounds would keep the level of the bound before (igea: 0.5
+            # blocks drew the 0.25 level); each setting's pick is a fresh one, as a viewer
+            # opening the model at that zoom makes (the levels are built once, cached)
+            pipes = [Pipeline(b.gpu) for _ in settings]
             yard = Pipeline(b.gpu)      # the ~1k-triangle sphere, timed in the same batches
             try:
-                pipe.set_scene(scene)
+                for pipe in pipes:
+                    pipe.set_scene(scene)
                 yard.set_scene(sphere)
-                full = pipe.render(base.set("lod", mode="off"), RenderRequest())
+                full = pipes[0].render(base.set("lod", mode="off"), RenderRequest())
                 ref8, ref_out = full.final_rgba8()[..., :3].copy(), _outline(full)
-                settings = [("off", None)] + ([] if name == "generated sphere" else
-                                              [("on", e) for e in errors])
                 row = {"model": name, "path": path, "size": list(size), "P": P,
                        "triangles": scene.triangle_count, "load_before": loadavg(),
                        "settings": []}
-                for mode, err in settings:
+                for pipe, (mode, err) in zip(pipes, settings):
                     p = base.set("lod", mode=mode) if err is None else \
                         base.set("lod", mode=mode, error=err)
                     f = pipe.render(p)          # waits for the levels (RenderRequest default)
                     s = {"lod": mode, "error_blocks": err, "drawn": f.triangles_drawn,
-                         "params": p}
+                         "params": p, "pipe": pipe}
                     got8 = f.final_rgba8()[..., :3]
                     s["errors"] = image_errors(got8, ref8)
                     out = _outline(f)
@@ -79,7 +84,7 @@ def lod_rows(b) -> dict:
                     row["settings"].append(s)
                 for _ in range(max(1, cs.batches)):          # alternating batches, best kept
                     for s in row["settings"]:
-                        t = _timed(b, pipe, s["params"])
+                        t = _timed(b, s["pipe"], s["params"])
                         if "total" not in s or t["median_ms"] < s["total"]["median_ms"]:
                             s["total"] = t
                     t = _timed(b, yard, base.set("lod", mode="off"))
@@ -88,10 +93,11 @@ def lod_rows(b) -> dict:
                         row["sphere_total"] = t
                 row["sphere_triangles"] = sphere.triangle_count
                 for s in row["settings"]:
-                    del s["params"]
+                    del s["params"], s["pipe"]
                 row["load_after"] = loadavg()
             finally:
-                pipe.release()
+                for pipe in pipes:
+                    pipe.release()
                 yard.release()
             for s in row["settings"]:
                 b.say(f"lod {name} {path} {s['lod']} {s['error_blocks']}: "

@@ -19,7 +19,8 @@ class _Mesh:
         # carried (a level keeps the vertices), but the error bound is measured in the rest
         # pose, and a pose can stretch a simplified triangle beyond it; a small one is whole
         whole = item.deforms or item.triangle_count < L.MIN_TRIANGLES
-        self.future = L.whole(item.indices) if whole else L.BUILDER.submit(pos, item.indices)
+        self.future = (L.whole(item.indices) if whole
+                       else L.BUILDER.submit(pos, item.indices, item.normals))
         if pos.shape[0]:
             lo, hi = pos.min(axis=0).astype(np.float64), pos.max(axis=0).astype(np.float64)
         else:

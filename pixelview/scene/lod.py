@@ -6,8 +6,10 @@ edge-collapse simplifier writes a new index buffer over the same vertex buffer),
 normals, vertex colours and any per-vertex data a later stage adds (joint weights, morph
 deltas) are carried unchanged. Level k is simplified from the full mesh with an absolute error
 bound of ``FINEST * 2**k`` of the mesh's extent: the bound is what selects it, not a triangle
-count. Each level is simplified from the one before, within what the bound leaves after the
-errors the earlier steps realised (the first step, on the full mesh, is most of the cost).
+count; the simplifier's metric weighs the vertex normals beside the positions
+(``NORMAL_WEIGHT``), so a level keeps the creases whose shading the block grid still shows.
+Each level is simplified from the one before, within what the bound leaves after the errors
+the earlier steps realised (the first step, on the full mesh, is most of the cost).
 Plain numpy, no GL; ``passes.scene_gpu`` uploads the levels.
 
 The level a frame draws: the coarsest whose bound, projected at the nearest point of the item's
@@ -27,15 +29,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .simplify import simplify
+
 #: the finest level's error bound, as a share of the mesh's extent (its AABB diagonal)
 FINEST = 1.0 / 16384.0
 #: levels are drawn only for a mesh with more triangles than this many per block of its
 #: projected area: a coarser mesh is already "what the block grid needs" and drawn whole
 DENSITY = 1.0
+#: the weight of the vertex normals in the simplifier's metric: a unit normal deviation costs
+#: about this many times the mesh's extent. Position error alone let a level smooth away
+#: creases and cracks far below a block whose shading the block-grid Canny still draws
+#: (igea at 0.5 blocks: outline recall 80-89 % against the full mesh; with 1.0, 98-99 % at
+#: about twice the triangles: docs/performance.md, "Level of detail")
+NORMAL_WEIGHT = 1.0
 #: each level's bound is this many times the previous one's
 RATIO = 2.0
 #: at most this many simplified levels (the coarsest bound: FINEST * 2**(MAX_LEVELS - 1))
-MAX_LEVELS = 9
+MAX_LEVELS = 12
 #: meshes below this many triangles are drawn whole (a level would save nothing measurable)
 MIN_TRIANGLES = 2000
 #: a level is kept only when it has at most this share of the previous level's triangles
@@ -66,40 +76,39 @@ def extent(positions: np.ndarray) -> float:
                                 - positions.min(axis=0).astype(np.float64)))
 
 
-def build_levels(positions: np.ndarray, indices: np.ndarray) -> list[Level]:
-    """The full mesh (level 0, error 0) and its simplified levels, finest first."""
-    import meshoptimizer as mo
-
+def build_levels(positions: np.ndarray, indices: np.ndarray,
+                 normals: np.ndarray | None = None) -> list[Level]:
+    """The full mesh (level 0, error 0) and its simplified levels, finest first. With
+    ``normals``, the simplifier's metric weighs them (``NORMAL_WEIGHT``): a collapse that bends
+    the shading costs error as a move of the surface does."""
     full = Level(np.ascontiguousarray(indices, np.uint32), 0.0)
     levels = [full]
     size = extent(positions)
     if full.triangle_count < MIN_TRIANGLES or not np.isfinite(size) or size <= 0.0:
         return levels
     pos = np.ascontiguousarray(positions, np.float32)
+    nrm = None if normals is None else np.ascontiguousarray(normals, np.float32)
     src, spent = full.indices.ravel(), 0.0
     for k in range(MAX_LEVELS):
         # each level from the previous one (the large input is simplified once): the errors
         # the steps realise add up, so a step may spend what the bound leaves over
         bound = size * FINEST * RATIO ** k
-        dest = np.zeros(src.size, np.uint32)
-        err = np.zeros(1, np.float32)
-        n = mo.simplify(dest, src, pos, target_index_count=3, target_error=float(bound - spent),
-                        options=mo.SIMPLIFY_ERROR_ABSOLUTE, result_error=err)
-        if n < 3:
+        dest, err = simplify(src, pos, bound - spent, nrm, NORMAL_WEIGHT)
+        if dest.size < 3:
             break
-        if n // 3 > MIN_GAIN * levels[-1].triangle_count:
+        if dest.size // 3 > MIN_GAIN * levels[-1].triangle_count:
             continue          # too little gained over the level before: try a larger bound
-        spent += float(err[0])
-        src = dest[:n].copy()
+        spent += err
+        src = dest
         levels.append(Level(src.reshape(-1, 3), float(bound)))
-        if n // 3 < 64:
+        if dest.size // 3 < 64:
             break
     return levels
 
 
-def _key(positions: np.ndarray, indices: np.ndarray) -> bytes:
+def _key(positions: np.ndarray, indices: np.ndarray, normals: np.ndarray | None) -> bytes:
     h = hashlib.blake2b(digest_size=16)
-    for a in (positions, indices):
+    for a in (positions, indices) + (() if normals is None else (normals,)):
         a = np.ascontiguousarray(a)
         h.update(str((a.dtype, a.shape)).encode())
         h.update(memoryview(a).cast("B"))
@@ -115,8 +124,9 @@ class LevelBuilder:
         self._cache: OrderedDict[bytes, Future] = OrderedDict()
         self._lock = threading.Lock()
 
-    def submit(self, positions: np.ndarray, indices: np.ndarray) -> Future:
-        key = _key(positions, indices)
+    def submit(self, positions: np.ndarray, indices: np.ndarray,
+               normals: np.ndarray | None = None) -> Future:
+        key = _key(positions, indices, normals)
         with self._lock:
             fut = self._cache.get(key)
             if fut is not None and not (fut.done() and fut.exception() is not None):
@@ -124,7 +134,7 @@ class LevelBuilder:
                 return fut
             if self._pool is None:
                 self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="lod")
-            fut = self._pool.submit(build_levels, positions, indices)
+            fut = self._pool.submit(build_levels, positions, indices, normals)
             self._cache[key] = fut
             while len(self._cache) > CACHE_SIZE:
                 self._cache.popitem(last=False)
