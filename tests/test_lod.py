@@ -56,6 +56,9 @@ def test_levels_keep_the_vertices_and_shrink(scenes):
             assert b.error > a.error
             assert b.triangle_count <= L.MIN_GAIN * a.triangle_count
             assert b.indices.dtype == np.uint32 and int(b.indices.max()) < n
+            # its own vertices: the ones it uses, once each, the same triangles over them
+            assert np.array_equal(b.vertices[b.local], b.indices)
+            assert np.array_equal(np.sort(b.vertices), np.unique(b.indices))
 
 
 @pytest.mark.parametrize("bound", [0.5, 2.0])
@@ -156,8 +159,12 @@ def test_thousand_zoom_steps_do_not_leak_gpu_memory(gpu, scenes):
         levels = pipe.scene.lod.levels(0)
         assert len(drawn) >= 4                      # the zoom went through several levels
         assert len(pipe.scene.lod.items[0].vaos) <= len(levels) - 1
-        # at most every level's index buffer once, whatever the zoom did
-        assert max(bytes_) <= before + sum(lv.indices.nbytes for lv in levels[1:])
+        # at most every level's index buffer and its own vertices once, whatever the zoom did
+        item = pipe.scene.items[0].item
+        per_vertex = sum(a[0].nbytes for a in (item.positions, item.normals, item.uvs,
+                                                item.colors) if a is not None)
+        assert max(bytes_) <= before + sum(lv.indices.nbytes + lv.vertices.size * per_vertex
+                                           for lv in levels[1:])
         last = steps // 4                           # the last cycle allocates nothing
         assert len(set(bytes_[-last:])) == 1 and len(set(objects[-last:])) == 1
     finally:

@@ -9,6 +9,12 @@ import numpy as np
 
 from ..scene import lod as L
 
+#: the per-vertex arrays of a ``DrawItem`` behind the G-buffer's attributes: a level whose
+#: item draws only these gets vertex buffers of its own vertices (any other attribute: the
+#: level's indices over the item's own buffers)
+ATTRIBUTES = {"in_position": "positions", "in_normal": "normals", "in_uv": "uvs",
+              "in_color": "colors"}
+
 
 class _Mesh:
     """The levels of one mesh (instances of it share them, and their index buffers)."""
@@ -27,6 +33,7 @@ class _Mesh:
             lo = hi = np.zeros(3)
         self.center, self.radius = 0.5 * (lo + hi), 0.5 * float(np.linalg.norm(hi - lo))
         self.ibos: dict[int, object] = {}
+        self.vbos: dict[tuple, object] = {}     # (level, attribute): a level's own vertices
 
 
 class _ItemLevels:
@@ -77,20 +84,37 @@ class SceneLod:
             return g.vao
         vao = il.vaos.get(level)
         if vao is None:
-            ibo = il.mesh.ibos.get(level)
+            lv = self.levels(index)[level]
+            own = lv.vertices is not None and all(c[2] in ATTRIBUTES for c in g.content)
+            key = level if own else (level, "over the item's buffers")
+            ibo = il.mesh.ibos.get(key)
             if ibo is None:
-                lv = self.levels(index)[level]
-                ibo = self.res.buffer(np.ascontiguousarray(lv.indices, np.uint32))
-                il.mesh.ibos[level] = ibo
-            vao = self.res.vertex_array(g.program, g.content, index_buffer=ibo)
+                ibo = self.res.buffer(np.ascontiguousarray(lv.local if own else lv.indices,
+                                                           np.uint32))
+                il.mesh.ibos[key] = ibo
+            content = [self._vertices(il.mesh, level, lv, g.item, c) for c in g.content] \
+                if own else g.content
+            vao = self.res.vertex_array(g.program, content, index_buffer=ibo)
             il.vaos[level] = vao
         return vao
+
+    def _vertices(self, mesh: _Mesh, level: int, lv, item, entry) -> tuple:
+        """``entry`` (buffer, format, attribute) of the item's vertex array, for the level's
+        own vertices (uploaded once per mesh and level: instances share them)."""
+        _, fmt, name = entry
+        buf = mesh.vbos.get((level, name))
+        if buf is None:
+            data = getattr(item, ATTRIBUTES[name])[lv.vertices]
+            buf = self.res.buffer(np.ascontiguousarray(data, np.float32))
+            mesh.vbos[(level, name)] = buf
+        return buf, fmt, name
 
     def release(self) -> None:
         self.res.release()
         for i in self.items:
             i.vaos.clear()
             i.mesh.ibos.clear()
+            i.mesh.vbos.clear()
 
 
 class LodView:

@@ -59,14 +59,33 @@ CACHE_SIZE = 8
 @dataclass(frozen=True)
 class Level:
     """One level: ``indices`` (m x 3 uint32, into the mesh's own vertices) and ``error``, the
-    simplifier's absolute error bound in the mesh's local units (0 for the full mesh)."""
+    simplifier's absolute error bound in the mesh's local units (0 for the full mesh).
+    ``vertices`` (uint32) are the mesh's vertices the level uses, in the order its triangles
+    first use them, and ``local`` its indices into that list: the GPU draws a simplified level
+    from vertex buffers of its own vertices only (``vertices`` None: the full mesh, drawn from
+    the mesh's buffers)."""
 
     indices: np.ndarray
     error: float
+    vertices: np.ndarray | None = None
+    local: np.ndarray | None = None
 
     @property
     def triangle_count(self) -> int:
         return int(self.indices.shape[0])
+
+
+def compact(indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices ``indices`` use, in first-use order, and the indices into that list (a
+    simplified level's triangles reach across a vertex buffer of the full mesh's size: on
+    llvmpipe fetching them from a compact one cut igea's 32k-triangle G-buffer pass from 4.4
+    to 3.6 ms)."""
+    flat = np.ascontiguousarray(indices, np.uint32).ravel()
+    _, first = np.unique(flat, return_index=True)
+    used = flat[np.sort(first)]
+    remap = np.zeros(int(flat.max()) + 1 if flat.size else 0, np.uint32)
+    remap[used] = np.arange(used.size, dtype=np.uint32)
+    return used.astype(np.uint32), remap[flat].reshape(np.shape(indices))
 
 
 def extent(positions: np.ndarray) -> float:
@@ -100,7 +119,7 @@ def build_levels(positions: np.ndarray, indices: np.ndarray,
             continue          # too little gained over the level before: try a larger bound
         spent += err
         src = dest
-        levels.append(Level(src.reshape(-1, 3), float(bound)))
+        levels.append(Level(src.reshape(-1, 3), float(bound), *compact(src.reshape(-1, 3))))
         if dest.size // 3 < 64:
             break
     return levels
