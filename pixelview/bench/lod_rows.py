@@ -7,6 +7,8 @@ falls on all of them."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy import ndimage
 
@@ -32,6 +34,26 @@ def outline_near(got: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
     p = float((got & ndimage.binary_dilation(ref, near)).sum()) / max(1, int(got.sum()))
     r = float((ref & ndimage.binary_dilation(got, near)).sum()) / max(1, int(ref.sum()))
     return round(p, 6), round(r, 6)
+
+
+def matched_sphere(sphere, scene):
+    """The yardstick sphere with the material of ``scene``'s largest item (double-sided,
+    texture, with spherical UVs), or None when that material costs what the sphere's does
+    (single-sided, untextured). On llvmpipe a double-sided mesh sets up and rasterises its back
+    faces too and a textured one samples its texture in every fragment block a triangle
+    touches: a cost of the material, apart from the triangle count the goals are about."""
+    item = max(scene.items, key=lambda i: i.triangle_count)
+    m = item.material
+    textured = m.texture is not None and item.uvs is not None
+    if not (m.double_sided or textured):
+        return None
+    ball = sphere.items[0]
+    v = ball.positions.astype(np.float64)
+    r = np.linalg.norm(v, axis=1)
+    uv = np.stack([np.arctan2(v[:, 2], v[:, 0]) / (2 * np.pi) + 0.5,
+                   np.arccos(np.clip(v[:, 1] / np.maximum(r, 1e-12), -1, 1)) / np.pi], axis=1)
+    twin = dataclasses.replace(ball, material=m, uvs=uv.astype(np.float32) if textured else None)
+    return dataclasses.replace(sphere, items=[twin])
 
 
 def _timed(b, pipe, params) -> dict:
@@ -60,10 +82,14 @@ def lod_rows(b) -> dict:
             # opening the model at that zoom makes (the levels are built once, cached)
             pipes = [Pipeline(b.gpu) for _ in settings]
             yard = Pipeline(b.gpu)      # the ~1k-triangle sphere, timed in the same batches
+            twin = matched_sphere(sphere, scene)
+            yard2 = Pipeline(b.gpu) if twin is not None else None    # ... with this material
             try:
                 for pipe in pipes:
                     pipe.set_scene(scene)
                 yard.set_scene(sphere)
+                if yard2 is not None:
+                    yard2.set_scene(twin)
                 full = pipes[0].render(base.set("lod", mode="off"), RenderRequest())
                 ref8, ref_out = full.final_rgba8()[..., :3].copy(), _outline(full)
                 row = {"model": name, "path": path, "size": list(size), "P": P,
@@ -91,6 +117,11 @@ def lod_rows(b) -> dict:
                     if "sphere_total" not in row or \
                             t["median_ms"] < row["sphere_total"]["median_ms"]:
                         row["sphere_total"] = t
+                    if yard2 is not None:
+                        t = _timed(b, yard2, base.set("lod", mode="off"))
+                        if "matched_total" not in row or \
+                                t["median_ms"] < row["matched_total"]["median_ms"]:
+                            row["matched_total"] = t
                 row["sphere_triangles"] = sphere.triangle_count
                 for s in row["settings"]:
                     del s["params"], s["pipe"]
@@ -99,6 +130,8 @@ def lod_rows(b) -> dict:
                 for pipe in pipes:
                     pipe.release()
                 yard.release()
+                if yard2 is not None:
+                    yard2.release()
             for s in row["settings"]:
                 b.say(f"lod {name} {path} {s['lod']} {s['error_blocks']}: "
                       f"{s['total']['median_ms']:.2f} ms, {s['drawn']} triangles, "
@@ -141,6 +174,12 @@ def needs_goals(res: dict) -> list:
             goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
                                f"{r['sphere_triangles']}-triangle sphere ({path} path)",
                                s["total"]["median_ms"] / base, G[key], "x"))
+            twin = r.get("matched_total")        # beside it: the sphere with the model's material
+            if twin is not None:
+                goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
+                                   f"that sphere with {r['model']}'s material ({path} path; "
+                                   "not the issue's yardstick)",
+                                   s["total"]["median_ms"] / twin["median_ms"], G[key], "x"))
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")
                 if v is not None:

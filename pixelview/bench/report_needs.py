@@ -71,6 +71,7 @@ def lod_block(res: dict) -> str | None:
         yard = r.get("sphere_total")           # the sphere, timed in the row's batches
         ref = yard["median_ms"] if yard else None
         ref_cpu = yard["cpu_median_ms"] if yard else None
+        twin = r.get("matched_total")          # ... with the model's material, same batches
         for s in r["settings"]:
             t = s["total"]
             e = s["errors"]
@@ -82,6 +83,7 @@ def lod_block(res: dict) -> str | None:
                 f"{t['median_ms'] / base:.2f}x",
                 f"{t['median_ms'] / ref:.2f}x / {t['cpu_median_ms'] / ref_cpu:.2f}x"
                 if ref else "-",
+                f"{t['median_ms'] / twin['median_ms']:.2f}x" if twin else "same",
                 "identical" if e["identical"] else f"{e['psnr_db']:.1f}",
                 f"{_pct(s.get('outline_near_precision'))} / "
                 f"{_pct(s.get('outline_near_recall'))}",
@@ -96,10 +98,14 @@ def lod_block(res: dict) -> str | None:
         "block of the full mesh's (precision / recall, %). The ~1k-triangle sphere is the "
         "goals' yardstick: each row's settings and the sphere on the same path alternate in "
         "batches (each keeps its best), so 'vs 1k sphere' is a ratio within the row's batches. "
+        "'vs sphere, same material': the same sphere with the model's material (double-sided, "
+        "texture), timed in the same batches, for a model whose material costs more per "
+        "triangle on llvmpipe than the sphere's ('same': it does not). "
         "CPU ms = this process's CPU time per frame (llvmpipe's threads included), which "
         "other processes on the machine disturb much less than wall time.",
         "",
         _table(["model", "path", "LOD (blocks)", "triangles / drawn", "frame ms (IQR)",
-                "CPU ms", "vs off", "vs 1k sphere (wall / CPU)", "PSNR dB vs off",
+                "CPU ms", "vs off", "vs 1k sphere (wall / CPU)", "vs sphere, same material",
+                "PSNR dB vs off",
                 "outline P / R within 1 block", "load before / after"], body),
     ])
