@@ -14,6 +14,10 @@ from ..scene import lod as L
 #: level's indices over the item's own buffers)
 ATTRIBUTES = {"in_position": "positions", "in_normal": "normals", "in_uv": "uvs",
               "in_color": "colors"}
+#: a level gets vertex buffers of its own only when it uses at most this share of the mesh's
+#: vertices: the fine levels use most of them (igea's first: 70 %), and copies of those would
+#: cost memory for little locality; the coarse ones, the levels a frame mostly draws, gain
+OWN_VERTICES = 0.5
 
 
 class _Mesh:
@@ -85,7 +89,9 @@ class SceneLod:
         vao = il.vaos.get(level)
         if vao is None:
             lv = self.levels(index)[level]
-            own = lv.vertices is not None and all(c[2] in ATTRIBUTES for c in g.content)
+            own = (lv.vertices is not None
+                   and lv.vertices.size <= OWN_VERTICES * g.item.positions.shape[0]
+                   and all(c[2] in ATTRIBUTES for c in g.content))
             key = level if own else (level, "over the item's buffers")
             ibo = il.mesh.ibos.get(key)
             if ibo is None:
