@@ -62,6 +62,27 @@ def _timed(b, pipe, params) -> dict:
     return st.to_dict()
 
 
+def paired(b, runs: list, pairs: int) -> list:
+    """Frame by frame in turn: ``runs`` = [(pipeline, params), ...], each rendered once (and
+    finished) per round, ``pairs`` rounds after a warm-up round; the median over the rounds of
+    each run's frame over the first's. A burst of load from another process that lasts longer
+    than a round falls on every run of it, so these ratios are steadier than ratios of batch
+    medians taken seconds apart (two runs of the same rows on this shared machine read igea's
+    0.5-block frame at 0.98x and 1.59x the sphere by batches)."""
+    import time
+
+    walls = [[] for _ in runs]
+    for r in range(pairs + 1):
+        for k, (pipe, params) in enumerate(runs):
+            t0 = time.perf_counter()
+            pipe.render(params)
+            b.gpu.finish()
+            if r:
+                walls[k].append(time.perf_counter() - t0)
+    first = np.asarray(walls[0])
+    return [round(float(np.median(first / np.asarray(w))), 4) for w in walls[1:]]
+
+
 def lod_rows(b) -> dict:
     cs = b.cases
     size, P = cs.main_size, cs.main_P
@@ -71,6 +92,8 @@ def lod_rows(b) -> dict:
     errors = LOD_ERRORS if not cs.quick else (0.5,)
     rows = []
     sphere = models[0][1]
+    from ..params import LodParams
+    default = LodParams().error
     for name, scene in models:
         for path, fn in C.PATHS.items():
             base = fn(C.base_params(size, P))
@@ -123,6 +146,16 @@ def lod_rows(b) -> dict:
                                 t["median_ms"] < row["matched_total"]["median_ms"]:
                             row["matched_total"] = t
                 row["sphere_triangles"] = sphere.triangle_count
+                # the goals' setting against the yardsticks, frame by frame in turn
+                goal = next((s for s in row["settings"] if s["error_blocks"] == default), None)
+                if goal is not None:
+                    yp = base.set("lod", mode="off")
+                    runs = [(goal["pipe"], goal["params"]), (yard, yp)] + \
+                        ([(yard2, yp)] if yard2 is not None else [])
+                    ratios = paired(b, runs, 2 * cs.frames)
+                    goal["paired_vs_sphere"] = ratios[0]
+                    if yard2 is not None:
+                        goal["paired_vs_matched"] = ratios[1]
                 for s in row["settings"]:
                     del s["params"], s["pipe"]
                 row["load_after"] = loadavg()
@@ -171,15 +204,21 @@ def needs_goals(res: dict) -> list:
             if s is None:
                 continue
             base = r["sphere_total"]["median_ms"]     # timed in the same batches as the row
+            # frame by frame in turn with the sphere where measured, else the batch medians
+            paired_ = "paired_vs_sphere" in s
+            how = "frames in turn" if paired_ else "batch medians"
             goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
-                               f"{r['sphere_triangles']}-triangle sphere ({path} path)",
+                               f"{r['sphere_triangles']}-triangle sphere ({path} path; {how})",
+                               s["paired_vs_sphere"] if paired_ else
                                s["total"]["median_ms"] / base, G[key], "x"))
             twin = r.get("matched_total")        # beside it: the sphere with the model's material
             if twin is not None:
                 goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
-                                   f"that sphere with {r['model']}'s material ({path} path; "
-                                   "not the issue's yardstick)",
-                                   s["total"]["median_ms"] / twin["median_ms"], G[key], "x"))
+                                   f"that sphere with {r['model']}'s material ({path} path, "
+                                   f"{how}; not the issue's yardstick)",
+                                   s.get("paired_vs_matched",
+                                         s["total"]["median_ms"] / twin["median_ms"]),
+                                   G[key], "x"))
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")
                 if v is not None:

@@ -61,6 +61,11 @@ def _pct(v) -> str:
     return "-" if v is None else f"{100 * v:.1f}"
 
 
+def _turns(ratio) -> str:
+    """The frame-by-frame ratio of a LOD row's goal setting (``lod_rows.paired``), if any."""
+    return "" if ratio is None else f"; in turn **{ratio:.2f}x**"
+
+
 def lod_block(res: dict) -> str | None:
     lod = res.get("lod")
     if not lod or not lod.get("rows"):
@@ -82,8 +87,9 @@ def lod_block(res: dict) -> str | None:
                 f"{t['cpu_median_ms']:.2f}",
                 f"{t['median_ms'] / base:.2f}x",
                 f"{t['median_ms'] / ref:.2f}x / {t['cpu_median_ms'] / ref_cpu:.2f}x"
-                if ref else "-",
-                f"{t['median_ms'] / twin['median_ms']:.2f}x" if twin else "same",
+                + _turns(s.get("paired_vs_sphere")) if ref else "-",
+                f"{t['median_ms'] / twin['median_ms']:.2f}x"
+                + _turns(s.get("paired_vs_matched")) if twin else "same",
                 "identical" if e["identical"] else f"{e['psnr_db']:.1f}",
                 f"{_pct(s.get('outline_near_precision'))} / "
                 f"{_pct(s.get('outline_near_recall'))}",
@@ -100,7 +106,10 @@ def lod_block(res: dict) -> str | None:
         "batches (each keeps its best), so 'vs 1k sphere' is a ratio within the row's batches. "
         "'vs sphere, same material': the same sphere with the model's material (double-sided, "
         "texture), timed in the same batches, for a model whose material costs more per "
-        "triangle on llvmpipe than the sphere's ('same': it does not). "
+        "triangle on llvmpipe than the sphere's ('same': it does not). 'in turn': the default "
+        "bound's frame against the sphere's rendered alternately frame by frame (30 rounds, "
+        "the median of the per-round ratios), steadier under other processes' load than the "
+        "ratio of batch medians, and what the goals table uses. "
         "CPU ms = this process's CPU time per frame (llvmpipe's threads included), which "
         "other processes on the machine disturb much less than wall time.",
         "",
