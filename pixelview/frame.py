@@ -27,6 +27,7 @@ class Frame:
     triangles: int = 0
     triangles_drawn: int = 0   # after the levels of detail (= triangles without them)
     lights: int = 0
+    lights_shaded: int = 0     # the lights that reached the shader (passes.lighting.reaching_lights)
     camera: Camera | None = None
     light_set: Lights | None = None
     gpu: GPU | None = None

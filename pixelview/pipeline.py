@@ -23,11 +23,12 @@ from .passes.anchors import DitherAnchorPass
 from .passes.base import Target, sweep_targets
 from .passes.block_outline import BlockOutlinePass
 from .passes.composite import CompositePass, UpscalePass
+from .passes.coverage import CoverageTiles
 from .passes.dither import DitherPass
 from .passes.edges import CombinePass, EdgeDetector
 from .passes.image_input import ImageInput
 from .passes.objects import ObjectBinding, ObjectTable, PaletteSelectPass
-from .passes.lighting import GBufferPass, LightingPass
+from .passes.lighting import GBufferPass, LightingPass, reaching_lights
 from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass, block_grid
 from .passes.scene_gpu import SceneGPU
@@ -96,6 +97,7 @@ class Pipeline:
         self.palette_select = PaletteSelectPass(gpu)
         self.object_dithers: list[DitherPass] = []    # one per object palette in use
         self.block_gray = Target(self.image_input.res, 1, "f4")
+        self.coverage = CoverageTiles(gpu)
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene) -> None:
@@ -161,7 +163,7 @@ class Pipeline:
         return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
                 self.dither, self.anchor, self.block_outline, self.outline_union,
                 self.composite, self.upscale, self.image_input, self.objects,
-                self.palette_select, *self.object_dithers,
+                self.palette_select, self.coverage, *self.object_dithers,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:
@@ -223,7 +225,9 @@ class Pipeline:
         tick("gbuffer")
         objs = ObjectBinding(self.objects.texture, self.gbuffer.ids, 1 if block > 1 else P,
                              plan.objects) if plan.objects else None
-        self.lighting.render(self.gbuffer, params.lighting, lights, camera, (w, h), block,
+        shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
+        frame.lights_shaded = len(shaded)
+        self.lighting.render(self.gbuffer, params.lighting, shaded, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit,
                              objects=objs if "toon" in plan.objects else None)
         tick("lighting")
@@ -238,6 +242,18 @@ class Pipeline:
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    plan, tick, objs)
         return frame
+
+    def _region(self, frame: Frame, params: ChainParams, plan: ChainPlan, tick):
+        """The tiles the edge stages shade (``coverage.Region``), or None for all of them: only
+        where the greyscale they read is the lighting's (the G-buffer's resolution; background
+        pixels keep its clear value) and the request allows it."""
+        if not (frame.request.skip_unused and plan.canny and plan.source == "gbuffer"
+                and not plan.block_edges):
+            return None
+        region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
+                                      self.lighting.background_gray(params.output.background))
+        tick("coverage")
+        return region
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):
@@ -359,10 +375,11 @@ class Pipeline:
         if plan.outline_image:
             self.outline.out.ensure(block_grid(frame.size, P))
         geometry = plan.geometry_edges == "full"
+        region = self._region(frame, params, plan, tick)
         r = self.edges.run(gray, _detector_params(ep, plan.canny, geometry),
                            gbuffer if geometry else None, tick,
                            outline=self.outline.out if plan.outline_image else None, P=P,
-                           want_subpixel=plan.keep_subpixel)
+                           want_subpixel=plan.keep_subpixel, region=region)
         self._edge_stages(frame, self.edges, r)
         pixelated = self.pixelate.render(color, r.edges, pp)
         tick("pixelate")

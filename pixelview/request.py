@@ -20,6 +20,10 @@ the request says what the caller needs from this frame:
 - ``lod_wait``: with levels of detail on (``params.lod``), wait for a scene's levels before its
   first simplified frame (True: a headless render is the same image every time) or draw the
   full mesh until the builder's thread has them (False: the viewer never stalls).
+- ``skip_unused``: skip the work that provably changes no byte (docs/performance.md, "Only
+  used work"): the full-screen edge stages shade only the tiles near covered pixels, lights
+  whose every term is exactly 0 never reach the shader. False: every pixel and light, as
+  before (the tests and the benchmark compare the two).
 
 More fields (a pose and time for animation, per-object settings) are added here, with defaults
 that leave today's frames as they are.
@@ -43,6 +47,7 @@ class RenderRequest:
     lights_yaw: float | None = None
     present: str = "gpu"
     lod_wait: bool = True
+    skip_unused: bool = True
 
     def __post_init__(self) -> None:
         keep = frozenset(self.keep)

@@ -193,3 +193,18 @@ class ShaderLibrary:
 
     def __len__(self) -> int:
         return len(self._cache)
+
+    def variants(self) -> list[tuple[str, ...]]:
+        """What is compiled: per cached program, its shader files, then the defines it was
+        built with (``NAME`` or ``NAME=value``; off switches left out)."""
+        out = []
+        for key in self._cache:
+            # ("p", vertex, fragment, defines, kw) | ("f", vertex, varyings, defines) |
+            # ("c", compute, defines)
+            if key[0] == "c":
+                files, defines = key[1:2], key[2]
+            else:
+                files, defines = (key[1:3], key[3]) if key[0] == "p" else (key[1:2], key[3])
+            out.append(files + tuple(n if v is True else f"{n}={v}" for n, v in defines
+                                     if v is not False and v is not None))
+        return out

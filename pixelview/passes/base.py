@@ -69,13 +69,22 @@ def sweep_targets(resources, frame_index: int) -> None:
                 t.free()
 
 
+FULLSCREEN = "common/fullscreen.vert"
+TILES = "common/spans.vert"
+#: tile edge in pixels of a masked draw (``TILES``; a 1280 x 720 frame has 80 x 45 tiles)
+TILE = 16
+
+
 class Fullscreen:
-    """A fragment shader drawn over a whole target (one triangle, no vertex buffer)."""
+    """A fragment shader drawn over a whole target (one triangle, no vertex buffer), or, with
+    the ``TILES`` vertex shader, over the tile spans of a ``coverage.Region`` only."""
 
     def __init__(self, gpu: GPU, res: Resources, fragment: str, defines: dict | None = None,
-                 vertex: str = "common/fullscreen.vert") -> None:
+                 vertex: str = FULLSCREEN) -> None:
         self.gpu = gpu
         self.fragment = fragment
+        if vertex == TILES:
+            defines = {**(defines or {}), "TILE": TILE}
         self.program = gpu.shaders.program(vertex, fragment, defines)
         self.uniforms = gpu.shaders.interface(vertex, fragment)[1]
         self.vao = res.vertex_array(self.program, [])
@@ -96,7 +105,12 @@ class Fullscreen:
                 member.value = value
 
     def draw(self, fbo: moderngl.Framebuffer, textures: dict | None = None,
-             uniforms: dict | None = None, viewport=None) -> None:
+             uniforms: dict | None = None, viewport=None, region=None) -> None:
+        """Shade ``fbo``: every pixel, or only ``region``'s tiles (a program built on
+        ``TILES``)."""
+        if region is not None:
+            textures = {**(textures or {}), "u_spans": region.spans}
+            uniforms = {**(uniforms or {}), "u_target": tuple(float(v) for v in region.size)}
         for observe in self.gpu.draw_observers:
             observe(self, fbo, textures or {})
         for unit, (name, tex) in enumerate((textures or {}).items()):
@@ -106,7 +120,7 @@ class Fullscreen:
             self.set(k, v)
         fbo.use()
         fbo.viewport = viewport or (0, 0) + fbo.size
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        self.vao.render(moderngl.TRIANGLES, vertices=3 if region is None else region.vertices)
 
 
 class Pass:
@@ -127,12 +141,22 @@ class Pass:
                 self.res.release(fs.vao)
                 del self._fullscreen[key]
 
-    def fullscreen(self, fragment: str, defines: dict | None = None) -> Fullscreen:
-        """The (cached) fullscreen program of ``fragment`` with ``defines``."""
-        key = (fragment, tuple(sorted((defines or {}).items())))
+    def fullscreen(self, fragment: str, defines: dict | None = None,
+                   tiles: bool = False) -> Fullscreen:
+        """The (cached) fullscreen program of ``fragment`` with ``defines``; ``tiles``: the one
+        that shades a ``coverage.Region`` (``Fullscreen.draw(..., region=)``)."""
+        key = (fragment, tuple(sorted((defines or {}).items())), tiles)
         if key not in self._fullscreen:
-            self._fullscreen[key] = Fullscreen(self.gpu, self.res, fragment, defines)
+            self._fullscreen[key] = Fullscreen(self.gpu, self.res, fragment, defines,
+                                               TILES if tiles else FULLSCREEN)
         return self._fullscreen[key]
+
+    def shade(self, fragment: str, defines: dict | None, fbo, textures: dict | None = None,
+              uniforms: dict | None = None, region=None) -> None:
+        """``fragment`` over the whole of ``fbo``, or over ``region``'s tiles only (the
+        caller has cleared the rest to its known value)."""
+        self.fullscreen(fragment, defines, tiles=region is not None).draw(
+            fbo, textures, uniforms, region=region)
 
     def release(self) -> None:
         self.gpu.shaders.remove_evict_listener(self._on_evict)

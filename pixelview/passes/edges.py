@@ -14,7 +14,9 @@ import numpy as np
 
 from ..color import block_grid
 from ..params import EdgeParams
+from ..gpu.context import read_texture
 from .base import Pass, Target, depth_test, mrt_framebuffer
+from .coverage import Region
 from .hysteresis import HysteresisPass
 from .outputs import Output, read_channel, read_edge, read_float
 
@@ -45,13 +47,43 @@ class BlurPass(Pass):
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f4")
+        self.one = Target(self.res, 1, "f4")       # 1 x 1: the blur of a constant
+        self.one_src = Target(self.res, 1, "f4")
+        self.one_span = Target(self.res, 2, "f4")
+        self._constant: dict = {}
 
-    def render(self, gray: moderngl.Texture, params: EdgeParams) -> moderngl.Texture:
+    def _defines(self, params: EdgeParams) -> dict:
+        return {"BLUR_R": params.blur_size // 2, "ROUND8": params.canny_8bit}
+
+    def _weights(self, params: EdgeParams) -> tuple:
+        return tuple(float(x) for x in gaussian_weights(params.blur_size, params.sigma))
+
+    def constant(self, g: float, params: EdgeParams) -> float:
+        """What the pass writes where its window holds only the greyscale ``g``: the masked
+        program itself run on a 1 x 1 image of ``g`` (replicate border), read back once per
+        value and parameters, so a region's clear value is the shaded value bit for bit."""
+        dt = float_dtype(params)
+        key = (np.float32(g).tobytes(), params.blur_size, params.sigma, params.canny_8bit, dt)
+        src, out = self.one_src.ensure((1, 1)), self.one.ensure((1, 1), dt)
+        span = self.one_span.ensure((1, 1))    # kept alive between frames (sweep_targets)
+        if key not in self._constant:
+            src.write(np.float32(g).tobytes())
+            span.write(np.array([0.0, 1.0], np.float32).tobytes())
+            self.shade("blur.frag", self._defines(params), self.one.fbo, {"u_src": src},
+                       {"u_weight": self._weights(params)}, Region(span, (1, 1), g))
+            if len(self._constant) > 16:
+                self._constant.clear()
+            self._constant[key] = float(read_texture(out).reshape(-1)[0])
+        return self._constant[key]
+
+    def render(self, gray: moderngl.Texture, params: EdgeParams,
+               region: Region | None = None) -> moderngl.Texture:
+        """``region``: shade only its tiles; the rest is the blur of ``region.outside``."""
         self.out.ensure(gray.size, float_dtype(params))
-        r = params.blur_size // 2
-        weights = tuple(float(x) for x in gaussian_weights(params.blur_size, params.sigma))
-        fs = self.fullscreen("blur.frag", {"BLUR_R": r, "ROUND8": params.canny_8bit})
-        fs.draw(self.out.fbo, {"u_src": gray}, {"u_weight": weights})
+        if region is not None:
+            self.out.fbo.clear(self.constant(region.outside, params), 0.0, 0.0, 0.0)
+        self.shade("blur.frag", self._defines(params), self.out.fbo, {"u_src": gray},
+                   {"u_weight": self._weights(params)}, region)
         return self.out.texture
 
 
@@ -66,11 +98,15 @@ class SobelPass(Pass):
         self.magnitude = Target(self.res, 1, "f4")
         self._fbo = None
 
-    def render(self, blur: moderngl.Texture, params: EdgeParams) -> None:
+    def render(self, blur: moderngl.Texture, params: EdgeParams,
+               region: Region | None = None) -> None:
+        """``region``: shade only its tiles; the gradients are 0 elsewhere."""
         dt = float_dtype(params)
         self._fbo = mrt_framebuffer(self.res, self._fbo, self.grad.ensure(blur.size, dt),
                                     self.magnitude.ensure(blur.size, dt))
-        self.fullscreen("sobel.frag").draw(self._fbo[0], {"u_blur": blur})
+        if region is not None:
+            self._fbo[0].clear(0.0, 0.0, 0.0, 0.0)
+        self.shade("sobel.frag", None, self._fbo[0], {"u_blur": blur}, region=region)
 
 
 class NMSPass(Pass):
@@ -102,11 +138,13 @@ class NMSPass(Pass):
 
     def render(self, grad: moderngl.Texture, magnitude: moderngl.Texture,
                params: EdgeParams, candidates: "CandidateList | None" = None,
-               mask: bool = False) -> None:
+               mask: bool = False, region: Region | None = None) -> None:
         """With ``candidates`` (compute path) the pass also appends every candidate pixel to
         the list that exact hysteresis runs over. With ``mask`` it also writes the candidate
         mask (``self.mask``, a depth buffer: 0 on candidates, 1 elsewhere): the growth passes
-        are depth-tested against it, so only candidate pixels run them."""
+        are depth-tested against it, so only candidate pixels run them. With ``region`` only
+        its tiles are shaded: elsewhere the magnitude is 0, nothing is kept (0, class 0,
+        mask 1)."""
         size, dt = grad.size, float_dtype(params)
         nms, cls = self.nms.ensure(size, dt), self.cls.ensure(size)
         if mask:
@@ -124,15 +162,18 @@ class NMSPass(Pass):
         high2 = math.floor(min(high, 32767.0) ** 2)
         if candidates is not None:
             candidates.reset(size)
-        fs = self.fullscreen("nms.frag", {"INTEGER": params.canny_8bit,
-                                          "LIST": candidates is not None, "DEPTH_MASK": mask})
+        defines = {"INTEGER": params.canny_8bit, "LIST": candidates is not None,
+                   "DEPTH_MASK": mask}
         tex = {"u_grad": grad, "u_magnitude": magnitude}
         uni = {"u_low": low, "u_high": high, "u_low2": low2, "u_high2": high2}
+        fbo = self._masked_fbo[0] if mask else self._fbo[0]
+        if region is not None:
+            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if mask:
             with depth_test(self.gpu, "1"):     # always: every pixel writes its mask depth
-                fs.draw(self._masked_fbo[0], tex, uni)
+                self.shade("nms.frag", defines, fbo, tex, uni, region)
         else:
-            fs.draw(self._fbo[0], tex, uni)
+            self.shade("nms.frag", defines, fbo, tex, uni, region)
 
 
 class SubpixelPass(Pass):
@@ -260,24 +301,26 @@ class EdgeDetector:
                        self.geometry, self.union)
 
     def run(self, gray, params: EdgeParams, gbuffer=None, tick=None, outline=None,
-            P: int = 1, want_subpixel: bool = False) -> EdgeResult:
+            P: int = 1, want_subpixel: bool = False,
+            region: Region | None = None) -> EdgeResult:
         """``gray``: the 0..255 greyscale texture; ``gbuffer``: (normal_depth, ids) textures for
         geometry edges; ``outline``: a block-grid Target that the compute path fills with the
         outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set; the
         growth path sets ``r.outline_codes`` for ``OutlinePass`` instead); ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
-        after each pass (timing)."""
+        after each pass (timing); ``region`` (``coverage.Region``, radius blur R + 1): blur,
+        Sobel and NMS shade only its tiles, the same outputs bit for bit."""
         tick = tick or (lambda name: None)
         r = EdgeResult()
         if params.source in ("image", "both"):
-            r.blur = self.blur.render(gray, params)
+            r.blur = self.blur.render(gray, params, region)
             tick("blur")
-            self.sobel.render(r.blur, params)
+            self.sobel.render(r.blur, params, region)
             r.grad, r.magnitude = self.sobel.grad.texture, self.sobel.magnitude.texture
             tick("sobel")
             use_list = self.hysteresis.uses_list(params)
             self.nms.render(r.grad, r.magnitude, params,
                             self.hysteresis.candidates if use_list else None,
-                            mask=not use_list)
+                            mask=not use_list, region=region)
             r.nms = self.nms.nms.texture
             tick("nms")
             if use_list:

@@ -49,6 +49,21 @@ def toon_uniforms(params: LightingParams) -> dict:
     return u
 
 
+def reaching_lights(lights: Lights, params: LightingParams) -> Lights:
+    """The lights that can change a pixel (docs/performance.md, "Only used work"): a light
+    whose eq. 1 factor sqrt(N) I_i and eq. 2 factor M Ks Ip_i are both 0 in float32 (what the
+    shader gets) adds exactly +0 to every pixel's sum, so it never reaches the shader's loop.
+    The chain's lights have no range and the specular term no falloff: no other light can be
+    left out without a chance of changing a byte."""
+    diffuse = float32(math.sqrt(params.N) * np.asarray(lights.I, np.float64))
+    specular = float32(params.M * params.Ks * np.asarray(lights.Ip, np.float64))
+    keep = (diffuse != 0.0) | (specular != 0.0)
+    if keep.all():
+        return lights
+    return Lights(positions=lights.positions[keep], I=np.asarray(lights.I)[keep],
+                  Ip=np.asarray(lights.Ip)[keep])
+
+
 class GBufferPass(Pass):
     name = "gbuffer"
     # depth: the view-space distance (its range is the camera's near..far, Frame.stage_range)
@@ -118,12 +133,18 @@ class LightingPass(Pass):
         self._fbo = mrt_framebuffer(self.res, self._fbo, *atts, depth=depth, depth_write=False)
         return self._fbo[0]
 
+    @staticmethod
+    def background_gray(background: tuple) -> float:
+        """The greyscale of every background pixel (the gray target's clear value)."""
+        C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
+        return float(np.float32(255.0 * C.sum() / 3.0))
+
     def _clear_background(self, background: tuple, write_lit: bool) -> None:
         """Background pixels are not shaded (depth test): they keep these clear values, the
         ones lighting.frag would write there (C = the background's codes, coverage 0)."""
         C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
         self.color.fbo.clear(float(C[0]), float(C[1]), float(C[2]), 0.0)
-        self.gray.fbo.clear(float(255.0 * C.sum() / 3.0), 0.0, 0.0, 0.0)
+        self.gray.fbo.clear(self.background_gray(background), 0.0, 0.0, 0.0)
         if write_lit:
             self.lit.fbo.clear(0.0, 0.0, 0.0, 0.0)
 
@@ -166,7 +187,8 @@ class LightingPass(Pass):
         else:
             t = math.tan(math.radians(camera.fovy) / 2.0)
             half = (t * camera.aspect, t)
-        fs.program["Lights"].binding = 0
+        if "Lights" in fs.program:     # no light reaches: the block is optimised away
+            fs.program["Lights"].binding = 0
         self.ubo.bind_to_uniform_block(0)
         textures = {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
                     "u_srgb_lut": self.gpu.srgb_decode_lut()}
