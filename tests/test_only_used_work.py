@@ -164,7 +164,7 @@ def test_only_the_variants_a_scene_uses_are_compiled(gpu):
         for unused in ("HAS_TEXTURE", "HAS_COLOR", "HAS_UV", "HAS_SKIN", "HAS_MORPH", "RIM",
                        "OBJECT_TOON", "OBJECT_DITHER", "OBJECT_OUTLINE", "WRITE_LIT"):
             assert not any(w == unused or w.startswith(unused + "=") for w in words), unused
-        assert not any("deform.vert" in v for v in made)
+        assert not any(f.startswith("deform.") for v in made for f in v)
         assert sum("lighting.frag" in v for v in made) == 1
     finally:
         pipe.release()

@@ -7,6 +7,8 @@ falls on all of them."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy import ndimage
 
@@ -34,6 +36,26 @@ def outline_near(got: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
     return round(p, 6), round(r, 6)
 
 
+def matched_sphere(sphere, scene):
+    """The yardstick sphere with the material of ``scene``'s largest item (double-sided,
+    texture, with spherical UVs), or None when that material costs what the sphere's does
+    (single-sided, untextured). On llvmpipe a double-sided mesh sets up and rasterises its back
+    faces too and a textured one samples its texture in every fragment block a triangle
+    touches: a cost of the material, apart from the triangle count the goals are about."""
+    item = max(scene.items, key=lambda i: i.triangle_count)
+    m = item.material
+    textured = m.texture is not None and item.uvs is not None
+    if not (m.double_sided or textured):
+        return None
+    ball = sphere.items[0]
+    v = ball.positions.astype(np.float64)
+    r = np.linalg.norm(v, axis=1)
+    uv = np.stack([np.arctan2(v[:, 2], v[:, 0]) / (2 * np.pi) + 0.5,
+                   np.arccos(np.clip(v[:, 1] / np.maximum(r, 1e-12), -1, 1)) / np.pi], axis=1)
+    twin = dataclasses.replace(ball, material=m, uvs=uv.astype(np.float32) if textured else None)
+    return dataclasses.replace(sphere, items=[twin])
+
+
 def _timed(b, pipe, params) -> dict:
     cs = b.cases
     st = measure(lambda: pipe.render(params), b.gpu.finish, cs.warmup, cs.frames)
@@ -52,24 +74,33 @@ def lod_rows(b) -> dict:
     for name, scene in models:
         for path, fn in C.PATHS.items():
             base = fn(C.base_params(size, P))
-            pipe = Pipeline(b.gpu)
+            settings = [("off", None)] + ([] if name == "generated sphere" else
+                                          [("on", e) for e in errors])
+            # a pipeline per setting: a level is picked with hysteresis, so one pipeline
+            # stepping through the bounds would keep the level of the bound before (igea: 0.5
+            # blocks drew the 0.25 level); each setting's pick is a fresh one, as a viewer
+            # opening the model at that zoom makes (the levels are built once, cached)
+            pipes = [Pipeline(b.gpu) for _ in settings]
             yard = Pipeline(b.gpu)      # the ~1k-triangle sphere, timed in the same batches
+            twin = matched_sphere(sphere, scene)
+            yard2 = Pipeline(b.gpu) if twin is not None else None    # ... with this material
             try:
-                pipe.set_scene(scene)
+                for pipe in pipes:
+                    pipe.set_scene(scene)
                 yard.set_scene(sphere)
-                full = pipe.render(base.set("lod", mode="off"), RenderRequest())
+                if yard2 is not None:
+                    yard2.set_scene(twin)
+                full = pipes[0].render(base.set("lod", mode="off"), RenderRequest())
                 ref8, ref_out = full.final_rgba8()[..., :3].copy(), _outline(full)
-                settings = [("off", None)] + ([] if name == "generated sphere" else
-                                              [("on", e) for e in errors])
                 row = {"model": name, "path": path, "size": list(size), "P": P,
                        "triangles": scene.triangle_count, "load_before": loadavg(),
                        "settings": []}
-                for mode, err in settings:
+                for pipe, (mode, err) in zip(pipes, settings):
                     p = base.set("lod", mode=mode) if err is None else \
                         base.set("lod", mode=mode, error=err)
                     f = pipe.render(p)          # waits for the levels (RenderRequest default)
                     s = {"lod": mode, "error_blocks": err, "drawn": f.triangles_drawn,
-                         "params": p}
+                         "params": p, "pipe": pipe}
                     got8 = f.final_rgba8()[..., :3]
                     s["errors"] = image_errors(got8, ref8)
                     out = _outline(f)
@@ -79,20 +110,28 @@ def lod_rows(b) -> dict:
                     row["settings"].append(s)
                 for _ in range(max(1, cs.batches)):          # alternating batches, best kept
                     for s in row["settings"]:
-                        t = _timed(b, pipe, s["params"])
+                        t = _timed(b, s["pipe"], s["params"])
                         if "total" not in s or t["median_ms"] < s["total"]["median_ms"]:
                             s["total"] = t
                     t = _timed(b, yard, base.set("lod", mode="off"))
                     if "sphere_total" not in row or \
                             t["median_ms"] < row["sphere_total"]["median_ms"]:
                         row["sphere_total"] = t
+                    if yard2 is not None:
+                        t = _timed(b, yard2, base.set("lod", mode="off"))
+                        if "matched_total" not in row or \
+                                t["median_ms"] < row["matched_total"]["median_ms"]:
+                            row["matched_total"] = t
                 row["sphere_triangles"] = sphere.triangle_count
                 for s in row["settings"]:
-                    del s["params"]
+                    del s["params"], s["pipe"]
                 row["load_after"] = loadavg()
             finally:
-                pipe.release()
+                for pipe in pipes:
+                    pipe.release()
                 yard.release()
+                if yard2 is not None:
+                    yard2.release()
             for s in row["settings"]:
                 b.say(f"lod {name} {path} {s['lod']} {s['error_blocks']}: "
                       f"{s['total']['median_ms']:.2f} ms, {s['drawn']} triangles, "
@@ -135,6 +174,12 @@ def needs_goals(res: dict) -> list:
             goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
                                f"{r['sphere_triangles']}-triangle sphere ({path} path)",
                                s["total"]["median_ms"] / base, G[key], "x"))
+            twin = r.get("matched_total")        # beside it: the sphere with the model's material
+            if twin is not None:
+                goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
+                                   f"that sphere with {r['model']}'s material ({path} path; "
+                                   "not the issue's yardstick)",
+                                   s["total"]["median_ms"] / twin["median_ms"], G[key], "x"))
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")
                 if v is not None:
