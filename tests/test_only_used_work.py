@@ -148,23 +148,18 @@ def test_lit_lights_are_kept_even_when_far():
 
 # -- shader variants -------------------------------------------------------------------------
 
-def test_only_the_variants_a_scene_uses_are_compiled(gpu):
+def test_only_the_variants_a_scene_uses_are_compiled():
     """A plain scene compiles no texture, vertex-colour, skin or morph code, no toon, rim or
-    object stages; a block-lighting frame compiles no full-resolution coverage pass."""
-    from pixelview.pipeline import Pipeline
+    object stages, one lighting program (its own GPU: a fresh shader library)."""
+    from pixelview.pipeline import headless_pipeline
 
-    with gpu.activate():
-        gpu.shaders.release()
-    pipe = Pipeline(gpu)
-    try:
-        pipe.set_scene(sphere_scene(200))
+    with headless_pipeline(sphere_scene(200)) as pipe:
         pipe.render(base((160, 100)))
-        made = gpu.shaders.variants()
+        made = pipe.gpu.shaders.variants()
         words = {w for v in made for w in v}
         for unused in ("HAS_TEXTURE", "HAS_COLOR", "HAS_UV", "HAS_SKIN", "HAS_MORPH", "RIM",
                        "OBJECT_TOON", "OBJECT_DITHER", "OBJECT_OUTLINE", "WRITE_LIT"):
             assert not any(w == unused or w.startswith(unused + "=") for w in words), unused
         assert not any(f.startswith("deform.") for v in made for f in v)
         assert sum("lighting.frag" in v for v in made) == 1
-    finally:
-        pipe.release()
+        assert any("gbuffer.frag" in v for v in made)
