@@ -61,6 +61,21 @@ def test_levels_keep_the_vertices_and_shrink(scenes):
             assert np.array_equal(np.sort(b.vertices), np.unique(b.indices))
 
 
+def test_the_normal_weight_reaches_the_simplifier(scenes):
+    """The attribute metric through our declared C signature: the same bound keeps more
+    triangles when the normals are weighed, both stay within it, and the indices are valid."""
+    from pixelview.scene.simplify import simplify
+
+    item = scenes["igea.ply"].items[0]
+    bound = L.extent(item.positions) * L.FINEST * 16
+    plain, e0 = simplify(item.indices, item.positions, bound)
+    weighed, e1 = simplify(item.indices, item.positions, bound, item.normals, L.NORMAL_WEIGHT)
+    assert 0 < plain.size < weighed.size < item.indices.size
+    assert plain.size % 3 == 0 and weighed.size % 3 == 0
+    assert 0.0 < e0 <= bound * 1.001 and 0.0 < e1 <= bound * 1.001
+    assert int(weighed.max()) < item.positions.shape[0]
+
+
 @pytest.mark.parametrize("bound", [0.5, 2.0])
 def test_silhouette_within_the_error_bound(gpu, scenes, bound):
     """The coverage of the level the chain picks for ``bound`` blocks lies within the bound
