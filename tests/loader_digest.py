@@ -33,7 +33,9 @@ def digest(scene) -> dict:
         "items": [{
             "name": it.name, "positions": _h(it.positions), "normals": _h(it.normals),
             "indices": _h(it.indices), "uvs": _h(it.uvs), "colors": _h(it.colors),
-            "transform": _h(np.asarray(it.transform, np.float64)),
+            # a skinned / morphed item's transform is the rest pose's (scene/animation.py,
+            # not the loader): not part of the loader's equality
+            "transform": None if it.deforms else _h(np.asarray(it.transform, np.float64)),
             "material": [it.material.name, bool(it.material.double_sided)],
         } for it in scene.items],
     }
