@@ -181,3 +181,23 @@ def test_loads_match_the_old_loader(tmp_path):
         if load_digest(path) != want:
             differ.append(key)
     assert differ == []
+
+
+@pytest.mark.parametrize("fmt", ["ply", "stl", "obj"])
+def test_peak_memory_under_4x_the_file(tmp_path, fmt):
+    """A 16 MiB binary PLY / binary STL / OBJ of a real surface (the subdivided sine sheet of
+    ``pixelview.testing.loader_memory``), loaded in a fresh process: the peak resident memory
+    above the one after the imports stays under 4x the file size.
+
+    Measured on the development VM: PLY 3.31x, STL 2.25x, OBJ 2.44x at 16 MiB; 2.86x, 2.22x,
+    1.81x at 100 MiB (docs/robustness.md; the loader before issue 14: 19.5x, 13.4x, 10.6x).
+    The margin to 4x is for what does not scale with the file and varies with the machine:
+    the code pages the first load touches, malloc's arenas and the heap glibc keeps resident,
+    a few MB of block temporaries. Those weigh more on a small file than on the issue's 100 MB
+    one, so a pass here is a stricter test than the target; 16 MiB keeps the three loads
+    near 10 s on a loaded 2-core VM."""
+    from pixelview.testing.loader_memory import measure, write
+
+    row = measure(write(tmp_path, 16, fmt))
+    assert row["triangles"] > 300_000
+    assert row["ratio"] < 4.0, row

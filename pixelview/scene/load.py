@@ -1,8 +1,11 @@
 """``load_scene(path)``: a model file -> :class:`~pixelview.scene.model.Scene`.
 
 Formats: ``.glb``/``.gltf`` (the :mod:`.gltf` package, own reader), ``.obj`` (+ ``.mtl``, :mod:`.obj`, via
-trimesh), ``.ply`` and ``.stl`` (:mod:`.trimesh_formats`, via trimesh). Every reader hands its
-triangles to :func:`pixelview.scene.mesh.finalize` (cleanup, normals, re-centring).
+trimesh; plain v/f files by :mod:`.obj_plain`), ``.ply`` and ``.stl`` (:mod:`.trimesh_formats`:
+binary files by :mod:`.ply_binary` / a structured view, the rest via trimesh). Every reader hands
+its triangles to :func:`pixelview.scene.mesh.finalize` (cleanup, normals, re-centring). The
+reader is given the only reference to the file's bytes, so it can free them once parsed (issue
+14: a 100 MB model loads within 3x its size).
 
 The only exception that leaves :func:`load_scene` is :class:`~pixelview.errors.LoadError`, with a
 one-line message naming the file and the cause: every other exception a reader (or trimesh, or

@@ -181,6 +181,7 @@ class _Corners:
             self.w = np.empty(3 * self.m, dtype=it)
             for s, e in blocks(self.m):
                 self.w[3 * s:3 * e] = wid[np.asarray(faces[s:e], dtype=np.int64)].ravel()
+        self.nw = nw
         self.order, self.starts = group_by_vertex(self.w, nw)
 
     def ranges(self, corners_per_range: int):
@@ -194,6 +195,40 @@ class _Corners:
         nxt = w[f3 + (c + 1) % 3].astype(np.int64)
         prv = w[f3 + (c + 2) % 3].astype(np.int64)
         return c, w[c].astype(np.int64), nxt, prv
+
+
+def _groups_at(pos, faces, corners, v0: int, v1: int, cos_thr: float):
+    """The corner groups at welded vertices [v0, v1): (corner ids, local group of each,
+    number of groups). Two corners at a vertex join when their faces share a manifold edge
+    there (exactly two faces on it) that is smooth (unit normals' dot >= ``cos_thr``)."""
+    c, v, nxt, prv = corners.at(v0, v1)
+    k = c.size
+    if k == 0:
+        return c, c, 0
+    # the half-edges at each corner's vertex, keyed by (vertex, other end): an edge of
+    # exactly two faces is manifold; its two corners here join when it is smooth
+    nw = corners.nw
+    key = np.concatenate([v * nw + nxt, v * nw + prv])
+    del nxt, prv
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    del key
+    start = np.ones(ks.size, dtype=bool)
+    start[1:] = ks[1:] != ks[:-1]
+    gstart = np.flatnonzero(start)
+    gsize = np.diff(np.append(gstart, ks.size))
+    del ks, start
+    pair = gstart[gsize == 2]
+    j1, j2 = order[pair] % k, order[pair + 1] % k
+    del order, gstart, gsize, pair
+    fu, _ = face_geometry(pos, np.asarray(faces[c // 3], dtype=np.int64), angles=False)
+    smooth = np.einsum("ij,ij->i", fu[j1], fu[j2]) >= cos_thr
+    del fu
+    j1, j2 = j1[smooth], j2[smooth]
+    graph = csr_matrix((np.ones(j1.size, dtype=np.int8), (j1, j2)), shape=(k, k))
+    ncl, lab = connected_components(graph, directed=False)
+    del graph, j1, j2
+    return c, lab, ncl
 
 
 def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertices: bool = True):
@@ -236,32 +271,9 @@ def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertice
     single = True                            # every group holds one source vertex
     total = 0
     for v0, v1 in corners.ranges(CHUNK):
-        c, v, nxt, prv = corners.at(v0, v1)
-        k = c.size
-        if k == 0:
+        c, lab, ncl = _groups_at(pos, faces, corners, v0, v1, cos_thr)
+        if c.size == 0:
             continue
-        # the half-edges at each corner's vertex, keyed by (vertex, other end): an edge of
-        # exactly two faces is manifold; its two corners here join when it is smooth
-        key = np.concatenate([v * nw + nxt, v * nw + prv])
-        del nxt, prv
-        order = np.argsort(key, kind="stable")
-        ks = key[order]
-        del key
-        start = np.ones(ks.size, dtype=bool)
-        start[1:] = ks[1:] != ks[:-1]
-        gstart = np.flatnonzero(start)
-        gsize = np.diff(np.append(gstart, ks.size))
-        del ks, start
-        pair = gstart[gsize == 2]
-        j1, j2 = order[pair] % k, order[pair + 1] % k
-        del order, gstart, gsize, pair
-        fu, _ = face_geometry(pos, np.asarray(faces[c // 3], dtype=np.int64), angles=False)
-        smooth = np.einsum("ij,ij->i", fu[j1], fu[j2]) >= cos_thr
-        del fu
-        j1, j2 = j1[smooth], j2[smooth]
-        graph = csr_matrix((np.ones(j1.size, dtype=np.int8), (j1, j2)), shape=(k, k))
-        ncl, lab = connected_components(graph, directed=False)
-        del graph, j1, j2
         first = np.full(ncl, 3 * m, dtype=np.int64)
         np.minimum.at(first, lab, c)
         last = np.full(ncl, -1, dtype=np.int64)
@@ -277,7 +289,7 @@ def crease_normals(pos, faces, angle_deg: float = CREASE_ANGLE_DEG, keep_vertice
         firsts.append(first.astype(cdt))
         lasts.append(last.astype(cdt))
         total += ncl
-        del c, v, lab
+        del c, lab
     del corners
     first = np.concatenate(firsts)
     last = np.concatenate(lasts)

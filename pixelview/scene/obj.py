@@ -1,5 +1,8 @@
 """Wavefront OBJ (+ MTL) via ``trimesh.exchange.obj.load_obj``, after a clean-up of the text.
 
+A plain file (``v`` / ``f`` lines only, see :mod:`.obj_plain`) is parsed in blocks instead, in
+bounded memory and with the same result; everything below is the path of all other files.
+
 trimesh's OBJ parser is fast but brittle, so the text it sees is first made regular here:
 
 - decoded from any encoding (BOM, UTF-8, UTF-16 without BOM, charset-normalizer guess);

@@ -1,4 +1,12 @@
-"""PLY and STL via trimesh's parsers (``trimesh.exchange.ply.load_ply``, ``stl.load_stl``).
+"""PLY and STL: the common binary layouts read here in bounded memory, the rest via trimesh's
+parsers (``trimesh.exchange.ply.load_ply``, ``stl.load_stl``).
+
+Memory (issue 14): a binary PLY of a vertex and a face element (:mod:`.ply_binary`) is taken
+as structured views of the file's bytes, copied once into compact native arrays, and the bytes
+are let go; a binary STL's 50-byte records are a structured view whose corners are welded
+(:func:`weld_soup`) before the bytes are let go. Both give exactly what trimesh's path gave.
+ASCII PLY / STL and unusual binary layouts stay on trimesh's path (files of that size are
+binary in practice).
 
 trimesh is called on the bytes already read, without a resolver, so it opens no other file (a PLY
 ``TextureFile`` comment is not followed). What it gets wrong is fixed here:

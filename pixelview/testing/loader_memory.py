@@ -41,7 +41,7 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 """
 
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
-_PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 36}
+_PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28}
 
 
 def surface(nx: int, ny: int):
@@ -98,9 +98,11 @@ WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj}
 
 
 def write(folder: Path, mb: float, fmt: str) -> Path:
-    v, f = surface(*grid_for(mb, fmt))
+    """The sheet of about ``mb`` MiB as ``fmt`` in ``folder`` (kept if already written)."""
     path = Path(folder) / f"sheet_{mb:g}mb.{fmt}"
-    WRITERS[fmt](path, v, f)
+    if not path.exists():
+        v, f = surface(*grid_for(mb, fmt))
+        WRITERS[fmt](path, v, f)
     return path
 
 
@@ -122,7 +124,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m pixelview.testing.loader_memory")
     ap.add_argument("--mb", type=float, default=100.0, help="size of each file, in MiB")
     ap.add_argument("--formats", default="ply,stl,obj")
-    ap.add_argument("--keep", help="write the files here (and keep them)")
+    ap.add_argument("--keep", help="write the files here and keep them (files already there "
+                                   "are reused)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     rows = []
