@@ -12,9 +12,12 @@ node animation: the player runs them), broken ones (refused: the model stays). W
 the followed copy of a model is rewritten on disk every ``--touch-every`` frames, so the viewer
 reloads it as an artist's save would.
 
-Verdict (exit 0 when both hold): the GPU bytes of everything but the scene upload (chain,
+Verdict (exit 0 when all hold): the GPU bytes of everything but the scene upload (chain,
 UI), sampled on one frame of the base parameters, are identical at every sample after the
-warm-up; each model's scene upload costs the same bytes at every load; the RSS after
+warm-up; each model's scene upload costs the same bytes at every load; the Python heap (blocks
+alive after a collection, ``sys.getallocatedblocks``; moderngl's native objects are among them)
+grows by less than one block a frame between the medians of the first and last third of the
+samples (a leak of one object a frame fails it, also in CI's short run); the RSS after
 ``malloc_trim``: the median of the last third of the samples within 5 % of the first third's
 (a trend, not glibc's ups and downs of tens of MiB after a large model), no sample above
 1.15 x that.
@@ -43,6 +46,10 @@ ROTATION = ("BoxTextured-glTF/BoxTextured.gltf", "animated/RiggedSimple/RiggedSi
             "animated/simple_skin/simple_skin.gltf", "bunny.ply", "BoxWithInfinites.glb")
 WATCHED = "tinyobjloader/cornell_box.obj"
 BASE = (320, 200)
+#: rotations of the models before the first sample: the first sees every model, shader variant
+#: and texture size once; Python's caches (first code paths, the panel's widgets for each
+#: model) still fill in the second
+WARMUP_ROTATIONS = 2
 CHANGES = (
     ("lighting", "N", lambda r: float(r.uniform(0, 4))),
     ("lighting", "beta", lambda r: float(r.uniform(1, 256))),
@@ -64,7 +71,7 @@ class Report:
     refused: int = 0
     reloads: int = 0
     animated_frames: int = 0
-    samples: list = field(default_factory=list)      # (seconds, frame, ui+chain bytes, rss)
+    samples: list = field(default_factory=list)  # (seconds, frame, ui+chain bytes, blocks, rss)
     scene_bytes: dict = field(default_factory=dict)  # model -> bytes of each upload
     problems: list = field(default_factory=list)
 
@@ -73,16 +80,17 @@ class Report:
         return not self.problems
 
     def table(self) -> str:
-        rows = [f"| {t:.0f} s | {n} | {g:,} | {r / 2**20:.1f} |" for t, n, g, r in self.samples]
-        return "\n".join(["| time | frame | GPU bytes (chain + UI) | RSS MiB |",
-                          "|---|---|---|---|", *rows])
+        rows = [f"| {t:.0f} s | {n} | {g:,} | {b:,} | {r / 2**20:.1f} |"
+                for t, n, g, b, r in self.samples]
+        return "\n".join(["| time | frame | GPU bytes (chain + UI) | Python blocks | RSS MiB |",
+                          "|---|---|---|---|---|", *rows])
 
     def summary(self) -> str:
         g = [s[2] for s in self.samples]
         third = max(1, len(self.samples) // 3)
-        med = [float(np.median([s[3] for s in part])) / 2**20
+        med = [float(np.median([s[-1] for s in part])) / 2**20
                for part in (self.samples[:third], self.samples[-third:])] if g else []
-        r = [s[3] / 2**20 for s in self.samples]
+        r = [s[-1] / 2**20 for s in self.samples]
         head = (f"{self.seconds / 60:.1f} min, {self.frames:,} frames "
                 f"({self.animated_frames:,} with an animation playing), {self.loads} loads, "
                 f"{self.refused} refused files, {self.reloads} watch reloads; "
@@ -109,8 +117,9 @@ def _ui_chain_bytes(gpu) -> int:
 
 def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
          sample_every: float = 10.0, seed: int = 14, say=print) -> Report:
-    """Run for ``seconds``. The warm-up is one full rotation of the models (every model, shader
-    variant and texture size seen once); samples follow, each on the watched model (reloaded
+    """Run for ``seconds``. The warm-up is ``WARMUP_ROTATIONS`` full rotations of the models
+    (every model, shader variant and texture size seen) and every stage shown once; samples
+    follow, each on the watched model (reloaded
     for it) and the base parameters: like with like."""
     rng = np.random.default_rng(seed)
     rep = Report()
@@ -150,14 +159,16 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
                 v.frame()
                 if core.player.playing:
                     rep.animated_frames += 1
-                if next_sample is None and k >= cycle:
+                if (next_sample is None and k >= WARMUP_ROTATIONS * cycle
+                        and n >= 37 * len(v.pipeline.stage_names)):   # every stage shown
                     next_sample = time.perf_counter()          # the warm-up is over
                 if (next_sample is not None and time.perf_counter() >= next_sample
                         and core.fb_size == BASE):
                     _load(v, watched, rep)
                     _sample(v, base, rep, n, time.perf_counter() - t0)
                     say(f"soak {rep.samples[-1][0]:.0f} s: frame {n}, gpu "
-                        f"{rep.samples[-1][2]:,} B, rss {rep.samples[-1][3] / 2**20:.1f} MiB")
+                        f"{rep.samples[-1][2]:,} B, {rep.samples[-1][3]:,} Python blocks, "
+                        f"rss {rep.samples[-1][4] / 2**20:.1f} MiB")
                     next_sample = time.perf_counter() + sample_every
             rep.seconds = time.perf_counter() - t0
             rep.frames = n
@@ -191,7 +202,8 @@ def _sample(v, base, rep: Report, n: int, t: float) -> None:
     trim_heap()
     from ..viewer.core import rss_bytes
 
-    rep.samples.append((t, n, _ui_chain_bytes(v.gpu), rss_bytes()))
+    rss = rss_bytes()                  # first: its first call imports psutil (6,000 blocks)
+    rep.samples.append((t, n, _ui_chain_bytes(v.gpu), sys.getallocatedblocks(), rss))
     core.params, core.stage = current, stage
 
 
@@ -200,8 +212,8 @@ def _judge(rep: Report) -> None:
         rep.problems.append(f"only {len(rep.samples)} samples (run longer)")
         return
     g0 = rep.samples[0][2]
-    if any(g != g0 for _, _, g, _ in rep.samples):
-        rep.problems.append(f"GPU bytes changed: {sorted({g for _, _, g, _ in rep.samples})}")
+    if any(s[2] != g0 for s in rep.samples):
+        rep.problems.append(f"GPU bytes changed: {sorted({s[2] for s in rep.samples})}")
     # RSS: the median of the last third of the samples within 5 % of the first third's (a
     # trend, not the allocator's ups and downs), and no sample past 1.15 x that
     rss = [r for *_, r in rep.samples]
@@ -213,6 +225,16 @@ def _judge(rep: Report) -> None:
     if max(rss) > 1.15 * early:
         rep.problems.append(f"RSS peaked at {max(rss) / 2**20:.1f} MiB "
                             f"(early median {early / 2**20:.1f})")
+    # Python heap: the blocks alive after a collection (objects, and what C extensions allocate
+    # through Python's allocator: moderngl's native objects) grow by less than one a frame
+    # between the thirds' medians; one object kept per frame is a leak (bounded caches settle)
+    early_b = float(np.median([s[3] for s in rep.samples[:third]]))
+    late_b = float(np.median([s[3] for s in rep.samples[-third:]]))
+    frames = np.median([s[1] for s in rep.samples[-third:]]) - np.median(
+        [s[1] for s in rep.samples[:third]])
+    if frames > 0 and (late_b - early_b) / frames >= 1.0:
+        rep.problems.append(f"Python heap grew: {early_b:,.0f} to {late_b:,.0f} blocks in "
+                            f"{frames:,.0f} frames")
     for name, ups in rep.scene_bytes.items():
         if len(ups) > 1:
             rep.problems.append(f"{name}'s upload cost {sorted(ups)} bytes at different loads")

@@ -130,16 +130,22 @@ class ImGuiRenderer:
         self.program["tex"] = 0
         framebuffer.use()
         framebuffer.viewport = (0, 0, fb_w, fb_h)
-        with self.ctx.scope(framebuffer, enable=moderngl.BLEND):
-            self.ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
-                                   moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-            self.ctx.blend_equation = moderngl.FUNC_ADD
-            try:
-                for cl in draw_data.cmd_lists:
-                    self._draw_list(cl, (px, py), (sx, sy), fb_h)
-            finally:
-                self.ctx.scissor = None
-                self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+        # a moderngl Scope is a GL object like any other: without release() its native object
+        # outlives it (moderngl 5.13, gc_mode None: ~240 B a frame, the soak's RSS rise)
+        scope = self.ctx.scope(framebuffer, enable=moderngl.BLEND)
+        try:
+            with scope:
+                self.ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                                       moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+                self.ctx.blend_equation = moderngl.FUNC_ADD
+                try:
+                    for cl in draw_data.cmd_lists:
+                        self._draw_list(cl, (px, py), (sx, sy), fb_h)
+                finally:
+                    self.ctx.scissor = None
+                    self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+        finally:
+            scope.release()
 
     def _draw_list(self, cl, origin, scale, fb_h: int) -> None:
         nv, ni = cl.vtx_buffer.size(), cl.idx_buffer.size()
