@@ -172,7 +172,8 @@ class ShaderLibrary:
                 raise GPUError(f"compiling {vertex} (transform feedback): {e}") from None
         return self._get(key, build, pin)
 
-    def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
+    def compute(self, name: str, defines: dict | None = None,
+                pin: bool = False) -> moderngl.ComputeShader:
         if not self.gpu.compute:
             raise GPUError(f"{name} needs compute shaders (OpenGL 4.3)")
         key = ("c", name, tuple(sorted((defines or {}).items())))
@@ -183,7 +184,7 @@ class ShaderLibrary:
                 return self.gpu.ctx.compute_shader(assemble(name, 430, defines))
             except moderngl.Error as e:
                 raise GPUError(f"compiling {name}: {e}") from None
-        return self._get(key, build, False)
+        return self._get(key, build, pin)
 
     def release(self) -> None:
         for p in self._cache.values():
@@ -193,3 +194,18 @@ class ShaderLibrary:
 
     def __len__(self) -> int:
         return len(self._cache)
+
+    def variants(self) -> list[tuple[str, ...]]:
+        """What is compiled: per cached program, its shader files, then the defines it was
+        built with (``NAME`` or ``NAME=value``; off switches left out)."""
+        out = []
+        for key in self._cache:
+            # ("p", vertex, fragment, defines, kw) | ("f", vertex, varyings, defines) |
+            # ("c", compute, defines)
+            if key[0] == "c":
+                files, defines = key[1:2], key[2]
+            else:
+                files, defines = (key[1:3], key[3]) if key[0] == "p" else (key[1:2], key[3])
+            out.append(files + tuple(n if v is True else f"{n}={v}" for n, v in defines
+                                     if v is not False and v is not None))
+        return out
