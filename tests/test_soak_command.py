@@ -1,7 +1,12 @@
 """The soak command (pixelview/testing/soak.py) in its short CI form: 45 s of the viewer's code
-with a parameter change every frame, a model load every 10 frames (still, animated and broken
-files), the followed copy of a model rewritten on disk every 150 frames. The hour-long run is
-``python -m pixelview.testing.soak --minutes 60`` (figures in docs/robustness.md)."""
+with a parameter change every frame, a model load every 30 frames (still, animated and broken
+files), the followed copy of a model rewritten on disk 5 frames after each of its loads (it is
+shown for 30: time for the watch to reload it). The hour-long run is
+``python -m pixelview.testing.soak --minutes 60`` (figures in docs/robustness.md).
+
+45 s is too short for RSS to show a leak of a few hundred bytes a frame (the hour did: 1.2 MiB
+a minute); the Python heap shows it at once: a moderngl object left unreleased each frame is
+blocks that stay, one or more a frame, where the fixed code keeps well under one."""
 
 from __future__ import annotations
 
@@ -12,14 +17,17 @@ from pixelview.testing.soak import soak
 
 @pytest.mark.slow
 def test_short_soak_keeps_gpu_bytes_flat_and_rss_bounded():
-    rep = soak(45.0, load_every=10, touch_every=150, sample_every=3.0, say=lambda s: None)
+    rep = soak(45.0, load_every=30, touch_every=90, touch_at=5, sample_every=3.0,
+               say=lambda s: None)
     print(rep.summary())
     print(rep.table())
-    assert len(rep.samples) >= 2, rep.summary()
+    assert len(rep.samples) >= 3, rep.summary()
     assert rep.loads > 10 and rep.refused > 0 and rep.animated_frames > 0, rep.summary()
+    assert rep.reloads > 0, rep.summary()
+    assert rep.heap_per_frame < 1.0, rep.table()
     g0 = rep.samples[0][2]
-    assert all(g == g0 for _, _, g, _ in rep.samples), rep.table()
+    assert all(s[2] == g0 for s in rep.samples), rep.table()
     assert all(len(ups) == 1 for ups in rep.scene_bytes.values()), rep.scene_bytes
     # a short run still sees the allocator settle; the long run judges 5 %
-    r0 = rep.samples[0][3]
+    r0 = rep.samples[0][-1]
     assert max(r for *_, r in rep.samples) <= 1.25 * r0, rep.table()

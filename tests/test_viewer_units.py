@@ -225,6 +225,27 @@ def test_imgui_renderer_follows_the_texture_protocol(headless_viewer):
     assert "imgui" not in v.gpu.tracker.by_owner()
 
 
+def test_a_frame_keeps_no_object_alive(headless_viewer):
+    """A viewer frame leaves nothing behind on Python's heap: moderngl keeps the native object
+    of every GL object it made (a Scope included) until ``release()``, so a scope left to the
+    garbage collector each frame cost 5 blocks (~240 B) a frame: the hour-long soak's RSS rise
+    (docs/robustness.md). Blocks counted after a collection; past the warm-up (the frame-time
+    history fills for HISTORY frames) a frame may keep well under one."""
+    import gc
+    import sys
+
+    from pixelview.viewer.overlay import HISTORY
+
+    v = headless_viewer(size=(320, 200))
+    v.frame(HISTORY + 20)
+    gc.collect()
+    before = sys.getallocatedblocks()
+    v.frame(300)
+    gc.collect()
+    grown = sys.getallocatedblocks() - before
+    assert grown < 150, f"{grown} Python blocks more after 300 frames"
+
+
 def test_docs_list_every_shortcut():
     from pathlib import Path
 

@@ -76,6 +76,17 @@ class Report:
     problems: list = field(default_factory=list)
 
     @property
+    def heap_per_frame(self) -> float:
+        """Python blocks alive after a collection: growth per frame from the median of the
+        first third of the samples to the last third's."""
+        third = max(1, len(self.samples) // 3)
+        first, last = self.samples[:third], self.samples[-third:]
+        frames = float(np.median([s[1] for s in last]) - np.median([s[1] for s in first]))
+        if frames <= 0:
+            return 0.0
+        return float(np.median([s[3] for s in last]) - np.median([s[3] for s in first])) / frames
+
+    @property
     def ok(self) -> bool:
         return not self.problems
 
@@ -96,8 +107,10 @@ class Report:
                 f"{self.refused} refused files, {self.reloads} watch reloads; "
                 f"{len(self.samples)} samples after the warm-up")
         if g:
-            head += (f": GPU bytes {min(g):,} to {max(g):,}, RSS {min(r):.1f} to {max(r):.1f} "
-                     f"MiB (median of the first third {med[0]:.1f}, of the last {med[1]:.1f})")
+            head += (f": GPU bytes {min(g):,} to {max(g):,}, Python heap "
+                     f"{self.heap_per_frame:+.2f} blocks a frame, RSS {min(r):.1f} to "
+                     f"{max(r):.1f} MiB (median of the first third {med[0]:.1f}, of the last "
+                     f"{med[1]:.1f})")
         verdict = "flat" if self.ok else "NOT flat: " + "; ".join(self.problems[:5])
         return f"{head}. Verdict: {verdict}."
 
@@ -115,12 +128,14 @@ def _ui_chain_bytes(gpu) -> int:
     return sum(b for owner, b in gpu.tracker.by_owner().items() if not owner.startswith("scene"))
 
 
-def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
+def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at: int = 0,
          sample_every: float = 10.0, seed: int = 14, say=print) -> Report:
     """Run for ``seconds``. The warm-up is ``WARMUP_ROTATIONS`` full rotations of the models
     (every model, shader variant and texture size seen) and every stage shown once; samples
     follow, each on the watched model (reloaded
-    for it) and the base parameters: like with like."""
+    for it) and the base parameters: like with like. The followed file is rewritten on frames
+    ``n % touch_every == touch_at`` while it is the model shown (a save right as its watch
+    starts, on its load's frame, may go unseen: pick ``touch_at`` past that)."""
     rng = np.random.default_rng(seed)
     rep = Report()
     rotation = [MODELS / m for m in ROTATION if (MODELS / m).is_file()]
@@ -153,7 +168,7 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150,
                     path = rotation[(k - k // 3) % len(rotation)] if k % 3 != 2 else watched
                     k += 1
                     _load(v, path, rep)
-                if n % touch_every == 0 and core.model == str(watched):
+                if n % touch_every == touch_at and core.model == str(watched):
                     # an artist's save: the same model, written again (a comment line changes)
                     watched.write_bytes(original + f"# save {n}\n".encode())
                 v.frame()
@@ -228,13 +243,8 @@ def _judge(rep: Report) -> None:
     # Python heap: the blocks alive after a collection (objects, and what C extensions allocate
     # through Python's allocator: moderngl's native objects) grow by less than one a frame
     # between the thirds' medians; one object kept per frame is a leak (bounded caches settle)
-    early_b = float(np.median([s[3] for s in rep.samples[:third]]))
-    late_b = float(np.median([s[3] for s in rep.samples[-third:]]))
-    frames = np.median([s[1] for s in rep.samples[-third:]]) - np.median(
-        [s[1] for s in rep.samples[:third]])
-    if frames > 0 and (late_b - early_b) / frames >= 1.0:
-        rep.problems.append(f"Python heap grew: {early_b:,.0f} to {late_b:,.0f} blocks in "
-                            f"{frames:,.0f} frames")
+    if rep.heap_per_frame >= 1.0:
+        rep.problems.append(f"Python heap grew by {rep.heap_per_frame:.2f} blocks a frame")
     for name, ups in rep.scene_bytes.items():
         if len(ups) > 1:
             rep.problems.append(f"{name}'s upload cost {sorted(ups)} bytes at different loads")
