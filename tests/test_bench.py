@@ -151,3 +151,13 @@ def test_the_sprite_section_reports_frame_time_and_batch_rates(quick):
     assert bt["models_per_minute"]["1"] > 0 and bt["speedup"] > 0
     md = (out / "benchmarks.md").read_text()
     assert "## Sprites (issue 11)" in md and "models / minute" in md
+
+
+def test_the_only_used_work_rows_have_the_same_bytes_both_ways(quick):
+    """Issue 13: the skip's frame against every pixel's, each stage byte-identical."""
+    out, res = quick
+    (row,) = res["unused"]
+    assert row["identical"] is True
+    assert "coverage" in row["passes_on"] and "coverage" not in row["passes_off"]
+    md = (out / "benchmarks.md").read_text(encoding="utf-8")
+    assert "## Only used work (issue 13)" in md

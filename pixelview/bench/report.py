@@ -372,6 +372,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "",
         report_needs.present_block(res),
         "",
+        report_needs.unused_block(res),
+        "",
         report_needs.lod_block(res),
         "",
         sprites_block(res),

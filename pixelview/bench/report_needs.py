@@ -45,6 +45,34 @@ def present_block(res: dict) -> str | None:
     ])
 
 
+def unused_block(res: dict) -> str | None:
+    rows = res.get("unused")
+    if not rows:
+        return None
+    from .unused import PASSES
+
+    def passes(r, key):
+        p = r[f"passes_{key}"]
+        return " / ".join(f"{p[n]:.2f}" if n in p else "-" for n in PASSES)
+
+    body = [[r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"], _t(r["on"]), _t(r["off"]),
+             f"{r['ratio']:.2f}x", passes(r, "on"), passes(r, "off"),
+             "yes" if r["identical"] else "**no**",
+             f"{r['load_before']:.2f} / {r['load_after']:.2f}"] for r in rows]
+    return "\n".join([
+        "## Only used work (issue 13)",
+        "",
+        "The frame with `RenderRequest.skip_unused` on (the default: blur, Sobel and NMS shade "
+        "only the spans of 16 x 16 tiles near covered pixels) and off (every pixel), the default "
+        "scene, 1 light; the two alternate in batches, each keeping its best. Per-pass ms from "
+        "frames with a `ctx.finish()` after each pass. Same bytes: every stage of the frame.",
+        "",
+        _table(["path", "size", "P", "skip on ms (IQR)", "skip off ms (IQR)", "ratio",
+                "on: " + " / ".join(PASSES), "off: " + " / ".join(PASSES), "same bytes",
+                "load before / after"], body),
+    ])
+
+
 def viewer_present_note(res: dict) -> str | None:
     rows = res.get("viewer") or []
     new = next((r for r in rows if r.get("present") == "blocks"

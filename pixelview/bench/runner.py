@@ -286,7 +286,7 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present", "sprites", "lod", "animation")
+            "present", "unused", "sprites", "lod", "animation")
 
 
 def section_animation(b: Bench) -> dict:
@@ -311,6 +311,12 @@ def section_present(b: Bench) -> list:
     from .present import present_rows
 
     return present_rows(b)
+
+
+def section_unused(b: Bench) -> list:
+    from .unused import unused_rows
+
+    return unused_rows(b)
 
 
 def section_viewer(b: Bench) -> list:
