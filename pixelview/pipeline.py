@@ -227,9 +227,10 @@ class Pipeline:
                              plan.objects) if plan.objects else None
         shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
         frame.lights_shaded = len(shaded)
+        region = self._region(frame, params, plan, tick)
         self.lighting.render(self.gbuffer, params.lighting, shaded, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit,
-                             objects=objs if "toon" in plan.objects else None)
+                             objects=objs if "toon" in plan.objects else None, region=region)
         tick("lighting")
         if plan.keep_lit:
             self._keep(frame, "lit", self.lighting.lit.texture)
@@ -240,7 +241,7 @@ class Pipeline:
         self._keep(frame, "color", self.lighting.color.texture)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   plan, tick, objs)
+                   plan, tick, objs, region)
         return frame
 
     def _region(self, frame: Frame, params: ChainParams, plan: ChainPlan, tick):
@@ -291,7 +292,7 @@ class Pipeline:
 
     # -- the post chain (stages 2-10) --------------------------------------------------------
     def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams, plan: ChainPlan,
-              tick, objects=None) -> None:
+              tick, objects=None, region=None) -> None:
         """Stages 2-10 of ``plan`` from the display colour and its greyscale; ``objects``: the
         per-object settings (an ObjectBinding, docs/objects.md) or None."""
         ep, pp, dp = params.edge, params.pixelate, params.dither
@@ -302,7 +303,7 @@ class Pipeline:
                                                        plan, tick)
         else:
             pixelated, outline = self._edges_on_pixels(frame, color, gray, gbuffer, params,
-                                                       plan, tick)
+                                                       plan, tick, region)
         self._keep(frame, "pixelated", pixelated)
         edge_class = None
         if plan.geometry_outline:
@@ -367,7 +368,8 @@ class Pipeline:
             dithered = self.palette_select.render(dithered, dk, k, objects)
         return dithered
 
-    def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):
+    def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick,
+                         region=None):
         """Canny (and geometry edges) on screen pixels, then pixelation with the edges; the
         outline blocks of the refined points (and of the geometry edge pixels)."""
         ep, pp = params.edge, params.pixelate
@@ -375,7 +377,6 @@ class Pipeline:
         if plan.outline_image:
             self.outline.out.ensure(block_grid(frame.size, P))
         geometry = plan.geometry_edges == "full"
-        region = self._region(frame, params, plan, tick)
         r = self.edges.run(gray, _detector_params(ep, plan.canny, geometry),
                            gbuffer if geometry else None, tick,
                            outline=self.outline.out if plan.outline_image else None, P=P,

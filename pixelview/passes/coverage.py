@@ -8,7 +8,8 @@ is the constant ``blur(g)`` wherever its window holds no covered pixel, the Sobe
 exactly 0 wherever the 3 x 3 window of blurred values is constant, and non-maximum suppression
 keeps nothing where the magnitude is 0. So outside the covered pixels dilated by R + 1 (in the
 Chebyshev distance) the blur, Sobel and NMS outputs are known without running them: the passes
-clear their targets to those values and shade only the ``Region``'s tiles.
+clear their targets to those values and shade only the ``Region``'s tiles. The lighting draws
+the same spans (a superset of the covered pixels, depth-tested as before).
 
 ``CoverageTiles.region`` marks the TILE x TILE tiles holding a covered pixel (one pass with a
 fragment per tile over the depth buffer), then takes per row of tiles the span from the first

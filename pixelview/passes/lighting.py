@@ -167,15 +167,17 @@ class LightingPass(Pass):
 
     def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
                full_size: tuple[int, int], block: int, background: tuple,
-               write_lit: bool = False, objects=None) -> None:
-        """``objects``: an ObjectBinding when an object has its own toon bands."""
+               write_lit: bool = False, objects=None, region=None) -> None:
+        """``objects``: an ObjectBinding when an object has its own toon bands; ``region``
+        (``coverage.Region``): rasterise only its tile spans (they hold every covered pixel)."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
         self.upload_lights(lights, camera, params)
         beta = float(params.beta)
         int_beta = int(beta) if beta == int(beta) and 1 <= beta <= 64 else False
-        fs = self.fullscreen("lighting.frag", {"WRITE_LIT": write_lit, "DEPTH_FAR": True,
+        fs = self.fullscreen("lighting.frag", tiles=region is not None, defines={
+                                               "WRITE_LIT": write_lit, "DEPTH_FAR": True,
                                                "LIGHT_COUNT": len(lights),
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
@@ -210,4 +212,4 @@ class LightingPass(Pass):
             objects.bind(textures, uniforms)
             uniforms["u_toon_soft"] = float(params.toon_softness)
         with depth_test(self.gpu, ">"):   # covered pixels only: their depth is < 1 (the clear)
-            fs.draw(fbo, textures, uniforms)
+            fs.draw(fbo, textures, uniforms, region=region)
