@@ -6,13 +6,16 @@ A skinned frame is what the viewer does each frame: ``set_pose`` (sample the cli
 joint matrices in float64, write the joint rows) and then the chain, whose G-buffer pass first
 runs the deform pass (compute on GL 4.3, transform feedback on 3.3); the unskinned twin is the
 same vertex data drawn with the static program (no deform pass, no joint rows).
-The two alternate in batches, each keeping its least disturbed one, so load from other
-processes falls on both.
+The two are timed in pairs (a skinned frame, then an unskinned one) over several sweeps, and
+the ratio is the median of the pairs' ratios, so load from other processes falls on both
+(``measure_pairs``).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import time
+
 import numpy as np
 
 from ..pipeline import Pipeline
@@ -22,11 +25,36 @@ from ..scene.context import LoadContext
 from ..scene.mesh import MeshPart, finalize
 from ..scene.model import Animation, AnimationChannel, Node, Scene, Skin
 from . import cases as C
-from .timing import loadavg, measure
+from .timing import Stats, loadavg, measure
 
 #: the real character (testdata/models/animated) and its clip
 CHARACTER = ("lumberjack/lumberjack.glb", "Walk")
 GOAL_RATIO = 1.15
+#: sweeps of paired frames per row (at least; ``--batches`` more)
+PAIRED_BATCHES = 4
+
+
+def measure_pairs(fa, fb, finish, warmup: int, pairs: int) -> tuple[Stats, Stats, list]:
+    """``pairs`` frames of ``fa`` and of ``fb`` timed alternately (a, b, a, b, ...), each
+    followed by ``finish()`` inside its timed region: (Stats of a, Stats of b, the ratio a / b
+    of each pair). Another process's burst falls on both frames of a pair, so the pairs'
+    ratios hold still where two separately timed batches do not (on the 2 shared cores one
+    batch can have a core to itself and the next none)."""
+    for _ in range(warmup):
+        for f in (fa, fb):
+            f()
+            finish()
+    sa, sb = Stats(load_before=loadavg()), Stats(load_before=loadavg())
+    for _ in range(pairs):
+        for f, st in ((fa, sa), (fb, sb)):
+            c0 = time.process_time()
+            t0 = time.perf_counter()
+            f()
+            finish()
+            st.wall.append((time.perf_counter() - t0) * 1e3)
+            st.cpu.append((time.process_time() - c0) * 1e3)
+    sa.load_after = sb.load_after = loadavg()
+    return sa, sb, [a / b for a, b in zip(sa.wall, sb.wall)]
 
 
 def skinned_tube(rings: int = 600, segments: int = 100, joints: int = 128) -> Scene:
@@ -131,19 +159,28 @@ def animation_rows(b) -> dict:
                     skinned.render(params, RenderRequest())
 
                 skinned.set_pose(clip, 0.0)                    # the clip bounds, once
-                for _ in range(max(1, cs.batches)):
-                    for key, fnc, pipe in (("skinned", frame_skinned, skinned),
-                                           ("unskinned", lambda: static.render(params), static)):
-                        t = measure(fnc, b.gpu.finish, cs.warmup, cs.frames).to_dict()
+                ratios = []
+                for _ in range(cs.batches if cs.quick else max(PAIRED_BATCHES, cs.batches)):
+                    sk, st, r = measure_pairs(frame_skinned, lambda: static.render(params),
+                                              b.gpu.finish, cs.warmup, cs.frames)
+                    ratios += r
+                    for key, t in (("skinned", sk), ("unskinned", st)):
+                        t = t.to_dict()
                         if key not in row or t["median_ms"] < row[key]["median_ms"]:
                             row[key] = t
             finally:
                 skinned.release()
                 static.release()
-            row["ratio"] = round(row["skinned"]["median_ms"] / row["unskinned"]["median_ms"], 3)
+            row["ratio_best_batches"] = round(row["skinned"]["median_ms"]
+                                              / row["unskinned"]["median_ms"], 3)
+            row["ratio"] = round(float(np.median(ratios)), 3)
+            q1, q3 = np.percentile(ratios, [25, 75])
+            row["ratio_iqr"] = round(float(q3 - q1), 3)
+            row["pairs"] = len(ratios)
             row["load_after"] = loadavg()
             b.say(f"animation {name} {path}: skinned {row['skinned']['median_ms']:.2f} ms, "
-                  f"unskinned {row['unskinned']['median_ms']:.2f} ms, {row['ratio']:.3f}x")
+                  f"unskinned {row['unskinned']['median_ms']:.2f} ms, {row['ratio']:.3f}x "
+                  f"(paired; best batches {row['ratio_best_batches']:.3f}x)")
             rows.append(row)
     cpu = []
     for name, scene, clip in models:
@@ -165,10 +202,12 @@ def animation_block(res: dict) -> str | None:
     def t(x):
         return f"{x['median_ms']:.2f} ({x['iqr_ms']:.2f})"
 
-    head = ["model", "path", "size", "P", "skinned ms (IQR)", "unskinned ms (IQR)", "ratio",
-            f"<= {a['goal_ratio']:g}x", "load before / after"]
+    head = ["model", "path", "size", "P", "skinned ms (IQR)", "unskinned ms (IQR)",
+            "ratio, paired (IQR)", "ratio, best batches", f"<= {a['goal_ratio']:g}x",
+            "load before / after"]
     body = [[r["model"], r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"], t(r["skinned"]),
-             t(r["unskinned"]), f"{r['ratio']:.3f}x",
+             t(r["unskinned"]), f"{r['ratio']:.3f}x ({r.get('ratio_iqr', float('nan')):.3f})",
+             f"{r.get('ratio_best_batches', r['ratio']):.3f}x",
              "yes" if r["ratio"] <= a["goal_ratio"] else "**no**",
              f"{r['load_before']:.2f} / {r['load_after']:.2f}"] for r in a["rows"]]
     cpu = [[c["model"], c["joints"], c["channels"], f"{c['pose_ms']['median_ms']:.3f}",
@@ -177,8 +216,11 @@ def animation_block(res: dict) -> str | None:
              "A skinned frame (the clip sampled, the joint matrices composed in float64 and "
              "written to the joint rows, the deform pass, then the chain on the posed mesh) "
              "against the same vertex data drawn unskinned with the static program, in one "
-             "run, alternating batches (`pixelview/bench/animation_rows.py`; "
-             "docs/animation.md).", ""]
+             "run (`pixelview/bench/animation_rows.py`; docs/animation.md). The two are timed "
+             "in pairs, a skinned frame then an unskinned one, in several sweeps: the ratio is "
+             "the median of the pairs' ratios (what the goal is checked on); the ms columns "
+             "are each kind's least disturbed sweep, and their quotient the 'best batches' "
+             "ratio.", ""]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in body]
