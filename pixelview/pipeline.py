@@ -227,7 +227,11 @@ class Pipeline:
                              plan.objects) if plan.objects else None
         shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
         frame.lights_shaded = len(shaded)
-        region = self._region(frame, params, plan, tick)
+        region = None     # only used work: the tile spans near covered pixels (coverage.py)
+        if request.skip_unused and plan.maskable_edges:
+            region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
+                                          self.lighting.background_gray(params.output.background))
+            tick("coverage")
         self.lighting.render(self.gbuffer, params.lighting, shaded, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit,
                              objects=objs if "toon" in plan.objects else None, region=region)
@@ -243,18 +247,6 @@ class Pipeline:
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    plan, tick, objs, region)
         return frame
-
-    def _region(self, frame: Frame, params: ChainParams, plan: ChainPlan, tick):
-        """The tiles the edge stages shade (``coverage.Region``), or None for all of them: only
-        where the greyscale they read is the lighting's (the G-buffer's resolution; background
-        pixels keep its clear value) and the request allows it."""
-        if not (frame.request.skip_unused and plan.canny and plan.source == "gbuffer"
-                and not plan.block_edges):
-            return None
-        region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
-                                      self.lighting.background_gray(params.output.background))
-        tick("coverage")
-        return region
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):

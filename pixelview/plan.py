@@ -91,6 +91,13 @@ class ChainPlan:
         return self.edge_resolution == "block"
 
     @property
+    def maskable_edges(self) -> bool:
+        """Canny on a model's full-resolution lighting: every background pixel has one constant
+        greyscale, so the edge stages (and the lighting) may shade only the tiles near covered
+        pixels (``passes/coverage.py``, docs/performance.md "Only used work")."""
+        return self.source == "gbuffer" and self.canny and not self.block_edges
+
+    @property
     def outline(self) -> bool:
         """Any outline blocks from the edges of ``edge.source``."""
         return self.outline_image or self.outline_geometry

@@ -163,3 +163,14 @@ def test_only_the_variants_a_scene_uses_are_compiled():
         assert not any(f.startswith("deform.") for v in made for f in v)
         assert sum("lighting.frag" in v for v in made) == 1
         assert any("gbuffer.frag" in v for v in made)
+
+
+def test_the_plan_says_where_the_edge_stages_may_be_masked():
+    from pixelview.plan import chain_plan
+
+    p = ChainParams()
+    assert chain_plan(p).maskable_edges
+    assert not chain_plan(p.set("lighting", resolution="block")).maskable_edges
+    assert not chain_plan(p.set("edge", resolution="block")).maskable_edges
+    assert not chain_plan(p.set("edge", source="geometry")).maskable_edges
+    assert not chain_plan(p, "image").maskable_edges
