@@ -269,7 +269,7 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         "resolution; ours are from the machine above, where the GPU is llvmpipe, a software "
         "rasteriser on the CPU.",
         "",
-        "## Goals (issue 4)",
+        "## Goals (issue 4; issue 13's level-of-detail and viewer goals at the end)",
         "",
         goals_block(res),
         "",
