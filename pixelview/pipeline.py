@@ -227,9 +227,14 @@ class Pipeline:
                              plan.objects) if plan.objects else None
         shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
         frame.lights_shaded = len(shaded)
+        region = None     # only used work: the tile spans near covered pixels (coverage.py)
+        if request.skip_unused and plan.maskable_edges:
+            region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
+                                          self.lighting.background_gray(params.output.background))
+            tick("coverage")
         self.lighting.render(self.gbuffer, params.lighting, shaded, camera, (w, h), block,
                              params.output.background, write_lit=plan.keep_lit,
-                             objects=objs if "toon" in plan.objects else None)
+                             objects=objs if "toon" in plan.objects else None, region=region)
         tick("lighting")
         if plan.keep_lit:
             self._keep(frame, "lit", self.lighting.lit.texture)
@@ -240,20 +245,8 @@ class Pipeline:
         self._keep(frame, "color", self.lighting.color.texture)
         gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   plan, tick, objs)
+                   plan, tick, objs, region)
         return frame
-
-    def _region(self, frame: Frame, params: ChainParams, plan: ChainPlan, tick):
-        """The tiles the edge stages shade (``coverage.Region``), or None for all of them: only
-        where the greyscale they read is the lighting's (the G-buffer's resolution; background
-        pixels keep its clear value) and the request allows it."""
-        if not (frame.request.skip_unused and plan.canny and plan.source == "gbuffer"
-                and not plan.block_edges):
-            return None
-        region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
-                                      self.lighting.background_gray(params.output.background))
-        tick("coverage")
-        return region
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):
@@ -291,7 +284,7 @@ class Pipeline:
 
     # -- the post chain (stages 2-10) --------------------------------------------------------
     def _post(self, frame: Frame, color, gray, gbuffer, params: ChainParams, plan: ChainPlan,
-              tick, objects=None) -> None:
+              tick, objects=None, region=None) -> None:
         """Stages 2-10 of ``plan`` from the display colour and its greyscale; ``objects``: the
         per-object settings (an ObjectBinding, docs/objects.md) or None."""
         ep, pp, dp = params.edge, params.pixelate, params.dither
@@ -302,7 +295,7 @@ class Pipeline:
                                                        plan, tick)
         else:
             pixelated, outline = self._edges_on_pixels(frame, color, gray, gbuffer, params,
-                                                       plan, tick)
+                                                       plan, tick, region)
         self._keep(frame, "pixelated", pixelated)
         edge_class = None
         if plan.geometry_outline:
@@ -367,7 +360,8 @@ class Pipeline:
             dithered = self.palette_select.render(dithered, dk, k, objects)
         return dithered
 
-    def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick):
+    def _edges_on_pixels(self, frame, color, gray, gbuffer, params, plan: ChainPlan, tick,
+                         region=None):
         """Canny (and geometry edges) on screen pixels, then pixelation with the edges; the
         outline blocks of the refined points (and of the geometry edge pixels)."""
         ep, pp = params.edge, params.pixelate
@@ -375,7 +369,6 @@ class Pipeline:
         if plan.outline_image:
             self.outline.out.ensure(block_grid(frame.size, P))
         geometry = plan.geometry_edges == "full"
-        region = self._region(frame, params, plan, tick)
         r = self.edges.run(gray, _detector_params(ep, plan.canny, geometry),
                            gbuffer if geometry else None, tick,
                            outline=self.outline.out if plan.outline_image else None, P=P,
