@@ -224,3 +224,46 @@ def write_cases(folder: Path) -> list:
         p.write_bytes(body if isinstance(body, bytes) else body.encode())
     (folder / "grid.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n")
     return sorted(files)
+
+
+def write_mutations(folder: Path, per_file: int = 2, seed: int = 14) -> list:
+    """Broken copies of the PLY / STL / OBJ cases (truncated, bytes flipped, inserted or
+    deleted, header numbers changed), written into ``folder``: the old and the new loader must
+    fail or succeed on each alike, with the same messages. Deterministic (``random.Random``)."""
+    import random
+    import re
+
+    folder = Path(folder)
+    src = folder / "src"
+    names = [n for n in write_cases(src) if n.endswith((".ply", ".stl", ".obj"))]
+    rng = random.Random(seed)
+    out = []
+    for n in names:
+        data = (src / n).read_bytes()
+        for _ in range(per_file):
+            b = bytearray(data)
+            op = rng.choice(["trunc", "flip", "insert", "delete", "header", "num"])
+            if op == "trunc":
+                b = b[:rng.randrange(len(b))]
+            elif op == "flip":
+                for _ in range(rng.randrange(1, 8)):
+                    b[rng.randrange(len(b))] = rng.randrange(256)
+            elif op == "insert":
+                i = rng.randrange(len(b))
+                b[i:i] = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 20)))
+            elif op == "delete":
+                i = rng.randrange(len(b))
+                del b[i:i + rng.randrange(1, 40)]
+            elif op == "num":
+                found = list(re.finditer(rb"\d+", bytes(b[:600])))
+                if found:
+                    m = rng.choice(found)
+                    b[m.start():m.end()] = str(rng.choice(
+                        [0, 1, 2, 3, 4, 255, 256, 65536, 2**31,
+                         int(m.group()) + rng.randrange(-3, 4)])).encode()
+            else:
+                b[rng.randrange(min(len(b), 400))] = rng.choice(b"0123456789 \n-/#vfe")
+            name = f"{len(out):03d}_{op}_{n}"
+            (folder / name).write_bytes(bytes(b))
+            out.append(name)
+    return out

@@ -62,7 +62,7 @@ def add_missing() -> None:
     the change: ``PYTHONPATH=OLD:tests python tests/loader_digest.py --add-missing``)."""
     import tempfile
 
-    from loader_cases import write_cases
+    from loader_cases import write_cases, write_mutations
     from pixelview.scene import mesh
 
     if hasattr(mesh, "blocks"):
@@ -71,6 +71,9 @@ def add_missing() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in write_cases(Path(tmp)):
             out.setdefault("cases/" + name, load_digest(Path(tmp) / name))
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in write_mutations(Path(tmp)):
+            out.setdefault("mutated/" + name, load_digest(Path(tmp) / name))
     FROZEN.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"{len(out)} entries in {FROZEN}")
 

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import legacy_mesh
-from loader_cases import write_cases
+from loader_cases import write_cases, write_mutations
 from loader_digest import FROZEN, MODELS, load_digest
 from loader_util import wavy_grid
 from pixelview.scene import closed, mesh, normals
@@ -170,17 +170,23 @@ def test_finalize_matches_the_old_one(monkeypatch, name, chunk):
 
 
 def test_loads_match_the_old_loader(tmp_path):
-    """Every shared model and every generated case: the digests the old loader wrote."""
+    """Every shared model, every generated case and 116 broken copies of them (the same
+    errors, word for word): the digests the old loader wrote."""
     frozen = json.loads(FROZEN.read_text())
-    write_cases(tmp_path)
-    differ = []
+    write_cases(tmp_path / "cases")
+    write_mutations(tmp_path / "mutated")
+    differ, compared = [], 0
     for key, want in frozen.items():
-        path = tmp_path / key[6:] if key.startswith("cases/") else MODELS / key
+        generated = key.partition("/")[0] in ("cases", "mutated")
+        path = tmp_path / key if generated else MODELS / key
         if not path.exists():
-            continue                      # corpus absent: only the generated cases run
+            assert not generated, key
+            continue                      # corpus absent: only the generated files run
+        compared += 1
         if load_digest(path) != want:
             differ.append(key)
     assert differ == []
+    assert compared >= 174
 
 
 @pytest.mark.parametrize("fmt", ["ply", "stl", "obj"])
