@@ -92,10 +92,12 @@ class ChainPlan:
 
     @property
     def maskable_edges(self) -> bool:
-        """Canny on a model's full-resolution lighting: every background pixel has one constant
-        greyscale, so the edge stages (and the lighting) may shade only the tiles near covered
-        pixels (``passes/coverage.py``, docs/performance.md "Only used work")."""
-        return self.source == "gbuffer" and self.canny and not self.block_edges
+        """A model's edges at full resolution (Canny on its lighting, geometry edges on its
+        G-buffer): every background pixel has one constant greyscale and no geometry edge, so
+        the edge stages (and the lighting) may shade only the tiles near covered pixels
+        (``passes/coverage.py``, docs/performance.md "Only used work")."""
+        return self.source == "gbuffer" and not self.block_edges and \
+            (self.canny or self.geometry_edges == "full")
 
     @property
     def outline(self) -> bool:

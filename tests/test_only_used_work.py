@@ -49,6 +49,8 @@ CASES = {
     "growth": {"hysteresis_passes": 4},
     "fp16": {"precision": "fp16"},
     "both_edges": {"source": "both"},
+    "geometry_edges": {"source": "geometry"},
+    "both_no_ids": {"source": "both", "object_ids": False, "depth_threshold": 0.001},
 }
 
 
@@ -172,5 +174,6 @@ def test_the_plan_says_where_the_edge_stages_may_be_masked():
     assert chain_plan(p).maskable_edges
     assert not chain_plan(p.set("lighting", resolution="block")).maskable_edges
     assert not chain_plan(p.set("edge", resolution="block")).maskable_edges
-    assert not chain_plan(p.set("edge", source="geometry")).maskable_edges
+    assert chain_plan(p.set("edge", source="geometry")).maskable_edges
+    assert not chain_plan(p.set("edge", source="none")).maskable_edges
     assert not chain_plan(p, "image").maskable_edges

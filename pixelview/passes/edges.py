@@ -230,14 +230,19 @@ class GeometryEdgePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f1")
 
-    def render(self, normal_depth, ids, params: EdgeParams) -> moderngl.Texture:
+    def render(self, normal_depth, ids, params: EdgeParams,
+               region: Region | None = None) -> moderngl.Texture:
+        """``region``: shade only its tiles; elsewhere no pixel is covered, and an edge goes
+        on a covered pixel (the nearer side), so the rest is 0."""
         self.out.ensure(normal_depth.size)
-        self.fullscreen("geometry_edges.frag").draw(
-            self.out.fbo, {"u_normal_depth": normal_depth, "u_id": ids}, {
-                "u_depth_threshold": params.depth_threshold,
-                "u_cos_normal": math.cos(math.radians(params.normal_threshold)),
-                "u_use_ids": params.object_ids,
-            })
+        if region is not None:
+            self.out.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self.shade("geometry_edges.frag", None, self.out.fbo,
+                   {"u_normal_depth": normal_depth, "u_id": ids}, {
+                       "u_depth_threshold": params.depth_threshold,
+                       "u_cos_normal": math.cos(math.radians(params.normal_threshold)),
+                       "u_use_ids": params.object_ids,
+                   }, region)
         return self.out.texture
 
 
@@ -250,9 +255,12 @@ class CombinePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f1")
 
-    def render(self, a, b) -> moderngl.Texture:
+    def render(self, a, b, region: Region | None = None) -> moderngl.Texture:
+        """``region``: both maps are 0 outside its tiles, so only they are shaded."""
         self.out.ensure(a.size)
-        self.fullscreen("edge_union.frag").draw(self.out.fbo, {"u_a": a, "u_b": b})
+        if region is not None:
+            self.out.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self.shade("edge_union.frag", None, self.out.fbo, {"u_a": a, "u_b": b}, region=region)
         return self.out.texture
 
 
@@ -343,10 +351,10 @@ class EdgeDetector:
                     r.outline_codes = self.subpixel.codes.texture
                 tick("subpixel")
         if params.source in ("geometry", "both") and gbuffer is not None:
-            r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params)
+            r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params, region)
             tick("geometry_edges")
         if r.image_edges is not None and r.geometry_edges is not None:
-            r.edges = self.union.render(r.image_edges, r.geometry_edges)
+            r.edges = self.union.render(r.image_edges, r.geometry_edges, region)
         else:
             r.edges = r.image_edges if r.image_edges is not None else r.geometry_edges
         return r
