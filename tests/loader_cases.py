@@ -216,6 +216,15 @@ def write_cases(folder: Path) -> list:
     files["grid_utf8_comment.obj"] = "# caf\u00e9 cr\u00e9\u00e9\n" + plain
     files["grid_v4.obj"] = plain.replace("\n", " 1.0\n", 1)
     files["grid_unused.obj"] = "v 5 5 5\n" + obj_text(v, f + 1)
+    uvw = np.c_[v[:, :2] / 10.0, np.zeros(n)]
+    files["grid_vt3.obj"] = obj_text(v, f, vt=uvw[:, :2]).replace(
+        "\nvt 0.00000 0.00000\n", "\nvt 0.00000 0.00000 0.00000\n")
+    files["grid_vt_unused.obj"] = plain + "".join(f"vt {x:.3f} 0.5\n" for x in range(5))
+    files["grid_vn_unused.obj"] = plain + "vn 0 0 1\nvn 0 1 0\n"
+    files["grid_vn_missing.obj"] = obj_text(v, f, vn=vn).replace("\nvn ", "\n# vn ")
+    files["grid_quads_vtvn.obj"] = obj_text(v, quads, vt=v[:, :2] / 10.0, vn=vn)
+    split = obj_text(v, f, vt=v[:, :2] / 10.0)
+    files["grid_vt_seam.obj"] = split.replace("/1 ", "/2 ", 3)
     files["grid_empty_lines.obj"] = plain.replace("\nf ", "\n\nf ", 5)
     files["grid_noeol.obj"] = plain.rstrip("\n")
     files["grid_points.obj"] = "\n".join(plain.split("\n")[:n]) + "\n"
@@ -229,7 +238,9 @@ def write_cases(folder: Path) -> list:
 def write_mutations(folder: Path, per_file: int = 2, seed: int = 14) -> list:
     """Broken copies of the PLY / STL / OBJ cases (truncated, bytes flipped, inserted or
     deleted, header numbers changed), written into ``folder``: the old and the new loader must
-    fail or succeed on each alike, with the same messages. Deterministic (``random.Random``)."""
+    fail or succeed on each alike, with the same messages. Deterministic (``random.Random``);
+    a case added to :func:`write_cases` changes them all, so their digests are then written
+    again by the old loader (``tests/loader_digest.py``)."""
     import random
     import re
 

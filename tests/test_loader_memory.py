@@ -170,7 +170,7 @@ def test_finalize_matches_the_old_one(monkeypatch, name, chunk):
 
 
 def test_loads_match_the_old_loader(tmp_path):
-    """Every shared model, every generated case and 116 broken copies of them (the same
+    """Every shared model, every generated case and 128 broken copies of them (the same
     errors, word for word): the digests the old loader wrote."""
     frozen = json.loads(FROZEN.read_text())
     write_cases(tmp_path / "cases")
@@ -186,7 +186,7 @@ def test_loads_match_the_old_loader(tmp_path):
         if load_digest(path) != want:
             differ.append(key)
     assert differ == []
-    assert compared >= 174
+    assert compared >= 192
 
 
 @pytest.mark.parametrize("fmt", ["ply", "stl", "obj"])

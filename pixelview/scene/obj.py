@@ -57,14 +57,17 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-c
 def read_obj(ctx, data: bytes) -> list:
     from .obj_plain import read_plain
 
-    plain = read_plain(data)     # v / f only: parsed in blocks, the file's bytes then let go
+    plain = read_plain(data)     # parsed in blocks, the file's bytes then let go
     if plain is not None:
         del data
-        name, verts, faces = plain
-        part = MeshPart(name=name, positions=verts, faces=fan_triangulate(faces),
-                        transform=np.eye(4), cull_if_closed=True,
-                        material=_material(ctx, None, {}, {}))
-        del verts, faces
+        name, g = plain
+        if len(g) == 2:          # v / f only: int32 faces straight to the cleanup
+            part = MeshPart(name=name, positions=g.pop("vertices"),
+                            faces=fan_triangulate(g.pop("faces")), transform=np.eye(4),
+                            cull_if_closed=True, material=_material(ctx, None, {}, {}))
+        else:                    # UVs / normals: what trimesh's geometry dict goes through
+            part = _part(ctx, name, g, {}, {})
+        del g
         item = finalize(part, ctx)
         return [] if item is None else [item]
     text = decode_text(data).replace("\\\n", " ")
