@@ -3,7 +3,7 @@ loader, animation player, file watching) run for a fixed time, headless, with GP
 sampled.
 
     python -m pixelview.testing.soak --minutes 60        # the long run (docs/robustness.md)
-    python -m pixelview.testing.soak --seconds 20        # what CI runs (tests/test_soak_command.py)
+    python -m pixelview.testing.soak --seconds 45        # CI: tests/test_soak_command.py
 
 Every frame changes a parameter (lighting, pixelation, dither, camera), every 37th switches the
 stage shown, every 150th shrinks and restores the 'window'. Every ``--load-every`` frames a
