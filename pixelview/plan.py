@@ -91,6 +91,15 @@ class ChainPlan:
         return self.edge_resolution == "block"
 
     @property
+    def maskable_edges(self) -> bool:
+        """A model's edges at full resolution (Canny on its lighting, geometry edges on its
+        G-buffer): every background pixel has one constant greyscale and no geometry edge, so
+        the edge stages (and the lighting) may shade only the tiles near covered pixels
+        (``passes/coverage.py``, docs/performance.md "Only used work")."""
+        return self.source == "gbuffer" and not self.block_edges and \
+            (self.canny or self.geometry_edges == "full")
+
+    @property
     def outline(self) -> bool:
         """Any outline blocks from the edges of ``edge.source``."""
         return self.outline_image or self.outline_geometry
