@@ -207,3 +207,27 @@ def test_peak_memory_under_4x_the_file(tmp_path, fmt):
     row = measure(write(tmp_path, 16, fmt))
     assert row["triangles"] > 300_000
     assert row["ratio"] < 4.0, row
+
+
+def test_unmerge_faces_matches_trimesh():
+    """obj_plain.unmerge_faces (its np.unique done as a stable sort) gives trimesh's
+    unmerge_faces result, array for array, on random index sets: small values (packed into
+    one uint64 per row by trimesh's hashable_rows) and large ones (rows hashed as bytes)."""
+    from trimesh.visual.texture import unmerge_faces as trimesh_unmerge
+
+    from pixelview.scene.obj_plain import unmerge_faces
+
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        m, k, nv = int(rng.integers(1, 3000)), int(rng.integers(3, 5)), int(rng.integers(3, 500))
+        f = rng.integers(0, nv, (m, k))
+        t = f.copy() if trial % 3 == 0 else rng.integers(0, int(rng.integers(1, 900)), (m, k))
+        n = rng.integers(0, int(rng.integers(1, 50)), (m, k))
+        for args in ((t,), (t, n), (n,)):
+            want, got = trimesh_unmerge(f, *args), unmerge_faces(f, *args)
+            assert len(got) == len(want)
+            for a, b in zip(got, want):
+                assert a.dtype == b.dtype and np.array_equal(a, b)
+    big = rng.integers(0, 2**40, (50, 3))
+    for a, b in zip(unmerge_faces(big, big, big), trimesh_unmerge(big, big, big)):
+        assert np.array_equal(a, b)

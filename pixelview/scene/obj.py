@@ -57,9 +57,12 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-c
 def read_obj(ctx, data: bytes) -> list:
     from .obj_plain import read_plain
 
-    plain = read_plain(data)     # parsed in blocks, the file's bytes then let go
-    if plain is not None:
-        del data
+    owned = [data]               # parsed in blocks, the file's bytes then let go
+    del data
+    plain = read_plain(owned)
+    if plain is None:
+        data = owned.pop()       # not plain: the bytes are back for the path below
+    else:
         name, g = plain
         if len(g) == 2:          # v / f only: int32 faces straight to the cleanup
             part = MeshPart(name=name, positions=g.pop("vertices"),

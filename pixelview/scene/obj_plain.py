@@ -35,14 +35,24 @@ class _NotPlain(Exception):
     pass
 
 
-def read_plain(data: bytes):
+def read_plain(owned: list):
     """``(name, geometry)`` or None (see the module doc). ``geometry`` holds what trimesh's
     ``load_obj`` gives for the file's one mesh: ``vertices`` (float64) and ``faces`` (int32 for
-    a v / f file), and with ``vt`` / ``vn`` indices also ``vertex_normals`` and ``visual``."""
+    a v / f file), and with ``vt`` / ``vn`` indices also ``vertex_normals`` and ``visual``.
+
+    ``owned``: a one-element list holding the file's bytes. When the file is plain the bytes
+    are taken out of it and freed once parsed (before the vertices are unmerged); when it is
+    not, they are put back for the other path."""
+    data = owned.pop()
     try:
-        return _read(data)
-    except _NotPlain:
+        name, parsed = _read(data)
+    except Exception:              # _NotPlain, or anything unforeseen: the other path decides
+        owned.append(data)
         return None
+    del data
+    if isinstance(parsed, tuple):
+        parsed = _with_attributes(*parsed)
+    return name, parsed
 
 
 class _Arrays:
@@ -123,7 +133,7 @@ def _read(data: bytes):
         del fl
     v, vt, vn, f = (arrays[k].done() for k in (b"v", b"vt", b"vn", b"f"))
     if b"/" in skeleton:
-        return name or "geometry", _with_attributes(v, vt, vn, f, sample)
+        return name or "geometry", _split_faces(v, vt, vn, f, sample)
     if f.shape[1] < 3 or f.min() < 1 or f.max() > len(v):
         raise _NotPlain                # zero or out of range: the careful path drops them
     f -= 1
@@ -137,12 +147,11 @@ def _read(data: bytes):
     return name or "geometry", {"vertices": v, "faces": f}
 
 
-def _with_attributes(v, vt, vn, array, sample: str) -> dict:
-    """trimesh's ``load_obj`` from its parsed arrays on (one mesh, no material): the faces
-    split into vertex / UV / normal indices by its own function, vertices unmerged where
-    their UVs or normals differ by its own ``unmerge_faces``."""
+def _split_faces(v, vt, vn, array, sample: str) -> tuple:
+    """The face rows split into vertex / UV / normal indices by trimesh's own function, every
+    index checked (before the file's bytes are let go: a file that fails here still takes the
+    other path)."""
     from trimesh.exchange.obj import _parse_faces_vectorized
-    from trimesh.visual.texture import TextureVisuals, unmerge_faces
 
     if array.min() < 1:
         raise _NotPlain
@@ -155,19 +164,26 @@ def _with_attributes(v, vt, vn, array, sample: str) -> dict:
     for idx, vals in ((faces_tex, vt), (faces_norm, vn)):
         if idx is not None and (vals is None or idx.max() >= len(vals)):
             raise _NotPlain
+    return v, vt, vn, faces, faces_tex, faces_norm
+
+
+def _with_attributes(v, vt, vn, faces, faces_tex, faces_norm) -> dict:
+    """trimesh's ``load_obj`` from its parsed arrays on (one mesh, no material): vertices
+    unmerged where their UVs or normals differ (:func:`unmerge_faces`)."""
+    from trimesh.visual.texture import TextureVisuals
+
     vt = None if vt is None else vt[:, :2]
     if faces_tex is not None:
         if faces_norm is not None and len(faces_norm) == len(faces):
-            new_faces, mask_v, mask_vt, mask_vn = unmerge_faces(
-                faces, faces_tex, faces_norm, maintain_faces=False)
+            new_faces, mask_v, mask_vt, mask_vn = unmerge_faces(faces, faces_tex, faces_norm)
         else:
             mask_vn = None
-            new_faces, mask_v, mask_vt = unmerge_faces(faces, faces_tex, maintain_faces=False)
+            new_faces, mask_v, mask_vt = unmerge_faces(faces, faces_tex)
         uv = vt[mask_vt]
     else:
         uv = None
         if vn is not None and np.shape(faces_norm) == faces.shape:
-            new_faces, mask_v, mask_vn = unmerge_faces(faces, faces_norm, maintain_faces=False)
+            new_faces, mask_v, mask_vn = unmerge_faces(faces, faces_norm)
         else:
             mask_v = np.zeros(len(v), dtype=bool)
             mask_v[faces] = True
@@ -183,6 +199,41 @@ def _with_attributes(v, vt, vn, array, sample: str) -> dict:
     g["visual"] = TextureVisuals(uv=uv) if uv is not None and len(uv) == len(g["vertices"]) \
         else None
     return g
+
+
+def unmerge_faces(faces, *args):
+    """``trimesh.visual.texture.unmerge_faces(faces, *args)`` (``maintain_faces=False``), the
+    same steps and results, but its ``np.unique`` (about 7x its input's memory in numpy 2.4)
+    done as the stable sort it is: the (vertex, UV, normal) index rows hashed by trimesh's
+    ``hashable_rows``, unique rows at their first occurrence in hash order, the vertex order
+    by the same ``argsort``."""
+    from trimesh.grouping import hashable_rows
+
+    stack = np.column_stack([np.asanyarray(faces).reshape(-1)]
+                            + [np.asanyarray(a).reshape(-1) for a in args])
+    rows = hashable_rows(stack)
+    perm = np.argsort(rows, kind="mergesort")      # what np.unique uses for return_index
+    srt = rows[perm]
+    del rows
+    new = np.empty(srt.shape, dtype=bool)
+    new[:1] = True
+    if srt.dtype.kind == "V":
+        new[1:] = srt[1:] != srt[:-1]
+    else:
+        np.not_equal(srt[1:], srt[:-1], out=new[1:])
+    del srt
+    unique = perm[new]
+    inverse = np.empty(perm.shape, dtype=np.intp)
+    inverse[perm] = np.cumsum(new) - 1
+    del perm, new
+    pairs = stack[unique]
+    del stack, unique
+    order = pairs[:, 0].argsort()
+    pairs = pairs[order]
+    remap = np.zeros(len(order), dtype=np.int64)
+    remap[order] = np.arange(len(order))
+    new_faces = remap[inverse].reshape((-1, faces.shape[1]))
+    return [new_faces, *pairs.T]
 
 
 def _skeleton(line: bytes) -> bytes:

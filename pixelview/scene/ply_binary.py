@@ -88,9 +88,11 @@ def read_views(data: bytes):
         else:
             if len(lists) != 1 or "texcoord" in {p[0] for p in props}:
                 return None
-            lname, (ct, _) = lists[0]
+            lname, (ct, it) = lists[0]
             if len(props) > 1 and lname not in _INDEX_NAMES:
                 return None
+            if np.dtype(ct).kind not in "iu" or np.dtype(it).kind not in "iu":
+                return None             # float counts / indices: trimesh's path
             # the first face says how many indices every face holds (as trimesh assumes)
             before = np.dtype([(p, t) for p, t in props[:props.index(lists[0])]]).itemsize
             if offset + before + np.dtype(ct).itemsize > len(data):
