@@ -132,3 +132,34 @@ def test_sprite_sheet_plays_the_animation(tmp_path, pipeline):
     # stills when asked
     still = sprites.render_sheet(pipeline, p.set("sprites", animation=-1), name="truck")
     assert still.image.shape == (S, 2 * S, 4)
+
+
+def _animated_scenes():
+    from pixelview.bench.animation_rows import skinned_tube
+
+    yield "tube (a 128-deep chain)", skinned_tube(rings=40, segments=6)
+    root = MODELS / "animated"
+    for p in sorted(root.glob("*/*")) if root.is_dir() else []:
+        if p.suffix in (".gltf", ".glb") and "validator" not in p.parts[-2]:
+            yield p.name, load_scene(p)
+
+
+def test_world_matrices_match_the_reference_node_by_node():
+    """The world matrices composed by pointer jumping over the per-scene tables
+    (``scene.animation.PoseTables``) equal the reference's node-by-node recursion
+    (``reference.skinning.node_worlds``) to float64 round-off, on a 128-deep chain and on every
+    animated test model, at several times, and stay valid when the scene is posed again."""
+    from pixelview.reference.skinning import node_worlds
+
+    for name, scene in _animated_scenes():
+        clips = scene.animations or [None]
+        for anim in clips:
+            d = 0.0 if anim is None else anim.duration
+            for f in (0.0, 0.41, 1.0):
+                got = world_matrices(scene, anim, f * d)
+                ref, _ = node_worlds(scene, anim, f * d)
+                assert got.keys() <= ref.keys(), name
+                for n, m in got.items():
+                    scale = max(1.0, float(np.abs(ref[n]).max()))
+                    assert np.abs(m - ref[n]).max() <= 1e-12 * scale, (name, n, f)
+        assert scene.pose_tables is not None and scene.pose_tables.valid_for(scene)
