@@ -1,8 +1,9 @@
 """Vertex normals of a cleaned mesh, in bounded memory (issue 14).
 
 Everything here works on blocks of :data:`CHUNK` faces (or of vertices holding about that many
-corners), so the temporaries stay a few tens of MB whatever the mesh: a 5M-triangle scan has
-15M corners, and one float64 array per corner is 120 MB. The results are bit-identical to the
+corners), so besides a few arrays of 4 bytes per corner (the corner labels that become the
+output indices, the corners grouped by vertex) the temporaries stay a few MB whatever the mesh:
+a 5M-triangle scan has 15M corners, and one float64 array per corner would be 120 MB. The results are bit-identical to the
 whole-array formulation they replaced (``tests/legacy_mesh.py``; ``tests/test_loader_memory.py``
 compares them): every value is computed by the same float64 operations on the same operands,
 and the sums over a vertex's corners are accumulated in corner order (``np.add.at`` continues
