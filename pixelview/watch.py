@@ -42,6 +42,7 @@ class FileWatcher:
         self._files: frozenset[str] = frozenset()
         self._thread: threading.Thread | None = None
         self._stop: threading.Event | None = None
+        self._ready: threading.Event | None = None   # set once the watch of these files runs
         self.error: str | None = None       # why watching stopped, if it did
         self.batches = 0                     # groups of changes reported so far
         self.set_files(files)
@@ -49,6 +50,12 @@ class FileWatcher:
     @property
     def files(self) -> frozenset[str]:
         return self._files
+
+    @property
+    def watching(self) -> bool:
+        """The folders' watch is running: a write from now on is seen (one before it may not
+        be; watchfiles starts its watch on its thread a moment after ``set_files``)."""
+        return self._ready is not None and self._ready.is_set()
 
     def set_files(self, files) -> None:
         """Watch these files from now on (real paths; their folders must exist)."""
@@ -60,12 +67,13 @@ class FileWatcher:
         folders = sorted({os.path.dirname(f) for f in files if os.path.isdir(os.path.dirname(f))})
         if not folders:
             return
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, args=(folders, files, self._stop),
+        self._stop, self._ready = threading.Event(), threading.Event()
+        self._thread = threading.Thread(target=self._run,
+                                        args=(folders, files, self._stop, self._ready),
                                         name="pixelview-watch", daemon=True)
         self._thread.start()
 
-    def _run(self, folders, files, stop) -> None:
+    def _run(self, folders, files, stop, ready) -> None:
         import watchfiles
 
         def wanted(change, path: str) -> bool:
@@ -76,7 +84,8 @@ class FileWatcher:
                                             debounce=self.max_group_ms, step=self.settle_ms,
                                             stop_event=stop, recursive=False,
                                             raise_interrupt=False, rust_timeout=500,
-                                            yield_on_timeout=False):
+                                            yield_on_timeout=True):
+                ready.set()          # the first yield (a change, or 500 ms of none): watching
                 hit = {_real(p) for _, p in changes} & files
                 if hit:
                     with self._cond:
@@ -105,7 +114,7 @@ class FileWatcher:
             self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
-        self._thread = self._stop = None
+        self._thread = self._stop = self._ready = None
 
     def close(self) -> None:
         self._halt()

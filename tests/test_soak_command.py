@@ -1,7 +1,7 @@
 """The soak command (pixelview/testing/soak.py) in its short CI form: 45 s of the viewer's code
 with a parameter change every frame, a model load every 30 frames (still, animated and broken
-files), the followed copy of a model rewritten on disk 5 frames after each of its loads (it is
-shown for 30: time for the watch to reload it). The hour-long run is
+files), the followed copy of a model rewritten on disk once it is shown and its watch runs (the next
+load waits for the reload, so every save is judged). The hour-long run is
 ``python -m pixelview.testing.soak --minutes 60`` (figures in docs/robustness.md).
 
 45 s is too short for RSS to show a leak of a few hundred bytes a frame (the hour did: 1.2 MiB
@@ -23,7 +23,8 @@ def test_short_soak_keeps_gpu_bytes_flat_and_rss_bounded():
     print(rep.table())
     assert len(rep.samples) >= 3, rep.summary()
     assert rep.loads > 10 and rep.refused > 0 and rep.animated_frames > 0, rep.summary()
-    assert rep.reloads > 0, rep.summary()
+    assert rep.saves > 0 and rep.unseen_saves == 0, rep.summary()
+    assert rep.reloads >= rep.saves, rep.summary()
     assert rep.heap_per_frame < 1.0, rep.table()
     g0 = rep.samples[0][2]
     assert all(s[2] == g0 for s in rep.samples), rep.table()

@@ -70,6 +70,8 @@ class Report:
     loads: int = 0
     refused: int = 0
     reloads: int = 0
+    saves: int = 0                                # rewrites of the followed file
+    unseen_saves: int = 0                         # of those, not reloaded within SAVE_WAIT_S
     animated_frames: int = 0
     samples: list = field(default_factory=list)  # (seconds, frame, ui+chain bytes, blocks, rss)
     scene_bytes: dict = field(default_factory=dict)  # model -> bytes of each upload
@@ -104,7 +106,8 @@ class Report:
         r = [s[-1] / 2**20 for s in self.samples]
         head = (f"{self.seconds / 60:.1f} min, {self.frames:,} frames "
                 f"({self.animated_frames:,} with an animation playing), {self.loads} loads, "
-                f"{self.refused} refused files, {self.reloads} watch reloads; "
+                f"{self.refused} refused files, {self.reloads} watch reloads of "
+                f"{self.saves} saves ({self.unseen_saves} unseen); "
                 f"{len(self.samples)} samples after the warm-up")
         if g:
             head += (f": GPU bytes {min(g):,} to {max(g):,}, Python heap "
@@ -128,14 +131,21 @@ def _ui_chain_bytes(gpu) -> int:
     return sum(b for owner, b in gpu.tracker.by_owner().items() if not owner.startswith("scene"))
 
 
+#: how long a save of the followed file may take to come back as a reload (the soak holds
+#: the model shown until then, so the watch is not moved to the next model's files first)
+SAVE_WAIT_S = 20.0
+
+
 def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at: int = 0,
          sample_every: float = 10.0, seed: int = 14, say=print) -> Report:
     """Run for ``seconds``. The warm-up is ``WARMUP_ROTATIONS`` full rotations of the models
     (every model, shader variant and texture size seen) and every stage shown once; samples
     follow, each on the watched model (reloaded
-    for it) and the base parameters: like with like. The followed file is rewritten on frames
-    ``n % touch_every == touch_at`` while it is the model shown (a save right as its watch
-    starts, on its load's frame, may go unseen: pick ``touch_at`` past that)."""
+    for it) and the base parameters: like with like. A save of the followed file falls due on
+    frames ``n % touch_every == touch_at`` and is written once the watched model is the one
+    shown, no other load is under way (its end would move the watch) and its watch runs (``Follower.watching``: a write before that may go unseen); the
+    next model load then waits for its reload (at most ``SAVE_WAIT_S``), so every save is
+    judged: one not reloaded in time is counted in ``unseen_saves``."""
     rng = np.random.default_rng(seed)
     rep = Report()
     rotation = [MODELS / m for m in ROTATION if (MODELS / m).is_file()]
@@ -153,6 +163,7 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
             next_sample = None
             cycle = len(rotation) * 3 // 2 + 1     # loads in one rotation (every 3rd: watched)
             n = k = 0
+            save_due, save = False, None      # save: (reloads before it, when it was written)
             while time.perf_counter() - t0 < seconds:
                 n += 1
                 stage, name, draw = CHANGES[n % len(CHANGES)]
@@ -164,13 +175,21 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
                     core.resize((280, 180), (280, 180))
                 elif n % 150 == 80:
                     core.resize(BASE, BASE)
-                if n % load_every == 0:
+                if save is not None and (core.follow.reloads > save[0]
+                                         or time.perf_counter() - save[1] > SAVE_WAIT_S):
+                    rep.unseen_saves += core.follow.reloads == save[0]
+                    save = None
+                if n % load_every == 0 and save is None:
                     path = rotation[(k - k // 3) % len(rotation)] if k % 3 != 2 else watched
                     k += 1
                     _load(v, path, rep)
-                if n % touch_every == touch_at and core.model == str(watched):
+                save_due |= n % touch_every == touch_at
+                if (save_due and save is None and core.model == str(watched)
+                        and core.loader.busy is None and core.follow.watching()):
                     # an artist's save: the same model, written again (a comment line changes)
                     watched.write_bytes(original + f"# save {n}\n".encode())
+                    save_due, save = False, (core.follow.reloads, time.perf_counter())
+                    rep.saves += 1
                 v.frame()
                 if core.player.playing:
                     rep.animated_frames += 1
@@ -185,6 +204,12 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
                         f"{rep.samples[-1][2]:,} B, {rep.samples[-1][3]:,} Python blocks, "
                         f"rss {rep.samples[-1][4] / 2**20:.1f} MiB")
                     next_sample = time.perf_counter() + sample_every
+            while save is not None:           # the last save: its reload, or its time up
+                v.frame()
+                if (core.follow.reloads > save[0]
+                        or time.perf_counter() - save[1] > SAVE_WAIT_S):
+                    rep.unseen_saves += core.follow.reloads == save[0]
+                    save = None
             rep.seconds = time.perf_counter() - t0
             rep.frames = n
             rep.reloads = core.follow.reloads
@@ -245,6 +270,9 @@ def _judge(rep: Report) -> None:
     # between the thirds' medians; one object kept per frame is a leak (bounded caches settle)
     if rep.heap_per_frame >= 1.0:
         rep.problems.append(f"Python heap grew by {rep.heap_per_frame:.2f} blocks a frame")
+    if rep.unseen_saves:
+        rep.problems.append(f"{rep.unseen_saves} of {rep.saves} saves of the followed file "
+                            f"not reloaded within {SAVE_WAIT_S:g} s")
     for name, ups in rep.scene_bytes.items():
         if len(ups) > 1:
             rep.problems.append(f"{name}'s upload cost {sorted(ups)} bytes at different loads")

@@ -61,6 +61,10 @@ class Follower:
         else:
             self._watcher.set_files(self._files)
 
+    def watching(self) -> bool:
+        """The followed model's files are being watched (a save from now on reloads it)."""
+        return self._watcher is not None and self._watcher.watching
+
     def tick(self, core) -> None:
         """Once a frame: start a reload if a watched file changed (and the model is there)."""
         if self._watcher is None or self.model is None:
