@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams
+from pixelview.pipeline import Pipeline
 from pixelview.scene.load import load_scene
 
 from loader_util import MODELS
@@ -82,10 +83,14 @@ def test_compute_and_feedback_paths_agree(pipeline, pipeline33):
     equations (shaders/common/deform.glsl) in float32: on every animated test model (4 and 8
     influences, position and normal morph deltas, 31 targets) their posed positions agree to
     1e-6 of the model's radius and their normals to 1e-5 relative (float32 rounding, the
-    compilers may fuse multiply-adds differently), far inside the reference tolerances."""
+    compilers may fuse multiply-adds differently), far inside the reference tolerances. The
+    compute path blends per shared (joints, weights) row where the rows are shared enough
+    (passes/deform.SharedBlends: lumberjack, spider, ...) and per vertex where not (greenman):
+    both variants are met here."""
     from pixelview.scene.animation import pose
 
     checked = set()
+    shared = set()
     for path in FILES:
         scene = load_scene(path)
         _, radius = scene.center_radius()
@@ -99,6 +104,9 @@ def test_compute_and_feedback_paths_agree(pipeline, pipeline33):
             out.append([p.scene.capture(i, np.eye(4)) for i in range(len(posed))])
             kinds = {g.deformer.compute for g in p.scene.items if g.deformer}
             assert kinds == {p is pipeline}, path.name
+            if p is pipeline:
+                shared |= {g.deformer.blends is not None for g in p.scene.items
+                           if g.deformer and g.item.skin is not None}
         for i, ((cp, cn), (fp, fn)) in enumerate(zip(*out)):
             if not scene.items[i].deforms:
                 continue
@@ -111,5 +119,32 @@ def test_compute_and_feedback_paths_agree(pipeline, pipeline33):
                         "skin" if it.skin is not None else
                         "morph-normals" if it.morph.normals is not None else "morph")
     assert checked == {"skin", "skin8", "morph", "morph-normals"}, checked
+    assert shared == {True, False}, shared
     pipeline.set_pose(None)
     pipeline33.set_pose(None)
+
+
+def test_shared_blends_are_the_per_vertex_blend(gpu):
+    """The benchmark's tube (60,000 vertices, 600 distinct influence rows) posed with the
+    blends shared and per vertex, on the same GPU: the same positions to 1e-6 of the radius and
+    normals to 1e-5 relative (B summed in float64 once per row against float32 per vertex)."""
+    import pixelview.passes.deform as D
+    from pixelview.bench.animation_rows import skinned_tube
+
+    tube = skinned_tube(120, 50, 64)
+    out = []
+    for ratio in (D.SHARED_RATIO, 10 ** 9):
+        old, D.SHARED_RATIO = D.SHARED_RATIO, ratio
+        try:
+            p = Pipeline(gpu)
+            p.set_scene(tube)
+            p.set_pose(0, 0.3)
+            assert (p.scene.items[0].deformer.blends is not None) == (ratio == old)
+            out.append(p.scene.capture(0, np.eye(4)))
+            p.release()
+        finally:
+            D.SHARED_RATIO = old
+    (sp, sn), (vp, vn) = out
+    radius = tube.center_radius()[1]
+    assert np.abs(sp - vp).max() <= 1e-6 * radius
+    assert (np.linalg.norm(sn - vn, axis=1) / np.linalg.norm(vn, axis=1)).max() <= 1e-5

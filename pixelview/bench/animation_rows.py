@@ -117,6 +117,58 @@ def unskinned(scene: Scene) -> Scene:
     return Scene(items=items, source=scene.source + " (unskinned)")
 
 
+def baked(pipe: Pipeline) -> Scene:
+    """The pose ``pipe`` shows now, baked into static items: every deforming item's vertices
+    as its own deform pass wrote them (read back by ``SceneGPU.capture`` in the item's frame),
+    drawn with the static program under the same transform. With the same framing this is the
+    skinned frame's geometry and camera without the skinning work."""
+    sc = pipe.scene
+    items = []
+    for i, g in enumerate(sc.items):
+        it = g.item
+        if it.deforms:
+            p, n = sc.capture(i, np.linalg.inv(it.transform))
+            n = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+            it = dataclasses.replace(it, positions=p.astype(np.float32),
+                                     normals=n.astype(np.float32), skin=None, morph=None,
+                                     joint_matrices=None, morph_weights=None,
+                                     posed_bounds=None, node=None)
+        items.append(it)
+    return Scene(items=items, source=sc.scene.source + " (baked pose)")
+
+
+def _same_pose_row(b, scene, clip, params) -> dict:
+    """The skinned frame at one fixed pose (the clip sampled, the joints written and the
+    deform pass run again every frame) against that pose baked into a static mesh under the
+    skinned frame's camera: the skinning work alone, without the bind pose's other shape and
+    framing (the issue's yardstick, the rows' 'unskinned', differs in both)."""
+    cs = b.cases
+    anim = scene.animations[clip]
+    t0 = anim.duration / 3.0
+    skinned, static = Pipeline(b.gpu), Pipeline(b.gpu)
+    try:
+        skinned.set_scene(scene)
+        skinned.set_pose(clip, t0)
+        skinned.render(params, RenderRequest())
+        static.set_scene(baked(skinned))
+        static.scene.frame(skinned.scene.bounds)
+
+        def frame_skinned():
+            skinned.set_pose(clip, t0)
+            skinned.render(params, RenderRequest())
+
+        ratios = []
+        for _ in range(cs.batches if cs.quick else max(PAIRED_BATCHES, cs.batches)):
+            ratios += measure_pairs(frame_skinned, lambda: static.render(params),
+                                    b.gpu.finish, cs.warmup, cs.frames)[2]
+    finally:
+        skinned.release()
+        static.release()
+    q1, q3 = np.percentile(ratios, [25, 75])
+    return {"t": t0, "ratio": round(float(np.median(ratios)), 3),
+            "ratio_iqr": round(float(q3 - q1), 3), "pairs": len(ratios)}
+
+
 def _character():
     from ..scene.load import load_scene
     from .scenes import testdata_dir
@@ -177,7 +229,10 @@ def animation_rows(b) -> dict:
             q1, q3 = np.percentile(ratios, [25, 75])
             row["ratio_iqr"] = round(float(q3 - q1), 3)
             row["pairs"] = len(ratios)
+            row["same_pose"] = _same_pose_row(b, scene, clip, params)
             row["load_after"] = loadavg()
+            b.say(f"animation {name} {path}: same pose baked and framed alike "
+                  f"{row['same_pose']['ratio']:.3f}x")
             b.say(f"animation {name} {path}: skinned {row['skinned']['median_ms']:.2f} ms, "
                   f"unskinned {row['unskinned']['median_ms']:.2f} ms, {row['ratio']:.3f}x "
                   f"(paired; best batches {row['ratio_best_batches']:.3f}x)")
@@ -194,6 +249,11 @@ def animation_rows(b) -> dict:
     return {"rows": rows, "cpu": cpu, "goal_ratio": GOAL_RATIO}
 
 
+def _same(r: dict) -> str:
+    s = r.get("same_pose")
+    return "" if not s else f"{s['ratio']:.3f}x ({s['ratio_iqr']:.3f})"
+
+
 def animation_block(res: dict) -> str | None:
     a = res.get("animation")
     if not a:
@@ -204,11 +264,11 @@ def animation_block(res: dict) -> str | None:
 
     head = ["model", "path", "size", "P", "skinned ms (IQR)", "unskinned ms (IQR)",
             "ratio, paired (IQR)", "ratio, best batches", f"<= {a['goal_ratio']:g}x",
-            "load before / after"]
+            "same pose and camera, static: ratio (IQR)", "load before / after"]
     body = [[r["model"], r["path"], f"{r['size'][0]}x{r['size'][1]}", r["P"], t(r["skinned"]),
              t(r["unskinned"]), f"{r['ratio']:.3f}x ({r.get('ratio_iqr', float('nan')):.3f})",
              f"{r.get('ratio_best_batches', r['ratio']):.3f}x",
-             "yes" if r["ratio"] <= a["goal_ratio"] else "**no**",
+             "yes" if r["ratio"] <= a["goal_ratio"] else "**no**", _same(r),
              f"{r['load_before']:.2f} / {r['load_after']:.2f}"] for r in a["rows"]]
     cpu = [[c["model"], c["joints"], c["channels"], f"{c['pose_ms']['median_ms']:.3f}",
             f"{c['pose_ms']['cpu_median_ms']:.3f}"] for c in a["cpu"]]
@@ -220,7 +280,11 @@ def animation_block(res: dict) -> str | None:
              "in pairs, a skinned frame then an unskinned one, in several sweeps: the ratio is "
              "the median of the pairs' ratios (what the goal is checked on); the ms columns "
              "are each kind's least disturbed sweep, and their quotient the 'best batches' "
-             "ratio.", ""]
+             "ratio. The last ratio column takes the other shape and framing out: the "
+             "skinned frame at one fixed pose (a third into the clip; the clip sampled, the "
+             "joints written and the deform pass run again every frame) against that pose "
+             "baked into a static mesh (read back from the deform pass) drawn under the "
+             "skinned frame's camera.", ""]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in body]

@@ -19,6 +19,10 @@ from ..gpu.context import GPU, Resources
 GROUP = 256
 #: work groups per dispatch (GL guarantees 65535 in x); a larger item takes several
 MAX_GROUPS = 65535
+#: a skinned item is blended once per distinct (joints, weights) row (``SharedBlends``) when
+#: it has at most 1 / SHARED_RATIO as many such rows as vertices, and at most MAX_SHARED of them
+SHARED_RATIO = 2
+MAX_SHARED = 16384
 
 
 class Deformer:
@@ -55,9 +59,10 @@ class Deformer:
         """The joint store and the morph textures of the item, for ``prog``."""
         g = self.g
         if isinstance(g.joints, moderngl.Buffer):
-            prog["Joints"].binding = 1
-            g.joints.bind_to_uniform_block(1)
-        elif g.joints is not None:
+            if "Joints" in prog:           # not read where the blends are shared
+                prog["Joints"].binding = 1
+                g.joints.bind_to_uniform_block(1)
+        elif g.joints is not None and "u_joints" in prog:
             g.joints.use(1)
             prog["u_joints"].value = 1
         if g.morph_deltas is not None:
@@ -97,15 +102,64 @@ class FeedbackDeformer(Deformer):
             self.vao.transform(list(self.posed), moderngl.POINTS, vertices=self.vertices)
 
 
+class SharedBlends:
+    """Eq. A2's blended matrix B = sum_k w_k M_j(k) once per distinct (joints, weights) row of a
+    skinned item instead of once per vertex: a character's vertices share few such rows (the
+    lumberjack 432 of 3,068, the benchmark's tube 600 of 60,000), so the deform pass reads 3
+    rows of B per vertex where it would fetch and weigh 3 per influence (12 for 4), the loads
+    that are about half of its time on llvmpipe. B is composed per pose on the CPU in float64
+    (C x K x 12 multiply-adds, C the distinct rows) and written as float32, so it is the same
+    sum as the per-vertex blend to float32 rounding (tests/test_deform_pass.py)."""
+
+    def __init__(self, res: Resources, joints: np.ndarray, weights: np.ndarray,
+                 index: np.ndarray) -> None:
+        self.joints = joints              # C x K int64
+        self.weights = weights            # C x K float64
+        self.index = res.buffer(np.ascontiguousarray(index, np.uint32))
+        self.rows = res.buffer(reserve=max(len(joints), 1) * 48)   # C x 3 vec4 (std430)
+
+    @classmethod
+    def build(cls, res: Resources, skin, vertices: int) -> "SharedBlends | None":
+        """The shared blends of ``skin``, or None where its rows are not shared enough."""
+        k = skin.influences
+        key = np.concatenate([skin.joints.astype(np.float64),
+                              skin.weights.astype(np.float32).astype(np.float64)], axis=1)
+        rows, index = np.unique(key, axis=0, return_inverse=True)
+        if len(rows) * SHARED_RATIO > vertices or len(rows) > MAX_SHARED:
+            return None
+        return cls(res, rows[:, :k].astype(np.int64), rows[:, k:], index.ravel())
+
+    def write(self, joint_matrices, joint_rows: int) -> None:
+        """B of every shared row for this pose (``joint_rows``: the rows of the joint store;
+        a joint beyond the matrices reads zeros there, and here)."""
+        m = np.zeros((max(joint_rows, int(self.joints.max()) + 1), 3, 4))
+        if joint_matrices is not None:
+            jm = np.nan_to_num(np.asarray(joint_matrices, np.float64)[:, :3, :])
+            m[:min(len(jm), len(m))] = jm[:len(m)]
+        b = np.einsum("ck,ckij->cij", self.weights, m[self.joints])
+        self.rows.write(np.ascontiguousarray(b, np.float32).tobytes())
+
+
 class ComputeDeformer(Deformer):
-    """The GL 4.3 path: ``deform.comp`` over the rest and posed buffers as shader storage."""
+    """The GL 4.3 path: ``deform.comp`` over the rest and posed buffers as shader storage
+    (with ``SharedBlends`` where the item's influence rows are shared)."""
 
     compute = True
 
     def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
         super().__init__(gpu, res, g, rest, posed)
-        self.program = gpu.shaders.compute("deform.comp", dict(self.defines, DEFORM_GROUP=GROUP),
-                                           pin=True)
+        skin = g.item.skin
+        self.blends = None if skin is None else SharedBlends.build(res, skin, self.vertices)
+        defines = dict(self.defines, DEFORM_GROUP=GROUP)
+        if self.blends is not None:
+            defines["SHARED_BLENDS"] = True
+        self.program = gpu.shaders.compute("deform.comp", defines, pin=True)
+
+    def _joint_rows(self) -> int:
+        j = self.g.joints
+        if j is None:
+            return 0
+        return j.size // 48 if isinstance(j, moderngl.Buffer) else j.size[1]
 
     def run(self) -> None:
         if not self.vertices:
@@ -114,9 +168,14 @@ class ComputeDeformer(Deformer):
         self._bind(p)
         self.rest[0].bind_to_storage_buffer(0)
         self.rest[1].bind_to_storage_buffer(1)
-        for k, (jb, wb) in enumerate(self.sets):
-            jb.bind_to_storage_buffer(2 + 2 * k)
-            wb.bind_to_storage_buffer(3 + 2 * k)
+        if self.blends is not None:
+            self.blends.write(self.g.item.joint_matrices, self._joint_rows())
+            self.blends.index.bind_to_storage_buffer(2)
+            self.blends.rows.bind_to_storage_buffer(3)
+        else:
+            for k, (jb, wb) in enumerate(self.sets):
+                jb.bind_to_storage_buffer(2 + 2 * k)
+                wb.bind_to_storage_buffer(3 + 2 * k)
         self.posed[0].bind_to_storage_buffer(6)
         self.posed[1].bind_to_storage_buffer(7)
         p["u_vertices"].value = self.vertices
