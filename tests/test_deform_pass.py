@@ -148,3 +148,43 @@ def test_shared_blends_are_the_per_vertex_blend(gpu):
     radius = tube.center_radius()[1]
     assert np.abs(sp - vp).max() <= 1e-6 * radius
     assert (np.linalg.norm(sn - vn, axis=1) / np.linalg.norm(vn, axis=1)).max() <= 1e-5
+
+
+def test_shared_blends_skip_the_joint_upload(gpu):
+    """Where the blends are shared the deform pass reads the rows of B, never the item's joint
+    store, so the per-pose upload to it is skipped: a store filled with NaN before the pose is
+    still NaN after it, and the posed vertices are the float64 reference's anyway
+    (tests/test_skinning_parity.py's tolerance). With the blends per vertex the same pose
+    overwrites the NaN (the pass reads it there)."""
+    import pixelview.passes.deform as D
+    from pixelview.bench.animation_rows import skinned_tube
+    from pixelview.reference.skinning import posed_item
+    from pixelview.scene.animation import pose
+
+    tube = skinned_tube(rings=96, segments=6, joints=32)
+    anim = tube.animations[0]
+    t = 0.37 * anim.duration
+    posed = pose(tube, anim, t, bounds=False).items
+    rp, _ = posed_item(tube, tube.items[0], anim, t)
+    radius = tube.center_radius()[1]
+    for ratio in (D.SHARED_RATIO, 10 ** 9):
+        old, D.SHARED_RATIO = D.SHARED_RATIO, ratio
+        try:
+            p = Pipeline(gpu)
+            p.set_scene(tube)
+            g = p.scene.items[0]
+            shared = ratio == old
+            assert (g.deformer.blends is not None) == shared
+            assert g.deformer.reads_joints == (not shared)
+            poison = np.full(g.joints.size // 4, np.nan, np.float32).tobytes()
+            with gpu.activate():
+                g.joints.write(poison)
+            p.scene.pose(posed)
+            gp, _ = p.scene.capture(0, np.eye(4))
+            with gpu.activate():
+                store = g.joints.read()
+            p.release()
+        finally:
+            D.SHARED_RATIO = old
+        assert (store == poison) == shared
+        assert np.abs(gp - rp).max() <= 2e-5 * radius

@@ -30,6 +30,10 @@ class Deformer:
     made) from its rest-pose buffers ``rest`` (position, normal: n x 3 float32) into
     ``posed`` (two buffers of the same shape). Made once at upload, ``run()`` once per pose."""
 
+    #: whether the pass reads the item's joint store (``g.joints``); not where the blends
+    #: are shared, so the per-pose upload to it is skipped there (``SceneGPU._write_pose``)
+    reads_joints = True
+
     def __init__(self, gpu: GPU, res: Resources, g, rest: tuple, posed: tuple) -> None:
         self.gpu = gpu
         self.g = g
@@ -153,6 +157,7 @@ class ComputeDeformer(Deformer):
         defines = dict(self.defines, DEFORM_GROUP=GROUP)
         if self.blends is not None:
             defines["SHARED_BLENDS"] = True
+            self.reads_joints = False      # the rows of B are composed from the matrices
         self.program = gpu.shaders.compute("deform.comp", defines, pin=True)
 
     def _joint_rows(self) -> int:

@@ -171,9 +171,13 @@ class SceneGPU:
         return self.res.texture((w, h), 4, "f4", data=data.tobytes())
 
     def _write_pose(self, g: GPUItem) -> None:
-        """Joint matrices and morph weights of ``g.item`` to their textures (no vertex data)."""
+        """Joint matrices and morph weights of ``g.item`` to their textures (no vertex data).
+        The joint store is not written where the deform pass does not read it (the shared
+        blends compose their rows from the matrices on the CPU). It is still made at upload:
+        its kind and size set the pass's variant and the rows the blends are padded to."""
         it = g.item
-        if g.joints is not None and it.joint_matrices is not None:
+        reads = g.deformer is None or g.deformer.reads_joints
+        if g.joints is not None and it.joint_matrices is not None and reads:
             m = np.asarray(it.joint_matrices, np.float64)
             rows = g.joints.size[1] if isinstance(g.joints, moderngl.Texture) else \
                 g.joints.size // 48
