@@ -188,3 +188,40 @@ def test_shared_blends_skip_the_joint_upload(gpu):
             D.SHARED_RATIO = old
         assert (store == poison) == shared
         assert np.abs(gp - rp).max() <= 2e-5 * radius
+
+
+def test_capture_releases_what_it_made_when_it_raises(gpu):
+    """``SceneGPU.capture`` (the tests' read-back) makes a program, a feedback buffer and a
+    vertex array per call and releases them also when it raises: here moderngl refuses the
+    empty feedback buffer of an item posed with no vertices. In moderngl's ``context_gc``
+    mode an object collected unreleased is queued on ``ctx.objects``; nothing live is."""
+    import dataclasses
+    import gc
+
+    import moderngl
+    from pixelview.bench.animation_rows import skinned_tube
+    from _moderngl import InvalidObject
+
+    p = Pipeline(gpu)
+    p.set_scene(skinned_tube(rings=8, segments=6, joints=4))
+    item = p.scene.items[0].item
+    p.scene.capture(0, np.eye(4))                   # programs and targets made once
+    ctx = gpu.ctx
+    gc.collect()
+    mode, ctx.gc_mode = ctx.gc_mode, "context_gc"
+    queued = len(ctx.objects)
+    try:
+        p.scene.pose([dataclasses.replace(item, positions=item.positions[:0])])
+        with pytest.raises(moderngl.Error):
+            p.scene.capture(0, np.eye(4))
+        gc.collect()
+        new = list(ctx.objects)[queued:]
+    finally:
+        ctx.gc_mode = mode
+        for _ in range(len(ctx.objects) - queued):
+            ctx.objects.pop()
+    leaked = [o for o in new if not isinstance(o, InvalidObject)]
+    for o in leaked:
+        o.release()
+    p.release()
+    assert not leaked, [type(o).__name__ for o in leaked]

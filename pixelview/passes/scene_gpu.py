@@ -268,25 +268,28 @@ class SceneGPU:
         defines = dict(g.defines, CAPTURE=True)
         src = assemble("gbuffer.vert", self.gpu.glsl_version, defines)
         n = int(g.item.positions.shape[0])
+        made = []          # released in reverse, also when something here raises
         with self.gpu.activate():
-            prog = ctx.program(vertex_shader=src, varyings=["v_view_position", "v_normal"])
-            out = ctx.buffer(reserve=n * 6 * 4)
             try:
+                prog = ctx.program(vertex_shader=src, varyings=["v_view_position", "v_normal"])
+                made.append(prog)
+                out = ctx.buffer(reserve=n * 6 * 4)
+                made.append(out)
                 self.gpu.scratch_framebuffer().use()
                 if g.stale:
                     self._deform(g)
                 content = [c for c in g.content if c[2] in prog]
                 vao = ctx.vertex_array(prog, content)
+                made.append(vao)
                 prog["u_model_view"].value = tuple(mv.T.astype(np.float32).ravel())
                 prog["u_normal_matrix"].value = tuple(nm.T.astype(np.float32).ravel())
                 if "u_proj" in prog:
                     prog["u_proj"].value = tuple(np.eye(4, dtype=np.float32).ravel())
                 vao.transform(out, moderngl.POINTS, vertices=n)
                 data = np.frombuffer(out.read(), np.float32).reshape(n, 6).astype(np.float64)
-                vao.release()
             finally:
-                out.release()
-                prog.release()
+                for obj in reversed(made):
+                    obj.release()
         return data[:, :3], data[:, 3:]
 
     def release(self) -> None:
