@@ -185,7 +185,8 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
                     _load(v, path, rep)
                 save_due |= n % touch_every == touch_at
                 if (save_due and save is None and core.model == str(watched)
-                        and core.loader.busy is None and core.follow.watching()):
+                        and core.loader.busy is None
+                        and core.follow.watching(str(watched))):
                     # an artist's save: the same model, written again (a comment line changes)
                     watched.write_bytes(original + f"# save {n}\n".encode())
                     save_due, save = False, (core.follow.reloads, time.perf_counter())

@@ -299,7 +299,7 @@ class ViewerCore:
             return
         if not result.ok:
             self.show_error(result.error)
-            self.follow.loaded(result.path, result)   # watch it: a fixed file loads
+            self.follow.refused(result.path, result)   # watch it: a fixed file loads
             return
         try:
             self.pipeline.set_scene(result.scene)  # the GPU upload, on the render thread
