@@ -58,9 +58,8 @@ class Follower:
         stays followed only past a reload of the model shown that this follower started (its
         save); a model the user opened replaces it."""
         path = os.fspath(path)
-        if self._refused is not None and (path == self._refused[0] or path != self._reloading
-                                          or path != self.model):
-            self._refused = None
+        if self._refused is not None and (path == self._refused[0] or path != self._reloading):
+            self._refused = None       # kept past the watch's own reload of the model shown
         self._reloading = None
         self.model = path
         self._files = files_of(scene, path)
