@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .color import oklab, srgb_decode, srgb_encode, to_codes
+from .gpu.context import read_texture
 
 KMEANS_STEPS = 8
 
@@ -102,3 +103,21 @@ def write_hex(path, palette) -> None:
 
     codes = to_codes(palette, int)
     write_text(path, "".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes))
+
+
+def covered_blocks(texture) -> np.ndarray:
+    """The sRGB colours (n x 3, 0..1) of the covered blocks (alpha > 0) of a block-colour
+    texture (``pixelated``: RGBA, float or 8-bit codes), read back from the GPU."""
+    blocks = read_texture(texture).astype(np.float64)
+    if texture.dtype == "f1":
+        blocks /= 255.0
+    return blocks[..., :3][blocks[..., 3] > 0]
+
+
+class AutoPaletteStage:
+    """The 'auto' palette step: fitted to this frame's covered blocks, for the dither after it
+    (``ctx.palette``)."""
+
+    def run(self, step, ctx) -> None:
+        ctx.palette = auto_palette(covered_blocks(ctx.get("pixelated")), step.colors)
+        ctx.tick("auto_palette")

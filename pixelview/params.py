@@ -18,6 +18,9 @@ from .errors import ParamError
 from .param_fields import P, Params     # how a field is declared and checked (also from here)
 
 
+#: most point lights (the lighting shader's light array holds 2 entries per light)
+MAX_LIGHTS = 128
+
 #: most toon bands (the shader's threshold array holds MAX_TOON_BANDS - 1 edges)
 MAX_TOON_BANDS = 16
 
@@ -40,7 +43,7 @@ class LightingParams(Params):
     Ip: float = P(1.0, "specular light intensity Ip of eq. 2", lo=0.0, hi=100.0, cli="--Ip",
                   step=0.01)
     lights: int = P(2, "number of point lights, placed automatically around the scene",
-                    lo=1, hi=128, cli="--lights")
+                    lo=1, hi=MAX_LIGHTS, cli="--lights")
     normalize: bool = P(True, "divide I and Ip by the light count, so adding lights does not "
                         "blow the image out")
     half_lambert: bool = P(False, "half-Lambert wrap ((0.5 cos(theta) + 0.5)^2) instead of "

@@ -1,11 +1,12 @@
 """The chain: the passes, executing a plan (pixelview/plan.py), per-pass timing.
 
-``Pipeline.render(params, request)`` draws the current scene through every stage the plan of
+``Pipeline.render(params, request)`` draws the current scene through every step the plan of
 ``params`` names and returns a ``Frame`` whose textures stay valid until the next call.
-``Pipeline.stylize(image, params, request)`` runs the post chain (edges, pixelation, dither;
-pixelview/post_chain.py) on a 2-D image. The pipeline keeps no per-call switches: what a
-caller needs from a frame (stages to keep, timing, framing, light placement) is the immutable
-``RenderRequest``.
+``Pipeline.stylize(image, params, request)`` runs the plan of a 2-D image (edges, pixelation,
+dither). Either way the pipeline sets up one ``StageContext`` (camera, lights, scene, the
+request) and the executor (pixelview/executor.py) hands each typed step to the pass that runs
+it (``run(step, ctx)``). The pipeline keeps no per-call switches: what a caller needs from a
+frame (stages to keep, timing, framing, light placement) is the immutable ``RenderRequest``.
 """
 
 from __future__ import annotations
@@ -20,22 +21,25 @@ from .errors import ParamError
 from .frame import Frame
 from .gpu.context import GPU
 from .params import ChainParams
+from .auto_palette import AutoPaletteStage
+from .executor import StageContext, execute
 from .passes.anchors import DitherAnchorPass
-from .passes.base import Target, sweep_targets
-from .passes.block_outline import BlockOutlinePass
+from .passes.base import sweep_targets
 from .passes.composite import CompositePass, UpscalePass
-from .passes.coverage import CoverageTiles
 from .passes.dither import DitherPass
-from .passes.edges import CombinePass, EdgeDetector
+from .passes.edges import EdgeDetector
 from .passes.image_input import ImageInput
-from .passes.objects import ObjectBinding, ObjectTable, PaletteSelectPass
+from .passes.objects import ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass, reaching_lights
+from .passes.outlines import OutlineStage
 from .passes.outputs import collect
-from .passes.pixelate import OutlinePass, PixelatePass
+from .passes.pixelate import PixelatePass
 from .passes.scene_gpu import SceneGPU
-from .plan import chain_plan
-from .post_chain import PostChain
+from .plan import ChainPlan, chain_plan
 from .request import DEFAULT, RenderRequest
+from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
+                    GBufferStep, GeometryOutlineStep, LightingStep, OutlineStep,
+                    PaletteSelectStep, PixelateStep, Resolution, UploadStep, UpscaleStep)
 from .scene.camera import fit_camera
 from .scene.lights import place_lights, turn_lights
 from .scene.model import Scene
@@ -43,9 +47,19 @@ from .scene.model import Scene
 __all__ = ["Frame", "Pipeline", "headless_pipeline"]
 
 
-class Pipeline(PostChain):
-    """Owns every pass and the scene upload; passed a GPU explicitly. Stage 1 (the G-buffer
-    and the lighting) runs here, stages 2-10 in ``PostChain`` (pixelview/post_chain.py)."""
+class _ByGrid:
+    """The edge step's runner: one detector per grid (their targets differ in size)."""
+
+    def __init__(self, full: EdgeDetector, block: EdgeDetector) -> None:
+        self.full, self.block = full, block
+
+    def run(self, step: EdgeStep, ctx: StageContext) -> None:
+        (self.block if step.resolution == Resolution.BLOCK else self.full).run(step, ctx)
+
+
+class Pipeline:
+    """Owns every pass and the scene upload; passed a GPU explicitly. Sets up each frame's
+    context and runs its plan's steps (``executor.execute``)."""
 
     def __init__(self, gpu: GPU) -> None:
         self.gpu = gpu
@@ -54,8 +68,17 @@ class Pipeline(PostChain):
         self.scene: SceneGPU | None = None
         # what the passes declare they produce, in chain order
         self.outputs = collect((self.gbuffer, self.lighting, self.image_input, self.edges,
-                                self.pixelate, self.outline, self.block_outline, self.anchor,
-                                self.dither, self.composite, self.upscale))
+                                self.pixelate, self.outlines, self.anchor, self.dither,
+                                self.composite, self.upscale))
+        # who runs each typed step (pixelview/steps.py)
+        self.runners = {GBufferStep: self.gbuffer, LightingStep: self.lighting,
+                        UploadStep: self.image_input,
+                        EdgeStep: _ByGrid(self.edges, self.block_edges),
+                        PixelateStep: self.pixelate, OutlineStep: self.outlines,
+                        GeometryOutlineStep: self.outlines, DitherAnchorStep: self.anchor,
+                        AutoPaletteStep: AutoPaletteStage(), DitherStep: self.dither,
+                        PaletteSelectStep: self.palette_select, CompositeStep: self.composite,
+                        UpscaleStep: self.upscale}
 
     @property
     def stage_names(self) -> tuple[str, ...]:
@@ -79,20 +102,15 @@ class Pipeline(PostChain):
         self.edges = EdgeDetector(gpu)
         self.block_edges = EdgeDetector(gpu)
         self.pixelate = PixelatePass(gpu)
-        self.outline = OutlinePass(gpu)
-        self.geometry_outline = OutlinePass(gpu)
+        self.outlines = OutlineStage(gpu)
         self.dither = DitherPass(gpu)
         self.anchor = DitherAnchorPass(gpu)
-        self.block_outline = BlockOutlinePass(gpu)
-        self.outline_union = CombinePass(gpu)   # block grid (the edge union is full-size)
         self.composite = CompositePass(gpu)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
         self.palette_select = PaletteSelectPass(gpu)
-        self.object_dithers: list[DitherPass] = []    # one per object palette in use
-        self.block_gray = Target(self.image_input.res, 1, "f4")
-        self.coverage = CoverageTiles(gpu)
+        self.coverage = self.lighting.coverage
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene) -> None:
@@ -155,10 +173,9 @@ class Pipeline(PostChain):
             return frame
 
     def _passes(self):
-        return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
-                self.dither, self.anchor, self.block_outline, self.outline_union,
-                self.composite, self.upscale, self.image_input, self.objects,
-                self.palette_select, self.coverage, *self.object_dithers,
+        return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
+                self.dither, self.anchor, self.composite, self.upscale, self.image_input,
+                self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:
@@ -176,24 +193,20 @@ class Pipeline(PostChain):
             tex = self.image_input.color.texture
             if tex is None:
                 raise ParamError("restylize needs an image: call stylize first")
-            plan = chain_plan(params, "image", request.keep)
-            w, h = tex.size
-            params = params.set("output", size=(w, h))
-            frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
-                          plan=plan, request=request)
-            tick = self._ticker(frame, request.timing)
-            self._keep(frame, "color", tex)
-            self._post(frame, tex, self.image_input.gray.texture, None, params, plan, tick)
-            return frame
+            return self._image_frame(None, tex.size, params, request)
 
-    def _keep(self, frame: Frame, name: str, texture) -> None:
-        frame.keep(self.outputs[name], texture)
+    def _context(self, frame: Frame, params: ChainParams, plan: ChainPlan,
+                 request: RenderRequest, **kw) -> StageContext:
+        return StageContext(frame=frame, params=params, plan=plan, request=request,
+                            outputs=self.outputs, tick=self._ticker(frame, request.timing),
+                            **kw)
 
     def _render(self, params: ChainParams, request: RenderRequest) -> Frame:
         """Render the scene through the chain."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
-        plan = chain_plan(params, "gbuffer", request.keep, objects=feats)
+        plan = chain_plan(params, "gbuffer", request.keep, objects=feats,
+                          compute=self.gpu.compute)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         if self.scene is not None:
@@ -205,42 +218,19 @@ class Pipeline(PostChain):
         lights = place_lights(params.lighting, center, radius)
         if request.lights_yaw is not None:
             lights = turn_lights(lights, center, params.camera.yaw - request.lights_yaw)
-        block = P if plan.pre_pixelated else 1
         frame = Frame(size=(w, h), pixel_size=P,
                       triangles=self.scene.triangle_count if self.scene else 0,
                       lights=len(lights), camera=camera, light_set=lights, gpu=self.gpu,
                       plan=plan, request=request)
-        tick = self._ticker(frame, request.timing)
-        lod, waited = self._lod_view(params, request, block > 1, h / P)
-        if waited:
-            tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
-        self.gbuffer.render(self.scene, camera, (w, h), block, lod=lod)
-        if self.scene is not None:
-            frame.triangles_drawn = self.scene.last_triangles
-        tick("gbuffer")
-        objs = ObjectBinding(self.objects.texture, self.gbuffer.ids, 1 if block > 1 else P,
-                             plan.objects) if plan.objects else None
         shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
         frame.lights_shaded = len(shaded)
-        region = None     # only used work: the tile spans near covered pixels (coverage.py)
-        if request.skip_unused and plan.maskable_edges:
-            region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
-                                          self.lighting.background_gray(params.output.background))
-            tick("coverage")
-        self.lighting.render(self.gbuffer, params.lighting, shaded, camera, (w, h), block,
-                             params.output.background, write_lit=plan.keep_lit,
-                             objects=objs if "toon" in plan.objects else None, region=region)
-        tick("lighting")
-        if plan.keep_lit:
-            self._keep(frame, "lit", self.lighting.lit.texture)
-        self._keep(frame, "depth", self.gbuffer.normal_depth)
-        self._keep(frame, "normal", self.gbuffer.normal_depth)
-        self._keep(frame, "ids", self.gbuffer.ids)
-        self._keep(frame, "albedo", self.gbuffer.albedo)
-        self._keep(frame, "color", self.lighting.color.texture)
-        gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
-        self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   plan, tick, objs, region)
+        ctx = self._context(frame, params, plan, request, camera=camera, lights=shaded,
+                            scene=self.scene, object_table=self.objects.texture,
+                            object_palettes=tuple(self.objects.palettes))
+        ctx.lod, waited = self._lod_view(params, request, plan.pre_pixelated and P > 1, h / P)
+        if waited:
+            ctx.tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
+        execute(plan, self.runners, ctx)
         return frame
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
@@ -256,7 +246,6 @@ class Pipeline(PostChain):
         return levels.view(grid_height, params.lod.error), waited
 
     def _stylize(self, image: np.ndarray, params: ChainParams, request: RenderRequest) -> Frame:
-        plan = chain_plan(params, "image", request.keep)
         img = np.asarray(image)
         if img.ndim == 2:
             img = np.repeat(img[..., None], 3, axis=2)
@@ -266,15 +255,16 @@ class Pipeline(PostChain):
             one = 255 if img.dtype == np.uint8 else 1.0
             img = np.concatenate([img, np.full(img.shape[:2] + (1,), one, img.dtype)], axis=2)
         h, w = img.shape[:2]
-        params = params.set("output", size=(w, h))
-        frame = Frame(size=(w, h), pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
+        return self._image_frame(img, (w, h), params, request)
+
+    def _image_frame(self, img: np.ndarray | None, size: tuple[int, int], params: ChainParams,
+                     request: RenderRequest) -> Frame:
+        """The plan of an image of ``size`` (``img``: to upload; None: the one uploaded)."""
+        plan = chain_plan(params, "image", request.keep, compute=self.gpu.compute)
+        params = params.set("output", size=size)
+        frame = Frame(size=size, pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
                       plan=plan, request=request)
-        tick = self._ticker(frame, request.timing)
-        self.image_input.upload(img)
-        tick("upload")
-        self._keep(frame, "color", self.image_input.color.texture)
-        self._post(frame, self.image_input.color.texture, self.image_input.gray.texture, None,
-                   params, plan, tick)
+        execute(plan, self.runners, self._context(frame, params, plan, request, image=img))
         return frame
 
     def _ticker(self, frame: Frame, on: bool):

@@ -42,7 +42,7 @@ uniform float u_rim_power;
 // of n.H) are compile-time: llvmpipe evaluates both sides of a select in every light.
 
 layout(std140) uniform Lights {
-    vec4 u_light[256];          // [2i] = (view-space position, I_i), [2i+1].x = Ip_i
+    vec4 u_light[2 * MAX_LIGHTS];         // [2i] = (view-space position, I_i), [2i+1].x = Ip_i
 };
 
 layout(location = 0) out vec4 o_color;   // C: 8-bit sRGB codes (RGBA8), alpha = coverage

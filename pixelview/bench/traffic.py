@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
+from ..steps import EdgeStep, Hysteresis, Resolution
+
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
 
 
@@ -59,8 +61,8 @@ def frame_traffic(pipe, params, coverage: float) -> dict:
     scene_bytes = pipe.gpu.tracker.by_owner().get("scene", 0)
     per["gbuffer"] = int(gb * (1.0 + coverage)) + scene_bytes
     hy = pipe.edges.hysteresis
-    if hy.uses_list(params.edge) and params.edge.resolution == "full" and \
-            params.lighting.resolution == "full" and params.edge.source in ("image", "both"):
+    step = frame.plan.step(EdgeStep)
+    if step.canny and step.hysteresis == Hysteresis.LIST and step.resolution == Resolution.FULL:
         n_cand, n_edge = hy.candidates.read_counts()
         w, h = frame.size
         # slot + strong buffers cleared (8 B/px); per candidate: cand, slot x 4, labels and

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..params import DitherParams
 from ..scene.camera import Camera
+from ..steps import Anchor, DitherAnchorStep
 from .base import Pass, Target
 from .outputs import Output, read_float
 from .pixelate import block_grid
@@ -55,10 +56,11 @@ class DitherAnchorPass(Pass):
         self.out = Target(self.res, 1, "f4")
 
     def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
-               normal_depth: moderngl.Texture | None = None) -> moderngl.Texture:
+               normal_depth: moderngl.Texture | None = None,
+               anchor: Anchor = Anchor.BLOCK) -> moderngl.Texture:
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
-        if params.anchor == "block":
+        if anchor == Anchor.BLOCK:
             self.fullscreen("dither_anchor.frag", {"ANCHOR_BLOCK": True}).draw(
                 self.out.fbo, {}, {"u_dither_size": params.dither_size,
                                    "u_offset": tuple(v % (8 * params.dither_size) for v in
@@ -82,3 +84,8 @@ class DitherAnchorPass(Pass):
                 "u_z_ref": float(u["z_ref"]),
             })
         return self.out.texture
+
+    def run(self, step: DitherAnchorStep, ctx) -> None:
+        ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
+                                             ctx.pixel_size, ctx.get("normal"), step.anchor))
+        ctx.tick("dither_anchor")

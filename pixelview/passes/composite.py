@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..params import OutputParams, PixelateParams
+from ..steps import CompositeStep, UpscaleStep
 from .base import Pass, Target
 from .outputs import Output, read_unorm
 
@@ -33,6 +34,15 @@ class CompositePass(Pass):
         self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
 
+    def run(self, step: CompositeStep, ctx) -> None:
+        p = ctx.params
+        blocks = self.render(ctx.get("dithered"), ctx.get("outline"), p.pixelate, p.output,
+                             ctx.objects if step.objects else None)
+        ctx.keep("final_blocks", blocks)
+        if step.final:      # at PixelSize 1 the block grid is the frame: no upscale pass
+            ctx.keep("final", blocks)
+            ctx.tick("final")
+
 
 class UpscalePass(Pass):
     """Nearest-neighbour: pixel (x, y) takes block (x // P, y // P)."""
@@ -49,3 +59,12 @@ class UpscalePass(Pass):
         self.out.ensure(size)
         self.fullscreen("upscale.frag", {"PIXEL_P": int(P)}).draw(self.out.fbo, {"u_blocks": blocks})
         return self.out.texture
+
+    def run(self, step: UpscaleStep, ctx) -> None:
+        """The W x H final image; with ``present='blocks'`` it is made when first asked for."""
+        blocks, size, P = ctx.get("final_blocks"), ctx.size, ctx.pixel_size
+        if ctx.request.present == "blocks":
+            ctx.frame.defer(ctx.outputs["final"], lambda: self.render(blocks, size, P))
+        else:
+            ctx.keep("final", self.render(blocks, size, P))
+        ctx.tick("final")

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..color import oklab, srgb_decode
 from ..params import DitherParams
+from ..steps import DitherStep
 from .base import Pass, Target
 from .outputs import Output, read_unorm_rgb
 
@@ -122,3 +123,13 @@ class DitherPass(Pass):
             objects.bind(tex, uni)
         self.fullscreen("dither.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
+
+    def run(self, step: DitherStep, ctx) -> None:
+        """The dither of the block colours, with this frame's anchor thresholds, geometry
+        outline highlights and fitted palette where they ran."""
+        ctx.keep("dithered", self.render(
+            ctx.get("pixelated"), ctx.params.dither, thresholds=ctx.get("dither_index"),
+            edge_class=ctx.get("geometry_outline"), highlight=ctx.params.pixelate.highlight,
+            palette=ctx.palette, objects=ctx.objects if step.object_dither else None))
+        ctx.frame.palette = self.palette
+        ctx.tick("dither")

@@ -1,7 +1,7 @@
 """Stages 3-7b: Gaussian blur, Sobel, non-maximum suppression and double threshold, hysteresis,
 sub-pixel refinement (paper 3.2; eq. 4-8), and geometry edges from the G-buffer.
 
-``EdgeDetector.run`` chains them over a greyscale texture and returns the stage textures.
+``EdgeDetector.run(step, ctx)`` chains the ones its ``EdgeStep`` names over a greyscale texture.
 """
 
 from __future__ import annotations
@@ -16,8 +16,10 @@ from ..color import block_grid
 from ..params import EdgeParams
 from ..gpu.context import read_texture
 from .base import Pass, Target, depth_test, mrt_framebuffer
+from ..steps import EdgeStep, Hysteresis
 from .coverage import Region
 from .hysteresis import HysteresisPass
+from .image_input import GrayPass
 from .outputs import Output, read_channel, read_edge, read_float
 
 
@@ -281,7 +283,7 @@ class EdgeResult:
 
 
 class EdgeDetector:
-    """Runs the edge stages that ``EdgeParams.source`` asks for; the others cost nothing."""
+    """Runs the edge stages an ``EdgeStep`` names, on one grid; the others cost nothing."""
 
     outputs = (Output("blur", read_float, range=(0.0, 255.0)),
                Output("gx", read_channel(0), channel=0, range=(-400.0, 400.0)),
@@ -305,53 +307,74 @@ class EdgeDetector:
         self.subpixel = SubpixelPass(gpu)
         self.geometry = GeometryEdgePass(gpu)
         self.union = CombinePass(gpu)
+        self.gray = GrayPass(gpu)      # the block grid's greyscale (edges on blocks)
         self.passes = (self.blur, self.sobel, self.nms, self.hysteresis, self.subpixel,
-                       self.geometry, self.union)
+                       self.geometry, self.union, self.gray)
 
-    def run(self, gray, params: EdgeParams, gbuffer=None, tick=None, outline=None,
-            P: int = 1, want_subpixel: bool = False,
-            region: Region | None = None) -> EdgeResult:
-        """``gray``: the 0..255 greyscale texture; ``gbuffer``: (normal_depth, ids) textures for
-        geometry edges; ``outline``: a block-grid Target that the compute path fills with the
-        outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set; the
-        growth path sets ``r.outline_codes`` for ``OutlinePass`` instead); ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
-        after each pass (timing); ``region`` (``coverage.Region``, radius blur R + 1): blur,
-        Sobel and NMS shade only its tiles, the same outputs bit for bit."""
-        tick = tick or (lambda name: None)
+    def run(self, step: EdgeStep, ctx) -> None:
+        """The edge stages ``step`` names, on the greyscale of its grid (on the block grid, of
+        the pixelated blocks unless the block lighting wrote it); every stage texture that
+        ran is kept on the frame, the outline sources are put for the outline step."""
+        if step.block_gray:
+            gray = self.gray.render(ctx.get("pixelated"))
+            ctx.tick("gray")
+        else:
+            gray = ctx.get("gray")
+        r = self._detect(step, gray, ctx.params.edge, ctx,
+                         ctx.region if step.maskable else None)
+        for name, attr in self.RESULT.items():
+            tex = getattr(r, attr)
+            if tex is not None:
+                ctx.keep(name, tex)
+        ctx.put("outline_scattered", r.outline)
+        ctx.put("outline_codes", r.outline_codes)
+
+    def _detect(self, step: EdgeStep, gray, params: EdgeParams, ctx,
+                region: Region | None) -> EdgeResult:
+        """``gray``: the 0..255 greyscale texture; ``region`` (``coverage.Region``, radius
+        blur R + 1): blur, Sobel and NMS shade only its tiles, the same outputs bit for bit.
+        With ``step.scatter_outline`` the compute hysteresis fills the block-grid outline
+        target (``r.outline``); with ``step.outline_codes`` the sub-pixel pass writes the
+        growth path's outline codes (``r.outline_codes``) for ``OutlinePass``."""
+        tick, P = ctx.tick, ctx.pixel_size
         r = EdgeResult()
-        if params.source in ("image", "both"):
+        if step.canny:
             r.blur = self.blur.render(gray, params, region)
             tick("blur")
             self.sobel.render(r.blur, params, region)
             r.grad, r.magnitude = self.sobel.grad.texture, self.sobel.magnitude.texture
             tick("sobel")
-            use_list = self.hysteresis.uses_list(params)
+            use_list = step.hysteresis == Hysteresis.LIST
             self.nms.render(r.grad, r.magnitude, params,
                             self.hysteresis.candidates if use_list else None,
                             mask=not use_list, region=region)
             r.nms = self.nms.nms.texture
             tick("nms")
             if use_list:
+                outline = None
+                if step.scatter_outline:
+                    outline = self.hysteresis.outline_blocks
+                    outline.ensure(block_grid(gray.size, P))
                 r.image_edges, r.subpixel = self.hysteresis.render_list(
-                    r.grad, r.magnitude, params, outline, P, want_subpixel)
+                    r.grad, r.magnitude, params, outline, P, step.keep_subpixel)
                 if outline is not None:
                     r.outline = outline.texture
             else:
                 r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params,
                                                             mask=self.nms.mask)
             tick("hysteresis")
-            codes = not use_list and outline is not None    # growth path: outline codes
-            if r.subpixel is None and ((want_subpixel or not use_list) and params.subpixel
-                                       or want_subpixel or codes):
+            if step.subpixel_pass:
+                codes = step.outline_codes
                 r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude,
-                                                  enabled=params.subpixel,
+                                                  enabled=step.refine,
                                                   mask=None if use_list else self.nms.mask,
                                                   P=P if codes else None)
                 if codes:
                     r.outline_codes = self.subpixel.codes.texture
                 tick("subpixel")
-        if params.source in ("geometry", "both") and gbuffer is not None:
-            r.geometry_edges = self.geometry.render(gbuffer[0], gbuffer[1], params, region)
+        if step.geometry:
+            r.geometry_edges = self.geometry.render(ctx.get("normal"), ctx.get("ids"), params,
+                                                    region)
             tick("geometry_edges")
         if r.image_edges is not None and r.geometry_edges is not None:
             r.edges = self.union.render(r.image_edges, r.geometry_edges, region)

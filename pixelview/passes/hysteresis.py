@@ -72,6 +72,7 @@ class HysteresisPass(Pass):
         self.ping = Target(self.res, 1, "f1")
         self.pong = Target(self.res, 1, "f1")
         self.subpixel = Target(self.res, 2, "f4")
+        self.outline_blocks = Target(self.res, 1, "f1")   # block grid: the scattered outline
         self.candidates = CandidateList(self.res) if gpu.compute else None
         self.query = self.res.query(samples=True)
         self.last_passes = 0  # growth passes of the last exact GL 3.3 run
@@ -80,9 +81,6 @@ class HysteresisPass(Pass):
     def sweep(self, frame_index: int) -> None:
         if self.candidates is not None and self.candidates.used < frame_index:
             self.candidates.free()
-
-    def uses_list(self, params: EdgeParams) -> bool:
-        return self.candidates is not None and params.hysteresis_passes == 0
 
     def render_list(self, grad, magnitude, params: EdgeParams, outline=None, P: int = 1,
                     write_subpixel: bool = False):

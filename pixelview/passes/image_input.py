@@ -32,7 +32,31 @@ class ImageInput(Pass):
         self.color.ensure((w, h)).write(codes.tobytes())
         self.gray_of(self.color.texture, self.gray)
 
+    def run(self, step, ctx) -> None:
+        """The upload step: ``ctx.image`` goes up (None: the image of the last upload stays,
+        ``Pipeline.restylize``); the colour and its greyscale are the stages after it."""
+        if ctx.image is not None:
+            self.upload(ctx.image)
+            ctx.tick("upload")
+        ctx.keep("color", self.color.texture)
+        ctx.keep("gray", self.gray.texture)
+
     def gray_of(self, color, target: Target) -> moderngl.Texture:
         target.ensure(color.size)
         self.fullscreen("gray.frag").draw(target.fbo, {"u_color": color})
         return target.texture
+
+
+class GrayPass(Pass):
+    """``gray = 255 mean(C)`` of an RGBA texture (the block grid's, for edges on blocks)."""
+
+    name = "gray"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.out = Target(self.res, 1, "f4")
+
+    def render(self, color) -> moderngl.Texture:
+        self.out.ensure(color.size)
+        self.fullscreen("gray.frag").draw(self.out.fbo, {"u_color": color})
+        return self.out.texture

@@ -15,15 +15,16 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import MAX_TOON_BANDS, LightingParams, toon_thresholds
+from ..params import MAX_LIGHTS, MAX_TOON_BANDS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test, mrt_framebuffer
 from .outputs import (Output, read_channel, read_float, read_rgb,
                       read_unorm)
+from .objects import ObjectBinding
+from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
-
-MAX_LIGHTS = 128
+from ..steps import GBufferStep, LightingStep, Resolution
 
 
 def toon_defines(params: LightingParams) -> dict:
@@ -113,6 +114,22 @@ class GBufferPass(Pass):
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 
+    def run(self, step: GBufferStep, ctx) -> None:
+        """The G-buffer of ``ctx.scene`` at ``step.resolution``; with per-object settings, the
+        binding the later stages read them through (``ctx.objects``)."""
+        block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
+        self.render(ctx.scene, ctx.camera, ctx.size, block, lod=ctx.lod)
+        if ctx.scene is not None:
+            ctx.frame.triangles_drawn = ctx.scene.last_triangles
+        ctx.tick("gbuffer")
+        ctx.gbuffer = self
+        for name, tex in (("depth", self.normal_depth), ("normal", self.normal_depth),
+                          ("ids", self.ids), ("albedo", self.albedo)):
+            ctx.keep(name, tex)
+        if ctx.plan.objects:
+            ctx.objects = ObjectBinding(ctx.object_table, self.ids,
+                                        1 if block > 1 else ctx.pixel_size, ctx.plan.objects)
+
 
 class LightingPass(Pass):
     name = "lighting"
@@ -127,6 +144,25 @@ class LightingPass(Pass):
         self._fbo = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
         self._ubo_data = None
+        self.coverage = CoverageTiles(gpu)     # the tiles near covered pixels (only used work)
+
+    def run(self, step: LightingStep, ctx) -> None:
+        """Eq. 1-3 on the G-buffer that ran; where the plan allows it and the request asks for
+        only used work, first the coverage region (``ctx.region``) the edges share."""
+        p = ctx.params
+        if step.maskable and ctx.request.skip_unused:
+            ctx.region = self.coverage.region(ctx.gbuffer.depth, p.edge.blur_size // 2 + 1,
+                                              self.background_gray(p.output.background))
+            ctx.tick("coverage")
+        block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
+        self.render(ctx.gbuffer, p.lighting, ctx.lights, ctx.camera, ctx.size, block,
+                    p.output.background, write_lit=step.keep_lit,
+                    objects=ctx.objects if step.toon else None, region=ctx.region)
+        ctx.tick("lighting")
+        if step.keep_lit:
+            ctx.keep("lit", self.lit.texture)
+        ctx.keep("color", self.color.texture)
+        ctx.keep("gray", self.gray.texture)
 
     def _targets(self, size, write_lit: bool, depth):
         atts = [self.color.ensure(size), self.gray.ensure(size)]
@@ -182,6 +218,7 @@ class LightingPass(Pass):
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
                                                "ALPHA_VIEW": params.alpha == "view",
+                                               "MAX_LIGHTS": MAX_LIGHTS,
                                                **toon_defines(params),
                                                **({"OBJECT_TOON": True,
                                                    "MAX_TOON_BANDS": MAX_TOON_BANDS}

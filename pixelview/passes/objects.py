@@ -13,7 +13,9 @@ import numpy as np
 
 from ..params import ChainParams, ObjectParams
 from ..scene.objects import effective
-from .base import Pass
+from ..steps import PaletteSelectStep
+from .base import Pass, Target
+from .dither import DitherPass
 
 MAX_OBJECTS = 16383     # the table's width (texture width limit 16384, id 0 = background)
 
@@ -120,9 +122,25 @@ class PaletteSelectPass(Pass):
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
-        from .base import Target
         self.targets = [Target(self.res, 4, "f1"), Target(self.res, 4, "f1")]
         self._turn = 0
+        self.dithers: list[DitherPass] = []    # one per object palette in use
+
+    def run(self, step: PaletteSelectStep, ctx) -> None:
+        """The dither once more with each object palette (``ctx.object_palettes``), its
+        objects' blocks selected into the chain's dither."""
+        dp, highlight = ctx.params.dither, ctx.params.pixelate.highlight
+        dithered = ctx.get("dithered")
+        for k, spec in enumerate(ctx.object_palettes, start=1):
+            if len(self.dithers) < k:
+                self.dithers.append(DitherPass(self.gpu))
+            dk = self.dithers[k - 1].render(
+                ctx.get("pixelated"), dp.replace(palette=spec),
+                thresholds=ctx.get("dither_index"), edge_class=ctx.get("geometry_outline"),
+                highlight=highlight, objects=ctx.objects if step.object_dither else None)
+            dithered = self.render(dithered, dk, k, ctx.objects)
+        ctx.keep("dithered", dithered)
+        ctx.tick("dither")
 
     def render(self, base, other, index: int, objects: ObjectBinding):
         out = self.targets[self._turn]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import moderngl
 
 from ..color import block_grid
-from ..params import PixelateParams
+from ..steps import BlockColor, PixelateStep
 from .base import Pass, Target
 from .outputs import Output, read_edge, read_rgb
 
@@ -20,13 +20,22 @@ class PixelatePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 4, "f4")
 
+    def run(self, step: PixelateStep, ctx) -> None:
+        """Block colours of the display colour by ``step.mode`` (edge-aware: with this frame's
+        edges); the block lighting's image as it is (``step.lit``)."""
+        if step.lit:
+            ctx.keep("pixelated", ctx.get("color"))
+            return
+        ctx.keep("pixelated", self.render(ctx.get("color"), ctx.get("edges"), step.mode,
+                                          ctx.pixel_size))
+        ctx.tick("pixelate")
+
     def render(self, color: moderngl.Texture, edges: moderngl.Texture | None,
-               params: PixelateParams, P: int | None = None) -> moderngl.Texture:
-        P = P or params.pixel_size
-        mode = params.mode if (params.mode != "edge_aware" or edges is not None) else "average"
+               mode: BlockColor, P: int) -> moderngl.Texture:
+        """``edges`` are read by the edge-aware mode only."""
         self.out.ensure(block_grid(color.size, P))
         tex = {"u_color": color, "u_srgb_lut": self.gpu.srgb_decode_lut()}
-        if mode == "edge_aware":
+        if mode == BlockColor.EDGE_AWARE:
             tex["u_edges"] = edges
         self.fullscreen("pixelate.frag", {self.MODES[mode]: True, "PIXEL_P": P}).draw(
             self.out.fbo, tex, {"u_full_size": color.size})

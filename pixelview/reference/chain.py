@@ -4,39 +4,136 @@
 filled in) and returns the dict of stages: full-resolution ``gray, blur, gx, gy, magnitude, nms,
 edges, subpixel`` (H x W [x 2]); block-grid ``pixelated, dithered, outline`` (nby x nbx [x 3]);
 and ``final`` (H x W x 4 float RGBA, sRGB).
+
+It runs the typed steps of a plan (pixelview/steps.py), the ones the GPU runs, one function per
+step (``STEPS``). The steps before the display image (G-buffer, lighting, upload) have their
+references in ``reference.lighting``; the geometry outline, dither anchors, the 'auto' palette
+and the per-object steps theirs in ``reference.stable``, ``reference.objects`` and
+``auto_palette`` (compared by their own tests); the upscale is part of ``final`` here.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
 
 from ..params import ChainParams
 from ..plan import ChainPlan, chain_plan
+from ..steps import CompositeStep, DitherStep, EdgeStep, OutlineStep, PixelateStep, Resolution
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
 from .pixelate import block_colors, block_grid, expand_blocks, outline_mask
 
 
-def _geometry(geometry, params):
-    if geometry is None:
-        raise ValueError(f"edge.source={params.edge.source!r} needs geometry=dict(depth=, "
-                         "normal=, ids=)")
-    return geometry_edges(geometry["depth"], geometry["normal"], geometry.get("ids"),
-                          params.edge)
+@dataclass
+class _Frame:
+    """What the reference steps share: the inputs and the stages so far (``out``)."""
+
+    C: np.ndarray
+    params: ChainParams
+    coverage: np.ndarray | None
+    geometry: dict | None
+    out: dict = field(default_factory=dict)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.C.shape[1], self.C.shape[0]
+
+    def geometry_edges(self) -> np.ndarray:
+        if self.geometry is None:
+            raise ValueError(f"edge.source={self.params.edge.source!r} needs geometry=dict("
+                             "depth=, normal=, ids=)")
+        g = self.geometry
+        return geometry_edges(g["depth"], g["normal"], g.get("ids"), self.params.edge)
+
+    def geometry_blocks(self) -> np.ndarray:
+        """The blocks holding a geometry edge pixel."""
+        W, H = self.size
+        return outline_mask(self.geometry_edges(), None, self.params.pixelate.pixel_size,
+                            W, H, 1)
 
 
-def _final(dithered, outline, params, coverage, W, H):
-    g = block_grid(W, H, params.pixelate.pixel_size)
-    oc = np.asarray(params.pixelate.outline_color, dtype=np.float64)
-    blocks = np.where(outline[..., None], oc, dithered)
+def _pixelate(step: PixelateStep, f: _Frame) -> None:
+    f.out["pixelated"] = block_colors(f.C, f.out.get("edges"), f.params.pixelate, step.mode)
+
+
+def _edges(step: EdgeStep, f: _Frame) -> None:
+    """The Canny stages are always computed (of the image, or of the blocks on the block
+    grid); ``edges`` and ``subpixel`` are those of the step's sources (geometry edges have
+    offset 0; both: the union, a Canny pixel keeping its offset; none: no edges)."""
+    block = step.resolution == Resolution.BLOCK
+    gray = grayscale(f.out["pixelated"] if block else f.C)
+    st = canny(gray, f.params.edge)
+    f.out.update(gray=gray, canny_edges=st["edges"], **st)
+    edges = np.zeros(gray.shape, dtype=bool)
+    sp = np.zeros(gray.shape + (2,))
+    if step.canny:
+        edges |= st["edges"]
+        if not block:
+            sp = st["subpixel"]
+    if step.geometry:
+        if block:      # each block holding a geometry edge pixel
+            edges |= f.geometry_blocks()
+        else:
+            f.out["geometry_edges"] = f.geometry_edges()
+            edges |= f.out["geometry_edges"]
+    f.out["edges"], f.out["subpixel"] = edges, sp
+
+
+def _outline(step: OutlineStep, f: _Frame) -> None:
+    pp = f.params.pixelate
+    W, H = f.size
+    if step.resolution == Resolution.BLOCK:     # each edge block is an outline block
+        outline = f.out["edges"].copy()
+        if step.geometry_full:
+            outline |= f.geometry_blocks()
+        if pp.outline_width > 1 and outline.any():
+            r = pp.outline_width - 1
+            outline = ndimage.binary_dilation(outline, structure=np.ones((2 * r + 1,) * 2, bool))
+    else:
+        g = block_grid(W, H, pp.pixel_size)
+        outline = np.zeros((g.nby, g.nbx), dtype=bool)
+        if step.image:      # the refined points of the Canny edges
+            outline |= outline_mask(f.out["canny_edges"], f.out["subpixel"], pp.pixel_size,
+                                    W, H, pp.outline_width)
+        if step.geometry:
+            outline |= outline_mask(f.out["geometry_edges"], None, pp.pixel_size, W, H,
+                                    pp.outline_width)
+    f.out["outline"] = outline
+
+
+def _dither(step: DitherStep, f: _Frame) -> None:
+    pixelated = f.out["pixelated"]
+    W, H = f.size
+    dithered = dither(pixelated, f.params.dither)
+    # background blocks (centre not covered) keep their colour: no pattern over empty space
+    bg = ~block_coverage(f.coverage, W, H, f.params.pixelate.pixel_size)
+    codes = np.floor(np.clip(pixelated, 0.0, 1.0) * 255.0 + 0.5) / 255.0
+    f.out["dithered"] = np.where(bg[..., None], codes, dithered)
+
+
+def _composite(step: CompositeStep, f: _Frame) -> None:
+    """Stage 10 and the upscale: the outline colour over the dithered blocks, W x H."""
+    p = f.params
+    W, H = f.size
+    g = block_grid(W, H, p.pixelate.pixel_size)
+    outline = f.out.setdefault("outline", np.zeros((g.nby, g.nbx), dtype=bool))
+    oc = np.asarray(p.pixelate.outline_color, dtype=np.float64)
+    blocks = np.where(outline[..., None], oc, f.out["dithered"])
     out = np.ones((H, W, 4), dtype=np.float64)
     out[..., :3] = expand_blocks(blocks, W, H, g.P)
-    if params.output.transparent and coverage is not None:
-        cov = np.asarray(coverage, dtype=np.float64)
+    if p.output.transparent and f.coverage is not None:
+        cov = np.asarray(f.coverage, dtype=np.float64)
         alpha = np.maximum(cov[g.cy[:, None], g.cx[None, :]], outline.astype(np.float64))
         out[..., 3] = expand_blocks(alpha, W, H, g.P)
-    return out
+    f.out["final"] = out
+
+
+#: the reference of each step it runs (see the module docstring for the others)
+STEPS = {PixelateStep: _pixelate, EdgeStep: _edges, OutlineStep: _outline,
+         DitherStep: _dither, CompositeStep: _composite}
 
 
 def block_coverage(coverage, W, H, P):
@@ -49,7 +146,7 @@ def block_coverage(coverage, W, H, P):
 
 def post_chain(C, params: ChainParams, coverage=None, geometry=None,
                plan: ChainPlan | None = None) -> dict:
-    """Run stages 2-10 of ``plan`` on the display image ``C``.
+    """Run the steps of ``plan`` on the display image ``C``.
 
     ``plan`` (pixelview/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
     of ``params`` for a rendered model (``chain_plan(params, 'gbuffer')``): the reference stands
@@ -58,71 +155,21 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
     ``coverage`` (H x W bool, None = all covered): blocks whose centre pixel is background are
     not dithered (they keep their colour's code), and with ``output.transparent`` it gives the
     alpha of ``final`` (outline blocks are opaque);
-    ``geometry = dict(depth=, normal=, ids=)`` (the G-buffer) is needed for ``edge.source``
-    'geometry' and 'both'. The Canny stages are always computed from the image; ``edges`` and
-    ``subpixel`` are those of ``edge.source`` (geometry edges have offset 0; 'both' is the union,
-    a Canny pixel keeping its offset; 'none' has no edges and no outlines).
+    ``geometry = dict(depth=, normal=, ids=)`` (the G-buffer) is needed where a step finds
+    geometry edges.
 
-    Fast paths: ``edge.resolution = 'block'`` (or ``lighting.resolution = 'block'``, which implies
-    it and ``center`` block colours) pixelates first, without edges (so ``edge_aware`` = average),
-    then runs Canny on the block image: the Canny stages, ``edges`` and ``subpixel`` are then
-    nby x nbx, each edge block (and each block holding a geometry edge pixel) is an outline block.
+    Fast paths: edges on the block grid (``edge.resolution = 'block'``, or block lighting,
+    which implies it and ``center`` block colours) pixelate first, without edges (so
+    ``edge_aware`` = average), then run Canny on the block image: the Canny stages, ``edges``
+    and ``subpixel`` are then nby x nbx, each edge block (and each block holding a geometry
+    edge pixel) is an outline block.
     """
-    C = np.asarray(C, dtype=np.float64)
-    H, W = C.shape[:2]
+    f = _Frame(np.asarray(C, dtype=np.float64), params, coverage, geometry)
     plan = plan if plan is not None else chain_plan(params, "gbuffer")
-    pp = params.pixelate
-    src = plan.edge_source
-    if pp.mode != plan.pixelate_mode:           # block lighting: centre samples
-        pp = pp.replace(mode=plan.pixelate_mode)
-    out: dict = {}
-
-    if plan.block_edges:
-        pixelated = block_colors(C, None, pp)
-        gray = grayscale(pixelated)
-        st = canny(gray, params.edge)
-        out.update(gray=gray, **st)
-        nby, nbx = gray.shape
-        edges = np.zeros((nby, nbx), dtype=bool)
-        if plan.canny:
-            edges |= st["edges"]
-        if src in ("geometry", "both"):      # each block holding a geometry edge pixel
-            ge = _geometry(geometry, params)
-            edges |= outline_mask(ge, None, pp.pixel_size, W, H, 1)
-        out["edges"] = edges
-        out["subpixel"] = np.zeros((nby, nbx, 2))
-        outline = edges.copy() if plan.outline else np.zeros_like(edges)
-        if pp.outline_width > 1 and outline.any():
-            r = pp.outline_width - 1
-            outline = ndimage.binary_dilation(outline, structure=np.ones((2 * r + 1,) * 2, bool))
-    else:
-        gray = grayscale(C)
-        st = canny(gray, params.edge)
-        out.update(gray=gray, **st)
-        edges = np.zeros((H, W), dtype=bool)
-        sp = np.zeros((H, W, 2))
-        ge = None
-        if plan.canny:
-            edges |= st["edges"]
-            sp = st["subpixel"]
-        if plan.geometry_edges is not None:
-            ge = _geometry(geometry, params)
-            edges |= ge
-        out["edges"] = edges
-        out["subpixel"] = sp
-        pixelated = block_colors(C, edges, pp)
-        g = block_grid(W, H, pp.pixel_size)
-        outline = np.zeros((g.nby, g.nbx), dtype=bool)
-        if plan.outline_image:
-            outline |= outline_mask(st["edges"], sp, pp.pixel_size, W, H, pp.outline_width)
-        if plan.outline_geometry and ge is not None:
-            outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
-
-    dithered = dither(pixelated, params.dither)
-    # background blocks (centre not covered) keep their colour: no pattern over empty space
-    bg = ~block_coverage(coverage, W, H, pp.pixel_size)
-    codes = np.floor(np.clip(pixelated, 0.0, 1.0) * 255.0 + 0.5) / 255.0
-    dithered = np.where(bg[..., None], codes, dithered)
-    out.update(pixelated=pixelated, dithered=dithered, outline=outline,
-               final=_final(dithered, outline, params, coverage, W, H))
-    return out
+    for step in plan.steps:
+        run = STEPS.get(type(step))
+        if run is not None:
+            run(step, f)
+    for working in ("canny_edges", "geometry_edges"):
+        f.out.pop(working, None)
+    return f.out

@@ -101,20 +101,22 @@ def _edge_aware(C: np.ndarray, edges: np.ndarray, g: BlockGrid) -> np.ndarray:
     return out
 
 
-def block_colors(C, edges, params: PixelateParams) -> np.ndarray:
+def block_colors(C, edges, params: PixelateParams, mode: str | None = None) -> np.ndarray:
     """Block colours (nby x nbx x 3, sRGB 0..1) of an H x W x 3 sRGB image (stage 8).
 
     ``center``: ``C`` at the block's centre pixel. ``average``: the block mean in linear light
     (decode, mean, encode). ``edge_aware``: the linear-light mean of the block's pixels
     4-connected to the centre through non-edge pixels of the block; a centre on an edge uses
     the nearest non-edge pixel of the block as the seed; an all-edge block takes the centre
-    sample. ``edges`` (H x W bool) is only read by ``edge_aware`` (None = no edges)."""
+    sample. ``edges`` (H x W bool) is only read by ``edge_aware`` (None = no edges).
+    ``mode``: the rule that runs (a plan's ``PixelateStep.mode``; None: ``params.mode``)."""
     C = np.asarray(C, dtype=np.float64)
     H, W = C.shape[:2]
     g = block_grid(W, H, params.pixel_size)
-    if params.mode == "center":
+    mode = params.mode if mode is None else mode
+    if mode == "center":
         return _center(C, g).copy()
-    if params.mode == "average":
+    if mode == "average":
         return _average(C, g)
     e = np.zeros((H, W), dtype=bool) if edges is None else np.asarray(edges, dtype=bool)
     return _edge_aware(C, e, g)

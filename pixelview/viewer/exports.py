@@ -45,8 +45,7 @@ def load_preset(core, path) -> None:
 
 def freeze_palette(core) -> Path | None:
     """The automatic palette of this frame, saved as .hex and set as dither.palette."""
-    from ..auto_palette import auto_palette, write_hex
-    from ..gpu.context import read_texture
+    from ..auto_palette import auto_palette, covered_blocks, write_hex
 
     if core.frame is None or "pixelated" not in core.frame.stages:
         core.show_error("no frame to take a palette from")
@@ -56,12 +55,7 @@ def freeze_palette(core) -> Path | None:
         pal = core.frame.palette
     else:
         with core.gpu.activate():
-            tex = core.frame.stage_texture("pixelated")
-            blocks = read_texture(tex).astype("float64")
-        if tex.dtype == "f1":
-            blocks /= 255.0
-        cov = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else blocks[..., 0] >= 0
-        pal = auto_palette(blocks[..., :3][cov], n)
+            pal = auto_palette(covered_blocks(core.frame.stage_texture("pixelated")), n)
     name = f"palette-{len(pal)}-{time.strftime('%Y%m%d-%H%M%S')}.hex"
     path = Path(core.options.screenshot_dir) / name
     try:
