@@ -12,6 +12,7 @@ Equation numbers refer to the paper (Hou et al. 2023; ``docs/algorithm.md``).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 from .errors import ParamError
@@ -208,6 +209,15 @@ class DitherParams(Params):
                         "image", lo=0.0, hi=1.0, cli="--dither-strength", step=0.01)
 
 
+def _on_step(angle: float, step: float, limit: float) -> float:
+    """``angle`` rounded to the nearest whole multiple of ``step`` (halves away from zero, so
+    the view is symmetric about 0), clamped to +-``limit``; ``step`` 0 leaves it as it is."""
+    if step <= 0.0:
+        return angle
+    k = math.floor(abs(angle) / step + 0.5)
+    return max(-limit, min(limit, math.copysign(k * step, angle)))
+
+
 @dataclass(frozen=True)
 class CameraParams(Params):
     """Orbit camera fitted to the scene bounds."""
@@ -228,6 +238,23 @@ class CameraParams(Params):
                    "the eye orbits its centre and the pan is a lens shift by whole blocks (no "
                    "parallax: static geometry moves by exact blocks in both projections); the "
                    "viewer shows the sub-block remainder as a shift of the image", cli="--snap")
+    yaw_step: float = P(0.0, "stepped rotation: the orbit's yaw moves in whole steps of this "
+                        "many degrees (the nearest step is drawn; 0 = continuous)", lo=0.0,
+                        hi=180.0, cli="--yaw-step", step=0.5)
+    pitch_step: float = P(0.0, "stepped rotation: the orbit's pitch moves in whole steps of "
+                          "this many degrees (the nearest step, clamped to the pitch range; "
+                          "0 = continuous)", lo=0.0, hi=90.0, cli="--pitch-step", step=0.5)
+
+    @property
+    def view_yaw(self) -> float:
+        """The yaw the camera is drawn at: ``yaw`` on its step (docs/beyond.md, "Stepped
+        rotation"): every yaw within half a step of ``k yaw_step`` draws the same view."""
+        return _on_step(self.yaw, self.yaw_step, 3600.0)
+
+    @property
+    def view_pitch(self) -> float:
+        """The pitch the camera is drawn at: ``pitch`` on its step, inside -89.9..89.9."""
+        return _on_step(self.pitch, self.pitch_step, 89.9)
 
 
 @dataclass(frozen=True)

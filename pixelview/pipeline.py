@@ -204,7 +204,7 @@ class Pipeline(PostChain):
                             sphere=request.framing == "sphere")
         lights = place_lights(params.lighting, center, radius)
         if request.lights_yaw is not None:
-            lights = turn_lights(lights, center, params.camera.yaw - request.lights_yaw)
+            lights = turn_lights(lights, center, params.camera.view_yaw - request.lights_yaw)
         block = P if plan.pre_pixelated else 1
         frame = Frame(size=(w, h), pixel_size=P,
                       triangles=self.scene.triangle_count if self.scene else 0,

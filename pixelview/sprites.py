@@ -66,12 +66,18 @@ def sprite_params(params: ChainParams) -> ChainParams:
 
 def views(params: ChainParams):
     """(row, column, pitch, yaw) of every cell, rows = pitches, columns = directions."""
-    sp = params.sprites
-    pitches = parse_pitches(sp.pitches) or (params.camera.pitch,)
+    sp, cam = params.sprites, params.camera
+    pitches = tuple(cam.replace(pitch=p).view_pitch
+                    for p in (parse_pitches(sp.pitches) or (cam.pitch,)))
+    turn = 360.0 / sp.directions
+    if cam.yaw_step > 0.0 and abs(turn / cam.yaw_step - round(turn / cam.yaw_step)) > 1e-9:
+        raise ParamError(f"sprites.directions {sp.directions} turn by {turn:g} degrees, not a "
+                         f"whole number of camera.yaw_step {cam.yaw_step:g} (use directions "
+                         f"dividing {360.0 / cam.yaw_step:g})")
     out = []
     for r, pitch in enumerate(pitches):
         for c in range(sp.directions):
-            out.append((r, c, pitch, params.camera.yaw + c * 360.0 / sp.directions))
+            out.append((r, c, pitch, cam.replace(yaw=cam.yaw + c * turn).view_yaw))
     return out, pitches
 
 
@@ -114,7 +120,7 @@ class _SheetSetup:
                                  * fill_scale(pipe, params))
         self.request = RenderRequest(
             framing="sphere",
-            lights_yaw=self.params.camera.yaw if self.params.sprites.lights == "camera" else None)
+            lights_yaw=self.params.camera.view_yaw if self.params.sprites.lights == "camera" else None)
 
     def __enter__(self) -> ChainParams:
         return self.params

@@ -159,14 +159,18 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
     target plane) rounded to integers ``(i, j)`` (``Camera.lattice``), the projection shifted by
     ``(i P, -j P)`` pixels (``Camera.pixel_offset``). The image then moves by whole blocks and
     nothing else changes, in both projections (no parallax: the eye does not move);
-    ``Camera.remainder`` keeps the sub-block rest for the display."""
+    ``Camera.remainder`` keeps the sub-block rest for the display.
+
+    ``params.yaw_step`` / ``pitch_step`` (stepped rotation): the view is drawn at
+    ``params.view_yaw`` / ``view_pitch``, the angles on their steps, so every angle between two
+    steps gives the same camera, bit for bit."""
     w, h = size
     sphere = sphere or params.snap
     fit_bounds = None if sphere else bounds
     aspect = w / h
     center = np.asarray(center, dtype=np.float64)
     radius = float(radius)
-    yaw, pitch = math.radians(params.yaw), math.radians(params.pitch)
+    yaw, pitch = math.radians(params.view_yaw), math.radians(params.view_pitch)
     back = np.array([math.cos(pitch) * math.sin(yaw), math.sin(pitch),
                      math.cos(pitch) * math.cos(yaw)])
     world_up = np.array([0.0, 1.0, 0.0])
