@@ -200,9 +200,11 @@ class DitherParams(Params):
                          "OKLab: median cut, then k-means)", lo=2, hi=256, cli="--auto-colors")
     anchor: str = P("screen", "what the dither pattern is fixed to: 'screen' = the block grid of "
                     "the image (the paper), 'block' = the camera's world block lattice (moves "
-                    "with a snapped pan), 'surface' = world-space surface coordinates (moves "
-                    "with the geometry)", choices=("screen", "block", "surface"),
-                    cli="--dither-anchor")
+                    "with a snapped pan), 'surface' = the model's surface coordinates (the rest "
+                    "pose of skinned and morphed meshes, the node of rigid ones: the pattern "
+                    "moves with the body as it animates), 'world' = world-space coordinates of "
+                    "the posed surface (the same as 'surface' for a still model)",
+                    choices=("screen", "block", "surface", "world"), cli="--dither-anchor")
     X: float = P(0.6, "paper mode: the dither constant X of step 8", lo=0.0, hi=1.0, cli="--X",
                  step=0.01)
     strength: float = P(1.0, "paper mode: step 9's linear mix of the dithered and the pixelated "

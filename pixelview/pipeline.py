@@ -134,7 +134,8 @@ class Pipeline(PostChain):
             sc.frame(sc.scene.bounds())
         else:
             sc.frame(self.clip_bounds(animation, in_place)[0])
-        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items)
+        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items,
+                rest=animation is None)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
@@ -214,7 +215,12 @@ class Pipeline(PostChain):
         lod, waited = self._lod_view(params, request, block > 1, h / P)
         if waited:
             tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
-        self.gbuffer.render(self.scene, camera, (w, h), block, lod=lod)
+        model_anchor = plan.dither_anchor == "surface" and self.scene is not None \
+            and self.scene.posed
+        self.gbuffer.render(self.scene, camera, (w, h), block, lod=lod,
+                            model_anchor=model_anchor)
+        if model_anchor:
+            self._keep(frame, "model_anchor", self.gbuffer.anchor)
         if self.scene is not None:
             frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")
@@ -238,7 +244,8 @@ class Pipeline(PostChain):
         self._keep(frame, "ids", self.gbuffer.ids)
         self._keep(frame, "albedo", self.gbuffer.albedo)
         self._keep(frame, "color", self.lighting.color.texture)
-        gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
+        gb = (self.gbuffer.normal_depth, self.gbuffer.ids,
+              self.gbuffer.anchor if model_anchor else None)
         self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
                    plan, tick, objs, region)
         return frame

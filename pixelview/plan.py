@@ -56,7 +56,7 @@ class ChainPlan:
     - ``outline_image`` / ``outline_geometry``: outline blocks from the image (Canny) edges /
       from the geometry edges (``pixelate.outline`` and a source that has them).
     - ``geometry_outline``: the one-block geometry outline pass (``pixelate.geometry_outline``).
-    - ``dither_anchor``: 'screen' (no threshold texture), 'block' or 'surface'.
+    - ``dither_anchor``: 'screen' (no threshold texture), 'block', 'surface' or 'world'.
     - ``auto_palette``: fit a palette to this frame's blocks before the dither.
     - ``upscale``: expand the block grid to the frame (PixelSize > 1).
     - ``objects``: the per-object stages the scene's objects ask for (docs/objects.md):
@@ -163,8 +163,8 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         if pp.geometry_outline:
             raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
                              "or normals")
-        if dp.anchor == "surface":
-            raise ParamError("dither anchor 'surface' needs a 3-D model: a 2-D image has "
+        if dp.anchor in ("surface", "world"):
+            raise ParamError(f"dither anchor '{dp.anchor}' needs a 3-D model: a 2-D image has "
                              "no surfaces (use --dither-anchor screen)")
     lighting = params.lighting.resolution if gbuffer else None
     pre_pixelated = lighting == "block"

@@ -58,7 +58,8 @@ class PostChain:
         thresholds = None
         if plan.dither_anchor != "screen":
             thresholds = self.anchor.render(dp, frame.camera, frame.size, P,
-                                            gbuffer[0] if gbuffer is not None else None)
+                                            gbuffer[0] if gbuffer is not None else None,
+                                            gbuffer[2] if gbuffer is not None else None)
             self._keep(frame, "dither_index", thresholds)
             tick("dither_anchor")
         colors = None

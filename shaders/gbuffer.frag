@@ -19,6 +19,15 @@ uniform float u_object_id;
 layout(location = 0) out vec4 o_albedo;
 layout(location = 1) out vec4 o_normal_depth;
 layout(location = 2) out vec4 o_id;
+#ifdef ANCHOR_OUT
+// the model anchor (gbuffer.vert): xyz = the rest-pose position relative to the scene's rest
+// centre; w = 1 + the dominant axis of the rest-pose normal (x, y, z; ties: x, then y), or 0
+// where the item has no valid anchor (its blocks keep the screen anchor)
+in vec3 v_anchor;
+in vec3 v_anchor_normal;
+uniform bool u_anchor_valid;
+layout(location = 3) out vec4 o_anchor;
+#endif
 
 void main() {
     vec4 kd = u_base_color;
@@ -37,4 +46,9 @@ void main() {
     o_albedo = vec4(to_codes(srgb_encode(kd.rgb)), clamp(kd.a, 0.0, 1.0));
     o_normal_depth = vec4(n, v_depth);
     o_id = vec4(u_object_id, 0.0, 0.0, 0.0);
+#ifdef ANCHOR_OUT
+    vec3 an = abs(v_anchor_normal);
+    float axis = (an.x >= an.y && an.x >= an.z) ? 1.0 : (an.y >= an.z ? 2.0 : 3.0);
+    o_anchor = vec4(v_anchor, u_anchor_valid ? axis : 0.0);
+#endif
 }

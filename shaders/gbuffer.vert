@@ -3,6 +3,10 @@
 // A skinned or morphed item is posed once per frame by shaders/deform.vert (transform feedback)
 // into its posed buffer, which this stage reads as in_position / in_normal like a static mesh's.
 // CAPTURE: the view-space position is an output (transform feedback, tests).
+// ANCHOR_OUT: the model anchor of dither.anchor 'surface' on a posed scene (docs/algorithm.md,
+// "Dither anchors"): the rest-pose vertex (in_anchor_position / normal: the item's rest buffers,
+// before morph deltas and skinning) through u_anchor_matrix, the item's rest-pose transform
+// relative to the scene's rest centre (float64-composed on the CPU, passes/model_anchor.py).
 in vec3 in_position;
 in vec3 in_normal;
 #ifdef HAS_UV
@@ -21,6 +25,14 @@ out float v_depth;
 #ifdef CAPTURE
 out vec3 v_view_position;
 #endif
+#ifdef ANCHOR_OUT
+in vec3 in_anchor_position;
+in vec3 in_anchor_normal;
+uniform mat4 u_anchor_matrix;
+uniform mat3 u_anchor_normal_matrix;
+out vec3 v_anchor;
+out vec3 v_anchor_normal;
+#endif
 
 void main() {
     vec3 pos = in_position;
@@ -30,6 +42,10 @@ void main() {
     v_depth = -p.z;
 #ifdef CAPTURE
     v_view_position = p.xyz;
+#endif
+#ifdef ANCHOR_OUT
+    v_anchor = (u_anchor_matrix * vec4(in_anchor_position, 1.0)).xyz;
+    v_anchor_normal = u_anchor_normal_matrix * in_anchor_normal;
 #endif
 #ifdef HAS_UV
     v_uv = in_uv;

@@ -1,6 +1,9 @@
-"""Stage 9a: the dither matrix entry of every block for ``dither.anchor`` 'block' and 'surface'
-(``docs/algorithm.md``, "Dither anchors"); 'screen' needs no pass (the dither shader indexes
-the matrix by the block's own coordinates, eq. 11)."""
+"""Stage 9a: the dither matrix entry of every block for ``dither.anchor`` 'block', 'surface' and
+'world' (``docs/algorithm.md``, "Dither anchors"); 'screen' needs no pass (the dither shader
+indexes the matrix by the block's own coordinates, eq. 11). 'world' reconstructs the posed world
+position of each block's sample from the depth; 'surface' does the same on a scene at rest (so
+a still model draws the same bytes with both) and reads the G-buffer's model anchor
+(``passes/model_anchor.py``: the rest-pose position) on a posed one."""
 
 from __future__ import annotations
 
@@ -55,7 +58,10 @@ class DitherAnchorPass(Pass):
         self.out = Target(self.res, 1, "f4")
 
     def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
-               normal_depth: moderngl.Texture | None = None) -> moderngl.Texture:
+               normal_depth: moderngl.Texture | None = None,
+               model_anchor: moderngl.Texture | None = None) -> moderngl.Texture:
+        """The entries of anchor ``params.anchor``; ``model_anchor``: the G-buffer's model
+        anchor where the scene is posed (anchor 'surface'), else None."""
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
         if params.anchor == "block":
@@ -66,8 +72,13 @@ class DitherAnchorPass(Pass):
             return self.out.texture
         u = surface_uniforms(camera, params)
         m = np.asarray(u["view_to_world"], np.float32)
-        self.fullscreen("dither_anchor.frag", {"ANCHOR_SURFACE": True}).draw(
-            self.out.fbo, {"u_normal_depth": normal_depth}, {
+        defines = {"ANCHOR_SURFACE": True}
+        textures = {"u_normal_depth": normal_depth}
+        if model_anchor is not None and params.anchor == "surface":
+            defines["ANCHOR_MODEL"] = True
+            textures["u_anchor"] = model_anchor
+        self.fullscreen("dither_anchor.frag", defines).draw(
+            self.out.fbo, textures, {
                 "u_dither_size": params.dither_size,
                 "u_P": P,
                 "u_block_gbuffer": normal_depth.size == (nbx, nby) and P > 1,

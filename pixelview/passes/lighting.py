@@ -70,7 +70,9 @@ class GBufferPass(Pass):
     outputs = (Output("depth", read_channel(3), channel=3), Output("normal", read_rgb,
                                                                    range=(-1.0, 1.0)),
                Output("ids", read_float, view="never"),
-               Output("albedo", read_unorm, view="never"))
+               Output("albedo", read_unorm, view="never"),
+               # the model anchor (passes/model_anchor.py): rest-pose position, 1 + axis
+               Output("model_anchor", read_float, view="never"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -80,13 +82,18 @@ class GBufferPass(Pass):
         self.depth = None
         self.fbo = None
         self._size = None
+        # the model anchor attachment and the framebuffer with it, made when a frame asks
+        self.anchor = None
+        self.anchor_fbo = None
 
     def _ensure(self, size) -> None:
         if self._size == size:
             return
-        for obj in (self.fbo, self.albedo, self.normal_depth, self.ids, self.depth):
+        for obj in (self.anchor_fbo, self.anchor, self.fbo, self.albedo, self.normal_depth,
+                    self.ids, self.depth):
             if obj is not None:
                 self.res.release(obj)
+        self.anchor = self.anchor_fbo = None
         self.albedo = self.res.texture(size, 4, "f1")   # sRGB codes
         self.normal_depth = self.res.texture(size, 4, "f4")
         self.ids = self.res.texture(size, 1, "f4")
@@ -95,21 +102,33 @@ class GBufferPass(Pass):
         self._size = size
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1, lod=None) -> tuple[int, int]:
+               block: int = 1, lod=None, model_anchor: bool = False) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
-        ``lod``: a ``LodView`` (levels of detail) or None (full meshes)."""
+        ``lod``: a ``LodView`` (levels of detail) or None (full meshes); ``model_anchor``:
+        also write the model anchor (``self.anchor``; the full meshes)."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
         ctx = self.gpu.ctx
+        anchors = None
         if scene is not None:
             scene.deform()      # the posed items first, before the clear (SceneGPU.deform)
-        self.fbo.use()
-        self.fbo.viewport = (0, 0) + size
-        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            if model_anchor:
+                anchors = scene.model_anchors()
+        fbo = self.fbo
+        if anchors is not None:
+            if self.anchor is None:
+                self.anchor = self.res.texture(size, 4, "f4")
+                self.anchor_fbo = self.res.framebuffer(
+                    [self.albedo, self.normal_depth, self.ids, self.anchor], self.depth)
+            fbo = self.anchor_fbo
+        fbo.use()
+        fbo.viewport = (0, 0) + size
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            scene.draw(camera, camera.raster_proj(w, h, block), lod=lod)
+            scene.draw(camera, camera.raster_proj(w, h, block), lod=None if anchors else lod,
+                       anchors=anchors)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 

@@ -50,7 +50,12 @@ class SceneGPU:
         self.scene = scene
         self.res = gpu.resources("scene")
         self.center, self.radius = scene.center_radius()
+        self.rest_center = self.center          # the loaded scene's: the model anchor's origin
         self.bounds = scene.bounds()
+        #: the items are posed (``pose`` with a clip), not at rest: 'surface' reads the model
+        #: anchor (``passes.model_anchor``) instead of the world position
+        self.posed = False
+        self.anchors = None        # ModelAnchors, made when a posed frame first asks for them
         #: (animation, in_place) -> (clip AABB, largest displacement), filled by the pipeline
         self.clip_bounds: dict = {}
         self.items: list[GPUItem] = []
@@ -194,9 +199,10 @@ class SceneGPU:
         self.bounds = np.asarray(bounds, np.float64)
         self.center, self.radius = bounding_sphere(self.bounds)
 
-    def pose(self, items) -> None:
+    def pose(self, items, rest: bool = False) -> None:
         """New transforms for the uploaded items (``scene.animation.pose``): same order, same
-        vertex data; nothing is uploaded again."""
+        vertex data; nothing is uploaded again. ``rest``: the items are the rest pose."""
+        self.posed = not rest
         with self.gpu.activate():         # texture writes go to this GPU's context
             for g, it in zip(self.items, items):
                 g.item = it
@@ -209,6 +215,17 @@ class SceneGPU:
     def triangle_count(self) -> int:
         return self.scene.triangle_count
 
+    def index_buffer(self, item: DrawItem) -> moderngl.Buffer:
+        """The index buffer of ``item`` (uploaded with the item)."""
+        return self._buffer(item.indices, np.uint32)
+
+    def model_anchors(self):
+        """The items' model anchors (``passes.model_anchor``), made on first use."""
+        if self.anchors is None:
+            from .model_anchor import ModelAnchors
+            self.anchors = ModelAnchors(self)
+        return self.anchors
+
     def levels(self):
         """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
         if self.lod is None:
@@ -216,9 +233,10 @@ class SceneGPU:
             self.lod = SceneLod(self)
         return self.lod
 
-    def draw(self, camera, proj: np.ndarray, lod=None) -> None:
+    def draw(self, camera, proj: np.ndarray, lod=None, anchors=None) -> None:
         """Draw every item with ``proj`` (the raster projection) into the bound framebuffer;
-        ``lod`` (a ``LodView``) picks each item's level of detail."""
+        ``lod`` (a ``LodView``) picks each item's level of detail; ``anchors`` (the
+        ``ModelAnchors``): the programs that also write the model anchor (full meshes)."""
         ctx = self.gpu.ctx
         proj32 = tuple(float32(proj.T).ravel())
         self.last_triangles = 0
@@ -228,7 +246,7 @@ class SceneGPU:
             nm = np.linalg.inv(mv[:3, :3]).T
             if not (np.all(np.isfinite(nm)) and np.all(np.isfinite(mv))):
                 continue  # a degenerate (scale 0) transform draws nothing
-            p = g.program
+            p, anchor_vao = (g.program, None) if anchors is None else anchors.program(i, g)
             p["u_model_view"].value = tuple(float32(mv.T).ravel())
             p["u_normal_matrix"].value = tuple(float32(nm.T).ravel())
             p["u_proj"].value = proj32
@@ -248,7 +266,11 @@ class SceneGPU:
             else:
                 ctx.enable(moderngl.CULL_FACE)
                 ctx.cull_face = "back"
-            vao, tris = (g.vao, it.triangle_count) if lod is None else lod.pick(i, g, camera)
+            if anchor_vao is not None:
+                vao, tris = anchor_vao, it.triangle_count
+            else:
+                vao, tris = (g.vao, it.triangle_count) if lod is None else \
+                    lod.pick(i, g, camera)
             vao.render(moderngl.TRIANGLES)
             self.last_triangles += tris
         ctx.disable(moderngl.CULL_FACE)
@@ -293,6 +315,9 @@ class SceneGPU:
         return data[:, :3], data[:, 3:]
 
     def release(self) -> None:
+        if self.anchors is not None:
+            self.anchors.release()
+            self.anchors = None
         if self.lod is not None:
             self.lod.release()
             self.lod = None

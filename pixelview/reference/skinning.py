@@ -126,3 +126,13 @@ def posed_item(scene, item, animation, t: float) -> tuple[np.ndarray, np.ndarray
         nrm = nrm @ np.linalg.inv(m[:3, :3])          # (M^-T n) as rows
     ln = np.linalg.norm(nrm, axis=1, keepdims=True)
     return p, np.where(ln > 0, nrm / np.where(ln > 0, ln, 1), 0.0)
+
+
+def rest_anchor(scene, item, centre) -> np.ndarray:
+    """The model anchor of ``item`` (docs/algorithm.md, "Dither anchors"): its vertices in the
+    scene's rest pose (no animation) without morph deltas, relative to ``centre`` (n x 3
+    float64), computed per vertex by ``posed_item``."""
+    import dataclasses
+
+    p, _ = posed_item(scene, dataclasses.replace(item, morph=None), None, 0.0)
+    return p - np.asarray(centre, np.float64)

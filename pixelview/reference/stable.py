@@ -134,11 +134,38 @@ def surface_thresholds(depth, normal, W: int, H: int, P: int, half_extent, ortho
     nw = np.abs(n @ R.T)
     ax = np.where((nw[..., 0] >= nw[..., 1]) & (nw[..., 0] >= nw[..., 2]), 0,
                   np.where(nw[..., 1] >= nw[..., 2], 1, 2))
-    u = np.where(ax == 0, pw[..., 1], pw[..., 0])
-    v = np.where(ax == 2, pw[..., 1], pw[..., 2])
+    out = _cell_entries(pw, ax, z, ortho, cell_rel, radius, z_ref)
+    return np.where(z > 0, out, 1)
+
+
+def _cell_entries(p, ax, z, ortho: bool, cell_rel: float, radius: float, z_ref: float):
+    """The matrix entry of the cell holding ``p`` on the plane of dominant axis ``ax`` (the
+    surface rule of ``surface_thresholds``)."""
+    u = np.where(ax == 0, p[..., 1], p[..., 0])
+    v = np.where(ax == 2, p[..., 1], p[..., 2])
     rel = cell_rel if ortho else cell_rel * (np.where(z > 0, z, z_ref) / z_ref)
     cell = radius * np.exp2(np.ceil(np.log2(rel)))
     i = np.floor(u / cell).astype(np.int64)
     j = np.floor(v / cell).astype(np.int64)
-    out = BAYER_PAPER[j % 8, i % 8]
+    return BAYER_PAPER[j % 8, i % 8]
+
+
+def model_thresholds(anchor, depth, W: int, H: int, P: int, ortho: bool, cell_rel: float,
+                     radius: float, z_ref: float, dither_size: int) -> np.ndarray:
+    """Anchor 'surface' on a posed scene: as ``surface_thresholds`` with the G-buffer's model
+    anchor (``anchor``: H x W x 4, the rest-pose position relative to the scene's rest centre
+    and 1 + its dominant normal axis, 0 = none) in place of the posed world position. A block
+    without a finite anchor gets the screen anchor's entry ``Mr`` of block ``b / DitherSize``;
+    background blocks 1."""
+    a, z = np.asarray(anchor, np.float64), np.asarray(depth, np.float64)
+    nby, nbx = -(-H // P), -(-W // P)
+    if not (z.shape == (nby, nbx) and P > 1):      # a full-resolution G-buffer
+        cx, cy = block_centres(W, H, P)
+        a, z = a[cy][:, cx], z[cy][:, cx]
+    p, ax = a[..., :3], np.rint(a[..., 3]).astype(np.int64) - 1
+    ok = (ax >= 0) & np.isfinite(p).all(axis=-1)
+    p = np.where(ok[..., None], p, 0.0)
+    by, bx = np.meshgrid(np.arange(nby), np.arange(nbx), indexing="ij")
+    screen = BAYER_PAPER[(by // dither_size) % 8, (bx // dither_size) % 8]
+    out = np.where(ok, _cell_entries(p, ax, z, ortho, cell_rel, radius, z_ref), screen)
     return np.where(z > 0, out, 1)
