@@ -152,7 +152,8 @@ class Pipeline:
             sc.frame(sc.scene.bounds())
         else:
             sc.frame(self.clip_bounds(animation, in_place)[0])
-        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items)
+        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items,
+                rest=animation is None)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:

@@ -52,7 +52,7 @@ class ChainPlan:
     - ``outline_image`` / ``outline_geometry``: outline blocks from the image (Canny) edges /
       from the geometry edges (``pixelate.outline`` and a source that has them).
     - ``geometry_outline``: the one-block geometry outline pass (``pixelate.geometry_outline``).
-    - ``dither_anchor``: screen (no threshold texture), block or surface.
+    - ``dither_anchor``: screen (no threshold texture), block, surface or world.
     - ``auto_palette``: fit a palette of ``auto_colors`` to this frame's blocks before the
       dither.
     - ``upscale``: expand the block grid to the frame (PixelSize > 1).
@@ -139,7 +139,7 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     """The stages in the order they run, each with its choices made."""
     s: list[Step] = []
     if p.source == Source.GBUFFER:
-        s += [GBufferStep(p.lighting),
+        s += [GBufferStep(p.lighting, model_anchor=p.dither_anchor == Anchor.SURFACE),
               LightingStep(p.lighting, keep_lit=p.keep_lit, toon="toon" in p.objects,
                            maskable=p.maskable_edges)]
     else:
@@ -195,8 +195,8 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         if pp.geometry_outline:
             raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
                              "or normals")
-        if dp.anchor == Anchor.SURFACE:
-            raise ParamError("dither anchor 'surface' needs a 3-D model: a 2-D image has "
+        if dp.anchor in (Anchor.SURFACE, Anchor.WORLD):
+            raise ParamError(f"dither anchor '{dp.anchor}' needs a 3-D model: a 2-D image has "
                              "no surfaces (use --dither-anchor screen)")
     lighting = Resolution(params.lighting.resolution) if gbuffer else None
     pre_pixelated = lighting == Resolution.BLOCK

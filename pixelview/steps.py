@@ -33,10 +33,13 @@ class BlockColor(StrEnum):
 
 
 class Anchor(StrEnum):
-    """What the dither matrix is anchored to (``dither.anchor``, docs/stability.md)."""
+    """What the dither matrix is anchored to (``dither.anchor``, docs/stability.md): the
+    screen's block grid, the camera's world block lattice, the model's surface (its rest pose
+    where it is posed), the posed surface in world space."""
     SCREEN = "screen"
     BLOCK = "block"
     SURFACE = "surface"
+    WORLD = "world"
 
 
 class Hysteresis(StrEnum):
@@ -63,9 +66,12 @@ class Step:
 
 @dataclass(frozen=True)
 class GBufferStep(Step):
-    """Stage 1a: rasterise the scene, at full resolution or one sample per block."""
+    """Stage 1a: rasterise the scene, at full resolution or one sample per block;
+    ``model_anchor``: also the model anchor (passes/model_anchor.py) where the scene is posed
+    (the surface dither anchor reads it)."""
     name: ClassVar[str] = "gbuffer"
     resolution: Resolution = Resolution.FULL
+    model_anchor: bool = False
 
     @property
     def label(self) -> str:
