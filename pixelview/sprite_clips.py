@@ -5,8 +5,10 @@
 - Times: ``sprites.fps > 0`` gives stepped frames at ``k / fps``, ``round(duration x fps)`` of
   them; a looping clip does not repeat its first frame at the end, a clip played once ends on
   its last key. ``fps = 0``: ``sprites.frames`` evenly over one loop (the earlier behaviour).
-- Per-frame durations in milliseconds: the time to the next frame (the last: to the clip's end,
-  or one frame for a clip played once), so a tag's durations add up to the clip's duration.
+- Per-frame times: each frame lasts from its time to the next frame's (the last: to the clip's
+  end, or one frame for a clip played once); a still lasts ``sprites.frame_ms``. The files
+  store durations in their own units from these times (``export.sheet.ticks``), so a tag's
+  running sum of durations is the clip's time at every frame.
 """
 
 from __future__ import annotations
@@ -22,12 +24,12 @@ from .scene.animation import fps_times, frame_times
 @dataclass(frozen=True)
 class ClipPlan:
     """One clip of a sheet: ``index`` into ``scene.animations`` (None: a still), its name, the
-    times rendered and each frame's duration (ms)."""
+    times rendered and when each frame ends (s, from the clip's start)."""
 
     index: int | None
     name: str
     times: tuple
-    durations_ms: tuple
+    ends: tuple
 
     @property
     def frames(self) -> int:
@@ -63,20 +65,20 @@ def plan_clips(animations: list, sp) -> list:
     the model plays nothing."""
     idx = select_clips(animations, sp.clips, sp.animation)
     if not idx:
-        return [ClipPlan(None, "", (0.0,), (sp.frame_ms,))]
+        return [ClipPlan(None, "", (0.0,), (sp.frame_ms / 1000.0,))]
     plans = []
     for i in idx:
         a = animations[i]
         if a.duration <= 0:                      # a pose, not a motion: one frame
-            times, dur = np.zeros(1), (sp.frame_ms,)
+            times, ends = np.zeros(1), np.array([sp.frame_ms / 1000.0])
         elif sp.fps > 0:
             times = fps_times(a, sp.fps, sp.loop)
             ends = np.append(times[1:], a.duration if sp.loop else times[-1] + 1.0 / sp.fps)
-            dur = tuple(max(1, int(round(1000.0 * d))) for d in ends - times)
         else:
             times = frame_times(a, sp.frames)
-            dur = (max(1, int(round(1000.0 * a.duration / len(times)))),) * len(times)
-        plans.append(ClipPlan(i, a.name, tuple(float(t) for t in times), dur))
+            ends = (np.arange(len(times)) + 1) * (a.duration / len(times))
+        plans.append(ClipPlan(i, a.name, tuple(float(t) for t in times),
+                              tuple(float(t) for t in ends)))
     return plans
 
 

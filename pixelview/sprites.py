@@ -21,41 +21,36 @@ origin stays on the block grid), ``--in-place`` removes the root motion
 
 One palette for the whole sheet: a named palette or file as given; ``auto`` is fitted once to
 the block colours of every sprite (first pass), written beside the sheet as ``SHEET.hex`` and
-used for all sprites (second pass). The atlas (``SHEET.json``) is Aseprite's "JSON hash" format
-(also read by TexturePacker loaders: Phaser, PixiJS, Godot importers): ``frames`` by name with
-``frame``/``sourceSize``/``duration``/``pivot``, ``meta.frameTags`` one tag per (pitch, direction), plus a
-``meta.pixelview`` block (directions, pitches, palette, buffer depth range).
+used for all sprites (second pass).
+
+The result is a typed :class:`~pixelview.export.sheet.Sheet` (layers, frames with their
+rectangles, pivots and times, tags), built here once; every file is written from it by
+:mod:`pixelview.export` (the JSON atlas ``SHEET.json``: ``export/atlas.py``), and trim and scale
+are functions from sheet to sheet.
 """
 
 from __future__ import annotations
 
-import json
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .auto_palette import auto_palette, write_hex
+from .buffers import block_buffers, depth_range, encode
 from .color import to_codes
 from .errors import ParamError
-from .params import ChainParams, parse_pitches
+from .export import atlas
+from .export.formats import write_formats
+from .export.sheet import ClipInfo, Frame, Sheet, SheetInfo, Tag, View, scaled
+from .export.trim import trimmed
+from .params import CameraParams, ChainParams, parse_pitches
 from .request import RenderRequest
+from .scene.camera import fit_camera
 from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
                    "output": {"transparent": True}}
-
-
-@dataclass
-class Sheet:
-    image: np.ndarray                      # H x W x 4 uint8
-    atlas: dict
-    cells: list = field(default_factory=list)   # (name, x, y, pitch, yaw, frame)
-    buffers: dict | None = None            # name -> sheet-sized array
-    depth_range: tuple = (0.0, 1.0)
-    palette: np.ndarray | None = None
-    cameras: list = field(default_factory=list)   # (clip index, time, Camera) per cell
-    warnings: list = field(default_factory=list)  # e.g. a clip that moves nothing visible
 
 
 def sprite_params(params: ChainParams) -> ChainParams:
@@ -133,123 +128,101 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
     return to_codes(blocks)[:S, :S]
 
 
+def _auto_palette(pipe, params: ChainParams, cells, request, hex_path) -> np.ndarray:
+    """The first pass of an 'auto' sheet palette: fitted to the block colours of every view,
+    written to ``hex_path``."""
+    cols = []
+    probe = params.set("dither", palette="")
+    for _, _, pitch, yaw in cells:
+        f = pipe.render(_cell_params(probe, pitch, yaw), request)
+        pix = f.read("pixelated").astype(np.float64)
+        cov = f.read("final_blocks")[..., 3] > 0.5
+        cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
+    palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
+                           params.dither.auto_colors)
+    if hex_path is None:
+        raise ParamError("an 'auto' sprite palette needs a file to live in (hex_path)")
+    write_hex(hex_path, palette)
+    return palette
+
+
+def _buffer_layers(bufs, shape, S: int):
+    """The sheet-sized encoded buffers of [(x, y, block_buffers)] cells, on one depth range."""
+    near, far = depth_range([b["depth"] for _, _, b in bufs])
+    full = {"depth": np.zeros(shape, np.uint16), "normal": np.zeros(shape + (4,), np.uint8),
+            "ids": np.zeros(shape, np.uint16)}
+    for x, y, b in bufs:
+        enc = encode(b, near, far)
+        for k in full:
+            full[k][y:y + S, x:x + S] = enc[k][:S, :S]
+    return full, (near, far)
+
+
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                  want_buffers: bool | None = None) -> Sheet:
-    """Render every view of the scene loaded in ``pipe`` into one sheet. ``hex_path``: where
-    an 'auto' palette is written (None: not written)."""
-    from .auto_palette import auto_palette, write_hex
-    from .buffers import block_buffers, depth_range, encode
-
+    """Render every view of the scene loaded in ``pipe`` into one :class:`Sheet`.
+    ``hex_path``: where an 'auto' palette is written (None: not written)."""
     setup = _SheetSetup(pipe, params)
-    clips, animated, warnings = setup.clips, setup.animated, setup.warnings
+    clips, animated = setup.clips, setup.animated
     in_place = params.sprites.in_place
     params = setup.params
     cells, pitches = views(params)
     S = params.sprites.sprite_size
-    frames = sum(c.frames for c in clips)
+    rows = sum(c.frames for c in clips)
     with setup:
         palette = None
         if params.dither.palette == "auto":
-            cols = []
-            probe = params.set("dither", palette="")
-            for _, _, pitch, yaw in cells:
-                f = pipe.render(_cell_params(probe, pitch, yaw), setup.request)
-                pix = f.read("pixelated").astype(np.float64)
-                cov = f.read("final_blocks")[..., 3] > 0.5
-                cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
-            palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
-                                   params.dither.auto_colors)
-            if hex_path is None:
-                raise ParamError("an 'auto' sprite palette needs a file to live in (hex_path)")
-            write_hex(hex_path, palette)
+            palette = _auto_palette(pipe, params, cells, setup.request, hex_path)
             params = params.set("dither", palette=str(hex_path))
-        rows = len(pitches) * frames
-        sheet = np.zeros((rows * S, params.sprites.directions * S, 4), np.uint8)
+        image = np.zeros((len(pitches) * rows * S, params.sprites.directions * S, 4), np.uint8)
         want = params.output.buffers if want_buffers is None else want_buffers
-        bufs = []
-        atlas_frames = {}
-        tags = []
-        out_cells = []
-        cameras = []
-        index = 0
+        bufs, frames, tags = [], [], []
         for r, c, pitch, yaw in cells:
-            row0 = r * frames
+            row0 = r * rows
             for clip in clips:
-                for fr, (t, ms) in enumerate(zip(clip.times, clip.durations_ms)):
+                first = len(frames)
+                for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
                     if animated:
                         pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
                     f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
                                              setup.request)
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
-                    sheet[y:y + S, x:x + S] = img[:S, :S]
+                    image[y:y + S, x:x + S] = img[:S, :S]
                     px, py = origin_pivot(f)
                     clip_part = f" {clip.name}" if animated and len(clips) > 1 else ""
-                    key = f"{name}{clip_part} p{pitch:+05.1f} d{c:02d} f{fr:02d}"
-                    atlas_frames[key] = {
-                        "frame": {"x": x, "y": y, "w": S, "h": S},
-                        "rotated": False, "trimmed": False,
-                        "spriteSourceSize": {"x": 0, "y": 0, "w": S, "h": S},
-                        "sourceSize": {"w": S, "h": S},
-                        "duration": int(ms),
-                        "pivot": {"x": round(px / S, 6), "y": round(py / S, 6)},
-                    }
-                    out_cells.append((key, x, y, pitch, yaw, fr))
-                    cameras.append((clip.index, t, f.camera))
+                    frames.append(Frame(
+                        f"{name}{clip_part} p{pitch:+05.1f} d{c:02d} f{fr:02d}", (x, y, S, S),
+                        (0, 0), (S, S), start=t, end=end, pivot=(px / S, py / S),
+                        view=View(pitch, yaw, c, clip.index, fr, t, f.camera)))
                     if want:
                         bufs.append((x, y, block_buffers(f)))
                 tag = f"p{pitch:+05.1f} d{c:02d}"
-                tags.append({"name": f"{clip.name} {tag}" if animated and len(clips) > 1
-                             else tag, "from": index, "to": index + clip.frames - 1,
-                             "direction": "forward",
-                             # Aseprite's field: "0" = loop forever, "1" = play once
-                             "repeat": "0" if params.sprites.loop else "1"})
-                index += clip.frames
+                tags.append(Tag(f"{clip.name} {tag}" if animated and len(clips) > 1 else tag,
+                                first, len(frames) - 1, params.sprites.loop))
                 row0 += clip.frames
         if palette is None and pipe.dither.palette is not None:
             palette = pipe.dither.palette
-        result = Sheet(image=sheet, atlas={}, cells=out_cells, palette=palette,
-                       cameras=cameras, warnings=warnings)
-        meta_pv = {"directions": params.sprites.directions, "pitches": list(pitches),
-                   "frames": frames, "animation": clips[0].name if animated else None,
-                   "clips": [{"name": c.name, "frames": c.frames,
-                              "times": [round(t, 6) for t in c.times]}
-                             for c in clips if c.index is not None],
-                   "in_place": in_place,
-                   "yaw0": params.camera.yaw, "sprite_size": S,
-                   "pixel_size": params.pixelate.pixel_size,
-                   "palette": None if palette is None else
-                   [f"{r:02x}{g:02x}{b:02x}" for r, g, b in
-                    to_codes(palette, int)]}
-        if want:
-            near, far = depth_range([b["depth"] for _, _, b in bufs])
-            full = {"depth": np.zeros(sheet.shape[:2], np.uint16),
-                    "normal": np.zeros(sheet.shape[:2] + (4,), np.uint8),
-                    "ids": np.zeros(sheet.shape[:2], np.uint16)}
-            for x, y, b in bufs:
-                enc = encode(b, near, far)
-                for k in full:
-                    full[k][y:y + S, x:x + S] = enc[k][:S, :S]
-            result.buffers, result.depth_range = full, (near, far)
-            meta_pv["depth"] = {"near": near, "far": far, "background": 0,
-                                "encoding": "1 + round(65534 (far - z) / (far - near))"}
-        result.atlas = {
-            "frames": atlas_frames,
-            "meta": {"app": "pixelview", "version": "1", "image": "", "format": "RGBA8888",
-                     "size": {"w": int(sheet.shape[1]), "h": int(sheet.shape[0])},
-                     "scale": "1", "frameTags": tags, "layers": [], "slices": [],
-                     "pixelview": meta_pv},
-        }
-        return result
+    layers, near_far = {"color": image}, (0.0, 1.0)
+    if want:
+        buffers, near_far = _buffer_layers(bufs, image.shape[:2], S)
+        layers.update(buffers)
+    info = SheetInfo(
+        directions=params.sprites.directions, pitches=tuple(pitches), frames=rows,
+        animation=clips[0].name if animated else None,
+        clips=tuple(ClipInfo(c.name, c.frames, c.times) for c in clips if c.index is not None),
+        in_place=in_place, yaw0=params.camera.yaw, sprite_size=S,
+        pixel_size=params.pixelate.pixel_size)
+    return Sheet(name=name, layers=layers, frames=tuple(frames), tags=tuple(tags),
+                 palette=None if palette is None else
+                 to_codes(np.asarray(palette, np.float64)).reshape(-1, 3),
+                 depth_range=near_far, info=info, warnings=list(setup.warnings))
 
 
 def fill_scale(pipe, params: ChainParams) -> float:
     """``camera.distance`` factor that makes the largest view fill its cell: the largest
     orthographic box fit over every view, relative to the bounding sphere (which the snapped
     sprite camera frames)."""
-    from .params import CameraParams
-    from .scene.camera import fit_camera
-
     sc = pipe.scene
     if sc is None or sc.bounds is None:
         return 1.0
@@ -264,26 +237,8 @@ def fill_scale(pipe, params: ChainParams) -> float:
 
 def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list[Path]:
     """The sheet PNG (parameters embedded), its atlas ``.json`` and, if rendered, the
-    buffers. Returns the paths written."""
-    from .buffers import write_arrays
-    from .export.images import write_text
-    from .presets import write_png
-
-    path = Path(path)
-    atlas = json.loads(json.dumps(sheet.atlas))
-    atlas["meta"]["image"] = path.name
-    if scale > 1:
-        atlas["meta"]["scale"] = str(scale)
-        for fr in atlas["frames"].values():
-            for box in ("frame", "spriteSourceSize"):
-                fr[box] = {k: v * scale for k, v in fr[box].items()}
-            fr["sourceSize"] = {k: v * scale for k, v in fr["sourceSize"].items()}
-        atlas["meta"]["size"] = {k: v * scale for k, v in atlas["meta"]["size"].items()}
-    written = [write_png(path, sheet.image, params, scale=scale)]
-    written.append(write_text(path.with_suffix(".json"), json.dumps(atlas, indent=1) + "\n"))
-    if sheet.buffers is not None:
-        written += write_arrays(path, sheet.buffers, *sheet.depth_range, scale=scale)
-    return written
+    buffers, at ``scale`` (``export.atlas.write``). Returns the paths written."""
+    return atlas.write(scaled(sheet, scale), path, params)
 
 
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
@@ -292,9 +247,7 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
-    from .export.formats import write_formats
-    from .export.trim import trim_sheet
-    from .scene.load import load_scene
+    from .scene.load import load_scene       # the readers: trimesh and friends, heavy
 
     scene = load_scene(model, limits)
     for w in list(scene.warnings) + list(scene.errors):
@@ -313,5 +266,5 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
         else:
             warn(text)
     if trim:
-        sheet = trim_sheet(sheet)
+        sheet = trimmed(sheet)
     return write_formats(sheet, out_png, params, formats, scale, name=Path(model).stem)

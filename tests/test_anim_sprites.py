@@ -10,6 +10,7 @@ import pytest
 
 from pixelview import cli, sprites
 from pixelview.errors import ParamError
+from pixelview.export.atlas import to_json
 from pixelview.params import ChainParams
 from pixelview.scene.animation import remove_root_motion, root_node, world_matrices
 from pixelview.scene.load import load_scene
@@ -38,11 +39,12 @@ def test_a_walk_at_12_fps_has_stepped_frames_that_differ(pipeline):
     assert sheet.image.shape == (n * S, 2 * S, 4)
     rows = [sheet.image[r * S:(r + 1) * S, :S] for r in range(n)]
     assert len({r.tobytes() for r in rows}) == n, "every frame of the walk differs"
-    tags = sheet.atlas["meta"]["frameTags"]
+    atlas = to_json(sheet)
+    tags = atlas["meta"]["frameTags"]
     assert [(t["from"], t["to"]) for t in tags] == [(0, n - 1), (n, 2 * n - 1)]
-    durs = [f["duration"] for f in list(sheet.atlas["frames"].values())[:n]]
+    durs = [f["duration"] for f in list(atlas["frames"].values())[:n]]
     assert abs(sum(durs) - 1000 * walk.duration) <= n      # the loop adds up to the clip
-    times = sheet.atlas["meta"]["pixelview"]["clips"][0]["times"]
+    times = atlas["meta"]["pixelview"]["clips"][0]["times"]
     assert times[0] == 0.0 and times[-1] < walk.duration   # frame 0 is not repeated
 
 
@@ -52,7 +54,7 @@ def test_all_clips_get_a_tag_per_clip_and_direction(pipeline):
     pipeline.set_scene(s)
     sheet = sprites.render_sheet(pipeline, sheet_params(clips="all", fps=8.0), name="gm")
     frames = [max(1, round(a.duration * 8)) for a in s.animations]
-    tags = sheet.atlas["meta"]["frameTags"]
+    tags = to_json(sheet)["meta"]["frameTags"]
     assert len(tags) == 2 * len(s.animations)
     assert [t["to"] - t["from"] + 1 for t in tags] == frames * 2
     assert tags[1]["name"].startswith(s.animations[1].name)
@@ -106,9 +108,10 @@ def test_in_place_keeps_the_projected_root_within_one_block(pipeline):
     for in_place in (False, True):
         sheet = sprites.render_sheet(pipeline, sheet_params(clips="Walk", fps=12.0,
                                                             in_place=in_place), name="lj")
-        n = len(sheet.cameras) // 2
+        n = len(sheet.frames) // 2
         for d in range(2):
-            cams = sheet.cameras[d * n:(d + 1) * n]
+            cams = [(f.view.clip, f.view.time, f.view.camera)
+                    for f in sheet.frames[d * n:(d + 1) * n]]
             pts = np.array([_projected_ground(s, walk, t, cam, in_place) for _, t, cam in cams])
             spread[(in_place, d)] = float(np.abs(pts - pts[0]).max())
     assert all(spread[(True, d)] <= 1.0 for d in range(2)), spread

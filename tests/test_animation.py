@@ -110,6 +110,7 @@ def test_the_milk_truck_turns_its_wheels():
 
 def test_sprite_sheet_plays_the_animation(tmp_path, pipeline):
     from pixelview import sprites
+    from pixelview.export.atlas import to_json
 
     s = load_scene(MODELS / "CesiumMilkTruck.glb")
     pipeline.set_scene(s)
@@ -120,10 +121,12 @@ def test_sprite_sheet_plays_the_animation(tmp_path, pipeline):
     assert sheet.image.shape == (4 * S, 2 * S, 4)
     rows = [sheet.image[r * S:(r + 1) * S, :S] for r in range(4)]
     assert all(not np.array_equal(rows[0], r) for r in rows[1:]), "the frames must differ"
-    tags = sheet.atlas["meta"]["frameTags"]
+    atlas = to_json(sheet)
+    tags = atlas["meta"]["frameTags"]
     assert [(t["from"], t["to"]) for t in tags] == [(0, 3), (4, 7)]
-    assert {f["duration"] for f in sheet.atlas["frames"].values()} == {round(1250 / 4)}
-    assert sheet.atlas["meta"]["pixelview"]["frames"] == 4
+    # a quarter of the 1.25 s loop each: 312.5 ms, the running sum rounded (313, 625, 938, 1250)
+    assert [f["duration"] for f in atlas["frames"].values()] == [313, 312, 313, 312] * 2
+    assert atlas["meta"]["pixelview"]["frames"] == 4
     # the pose is put back: a render after the sheet is the rest pose
     rest = pipeline.render(p.set("output", size=(64, 64))).final_rgba8()
     pipeline.set_scene(s)

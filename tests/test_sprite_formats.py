@@ -36,8 +36,8 @@ def sheet_files(truck, tmp_path, formats, p=None, trim=False, scale=1):
     p = p or truck_params().set("dither", palette="pico8")
     sheet = sprites.render_sheet(truck, p, "truck", hex_path=tmp_path / "t.hex")
     if trim:
-        from pixelview.export.trim import trim_sheet
-        sheet = trim_sheet(sheet)
+        from pixelview.export.trim import trimmed
+        sheet = trimmed(sheet)
     written = write_formats(sheet, tmp_path / "t.png", p, formats, scale=scale)
     return sheet, written, p
 
@@ -187,15 +187,18 @@ def test_previews_one_per_tag_exact_colours_transparency_durations(truck, tmp_pa
     for t, path in zip(tags, previews):
         assert t["name"].replace(" ", "_") in path.name
         ms = durs[t["from"]:t["to"] + 1]
-        if fmt == "gif":                       # hundredths of a second, each frame rounded
-            ms = [10 * round(d / 10) for d in ms]
         want = merged(frames[t["from"]:t["to"] + 1], ms)
         got = gif_timeline(path)
         assert len(got) == len(want)
+        # the running time at every frame's end: the atlas's ms (the clip's time to the ms),
+        # a GIF's to the hundredth (within 5 ms of the clip: 5.5 of the atlas), an APNG's
+        # delay fractions (within 0.5 ms of the atlas)
+        tol = 5.5 if fmt == "gif" else 0.5
+        assert np.allclose(np.cumsum([gd for _, gd in got]), np.cumsum([wd for _, wd in want]),
+                           rtol=0, atol=tol + 1e-6)
         for (g, gd), (w, wd) in zip(got, want):
             assert np.array_equal(g[..., 3] > 0, w[..., 3] > 0)            # transparency
             assert np.array_equal(g[w[..., 3] > 0], w[w[..., 3] > 0])      # exact colours
-            assert gd == wd
         with Image.open(path) as im:
             assert im.info.get("loop") == 0
             if fmt == "gif":
@@ -206,19 +209,19 @@ def test_previews_one_per_tag_exact_colours_transparency_durations(truck, tmp_pa
 def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
     from pixelview.errors import ParamError
     from pixelview.export.preview import write_gifs
-    from pixelview.export.sheet import FrameDesc, SheetDesc, TagDesc
+    from pixelview.export.sheet import Frame, Sheet, Tag
 
     img = np.zeros((20, 20, 4), np.uint8)
     img[..., 0] = np.arange(400).reshape(20, 20) % 256
     img[..., 1] = np.arange(400).reshape(20, 20) // 256
     img[..., 3] = 255
-    desc = SheetDesc("many", {"color": img}, [FrameDesc("f", (0, 0, 20, 20), (0, 0), (20, 20),
-                                                        100)], [TagDesc("t", 0, 0)])
+    sheet = Sheet("many", {"color": img}, (Frame("f", (0, 0, 20, 20), (0, 0), (20, 20), 0.0,
+                                                 0.1),), (Tag("t", 0, 0),))
     with pytest.raises(ParamError, match="400 colours.*apng"):
-        write_gifs(desc, tmp_path / "many")
+        write_gifs(sheet, tmp_path / "many")
     assert not list(tmp_path.iterdir())                   # nothing half-written
     # through the sprite writer: refused before the sheet's other formats are written
-    from pixelview.sprites import Sheet
+    from pixelview.export.atlas import from_json
 
     atlas = {"frames": {"f": {"frame": {"x": 0, "y": 0, "w": 20, "h": 20}, "duration": 100,
                               "spriteSourceSize": {"x": 0, "y": 0, "w": 20, "h": 20},
@@ -226,7 +229,7 @@ def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
              "meta": {"frameTags": [{"name": "t", "from": 0, "to": 0}], "size": {"w": 20,
                                                                                  "h": 20}}}
     with pytest.raises(ParamError, match="apng"):
-        write_formats(Sheet(image=img, atlas=atlas), tmp_path / "s.png", ChainParams(),
+        write_formats(from_json("s", img, atlas), tmp_path / "s.png", ChainParams(),
                       ["png", "aseprite", "gif"])
     assert not list(tmp_path.iterdir())
 
@@ -256,11 +259,11 @@ def test_trim_keeps_every_frame_and_its_place(truck, tmp_path):
 
 def write_godot(folder):
     from pixelview.export import godot
-    from pixelview.export.sheet import from_atlas
+    from pixelview.export.atlas import from_json
 
     atlas = json.loads((folder / "t.json").read_text())
     img = np.asarray(Image.open(folder / "t.png").convert("RGBA"))
-    godot.write(from_atlas("t", img, atlas), folder / "t.tres", folder / "t.png")
+    godot.write(from_json("t", img, atlas), folder / "t.tres", folder / "t.png")
     return (folder / "t.tres").read_text()
 
 
@@ -276,7 +279,7 @@ def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path)
     px, py = fr[0]["pivot"]["x"], fr[0]["pivot"]["y"]
     assert 0.3 < px < 0.7 and 0.5 < py < 1.0
     # every frame's pivot is the origin through that frame's own camera (x right, y down)
-    for (_, _, cam), f in zip(sheet.cameras, fr):
+    for cam, f in zip((f.view.camera for f in sheet.frames), fr):
         clip = cam.proj @ cam.view @ np.array([0.0, 0.0, 0.0, 1.0])
         ndc = clip[:2] / clip[3]
         assert (f["pivot"]["x"], f["pivot"]["y"]) == pytest.approx(
@@ -372,7 +375,8 @@ def test_godot3_resource_loads_in_a_real_headless_godot3(truck, tmp_path):
     for a in anims:                    # NAME_normal: the same regions, in the normal sheet
         t = next(t for t in tags if a["name"] in (t["name"], t["name"] + "_normal"))
         assert a["loop"] is True and len(a["frames"]) == t["to"] - t["from"] + 1
-        assert a["speed"] == pytest.approx(1000 / frames[t["from"]]["duration"], rel=1e-5)
+        ms = [f["duration"] for f in frames[t["from"]:t["to"] + 1]]     # the loop is exact
+        assert len(a["frames"]) / a["speed"] == pytest.approx(sum(ms) / 1000, rel=1e-5)
         for k, got in enumerate(a["frames"]):
             f = frames[t["from"] + k]
             r_, s_ = f["frame"], f["spriteSourceSize"]

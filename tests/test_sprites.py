@@ -34,7 +34,8 @@ def test_atlas_parses_and_every_rectangle_holds_its_sprite(pipeline, tmp_path):
     pal = {tuple(c) for c in palette_codes(load_palette("pico8"))}
     oc = tuple(palette_codes(np.array([p.pixelate.outline_color]))[0])
     seen = set()
-    for (name, fr), (key, x, y, pitch, yaw, _) in zip(atlas["frames"].items(), sheet.cells):
+    for (name, fr), f in zip(atlas["frames"].items(), sheet.frames):
+        key, (x, y), pitch, yaw = f.name, f.rect[:2], f.view.pitch, f.view.yaw
         r = fr["frame"]
         assert name == key and (r["x"], r["y"], r["w"], r["h"]) == (x, y, 24, 24)
         cell = img[y:y + 24, x:x + 24]

@@ -54,7 +54,7 @@ def frame_time(b, directions: int = 8, size: int = 64, reps: int = 3) -> dict:
                 t = time.perf_counter()
                 write_formats(sheet, Path(tmp) / "s.png", p, ["png", "aseprite", "gif"])
                 best_w = min(best_w, time.perf_counter() - t)
-        n = len(sheet.cells)
+        n = len(sheet.frames)
     finally:
         pipe.release()
     row = {"sprite_size": size, "pixel_size": 2, "frames": n,

@@ -1,10 +1,10 @@
-"""A ``.aseprite`` file from a sheet description, written from Aseprite's documented format
+"""A ``.aseprite`` file from a :class:`~.sheet.Sheet`, written from Aseprite's documented format
 (``docs/ase-file-specs.md`` in the Aseprite repository; little-endian, zlib-compressed cels).
 
 One frame per sheet frame (its duration in the frame header), one layer per exported buffer
 (``color`` visible at the bottom, then ``normal`` / ``depth`` / ``ids`` hidden above it, RGBA
 only: a normal map is no indexed image), one cel per layer and frame at the frame's trim offset,
-one tag per ``TagDesc``. With a palette and only the colour layer, the sprite is indexed
+one tag per ``Tag``. With a palette and only the colour layer, the sprite is indexed
 (8 bpp): the colour table is the palette (then any other colour the frames hold, such as the
 outline colour) and one transparent entry, named in the header; else it is RGBA (32 bpp) with
 the palette still stored as the sprite's palette.
@@ -18,7 +18,7 @@ import zlib
 import numpy as np
 
 from ..errors import ParamError
-from .sheet import SheetDesc, colour_table, indexed
+from .sheet import Sheet, colour_table, indexed
 
 MAGIC, FRAME_MAGIC = 0xA5E0, 0xF1FA
 LAYER, CEL, TAGS, PALETTE = 0x2004, 0x2005, 0x2018, 0x2019
@@ -45,9 +45,9 @@ def _cel(layer: int, x: int, y: int, pixels: np.ndarray) -> bytes:
     return _chunk(CEL, head + zlib.compress(np.ascontiguousarray(pixels).tobytes(), 9))
 
 
-def _tags(desc: SheetDesc) -> bytes:
-    out = struct.pack("<H8x", len(desc.tags))
-    for t in desc.tags:
+def _tags(sheet: Sheet) -> bytes:
+    out = struct.pack("<H8x", len(sheet.tags))
+    for t in sheet.tags:
         out += struct.pack("<HHBH6x3Bx", t.first, t.last, 0, 0 if t.loop else 1, *TAG_COLOUR)
         out += _string(t.name)
     return _chunk(TAGS, out)
@@ -67,57 +67,59 @@ def _frame(chunks: list[bytes], duration_ms: int) -> bytes:
                        int(duration_ms), n) + body
 
 
-def check(desc: SheetDesc) -> None:
-    """ParamError when ``desc`` does not fit the format's 16-bit fields."""
-    W, H = desc.source_size
-    if W > 65535 or H > 65535 or len(desc.frames) > 65535:
-        raise ParamError(f"{desc.name}: {W}x{H} pixels, {len(desc.frames)} frames: too large "
-                         "for an .aseprite file (16-bit sizes and frame counts)")
+def check(sheet: Sheet) -> None:
+    """ParamError when ``sheet`` does not fit the format's 16-bit fields."""
+    W, H = sheet.source_size
+    if W > 65535 or H > 65535 or len(sheet.frames) > 65535:
+        raise ParamError(f"{sheet.name}: {W}x{H} pixels, {len(sheet.frames)} frames: too "
+                         "large for an .aseprite file (16-bit sizes and frame counts)")
 
 
-def encode(desc: SheetDesc) -> bytes:
+def encode(sheet: Sheet) -> bytes:
     """The file's bytes."""
-    check(desc)
-    W, H = desc.source_size
-    names = list(desc.layers)
-    want_indexed = desc.palette is not None and names == ["color"]
+    check(sheet)
+    W, H = sheet.source_size
+    layers = sheet.rgba_layers()
+    names = list(layers)
+    want_indexed = sheet.palette is not None and names == ["color"]
     table = transparent = index = None
     if want_indexed:
         try:
-            table, transparent, index = colour_table(desc)
+            table, transparent, index = colour_table(sheet)
         except ParamError:
             want_indexed = False
-    if table is None and desc.palette is not None:
-        table = np.concatenate([desc.palette, np.full((len(desc.palette), 1), 255, np.uint8)],
-                               axis=1)
+    if table is None and sheet.palette is not None:
+        table = np.concatenate([sheet.palette,
+                                np.full((len(sheet.palette), 1), 255, np.uint8)], axis=1)
     depth = 8 if want_indexed else 32
     frames = []
-    for i, f in enumerate(desc.frames):
+    for i, f in enumerate(sheet.frames):
         chunks = []
         if i == 0:
             if table is not None:
                 chunks.append(_palette(table))
             chunks += [_layer(n, n == "color") for n in names]
-            if desc.tags:
-                chunks.append(_tags(desc))
+            if sheet.tags:
+                chunks.append(_tags(sheet))
         x, y, w, h = f.rect
         for li, n in enumerate(names):
-            px = desc.layers[n][y:y + h, x:x + w]
+            px = layers[n][y:y + h, x:x + w]
             if want_indexed:
                 px = indexed(px, index, transparent)
             chunks.append(_cel(li, f.offset[0], f.offset[1], px))
         frames.append(_frame(chunks, f.duration_ms))
     body = b"".join(frames)
     ncol = 0 if table is None else len(table)
-    header = struct.pack("<IHHHHHIHIIB3xHBBhhHH84x", 128 + len(body), MAGIC, len(desc.frames),
-                         W, H, depth, 1, desc.frames[0].duration_ms if desc.frames else 100, 0,
+    header = struct.pack("<IHHHHHIHIIB3xHBBhhHH84x", 128 + len(body), MAGIC, len(sheet.frames),
+                         W, H, depth, 1,
+                         sheet.frames[0].duration_ms if sheet.frames else 100, 0,
                          0, transparent if want_indexed else 0,
                          ncol if ncol < 256 else 0, 1, 1, 0, 0, 0, 0)
     assert len(header) == 128
     return header + body
 
 
-def write(desc: SheetDesc, path) -> "Path":
+def write(sheet: Sheet, path) -> "Path":
     from .images import write_bytes
 
-    return write_bytes(path, encode(desc))
+    return write_bytes(path, encode(sheet))

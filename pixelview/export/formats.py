@@ -12,9 +12,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
+from ..buffers import buffer_paths
 from ..errors import ParamError
+from . import aseprite, atlas, godot, preview
+from .sheet import Sheet, scaled
 
 FORMATS = ("png", "aseprite", "godot", "godot3", "gif", "apng")
 TIPS = {
@@ -58,38 +62,33 @@ def output_paths(path, formats) -> list[Path]:
     return out
 
 
-def write_formats(sheet, path, params, formats, scale: int = 1, name: str | None = None) -> list:
-    """Write ``sheet`` (sprites.Sheet) at ``path`` in every format asked. Returns the paths."""
-    from ..buffers import buffer_paths
-    from . import aseprite, godot, preview
-    from .sheet import from_atlas, scaled
-
-    from ..sprites import write_sheet
-
+def write_formats(sheet: Sheet, path, params, formats, scale: int = 1,
+                  name: str | None = None) -> list:
+    """Write ``sheet`` at ``path`` in every format asked, at ``scale`` (``name``: the sheet's
+    name in messages, default its own). Returns the paths."""
     path = Path(path)
     formats = parse_formats(formats)
-    desc = scaled(from_atlas(name or path.stem, sheet.image, sheet.atlas, sheet.buffers,
-                             sheet.palette), scale)
+    sheet = scaled(sheet if name is None else replace(sheet, name=name), scale)
     # every refusal before the first file: a sheet is written in all its formats or none
     if "gif" in formats:
-        preview.check_gif(desc)
+        preview.check_gif(sheet)
     if "aseprite" in formats:
-        aseprite.check(desc)
+        aseprite.check(sheet)
     written = []
     if "png" in formats or "godot" in formats or "godot3" in formats:
-        written += write_sheet(sheet, path, params, scale)
+        written += atlas.write(sheet, path, params)
     if "aseprite" in formats:
-        written.append(aseprite.write(desc, path.with_suffix(".aseprite")))
+        written.append(aseprite.write(sheet, path.with_suffix(".aseprite")))
     normal = buffer_paths(path)["normal"] if sheet.buffers is not None else None
     if "godot" in formats:
-        written.append(godot.write(desc, path.with_suffix(".tres"), path, normal, version=4))
+        written.append(godot.write(sheet, path.with_suffix(".tres"), path, normal, version=4))
     if "godot3" in formats:
-        written.append(godot.write(desc, path.with_suffix(".godot3.tres"), path, normal,
+        written.append(godot.write(sheet, path.with_suffix(".godot3.tres"), path, normal,
                                    version=3))
     if "gif" in formats:
-        written += preview.write_gifs(desc, path.with_suffix(""))
+        written += preview.write_gifs(sheet, path.with_suffix(""))
     if "apng" in formats:
-        written += preview.write_apngs(desc, path.with_suffix(""))
+        written += preview.write_apngs(sheet, path.with_suffix(""))
     if not written:
         raise ParamError("no sprite format to write")
     return written

@@ -1,36 +1,84 @@
-"""The generic description of a sprite sheet that every writer reads (docs/sprites.md).
+"""The sprite sheet every writer reads (docs/sprites.md, "The sheet model").
 
-A sheet is layers of the same size (``color`` first, then the buffers asked for: ``normal``,
-``depth``, ``ids``, each RGBA8 on exactly the colour sheet's rectangles), frames (a rectangle in
-the sheet, where it sits in its untrimmed source, the source size, a duration and a pivot) and
-tags (a named, contiguous run of frames that plays as one animation: today one per
-clip x direction). Writers never look at how the sheet was rendered, so another frame order,
-another clip structure or another packer plugs in by building a ``SheetDesc``.
+A :class:`Sheet` is built once, by the renderer (``sprites.render_sheet``) or by a reader
+(``atlas.from_json``), and never changed: trim (``trim.trimmed``) and scale (:func:`scaled`)
+are functions from a sheet to a new sheet, and every writer (the JSON atlas, ``.aseprite``,
+Godot, GIF / APNG previews, the buffer sheets) reads the one it is given.
+
+- **layers**: sheet-sized arrays on the same rectangles, ``color`` (RGBA8) first, then the
+  buffers asked for as ``buffers.encode`` makes them (``normal`` RGBA8, ``depth`` and ``ids``
+  uint16); :meth:`Sheet.rgba_layers` shows the buffers as RGBA8 images (``.aseprite`` layers).
+- **frames**: a rectangle in the sheet, where it sits in its untrimmed source (``offset``), the
+  source size, its pivot (a fraction of the source size) and its time: ``start`` / ``end``
+  seconds from the start of its clip. Every file's duration is derived from the time in that
+  file's own unit (:func:`ticks`): the running sum of the durations is the clip's real time
+  rounded, at every frame (83, 84, 83 ms at 12 fps), never a sum of rounded durations.
+- **tags**: named, contiguous runs of frames that play as one animation (one per
+  clip x direction); ``view`` on each frame says how it was rendered (pitch, yaw, clip, camera).
+
+Writers never look at how the sheet was rendered, so another frame order, another clip structure
+or another packer plugs in by building a ``Sheet``.
 """
 
 from __future__ import annotations
 
+import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..color import to_codes
 from ..errors import ParamError
 
 
+def ticks(seconds: float, per_second: int) -> int:
+    """``seconds`` on a clock of ``per_second`` ticks, to the nearest tick (halves up): the
+    running time a file stores at a frame boundary (ms: 1000, a GIF's centiseconds: 100)."""
+    return int(math.floor(seconds * per_second + 0.5))
+
+
 @dataclass(frozen=True)
-class FrameDesc:
+class View:
+    """How a frame was rendered: the camera's pitch and yaw, the direction's column, the clip
+    (index into the scene's animations, None: a still), the frame within it, the animation time
+    and the camera (``scene.camera.Camera``)."""
+
+    pitch: float
+    yaw: float
+    direction: int = 0
+    clip: int | None = None
+    clip_frame: int = 0
+    time: float = 0.0
+    camera: object = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Frame:
     name: str
     rect: tuple[int, int, int, int]        # x, y, w, h in the sheet
     offset: tuple[int, int]                # where rect sits in the source (spriteSourceSize)
     source: tuple[int, int]                # untrimmed frame size (sourceSize)
-    duration_ms: int
-    pivot: tuple[float, float] | None = None   # source pixels, x right, y down
+    start: float                           # seconds from its clip's start
+    end: float
+    pivot: tuple[float, float] | None = None   # fraction of the source size, x right, y down
+    view: View | None = None
+
+    def duration(self, per_second: int = 1000) -> int:
+        """The frame's length in ticks of ``per_second``: the difference of the rounded
+        running times at its ends, so a clip's durations add up to its time at every frame."""
+        return ticks(self.end, per_second) - ticks(self.start, per_second)
+
+    @property
+    def duration_ms(self) -> int:
+        return self.duration(1000)
+
+    @property
+    def trimmed(self) -> bool:
+        return tuple(self.rect[2:]) != tuple(self.source)
 
 
 @dataclass(frozen=True)
-class TagDesc:
+class Tag:
     name: str
     first: int                              # frame indices, inclusive
     last: int
@@ -41,33 +89,89 @@ class TagDesc:
         return range(self.first, self.last + 1)
 
 
-@dataclass
-class SheetDesc:
+@dataclass(frozen=True)
+class ClipInfo:
     name: str
-    layers: dict                            # layer name -> H x W x 4 uint8 (``color`` first)
-    frames: list[FrameDesc]
-    tags: list[TagDesc]
+    frames: int
+    times: tuple                            # animation times rendered (s)
+
+
+@dataclass(frozen=True)
+class SheetInfo:
+    """How the sheet was made (the atlas's ``meta.pixelview`` block)."""
+
+    directions: int
+    pitches: tuple
+    frames: int                             # rows per pitch: the frames of every clip
+    animation: str | None
+    clips: tuple                            # ClipInfo of each animated clip
+    in_place: bool
+    yaw0: float
+    sprite_size: int                        # blocks, before any scale
+    pixel_size: int
+
+
+@dataclass(frozen=True, eq=False)
+class Sheet:
+    name: str
+    layers: dict                            # name -> sheet-sized array, ``color`` first
+    frames: tuple
+    tags: tuple
     palette: np.ndarray | None = None       # n x 3 uint8 of the palette the sheet used
-    notes: dict = field(default_factory=dict)
+    depth_range: tuple = (0.0, 1.0)         # (near, far) of the ``depth`` layer's encoding
+    info: SheetInfo | None = None
+    scale: int = 1                          # screen pixels per sprite pixel (``--scale``)
+    warnings: list = field(default_factory=list)   # e.g. a clip that moves nothing visible
 
     @property
-    def color(self) -> np.ndarray:
+    def image(self) -> np.ndarray:
+        """The colour sheet, H x W x 4 uint8."""
         return self.layers["color"]
+
+    @property
+    def buffers(self) -> dict | None:
+        """The encoded buffer sheets (``depth``, ``normal``, ``ids``), None if not rendered."""
+        out = {k: v for k, v in self.layers.items() if k != "color"}
+        return out or None
 
     @property
     def source_size(self) -> tuple[int, int]:
         """The canvas every frame fits: the largest source size."""
         return (max(f.source[0] for f in self.frames), max(f.source[1] for f in self.frames))
 
-    def frame_image(self, i: int, layer: str = "color") -> np.ndarray:
-        """Frame ``i`` of ``layer`` at its untrimmed source size (transparent around a trimmed
-        rectangle)."""
+    def rgba_layers(self) -> dict:
+        """Every layer as an RGBA8 image (``color`` first): see :func:`buffer_layers`."""
+        return {"color": self.image, **buffer_layers(self.buffers)}
+
+    def frame_image(self, i: int) -> np.ndarray:
+        """Frame ``i`` of the colour layer at its untrimmed source size (transparent around a
+        trimmed rectangle)."""
         f = self.frames[i]
         x, y, w, h = f.rect
         out = np.zeros((f.source[1], f.source[0], 4), np.uint8)
         out[f.offset[1]:f.offset[1] + h, f.offset[0]:f.offset[0] + w] = \
-            self.layers[layer][y:y + h, x:x + w]
+            self.image[y:y + h, x:x + w]
         return out
+
+
+def scaled(sheet: Sheet, k: int) -> Sheet:
+    """The sheet at an integer nearest-neighbour upscale (what ``--scale`` writes): every
+    layer's pixels repeated, rectangles, offsets and sizes times ``k``; pivots (fractions) and
+    times as they were."""
+    if k < 1 or int(k) != k:
+        raise ParamError(f"scale must be a positive integer, not {k!r}")
+    if k == 1:
+        return sheet
+    k = int(k)
+
+    def up(a):
+        return np.repeat(np.repeat(a, k, axis=0), k, axis=1)
+
+    frames = tuple(replace(f, rect=tuple(v * k for v in f.rect),
+                           offset=(f.offset[0] * k, f.offset[1] * k),
+                           source=(f.source[0] * k, f.source[1] * k)) for f in sheet.frames)
+    return replace(sheet, layers={n: up(a) for n, a in sheet.layers.items()}, frames=frames,
+                   scale=sheet.scale * k)
 
 
 def safe_name(text: str) -> str:
@@ -92,61 +196,23 @@ def buffer_layers(buffers: dict | None) -> dict:
     return out
 
 
-def from_atlas(name: str, image: np.ndarray, atlas: dict, buffers: dict | None = None,
-               palette=None) -> SheetDesc:
-    """The description of a sheet whose atlas is pixelview's Aseprite-style JSON (frames in
-    order, ``meta.frameTags`` from/to, optional ``pivot`` normalised to the source size)."""
-    frames = []
-    for key, fr in atlas["frames"].items():
-        r, s, src = fr["frame"], fr["spriteSourceSize"], fr["sourceSize"]
-        piv = fr.get("pivot")
-        frames.append(FrameDesc(
-            name=key, rect=(r["x"], r["y"], r["w"], r["h"]), offset=(s["x"], s["y"]),
-            source=(src["w"], src["h"]), duration_ms=int(fr["duration"]),
-            pivot=None if piv is None else (piv["x"] * src["w"], piv["y"] * src["h"])))
-    tags = [TagDesc(t["name"], int(t["from"]), int(t["to"]), t.get("repeat", "0") in ("0", 0))
-            for t in atlas["meta"]["frameTags"]]
-    pal = None
-    if palette is not None and len(palette):
-        pal = to_codes(np.asarray(palette, np.float64)).reshape(-1, 3)
-    layers = {"color": np.ascontiguousarray(image)}
-    layers.update(buffer_layers(buffers))
-    return SheetDesc(name=name, layers=layers, frames=frames, tags=tags, palette=pal)
-
-
-def scaled(desc: SheetDesc, k: int) -> SheetDesc:
-    """The description at an integer nearest-neighbour upscale (what ``--scale`` writes)."""
-    if k == 1:
-        return desc
-
-    def up(a):
-        return np.repeat(np.repeat(a, k, axis=0), k, axis=1)
-
-    frames = [FrameDesc(f.name, tuple(v * k for v in f.rect), (f.offset[0] * k, f.offset[1] * k),
-                        (f.source[0] * k, f.source[1] * k), f.duration_ms,
-                        None if f.pivot is None else (f.pivot[0] * k, f.pivot[1] * k))
-              for f in desc.frames]
-    return SheetDesc(desc.name, {n: up(a) for n, a in desc.layers.items()}, frames,
-                     list(desc.tags), desc.palette, dict(desc.notes))
-
-
-def colour_table(desc: SheetDesc, frames=None, limit: int = 255):
+def colour_table(sheet: Sheet, frames=None, limit: int = 255):
     """An exact colour table for ``frames`` (default all) of the colour layer: the palette's
     colours in the palette's order, then any other opaque colour the frames hold (the outline
     colour), then one transparent entry. Returns (table n x 4 uint8, transparent index,
     {rgba bytes: index}); ParamError past ``limit`` colours (a GIF holds 256)."""
-    frames = range(len(desc.frames)) if frames is None else frames
+    frames = range(len(sheet.frames)) if frames is None else frames
     seen = []
     for i in frames:
-        x, y, w, h = desc.frames[i].rect
-        px = desc.color[y:y + h, x:x + w].reshape(-1, 4)
+        x, y, w, h = sheet.frames[i].rect
+        px = sheet.image[y:y + h, x:x + w].reshape(-1, 4)
         seen.append(px[px[:, 3] > 0])
     px = np.concatenate(seen) if seen else np.zeros((0, 4), np.uint8)
     colours = np.unique(px, axis=0) if len(px) else np.zeros((0, 4), np.uint8)
     table = []
     index = {}
-    if desc.palette is not None:
-        for c in desc.palette:
+    if sheet.palette is not None:
+        for c in sheet.palette:
             key = bytes([*c, 255])
             if key not in index:
                 index[key] = len(table)
@@ -157,8 +223,8 @@ def colour_table(desc: SheetDesc, frames=None, limit: int = 255):
             index[key] = len(table)
             table.append(tuple(c))
     if len(table) > limit:
-        raise ParamError(f"{desc.name}: {len(table)} colours do not fit an indexed colour table "
-                         f"of {limit} + transparency: use a palette (--palette) or "
+        raise ParamError(f"{sheet.name}: {len(table)} colours do not fit an indexed colour "
+                         f"table of {limit} + transparency: use a palette (--palette) or "
                          "--format apng")
     transparent = len(table)
     table.append((0, 0, 0, 0))

@@ -6,12 +6,17 @@ the packed sheet, ``spriteSourceSize`` where it sits in the untrimmed frame, ``s
 untrimmed size (one size for every frame of a sheet, so every clip and direction has the same
 frame size and the pivot keeps its place). A fully transparent frame keeps one transparent
 pixel. Packing is shelves in frame order, as wide as the untrimmed sheet, so it is
-deterministic. The buffer sheets are cut on exactly the same rectangles.
+deterministic. Every layer (the buffer sheets too) is cut on exactly the same rectangles. A
+function from sheet to sheet: the sheet it is given stays as it was.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+
+from .sheet import Sheet
 
 
 def _bbox(alpha: np.ndarray) -> tuple[int, int, int, int]:
@@ -22,26 +27,20 @@ def _bbox(alpha: np.ndarray) -> tuple[int, int, int, int]:
         int(ys.max() - ys.min() + 1)
 
 
-def trim_sheet(sheet):
-    """A trimmed, repacked copy of ``sprites.Sheet`` ``sheet``."""
-    import copy
-
-    atlas = copy.deepcopy(sheet.atlas)
-    frames = atlas["frames"]
+def trimmed(sheet: Sheet) -> Sheet:
+    """``sheet`` with every frame cut to its opaque pixels and repacked (every layer on the
+    same rectangles)."""
     width = sheet.image.shape[1]
     plan = []                      # (src x, y, w, h), (dst x, y)
+    frames = []
     x = y = row_h = 0
-    for fr in frames.values():
-        r = fr["frame"]
-        cell = sheet.image[r["y"]:r["y"] + r["h"], r["x"]:r["x"] + r["w"], 3]
-        bx, by, w, h = _bbox(cell > 0)
+    for f in sheet.frames:
+        fx, fy, fw, fh = f.rect
+        bx, by, w, h = _bbox(sheet.image[fy:fy + fh, fx:fx + fw, 3] > 0)
         if x + w > width:
             x, y, row_h = 0, y + row_h, 0
-        plan.append(((r["x"] + bx, r["y"] + by, w, h), (x, y)))
-        fr["frame"] = {"x": x, "y": y, "w": w, "h": h}
-        src = fr["spriteSourceSize"]
-        fr["spriteSourceSize"] = {"x": src["x"] + bx, "y": src["y"] + by, "w": w, "h": h}
-        fr["trimmed"] = (w, h) != (fr["sourceSize"]["w"], fr["sourceSize"]["h"])
+        plan.append(((fx + bx, fy + by, w, h), (x, y)))
+        frames.append(replace(f, rect=(x, y, w, h), offset=(f.offset[0] + bx, f.offset[1] + by)))
         x += w
         row_h = max(row_h, h)
     W = max([dx + s[2] for s, (dx, _) in plan] + [1])
@@ -53,10 +52,5 @@ def trim_sheet(sheet):
             out[dy:dy + h, dx:dx + w] = a[sy:sy + h, sx:sx + w]
         return out
 
-    atlas["meta"]["size"] = {"w": W, "h": H}
-    out = copy.copy(sheet)
-    out.image = repack(sheet.image)
-    out.atlas = atlas
-    if sheet.buffers is not None:
-        out.buffers = {k: repack(v) for k, v in sheet.buffers.items()}
-    return out
+    return replace(sheet, layers={n: repack(a) for n, a in sheet.layers.items()},
+                   frames=tuple(frames))

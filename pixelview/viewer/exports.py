@@ -76,7 +76,7 @@ def freeze_palette(core) -> Path | None:
 def export_sprites(core) -> Path | None:
     """A sprite sheet of the current model with the current parameters."""
     from ..export.formats import write_formats
-    from ..export.trim import trim_sheet
+    from ..export.trim import trimmed
     from ..sprites import SPRITE_DEFAULTS, render_sheet
 
     if core.pipeline.scene is None:
@@ -93,14 +93,14 @@ def export_sprites(core) -> Path | None:
     try:
         sheet = render_sheet(core.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
         if core.panel.sprite_trim:
-            sheet = trim_sheet(sheet)
+            sheet = trimmed(sheet)
         written = write_formats(sheet, out, p, core.panel.sprite_formats or ["png"],
                                 name=stem)
     except (OSError, PixelviewError) as e:
         return report(core, "sprites", e)
     core.last_sprites = str(written[0].resolve())
     core.last_sprite_files = [str(w.resolve()) for w in written]
-    core.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
+    core.say(f"sprite sheet ({len(sheet.frames)} sprites, {len(written)} files: "
              f"{', '.join(core.panel.sprite_formats or ['png'])}) saved beside "
              f"{core.last_sprites}", 12.0)
     return written[0]
