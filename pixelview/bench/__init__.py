@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``pixelview bench`` and its subcommand ``stability``."""
-    from . import stability
+    from . import stability_cli as stability
     from ..params_cli import OneLineParser
     from .runner import SECTIONS
 
@@ -147,7 +147,7 @@ def command(args) -> int:
     """``pixelview bench [STUDY]`` with parsed ``args`` (``args.argv``: the words after
     ``bench``, quoted in the report)."""
     if args.bench_command == "stability":
-        from . import stability
+        from . import stability_cli as stability
 
         return stability.command(args)
     run_args(args, getattr(args, "argv", ()))

@@ -125,3 +125,12 @@ GOALS = {
     "opencv_speedup": 3.0,      # GPU chain vs OpenCV CPU chain, same frame
     "hysteresis_share": 0.25,   # exact hysteresis / chain time
 }
+
+
+def goal(goal: str, value: float, target: float, unit: str, at_most: bool = True) -> dict:
+    """One goal: ``off_by`` > 1 means missed by that factor (value / target for an upper bound,
+    target / value for a lower bound)."""
+    met = value <= target if at_most else value >= target
+    off = value / target if at_most else (target / value if value else float("inf"))
+    return {"goal": goal, "value": round(float(value), 4), "target": target, "unit": unit,
+            "at_most": at_most, "met": bool(met), "off_by": round(float(off), 3)}

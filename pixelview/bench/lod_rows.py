@@ -185,7 +185,6 @@ def needs_goals(res: dict) -> list:
     sphere of the same run, their outlines against the full mesh, the viewer's new present
     path against the old one."""
     from ..params import LodParams
-    from .runner import _goal
 
     G = NEEDS_GOALS
     goals = []
@@ -207,13 +206,13 @@ def needs_goals(res: dict) -> list:
             # frame by frame in turn with the sphere where measured, else the batch medians
             paired_ = "paired_vs_sphere" in s
             how = "frames in turn" if paired_ else "batch medians"
-            goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
+            goals.append(C.goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
                                f"{r['sphere_triangles']}-triangle sphere ({path} path; {how})",
                                s["paired_vs_sphere"] if paired_ else
                                s["total"]["median_ms"] / base, G[key], "x"))
             twin = r.get("matched_total")        # beside it: the sphere with the model's material
             if twin is not None:
-                goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
+                goals.append(C.goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
                                    f"that sphere with {r['model']}'s material ({path} path, "
                                    f"{how}; not the issue's yardstick)",
                                    s.get("paired_vs_matched",
@@ -222,14 +221,14 @@ def needs_goals(res: dict) -> list:
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")
                 if v is not None:
-                    goals.append(_goal(f"{r['model']} LOD outline {what} within one block "
+                    goals.append(C.goal(f"{r['model']} LOD outline {what} within one block "
                                        f">= {G['lod_outline']:.0%} of the full mesh's ({path})",
                                        v, G["lod_outline"], "share", at_most=False))
     view = res.get("viewer") or []
     new = next((r for r in view if r.get("present") == "blocks" and "fast" in r["label"]), None)
     old = next((r for r in view if r.get("present") == "gpu" and "fast" in r["label"]), None)
     if new and old:
-        goals.append(_goal(f"viewer FPS (fast path) >= {G['viewer_speedup']:g}x the old present "
+        goals.append(C.goal(f"viewer FPS (fast path) >= {G['viewer_speedup']:g}x the old present "
                            "path's (same run)", new["fps"] / old["fps"], G["viewer_speedup"],
                            "x", at_most=False))
     return goals

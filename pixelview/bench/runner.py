@@ -18,6 +18,7 @@ from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
 from . import cases as C, scenes, traffic
+from .lod_rows import lod_rows, needs_goals
 from .quality import section_accuracy, section_opencv  # noqa: F401 - run_all's sections
 from .timing import TIMED, loadavg, measure, merge_best, per_pass
 
@@ -222,15 +223,6 @@ def section_scaling(b: Bench, res: dict) -> dict:
     return out
 
 
-def _goal(goal: str, value: float, target: float, unit: str, at_most: bool = True) -> dict:
-    """One goal: ``off_by`` > 1 means missed by that factor (value / target for an upper bound,
-    target / value for a lower bound)."""
-    met = value <= target if at_most else value >= target
-    off = value / target if at_most else (target / value if value else float("inf"))
-    return {"goal": goal, "value": round(float(value), 4), "target": target, "unit": unit,
-            "at_most": at_most, "met": bool(met), "off_by": round(float(off), 3)}
-
-
 def section_goals(res: dict, cases: C.Cases) -> list:
     """Issue 4's goals, each with the measured value, met or not, and by how much."""
     G = C.GOALS
@@ -247,13 +239,13 @@ def section_goals(res: dict, cases: C.Cases) -> list:
     for path in C.PATHS:
         r = find(passes, path=path, size=[W, H], P=cases.main_P, lights=1)
         if r:
-            goals.append(_goal(f"full chain <= {G['frame_ms']:g} ms, 1 light ({path} path)",
+            goals.append(C.goal(f"full chain <= {G['frame_ms']:g} ms, 1 light ({path} path)",
                                r["total"]["median_ms"], G["frame_ms"], "ms"))
     lights = res.get("lights", [])
     for path in C.PATHS:
         a, z = find(lights, path=path, lights=1), find(lights, path=path, lights=100)
         if a and z:
-            goals.append(_goal(f"100 lights <= {G['lights_ratio']:g}x the 1-light frame "
+            goals.append(C.goal(f"100 lights <= {G['lights_ratio']:g}x the 1-light frame "
                                f"({path} path)",
                                z["total"]["median_ms"] / a["total"]["median_ms"],
                                G["lights_ratio"], "x"))
@@ -265,14 +257,14 @@ def section_goals(res: dict, cases: C.Cases) -> list:
         if small and big:
             a = min(small, key=lambda r: abs(np.log(r["triangles"] / 1000)))
             z = big[-1]
-            goals.append(_goal(f"{z['triangles'] / 1000:.0f}k triangles <= "
+            goals.append(C.goal(f"{z['triangles'] / 1000:.0f}k triangles <= "
                                f"{G['triangles_ratio']:g}x the {a['triangles']}-triangle frame "
                                f"({path} path)",
                                z["total"]["median_ms"] / a["total"]["median_ms"],
                                G["triangles_ratio"], "x"))
     cv = res.get("opencv")
     if cv:
-        goals.append(_goal(f"GPU post chain >= {G['opencv_speedup']:g}x as fast as OpenCV "
+        goals.append(C.goal(f"GPU post chain >= {G['opencv_speedup']:g}x as fast as OpenCV "
                            "(same frames)", cv["ratios"]["opencv_over_gpu"],
                            G["opencv_speedup"], "x", at_most=False))
     acc = res.get("accuracy")
@@ -280,7 +272,7 @@ def section_goals(res: dict, cases: C.Cases) -> list:
         r = next((r for r in acc["rows"] if r["knob"] == "exact (paper path)"), None)
         if r and r["passes"]:
             share = r["passes"].get("hysteresis", 0.0) / max(1e-9, sum(r["passes"].values()))
-            goals.append(_goal(f"exact hysteresis <= {G['hysteresis_share']:.0%} of the chain "
+            goals.append(C.goal(f"exact hysteresis <= {G['hysteresis_share']:.0%} of the chain "
                                "(paper path)", share, G["hysteresis_share"], "share"))
     return goals
 
@@ -296,7 +288,6 @@ def section_animation(b: Bench) -> dict:
 
 
 def section_lod(b: Bench) -> dict:
-    from .lod_rows import lod_rows
 
     return lod_rows(b)
 
@@ -341,7 +332,6 @@ def run_all(b: Bench, only=None) -> dict:
         else:
             res[name] = globals()[f"section_{name}"](b)
         res.setdefault("section_seconds", {})[name] = round(time.perf_counter() - t, 2)
-    from .lod_rows import needs_goals
 
     res["goals"] = section_goals(res, b.cases) + needs_goals(res)
     return res

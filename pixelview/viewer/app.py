@@ -192,5 +192,10 @@ def run_viewer(argv_or_options: Sequence[str] | ViewerOptions | None = None,
     return 0
 
 
+def run(args) -> int:
+    """``pixelview view`` with parsed ``args`` (viewer/options.py): open the window."""
+    return run_viewer(options_from_args(args))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     return run_viewer(list(sys.argv[1:] if argv is None else argv))

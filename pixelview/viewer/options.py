@@ -63,9 +63,3 @@ def options_from_args(a):
                          and getattr(a, "p__lod__mode", None) is None,
                          watch=a.watch, clip=a.clip, limits=load_limits)
 
-
-def run(args) -> int:
-    """``pixelview view``: open the window."""
-    from .app import run_viewer
-
-    return run_viewer(options_from_args(args))

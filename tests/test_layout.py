@@ -1,0 +1,134 @@
+"""The package's layout rules (STYLE.md, issue 25): no import cycle between pixelview's
+modules, counting the imports inside functions (they run too, only later), and no module over
+400 lines. Read from the source with ``ast``: nothing is imported."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pixelview
+
+ROOT = Path(pixelview.__file__).resolve().parent
+MAX_LINES = 400
+#: modules over MAX_LINES today, each being split by the session that edits it (issue 25
+#: item 5); a module not named here fails, and so does one named here that is short again
+#: (take it off the list)
+KNOWN_LONG = {
+    "pixelview.params": "one dataclass per stage; new stages are being added (issue 20)",
+    "pixelview.scene.obj": "the OBJ reader, being bounded in memory (issue 23 item 6)",
+    "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
+                                     "(issue 23)",
+    "pixelview.viewer.core": "the viewer's state moves into viewer/state.py (issue 25 item 4)",
+}
+
+
+def modules() -> dict[str, Path]:
+    """Dotted name -> file of every module of the package (a package is its __init__)."""
+    out = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        parts = ("pixelview",) + path.relative_to(ROOT).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _imported(name: str, path: Path, tree: ast.AST, known) -> set[str]:
+    """The package modules ``name`` imports anywhere in its file (TYPE_CHECKING blocks left
+    out: they never run)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+
+    def visit(node) -> None:
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for child in node.orelse:
+                visit(child)
+            return
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name in known)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            for a in node.names:      # ``from . import x``: the submodule x, else mod's name
+                if f"{mod}.{a.name}" in known:
+                    found.add(f"{mod}.{a.name}")
+                elif mod in known:
+                    found.add(mod)
+        for child in ast.iter_child_nodes(node):
+            visit(child)
+
+    visit(tree)
+    found.discard(name)
+    return found
+
+
+def import_graph() -> dict[str, set[str]]:
+    mods = modules()
+    graph = {}
+    for name, path in mods.items():
+        graph[name] = _imported(name, path, ast.parse(path.read_text()), mods)
+    # (importing a.b.c first runs the packages a and a.b: Python's, not an edge of a.b.c)
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+    counter = [0]
+
+    def strong(v: str) -> None:
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    return out
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    g = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert cycles(g) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycles():
+    found = cycles(import_graph())
+    assert not found, "import cycles (counting imports inside functions): " + "; ".join(
+        " <-> ".join(c) for c in found)
+
+
+def test_no_module_over_400_lines():
+    long = {name: n for name, path in modules().items()
+            if (n := len(path.read_text().splitlines())) > MAX_LINES}
+    new = {k: v for k, v in long.items() if k not in KNOWN_LONG}
+    assert not new, f"modules over {MAX_LINES} lines: {new}"
+    short = set(KNOWN_LONG) - set(long)
+    assert not short, f"{sorted(short)} are {MAX_LINES} lines or fewer now: off KNOWN_LONG"
