@@ -24,9 +24,8 @@ from .params_cli import OneLineParser, add_param_arguments, params_from_args
 @dataclass(frozen=True)
 class Command:
     """A subcommand: ``module`` (relative to the package) provides the functions named
-    ``add`` (``add(parser)``: its options) and ``run`` (``run(args) -> int``), or
-    ``run_module`` does (imported only when the command runs: the viewer's window code);
-    ``usage`` is its line in ``pixelview --help``."""
+    ``add`` (``add(parser)``: its options) and ``run`` (``run(args) -> int``); ``usage`` is its
+    line in ``pixelview --help``."""
 
     name: str
     help: str
@@ -34,22 +33,11 @@ class Command:
     usage: str
     add: str = "add_arguments"
     run: str = "run"
-    run_module: str | None = None
-
-    def runner(self, module):
-        """The command's run function (``module``: the one that added its options)."""
-        if self.run_module is None:
-            return getattr(module, self.run)
-
-        def run(args):
-            return getattr(import_module(self.run_module, __package__), self.run)(args)
-        return run
 
 
 COMMANDS = (
     Command("view", "open the viewer (default)", ".viewer.options",
-            "pixelview [MODEL] [options]          the viewer (the bundled scene without MODEL)",
-            run_module=".viewer.app"),
+            "pixelview [MODEL] [options]          the viewer (the bundled scene without MODEL)"),
     Command("render", "render a model (glTF, GLB, OBJ, PLY, STL)", ".cli",
             "pixelview render MODEL -o OUT.png    headless render through the whole chain",
             add="add_model_arguments", run="run_chain"),
@@ -111,7 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
         sp = sub.add_parser(c.name, help=c.help,
                             description=getattr(module, "DESCRIPTION", None) or c.help)
         getattr(module, c.add)(sp)
-        sp.set_defaults(run=c.runner(module))
+        sp.set_defaults(run=getattr(module, c.run))
     return p
 
 

@@ -53,12 +53,11 @@ def main(argv) -> None:
     try:
         core.loader.wait()
         core.render(target, 1 / 60)                 # the model uploaded
-        core.params = core.params.set("lighting", resolution="block")
-        core.message = None
+        core.apply(params=core.params.set("lighting", resolution="block"), message=None)
         best: dict = {}
         for _ in range(batches):
             for mode in ("auto", "off"):
-                core.params = core.params.set("lod", mode=mode)
+                core.apply(params=core.params.set("lod", mode=mode))
                 if mode == "auto":
                     core.render(target, 1 / 60)     # asks for the levels
                     pipe.scene.levels().wait()

@@ -19,7 +19,6 @@ KNOWN_LONG = {
     "pixelview.scene.obj": "the OBJ reader, being bounded in memory (issue 23 item 6)",
     "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
                                      "(issue 23)",
-    "pixelview.viewer.core": "the viewer's state moves into viewer/state.py (issue 25 item 4)",
 }
 
 

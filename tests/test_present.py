@@ -73,7 +73,7 @@ def test_window_draw_of_the_block_image_is_the_upscaled_image(gpu, pipeline, siz
 
 def test_the_viewer_draws_the_block_image_without_making_the_upscale(headless_viewer):
     v = headless_viewer(size=(640, 400), open_default=True)
-    v.core.show_overlay = False
+    v.core.apply(show_overlay=False)
     v.frame(2)
     frame = v.core.frame
     assert frame.presents_blocks          # the W x H image was never made for the window

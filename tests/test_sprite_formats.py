@@ -290,8 +290,8 @@ def test_viewer_sprite_export_offers_the_same_formats(headless_viewer, tmp_path)
     from pixelview.export.formats import FORMATS
 
     v = headless_viewer(size=(800, 900), open_default=True, screenshot_dir=str(tmp_path))
-    v.core.params = v.core.params.set("sprites", directions=2, sprite_size=16) \
-        .set("dither", palette="pico8")
+    v.core.apply(params=v.core.params.set("sprites", directions=2, sprite_size=16)
+        .set("dither", palette="pico8"))
     v.frame(2)
     for f in FORMATS:
         assert f"sprite_format_{f}" in v.core.panel.rects, f

@@ -120,8 +120,8 @@ def test_bench_stability_dispatches_to_the_stability_module(tmp_path, capsys):
 
 def test_viewer_panel_exports_sprites_and_freezes_the_palette(headless_viewer, tmp_path):
     v = headless_viewer(size=(800, 600), open_default=True, screenshot_dir=str(tmp_path))
-    v.core.params = v.core.params.set("sprites", directions=2, sprite_size=16) \
-        .set("dither", auto_colors=5)
+    v.core.apply(params=v.core.params.set("sprites", directions=2, sprite_size=16)
+        .set("dither", auto_colors=5))
     v.frame(2)
     for key in ("export_sprites", "freeze_palette"):
         assert key in v.core.panel.rects
@@ -140,17 +140,17 @@ def test_viewer_panel_exports_sprites_and_freezes_the_palette(headless_viewer, t
 
 def test_viewer_shows_the_snapped_remainder_as_a_shift(headless_viewer):
     v = headless_viewer(size=(640, 400), open_default=True)
-    v.core.show_overlay = False
-    v.core.message = None
-    v.core.params = v.core.params.set("camera", projection="orthographic", snap=True) \
-        .set("dither", anchor="block")
+    v.core.apply(show_overlay=False)
+    v.core.apply(message=None)
+    v.core.apply(params=v.core.params.set("camera", projection="orthographic", snap=True)
+        .set("dither", anchor="block"))
     v.frame(2)
     cam = v.core.frame.camera
     x, y, w, h = v.core.view_rect()
     top = v.size[1] - (y + h)
     a = v.pixels()[top:top + h, x:x + w].astype(int)
     d = cam.block_world / cam.scene_radius
-    v.core.params = v.core.params.set("camera", pan_x=0.5 * d)     # half a block right
+    v.core.apply(params=v.core.params.set("camera", pan_x=0.5 * d))     # half a block right
     v.frame()
     assert v.core.frame.camera.lattice == (1, 0)                   # rounds half up
     b = v.pixels()[top:top + h, x:x + w].astype(int)

@@ -61,9 +61,8 @@ def test_between_two_steps_the_image_is_still(prims, projection):
 
 def test_the_viewer_drag_turns_in_whole_steps(headless_viewer):
     v = headless_viewer(size=(640, 400), open_default=True)
-    v.core.show_overlay = False
-    v.core.message = None
-    v.core.params = v.core.params.set("camera", yaw=0.0, pitch=20.0, yaw_step=45.0)
+    v.core.apply(show_overlay=False, message=None,
+                 params=v.core.params.set("camera", yaw=0.0, pitch=20.0, yaw_step=45.0))
     v.frame(2)
     x, y, w, h = v.core.view_rect()
     top = v.size[1] - (y + h)

@@ -28,7 +28,7 @@ def test_the_player_plays_pauses_steps_and_poses_without_uploads(headless_viewer
     assert st["clips"] == ["0_pose", "1_idle", "2_move", "3_attack"]
     assert st["playing"] and st["clip"] == 0
     v.core.player.select(2)
-    v.core.show_overlay = False
+    v.core.apply(show_overlay=False)
     v.core.key("SPACE", True)                      # pause
     assert not v.core.player.playing
     v.frame(2)

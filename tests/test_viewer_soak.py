@@ -55,9 +55,9 @@ def test_soak_memory_stays_flat(headless_viewer, tmp_path, cube_obj):
     t0 = time.perf_counter()
     for n in range(1, FRAMES + 1):
         stage, name, draw = CHANGES[n % len(CHANGES)]
-        v.core.params = v.core.params.set(stage, **{name: draw(rng)})
+        v.core.apply(params=v.core.params.set(stage, **{name: draw(rng)}))
         if n % 37 == 0:
-            v.core.stage = v.chain.stage_names[(n // 37) % len(v.chain.stage_names)]
+            v.core.apply(stage=v.chain.stage_names[(n // 37) % len(v.chain.stage_names)])
         if n % 150 == 75:  # a smaller 'window', then back to the base size
             v.core.resize((400, 260), (400, 260))
         elif n % 150 == 80:
@@ -74,10 +74,10 @@ def test_soak_memory_stays_flat(headless_viewer, tmp_path, cube_obj):
             # every sample is taken on one frame of the same base parameters and stage
             assert v.core.fb_size == BASE
             current, stage = v.core.params, v.core.stage
-            v.core.params, v.core.stage = base, "final"
+            v.core.apply(params=base, stage="final")
             v.frame()
             samples.append((n, v.gpu.tracker.bytes, v.gpu.tracker.count, rss_bytes()))
-            v.core.params, v.core.stage = current, stage
+            v.core.apply(params=current, stage=stage)
     seconds = time.perf_counter() - t0
 
     assert v.core.stats.frames == FRAMES + len(samples)

@@ -120,7 +120,7 @@ def test_shortcuts_are_unambiguous_and_all_handled(headless_viewer, tmp_path):
             assert after != before, s
         v.frame()
         v.core.browser.close()
-    v.core.show_help = True
+    v.core.apply(show_help=True)
     v.core.key("ESCAPE", True)  # closes the sheet first
     assert not v.core.show_help and not v.core.quit_requested
     v.core.key("ESCAPE", True)
@@ -157,7 +157,7 @@ def test_clicking_a_slider_changes_the_parameter_and_the_image(headless_viewer):
 
 def test_window_shows_the_final_image_pixel_exact(headless_viewer):
     v = headless_viewer(size=(800, 500), open_default=True)
-    v.core.show_overlay = False
+    v.core.apply(show_overlay=False)
     v.frame(2)
     final = v.core.frame.final_rgba8()[..., :3]
     x, y, w, h = v.core.view_rect()
@@ -169,11 +169,11 @@ def test_window_shows_the_final_image_pixel_exact(headless_viewer):
 
 def test_stage_view_draws_each_stage(headless_viewer):
     v = headless_viewer(size=(480, 320), open_default=True)
-    v.core.show_overlay = False
-    v.core.message = None                     # the "loaded ..." banner would cover the view
+    v.core.apply(show_overlay=False)
+    v.core.apply(message=None)                     # the "loaded ..." banner would cover the view
     images = {}
     for name in v.chain.stage_names:
-        v.core.stage = name
+        v.core.apply(stage=name)
         v.frame()
         assert v.core.error is None
         x, y, w, h = v.core.view_rect()

@@ -43,11 +43,10 @@ def _viewer_sweep(gpu, window, warmup: int, frames: int) -> list:
                           ViewerOptions(window_size=window, model=str(default_scene_path())))
         try:
             if present == "gpu":        # the viewer as it was, for comparison in the same run
-                core.present, core.timing_every = "gpu", 1
+                core.apply(present="gpu", timing_every=1)
             core.loader.wait()
             core.render(target, 1 / 60)
-            core.params = core.params.set("lighting", resolution=resolution)
-            core.message = None
+            core.apply(params=core.params.set("lighting", resolution=resolution), message=None)
             st = measure(lambda: core.render(target, 1 / 60), gpu.finish, warmup, frames)
             frame = core.frame
             rows.append({"label": label, "window": list(window), "present": present,

@@ -167,10 +167,10 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
             while time.perf_counter() - t0 < seconds:
                 n += 1
                 stage, name, draw = CHANGES[n % len(CHANGES)]
-                core.params = core.params.set(stage, **{name: draw(rng)})
+                core.apply(params=core.params.set(stage, **{name: draw(rng)}))
                 if n % 37 == 0:
                     names = v.pipeline.stage_names
-                    core.stage = names[(n // 37) % len(names)]
+                    core.apply(stage=names[(n // 37) % len(names)])
                 if n % 150 == 75:
                     core.resize((280, 180), (280, 180))
                 elif n % 150 == 80:
@@ -237,7 +237,7 @@ def _load(v, path: Path, rep: Report) -> None:
 def _sample(v, base, rep: Report, n: int, t: float) -> None:
     core = v.core
     current, stage = core.params, core.stage
-    core.params, core.stage = base, "final"
+    core.apply(params=base, stage="final")
     v.frame()
     gc.collect()
     trim_heap()
@@ -245,7 +245,7 @@ def _sample(v, base, rep: Report, n: int, t: float) -> None:
 
     rss = rss_bytes()                  # first: its first call imports psutil (6,000 blocks)
     rep.samples.append((t, n, _ui_chain_bytes(v.gpu), sys.getallocatedblocks(), rss))
-    core.params, core.stage = current, stage
+    core.apply(params=current, stage=stage)
 
 
 def _judge(rep: Report) -> None:

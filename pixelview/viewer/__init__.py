@@ -8,10 +8,15 @@ from __future__ import annotations
 
 
 def run_viewer(argv_or_options=None, backend=None) -> int:
-    """Open the viewer; see ``pixelview.viewer.app.run_viewer``."""
-    from .app import run_viewer as _run
+    """Open the viewer with ``ViewerOptions`` or a command line (None: ``sys.argv``); see
+    ``pixelview.viewer.app.run_viewer``."""
+    from .app import run_viewer as _run     # the window toolkit: heavy
+    from .options import parse_options
+    from .state import ViewerOptions
 
-    return _run(argv_or_options, backend=backend)
+    options = argv_or_options if isinstance(argv_or_options, ViewerOptions) else \
+        parse_options(argv_or_options)
+    return _run(options, backend=backend)
 
 
 __all__ = ["run_viewer"]

@@ -1,3 +1,3 @@
-from .app import main
+from .options import main
 
 raise SystemExit(main())

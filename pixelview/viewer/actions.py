@@ -4,6 +4,10 @@ The menu bar (ui.py), the key handler and the help sheet (shortcuts.py) and the 
 (panel.py) all read ``ACTIONS``; ``ViewerCore.do(name)`` runs one, and a name that is not here
 is an error, not a silent no-op. A ``deferred`` action runs after the next chain render, so that
 what it saves (a screenshot, a palette, a sprite sheet) and the parameters agree.
+
+An action reads the core and returns what the user asked for: a dict of ``ViewerState`` fields
+(viewer/state.py) that the core applies (``ViewerCore.apply``), or None; it writes none of
+the core's fields itself.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ class Action:
     name: str
     label: str                 # menu item text
     doc: str                   # the help sheet's line
-    run: Callable              # run(core)
+    run: Callable              # run(core) -> the state changes asked for (a dict) or None
     key: str | None = None     # pyglet key name (pyglet.window.key.symbol_string)
     ctrl: bool = False
     shift: bool = False
@@ -31,24 +35,42 @@ class Action:
 
 
 def _toggle(attr: str) -> Callable:
-    def run(core) -> None:
-        setattr(core, attr, not getattr(core, attr))
-    return run
+    return lambda core: {attr: not getattr(core, attr)}
 
 
-def _defaults(core) -> None:
-    core.params = ChainParams().set("output", size=core.params.output.size)
+def _set(attr: str, value) -> Callable:
+    return lambda core: {attr: value}
 
 
-def _escape(core) -> None:
+def _defaults(core) -> dict:
+    return {"params": ChainParams().set("output", size=core.params.output.size)}
+
+
+def stepped(params: ChainParams, stage: str, name: str, delta: int) -> ChainParams:
+    """``params`` with one step of an integer parameter, kept inside the schema's lo..hi."""
+    group = getattr(params, stage)
+    m = next(f for f in group.fields() if f.name == name).metadata
+    return params.set(stage, **{name: min(m["hi"], max(m["lo"], getattr(group, name) + delta))})
+
+
+def _step(stage: str, name: str, delta: int) -> Callable:
+    return lambda core: {"params": stepped(core.params, stage, name, delta)}
+
+
+def _camera(move: Callable) -> Callable:
+    return lambda core: {"params": core.params.replace(camera=move(core.params.camera))}
+
+
+def _escape(core) -> dict | None:
     if core.browser.is_open:
         core.browser.close()
     elif core.show_help:
-        core.show_help = False
+        return {"show_help": False}
     elif core.loader.busy:
         core.loader.cancel()          # a load in progress: Esc stops it, the model stays
     else:
-        core.quit_requested = True
+        return {"quit_requested": True}
+    return None
 
 
 def _watch(core) -> None:
@@ -56,16 +78,12 @@ def _watch(core) -> None:
     core.say("watching the model's files" if core.follow.enabled else "watch off", 3.0)
 
 
-def _set(attr: str, value) -> Callable:
-    return lambda core: setattr(core, attr, value)
-
-
 ACTIONS: tuple[Action, ...] = (
     # the order of the help sheet
     Action("toggle_help", "Help sheet", "show / hide this help sheet", _toggle("show_help"),
            key="H"),
     Action("reset_view", "Reset view", "reset the camera to the default view",
-           lambda c: c._set_camera(cam_ctl.reset(c.params.camera)), key="R",
+           _camera(cam_ctl.reset), key="R",
            button="Reset view (R)"),
     Action("screenshot", "Screenshot", "screenshot: final image + parameters as PNG",
            exports.screenshot, key="F12", button="Screenshot (F12)", deferred=True),
@@ -82,17 +100,17 @@ ACTIONS: tuple[Action, ...] = (
     Action("toggle_overlay", "Statistics", "show / hide the statistics overlay",
            _toggle("show_overlay"), key="I"),
     Action("next_stage", "Next stage", "show the next stage of the chain",
-           lambda c: c.cycle_stage(1), key="V"),
+           lambda c: {"stage": c.next_stage(1)}, key="V"),
     Action("prev_stage", "Previous stage", "show the previous stage",
-           lambda c: c.cycle_stage(-1), key="V", shift=True),
+           lambda c: {"stage": c.next_stage(-1)}, key="V", shift=True),
     Action("pixel_size_up", "PixelSize + 1", "PixelSize + 1",
-           lambda c: c._step("pixelate", "pixel_size", 1), key="EQUAL"),
+           _step("pixelate", "pixel_size", 1), key="EQUAL"),
     Action("pixel_size_down", "PixelSize - 1", "PixelSize - 1",
-           lambda c: c._step("pixelate", "pixel_size", -1), key="MINUS"),
+           _step("pixelate", "pixel_size", -1), key="MINUS"),
     Action("lights_up", "One light more", "one light more",
-           lambda c: c._step("lighting", "lights", 1), key="L"),
+           _step("lighting", "lights", 1), key="L"),
     Action("lights_down", "One light fewer", "one light fewer",
-           lambda c: c._step("lighting", "lights", -1), key="L", shift=True),
+           _step("lighting", "lights", -1), key="L", shift=True),
     Action("defaults", "Reset all to defaults", "reset every parameter to its default",
            _defaults, key="D", ctrl=True, button="Reset all to defaults"),
     Action("toggle_play", "Play / pause", "play / pause the animation clip",
@@ -113,7 +131,8 @@ ACTIONS: tuple[Action, ...] = (
            lambda c: exports.save_preset(c, c.panel.preset_path), button="Save preset",
            deferred=True),
     Action("load_preset_path", "Load preset", "load the preset at the panel's path",
-           lambda c: c.load_preset(c.panel.preset_path), button="Load preset", deferred=True),
+           lambda c: exports.load_preset(c, c.panel.preset_path), button="Load preset",
+           deferred=True),
     Action("freeze_palette", "Palette from frame", "fit a palette to this frame and use it",
            exports.freeze_palette, button="Palette from frame", deferred=True),
     Action("export_sprites", "Export sprite sheet", "a sprite sheet of the model",

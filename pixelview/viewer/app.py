@@ -4,26 +4,24 @@ pyglet is the backend because it delivers file drops (XDND on X11) to
 ``on_files_dropped_event``; moderngl-window's glfw backend does not. Every event is forwarded
 to ``ViewerCore`` (``core.py``), which holds everything that is not the window.
 
-``run_viewer(argv_or_options)`` is the entry point; the CLI calls it, and
-``python -m pixelview.viewer [MODEL] [options]`` runs it directly.
+``run_viewer(options)`` is the entry point; the CLI (``viewer/options.py``) and
+``python -m pixelview.viewer [MODEL] [options]`` call it.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import sys
 import time
 import weakref
-from typing import Sequence
 
 import moderngl_window as mglw
 from moderngl_window.timers.clock import Timer
 
 from ..errors import PixelviewError
 from ..gpu.context import GPU, window_error
-from .core import ViewerCore, ViewerOptions
-from .options import STATE_EVERY, argument_parser, options_from_args
+from .core import ViewerCore
+from .state import STATE_EVERY, ViewerOptions
 
 MGLW_BUTTONS = {1: 0, 2: 1, 3: 2}  # moderngl-window (left, right, middle) -> ImGui numbering
 
@@ -34,14 +32,6 @@ def default_backend():
     from ..scene.load import load_scene
 
     return Pipeline, load_scene
-
-
-def parse_options(argv: Sequence[str] | None = None) -> ViewerOptions:
-    a = argument_parser().parse_args(argv)
-    try:
-        return options_from_args(a)
-    except PixelviewError as e:
-        raise SystemExit(f"pixelview: error: {e}") from None
 
 
 class ViewerApp(mglw.WindowConfig):
@@ -67,7 +57,7 @@ class ViewerApp(mglw.WindowConfig):
         core = self.core
         core.render(self.wnd.fbo, frame_time)
         if core.fullscreen_requested:
-            core.fullscreen_requested = False
+            core.apply(fullscreen_requested=False)
             self.wnd.fullscreen = not self.wnd.fullscreen
         n = core.stats.frames
         if self.options.state_file and (n % STATE_EVERY == 0 or n < 3):
@@ -148,12 +138,9 @@ def write_state(path: str, state: dict) -> None:
     os.replace(tmp, path)
 
 
-def run_viewer(argv_or_options: Sequence[str] | ViewerOptions | None = None,
-               backend=None) -> int:
+def run_viewer(options: ViewerOptions, backend=None) -> int:
     """Open the window and run until it closes. ``backend`` = (chain class, load function)
     overrides ``default_backend``. Returns the exit status."""
-    options = (argv_or_options if isinstance(argv_or_options, ViewerOptions)
-               else parse_options(argv_or_options))
     try:
         window_cls = mglw.get_local_window_cls("pyglet")
         window = window_cls(title=ViewerApp.title, size=options.window_size, resizable=True,
@@ -190,12 +177,3 @@ def run_viewer(argv_or_options: Sequence[str] | ViewerOptions | None = None,
         app.release()
         window.destroy()
     return 0
-
-
-def run(args) -> int:
-    """``pixelview view`` with parsed ``args`` (viewer/options.py): open the window."""
-    return run_viewer(options_from_args(args))
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_viewer(list(sys.argv[1:] if argv is None else argv))

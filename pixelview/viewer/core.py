@@ -12,7 +12,6 @@ import functools
 import os
 import time
 import traceback
-from dataclasses import dataclass
 from pathlib import Path
 
 import moderngl
@@ -35,56 +34,18 @@ from ..visibility import empty_frame_warning
 from .shortcuts import draw_help
 from .stage_view import draw_stage
 from . import actions, exports, ui
+from .state import FIELDS, TIMING_EVERY, ViewerOptions, ViewerState, snapshot
+from .system import is_software_renderer, rss_bytes
+
+__all__ = ["TIMING_EVERY", "ViewerCore", "ViewerOptions", "ViewerState", "is_software_renderer",
+           "rss_bytes"]
 
 CLEAR = (0.06, 0.06, 0.08)
-
-
-#: the overlay's per-pass times are measured in one frame of this many (docs/viewer.md)
-TIMING_EVERY = 10
-
-
-@dataclass
-class ViewerOptions:
-    model: str | None = None
-    screenshot_dir: str = "screenshots"
-    render_size: tuple[int, int] | None = None  # None: follow the window
-    scale: int = 1                              # window pixels per render pixel (follow mode)
-    window_size: tuple[int, int] = (1280, 720)
-    state_file: str | None = None
-    frames: int = 0                             # quit after this many frames (0: never)
-    max_fps: float = 60.0
-    params: ChainParams | None = None
-    open_default: bool = True                   # open the bundled scene when no model is given
-    fast_on_software: bool = False              # start on the fast path on a software renderer
-    lod_on_software: bool = False               # and with levels of detail ('auto') there
-    watch: bool = False                         # reload the model when its files change
-    clip: str | None = None                     # the animation clip to start (name or index)
-    limits: object = None                       # scene.limits.LoadLimits of every load (None:
-                                                # the defaults)
-
-
-def is_software_renderer(gpu) -> bool:
-    """True on a CPU rasteriser (Mesa llvmpipe / softpipe, SwiftShader)."""
-    name = gpu.info().get("renderer", "").lower()
-    return any(k in name for k in ("llvmpipe", "softpipe", "swiftshader", "software"))
-
-
-def rss_bytes() -> int:
-    """Resident set size of this process (psutil where installed, else /proc)."""
-    try:
-        import psutil
-    except ImportError:
-        with open("/proc/self/statm") as f:
-            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
-    return int(psutil.Process().memory_info().rss)
 
 
 class ViewerCore:
     def __init__(self, gpu, pipeline, load_fn, options: ViewerOptions) -> None:
         self.gpu, self.pipeline, self.options = gpu, pipeline, options
-        # the window shows the block image with one nearest-neighbour draw (no W x H upscale
-        # pass); a screenshot reads the block image and upscales it on the CPU
-        self.present = "blocks"
         self.imgui_ctx = imgui.create_context()
         self.implot_ctx = implot.create_context()
         io = imgui.get_io()
@@ -99,35 +60,22 @@ class ViewerCore:
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.player = AnimationPlayer()
-        self.params = options.params or ChainParams()
+        params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
         if options.fast_on_software and self.software:
             # llvmpipe runs the paper path at ~50 ms per 720p frame, the block-resolution fast
             # path at ~10 ms (docs/benchmarks.md): start interactive; the panel switches back
-            self.params = self.params.set("lighting", resolution="block")
+            params = params.set("lighting", resolution="block")
         if options.lod_on_software and self.software:
             # levels of detail on the fast path: dense meshes drawn for the block grid
             # (igea.ply 268k -> 17k triangles; docs/benchmarks.md, "Level of detail")
-            self.params = self.params.set("lod", mode="auto")
+            params = params.set("lod", mode="auto")
         if options.render_size:
-            self.params = self.params.set("output", size=tuple(options.render_size))
-        self.stage = "final"
+            params = params.set("output", size=tuple(options.render_size))
+        self.view = ViewerState(params=params)   # only ``apply`` replaces it
         self.frame = None
-        self.model: str | None = None
-        self.model_info = ""
-        self.error: str | None = None
-        self.message: tuple[str, float] | None = None  # (text, shown until)
-        self._range_stage = "final"
         self._check_coverage = False    # set by a new model: warn if its first frame is empty
-        self.last_screenshot: str | None = None
-        self.last_sprites: str | None = None
-        self.last_sprite_files: list[str] = []
-        self.show_panel = self.show_overlay = True
         self.pass_times: dict = {}    # the last frame's per-pass times (the overlay's table)
-        self.timing_every = TIMING_EVERY
-        self.show_help = False
-        self.quit_requested = False
-        self.fullscreen_requested = False
         self._pending: set[str] = set()
         self._drag: int | None = None    # the button that drags the camera
         self._press: int | None = None   # a press not yet routed (see mouse_press)
@@ -231,9 +179,16 @@ class ViewerCore:
                 self.open(p)
             break
 
-    # -- actions ----------------------------------------------------------------------------
+    # -- the state and the actions ----------------------------------------------------------
+    def apply(self, changes: dict | None = None, **more) -> None:
+        """Replace the viewer's state (``self.view``) with what an action, a panel, a menu or
+        a banner asked for: ``changes`` and ``more``, field -> new value."""
+        changes = {**(changes or {}), **more}
+        if changes:
+            self.view = self.view.replace(**changes)
+
     def _set_camera(self, cam) -> None:
-        self.params = self.params.replace(camera=cam)
+        self.apply(params=self.params.replace(camera=cam))
 
     def do(self, action: str) -> None:
         """Run the action ``action`` of the registry (viewer/actions.py): shortcuts, menu items
@@ -242,34 +197,27 @@ class ViewerCore:
         if a.deferred:
             self._pending.add(a.name)
         else:
-            a.run(self)
+            self.apply(a.run(self))
 
-    def cycle_stage(self, step: int) -> None:
-        """Show the next (``step`` = 1) or previous (-1) stage of the chain."""
+    def next_stage(self, step: int) -> str:
+        """The next (``step`` = 1) or previous (-1) stage of the chain from the one shown."""
         names = list(self.stage_names())
         i = names.index(self.stage) if self.stage in names else len(names) - 1
-        self.stage = names[(i + step) % len(names)]
-
-    def _step(self, stage: str, name: str, delta: int) -> None:
-        """One step of an integer parameter, kept inside the schema's lo..hi."""
-        group = getattr(self.params, stage)
-        m = next(f for f in group.fields() if f.name == name).metadata
-        v = min(m["hi"], max(m["lo"], getattr(group, name) + delta))
-        self.params = self.params.set(stage, **{name: v})
+        return names[(i + step) % len(names)]
 
     def open(self, path) -> None:
         """Start parsing a model off the render thread; the current model stays meanwhile."""
         self.loader.request(path)
 
     def load_preset(self, path) -> None:
-        exports.load_preset(self, path)
+        self.apply(exports.load_preset(self, path))
 
     def show_error(self, text: str) -> None:
-        self.error = text
+        self.apply(error=text)
         print(f"pixelview: error: {text}", flush=True)
 
     def say(self, text: str, seconds: float = 8.0) -> None:
-        self.message = (text, time.perf_counter() + seconds)
+        self.apply(message=(text, time.perf_counter() + seconds))
         print(f"pixelview: {text}", flush=True)
 
     # -- one frame ----------------------------------------------------------------------------
@@ -308,12 +256,11 @@ class ViewerCore:
             self.show_error(error_line(result.path, e))
             return
         same = result.path == self.model           # a reload (watch): the clock goes on
-        self.model = result.path
+        self.apply(model=result.path)
         reset_player(self.player, result.scene, self.options.clip, keep_time=same)
         self.follow.loaded(result.path, result.scene)
         tris = getattr(result.scene, "triangle_count", 0)
-        self.model_info = f"{Path(result.path).name}: {tris:,} triangles"
-        self.error = None
+        self.apply(model_info=f"{Path(result.path).name}: {tris:,} triangles", error=None)
         note = ""
         if self.software and self.params.lighting.resolution == "block":
             note = ("; software renderer: the block-resolution fast path is on "
@@ -333,7 +280,7 @@ class ViewerCore:
         self._poll_loader()
         size = self.render_size()
         if tuple(self.params.output.size) != size:
-            self.params = self.params.set("output", size=size)
+            self.apply(params=self.params.set("output", size=size))
         self.player.advance(dt)
         self.player.apply(self.pipeline)       # the pose: joint / weight textures only
         try:
@@ -355,7 +302,7 @@ class ViewerCore:
             if self._check_coverage:
                 self._check_coverage = False
                 self._warn_if_empty()
-            self._draw_stage(target)
+            self.apply(draw_stage(self, target))
         self._run_pending()
         self._ui(dt)
         self.renderer.render(imgui.get_draw_data(), target)
@@ -380,15 +327,12 @@ class ViewerCore:
         dither anchors), in chain order."""
         return self.pipeline.stage_names_of(self.frame)
 
-    def _draw_stage(self, target) -> None:
-        draw_stage(self, target)
-
     def _run_pending(self) -> None:
         """The deferred actions asked for since the last frame, in the registry's order."""
         pending, self._pending = self._pending, set()
         for a in actions.ACTIONS:
             if a.name in pending:
-                a.run(self)
+                self.apply(a.run(self))
 
     def _ui(self, dt: float) -> None:
         io = imgui.get_io()
@@ -396,7 +340,9 @@ class ViewerCore:
         imgui.new_frame()
         self._route_pointer()
         self._pick()
-        top = self.menu_height = ui.menu_bar(self)
+        top, asked = ui.menu_bar(self)
+        self.menu_height = top
+        self.apply(asked)
         if self.show_panel:
             self.panel.watch = self.follow.enabled
             scene = self.pipeline.scene
@@ -404,48 +350,31 @@ class ViewerCore:
                                      top=top, height=self.window_size[1] - top,
                                      editable_size=bool(self.options.render_size),
                                      items=scene.scene.items if scene is not None else ())
-            self.params, self.stage = result.params, result.stage
+            self.apply(params=result.params, stage=result.stage)
             for a in result.actions:
                 self.do(a)
         if self.show_overlay:
             draw_overlay(self.stats, self.frame, self.window_size, self.gpu.tracker.bytes,
                          timings=self.pass_times,
                          top=top)
-        self.show_help = draw_help(self.show_help)
+        self.apply(show_help=draw_help(self.show_help))
         picked = self.browser.draw()
         if picked is not None:
             purpose, path = picked
             if purpose == "model":
                 self.open(path)
             elif self.browser.save:
-                exports.save_preset(self, path)
+                self.apply(exports.save_preset(self, path))
             else:
                 self.load_preset(path)
         self.player.draw(0.0, self.window_size[1], PANEL_WIDTH)
-        ui.banners(self, left=PANEL_WIDTH if self.show_panel else 0)
+        self.apply(ui.banners(self, left=PANEL_WIDTH if self.show_panel else 0))
         imgui.render()
 
     # -- state for tests and logs ---------------------------------------------------------
     def state(self) -> dict:
-        return {
-            "frames": self.stats.frames, "fps": self.stats.fps, "params": self.params.to_dict(),
-            "stage": self.stage, "model": self.model, "model_info": self.model_info,
-            "loading": self.loader.busy, "error": self.error,
-            "message": self.message[0] if self.message else None,
-            "last_screenshot": self.last_screenshot, "last_sprites": self.last_sprites,
-            "window_size": list(self.window_size),
-            "framebuffer_size": list(self.fb_size),
-            "render_size": list(self.frame.size) if self.frame else None,
-            "gpu_bytes": self.gpu.tracker.bytes, "gpu_objects": self.gpu.tracker.count,
-            "rss": rss_bytes(), "watch": self.follow.state(),
-            "selected_object": self.panel.objects.selected,
-            "animation": self.player.state(),
-            "imgui_textures": self.renderer.texture_count,
-            "show_help": self.show_help, "dialog": self.browser.purpose,
-            "view_rect": list(self.view_rect()), "menu_height": self.menu_height,
-            "widgets": {k: list(v) for k, v in self.panel.rects.items()},
-            "dialog_widgets": {k: list(v) for k, v in self.browser.rects.items()},
-        }
+        """What the tests and the --state-file read (``state.snapshot``)."""
+        return snapshot(self)
 
     def release(self) -> None:
         self.follow.close()
@@ -454,3 +383,12 @@ class ViewerCore:
         self.blit.release()
         implot.destroy_context(self.implot_ctx)
         imgui.destroy_context(self.imgui_ctx)
+
+
+def _read_only(name: str) -> property:
+    return property(lambda core: getattr(core.view, name),
+                    doc=f"``view.{name}``, read-only: ``ViewerCore.apply`` changes it")
+
+
+for _name in FIELDS:      # core.params, core.stage, ...: views of the one state
+    setattr(ViewerCore, _name, _read_only(_name))

@@ -1,6 +1,7 @@
 """What the viewer writes and reads besides models: screenshots, sprite sheets, the palette of
 a frame, presets. Each is a function of the ``ViewerCore`` (the actions of viewer/actions.py
-call them), and every failure reaches the banner one way: ``report``.
+call them) that returns the state changes it asks for (a dict of ``ViewerState`` fields, or
+None) for the core to apply, and every failure reaches the banner one way: ``report``.
 """
 
 from __future__ import annotations
@@ -25,25 +26,24 @@ def report(core, what: str, e: Exception) -> None:
     return None
 
 
-def load_preset(core, path) -> None:
+def load_preset(core, path) -> dict | None:
     """Use the preset at ``path`` (a .json or a pixelview PNG); the render size stays the
     window's."""
     ignored: list[str] = []
     try:
         loaded = presets.load_preset(path, warn=ignored.append)
     except PixelviewError as e:
-        report(core, "preset", e)
-        return
+        return report(core, "preset", e)
     for w in ignored:
         print(f"pixelview: warning: {Path(path).name}: {w}", flush=True)
     if not core.options.render_size:  # the render size follows the window, not the preset
         loaded = loaded.set("output", size=core.params.output.size)
-    core.params = loaded
     note = f" ({len(ignored)} unknown keys ignored: {ignored[0]}...)" if ignored else ""
     core.say(f"preset loaded from {path}{note}")
+    return {"params": loaded}
 
 
-def freeze_palette(core) -> Path | None:
+def freeze_palette(core) -> dict | None:
     """The automatic palette of this frame, saved as .hex and set as dither.palette."""
     from ..auto_palette import auto_palette, covered_blocks, write_hex
 
@@ -62,12 +62,11 @@ def freeze_palette(core) -> Path | None:
         write_hex(path, pal)
     except OSError as e:
         return report(core, "palette", e)
-    core.params = core.params.set("dither", palette=str(path))
     core.say(f"palette of {len(pal)} colours saved to {path.resolve()} and in use")
-    return path
+    return {"params": core.params.set("dither", palette=str(path))}
 
 
-def export_sprites(core) -> Path | None:
+def export_sprites(core) -> dict | None:
     """A sprite sheet of the current model with the current parameters."""
     from ..export.formats import write_formats
     from ..export.trim import trimmed
@@ -92,15 +91,13 @@ def export_sprites(core) -> Path | None:
                                 name=stem)
     except (OSError, PixelviewError) as e:
         return report(core, "sprites", e)
-    core.last_sprites = str(written[0].resolve())
-    core.last_sprite_files = [str(w.resolve()) for w in written]
+    first = str(written[0].resolve())
     core.say(f"sprite sheet ({len(sheet.frames)} sprites, {len(written)} files: "
-             f"{', '.join(core.panel.sprite_formats or ['png'])}) saved beside "
-             f"{core.last_sprites}", 12.0)
-    return written[0]
+             f"{', '.join(core.panel.sprite_formats or ['png'])}) saved beside {first}", 12.0)
+    return {"last_sprites": first, "last_sprite_files": tuple(str(w.resolve()) for w in written)}
 
 
-def screenshot(core) -> Path | None:
+def screenshot(core) -> dict | None:
     if core.frame is None:
         core.show_error("no frame to save")
         return None
@@ -109,21 +106,20 @@ def screenshot(core) -> Path | None:
                                        core.options.screenshot_dir, core.panel.screenshot_scale)
     except (OSError, PixelviewError) as e:
         return report(core, "screenshot", e)
-    core.last_screenshot = str(path.resolve())
+    saved = str(path.resolve())
     if core.params.output.buffers:
         from ..buffers import write_frame_buffers
         w, h = core.frame.size
         k = core.panel.screenshot_scale
         with core.gpu.activate():
             write_frame_buffers(path, core.frame, (w * k, h * k))
-    core.say(f"screenshot saved to {core.last_screenshot}", 12.0)
-    return path
+    core.say(f"screenshot saved to {saved}", 12.0)
+    return {"last_screenshot": saved}
 
 
 def save_preset(core, path) -> None:
     try:
         out = presets.save_preset(path, core.params)
     except OSError as e:
-        report(core, f"preset {path}", e)
-        return
+        return report(core, f"preset {path}", e)
     core.say(f"preset saved to {out.resolve()}")

@@ -4,10 +4,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
+from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+from .state import STATE_EVERY, ViewerOptions
 
-STATE_EVERY = 5  # frames between two writes of --state-file
+__all__ = ["STATE_EVERY", "add_arguments", "argument_parser", "main", "options_from_args",
+           "parse_options", "run"]
 MAX_SIDE = 16384
 
 
@@ -49,7 +53,6 @@ def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
     from ..presets import load_preset
     from ..scene import limits
-    from .core import ViewerOptions
 
     load_limits = limits.from_args(a)      # every model the viewer loads
     params = params_from_args(a, load_preset(a.preset) if a.preset else None)
@@ -63,3 +66,25 @@ def options_from_args(a):
                          and getattr(a, "p__lod__mode", None) is None,
                          watch=a.watch, clip=a.clip, limits=load_limits)
 
+
+def parse_options(argv=None) -> ViewerOptions:
+    """The ``ViewerOptions`` of a command line (a bad preset: one line, exit status 1)."""
+    a = argument_parser().parse_args(argv)
+    try:
+        return options_from_args(a)
+    except PixelviewError as e:
+        raise SystemExit(f"pixelview: error: {e}") from None
+
+
+def run(args) -> int:
+    """``pixelview view``: open the window."""
+    from .app import run_viewer     # the window toolkit (pyglet, moderngl-window): heavy
+
+    return run_viewer(options_from_args(args))
+
+
+def main(argv=None) -> int:
+    """``python -m pixelview.viewer [MODEL] [options]``."""
+    from .app import run_viewer     # the window toolkit: heavy
+
+    return run_viewer(parse_options(list(sys.argv[1:] if argv is None else argv)))

@@ -8,9 +8,12 @@ from ..errors import PixelviewError
 from .blit import fit_rect
 
 
-def draw_stage(core, target) -> None:
+def draw_stage(core, target) -> dict:
     """Draw the stage the viewer shows (``core.stage``, else the final image) into the view
-    rectangle of ``target``, over the value range of the panel."""
+    rectangle of ``target``, over the value range of the panel; returns the state changes
+    (``ViewerState`` fields: the stage whose range the panel holds, back to the final image
+    where a stage cannot be shown) for the core to apply."""
+    asked: dict = {}
     name = core.stage if core.stage in core.stage_names() else "final"
     blocks = name == "final" and core.frame.presents_blocks
     try:
@@ -20,10 +23,10 @@ def draw_stage(core, target) -> None:
             core.frame.final if name == "final" else core.frame.stage_texture(name)
     except (KeyError, PixelviewError) as e:
         core.show_error(f"stage {name}: {e}")
-        core.stage, tex, blocks = "final", core.frame.final, False
-    if name != core._range_stage:       # a new stage view starts at its natural range
+        asked["stage"], tex, blocks = "final", core.frame.final, False
+    if name != core.range_stage:        # a new stage view starts at its natural range
         core.panel.stage_range = list(core.frame.stage_range(name))
-        core._range_stage = name
+        asked["range_stage"] = name
     rng = (0.0, 1.0) if name == "final" else core.panel.stage_range
     vx, vy, vw, vh = core.view_rect()
     crop, size = (1.0, 1.0), tex.size
@@ -38,4 +41,5 @@ def draw_stage(core, target) -> None:
     if not core.blit.draw(tex, target, (vx + x, vy + y, w, h), rng, crop=crop,
                           channel=core.frame.stage_channel(name), shift=(sx * k, sy * k)):
         core.show_error(f"stage {name}: integer texture ({tex.dtype}), cannot be shown")
-        core.stage = "final"
+        asked["stage"] = "final"
+    return asked

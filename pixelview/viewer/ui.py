@@ -1,4 +1,7 @@
-"""The menu bar and the message banners (errors, where a screenshot went, the load spinner)."""
+"""The menu bar and the message banners (errors, where a screenshot went, the load spinner).
+
+Both return what the user asked for (``ViewerState`` fields, viewer/state.py) for the core to
+apply; menu items run actions through ``core.do``."""
 
 from __future__ import annotations
 
@@ -21,10 +24,12 @@ def _item(core, name: str, selected: bool = False, label: str | None = None) -> 
         core.do(name)
 
 
-def menu_bar(core) -> float:
-    """Draw the main menu; returns its height (the panel starts below it)."""
+def menu_bar(core) -> tuple[float, dict]:
+    """Draw the main menu; returns its height (the panel starts below it) and the state
+    changes asked for (a stage picked)."""
+    asked: dict = {}
     if not imgui.begin_main_menu_bar():
-        return 0.0
+        return 0.0, asked
     if imgui.begin_menu("File"):
         for name in ("open_model", "load_preset", "save_preset", "screenshot"):
             _item(core, name)
@@ -40,7 +45,7 @@ def menu_bar(core) -> float:
         if imgui.begin_menu("Stage"):
             for name in core.stage_names():
                 if imgui.menu_item(name, "", core.stage == name)[0]:
-                    core.stage = name
+                    asked["stage"] = name
             imgui.end_menu()
         imgui.end_menu()
     if imgui.menu_item("Help (H)", "", core.show_help)[0]:
@@ -50,7 +55,7 @@ def menu_bar(core) -> float:
         imgui.text_disabled(core.model_info)
     height = imgui.get_window_height()
     imgui.end_main_menu_bar()
-    return height
+    return height, asked
 
 
 def _banner(name: str, text: str, bg, x: float, y: float, width: float) -> bool:
@@ -85,19 +90,21 @@ def _spinner(label: str) -> None:
     imgui.text(label)
 
 
-def banners(core, left: float) -> None:
+def banners(core, left: float) -> dict:
+    """The error and info banners and the load spinner; returns the banners closed."""
+    asked: dict = {}
     w, h = core.window_size
     y = h - 8.0
     width = max(200.0, w - left - 16.0)
     if core.error:
         if not _banner("##error", f"Error: {core.error}", ERROR_BG, left + 8, y, width):
-            core.error = None
+            asked["error"] = None
         y -= 44
     if core.message is not None:
         text, until = core.message
         if time.perf_counter() > until or not _banner("##info", text, INFO_BG, left + 8, y,
                                                       width):
-            core.message = None
+            asked["message"] = None
     busy = core.loader.busy
     if busy:
         imgui.set_next_window_pos((left + (w - left) * 0.5, 60), imgui.Cond_.always, (0.5, 0.0))
@@ -111,3 +118,4 @@ def banners(core, left: float) -> None:
             if imgui.small_button("Cancel##load"):
                 core.loader.cancel()
         imgui.end()
+    return asked
