@@ -189,24 +189,46 @@ def test_loads_match_the_old_loader(tmp_path):
     assert compared >= 192
 
 
-@pytest.mark.parametrize("fmt", ["ply", "stl", "obj"])
+#: formats of the memory test and the triangles their 16 MiB sheet must hold at least (an ASCII
+#: STL spends about 230 bytes on a triangle, a binary PLY 13)
+MEMORY_FORMATS = {"ply": 300_000, "stl": 300_000, "obj": 300_000, "ply-ascii": 300_000,
+                  "ply-uv": 300_000, "stl-ascii": 50_000}
+
+
+@pytest.mark.parametrize("fmt", sorted(MEMORY_FORMATS))
 def test_peak_memory_under_4x_the_file(tmp_path, fmt):
-    """A 16 MiB binary PLY / binary STL / OBJ of a real surface (the subdivided sine sheet of
-    ``pixelview.testing.loader_memory``), loaded in a fresh process: the peak resident memory
-    above the one after the imports stays under 4x the file size.
+    """A 16 MiB file of a real surface (the subdivided sine sheet of
+    ``pixelview.testing.loader_memory``) in each format / layout, loaded in a fresh process:
+    the peak resident memory above the one after the imports stays under 4x the file size.
 
     Measured on the development VM: PLY 3.31x, STL 2.25x, OBJ 2.44x at 16 MiB; 2.86x, 2.22x,
-    1.81x at 100 MiB (docs/robustness.md; the loader before issue 14: 19.5x, 13.4x, 10.6x).
+    1.81x at 100 MiB (docs/robustness.md; the loader before issue 14: 19.5x, 13.4x, 10.6x);
+    the readers of issue 23 item 6 in docs/robustness.md too.
     The margin to 4x is for what does not scale with the file and varies with the machine:
     the code pages the first load touches, malloc's arenas and the heap glibc keeps resident,
     a few MB of block temporaries. Those weigh more on a small file than on the issue's 100 MB
-    one, so a pass here is a stricter test than the target; 16 MiB keeps the three loads
-    near 10 s on a loaded 2-core VM."""
+    one, so a pass here is a stricter test than the target; 16 MiB keeps each load near 10 s
+    on a loaded 2-core VM."""
     from pixelview.testing.loader_memory import measure, write
 
     row = measure(write(tmp_path, 16, fmt))
-    assert row["triangles"] > 300_000
+    assert row["triangles"] > MEMORY_FORMATS[fmt]
     assert row["ratio"] < 4.0, row
+
+
+def test_peak_memory_of_triangle_strips(tmp_path):
+    """A 16 MiB PLY whose faces are one ``tristrips`` row (as ``igea.ply``): about 4 bytes
+    per triangle, a third of a face list's 13, so the mesh the loader must return (12 bytes of
+    indices a triangle, positions and normals) is already over twice the file. The bound is
+    taken against the same mesh as a binary face-list PLY (what the cleanup's memory follows):
+    under 4x that size, as for every other reader."""
+    from pixelview.testing.loader_memory import grid_for, measure, write
+
+    row = measure(write(tmp_path, 16, "ply-strips"))
+    nx, ny = grid_for(16, "ply-strips")
+    face_list = 12 * nx * ny + 13 * row["triangles"]
+    assert row["triangles"] == 2 * (nx - 1) * (ny - 1)
+    assert row["extra_bytes"] < 4.0 * face_list, row
 
 
 def test_unmerge_faces_matches_trimesh():

@@ -31,18 +31,15 @@ from .mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
 from .normals import blocks
 from .model import Material
 
-#: PLY element names that hold triangle strips
-PLY_STRIP_ELEMENTS = ("tristrips", "tristrip", "triangle_strips")
 
 
 def read_ply(ctx, data: bytes) -> list:
     from .ply_binary import read_views
 
-    kw = read_views(data)          # the common binary layout: views of ``data``
+    kw = read_views(data)          # the common layouts: views of ``data`` or parsed blocks
     if kw is not None:
         # compact native copies of what is used; then the file's bytes can go
-        kw = {k: None if v is None else np.array(v, v.dtype.newbyteorder("="), order="C")
-              for k, v in kw.items()}
+        kw = {k: None if v is None else _own(v) for k, v in kw.items()}
         del data
     else:
         from trimesh.exchange.ply import load_ply
@@ -56,7 +53,7 @@ def read_ply(ctx, data: bytes) -> list:
     faces = kw.get("faces")
     raw = (kw.get("metadata") or {}).get("_ply_raw") or {}
     if faces is None or len(faces) == 0:
-        faces = _strips_from_raw(raw)
+        faces = kw["strip_faces"] if "strip_faces" in kw else _strips_from_raw(raw)
         if faces is None:
             ctx.warn(f"PLY holds {len(verts)} points and no faces; skipped")
             return []
@@ -70,7 +67,7 @@ def read_ply(ctx, data: bytes) -> list:
         normals = np.asarray(normals)
         if normals.shape != verts.shape:
             normals = None
-    uvs = None
+    uvs = kw.get("uvs")
     visual = kw.get("visual")
     if visual is not None and getattr(visual, "uv", None) is not None:
         uvs = np.asarray(visual.uv, dtype=np.float64)
@@ -90,8 +87,18 @@ def read_ply(ctx, data: bytes) -> list:
     return [] if item is None else [item]
 
 
+def _own(v: np.ndarray) -> np.ndarray:
+    """``v`` as a native, C-ordered array that holds its own memory (a copy of a view)."""
+    dt = v.dtype.newbyteorder("=")
+    if v.base is None and v.dtype == dt and v.flags.c_contiguous:
+        return v
+    return np.array(v, dt, order="C")
+
+
 def _strips_from_raw(raw: dict):
-    for key in PLY_STRIP_ELEMENTS:
+    from .ply_binary import STRIP_ELEMENTS, strips_to_triangles
+
+    for key in STRIP_ELEMENTS:
         el = raw.get(key)
         if not isinstance(el, dict):
             continue
@@ -111,27 +118,6 @@ def _strips_from_raw(raw: dict):
         if strips:
             return strips_to_triangles(np.concatenate(strips))
     return None
-
-
-def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
-    """Triangle strips separated by ``-1`` -> m x 3 triangles, winding alternating per strip,
-    degenerate (repeated-index) triangles dropped."""
-    idx = np.asarray(idx, dtype=np.int64).ravel()
-    cut = np.flatnonzero(idx < 0)
-    bounds = np.concatenate([[-1], cut, [idx.size]])
-    out = []
-    for s, e in zip(bounds[:-1] + 1, bounds[1:]):
-        run = idx[s:e]
-        if run.size < 3:
-            continue
-        odd = (np.arange(run.size - 2) % 2).astype(bool)
-        a, b, c = run[:-2], run[1:-1], run[2:]
-        out.append(np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1))
-    if not out:
-        return np.zeros((0, 3), dtype=np.int64)
-    tri = np.concatenate(out)
-    ok = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
-    return tri[ok]
 
 
 def read_stl(ctx, data: bytes) -> list:
@@ -157,6 +143,18 @@ def read_stl(ctx, data: bytes) -> list:
                         cull_if_closed=True, material=Material(name="default"))
         item = finalize(part, ctx)
         return [] if item is None else [item]
+    if not (len(data) >= 84 and len(data) - 84 == 50 * count):   # trimesh's ASCII branch
+        from .stl_ascii import read_soup
+
+        soup = read_soup(data)          # one solid, parsed in blocks as trimesh parses it
+        if soup is not None:
+            del data
+            verts, faces = weld_soup([soup])
+            part = MeshPart(name=ctx.path.stem, positions=verts, faces=faces,
+                            transform=np.eye(4), cull_if_closed=True,
+                            material=Material(name="default"))
+            item = finalize(part, ctx)
+            return [] if item is None else [item]
     kw = load_stl(io.BytesIO(data))
     parts = kw if isinstance(kw, list) else [kw]
     items = []
@@ -180,8 +178,8 @@ _STL_RECORD = np.dtype([("normals", "<f4", (3,)), ("vertices", "<f4", (3, 3)),
 
 
 def weld_soup(soup):
-    """3m x 3 float32 triangle corners (or a one-element list holding them, which lets the
-    function free them) -> (unique positions n x 3, faces m x 3 int32).
+    """3m x 3 float32 or float64 triangle corners (or a one-element list holding them, which
+    lets the function free them) -> (unique positions n x 3, faces m x 3 int32).
 
     Corners merge where their three coordinates are the same bits (so -0.0 and 0.0 stay
     apart, as they are in the soup), except NaN / Inf corners and corners beyond
@@ -193,7 +191,7 @@ def weld_soup(soup):
     if isinstance(soup, list):
         soup = soup.pop()
     m = soup.shape[0] // 3
-    bits = soup.view(np.uint32)
+    bits = soup.view(np.uint32 if soup.dtype.itemsize == 4 else np.uint64)
     keys = [bits[:, 2], bits[:, 1], bits[:, 0]]
     with np.errstate(invalid="ignore"):
         bad = ~(np.abs(soup) <= MAX_COORDINATE).all(axis=1)

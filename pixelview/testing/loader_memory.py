@@ -1,9 +1,12 @@
-"""Peak memory of loading a large binary PLY, binary STL and OBJ (issue 14: under 4x the file).
+"""Peak memory of loading a large mesh file (issues 14 and 23: under 4x the file).
 
     python -m pixelview.testing.loader_memory [--mb 100] [--formats ply,stl,obj] [--keep DIR]
 
-Writes a subdivided sine sheet (the surface of ``tests/loader_util.wavy_grid``: a real surface
-with a normal per vertex to compute, no zeros) of about ``--mb`` MiB in each format into a
+Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
+``ply-ascii``, ``ply-uv`` (binary, u v per vertex), ``ply-strips`` (one ``tristrips``
+row), ``stl-ascii``. Writes a subdivided sine sheet (the surface of
+``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
+of about ``--mb`` MiB in each format into a
 temporary folder, then loads each file in a fresh process and reports the extra peak resident
 memory: the process's VmHWM after ``load_scene`` minus its VmHWM after the imports (the file's
 bytes, the parsed arrays, every temporary and the returned Scene all count). Prints a Markdown
@@ -41,7 +44,8 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 """
 
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
-_PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28}
+_PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
+             "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215}
 
 
 def surface(nx: int, ny: int):
@@ -94,12 +98,72 @@ def write_obj(path: Path, v, f) -> None:
             out.write("".join("f %d %d %d\n" % tuple(t) for t in f[s:s + (1 << 16)] + 1))
 
 
-WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj}
+def _lines(out, fmt: str, rows) -> None:
+    for s in range(0, len(rows), 1 << 16):
+        out.write("".join(fmt % tuple(r) for r in rows[s:s + (1 << 16)]))
+
+
+def write_ply_ascii(path: Path, v, f) -> None:
+    with open(path, "w") as out:
+        out.write(f"ply\nformat ascii 1.0\ncomment pixelview loader_memory\n"
+                  f"element vertex {len(v)}\nproperty float x\nproperty float y\n"
+                  f"property float z\nelement face {len(f)}\n"
+                  "property list uchar int vertex_indices\nend_header\n")
+        _lines(out, "%.6f %.6f %.6f\n", v)
+        _lines(out, "3 %d %d %d\n", f)
+
+
+def write_ply_uv(path: Path, v, f) -> None:
+    """x y z u v per vertex (the sheet's own x, y scaled to 0..1)."""
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\n"
+            "property float x\nproperty float y\nproperty float z\nproperty float u\n"
+            f"property float v\nelement face {len(f)}\n"
+            "property list uchar int vertex_indices\nend_header\n")
+    rec = np.empty(len(f), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    rec["n"], rec["i"] = 3, f
+    with open(path, "wb") as out:
+        out.write(head.encode())
+        out.write(np.c_[v, v[:, :2] / 10].astype("<f4").tobytes())
+        out.write(rec.tobytes())
+
+
+def write_ply_strips(path: Path, v, f) -> None:
+    """The sheet's rows as triangle strips (``-1`` between rows) in one ``tristrips`` row, as
+    ``igea.ply`` stores its faces (``f`` only gives the grid's size)."""
+    nx = int(np.flatnonzero(v[:, 1] != v[0, 1])[0])
+    ny = len(v) // nx
+    r = np.arange(ny - 1)[:, None, None] * nx + np.arange(nx)[None, :, None]
+    rows = np.concatenate([r, r + nx], axis=2).reshape(ny - 1, 2 * nx)
+    strip = np.c_[rows, np.full(ny - 1, -1)].ravel()[:-1].astype("<i4")
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\n"
+            "property float x\nproperty float y\nproperty float z\nelement tristrips 1\n"
+            "property list int int vertex_indices\nend_header\n")
+    with open(path, "wb") as out:
+        out.write(head.encode())
+        out.write(v.astype("<f4").tobytes())
+        out.write(np.int32(len(strip)).tobytes())
+        out.write(strip.tobytes())
+
+
+def write_stl_ascii(path: Path, v, f) -> None:
+    facet = ("  facet normal 0 0 1\n    outer loop\n" + "      vertex %.6e %.6e %.6e\n" * 3
+             + "    endloop\n  endfacet\n")
+    with open(path, "w") as out:
+        out.write("solid sheet\n")
+        _lines(out, facet, v[f].reshape(-1, 9))
+        out.write("endsolid sheet\n")
+
+
+WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
+           "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii}
 
 
 def write(folder: Path, mb: float, fmt: str) -> Path:
-    """The sheet of about ``mb`` MiB as ``fmt`` in ``folder`` (kept if already written)."""
-    path = Path(folder) / f"sheet_{mb:g}mb.{fmt}"
+    """The sheet of about ``mb`` MiB as ``fmt`` (a format, or format-variant such as
+    ``ply-ascii``) in ``folder`` (kept if already written)."""
+    ext, _, variant = fmt.partition("-")
+    path = Path(folder) / (f"sheet_{mb:g}mb_{variant}.{ext}" if variant
+                           else f"sheet_{mb:g}mb.{ext}")
     if not path.exists():
         v, f = surface(*grid_for(mb, fmt))
         WRITERS[fmt](path, v, f)
@@ -115,7 +179,9 @@ def measure(path: Path) -> dict:
     tris, verts, dt, base, peak = r.stdout.split()
     size = path.stat().st_size
     extra = int(peak) - int(base)
-    return {"file": path.name, "format": path.suffix[1:], "bytes": size,
+    variant = path.stem.partition("mb_")[2]
+    fmt = path.suffix[1:] + (f"-{variant}" if variant else "")
+    return {"file": path.name, "format": fmt, "bytes": size,
             "triangles": int(tris), "vertices": int(verts), "seconds": float(dt),
             "base_bytes": int(base), "extra_bytes": extra, "ratio": extra / size}
 

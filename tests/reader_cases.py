@@ -1,0 +1,221 @@
+"""Small files for the lean readers of issue 23 item 6: ASCII PLY, binary PLY with UVs or
+triangle strips, ASCII STL and OBJ with materials, vertex colours or negative indices, each
+written alike in the ways files in the wild differ (comments, blank lines, ``\\r\\n``, tabs,
+scientific notation, non-UTF-8 names, ...), plus cases that must fall back to the old path,
+and broken copies of all of them. Compared live with the frozen old readers
+(tests/test_reader_memory.py)."""
+
+from __future__ import annotations
+
+import random
+import re
+from pathlib import Path
+
+import numpy as np
+
+from loader_cases import obj_text, ply_bytes
+from loader_util import wavy_grid
+
+XYZ = [("x", "f"), ("y", "f"), ("z", "f")]
+_TYPES = {"f": "float", "d": "double", "B": "uchar", "i": "int", "I": "uint"}
+
+
+def ply_ascii(props, cols, faces, *, fmt=("%.6f",), face_props=(), face_vals=None,
+              head=(), index="vertex_indices", count="uchar", eol="\n", sep=" ",
+              tail="") -> bytes:
+    """An ASCII PLY: vertex properties ``props`` [(name, code)], rows ``cols``, faces a list
+    of index sequences (``face_props`` / ``face_vals``: scalar properties after the list)."""
+    lines = ["ply", "format ascii 1.0", *head, f"element vertex {len(cols)}"]
+    lines += [f"property {_TYPES[c]} {n}" for n, c in props]
+    lines += [f"element face {len(faces)}", f"property list {count} int {index}"]
+    lines += [f"property {_TYPES[c]} {n}" for n, c in face_props]
+    lines.append("end_header")
+    for row in cols:
+        lines.append(sep.join(str(int(x)) if c in "BiI" else (fmt[i % len(fmt)] % x)
+                              for i, (x, (_, c)) in enumerate(zip(row, props))))
+    for i, fc in enumerate(faces):
+        extra = [str(int(x)) for x in face_vals[i]] if face_vals is not None else []
+        lines.append(sep.join([str(len(fc))] + [str(int(x)) for x in fc] + extra))
+    return (eol.join(lines) + eol + tail).encode()
+
+
+def stl_ascii(tris, *, name="part", fmt="%.6e", upper=False, eol="\n", indent="  ") -> bytes:
+    out = [f"solid {name}"]
+    for t in np.asarray(tris, np.float64).reshape(-1, 3, 3):
+        out += [f"{indent}facet normal 0 0 1", f"{indent * 2}outer loop"]
+        out += [f"{indent * 3}vertex " + " ".join(fmt % x for x in p) for p in t]
+        out += [f"{indent * 2}endloop", f"{indent}endfacet"]
+    out.append(f"endsolid {name}")
+    text = eol.join(out) + eol
+    return (text.upper() if upper else text).encode()
+
+
+def _cases() -> dict:
+    v, f = wavy_grid(31, 21)
+    v, f = v.astype(np.float64), f.astype(np.int64)
+    n, m = len(v), len(f)
+    rng = np.random.default_rng(23)
+    quads = np.c_[f[0::2], f[1::2, 2:3]]
+    files = {}
+    # ASCII PLY: the lean path
+    files["a_grid.ply"] = ply_ascii(XYZ, v, f)
+    files["a_head.ply"] = ply_ascii(XYZ, v, f, head=("comment made by a test",
+                                                       "obj_info generated",
+                                                       "comment TextureFile missing.png"))
+    files["a_crlf.ply"] = ply_ascii(XYZ, v, f, eol="\r\n")
+    files["a_tabs.ply"] = ply_ascii(XYZ, v, f, sep="\t")
+    files["a_spaces.ply"] = ply_ascii(XYZ, v, f, sep="   ").replace(b"\n", b"  \n")
+    files["a_sci.ply"] = ply_ascii(XYZ, v * 1e-3, f, fmt=("%.8e", "%+.3E", "%g"))
+    files["a_double.ply"] = ply_ascii([("x", "d"), ("y", "d"), ("z", "d")], v / 3, f,
+                                      fmt=("%.17g",))
+    nrm = np.c_[v, rng.normal(size=(n, 3))]
+    files["a_normals.ply"] = ply_ascii(XYZ + [("nx", "f"), ("ny", "f"), ("nz", "f")], nrm, f)
+    rgba = np.c_[v, rng.integers(0, 256, (n, 4))]
+    files["a_colors_u8.ply"] = ply_ascii(
+        XYZ + [("red", "B"), ("green", "B"), ("blue", "B"), ("alpha", "B")], rgba, f)
+    rgbf = np.c_[v, rng.random((n, 3))]
+    files["a_colors_float.ply"] = ply_ascii(
+        XYZ + [("red", "f"), ("green", "f"), ("blue", "f")], rgbf, f)
+    files["a_face_colors.ply"] = ply_ascii(
+        XYZ, v, f, face_props=[("red", "B"), ("green", "B"), ("blue", "B")],
+        face_vals=rng.integers(0, 256, (m, 3)))
+    files["a_face_colors_one.ply"] = ply_ascii(
+        XYZ, v, f, face_props=[("red", "B"), ("green", "B"), ("blue", "B")],
+        face_vals=np.tile([200, 10, 30], (m, 1)))
+    files["a_quads.ply"] = ply_ascii(XYZ, v, quads, index="vertex_index", count="int")
+    for a, b in (("u", "v"), ("s", "t"), ("texture_u", "texture_v")):
+        files[f"a_uv_{a}.ply"] = ply_ascii(XYZ + [(a, "f"), (b, "f")], np.c_[v, v[:, :2] / 9], f)
+    files["a_extra.ply"] = ply_ascii(XYZ + [("confidence", "f"), ("intensity", "f")],
+                                     np.c_[v, rng.random((n, 2))], f)
+    files["a_int_coords.ply"] = ply_ascii([("x", "i"), ("y", "i"), ("z", "i")],
+                                          np.round(v * 10), f)
+    files["a_tail.ply"] = ply_ascii(XYZ, v, f, tail="junk after the faces\n\n")
+    files["a_noeol.ply"] = ply_ascii(XYZ, v, f).rstrip(b"\n")
+    files["a_unused.ply"] = ply_ascii(XYZ, v, f[: m // 3])
+    bad = v.copy()
+    bad[4] = 1e20
+    fb = f.copy()
+    fb[3] = [0, 0, 1]
+    fb[7] = [1, 2, n + 4]
+    files["a_bad_faces.ply"] = ply_ascii(XYZ, bad, fb)
+    # ASCII PLY: what falls back to trimesh's path
+    plain = ply_ascii(XYZ, v, f)
+    files["a_blank_line.ply"] = plain.replace(b"\n3 ", b"\n\n3 ", 1)
+    files["a_nan.ply"] = plain.replace(b"\n0.000000 ", b"\nnan ", 2)
+    files["a_mixed.ply"] = ply_ascii(XYZ, v, [list(q) for q in quads[:50]] + [list(t) for t in f])
+    files["a_short.ply"] = plain[: plain.rindex(b"\n3 ")]
+    files["a_cr.ply"] = plain.replace(b"\n", b"\r")
+    files["a_comment_data.ply"] = plain.replace(b"\n3 ", b"\ncomment here\n3 ", 1)
+    files["a_uv_oob.ply"] = ply_ascii(XYZ + [("u", "f"), ("v", "f")], np.c_[v, v[:, :2]], fb)
+    files["a_latin1.ply"] = plain.replace(b"format ascii 1.0\n",
+                                          b"format ascii 1.0\ncomment caf\xe9\n")
+    files["a_points.ply"] = plain.replace(f"element face {m}".encode(), b"element face 0")
+    # binary PLY with UVs
+    files["b_uv.ply"] = ply_bytes(XYZ + [("u", "f"), ("v", "f")], np.c_[v, v[:, :2] / 7], f)
+    files["b_uv_double.ply"] = ply_bytes(XYZ + [("texture_u", "d"), ("texture_v", "d")],
+                                         np.c_[v, v[:, :2] / 7], quads)
+    tc = rng.random((m, 6)).astype(np.float32)          # corners of one vertex disagree
+    files["b_texcoord.ply"] = _with_texcoord(v, f, tc)
+    files["b_texcoord_be.ply"] = _with_texcoord(v, f, tc, endian=">")
+    files["b_uv_oob.ply"] = ply_bytes(XYZ + [("s", "f"), ("t", "f")], np.c_[v, v[:, :2]], fb)
+    files["b_uv_half.ply"] = ply_bytes(XYZ + [("u", "f")], np.c_[v, v[:, 0]], f)
+    files["b_texcoord_odd.ply"] = _with_texcoord(v, f, tc[:, :4])
+    # binary PLY with triangle strips
+    strip = _strips(31, 21)
+    files["s_grid.ply"] = ply_bytes(XYZ, v, strip, strips=True, count="i")
+    files["s_uint.ply"] = ply_bytes(XYZ, v, [i if i >= 0 else 2**32 - 1 for i in strip],
+                                    strips=True, index="I", count="i")
+    files["s_be_double.ply"] = ply_bytes([("x", "d"), ("y", "d"), ("z", "d")], v, strip,
+                                         strips=True, endian=">", count="i")
+    files["s_short.ply"] = ply_bytes(XYZ, v[:12], [0, 1, -1, 2, 3, 4, -1, -1, 5, 6, 6, 7, 8,
+                                                   -1, 9, 10, 11, 9], strips=True)
+    files["s_none.ply"] = ply_bytes(XYZ, v[:5], [0, 1, -1, 2, 3], strips=True)
+    files["s_oob.ply"] = ply_bytes(XYZ, v[:8], [0, 1, 2, 3, 40, 5, -7, 6, 7], strips=True)
+    files["s_colors.ply"] = ply_bytes(XYZ + [("red", "B"), ("green", "B"), ("blue", "B")],
+                                      np.c_[v, rng.integers(0, 256, (n, 3))], strip, strips=True,
+                                      count="i")
+    # ASCII STL
+    soup = v[f]
+    files["t_grid.stl"] = stl_ascii(soup)
+    files["t_upper.stl"] = stl_ascii(soup, upper=True)
+    files["t_crlf_tabs.stl"] = stl_ascii(soup, eol="\r\n", indent="\t")
+    files["t_plain_fmt.stl"] = stl_ascii(soup * 1e3, fmt="%.4f", name="")
+    sb = soup.copy()
+    sb[2, 1] = np.nan
+    sb[5, 0, 2] = -0.0
+    sb[6] = sb[6, 0]
+    sb[9, 2] = 1e20
+    files["t_bad.stl"] = stl_ascii(sb, fmt="%.17g")
+    files["t_vertex_name.stl"] = stl_ascii(soup, name="vertex_model")
+    files["t_two_solids.stl"] = stl_ascii(soup[:20]) + stl_ascii(soup[20:], name="b")
+    files["t_no_end.stl"] = stl_ascii(soup).replace(b"endsolid part\n", b"")
+    files["t_count.stl"] = stl_ascii(soup).replace(b"vertex", b"vertex 1", 1)
+    files["t_garbage.stl"] = stl_ascii(soup).replace(b"vertex 0.0", b"vertex zz", 1)
+    files["t_latin1.stl"] = stl_ascii(soup, name="caf\xe9".encode("latin-1").decode("latin-1"))
+    files["t_latin1.stl"] = files["t_latin1.stl"].replace(b"caf\xc3\xa9", b"caf\xe9")
+    return files
+
+
+def _with_texcoord(v, f, tc, endian="<") -> bytes:
+    head = (f"ply\nformat {'binary_little_endian' if endian == '<' else 'binary_big_endian'} "
+            f"1.0\nelement vertex {len(v)}\nproperty float x\nproperty float y\n"
+            f"property float z\nelement face {len(f)}\nproperty list uchar int vertex_indices\n"
+            "property list uchar float texcoord\nend_header\n")
+    k = tc.shape[1]
+    rec = np.empty(len(f), dtype=[("n", "u1"), ("i", endian + "i4", 3), ("c", "u1"),
+                                  ("t", endian + "f4", k)])
+    rec["n"], rec["i"], rec["c"], rec["t"] = 3, f, k, tc
+    return head.encode() + v.astype(endian + "f4").tobytes() + rec.tobytes()
+
+
+def _strips(nx: int, ny: int) -> list:
+    """One strip per row of an nx x ny grid (wavy_grid's numbering), -1 between rows."""
+    out = []
+    for r in range(ny - 1):
+        for c in range(nx):
+            out += [r * nx + c, (r + 1) * nx + c]
+        out.append(-1)
+    return out[:-1]
+
+
+def write_reader_cases(folder: Path) -> list:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    files = _cases()
+    for name, body in files.items():
+        (folder / name).write_bytes(body)
+    return sorted(files)
+
+
+def write_reader_mutations(folder: Path, per_file: int = 3, seed: int = 23) -> list:
+    """Broken copies of the cases (truncated, bytes flipped / inserted / deleted, numbers
+    changed): the old and the new readers must fail or succeed alike, with the same words."""
+    folder = Path(folder)
+    files = _cases()
+    rng = random.Random(seed)
+    out = []
+    for n, data in sorted(files.items()):
+        for _ in range(per_file):
+            b = bytearray(data)
+            op = rng.choice(["trunc", "flip", "insert", "delete", "num"])
+            if op == "trunc":
+                b = b[:rng.randrange(1, len(b))]
+            elif op == "flip":
+                for _ in range(rng.randrange(1, 6)):
+                    b[rng.randrange(len(b))] = rng.choice(b"0123456789 \n\r\t-.e/#vfnx\xe9\0")
+            elif op == "insert":
+                i = rng.randrange(len(b))
+                b[i:i] = rng.choice([b"\n", b" ", b"-", b"1e", b"nan", b"\n\n", b"3 1 2 3\n"])
+            elif op == "delete":
+                i = rng.randrange(len(b))
+                del b[i:i + rng.randrange(1, 30)]
+            else:
+                found = list(re.finditer(rb"\d+", bytes(b)))
+                if found:
+                    mt = rng.choice(found)
+                    b[mt.start():mt.end()] = str(rng.choice(
+                        [0, 1, 2, 3, 255, 2**31, int(mt.group()) + rng.randrange(-3, 4)])).encode()
+            name = f"m{len(out):03d}_{op}_{n}"
+            (folder / name).write_bytes(bytes(b))
+            out.append(name)
+    return out

@@ -1,0 +1,84 @@
+"""Issue 23 item 6, bounded memory on every mesh reader: the lean ASCII PLY, PLY-with-UVs,
+PLY-strips, ASCII STL and OBJ readers give what the old readers gave, compared live with the
+frozen old readers (``tests/legacy_readers.py``: trimesh's parsers and the frozen
+``legacy_mesh.finalize``) on the shared corpus, on generated edge cases
+(``tests/reader_cases.py``, ``tests/loader_cases.py``) and on broken copies of them (the same
+errors, word for word). The peak-memory bound itself is in tests/test_loader_memory.py."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import legacy_readers
+from loader_cases import write_cases, write_mutations
+from loader_util import MODELS
+from reader_cases import write_reader_cases, write_reader_mutations
+from reader_compare import compare_file
+
+#: generated cases the lean readers must take (the others must fall back to trimesh's path)
+LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double", "a_normals",
+        "a_colors_u8", "a_colors_float", "a_face_colors", "a_face_colors_one", "a_quads",
+        "a_uv_u", "a_uv_s", "a_uv_texture_u", "a_extra", "a_int_coords", "a_noeol",
+        "a_unused", "a_bad_faces", "b_uv", "b_uv_double", "b_texcoord", "b_texcoord_be",
+        "b_uv_half", "s_grid", "s_uint", "s_be_double", "s_short", "s_none", "s_oob",
+        "s_colors", "t_grid", "t_upper", "t_crlf_tabs", "t_plain_fmt", "t_bad"}
+
+
+def _lean(path) -> bool:
+    from pixelview.scene.ply_binary import read_views
+    from pixelview.scene.stl_ascii import read_soup
+
+    data = path.read_bytes()
+    return (read_views(data) if path.suffix == ".ply" else read_soup(data)) is not None
+
+
+def test_generated_cases_match_the_old_readers(tmp_path):
+    names = write_reader_cases(tmp_path)
+    differ = {n: d for n in names if (d := compare_file(tmp_path / n))}
+    assert differ == {}
+    taken = {n.rsplit(".", 1)[0] for n in names if _lean(tmp_path / n)}
+    assert taken == LEAN                 # each case is on the path it was written for
+
+
+def test_broken_copies_match_the_old_readers(tmp_path):
+    names = write_reader_mutations(tmp_path)
+    differ = {n: d for n in names if (d := compare_file(tmp_path / n))}
+    assert differ == {}
+    assert len(names) >= 150
+
+
+def test_loader_cases_match_the_old_readers(tmp_path):
+    """The issue-14 cases (every layout of the earlier fast readers and what falls back from
+    them) and broken copies of them, against the live old readers."""
+    names = [n for n in write_cases(tmp_path / "c") if n.endswith((".ply", ".stl", ".obj"))]
+    differ = {n: d for n in names if (d := compare_file(tmp_path / "c" / n))}
+    broken = write_mutations(tmp_path / "m")
+    differ.update({n: d for n in broken if (d := compare_file(tmp_path / "m" / n))})
+    assert differ == {}
+
+
+def test_shared_models_match_the_old_readers():
+    files = sorted(p for p in MODELS.rglob("*") if p.suffix.lower() in (".ply", ".stl", ".obj"))
+    differ = {str(p.relative_to(MODELS)): d for p in files if (d := compare_file(p))}
+    assert differ == {}
+    assert len(files) >= 14
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_strips_to_triangles_matches_the_old_one(monkeypatch, seed):
+    """Random strips (cuts anywhere, runs shorter than three, repeated indices, uint32
+    sentinels), in blocks of 64 positions so the carry between blocks is exercised."""
+    from pixelview.scene import normals
+    from pixelview.scene.ply_binary import strips_to_triangles
+
+    monkeypatch.setattr(normals, "CHUNK", 2)
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(-1, 12, 3000)
+    idx[rng.random(3000) < 0.1] = -1
+    for arr in (idx.astype(np.int32), idx.astype(np.int64), idx.astype(np.int32).view(np.uint32),
+                idx[:2], idx[:3], np.full(7, -1)):
+        want = legacy_readers.strips_to_triangles(arr)
+        got = strips_to_triangles(arr)
+        assert np.array_equal(got, want)
+        assert got.shape == want.shape and got.dtype.kind == "i"
