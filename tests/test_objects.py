@@ -118,6 +118,27 @@ def test_side_file_maps_node_and_material_names_for_obj(tmp_path, cube_obj):
     assert str(side_file(m).resolve()) in map(str, s.files) or True
 
 
+def test_a_side_file_entry_that_names_nothing_lists_the_models_names(tmp_path, cube_obj):
+    """An OBJ without o / g lines is one object, 'geometry', which nobody can guess: the
+    warning says the names there are."""
+    m = tmp_path / "box.obj"
+    m.write_text(cube_obj)
+    s = load_scene(m)
+    assert [it.name for it in s.items] == ["geometry"]
+    side_file(m).write_text(json.dumps({"box": {"outline": False}}))
+    s = load_scene(m)
+    w = [w for w in s.warnings if "no object or material named 'box'" in w]
+    assert len(w) == 1 and "\n" not in w[0]
+    mats = sorted({it.material.name for it in s.items})
+    assert "objects 'geometry'" in w[0] and f"materials {', '.join(map(repr, mats))}" in w[0]
+    assert s.items[0].settings == {}
+    # a glTF: its node and material names
+    path = cube_gltf(tmp_path)
+    side_file(path).write_text(json.dumps({"Cube": {"outline": False}}))
+    w = [w for w in load_scene(path).warnings if "named 'Cube'" in w]
+    assert len(w) == 1 and "objects 'Box'" in w[0] and "materials 'Paint'" in w[0]
+
+
 def test_side_file_overrides_extras_and_material_entries_come_first(tmp_path):
     path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": False, "toon_bands": 2}})
     side_file(path).write_text(json.dumps({"Paint": {"toon_bands": 5, "dither": False},

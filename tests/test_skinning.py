@@ -165,6 +165,35 @@ def test_bad_influences_are_repaired(tmp_path, pipeline, case, expect):
         assert np.allclose(deform(posed(s).items[0])[4], BAR[4], atol=1e-6)
 
 
+def _two_primitives(tree):
+    """The bar's primitive as two of one mesh, with two materials (two draw items): the first
+    reads influence set 0, the second set 1 as its only set."""
+    prim = tree["meshes"][0]["primitives"][0]
+    at = prim["attributes"]
+    first = {k: v for k, v in at.items() if not k.endswith("_1")}
+    second = {**first, "JOINTS_0": at["JOINTS_1"], "WEIGHTS_0": at["WEIGHTS_1"]}
+    tree["materials"] = [{"name": "left"}, {"name": "right"}]
+    tree["meshes"][0]["primitives"] = [{**prim, "attributes": first, "material": 0},
+                                       {**prim, "attributes": second, "material": 1}]
+
+
+def test_a_mesh_repair_is_warned_once_per_mesh_not_per_primitive(tmp_path):
+    w1 = np.clip(XS - 0.5, 0, 1)
+    good = np.c_[1 - w1, w1, np.zeros(6), np.zeros(6)]
+    a, b = good.copy(), good.copy()
+    a[4] = [0.5, 1.5, 0, 0]                                # 1 vertex off in the first
+    b[[1, 4]] = [0.5, 1.5, 0, 0]                           # 2 in the second
+    joints = np.tile([0, 1, 0, 0], (6, 2))
+    s = load_scene(bar(tmp_path, joints=joints, weights=np.c_[a, b], sets=2,
+                       edit=_two_primitives))
+    assert len(s.items) == 2 and all(it.skin is not None for it in s.items)
+    renorm = [w for w in s.warnings if "renormalised" in w]
+    assert renorm == ["mesh 'mesh 0' (skin 0): weights of 3 vertices do not sum to 1; "
+                      "renormalised"], s.warnings               # the mesh's 1 + 2, said once
+    for it in s.items:
+        assert np.allclose(it.skin.weights.sum(axis=1), 1.0, atol=1e-6)
+
+
 def _ibm_count(tree):
     tree["accessors"][tree["skins"][0]["inverseBindMatrices"]]["count"] = 1
 

@@ -118,6 +118,15 @@ def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
             item.settings = {**item.settings, **s}
 
 
+def name_list(names, most: int = 12) -> str:
+    """``'a', 'b', 'c'`` (sorted; past ``most``: ``... and N more``), or ``none``."""
+    names = sorted(str(n) for n in set(names))
+    if not names:
+        return "none"
+    shown = ", ".join(repr(n) for n in names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
 def read_side_file(model, items: list, warn, error) -> None:
     """Apply ``MODEL.pixelview.json`` when it exists: material names first, then item names."""
     path = side_file(model)
@@ -143,7 +152,9 @@ def read_side_file(model, items: list, warn, error) -> None:
                for k, v in doc.items()}
     for k in doc:
         if k not in items_by and k not in mats_by:
-            warn(f"{name}: no object or material named {k!r}; its settings are unused")
+            warn(f"{name}: no object or material named {k!r}; its settings are unused "
+                 f"(the model has objects {name_list(items_by)}; materials "
+                 f"{name_list(mats_by)})")
     for item in items:
         s = dict(item.settings)
         s.update(checked.get(item.material.name, {}))

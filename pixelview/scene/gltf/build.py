@@ -16,12 +16,12 @@ import dataclasses
 
 import numpy as np
 
-from ..model import MorphTargets, ReadResult, SkinWeights
+from ..model import MorphTargets, ReadResult
 from .animations import read_animations
 from .document import Doc, is_int
 from .meshes import build_mesh
 from .nodes import walk, transform_problem
-from .skins import clean_influences, read_skins
+from .skins import clean_mesh_influences, read_skins
 
 #: Most draw items one file may produce (instancing can multiply them).
 MAX_ITEMS = 20000
@@ -33,7 +33,7 @@ def build_scene(doc: Doc) -> ReadResult:
     skins = read_skins(doc, tree.nodes)
     items = []
     meshes: dict[int, tuple] = {}
-    cleaned: dict[tuple, SkinWeights] = {}
+    cleaned: dict[tuple, list] = {}       # (mesh, skin) -> SkinWeights per item
     targets: dict[int, int] = {}
     for inst in tree.instances:
         mi = inst.mesh
@@ -57,14 +57,11 @@ def build_scene(doc: Doc) -> ReadResult:
                 return _result(doc, tree, items, skins, targets)
             label = inst.name if len(mesh_items) == 1 else f"{inst.name}/{item.material.name}"
             sw = None
-            if skin is not None and item.skin is not None:
-                key = (mi, k, skin)
-                if key not in cleaned:
-                    j, w = clean_influences(item.skin.joints, item.skin.weights,
-                                            len(skins[skin].joints), ctx.warn,
-                                            f"mesh '{item.name}' (skin {skin})")
-                    cleaned[key] = SkinWeights(skin=skin, joints=j, weights=w)
-                sw = cleaned[key]
+            if skin is not None:
+                if (mi, skin) not in cleaned:        # every primitive at once: one warning
+                    cleaned[(mi, skin)] = clean_mesh_influences(
+                        mesh_items, skin, len(skins[skin].joints), ctx.warn)
+                sw = cleaned[(mi, skin)][k]
             morph = None
             if item.morph is not None and weights is not None:
                 morph = dataclasses.replace(item.morph, weights=weights)

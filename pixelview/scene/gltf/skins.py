@@ -8,7 +8,8 @@
 - Bad data is repaired with a warning, never a NaN: an out-of-range joint index, a NaN or
   negative weight contribute nothing; weights are renormalised to sum 1 (warned when they were
   off by more than 1 %); a vertex left without weight stays in its bind position (joint slot
-  ``J``, the bind-space identity). A skin whose inverse bind matrices do not match its joints
+  ``J``, the bind-space identity); each kind of repair is one warning per mesh, its counts
+  added over the mesh's primitives. A skin whose inverse bind matrices do not match its joints
   or are not finite, or that names a node outside the scene, is dropped: its meshes draw
   unskinned in the bind pose, with their node transform.
 """
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Skin
+from ..model import Skin, SkinWeights
 from .accessors import read_accessor
 from .document import Bad, Doc, is_int
 
@@ -82,7 +83,7 @@ def _skin(doc: Doc, si: int, s, nodes: dict) -> Skin:
 def influences(doc: Doc, attrs: dict, n: int, what: str):
     """``(joints n x k int64, weights n x k float64)`` of a primitive's JOINTS_i / WEIGHTS_i
     sets (k = 4 or 8; None when it has none). Raises Bad for a wrong accessor; the values are
-    checked per skin by :func:`clean_influences`."""
+    checked per skin by :func:`clean_influences` (warned once per mesh: :class:`Repairs`)."""
     sets = []
     i = 0
     while f"JOINTS_{i}" in attrs and f"WEIGHTS_{i}" in attrs:
@@ -102,38 +103,77 @@ def influences(doc: Doc, attrs: dict, n: int, what: str):
     return joints, weights
 
 
-def clean_influences(joints: np.ndarray, weights: np.ndarray, n_joints: int, warn, what: str):
+class Repairs:
+    """What :func:`clean_influences` repaired, added up over the primitives of one mesh, so each
+    kind of repair is one warning per mesh (not one per primitive)."""
+
+    def __init__(self) -> None:
+        self.bad = self.over = self.zero = self.off = 0
+        self.beyond = -1                      # the largest joint index past the skin's joints
+        self.n_joints = 0
+
+    def lines(self) -> list[str]:
+        out = []
+        if self.bad:
+            out.append(f"{self.bad} vertices with NaN or negative weights "
+                       "(those influences dropped)")
+        if self.beyond >= 0:
+            out.append(f"joint index {self.beyond} beyond the skin's {self.n_joints} joints "
+                       "(those influences dropped)")
+        if self.over:
+            out.append(f"more than {MAX_INFLUENCES} influences on {self.over} vertices; the "
+                       f"{MAX_INFLUENCES} largest kept")
+        if self.zero:
+            out.append(f"{self.zero} vertices with all-zero weights stay in the bind pose")
+        if self.off:
+            out.append(f"weights of {self.off} vertices do not sum to 1; renormalised")
+        return out
+
+
+def clean_mesh_influences(items: list, skin: int, n_joints: int, warn) -> list:
+    """The :class:`SkinWeights` of each draw item of one mesh bound to skin ``skin`` (None
+    where the item has no influences); ``warn`` gets one line per kind of repair for the whole
+    mesh (``mesh 'NAME' (skin S): ...``)."""
+    rep = Repairs()
+    out = []
+    for it in items:
+        if it.skin is None:
+            out.append(None)
+            continue
+        j, w = clean_influences(it.skin.joints, it.skin.weights, n_joints, rep)
+        out.append(SkinWeights(skin=skin, joints=j, weights=w))
+    for line in rep.lines():
+        warn(f"mesh '{items[0].name}' (skin {skin}): {line}")
+    return out
+
+
+def clean_influences(joints: np.ndarray, weights: np.ndarray, n_joints: int,
+                     rep: Repairs):
     """The influences made usable for a skin of ``n_joints``: ``(joints n x k uint16, weights n x
     k float32)``, k = 4 or 8, weights finite, >= 0, summing to 1; joint ``n_joints`` is the
-    bind-space identity slot. ``warn`` gets one line per kind of repair."""
+    bind-space identity slot. ``rep`` counts each kind of repair."""
     joints = np.asarray(joints, np.int64).copy()
     w = np.asarray(weights, np.float64).copy()
     bad_w = ~np.isfinite(w) | (w < 0)
-    if bad_w.any():
-        warn(f"{what}: {int(bad_w.any(axis=1).sum())} vertices with NaN or negative weights "
-             "(those influences dropped)")
-        w[bad_w] = 0.0
+    rep.bad += int(bad_w.any(axis=1).sum())
+    w[bad_w] = 0.0
     out = (joints < 0) | (joints >= n_joints)
     if (out & (w > 0)).any():
-        warn(f"{what}: joint index {int(joints[out & (w > 0)].max())} beyond the skin's "
-             f"{n_joints} joints (those influences dropped)")
+        rep.beyond = max(rep.beyond, int(joints[out & (w > 0)].max()))
+        rep.n_joints = n_joints
     w[out] = 0.0
     joints[out] = 0
     if w.shape[1] > MAX_INFLUENCES:
         order = np.argsort(-w, axis=1, kind="stable")[:, :MAX_INFLUENCES]
         rows = np.arange(len(w))[:, None]
         lost = w.sum(axis=1) - w[rows, order].sum(axis=1)
-        if (lost > 1e-6).any():
-            warn(f"{what}: more than {MAX_INFLUENCES} influences on {int((lost > 1e-6).sum())} "
-                 f"vertices; the {MAX_INFLUENCES} largest kept")
+        rep.over += int((lost > 1e-6).sum())
         joints, w = joints[rows, order], w[rows, order]
     total = w.sum(axis=1)
     zero = total <= 0
-    if zero.any():
-        warn(f"{what}: {int(zero.sum())} vertices with all-zero weights stay in the bind pose")
+    rep.zero += int(zero.sum())
     off = ~zero & (np.abs(total - 1.0) > WEIGHT_SUM_TOLERANCE)
-    if off.any():
-        warn(f"{what}: weights of {int(off.sum())} vertices do not sum to 1; renormalised")
+    rep.off += int(off.sum())
     w = np.where(zero[:, None], 0.0, w / np.where(zero, 1.0, total)[:, None])
     w[zero, 0] = 1.0
     joints[zero, 0] = n_joints
