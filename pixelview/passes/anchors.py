@@ -14,6 +14,7 @@ import numpy as np
 
 from ..params import DitherParams
 from ..scene.camera import Camera
+from ..steps import Anchor, DitherAnchorStep
 from .base import Pass, Target
 from .outputs import Output, read_float
 from .pixelate import block_grid
@@ -59,12 +60,13 @@ class DitherAnchorPass(Pass):
 
     def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
                normal_depth: moderngl.Texture | None = None,
-               model_anchor: moderngl.Texture | None = None) -> moderngl.Texture:
-        """The entries of anchor ``params.anchor``; ``model_anchor``: the G-buffer's model
-        anchor where the scene is posed (anchor 'surface'), else None."""
+               model_anchor: moderngl.Texture | None = None,
+               anchor: Anchor = Anchor.BLOCK) -> moderngl.Texture:
+        """The entries of ``anchor``; ``model_anchor``: the G-buffer's model anchor where the
+        scene is posed (anchor 'surface'), else None."""
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
-        if params.anchor == "block":
+        if anchor == Anchor.BLOCK:
             self.fullscreen("dither_anchor.frag", {"ANCHOR_BLOCK": True}).draw(
                 self.out.fbo, {}, {"u_dither_size": params.dither_size,
                                    "u_offset": tuple(v % (8 * params.dither_size) for v in
@@ -74,7 +76,7 @@ class DitherAnchorPass(Pass):
         m = np.asarray(u["view_to_world"], np.float32)
         defines = {"ANCHOR_SURFACE": True}
         textures = {"u_normal_depth": normal_depth}
-        if model_anchor is not None and params.anchor == "surface":
+        if model_anchor is not None and anchor == Anchor.SURFACE:
             defines["ANCHOR_MODEL"] = True
             textures["u_anchor"] = model_anchor
         self.fullscreen("dither_anchor.frag", defines).draw(
@@ -93,3 +95,9 @@ class DitherAnchorPass(Pass):
                 "u_z_ref": float(u["z_ref"]),
             })
         return self.out.texture
+
+    def run(self, step: DitherAnchorStep, ctx) -> None:
+        ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
+                                             ctx.pixel_size, ctx.get("normal"),
+                                             ctx.get("model_anchor"), step.anchor))
+        ctx.tick("dither_anchor")
