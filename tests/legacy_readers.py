@@ -7,8 +7,9 @@ path of ``scene/obj.py``: no fast path) and through the frozen ``legacy_mesh.fin
 checks, limits and error wording around the reader are the same.
 
 The OBJ clean-up helpers (``_canonical``, ``_careful_text``, ``_trimesh_parse``, the MTL
-reading) are imported from ``pixelview.scene.obj``: they are the fallback path there, which
-the lean readers do not change (what they would change is what this oracle compares)."""
+reading of ``pixelview.scene.obj_mtl``) are imported from the package: they are the fallback
+path there, which the lean readers do not change (what they would change is what this oracle
+compares)."""
 
 from __future__ import annotations
 
@@ -158,13 +159,13 @@ def read_stl(ctx, data: bytes) -> list:
 
 
 def read_obj(ctx, data: bytes) -> list:
-    from pixelview.scene import obj
+    from pixelview.scene import obj, obj_mtl
     from pixelview.scene.text import decode_text
 
     text = decode_text(data).replace("\\\n", " ")
     libs = re.findall(r"(?m)^[ \t]*mtllib[ \t]+([^\n#]*)", text)
     text = obj._canonical(text)
-    mtl, loaded = obj._read_libraries(ctx, [lib.strip() for lib in libs if lib.strip()])
+    mtl, loaded = obj_mtl._read_libraries(ctx, [lib.strip() for lib in libs if lib.strip()])
     used = sorted({" ".join(n.split()) for n in re.findall(r"(?m)^usemtl ([^\n]+)$", text)})
     if used and not libs:
         shown = ", ".join(used[:4]) + (", ..." if len(used) > 4 else "")
@@ -202,7 +203,7 @@ def _obj_items(ctx, result: dict, mtl: dict, textures: dict) -> list:
 
 
 def _obj_part(ctx, name, g: dict, mtl: dict, textures: dict):
-    from pixelview.scene import obj
+    from pixelview.scene import obj, obj_mtl
 
     verts = np.asarray(g.get("vertices"), dtype=np.float64)
     if verts.ndim != 2 or verts.shape[1] != 3:
@@ -222,7 +223,7 @@ def _obj_part(ctx, name, g: dict, mtl: dict, textures: dict):
     colors = g.get("vertex_colors")
     if colors is not None:
         colors = lm.srgb_to_linear(np.asarray(colors), len(verts))
-    mat = obj._material(ctx, matname, mtl, textures)
+    mat = obj_mtl.material(ctx, matname, mtl, textures)
     if mat.texture is not None and uvs is None:
         ctx.warn(f"material '{mat.name}' has a texture but its faces have no UVs; rendered "
                  "untextured")

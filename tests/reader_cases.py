@@ -153,7 +153,78 @@ def _cases() -> dict:
     files["t_garbage.stl"] = stl_ascii(soup).replace(b"vertex 0.0", b"vertex zz", 1)
     files["t_latin1.stl"] = stl_ascii(soup, name="caf\xe9".encode("latin-1").decode("latin-1"))
     files["t_latin1.stl"] = files["t_latin1.stl"].replace(b"caf\xc3\xa9", b"caf\xe9")
+    files.update(_obj_cases(v, f, quads, rng))
     return files
+
+
+def _obj_cases(v, f, quads, rng) -> dict:
+    n, m = len(v), len(f)
+    vt, vn = v[:, :2] / 10.0, np.tile([0.0, 0.0, 1.0], (n, 1))
+    files = {}
+    mats = ["red", "blue", "mat mat 2"]
+    head = "mtllib lib.mtl"
+    files["o_mtl.obj"] = obj_text(v, f, head=head, mtl=mats)
+    files["o_mtl_vtvn.obj"] = obj_text(v, f, head=head, mtl=mats, vt=vt, vn=vn)
+    files["o_mtl_vt.obj"] = obj_text(v, quads, head="o sheet\n" + head, mtl=mats[:2], vt=vt)
+    files["o_mtl_one.obj"] = obj_text(v, f, head=head, mtl=["red"])
+    body = obj_text(v, f, head=head, mtl=mats)
+    first = body.index("usemtl")
+    faces_before = "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f[-40:])
+    files["o_mtl_none_first.obj"] = body[:first] + faces_before + body[first:]
+    files["o_mtl_interleaved.obj"] = body + "usemtl red\n" + faces_before + "usemtl nodef\n"
+    files["o_mtl_geometry.obj"] = obj_text(v, f, head="mtllib lib.mtl\no geometry", mtl=[
+        "geometry", "blue"])
+    files["o_mtl_missing.obj"] = obj_text(v, f, head="mtllib missing.mtl", mtl=mats)
+    files["o_mtl_two_libs.obj"] = obj_text(v, f, head="mtllib lib.mtl missing.mtl", mtl=mats)
+    files["o_mtl_nolib.obj"] = obj_text(v, f, mtl=mats)
+    files["o_mtl_texture.obj"] = obj_text(v, f, head="mtllib tex.mtl", mtl=["tex"], vt=vt)
+    files["o_mtl_crlf.obj"] = body.replace("\n", "\r\n")
+    files["o_mtl_comments.obj"] = "# a comment\n\n" + body.replace("\nusemtl",
+                                                                  "\n# next\n\nusemtl")
+    files["o_mtl_tabs.obj"] = body.replace("usemtl ", "usemtl\t", 1)
+    files["o_mtl_spaces.obj"] = body.replace("\nf ", "\nf  ", 3)
+    files["o_mtl_latin1.obj"] = body.replace("usemtl red", "usemtl caf\xe9")
+    files["o_name_latin1.obj"] = "o caf\xe9\n" + obj_text(v, f)
+    files["o_sci.obj"] = obj_text(v * 1e-4, f, head=head, mtl=mats).replace(
+        "v 0.000000", "v 1.5e-3", 3)
+    cols = rng.random((n, 3))
+    files["o_colors.obj"] = obj_text(v, f, colors=cols)
+    files["o_colors_bytes.obj"] = obj_text(v, f, colors=np.floor(cols * 255))
+    files["o_colors_vtvn.obj"] = obj_text(v, f, colors=cols, vt=vt, vn=vn)
+    files["o_colors_mtl.obj"] = obj_text(v, f, colors=cols, head=head, mtl=mats)
+    some = obj_text(v, f, colors=cols).split("\n")
+    some[5] = " ".join(some[5].split()[:4])         # one vertex without a colour
+    files["o_colors_some.obj"] = "\n".join(some)
+    files["o_neg.obj"] = obj_text(v, f, neg=True)
+    files["o_neg_mtl.obj"] = obj_text(v, f, neg=True, head=head, mtl=mats)
+    files["o_neg_colors.obj"] = obj_text(v, f, neg=True, colors=cols)
+    mixed = obj_text(v, f).split("\n")
+    for i, ln in enumerate(mixed):
+        if ln.startswith("f ") and i % 3 == 0:
+            a = ln.split()
+            mixed[i] = f"f {a[1]} {int(a[2]) - n - 1} {a[3]}"
+    files["o_neg_mixed.obj"] = "\n".join(mixed)
+    files["o_neg_interleaved.obj"] = _interleaved(v, quads)
+    files["o_neg_vtvn.obj"] = _interleaved(v, quads, attrs=True)
+    files["o_neg_forward.obj"] = (_interleaved(v, quads[:10]) + "f 1 2 50\n"
+                                  + _interleaved(v, quads[10:20]))
+    files["o_neg_forward_pos.obj"] = "f 1 2 3\n" + _interleaved(v, quads)
+    files["o_neg_zero.obj"] = obj_text(v, f, neg=True).replace(f"f {-n}", "f -0", 1)
+    files["o_neg_far.obj"] = obj_text(v, f, neg=True) + f"f -1 -2 {-n - 5}\n"
+    return files
+
+
+def _interleaved(v, quads, attrs=False) -> str:
+    """Each quad's four corners as v lines, then the quad by relative indices."""
+    out = []
+    for q in quads:
+        for i in q:
+            out.append("v %.6f %.6f %.6f" % tuple(v[i]))
+            if attrs:
+                out += ["vt %.5f %.5f" % tuple(v[i, :2] / 10), "vn 0 0 1"]
+        refs = ["-4", "-3", "-2", "-1"]
+        out.append("f " + " ".join(f"{r}/{r}/{r}" if attrs else r for r in refs))
+    return "\n".join(out) + "\n"
 
 
 def _with_texcoord(v, f, tc, endian="<") -> bytes:
@@ -183,7 +254,11 @@ def write_reader_cases(folder: Path) -> list:
     folder.mkdir(parents=True, exist_ok=True)
     files = _cases()
     for name, body in files.items():
-        (folder / name).write_bytes(body)
+        (folder / name).write_bytes(body if isinstance(body, bytes) else body.encode("latin-1"))
+    (folder / "lib.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\nd 0.5\n"
+                                    "newmtl mat mat 2\nKd 0.2 0.7 0.1\nnewmtl geometry\n"
+                                    "Kd 0.5 0.5 0.5\n")
+    (folder / "tex.mtl").write_text("newmtl tex\nKd 1 1 1\nmap_Kd -s 1 1 1 missing.png\n")
     return sorted(files)
 
 
@@ -194,7 +269,9 @@ def write_reader_mutations(folder: Path, per_file: int = 3, seed: int = 23) -> l
     files = _cases()
     rng = random.Random(seed)
     out = []
+    write_reader_cases(folder)            # the .mtl files beside the broken copies
     for n, data in sorted(files.items()):
+        data = data if isinstance(data, bytes) else data.encode("latin-1")
         for _ in range(per_file):
             b = bytearray(data)
             op = rng.choice(["trunc", "flip", "insert", "delete", "num"])

@@ -192,7 +192,8 @@ def test_loads_match_the_old_loader(tmp_path):
 #: formats of the memory test and the triangles their 16 MiB sheet must hold at least (an ASCII
 #: STL spends about 230 bytes on a triangle, a binary PLY 13)
 MEMORY_FORMATS = {"ply": 300_000, "stl": 300_000, "obj": 300_000, "ply-ascii": 300_000,
-                  "ply-uv": 300_000, "stl-ascii": 50_000}
+                  "ply-uv": 300_000, "stl-ascii": 50_000, "obj-mtl": 300_000,
+                  "obj-colors": 300_000, "obj-neg": 300_000}
 
 
 @pytest.mark.parametrize("fmt", sorted(MEMORY_FORMATS))
@@ -232,12 +233,12 @@ def test_peak_memory_of_triangle_strips(tmp_path):
 
 
 def test_unmerge_faces_matches_trimesh():
-    """obj_plain.unmerge_faces (its np.unique done as a stable sort) gives trimesh's
+    """obj_unmerge.unmerge_faces (its np.unique done as a stable sort) gives trimesh's
     unmerge_faces result, array for array, on random index sets: small values (packed into
     one uint64 per row by trimesh's hashable_rows) and large ones (rows hashed as bytes)."""
     from trimesh.visual.texture import unmerge_faces as trimesh_unmerge
 
-    from pixelview.scene.obj_plain import unmerge_faces
+    from pixelview.scene.obj_unmerge import unmerge_faces
 
     rng = np.random.default_rng(3)
     for trial in range(40):

@@ -22,14 +22,22 @@ LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double",
         "a_uv_u", "a_uv_s", "a_uv_texture_u", "a_extra", "a_int_coords", "a_noeol",
         "a_unused", "a_bad_faces", "b_uv", "b_uv_double", "b_texcoord", "b_texcoord_be",
         "b_uv_half", "s_grid", "s_uint", "s_be_double", "s_short", "s_none", "s_oob",
-        "s_colors", "t_grid", "t_upper", "t_crlf_tabs", "t_plain_fmt", "t_bad"}
+        "s_colors", "t_grid", "t_upper", "t_crlf_tabs", "t_plain_fmt", "t_bad",
+        "o_colors", "o_colors_bytes", "o_colors_mtl", "o_colors_vtvn", "o_mtl",
+        "o_mtl_comments", "o_mtl_crlf", "o_mtl_geometry", "o_mtl_interleaved", "o_mtl_missing",
+        "o_mtl_nolib", "o_mtl_none_first", "o_mtl_one", "o_mtl_texture", "o_mtl_two_libs",
+        "o_mtl_vt", "o_mtl_vtvn", "o_neg", "o_neg_colors", "o_neg_interleaved", "o_neg_mixed",
+        "o_neg_mtl", "o_neg_vtvn", "o_sci"}
 
 
 def _lean(path) -> bool:
+    from pixelview.scene.obj_plain import read_plain
     from pixelview.scene.ply_binary import read_views
     from pixelview.scene.stl_ascii import read_soup
 
     data = path.read_bytes()
+    if path.suffix == ".obj":
+        return read_plain([data]) is not None
     return (read_views(data) if path.suffix == ".ply" else read_soup(data)) is not None
 
 
@@ -37,7 +45,7 @@ def test_generated_cases_match_the_old_readers(tmp_path):
     names = write_reader_cases(tmp_path)
     differ = {n: d for n in names if (d := compare_file(tmp_path / n))}
     assert differ == {}
-    taken = {n.rsplit(".", 1)[0] for n in names if _lean(tmp_path / n)}
+    taken = {n.rsplit(".", 1)[0] for n in names if n[-4:] != ".mtl" and _lean(tmp_path / n)}
     assert taken == LEAN                 # each case is on the path it was written for
 
 

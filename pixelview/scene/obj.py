@@ -1,7 +1,8 @@
 """Wavefront OBJ (+ MTL) via ``trimesh.exchange.obj.load_obj``, after a clean-up of the text.
 
-A plain file (``v`` / ``f`` lines only, see :mod:`.obj_plain`) is parsed in blocks instead, in
-bounded memory and with the same result; everything below is the path of all other files.
+A regularly written file (see :mod:`.obj_plain`: materials, vertex colours and relative indices
+included) is parsed in blocks instead, in bounded memory and with the same result; everything
+below is the path of all other files. The MTL libraries are read by :mod:`.obj_mtl` for both.
 
 trimesh's OBJ parser is fast but brittle, so the text it sees is first made regular here:
 
@@ -32,10 +33,8 @@ import re
 
 import numpy as np
 
-from .images import decode_texture
 from .mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
-from .model import Material
-from .resolve import ResolveError
+from .obj_mtl import material as _material, read_materials
 from .text import decode_text
 
 _MTL_NAME = "__pixelview__.mtl"
@@ -49,9 +48,6 @@ _MSVC_NAN = re.compile(r"(?i)(?<![\w.#+-])[-+]?[\d.]*#(?:IND|QNAN|SNAN|NAN)\w*")
 # a face line holding a '-' (negative, i.e. relative, index) or an index that is 0
 _NEG_INDEX = re.compile(r"(?m)^f [^-\n]*-")
 _ZERO_INDEX = re.compile(r"(?m)^f [^\n]*?(?<![0-9])0+(?![0-9.])")
-# map_Kd options and their argument counts (MTL spec)
-_MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
-                "-imfchan": 1, "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
 
 
 def read_obj(ctx, data: bytes) -> list:
@@ -63,28 +59,15 @@ def read_obj(ctx, data: bytes) -> list:
     if plain is None:
         data = owned.pop()       # not plain: the bytes are back for the path below
     else:
-        name, g = plain
-        if len(g) == 2:          # v / f only: int32 faces straight to the cleanup
-            part = MeshPart(name=name, positions=g.pop("vertices"),
-                            faces=fan_triangulate(g.pop("faces")), transform=np.eye(4),
-                            cull_if_closed=True, material=_material(ctx, None, {}, {}))
-        else:                    # UVs / normals: what trimesh's geometry dict goes through
-            part = _part(ctx, name, g, {}, {})
-        del g
-        item = finalize(part, ctx)
-        return [] if item is None else [item]
+        geometry, libs, used = plain
+        del plain
+        mtl = read_materials(ctx, libs, used)
+        return _items(ctx, {"geometry": dict(geometry)}, mtl, {})
     text = decode_text(data).replace("\\\n", " ")
     libs = re.findall(r"(?m)^[ \t]*mtllib[ \t]+([^\n#]*)", text)
     text = _canonical(text)
-    mtl, loaded = _read_libraries(ctx, [lib.strip() for lib in libs if lib.strip()])
     used = sorted({" ".join(n.split()) for n in re.findall(r"(?m)^usemtl ([^\n]+)$", text)})
-    if used and not libs:
-        shown = ", ".join(used[:4]) + (", ..." if len(used) > 4 else "")
-        ctx.warn(f"faces use materials ({shown}) but the file names no material library; "
-                 "default material used")
-    for name in used:
-        if name not in mtl and loaded:
-            ctx.warn(f"material '{name}' is not defined in the material library; default used")
+    mtl = read_materials(ctx, libs, used)
     if re.search(r"(?m)^[lp] ", text):
         ctx.warn("OBJ line (l) and point (p) elements are not drawn")
     careful = bool(_NEG_INDEX.search(text) or _ZERO_INDEX.search(text))
@@ -271,119 +254,12 @@ def _OneFile(text):  # noqa: N802 - a factory that keeps trimesh's import lazy
     return _one_file_resolver()(text)
 
 
-# -- MTL --------------------------------------------------------------------------------------
-
-def _read_libraries(ctx, libs: list) -> dict:
-    """({material name: {kd, d, tr, map_kd}}, number of libraries read) from every mtllib (the
-    first definition of a name wins)."""
-    out: dict = {}
-    loaded = 0
-    for lib in libs:
-        names = [lib]
-        try:
-            ctx.resolver.check(lib)
-        except ResolveError as e:
-            if not e.refused and " " in lib:
-                names = lib.split()  # "mtllib a.mtl b.mtl"
-        for name in names:
-            try:
-                raw = ctx.resolver.read(name, max_bytes=64 << 20)
-            except ResolveError as e:
-                ctx.warn(f"material library {e.describe(name)}; default material used")
-                continue
-            loaded += 1
-            for k, v in _parse_mtl(decode_text(raw)).items():
-                out.setdefault(k, v)
-    return out, loaded
-
-
-def _parse_mtl(text: str) -> dict:
-    mats, cur = {}, None
-    for line in text.split("\n"):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
-        key, _, rest = line.replace("\t", " ").partition(" ")
-        key, rest = key.lower(), " ".join(rest.split())
-        if key == "newmtl":
-            cur = {"name": " ".join(rest.split())}
-            mats.setdefault(cur["name"], cur)
-        elif cur is None:
-            continue
-        elif key == "kd":
-            vals = _floats(rest)
-            if len(vals) >= 3:
-                cur["kd"] = vals[:3]
-            elif len(vals) == 1:
-                cur["kd"] = vals * 3
-        elif key == "d":
-            vals = _floats(rest.split()[-1] if rest else "")
-            if vals:
-                cur["d"] = vals[0]
-        elif key == "tr":
-            vals = _floats(rest)
-            if vals:
-                cur["tr"] = vals[0]
-        elif key == "map_kd":
-            name = _map_file(rest)
-            if name:
-                cur["map_kd"] = name
-    return mats
-
-
-def _floats(s: str) -> list:
-    out = []
-    for tok in s.split():
-        try:
-            out.append(float(tok))
-        except ValueError:
-            break
-    return out
-
-
-def _map_file(rest: str) -> str:
-    toks = rest.split(" ")
-    i = 0
-    while i < len(toks) and toks[i].lower() in _MAP_OPTIONS:
-        i += 1 + _MAP_OPTIONS[toks[i].lower()]
-    return " ".join(toks[i:]).strip()
-
-
-def _material(ctx, name, mtl: dict, textures: dict) -> Material:
-    info = mtl.get(name) if name is not None else None
-    if info is None:
-        return Material(name=name or "default")
-    kd = [float(np.clip(np.nan_to_num(c, nan=0.8), 0, 1)) for c in info.get("kd", [0.8] * 3)]
-    if "d" in info:
-        alpha = info["d"]
-    elif "tr" in info:
-        alpha = 1.0 if info["tr"] >= 1.0 else 1.0 - info["tr"]
-    else:
-        alpha = 1.0
-    alpha = float(np.clip(np.nan_to_num(alpha, nan=1.0), 0, 1))
-    texture = None
-    if "map_kd" in info:
-        tname = info["map_kd"]
-        if tname not in textures:
-            try:
-                raw = ctx.resolver.read(tname)
-                textures[tname] = decode_texture(
-                    raw, f"material '{name}': texture '{tname}'", ctx)
-            except ResolveError as e:
-                ctx.warn(f"material '{name}': texture {e.describe(tname)}; rendered "
-                         "untextured")
-                textures[tname] = None
-        texture = textures[tname]
-    return Material(name=name, base_color=(kd[0], kd[1], kd[2], alpha), texture=texture,
-                    double_sided=True, alpha_mode="BLEND" if alpha < 1.0 else "OPAQUE")
-
-
 def _part(ctx, name, g: dict, mtl: dict, textures: dict) -> MeshPart:
     verts = np.asarray(g.get("vertices"), dtype=np.float64)
     if verts.ndim != 2 or verts.shape[1] != 3:
         raise _Malformed(f"vertices of shape {verts.shape}")
-    faces = np.asarray(g.get("faces"), dtype=np.int64)
-    faces = fan_triangulate(faces)
+    faces = np.asarray(g.get("faces"))   # int32 from the block parser stays int32
+    faces = fan_triangulate(faces if faces.dtype.kind in "iu" else faces.astype(np.int64))
     visual = g.get("visual")
     matname = getattr(getattr(visual, "material", None), "name", None)
     uvs = getattr(visual, "uv", None)

@@ -1,19 +1,24 @@
-"""The plain OBJ of a scanner or a mesh tool, parsed in blocks (issue 14: a 100 MB OBJ in
+"""The OBJ of a scanner or a mesh tool, parsed in blocks (issues 14 and 23: a 100 MB OBJ in
 bounded memory).
 
-A file of ``v x y z``, ``vt``, ``vn`` and ``f`` lines (positive indices written alike in every
-face: ``a b c``, ``a/t``, ``a//n`` or ``a/t/n``, the same number of corners), comment lines,
-blank lines and ``o`` / ``g`` / ``s`` statements, in ASCII with ``\\n`` or ``\\r\\n`` line ends,
-is read here 1 MiB at a time straight into preallocated float64 / int arrays: no decoded copy
-of the text, no clean-up passes over it, no token lists of the whole file. It gives what
-:func:`.obj.read_obj`'s trimesh path gives for such a file: the same values, parsed by the
-same ``np.fromstring``; the faces split by trimesh's own ``_parse_faces_vectorized`` and
-vertices unmerged by its ``unmerge_faces`` where UVs or normals differ; the ``o`` name trimesh
-would pick; unreferenced vertices removed as trimesh does. A v / f file keeps int32 faces and
-no other copy (the bounded-memory case); one with UVs / normals pays trimesh's unmerging.
-Anything else (materials, vertex colours, negative / zero / out-of-range indices, polygons of
-mixed sizes, tabs, comments after a statement, NaN spelled out, other encodings, any other
-statement) returns None and takes the old path, unchanged.
+A file of ``v x y z`` (or ``v x y z r g b``: vertex colours), ``vt``, ``vn`` and ``f`` lines
+(indices written alike in every face: ``a b c``, ``a/t``, ``a//n`` or ``a/t/n``, the same number
+of corners; positive, or negative = relative to the lines read so far), comment lines, blank
+lines, ``o`` / ``g`` / ``s`` statements and ``mtllib`` / ``usemtl``, in ASCII with ``\n`` or
+``\r\n`` line ends, is read here 1 MiB at a time straight into preallocated float64 / int
+arrays: no decoded copy of the text, no clean-up passes over it, no token lists of the whole
+file. It gives what :func:`.obj.read_obj`'s trimesh path gives for such a file: the same values,
+parsed by the same ``np.fromstring``; relative indices made absolute as its careful path does
+(a file that has them and also a face looking past the vertices read so far keeps that path,
+which drops such faces); the faces grouped by ``usemtl`` material in trimesh's order (its
+``_group_by``, the groups popped from the end) under the names its ``load_obj`` gives them
+(``unique_name``, the material objects of its ``parse_mtl``); each group's faces split by
+trimesh's own ``_parse_faces_vectorized`` and its vertices unmerged by its ``unmerge_faces``
+steps (:mod:`.obj_unmerge`) where UVs or normals differ; the ``o`` name trimesh would pick;
+unreferenced vertices removed as trimesh does. A v / f mesh keeps int32 faces and no other
+copy. Anything else (zero / out-of-range indices, polygons of mixed sizes, tabs, repeated
+blanks, comments after a statement, NaN spelled out, other encodings, any other statement)
+returns None and takes the old path, unchanged.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ import numpy as np
 #: bytes of text parsed at a time (cut at a line end)
 BLOCK = 1 << 20
 _NUMBER = b"0123456789eE.+- "
-_INDEX = b"0123456789 /"
+_INDEX = b"0123456789 /-"
 _DIGITS = b"0123456789"
 _LONG = re.compile(rb"\d{11}")     # an index past int32 (or an overflow of int64)
 
@@ -36,23 +41,30 @@ class _NotPlain(Exception):
 
 
 def read_plain(owned: list):
-    """``(name, geometry)`` or None (see the module doc). ``geometry`` holds what trimesh's
-    ``load_obj`` gives for the file's one mesh: ``vertices`` (float64) and ``faces`` (int32 for
-    a v / f file), and with ``vt`` / ``vn`` indices also ``vertex_normals`` and ``visual``.
+    """``(geometry, libraries, material names)`` or None (see the module doc).
+    ``geometry``: ``[(name, mesh)]`` as trimesh's ``load_obj`` (``group_material=True``)
+    gives them for the file, one mesh per ``usemtl`` material in its order: ``vertices``
+    (float64) and ``faces`` (int32 for a v / f file), with ``vt`` / ``vn`` indices also
+    ``vertex_normals``, with colours ``vertex_colors``, and its ``visual``. ``libraries``: the
+    ``mtllib`` lines as written; ``material names``: every ``usemtl`` name, sorted.
 
     ``owned``: a one-element list holding the file's bytes. When the file is plain the bytes
     are taken out of it and freed once parsed (before the vertices are unmerged); when it is
     not, they are put back for the other path."""
+    from .obj_unmerge import with_attributes
+
     data = owned.pop()
     try:
-        name, parsed = _read(data)
+        parsed = _read(data)
     except Exception:              # _NotPlain, or anything unforeseen: the other path decides
         owned.append(data)
         return None
     del data
-    if isinstance(parsed, tuple):
-        parsed = _with_attributes(*parsed)
-    return name, parsed
+    geometry, libs, used = parsed
+    for i, (name, g) in enumerate(geometry):
+        if isinstance(g, tuple):
+            geometry[i] = (name, with_attributes(*g))
+    return geometry, libs, used
 
 
 class _Arrays:
@@ -75,18 +87,68 @@ class _Arrays:
         return self.array
 
 
+class _Lines:
+    """What the statements of the file so far say: counts of v / vt / vn / f lines, the
+    ``usemtl`` switches (face count, name), the ``mtllib`` lines, the mesh's ``o`` name."""
+
+    def __init__(self):
+        self.v = self.vt = self.vn = self.f = 0
+        self.switches, self.libs = [], []
+        self.name, self.starter = None, False     # the first o/g/s/f/usemtl names the mesh
+
+    def read(self, lines: list) -> list:
+        """Checks and counts ``lines`` (one block); the (v, vt, vn) counts before each face."""
+        bases = []
+        for ln in lines:
+            head = ln[:2]
+            if head == b"v ":
+                self.v += 1
+            elif head == b"f ":
+                bases.append((self.v, self.vt, self.vn))
+                self.f += 1
+                self.starter = True
+            elif head in (b"vt", b"vn"):
+                if ln[2:3] != b" ":
+                    raise _NotPlain
+                if head == b"vt":
+                    self.vt += 1
+                else:
+                    self.vn += 1
+            elif not ln or ln[:1] == b"#":
+                continue
+            elif b"#" in ln:
+                raise _NotPlain        # a comment after a statement: the clean-up path
+            elif ln[:7] == b"usemtl ":
+                self.switches.append((self.f, ln[7:].decode("ascii")))
+                self.starter = True
+            elif ln[:7] == b"mtllib ":
+                self.libs.append(ln[7:].decode("ascii"))
+            elif head not in (b"o ", b"g ", b"s "):
+                raise _NotPlain
+            elif not self.starter:
+                self.starter = True
+                if head == b"o ":
+                    self.name = ln[2:].decode("ascii").strip() or None
+                    if self.name is None:
+                        raise _NotPlain
+        return bases
+
+
 def _read(data: bytes):
     if (not data.isascii() or b"\0" in data or b"\\" in data or b"\t" in data
-            or b"\f" in data or b"\v" in data or b"mtllib" in data or b"usemtl" in data
-            or data.count(b"\r") != data.count(b"\r\n")):
+            or b"\f" in data or b"\v" in data or data.count(b"\r") != data.count(b"\r\n")):
         raise _NotPlain
+    for key in (b"mtllib", b"usemtl"):
+        if data.count(key) != data.count(b"\n" + key + b" ") + data.startswith(key + b" "):
+            raise _NotPlain            # the word elsewhere than starting a statement
     count = {k: data.count(b"\n" + k + b" ") + data.startswith(k + b" ")
              for k in (b"v", b"vt", b"vn", b"f")}
     if not count[b"v"] or not count[b"f"]:
         raise _NotPlain
     arrays = {k: _Arrays(n) for k, n in count.items()}
-    skeleton = sample = None           # every face line alike: digits apart, the same text
-    name, starter = None, False        # the first o / g / s / f statement names the mesh
+    skeleton = sample = kinds = None   # every face line alike: digits apart, the same text
+    state = _Lines()
+    relative = forward = False         # '-' indices; an index past the vertices read so far
     pos = 0
     while pos < len(data):
         end = data.find(b"\n", pos + BLOCK)
@@ -101,56 +163,120 @@ def _read(data: bytes):
         del block
         sel = {k: [ln[len(k) + 1:] for ln in lines if ln[:len(k) + 1] == k + b" "]
                if count[k] else [] for k in (b"v", b"vt", b"vn", b"f")}
-        for ln in lines:
-            head = ln[:2]
-            if head in (b"v ", b"f ", b"vt", b"vn") or not ln or ln[:1] == b"#":
-                if head in (b"vt", b"vn") and ln[2:3] != b" ":
-                    raise _NotPlain
-                if not starter and head == b"f ":
-                    starter = True
-                continue
-            if head not in (b"o ", b"g ", b"s ") or b"#" in ln:
-                raise _NotPlain
-            if not starter:
-                starter = True
-                if head == b"o ":
-                    name = ln[2:].decode("ascii").strip() or None
-                    if name is None:
-                        raise _NotPlain
+        bases = state.read(lines)
         del lines
         for k in (b"v", b"vt", b"vn"):
             if sel[k]:
-                arrays[k].add(_numbers(sel[k], (3,) if k != b"vt" else (2, 3)))
+                arrays[k].add(_numbers(sel[k], {b"v": (3, 6), b"vt": (2, 3), b"vn": (3,)}[k]))
         fl = sel.pop(b"f")
         del sel
         if fl:
             if skeleton is None:
-                skeleton, sample = fl[0].translate(None, _DIGITS), fl[0].decode("ascii")
+                skeleton, sample = _skeleton(fl[0]), fl[0].decode("ascii")
+                kinds = [j for tok in sample.split() for j, p in enumerate(tok.split("/")) if p]
             if set(map(_skeleton, fl)) != {skeleton}:
                 raise _NotPlain        # polygons of different sizes or index forms
-            arrays[b"f"].add(_indices(fl, len(sample.replace("/", " ").split()),
-                                      np.int32 if b"/" not in skeleton else np.int64))
-        del fl
+            idx = _indices(fl, len(kinds))
+            del fl
+            base = np.asarray(bases, dtype=np.int64)[:, kinds]
+            neg = idx < 0
+            if neg.any():              # relative: -1 is the last vertex read before the face
+                relative = True
+                idx[neg] += base[neg] + 1
+            forward = forward or bool((idx > base).any())
+            if idx.max() >= 2**31:
+                raise _NotPlain
+            del base, neg
+            arrays[b"f"].add(idx.astype(np.int32 if b"/" not in skeleton else np.int64))
+            del idx
+    if relative and forward:
+        raise _NotPlain                # the careful path drops faces that look ahead
     v, vt, vn, f = (arrays[k].done() for k in (b"v", b"vt", b"vn", b"f"))
-    if b"/" in skeleton:
-        return name or "geometry", _split_faces(v, vt, vn, f, sample)
-    if f.shape[1] < 3 or f.min() < 1 or f.max() > len(v):
-        raise _NotPlain                # zero or out of range: the careful path drops them
-    f -= 1
-    # as trimesh does: only the vertices the faces use, in file order
+    vc = None
+    if v.shape[1] == 6:                # v x y z r g b: trimesh's vertex colours
+        v, vc = v[:, :3], v[:, 3:6]
+    if f.shape[1] < 3 or f.min() < 1:
+        raise _NotPlain                # zero (or too far back): the careful path drops them
+    used = sorted({name for _, name in state.switches})
+    groups = _groups(f, state.switches)
+    geometry, names = [], {}
+    materials = _materials(used)
+    for material, rows in reversed(groups):   # trimesh pops its groups from the end
+        if len(materials) > 1 and material is not None:
+            name = material
+        else:
+            name = state.name or "geometry"
+        name = _unique(name, names)
+        faces = f if rows is None else f[rows]
+        mat = materials.get(material)
+        if b"/" in skeleton:
+            geometry.append((name, _split_faces(v, vt, vn, vc, faces, sample, mat)))
+        else:
+            geometry.append((name, _vertex_faces(v, vc, faces, mat)))
+    return geometry, state.libs, used
+
+
+def _groups(f: np.ndarray, switches: list) -> list:
+    """[(material or None, face rows or None for all)] in the order of each material's first
+    face (trimesh's ``_group_by`` of its ``usemtl`` chunks)."""
+    bounds = [(0, None)] + switches
+    runs = {}
+    for (s, name), (e, _) in zip(bounds, bounds[1:] + [(len(f), None)]):
+        if e > s:
+            runs.setdefault(name, []).append(np.arange(s, e))
+    if len(runs) == 1 and sum(map(len, next(iter(runs.values())))) == len(f):
+        return [(next(iter(runs)), None)]
+    return [(name, np.concatenate(r)) for name, r in runs.items()]
+
+
+def _materials(used: list) -> dict:
+    """The materials trimesh's ``load_obj`` makes of the synthetic library that names every
+    ``usemtl`` material (:func:`.obj._trimesh_parse`)."""
+    if not used:
+        return {}
+    from trimesh.exchange.obj import parse_mtl
+    from trimesh.visual.material import SimpleMaterial
+
+    text = "".join(f"newmtl {n}\nKd 1 1 1\n" for n in used).encode("utf-8")
+    return {k: SimpleMaterial(**kw) for k, kw in parse_mtl(text).items()}
+
+
+def _unique(name: str, taken: dict) -> str:
+    from trimesh.util import unique_name
+
+    name = unique_name(name, taken)
+    taken[name] = True
+    return name
+
+
+def _vertex_faces(v, vc, f, material) -> dict:
+    """A v / f mesh as trimesh's ``load_obj`` leaves it: only the vertices the faces use, in
+    file order (int32 faces kept)."""
+    from .obj_unmerge import visual
+
+    if f.max() > len(v):
+        raise _NotPlain                # out of range: the careful path drops them
+    f -= 1                             # in place: a group's rows are already a copy
     used = np.zeros(len(v), dtype=bool)
     used[f] = True
     if not used.all():
         remap = np.cumsum(used, dtype=f.dtype) - 1
         f = remap[f]
         v = v[used]
-    return name or "geometry", {"vertices": v, "faces": f}
+        vc = None if vc is None else vc[used]
+    # copies, as trimesh's v[mask_v]: the n x 6 array of coloured vertex lines can go
+    g = {"vertices": v if v.base is None else v.copy(), "faces": f}
+    if vc is not None:
+        g["vertex_colors"] = vc if vc.base is None else vc.copy()
+    if material is not None:
+        g["visual"] = visual(None, material, len(v))
+    return g
 
 
-def _split_faces(v, vt, vn, array, sample: str) -> tuple:
-    """The face rows split into vertex / UV / normal indices by trimesh's own function, every
-    index checked (before the file's bytes are let go: a file that fails here still takes the
-    other path)."""
+def _split_faces(v, vt, vn, vc, array, sample: str, material) -> tuple:
+    """The face rows of one mesh split into vertex / UV / normal indices by trimesh's own
+    function, every index checked (before the file's bytes are let go: a file that fails here
+    still takes the other path); the arguments of :func:`.obj_unmerge.with_attributes`."""
     from trimesh.exchange.obj import _parse_faces_vectorized
 
     if array.min() < 1:
@@ -164,80 +290,11 @@ def _split_faces(v, vt, vn, array, sample: str) -> tuple:
     for idx, vals in ((faces_tex, vt), (faces_norm, vn)):
         if idx is not None and (vals is None or idx.max() >= len(vals)):
             raise _NotPlain
-    return v, vt, vn, faces, faces_tex, faces_norm
-
-
-def _with_attributes(v, vt, vn, faces, faces_tex, faces_norm) -> dict:
-    """trimesh's ``load_obj`` from its parsed arrays on (one mesh, no material): vertices
-    unmerged where their UVs or normals differ (:func:`unmerge_faces`)."""
-    from trimesh.visual.texture import TextureVisuals
-
-    vt = None if vt is None else vt[:, :2]
-    if faces_tex is not None:
-        if faces_norm is not None and len(faces_norm) == len(faces):
-            new_faces, mask_v, mask_vt, mask_vn = unmerge_faces(faces, faces_tex, faces_norm)
-        else:
-            mask_vn = None
-            new_faces, mask_v, mask_vt = unmerge_faces(faces, faces_tex)
-        uv = vt[mask_vt]
-    else:
-        uv = None
-        if vn is not None and np.shape(faces_norm) == faces.shape:
-            new_faces, mask_v, mask_vn = unmerge_faces(faces, faces_norm)
-        else:
-            mask_v = np.zeros(len(v), dtype=bool)
-            mask_v[faces] = True
-            inverse = np.zeros(len(v), dtype=np.int64)
-            inverse[mask_v] = np.arange(mask_v.sum())
-            new_faces = inverse[faces]
-            mask_vn = None
-    g = {"vertices": v[mask_v].copy(), "faces": new_faces}
-    if mask_vn is not None:
-        normals = vn[mask_vn]
-        if normals.shape == g["vertices"].shape:
-            g["vertex_normals"] = normals
-    g["visual"] = TextureVisuals(uv=uv) if uv is not None and len(uv) == len(g["vertices"]) \
-        else None
-    return g
-
-
-def unmerge_faces(faces, *args):
-    """``trimesh.visual.texture.unmerge_faces(faces, *args)`` (``maintain_faces=False``), the
-    same steps and results, but its ``np.unique`` (about 7x its input's memory in numpy 2.4)
-    done as the stable sort it is: the (vertex, UV, normal) index rows hashed by trimesh's
-    ``hashable_rows``, unique rows at their first occurrence in hash order, the vertex order
-    by the same ``argsort``."""
-    from trimesh.grouping import hashable_rows
-
-    stack = np.column_stack([np.asanyarray(faces).reshape(-1)]
-                            + [np.asanyarray(a).reshape(-1) for a in args])
-    rows = hashable_rows(stack)
-    perm = np.argsort(rows, kind="mergesort")      # what np.unique uses for return_index
-    srt = rows[perm]
-    del rows
-    new = np.empty(srt.shape, dtype=bool)
-    new[:1] = True
-    if srt.dtype.kind == "V":
-        new[1:] = srt[1:] != srt[:-1]
-    else:
-        np.not_equal(srt[1:], srt[:-1], out=new[1:])
-    del srt
-    unique = perm[new]
-    inverse = np.empty(perm.shape, dtype=np.intp)
-    inverse[perm] = np.cumsum(new) - 1
-    del perm, new
-    pairs = stack[unique]
-    del stack, unique
-    order = pairs[:, 0].argsort()
-    pairs = pairs[order]
-    remap = np.zeros(len(order), dtype=np.int64)
-    remap[order] = np.arange(len(order))
-    new_faces = remap[inverse].reshape((-1, faces.shape[1]))
-    return [new_faces, *pairs.T]
+    return v, vt, vn, vc, faces, faces_tex, faces_norm, material
 
 
 def _skeleton(line: bytes) -> bytes:
-    return line.translate(None, _DIGITS)
+    return line.translate(None, _DIGITS + b"-")
 
 
 def _spaces(line: bytes) -> int:
@@ -258,14 +315,14 @@ def _numbers(lines: list, widths=(3,)) -> np.ndarray:
     return arr.reshape(-1, width)
 
 
-def _indices(lines: list, columns: int, dtype) -> np.ndarray:
+def _indices(lines: list, columns: int) -> np.ndarray:
     text = b" ".join(lines)
     if text.translate(None, _INDEX) or _LONG.search(text):
-        raise _NotPlain                # '-' (relative indices), other characters
+        raise _NotPlain                # other characters, or an index past int32
     arr = _parse(text.replace(b"/", b" "), np.int64)
-    if arr.size != columns * len(lines) or arr.max() >= 2**31:
+    if arr.size != columns * len(lines):
         raise _NotPlain
-    return arr.astype(dtype).reshape(-1, columns)
+    return arr.reshape(-1, columns)
 
 
 def _parse(text: bytes, dtype) -> np.ndarray:

@@ -4,7 +4,8 @@
 
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
 ``ply-ascii``, ``ply-uv`` (binary, u v per vertex), ``ply-strips`` (one ``tristrips``
-row), ``stl-ascii``. Writes a subdivided sine sheet (the surface of
+row), ``stl-ascii``, ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors`` (``v x y z r g b``),
+``obj-neg`` (relative indices). Writes a subdivided sine sheet (the surface of
 ``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
 of about ``--mb`` MiB in each format into a
 temporary folder, then loads each file in a fresh process and reports the extra peak resident
@@ -45,7 +46,8 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
-             "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215}
+             "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
+             "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28}
 
 
 def surface(nx: int, ny: int):
@@ -154,8 +156,36 @@ def write_stl_ascii(path: Path, v, f) -> None:
         out.write("endsolid sheet\n")
 
 
+def write_obj_mtl(path: Path, v, f) -> None:
+    """``mtllib`` (written beside it) and four ``usemtl`` runs of two materials."""
+    path.with_suffix(".mtl").write_text("newmtl warm\nKd 0.8 0.4 0.2\nnewmtl cool\n"
+                                        "Kd 0.2 0.4 0.8\n")
+    with open(path, "w") as out:
+        out.write(f"mtllib {path.with_suffix('.mtl').name}\no sheet\n")
+        _lines(out, "v %.6f %.6f %.6f\n", v)
+        for i, run in enumerate(np.array_split(f + 1, 4)):
+            out.write(f"usemtl {('warm', 'cool')[i % 2]}\n")
+            _lines(out, "f %d %d %d\n", run)
+
+
+def write_obj_colors(path: Path, v, f) -> None:
+    """``v x y z r g b``: colours as floats 0..1 (from the height)."""
+    c = np.clip(np.c_[v[:, 2:3] + 0.5, 0.5 - v[:, 2:3], np.full((len(v), 1), 0.25)], 0, 1)
+    with open(path, "w") as out:
+        _lines(out, "v %.6f %.6f %.6f %.4f %.4f %.4f\n", np.c_[v, c])
+        _lines(out, "f %d %d %d\n", f + 1)
+
+
+def write_obj_neg(path: Path, v, f) -> None:
+    """Faces by relative indices (``-1`` the last vertex), after all the vertices."""
+    with open(path, "w") as out:
+        _lines(out, "v %.6f %.6f %.6f\n", v)
+        _lines(out, "f %d %d %d\n", f.astype(np.int64) - len(v))
+
+
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
-           "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii}
+           "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
+           "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg}
 
 
 def write(folder: Path, mb: float, fmt: str) -> Path:
