@@ -13,6 +13,11 @@ class PixelviewError(Exception):
         return " ".join(super().__str__().split())
 
 
+class PixelviewWarning(UserWarning):
+    """What a library call (``pixelview.render``, ``pixelview.sprites``) warns of: a model's
+    repairs and refusals, one line each (the CLI prints the same lines on stderr)."""
+
+
 class ParamError(PixelviewError, ValueError):
     """A parameter outside its range or choices."""
 

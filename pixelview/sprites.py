@@ -247,30 +247,38 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
     return atlas.write(scaled(sheet, scale), path, params)
 
 
+def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
+                limits=None) -> Sheet:
+    """Load ``model`` into ``pipe`` and render its :class:`Sheet`; ``warn(text)`` gets the
+    loader's and the sheet's warnings (default: stderr); ``hex_path``: where an 'auto'
+    palette is written."""
+    from .scene.load import load_scene       # the readers: trimesh and friends, heavy
+
+    def say(w) -> None:
+        text = f"{Path(model).name}: {w}"
+        if warn is None:
+            print(f"pixelview: warning: {text}", file=sys.stderr)
+        else:
+            warn(text)
+
+    scene = load_scene(model, limits)
+    for w in list(scene.warnings) + list(scene.errors):
+        say(w)
+    pipe.set_scene(scene)
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path)
+    for w in sheet.warnings:
+        say(w)
+    return sheet
+
+
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
                  formats=("png",), trim: bool = False, warn=None,
                  limits=None) -> list[Path]:
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
-    from .scene.load import load_scene       # the readers: trimesh and friends, heavy
-
-    scene = load_scene(model, limits)
-    for w in list(scene.warnings) + list(scene.errors):
-        text = f"{Path(model).name}: {w}"
-        if warn is None:
-            print(f"pixelview: warning: {text}", file=sys.stderr)
-        else:
-            warn(text)
-    pipe.set_scene(scene)
     out_png = Path(out_png)
-    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
-    for w in sheet.warnings:
-        text = f"{Path(model).name}: {w}"
-        if warn is None:
-            print(f"pixelview: warning: {text}", file=sys.stderr)
-        else:
-            warn(text)
+    sheet = model_sheet(pipe, model, params, out_png.with_suffix(".hex"), warn, limits)
     if trim:
         sheet = trimmed(sheet)
     return write_formats(sheet, out_png, params, formats, scale, name=Path(model).stem)
