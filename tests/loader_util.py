@@ -5,26 +5,16 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import struct
 from pathlib import Path
 
 import numpy as np
 
-def _corpus() -> Path:
-    """The shared corpus: $PIXELVIEW_TESTDATA, else ../shared/testdata/models beside the
-    repository, else /work/shared/testdata/models."""
-    env = os.environ.get("PIXELVIEW_TESTDATA")
-    if env:
-        return Path(env)
-    for cand in (Path(__file__).resolve().parents[2] / "shared" / "testdata" / "models",
-                 Path("/work/shared/testdata/models")):
-        if cand.is_dir():
-            return cand
-    return Path("/work/shared/testdata/models")
+from pixelview.testing.testdata import models_dir
 
-
-MODELS = _corpus()
+#: the shared corpus (``pixelview.testing.testdata``: ../shared/testdata beside the repository
+#: or $PIXELVIEW_TESTDATA)
+MODELS = models_dir()
 
 
 def model(rel: str) -> Path:

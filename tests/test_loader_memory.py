@@ -5,8 +5,9 @@ Equality: ``finalize`` against the frozen copy of the old one (``tests/legacy_me
 meshes built to reach every branch (soups, creases, UV seams, bowties, NaN / far / degenerate /
 out-of-range faces, repaired normals, closed shells both ways), once with the production block
 sizes and once with blocks of 64 faces (so every block loop runs many times); and whole loads
-of the shared models and of ``tests/loader_cases.py`` against the digests the old loader wrote
-(``tests/data/loader_digests.json``)."""
+of the shared models and of ``tests/loader_cases.py`` against the old loader run live in the same
+process (``tests/loader_digest.py``: arrays bit for bit; what does not depend on the CPU also
+against the frozen ``tests/data/loader_digests.json``)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ import pytest
 
 import legacy_mesh
 from loader_cases import write_cases, write_mutations
-from loader_digest import FROZEN, MODELS, load_digest
+from loader_digest import FROZEN, MODELS, differences, digest, legacy_readers, load
 from loader_util import wavy_grid
 from pixelview.scene import closed, mesh, normals
 from pixelview.scene.model import Material
@@ -170,12 +171,15 @@ def test_finalize_matches_the_old_one(monkeypatch, name, chunk):
 
 
 def test_loads_match_the_old_loader(tmp_path):
-    """Every shared model, every generated case and 128 broken copies of them (the same
-    errors, word for word): the digests the old loader wrote."""
+    """Every shared model, every generated case and 128 broken copies of them, loaded by the
+    current loader and by the old one (``loader_digest.legacy_readers``) in this process: every
+    array bit for bit the same, and both give what the old loader gave on the development
+    machine for what does not depend on the CPU (the same errors word for word, the same
+    warnings, names, materials, array dtypes and shapes: ``tests/data/loader_digests.json``)."""
     frozen = json.loads(FROZEN.read_text())
     write_cases(tmp_path / "cases")
     write_mutations(tmp_path / "mutated")
-    differ, compared = [], 0
+    differ, compared = {}, 0
     for key, want in frozen.items():
         generated = key.partition("/")[0] in ("cases", "mutated")
         path = tmp_path / key if generated else MODELS / key
@@ -183,9 +187,15 @@ def test_loads_match_the_old_loader(tmp_path):
             assert not generated, key
             continue                      # corpus absent: only the generated files run
         compared += 1
-        if load_digest(path) != want:
-            differ.append(key)
-    assert differ == []
+        new = load(path)
+        with legacy_readers():
+            old = load(path)
+        bad = differences(new, old)
+        bad += [f"{who} != frozen" for who, got in (("new", new), ("old", old))
+                if (got if isinstance(got, str) else digest(got)) != want.get("error", want)]
+        if bad:
+            differ[key] = bad
+    assert differ == {}
     assert compared >= 192
 
 
