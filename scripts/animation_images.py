@@ -12,10 +12,11 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from pixelview.testing.testdata import models_dir
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "images"
-MODEL = ROOT.parent / "shared" / "testdata" / "models" / "animated" / "lumberjack" / \
-    "lumberjack.glb"
+MODEL = models_dir() / "animated" / "lumberjack" / "lumberjack.glb"
 
 
 def main() -> int:
@@ -24,9 +25,7 @@ def main() -> int:
     from pixelview.pipeline import headless_pipeline
     from pixelview.scene.load import load_scene
 
-    model = MODEL if MODEL.is_file() else Path("/work/shared/testdata/models/animated/"
-                                                "lumberjack/lumberjack.glb")
-    scene = load_scene(model)
+    scene = load_scene(MODEL)
     p = (ChainParams().set("pixelate", pixel_size=3).apply(sprites.SPRITE_DEFAULTS)
          .set("sprites", directions=4, sprite_size=44, clips="Walk", fps=12.0, in_place=True)
          .set("camera", pitch=20.0))

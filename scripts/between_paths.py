@@ -11,7 +11,7 @@ are the paper path's own). Quality: outline blocks within one block of the paper
 (precision / recall, the benchmark's measure). Time: the three chains alternating in batches,
 each keeping its best median.
 
-    PYTHONPATH=$PWD flock -x /work/quiet.lock python scripts/between_paths.py [T] [MODEL]
+    PYTHONPATH=$PWD flock -x $LOCK python scripts/between_paths.py [T] [MODEL]
 """
 
 from __future__ import annotations

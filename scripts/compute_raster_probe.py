@@ -23,7 +23,7 @@ Compute path ("compute"), all cores (llvmpipe runs workgroups on its thread pool
 to 32 - ID_BITS bits above the triangle id (ID_BITS = bits of the triangle count).
 "hardware": a moderngl draw, depth test, back faces culled, same MVP and buffers, same target.
 
-    PYTHONPATH=$PWD flock -x /work/quiet.lock python scripts/compute_raster_probe.py [FRAMES]
+    PYTHONPATH=$PWD flock -x $LOCK python scripts/compute_raster_probe.py [FRAMES]
 """
 
 from __future__ import annotations
@@ -40,9 +40,10 @@ from pixelview.params import CameraParams
 from pixelview.scene import lod as L
 from pixelview.scene.camera import fit_camera
 from pixelview.scene.load import load_scene
+from pixelview.testing.testdata import models_dir
 
 W, H = 320, 180
-MODEL = "/work/shared/testdata/models/igea.ply"
+MODEL = models_dir() / "igea.ply"
 TARGETS = (16_800, 32_200, 59_000)
 BATCH = 10
 

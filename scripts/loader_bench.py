@@ -17,6 +17,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from pixelview.testing.testdata import models_dir
+
 ROOT = Path(__file__).resolve().parent.parent
 
 CHILD = """
@@ -62,7 +64,7 @@ def grid_files(folder: Path) -> list:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--corpus", default="/work/shared/testdata/models")
+    ap.add_argument("--corpus", default=models_dir())
     args = ap.parse_args()
     corpus = Path(args.corpus)
     with tempfile.TemporaryDirectory() as tmp:

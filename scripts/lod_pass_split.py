@@ -3,7 +3,7 @@
 pipelines rendered in turn, frame by frame, with per-pass times (``RenderRequest(timing=True)``:
 CPU wall time around ``ctx.finish()`` after each pass), medians over the rounds after a warm-up.
 
-    PYTHONPATH=$PWD flock -x /work/quiet.lock python scripts/lod_pass_split.py [MODEL] [ERROR]
+    PYTHONPATH=$PWD flock -x $LOCK python scripts/lod_pass_split.py [MODEL] [ERROR]
 """
 
 from __future__ import annotations

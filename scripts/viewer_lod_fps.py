@@ -6,7 +6,7 @@ overlay, our ImGui renderer; only the window system's swap is left out), fast pa
 ``FRAMES`` frames after ``WARMUP``, each mode keeping its best batch (lowest median wall time).
 The levels are waited for before the first auto batch, so every timed frame draws a level.
 
-    PYTHONPATH=$PWD flock -x /work/quiet.lock python scripts/viewer_lod_fps.py [MODEL] [BATCHES]
+    PYTHONPATH=$PWD flock -x $LOCK python scripts/viewer_lod_fps.py [MODEL] [BATCHES]
 """
 
 from __future__ import annotations

@@ -17,6 +17,9 @@ try:
 except ImportError:
     import xvfb
 
+#: --fail-on-skip and the skip allow list (tests/skip_allowlist.txt), used by .ci/run
+pytest_plugins = ["pixelview.testing.skipgate"]
+
 CUBE_OBJ = "\n".join([
     "v 0 0 0", "v 1 0 0", "v 1 1 0", "v 0 1 0", "v 0 0 1", "v 1 0 1", "v 1 1 1", "v 0 1 1",
     "f 1 3 2", "f 1 4 3", "f 5 6 7", "f 5 7 8", "f 1 2 6", "f 1 6 5", "f 2 3 7", "f 2 7 6",

@@ -1,4 +1,4 @@
-"""load_scene on the real corpus (/work/shared/testdata/models, see its SOURCES.md) and on
+"""load_scene on the real corpus (../shared/testdata/models beside the repository or $PIXELVIEW_TESTDATA, see its SOURCES.md) and on
 ordinary generated files: geometry, transforms, materials, UVs, normals, the default scene."""
 
 from __future__ import annotations

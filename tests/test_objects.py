@@ -20,9 +20,9 @@ from pixelview.scene.load import load_scene
 from pixelview.scene.default import load_default_scene
 from pixelview.scene.objects import side_file
 
+from loader_util import MODELS
 from tolerances import check
 
-MODELS = Path("/work/shared/testdata/models")
 SIZE = (320, 200)
 
 

@@ -20,9 +20,8 @@ from pixelview.errors import LoadError
 from pixelview.scene.load import load_scene
 from pixelview.watch import FileWatcher, files_of, follow, side_file
 
-MODELS = Path("/work/shared/testdata/models")
-if not MODELS.exists():
-    MODELS = Path(__file__).resolve().parent / "data" / "models"
+from loader_util import MODELS
+
 PYRAMID_OBJ = "\n".join(["v 0 0 0", "v 1 0 0", "v 1 0 1", "v 0 0 1", "v 0.5 2 0.5",
                          "f 1 2 3", "f 1 3 4", "f 1 5 2", "f 2 5 3", "f 3 5 4", "f 4 5 1"]) + "\n"
 

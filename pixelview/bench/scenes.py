@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scene.model import DrawItem, Material, Scene
+from ..testing.testdata import models_dir
 
 #: real models of the triangle table, by file name under the test-data folder
 MODEL_FILES = ("BoxTextured-glTF/BoxTextured.gltf", "ClearCoatTest/ClearCoatTest.gltf",
@@ -77,14 +78,10 @@ def sphere_scene(triangles: int) -> Scene:
 
 
 def testdata_dir() -> Path | None:
-    """``shared/testdata/models`` beside the repository, if this checkout has one."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        for cand in (parent / "shared" / "testdata" / "models",
-                     parent.parent / "shared" / "testdata" / "models"):
-            if cand.is_dir():
-                return cand
-    return None
+    """The shared model corpus (``pixelview.testing.testdata``: ``../shared/testdata`` beside the
+    repository or ``$PIXELVIEW_TESTDATA``), if this checkout has one."""
+    root = models_dir()
+    return root if root.is_dir() else None
 
 
 def model_scenes(names=MODEL_FILES) -> list[tuple[str, Scene]]:

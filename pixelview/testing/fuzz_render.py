@@ -44,6 +44,8 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .testdata import models_dir
+
 REPO = Path(__file__).resolve().parents[2]
 FAMILIES = ("byteflip", "truncate", "gltf", "text")
 #: Corpus files used as seeds (relative to the models folder); missing ones are skipped.
@@ -422,8 +424,9 @@ def main(argv=None) -> int:
                     help="seconds per case (wall clock; a loaded 2-core machine needs 17 s "
                     "for the slowest valid case)")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--models", type=Path, default=Path(os.environ.get(
-        "PIXELVIEW_TESTDATA", "/work/shared/testdata/models")))
+    ap.add_argument("--models", type=Path, default=models_dir(),
+                    help="the model corpus (default: ../shared/testdata beside the repository "
+                    "or $PIXELVIEW_TESTDATA)")
     ap.add_argument("--code", type=Path, default=REPO,
                     help="the repository whose pixelview is tested (default: this one)")
     ap.add_argument("--doc", type=Path, help="write the summary into this markdown file")

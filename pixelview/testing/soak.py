@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import gc
-import os
 import shutil
 import sys
 import tempfile
@@ -38,8 +37,9 @@ from pathlib import Path
 import numpy as np
 
 from .headless_viewer import HeadlessViewer
+from .testdata import models_dir
 
-MODELS = Path(os.environ.get("PIXELVIEW_TESTDATA", "/work/shared/testdata/models"))
+MODELS = models_dir()
 ROTATION = ("BoxTextured-glTF/BoxTextured.gltf", "animated/RiggedSimple/RiggedSimple.glb",
             "validator/invalid_magic.glb", "spot.obj", "animated/AnimatedMorphCube/"
             "AnimatedMorphCube.gltf", "CesiumMilkTruck.glb", "MissingBin/BoxTextured.gltf",
