@@ -15,15 +15,16 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import MAX_TOON_BANDS, LightingParams, toon_thresholds
+from ..params import MAX_LIGHTS, MAX_TOON_BANDS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test, mrt_framebuffer
 from .outputs import (Output, read_channel, read_float, read_rgb,
                       read_unorm)
+from .objects import ObjectBinding
+from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
-
-MAX_LIGHTS = 128
+from ..steps import GBufferStep, LightingStep, Resolution
 
 
 def toon_defines(params: LightingParams) -> dict:
@@ -70,7 +71,9 @@ class GBufferPass(Pass):
     outputs = (Output("depth", read_channel(3), channel=3), Output("normal", read_rgb,
                                                                    range=(-1.0, 1.0)),
                Output("ids", read_float, view="never"),
-               Output("albedo", read_unorm, view="never"))
+               Output("albedo", read_unorm, view="never"),
+               # the model anchor (passes/model_anchor.py): rest-pose position, 1 + axis
+               Output("model_anchor", read_float, view="never"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -80,13 +83,18 @@ class GBufferPass(Pass):
         self.depth = None
         self.fbo = None
         self._size = None
+        # the model anchor attachment and the framebuffer with it, made when a frame asks
+        self.anchor = None
+        self.anchor_fbo = None
 
     def _ensure(self, size) -> None:
         if self._size == size:
             return
-        for obj in (self.fbo, self.albedo, self.normal_depth, self.ids, self.depth):
+        for obj in (self.anchor_fbo, self.anchor, self.fbo, self.albedo, self.normal_depth,
+                    self.ids, self.depth):
             if obj is not None:
                 self.res.release(obj)
+        self.anchor = self.anchor_fbo = None
         self.albedo = self.res.texture(size, 4, "f1")   # sRGB codes
         self.normal_depth = self.res.texture(size, 4, "f4")
         self.ids = self.res.texture(size, 1, "f4")
@@ -95,23 +103,55 @@ class GBufferPass(Pass):
         self._size = size
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1, lod=None) -> tuple[int, int]:
+               block: int = 1, lod=None, model_anchor: bool = False) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
-        ``lod``: a ``LodView`` (levels of detail) or None (full meshes)."""
+        ``lod``: a ``LodView`` (levels of detail) or None (full meshes); ``model_anchor``:
+        also write the model anchor (``self.anchor``; the full meshes)."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
         ctx = self.gpu.ctx
+        anchors = None
         if scene is not None:
             scene.deform()      # the posed items first, before the clear (SceneGPU.deform)
-        self.fbo.use()
-        self.fbo.viewport = (0, 0) + size
-        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            if model_anchor:
+                anchors = scene.model_anchors()
+        fbo = self.fbo
+        if anchors is not None:
+            if self.anchor is None:
+                self.anchor = self.res.texture(size, 4, "f4")
+                self.anchor_fbo = self.res.framebuffer(
+                    [self.albedo, self.normal_depth, self.ids, self.anchor], self.depth)
+            fbo = self.anchor_fbo
+        fbo.use()
+        fbo.viewport = (0, 0) + size
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            scene.draw(camera, camera.raster_proj(w, h, block), lod=lod)
+            scene.draw(camera, camera.raster_proj(w, h, block), lod=None if anchors else lod,
+                       anchors=anchors)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
+
+    def run(self, step: GBufferStep, ctx) -> None:
+        """The G-buffer of ``ctx.scene`` at ``step.resolution``; with per-object settings, the
+        binding the later stages read them through (``ctx.objects``)."""
+        block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
+        # the rest-pose anchor exists only for a posed scene (at rest it is the world one)
+        anchor = step.model_anchor and ctx.scene is not None and ctx.scene.posed
+        self.render(ctx.scene, ctx.camera, ctx.size, block, lod=ctx.lod, model_anchor=anchor)
+        if anchor:
+            ctx.keep("model_anchor", self.anchor)
+        if ctx.scene is not None:
+            ctx.frame.triangles_drawn = ctx.scene.last_triangles
+        ctx.tick("gbuffer")
+        ctx.gbuffer = self
+        for name, tex in (("depth", self.normal_depth), ("normal", self.normal_depth),
+                          ("ids", self.ids), ("albedo", self.albedo)):
+            ctx.keep(name, tex)
+        if ctx.plan.objects:
+            ctx.objects = ObjectBinding(ctx.object_table, self.ids,
+                                        1 if block > 1 else ctx.pixel_size, ctx.plan.objects)
 
 
 class LightingPass(Pass):
@@ -127,6 +167,25 @@ class LightingPass(Pass):
         self._fbo = None
         self.ubo = self.res.buffer(reserve=MAX_LIGHTS * 2 * 16, dynamic=True)
         self._ubo_data = None
+        self.coverage = CoverageTiles(gpu)     # the tiles near covered pixels (only used work)
+
+    def run(self, step: LightingStep, ctx) -> None:
+        """Eq. 1-3 on the G-buffer that ran; where the plan allows it and the request asks for
+        only used work, first the coverage region (``ctx.region``) the edges share."""
+        p = ctx.params
+        if step.maskable and ctx.request.skip_unused:
+            ctx.region = self.coverage.region(ctx.gbuffer.depth, p.edge.blur_size // 2 + 1,
+                                              self.background_gray(p.output.background))
+            ctx.tick("coverage")
+        block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
+        self.render(ctx.gbuffer, p.lighting, ctx.lights, ctx.camera, ctx.size, block,
+                    p.output.background, write_lit=step.keep_lit,
+                    objects=ctx.objects if step.toon else None, region=ctx.region)
+        ctx.tick("lighting")
+        if step.keep_lit:
+            ctx.keep("lit", self.lit.texture)
+        ctx.keep("color", self.color.texture)
+        ctx.keep("gray", self.gray.texture)
 
     def _targets(self, size, write_lit: bool, depth):
         atts = [self.color.ensure(size), self.gray.ensure(size)]
@@ -182,6 +241,7 @@ class LightingPass(Pass):
                                                "SPEC_POW_INT": int_beta,
                                                "HALF_LAMBERT": params.half_lambert,
                                                "ALPHA_VIEW": params.alpha == "view",
+                                               "MAX_LIGHTS": MAX_LIGHTS,
                                                **toon_defines(params),
                                                **({"OBJECT_TOON": True,
                                                    "MAX_TOON_BANDS": MAX_TOON_BANDS}
