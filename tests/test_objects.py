@@ -106,6 +106,16 @@ def test_unknown_keys_and_wrong_types_warn_naming_object_and_key(tmp_path):
     assert all("\n" not in w for w in s.warnings)
 
 
+def test_blender_integer_booleans_are_read_as_booleans(tmp_path):
+    # Blender 3.x keeps a Python bool in a custom property as the integer 0 / 1, and its glTF
+    # exporter writes the integer into extras: 0 and 1 are read as false and true, 2 is not
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": 0, "dither": 1,
+                                                          "edges": 2}})
+    s = load_scene(path)
+    assert s.items[0].settings == {"outline": False, "dither": True}
+    assert any("'edges' must be true or false" in w for w in s.warnings)
+
+
 def test_side_file_maps_node_and_material_names_for_obj(tmp_path, cube_obj):
     m = tmp_path / "box.obj"
     m.write_text(cube_obj)
