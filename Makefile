@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup system view test bench clean
+.PHONY: setup system view test bench blender-addon clean
 
 $(STAMP): pyproject.toml
 	scripts/setup-system
@@ -24,6 +24,10 @@ test: setup
 
 bench: setup
 	$(BIN)/pixelview bench $(ARGS)
+
+# the Blender add-on as a zip for Edit > Preferences > Add-ons > Install (docs/blender.md)
+blender-addon:
+	$(PY) blender/zip_addon.py dist/pixelview_addon.zip
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis
