@@ -12,6 +12,7 @@ Equation numbers refer to the paper (Hou et al. 2023; ``docs/algorithm.md``).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 from .errors import ParamError
@@ -199,13 +200,24 @@ class DitherParams(Params):
                          "OKLab: median cut, then k-means)", lo=2, hi=256, cli="--auto-colors")
     anchor: str = P("screen", "what the dither pattern is fixed to: 'screen' = the block grid of "
                     "the image (the paper), 'block' = the camera's world block lattice (moves "
-                    "with a snapped pan), 'surface' = world-space surface coordinates (moves "
-                    "with the geometry)", choices=("screen", "block", "surface"),
-                    cli="--dither-anchor")
+                    "with a snapped pan), 'surface' = the model's surface coordinates (the rest "
+                    "pose of skinned and morphed meshes, the node of rigid ones: the pattern "
+                    "moves with the body as it animates), 'world' = world-space coordinates of "
+                    "the posed surface (the same as 'surface' for a still model)",
+                    choices=("screen", "block", "surface", "world"), cli="--dither-anchor")
     X: float = P(0.6, "paper mode: the dither constant X of step 8", lo=0.0, hi=1.0, cli="--X",
                  step=0.01)
     strength: float = P(1.0, "paper mode: step 9's linear mix of the dithered and the pixelated "
                         "image", lo=0.0, hi=1.0, cli="--dither-strength", step=0.01)
+
+
+def _on_step(angle: float, step: float, limit: float) -> float:
+    """``angle`` rounded to the nearest whole multiple of ``step`` (halves away from zero, so
+    the view is symmetric about 0), clamped to +-``limit``; ``step`` 0 leaves it as it is."""
+    if step <= 0.0:
+        return angle
+    k = math.floor(abs(angle) / step + 0.5)
+    return max(-limit, min(limit, math.copysign(k * step, angle)))
 
 
 @dataclass(frozen=True)
@@ -228,6 +240,23 @@ class CameraParams(Params):
                    "the eye orbits its centre and the pan is a lens shift by whole blocks (no "
                    "parallax: static geometry moves by exact blocks in both projections); the "
                    "viewer shows the sub-block remainder as a shift of the image", cli="--snap")
+    yaw_step: float = P(0.0, "stepped rotation: the orbit's yaw moves in whole steps of this "
+                        "many degrees (the nearest step is drawn; 0 = continuous)", lo=0.0,
+                        hi=180.0, cli="--yaw-step", step=0.5)
+    pitch_step: float = P(0.0, "stepped rotation: the orbit's pitch moves in whole steps of "
+                          "this many degrees (the nearest step, clamped to the pitch range; "
+                          "0 = continuous)", lo=0.0, hi=90.0, cli="--pitch-step", step=0.5)
+
+    @property
+    def view_yaw(self) -> float:
+        """The yaw the camera is drawn at: ``yaw`` on its step (docs/beyond.md, "Stepped
+        rotation"): every yaw within half a step of ``k yaw_step`` draws the same view."""
+        return _on_step(self.yaw, self.yaw_step, 3600.0)
+
+    @property
+    def view_pitch(self) -> float:
+        """The pitch the camera is drawn at: ``pitch`` on its step, inside -89.9..89.9."""
+        return _on_step(self.pitch, self.pitch_step, 89.9)
 
 
 @dataclass(frozen=True)
