@@ -4,8 +4,13 @@ PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# Blender as a Python module (the bpy wheel on PyPI: 5.0.1 is the newest for Python 3.11), a venv
+# of its own (it pins numpy < 2): tests/test_blender_addon.py runs the add-on in it besides
+# Debian's blender 3.4 (docs/blender.md)
+BPY_VENV ?= .venv-bpy
+BPY_STAMP := $(BPY_VENV)/.installed
 
-.PHONY: setup system view test bench blender-addon clean
+.PHONY: setup system view test bench blender-addon bpy clean
 
 $(STAMP): pyproject.toml
 	scripts/setup-system
@@ -16,10 +21,17 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+$(BPY_STAMP):
+	$(PY) -m venv $(BPY_VENV)
+	$(BPY_VENV)/bin/python -m pip install -q 'bpy==5.0.1'
+	touch $(BPY_STAMP)
+
+bpy: $(BPY_STAMP)
+
 view: setup
 	scripts/with-display $(BIN)/pixelview $(ARGS)
 
-test: setup
+test: setup bpy
 	$(BIN)/python -m pytest -q $(ARGS)
 
 bench: setup
@@ -30,4 +42,4 @@ blender-addon:
 	$(PY) blender/zip_addon.py dist/pixelview_addon.zip
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) $(BPY_VENV) .pytest_cache .hypothesis

@@ -138,6 +138,37 @@ def run_case(case: dict) -> None:
     s.last_command = ""
 
 
+def run_live(case: dict) -> None:
+    """Live preview: start it on the selection, save the .blend twice (each save exports the
+    file again, renamed over the one the viewer watches), then stop it."""
+    from pixelview_addon import live
+
+    prefs = bpy.context.preferences.addons["pixelview_addon"].preferences
+    prefs.executable = case.get("executable", "")
+    for o in bpy.context.scene.objects:
+        o.select_set(o.name in case["select"])
+    bpy.context.view_layer.objects.active = bpy.data.objects[case["select"][0]]
+    out = {"case": case["name"]}
+    try:
+        bpy.ops.pixelview.live_preview()
+    except RuntimeError as e:
+        emit(error=str(e).strip(), **out)
+        return
+    path = live._live["path"]
+    out.update(running=live.running(), path=path, argv=live._live["proc"].args,
+               inodes=[os.stat(path).st_ino])
+    rig = bpy.data.objects[case["select"][0]]
+    for i in range(2):
+        rig.location.x += 0.5
+        bpy.ops.wm.save_as_mainfile(filepath=case["blend"])
+        out["inodes"].append(os.stat(path).st_ino)
+    out["still_running"] = live.running()
+    folder = live._live["folder"]
+    bpy.ops.pixelview.live_preview()            # again: stops
+    out.update(stopped=not live.running(), folder_gone=not os.path.exists(folder), error=None)
+    emit(**out)
+
+
 def main() -> None:
     with open(job_file()) as f:
         job = json.load(f)
@@ -145,7 +176,7 @@ def main() -> None:
     install_addon(job)
     emit(case="scene", **build_scene(job))
     for case in job["cases"]:
-        run_case(case)
+        (run_live if case.get("live") else run_case)(case)
 
 
 if __name__ == "__main__":

@@ -56,7 +56,7 @@ def blender_command() -> list[str]:
     return [exe, "-b", "--factory-startup", "--python", str(DRIVER), "--"]
 
 
-def run_blender(argv: list[str], cases: list[dict], tmp: Path) -> dict:
+def run_blender(argv: list[str], cases: list[dict], tmp: Path, display: str) -> dict:
     """Run the driver with ``cases``; its results by case name, and the temp folder it used."""
     job = tmp / "job.json"
     job.write_text(json.dumps({"zip": str(zip_addon.make_zip(tmp / "pixelview_addon.zip")),
@@ -65,7 +65,8 @@ def run_blender(argv: list[str], cases: list[dict], tmp: Path) -> dict:
         (tmp / d).mkdir()
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp / "user_scripts"),
                BLENDER_USER_CONFIG=str(tmp / "user_config"), TMPDIR=str(tmp / "tmp"),
-               PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}")
+               PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}",
+               DISPLAY=display)       # the live preview's viewer
     r = subprocess.run(argv + [str(job)], capture_output=True, text=True, env=env, timeout=600,
                        cwd=tmp)
     results = {}
@@ -92,14 +93,31 @@ def bake_cases(tmp: Path) -> list[dict]:
         case("unwritable", ["Rig"], output_folder="/proc/self"),
         case("no_parent", ["Rig"], output_folder=str(tmp / "missing" / "deeper")),
         case("pixelview_fails", ["Body"], executable=str(PIXELVIEW), palette="no-such-palette"),
+        {"name": "live", "live": True, "select": ["Rig"], "executable": str(PIXELVIEW),
+         "blend": str(tmp / "scene.blend")},
     ]
 
 
-@pytest.fixture(scope="module")
-def blender34(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("blender")
+# the Blenders the add-on is tested in: Debian's blender (the oldest supported) and the newest
+# bpy wheel on PyPI that installs for this Python (make test puts it in .venv-bpy)
+BPY_PYTHON = REPO / ".venv-bpy" / "bin" / "python"
+RUNNERS = {"blender-3.4": (3, 4), "bpy-5.0": (5, 0)}
+
+
+def runner_command(name: str) -> list[str]:
+    if name == "blender-3.4":
+        return blender_command()
+    assert BPY_PYTHON.is_file(), "no .venv-bpy: run make bpy (the bpy wheel from PyPI)"
+    return [str(BPY_PYTHON), str(DRIVER)]
+
+
+@pytest.fixture(scope="module", params=sorted(RUNNERS))
+def blender_run(request, tmp_path_factory, x_display):
+    tmp = tmp_path_factory.mktemp(request.param)
     cases = bake_cases(tmp)
-    return tmp, cases, run_blender(blender_command(), cases, tmp)
+    res = run_blender(runner_command(request.param), cases, tmp, x_display)
+    assert tuple(res["version"]["version"][:2]) == RUNNERS[request.param]
+    return tmp, cases, res
 
 
 def check_installed(tmp: Path, res: dict) -> None:
@@ -152,6 +170,8 @@ def check_bad_input(tmp: Path, res: dict, cases: list[dict]) -> None:
             "no_parent": "does not exist, nor does its parent",
             "pixelview_fails": "pixelview: error:"}
     for c in cases[1:]:
+        if c.get("live"):
+            continue
         r = res[c["name"]]
         assert r["result"] == ["CANCELLED"], r
         err = r["error"]
@@ -163,15 +183,27 @@ def check_bad_input(tmp: Path, res: dict, cases: list[dict]) -> None:
     assert list((tmp / "tmp").iterdir()) == []       # no exported file left behind
 
 
-def test_blender_addon_bakes_in_blender(blender34):
-    tmp, cases, res = blender34
-    assert res["version"]["version"][:2] == [3, 4]
+def check_live(res: dict) -> None:
+    r = res["live"]
+    assert r["error"] is None and r["running"] and r["still_running"], r
+    assert r["argv"] == [str(PIXELVIEW), r["path"], "--watch"]
+    # each save exported a whole new file, renamed over the one the viewer watches
+    assert all(a != b for a, b in zip(r["inodes"], r["inodes"][1:])), r["inodes"]
+    assert r["stopped"] and r["folder_gone"]
+
+
+def test_blender_addon_live_preview_follows_saves(blender_run):
+    check_live(blender_run[2])
+
+
+def test_blender_addon_bakes_in_blender(blender_run):
+    tmp, cases, res = blender_run
     check_installed(tmp, res)
     check_bake(tmp, res)
 
 
-def test_blender_addon_bad_input_is_one_line_and_nothing_written(blender34):
-    tmp, cases, res = blender34
+def test_blender_addon_bad_input_is_one_line_and_nothing_written(blender_run):
+    tmp, cases, res = blender_run
     check_bad_input(tmp, res, cases)
 
 

@@ -72,7 +72,7 @@ def check_settings(raw, where: str, warn, base=None) -> dict:
             v = _color(v)
         default = getattr(ObjectParams(), k)
         if isinstance(default, bool) and type(v) is int and v in (0, 1):
-            v = bool(v)     # Blender before 4.1 stores a boolean custom property as 0 / 1
+            v = bool(v)     # Blender 3.4 stores a boolean custom property as 0 / 1
         ok_type = (isinstance(v, bool) if isinstance(default, bool) else
                    isinstance(v, int) and not isinstance(v, bool) if isinstance(default, int)
                    else isinstance(v, str) if isinstance(default, str)
