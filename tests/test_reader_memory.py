@@ -1,18 +1,17 @@
 """Issue 23 item 6, bounded memory on every mesh reader: the lean ASCII PLY, PLY-with-UVs,
-PLY-strips, ASCII STL and OBJ readers give what the old readers gave, compared live with the
-frozen old readers (``tests/legacy_readers.py``: trimesh's parsers and the frozen
-``legacy_mesh.finalize``) on the shared corpus, on generated edge cases
-(``tests/reader_cases.py``, ``tests/loader_cases.py``) and on broken copies of them (the same
-errors, word for word). The peak-memory bound itself is in tests/test_loader_memory.py."""
+PLY-strips, ASCII STL and OBJ (materials, vertex colours, relative indices) readers give what
+the old readers gave, compared live with the frozen old readers (``reader_compare``) on
+generated edge cases (``tests/reader_cases.py``) and on broken copies of them (the same
+errors, word for word). The shared corpus and the issue-14 cases are compared live the same
+way by tests/test_loader_memory.py::test_loads_match_the_old_loader; the peak-memory bound is
+there too."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-import legacy_readers
-from loader_cases import write_cases, write_mutations
-from loader_util import MODELS
+import legacy_formats
 from reader_cases import write_reader_cases, write_reader_mutations
 from reader_compare import compare_file
 
@@ -56,23 +55,6 @@ def test_broken_copies_match_the_old_readers(tmp_path):
     assert len(names) >= 150
 
 
-def test_loader_cases_match_the_old_readers(tmp_path):
-    """The issue-14 cases (every layout of the earlier fast readers and what falls back from
-    them) and broken copies of them, against the live old readers."""
-    names = [n for n in write_cases(tmp_path / "c") if n.endswith((".ply", ".stl", ".obj"))]
-    differ = {n: d for n in names if (d := compare_file(tmp_path / "c" / n))}
-    broken = write_mutations(tmp_path / "m")
-    differ.update({n: d for n in broken if (d := compare_file(tmp_path / "m" / n))})
-    assert differ == {}
-
-
-def test_shared_models_match_the_old_readers():
-    files = sorted(p for p in MODELS.rglob("*") if p.suffix.lower() in (".ply", ".stl", ".obj"))
-    differ = {str(p.relative_to(MODELS)): d for p in files if (d := compare_file(p))}
-    assert differ == {}
-    assert len(files) >= 14
-
-
 @pytest.mark.parametrize("seed", range(6))
 def test_strips_to_triangles_matches_the_old_one(monkeypatch, seed):
     """Random strips (cuts anywhere, runs shorter than three, repeated indices, uint32
@@ -86,7 +68,7 @@ def test_strips_to_triangles_matches_the_old_one(monkeypatch, seed):
     idx[rng.random(3000) < 0.1] = -1
     for arr in (idx.astype(np.int32), idx.astype(np.int64), idx.astype(np.int32).view(np.uint32),
                 idx[:2], idx[:3], np.full(7, -1)):
-        want = legacy_readers.strips_to_triangles(arr)
+        want = legacy_formats.strips_to_triangles(arr)
         got = strips_to_triangles(arr)
         assert np.array_equal(got, want)
         assert got.shape == want.shape and got.dtype.kind == "i"
