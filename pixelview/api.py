@@ -42,6 +42,8 @@ from .headless import HEADLESS, final_image
 from .params import STAGES, ChainParams
 from .params_cli import parse_color, parse_size
 from .pipeline import Pipeline
+from .presets import load_preset
+from .scene.load import load_scene
 from .sprites import SPRITE_DEFAULTS, model_sheet
 from .visibility import empty_frame_warning
 
@@ -120,7 +122,6 @@ def parameters(base: ChainParams | None = None, preset=None, **changes) -> Chain
     """``base`` (default: the defaults, or the ``preset`` file's parameters: a .json preset
     or a pixelview PNG) with ``changes`` applied, each checked by the schema (ParamError)."""
     if preset is not None:
-        from .presets import load_preset     # reads PNG text chunks through Pillow: heavy
         base = load_preset(preset)
     params = base if base is not None else ChainParams()
     fields = _fields()
@@ -185,8 +186,6 @@ class Renderer:
         """``model`` (a glTF / GLB / OBJ / PLY / STL path) through the chain: H x W x 4 uint8,
         row 0 at the top (alpha 255 unless ``transparent``): the pixels ``pixelview render``
         writes."""
-        from .scene.load import load_scene   # the readers (trimesh and friends): heavy
-
         self._check_open()
         p = parameters(params, preset, **changes)
         scene = load_scene(model, self.limits)

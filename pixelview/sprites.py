@@ -47,6 +47,7 @@ from .export.trim import trimmed
 from .params import CameraParams, ChainParams, parse_pitches
 from .request import RenderRequest
 from .scene.camera import fit_camera
+from .scene.load import load_scene
 from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
@@ -252,8 +253,6 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
     """Load ``model`` into ``pipe`` and render its :class:`Sheet`; ``warn(text)`` gets the
     loader's and the sheet's warnings (default: stderr); ``hex_path``: where an 'auto'
     palette is written."""
-    from .scene.load import load_scene       # the readers: trimesh and friends, heavy
-
     def say(w) -> None:
         text = f"{Path(model).name}: {w}"
         if warn is None:

@@ -18,6 +18,7 @@ import zlib
 import numpy as np
 
 from ..errors import ParamError
+from .images import write_bytes
 from .sheet import Sheet, colour_table, indexed
 
 MAGIC, FRAME_MAGIC = 0xA5E0, 0xF1FA
@@ -120,6 +121,4 @@ def encode(sheet: Sheet) -> bytes:
 
 
 def write(sheet: Sheet, path) -> "Path":
-    from .images import write_bytes
-
     return write_bytes(path, encode(sheet))

@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .images import write_text
 from .sheet import Sheet
 
 
@@ -120,8 +121,6 @@ def godot3(sheet: Sheet, image: str, normal: str | None = None) -> str:
 
 
 def write(sheet: Sheet, path, image_path, normal_path=None, version: int = 4) -> Path:
-    from .images import write_text
-
     path = Path(path)
     rel = Path(image_path).name
     nrel = None if normal_path is None else Path(normal_path).name
