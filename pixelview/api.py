@@ -12,7 +12,7 @@
 
 Parameters are the schema's (``pixelview/params.py``): a field name where it is unique across
 the stages (``pixel_size=4``), ``stage.field`` as a key (``**{"dither.mode": "none"}``) or a
-stage's mapping (``dither={"mode": "none"}``); every value is checked by the schema itself, so
+stage's mapping (``dither={"mode": "none"}``), per-object settings as ``objects={name: {...}}``; every value is checked by the schema itself, so
 a value out of range raises the :class:`~pixelview.errors.ParamError` whose message the CLI
 prints. A :class:`Renderer` owns its GL context (made on construction, released by ``close``
 or the ``with`` block) and its pipeline; nothing is kept between Renderers, so several live
@@ -39,7 +39,7 @@ from .export.sheet import Sheet
 from .export.trim import trimmed
 from .gpu.context import GPU
 from .headless import HEADLESS, final_image
-from .params import STAGES, ChainParams
+from .params import STAGES, ChainParams, ObjectParams
 from .params_cli import parse_color, parse_size
 from .pipeline import Pipeline
 from .presets import load_preset
@@ -127,6 +127,9 @@ def parameters(base: ChainParams | None = None, preset=None, **changes) -> Chain
     fields = _fields()
     per_stage: dict = {}
     for key, v in changes.items():
+        if key == "objects":                 # per-object settings: {name: {setting: value}}
+            params = _with_objects(params, v)
+            continue
         if key in fields:
             if not isinstance(v, Mapping):
                 raise ParamError(f"{key} must map its parameters to values "
@@ -139,6 +142,22 @@ def parameters(base: ChainParams | None = None, preset=None, **changes) -> Chain
             per_stage.setdefault(stage, {})[name] = _value(stage, fields[stage][name], x)
     for stage, kv in per_stage.items():
         params = params.set(stage, **kv)
+    return params
+
+
+def _with_objects(params: ChainParams, objects) -> ChainParams:
+    """``params`` with the per-object entries of ``objects`` ({object name: {setting: value}}
+    as a preset's ``objects``, docs/objects.md) set: each replaces the model file's settings
+    of that object."""
+    if not isinstance(objects, Mapping):
+        raise ParamError(f"objects must map object names to settings, not {objects!r}")
+    for name, o in objects.items():
+        if not isinstance(o, Mapping):
+            raise ParamError(f"objects.{name} must map settings to values, not {o!r}")
+        try:
+            params = params.set_object(str(name), ObjectParams.from_dict(dict(o)))
+        except (TypeError, ParamError) as e:
+            raise ParamError(f"objects.{name}: {e}") from None
     return params
 
 

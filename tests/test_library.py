@@ -78,6 +78,10 @@ def test_the_schema_names_three_ways_and_their_refusals():
         pixelview.parameters(**{"dither.mode": "wobble"})
     with pytest.raises(pixelview.ParamError, match="unknown parameter group 'dithr'"):
         pixelview.parameters(**{"dithr.mode": "none"})
+    o = pixelview.parameters(objects={"geometry": {"outline": False, "toon_bands": 3}})
+    assert o.object("geometry").outline is False and o.object("geometry").toon_bands == 3
+    with pytest.raises(pixelview.ParamError, match="objects.geometry: .*toon_bands"):
+        pixelview.parameters(objects={"geometry": {"toon_bands": 1}})
 
 
 def test_sprite_sheet_is_the_sheet_and_the_files_of_the_cli(tmp_path):
