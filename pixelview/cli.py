@@ -80,8 +80,9 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
         p.add_argument("--watch", action="store_true",
                        help="re-render whenever the model or a file it references changes on "
                        "disk, until Ctrl-C (docs/watch.md)")
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output", "lod")
-                        if what == "model" else ("edge", "pixelate", "dither", "output"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera", "output",
+                           "lod") if what == "model" else ("edge", "pixelate", "dither", "art",
+                                                           "output"))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 from .errors import ParamError
 from .param_fields import P, Params     # how a field is declared and checked (also from here)
+from .params_art import ArtParams       # the pixel-art stages (issue 20)
 
 
 #: most toon bands (the shader's threshold array holds MAX_TOON_BANDS - 1 edges)
@@ -372,6 +373,7 @@ STAGES = {
     "output": OutputParams,
     "sprites": SpritesParams,
     "lod": LodParams,
+    "art": ArtParams,
 }
 
 
@@ -387,6 +389,7 @@ class ChainParams:
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
     lod: LodParams = field(default_factory=LodParams)
+    art: ArtParams = field(default_factory=ArtParams)
     #: per-object settings set in the panel or a preset: ((object name, ObjectParams), ...),
     #: sorted by name; an entry replaces the model file's settings of that object
     #: (docs/objects.md)

@@ -30,6 +30,7 @@ from .passes.edges import CombinePass, EdgeDetector
 from .passes.image_input import ImageInput
 from .passes.objects import ObjectBinding, ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass, reaching_lights
+from .passes.lines import FlatFillPass, HueShiftPass, LinesPass
 from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass
 from .passes.scene_gpu import SceneGPU
@@ -55,7 +56,7 @@ class Pipeline(PostChain):
         # what the passes declare they produce, in chain order
         self.outputs = collect((self.gbuffer, self.lighting, self.image_input, self.edges,
                                 self.pixelate, self.outline, self.block_outline, self.anchor,
-                                self.dither, self.composite, self.upscale))
+                                self.lines, self.dither, self.composite, self.upscale))
 
     @property
     def stage_names(self) -> tuple[str, ...]:
@@ -86,6 +87,10 @@ class Pipeline(PostChain):
         self.block_outline = BlockOutlinePass(gpu)
         self.outline_union = CombinePass(gpu)   # block grid (the edge union is full-size)
         self.composite = CompositePass(gpu)
+        self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
+        self.hue_shift = HueShiftPass(gpu)
+        self.flat_fill = FlatFillPass(gpu)
+        self.flat_index = DitherPass(gpu)        # the flat fill's plain quantisation
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -158,7 +163,8 @@ class Pipeline(PostChain):
         return (self.gbuffer, self.lighting, self.pixelate, self.outline, self.geometry_outline,
                 self.dither, self.anchor, self.block_outline, self.outline_union,
                 self.composite, self.upscale, self.image_input, self.objects,
-                self.palette_select, self.coverage, *self.object_dithers,
+                self.palette_select, self.coverage, self.lines, self.hue_shift,
+                self.flat_fill, self.flat_index, *self.object_dithers,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:

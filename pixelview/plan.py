@@ -62,6 +62,11 @@ class ChainPlan:
     - ``objects``: the per-object stages the scene's objects ask for (docs/objects.md):
       'toon' (lighting), 'dither', 'palette' (a dither per object palette and the palette
       select), 'outline' (composite); empty for an image or a scene without settings.
+    - ``lines``: the line stage's state runs (issue 20, docs/lines.md: ``art.lines_active`` or a
+      flat fill, which reads its lines and regions); ``line_draw``: the composite draws the
+      lines from it; ``pixel_perfect``: its thinning runs.
+    - ``hue_shift`` / ``flat_fill``: the ramps' hue shift and the orphan cleanup, before the
+      dither.
     """
 
     source: str
@@ -80,6 +85,11 @@ class ChainPlan:
     auto_palette: bool
     upscale: bool
     objects: frozenset = frozenset()
+    lines: bool = False
+    line_draw: bool = False
+    pixel_perfect: bool = False
+    hue_shift: bool = False
+    flat_fill: bool = False
 
     @property
     def pre_pixelated(self) -> bool:
@@ -127,14 +137,21 @@ class ChainPlan:
             s.append(Step("outline", "+".join(parts)))
         if self.geometry_outline:
             s.append(Step("geometry_outline"))
+        if self.lines:
+            s.append(Step("lines", "perfect" if self.pixel_perfect else ""))
         if self.dither_anchor != "screen":
             s.append(Step("dither_anchor", self.dither_anchor))
+        if self.hue_shift:
+            s.append(Step("hue_shift"))
         if self.auto_palette:
             s.append(Step("auto_palette"))
+        if self.flat_fill:
+            s.append(Step("flat_fill"))
         s.append(Step("dither", "objects" if {"dither", "palette"} & self.objects else ""))
         if "palette" in self.objects:
             s.append(Step("palette_select"))
-        s.append(Step("composite", "objects" if "outline" in self.objects else ""))
+        s.append(Step("composite", "lines" if self.line_draw else
+                      "objects" if "outline" in self.objects else ""))
         if self.upscale:
             s.append(Step("upscale"))
         return tuple(s)
@@ -194,4 +211,9 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         upscale=pp.pixel_size > 1,
         objects=frozenset(o for o in objects if o in OBJECT_STAGES) if gbuffer
         else frozenset(),
+        lines=params.art.lines_active or params.art.flat_fill > 0,
+        line_draw=params.art.lines_active,
+        pixel_perfect=params.art.pixel_perfect,
+        hue_shift=params.art.hue_shift > 0.0,
+        flat_fill=params.art.flat_fill > 0,
     )

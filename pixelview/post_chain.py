@@ -14,6 +14,7 @@ import numpy as np
 from .frame import Frame
 from .gpu.context import read_texture
 from .params import ChainParams, EdgeParams
+from .passes.composite import LineDraw
 from .passes.dither import DitherPass
 from .passes.edges import EdgeDetector
 from .passes.pixelate import block_grid
@@ -55,12 +56,24 @@ class PostChain:
             tick("geometry_outline")
         if outline is not None:
             self._keep(frame, "outline", outline)
+        state = None
+        if plan.lines:      # issue 20: the line stage (docs/lines.md)
+            ids = nd = None
+            if gbuffer is not None:
+                nd, ids = gbuffer
+            state = self.lines.render(pixelated, outline, params.art, pp.outline_width, ids, nd,
+                                      1 if plan.pre_pixelated else P)
+            self._keep(frame, "lines", state)
+            tick("lines")
         thresholds = None
         if plan.dither_anchor != "screen":
             thresholds = self.anchor.render(dp, frame.camera, frame.size, P,
                                             gbuffer[0] if gbuffer is not None else None)
             self._keep(frame, "dither_index", thresholds)
             tick("dither_anchor")
+        if plan.hue_shift:
+            pixelated = self.hue_shift.render(pixelated, params.art)
+            tick("hue_shift")
         colors = None
         if plan.auto_palette:
             from .auto_palette import auto_palette
@@ -70,6 +83,10 @@ class PostChain:
             covered = blocks[..., 3] > 0
             colors = auto_palette(blocks[..., :3][covered], dp.auto_colors)
             tick("auto_palette")
+        if plan.flat_fill:      # before the dither: its pattern is no speck (docs/lines.md)
+            index = self.flat_index.render(pixelated, dp.replace(mode="none"), palette=colors)
+            pixelated = self.flat_fill.render(pixelated, index, state, params.art)
+            tick("flat_fill")
         dithered = self.dither.render(pixelated, dp, thresholds=thresholds,
                                       edge_class=edge_class, highlight=pp.highlight,
                                       palette=colors,
@@ -81,9 +98,14 @@ class PostChain:
                                              pp.highlight, objects)
         self._keep(frame, "dithered", dithered)
         tick("dither")
+        lines = None
+        if plan.line_draw:
+            pal = self.dither.palette
+            lines = LineDraw(state, params.art, self.dither.palette_tex if pal is not None
+                             else None, 0 if pal is None else len(pal), dp.levels)
         blocks = self.composite.render(dithered, outline, pp, params.output,
                                        objects if objects and "outline" in objects.features
-                                       else None)
+                                       else None, lines)
         self._keep(frame, "final_blocks", blocks)
         # at PixelSize 1 the block grid is the frame: no upscale pass (a full-frame copy)
         if not plan.upscale:

@@ -59,8 +59,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
     from .scene import limits
     limits.add_arguments(p)
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
-                            "sprites"), skip={("output", "size"), ("output", "transparent")})
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera",
+                            "output", "sprites"), skip={("output", "size"), ("output", "transparent")})
     p.add_argument("--watch", action="store_true",
                    help="re-render the sheet whenever the model or a file it references "
                    "changes on disk, until Ctrl-C (docs/watch.md)")

@@ -8,6 +8,54 @@ uniform sampler2D u_outline;
 uniform vec3 u_outline_color;
 uniform bool u_transparent;
 out vec4 o_color;
+#ifdef LINE_STATE
+// the line stage (issue 20; docs/lines.md; reference/fills.py composite_blocks): line blocks
+// in their class colour or sel-out (the fill a line borders, darkened in OKLab, then snapped to
+// the palette or the levels); a block the thinning removed into another region shows the block
+// of that side
+#include "common/line_state.glsl"
+uniform sampler2D u_state;
+uniform vec3 u_outer_color;
+uniform vec3 u_inner_color;
+#ifdef SELOUT
+#include "common/srgb.glsl"
+#include "common/oklab.glsl"
+uniform float u_darken;
+#ifdef SELOUT_PALETTE
+uniform sampler2D u_palette;    // n x 3: row 0 = sRGB, row 2 = OKLab
+uniform int u_palette_size;
+vec3 snap(vec3 c) {
+    vec3 lab = oklab(srgb_decode(c));
+    int best = 0;
+    float bd = 1e30;
+    for (int i = 0; i < u_palette_size; ++i) {
+        vec3 d = lab - texelFetch(u_palette, ivec2(i, 2), 0).rgb;
+        float dd = dot(d, d);
+        if (dd < bd) { bd = dd; best = i; }
+    }
+    return texelFetch(u_palette, ivec2(best, 0), 0).rgb;
+}
+#else
+uniform int u_levels;
+float snap1(float v) {
+    float best = 0.0, bd = 1e30;
+    for (int k = 0; k < u_levels; ++k) {
+        float code = floor(float(k) * 255.0 / float(u_levels - 1) + 0.5);
+        float d = abs(v * 255.0 - code);
+        if (d < bd) { bd = d; best = code; }
+    }
+    return best / 255.0;
+}
+vec3 snap(vec3 c) { c = clamp(c, 0.0, 1.0); return vec3(snap1(c.r), snap1(c.g), snap1(c.b)); }
+#endif
+vec3 selout(vec3 fill) {
+    vec3 lab = oklab(srgb_decode(fill));
+    lab.x *= 1.0 - u_darken;
+    vec3 c = snap(srgb_encode(clamp(oklab_linear(lab), 0.0, 1.0)));
+    return floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5) / 255.0;
+}
+#endif
+#endif
 #ifdef OBJECT_OUTLINE
 // per-object outlines (docs/objects.md). The object of an outline block: its centre sample's;
 // for a background block, the largest id among its 8 neighbours' (the object it outlines).
@@ -57,6 +105,29 @@ void main() {
     vec4 own = object_color(best);
     if (own.a > 0.5) oc = own.rgb;
 #endif
+#endif
+#ifdef LINE_STATE
+    ivec2 nbl = textureSize(u_dithered, 0);
+    vec4 st = texelFetch(u_state, b, 0);
+    int take = int(floor(st.b + 0.5));
+    if (take >= 0) c = texelFetch(u_dithered, b + N4[take], 0);
+    if (st.r > 0.5) {
+        outline = true;
+        oc = st.g > 0.5 ? u_outer_color : u_inner_color;
+#ifdef SELOUT
+        int own = -1, other = -1;
+        for (int s = 0; s < 4; ++s) {
+            ivec2 q = b + N4[s];
+            if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, nbl))) continue;
+            vec4 sq = texelFetch(u_state, q, 0);
+            if (sq.r > 0.5 || sq.a < 0.0) continue;
+            if (sq.a == st.a) { if (own < 0) own = s; }
+            else if (other < 0) other = s;
+        }
+        int f = own >= 0 ? own : other;
+        if (f >= 0) oc = selout(texelFetch(u_dithered, b + N4[f], 0).rgb);
+#endif
+    }
 #endif
     vec3 rgb = outline ? oc : c.rgb;
     float a = u_transparent ? (outline ? 1.0 : c.a) : 1.0;

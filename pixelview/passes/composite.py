@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ..params import OutputParams, PixelateParams
+from ..params_art import ArtParams
 from .base import Pass, Target
 from .outputs import Output, read_unorm
 
@@ -18,10 +21,13 @@ class CompositePass(Pass):
         self.out = Target(self.res, 4, "f1")
 
     def render(self, dithered, outline, pix: PixelateParams, output: OutputParams,
-               objects=None):
-        """``objects``: an ObjectBinding when an object has its own outline settings."""
+               objects=None, lines=None):
+        """``objects``: an ObjectBinding when an object has its own outline settings;
+        ``lines``: ``LineDraw`` when the line stage ran (its state replaces ``outline``)."""
         self.out.ensure(dithered.size)
         tex = {"u_dithered": dithered}
+        if lines is not None:
+            outline = objects = None
         if outline is not None:
             tex["u_outline"] = outline
         per_object = objects is not None and outline is not None
@@ -30,8 +36,37 @@ class CompositePass(Pass):
         uni = {"u_outline_color": tuple(pix.outline_color), "u_transparent": output.transparent}
         if per_object:
             objects.bind(tex, uni)
+        if lines is not None:
+            lines.bind(tex, uni, defines, pix)
         self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
+
+
+@dataclass
+class LineDraw:
+    """What the composite draws the line stage with (issue 20; docs/lines.md): its state, the
+    art parameters, and for sel-out the dither's palette texture (n x 3) or its levels."""
+
+    state: object
+    art: ArtParams
+    palette: object = None
+    palette_size: int = 0
+    levels: int = 6
+
+    def bind(self, tex: dict, uni: dict, defines: dict, pix: PixelateParams) -> None:
+        tex["u_state"] = self.state
+        defines["LINE_STATE"] = True
+        uni["u_outer_color"] = tuple(self.art.outer_color or pix.outline_color)
+        uni["u_inner_color"] = tuple(self.art.inner_color or pix.outline_color)
+        if self.art.line_color == "selout":
+            defines["SELOUT"] = True
+            uni["u_darken"] = self.art.selout_darken
+            if self.palette is not None:
+                defines["SELOUT_PALETTE"] = True
+                tex["u_palette"] = self.palette
+                uni["u_palette_size"] = int(self.palette_size)
+            else:
+                uni["u_levels"] = int(self.levels)
 
 
 class UpscalePass(Pass):

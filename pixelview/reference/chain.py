@@ -14,6 +14,8 @@ from scipy import ndimage
 from ..params import ChainParams
 from ..plan import ChainPlan, chain_plan
 from .dither import dither
+from .fills import composite_blocks, flat_fill, hue_shift
+from .lines import line_state
 from .edges import canny, geometry_edges, grayscale
 from .pixelate import block_colors, block_grid, expand_blocks, outline_mask
 
@@ -118,11 +120,65 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
         if plan.outline_geometry and ge is not None:
             outline |= outline_mask(ge, None, pp.pixel_size, W, H, pp.outline_width)
 
+    bg = ~block_coverage(coverage, W, H, pp.pixel_size)
+    art = _art_stages(plan, params, pixelated, outline, bg, geometry, W, H)
+    out.update(art)
+    pixelated = art.get("flat_fill", art.get("hue_shift", pixelated))
     dithered = dither(pixelated, params.dither)
     # background blocks (centre not covered) keep their colour: no pattern over empty space
-    bg = ~block_coverage(coverage, W, H, pp.pixel_size)
     codes = np.floor(np.clip(pixelated, 0.0, 1.0) * 255.0 + 0.5) / 255.0
     dithered = np.where(bg[..., None], codes, dithered)
-    out.update(pixelated=pixelated, dithered=dithered, outline=outline,
-               final=_final(dithered, outline, params, coverage, W, H))
+    out.update(pixelated=pixelated, dithered=dithered, outline=outline)
+    if plan.line_draw:
+        out["final"] = _final_lines(dithered, art["lines"], art["key"], bg, params, coverage,
+                                    W, H)
+    else:
+        out["final"] = _final(dithered, outline, params, coverage, W, H)
+    return out
+
+
+def _art_stages(plan, params, pixelated, outline, bg, geometry, W, H) -> dict:
+    """Issue 20's stages before the dither (docs/lines.md): the line state, the hue shift,
+    the flat fill; their results by stage name (``key``: the blocks' regions)."""
+    out: dict = {}
+    if not (plan.lines or plan.hue_shift):
+        return out
+    g = block_grid(W, H, params.pixelate.pixel_size)
+    depth = None
+    if geometry is not None and geometry.get("ids") is not None:
+        ids = np.asarray(geometry["ids"])[g.cy[:, None], g.cx[None, :]]
+        key = np.where(ids > 0, np.floor(ids + 0.5), -1).astype(np.int64)
+        depth = np.asarray(geometry["depth"], np.float64)[g.cy[:, None], g.cx[None, :]]
+    else:
+        key = np.where(bg, -1, 0).astype(np.int64)
+    out["key"] = key
+    if plan.lines:
+        out["lines"] = line_state(outline, key, params.art, depth)
+    if plan.hue_shift:
+        pixelated = out["hue_shift"] = np.where(bg[..., None], pixelated,
+                                                hue_shift(pixelated, params.art))
+    if plan.flat_fill:
+        index = dither(pixelated, params.dither.replace(mode="none"))
+        out["flat_fill"] = flat_fill(pixelated, index, out["lines"]["line"], key,
+                                     params.art.flat_fill)
+    return out
+
+
+def _final_lines(dithered, state, key, bg, params, coverage, W, H):
+    """``final`` with the line stage's composite (reference/fills.py composite_blocks)."""
+    from ..palettes import load_palette
+
+    g = block_grid(W, H, params.pixelate.pixel_size)
+    dp = params.dither
+    pal = np.asarray(load_palette(dp.palette), np.float64) if dp.palette and \
+        dp.palette != "auto" else None
+    cov = np.ones(bg.shape) if coverage is None else \
+        np.asarray(coverage, np.float64)[g.cy[:, None], g.cx[None, :]]
+    D = np.concatenate([dithered, cov[..., None]], axis=-1)
+    blocks = composite_blocks(D, state, key, params.art, params.pixelate.outline_color, pal,
+                              dp.levels)
+    out = np.ones((H, W, 4), dtype=np.float64)
+    out[..., :3] = expand_blocks(blocks[..., :3], W, H, g.P)
+    if params.output.transparent:
+        out[..., 3] = expand_blocks(blocks[..., 3], W, H, g.P)
     return out

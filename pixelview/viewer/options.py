@@ -35,7 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the animation clip to start playing (default: the model's first)")
     from ..scene import limits
     limits.add_arguments(p)
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera", "lod"))
 
 
 def argument_parser() -> argparse.ArgumentParser:

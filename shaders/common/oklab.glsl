@@ -11,3 +11,14 @@ vec3 oklab(vec3 lin) {
     vec3 lms = OKLAB_M1 * lin;
     return OKLAB_M2 * vec3(cbrt_pos(lms.x), cbrt_pos(lms.y), cbrt_pos(lms.z));
 }
+// the inverse: linear sRGB of an OKLab colour (not clamped; issue 20's ramps and sel-out)
+const mat3 OKLAB_M2_INV = mat3(1.0, 1.0, 1.0,
+                               0.3963377774, -0.1055613458, -0.0894841775,
+                               0.2158037573, -0.0638541728, -1.2914855480);
+const mat3 OKLAB_M1_INV = mat3(4.0767416621, -1.2684380046, -0.0041960863,
+                               -3.3077115913, 2.6097574011, -0.7034186147,
+                               0.2309699292, -0.3413193965, 1.7076147010);
+vec3 oklab_linear(vec3 lab) {
+    vec3 l = OKLAB_M2_INV * lab;
+    return OKLAB_M1_INV * (l * l * l);
+}
