@@ -12,6 +12,9 @@ from in ``center`` mode), so one buffer pixel lines up with one pixel-art pixel:
   up, z towards the viewer (the "OpenGL" green-up convention of Godot, Unity and most 2-D
   lighting); alpha = coverage, background ``(128, 128, 255, 0)``.
 - ``ids``: 16-bit grey PNG of the object ID (0 = background, the draw item's ``object_id``).
+- ``lines``: 8-bit grey PNG of the line blocks (issue 20, docs/lines.md): 0 = no line,
+  128 = an inner line (or, without the line stage, any outline block), 255 = an outer line, so
+  an engine can recolour or hide lines at run time.
 """
 
 from __future__ import annotations
@@ -33,11 +36,26 @@ def block_buffers(frame) -> dict:
     normal = frame.read("normal").astype(np.float64)
     ids = frame.read("ids").astype(np.float64)
     nbx, nby = block_grid((W, H), P)
+    lines = line_classes(frame, (nby, nbx))
     if depth.shape == (nby, nbx) and P > 1:     # block-resolution G-buffer
-        return {"depth": depth, "normal": normal, "ids": ids}
+        return {"depth": depth, "normal": normal, "ids": ids, "lines": lines}
     cx, cy = block_centres(W, H, P)
     sel = (cy[:, None], cx[None, :])
-    return {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel]}
+    return {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel], "lines": lines}
+
+
+def line_classes(frame, shape) -> np.ndarray:
+    """nby x nbx uint8: 0 = no line, 1 = inner (or unclassified), 2 = outer line block."""
+    if "lines" in frame.stages and frame.plan is not None and frame.plan.line_draw:
+        st = frame.read("lines")
+        return np.where(st[..., 0] > 0.5, np.where(st[..., 1] > 0.5, 2, 1), 0).astype(np.uint8)
+    if "outline" in frame.stages:
+        return (frame.read("outline") > 0.5).astype(np.uint8)
+    return np.zeros(shape, np.uint8)
+
+
+#: the grey of each line class in the ``lines`` PNG
+LINE_GREY = np.array([0, 128, 255], np.uint8)
 
 
 def depth_range(depths) -> tuple[float, float]:
@@ -62,7 +80,8 @@ def encode(buffers: dict, near: float, far: float) -> dict:
     rgb[~cov] = (128, 128, 255)
     nrm = np.concatenate([rgb, (cov * 255).astype(np.uint8)[..., None]], axis=-1)
     ids = np.clip(np.rint(buffers["ids"]), 0, 65535).astype(np.uint16)
-    return {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids}
+    return {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids,
+            "lines": LINE_GREY[np.asarray(buffers["lines"], np.intp)]}
 
 
 def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -> Path:
@@ -82,10 +101,12 @@ def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -
 
 
 def buffer_paths(image_path) -> dict:
-    """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png``."""
+    """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png``,
+    ``OUT.lines.png``."""
     p = Path(image_path)
     stem = p.with_suffix("")
-    return {k: stem.with_name(f"{stem.name}.{k}.png") for k in ("depth", "normal", "ids")}
+    return {k: stem.with_name(f"{stem.name}.{k}.png")
+            for k in ("depth", "normal", "ids", "lines")}
 
 
 def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int = 1) -> list:
@@ -95,6 +116,8 @@ def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int =
                                                        "near))"})}
     out = []
     for name, path in buffer_paths(image_path).items():
+        if name not in arrays:
+            continue
         out.append(_save(path, arrays[name], text if name == "depth" else None, scale))
     return out
 

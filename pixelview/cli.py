@@ -68,6 +68,8 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="integer nearest-neighbour upscale of the written image")
     p.add_argument("--preset", metavar="FILE",
                    help="start from the parameters of a .json preset or a pixelview PNG")
+    from .styles import add_argument as add_style
+    add_style(p)
     p.add_argument("--dump-stages", metavar="DIR",
                    help="write every stage as float32 .npy and .png into DIR")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None,
@@ -118,6 +120,9 @@ def _params(args) -> ChainParams:
     from .presets import load_preset
 
     base = load_preset(args.preset) if args.preset else ChainParams()
+    if args.style:
+        from .styles import apply_style
+        base = apply_style(args.style, base)
     return params_from_args(args, base)
 
 

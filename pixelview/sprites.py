@@ -225,7 +225,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
             near, far = depth_range([b["depth"] for _, _, b in bufs])
             full = {"depth": np.zeros(sheet.shape[:2], np.uint16),
                     "normal": np.zeros(sheet.shape[:2] + (4,), np.uint8),
-                    "ids": np.zeros(sheet.shape[:2], np.uint16)}
+                    "ids": np.zeros(sheet.shape[:2], np.uint16),
+                    "lines": np.zeros(sheet.shape[:2], np.uint8)}
             for x, y, b in bufs:
                 enc = encode(b, near, far)
                 for k in full:

@@ -56,6 +56,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lossy", action="store_true",
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
+    from .styles import SPRITES_DEFAULT, add_argument as add_style
+    add_style(p, f"{SPRITES_DEFAULT}, or none with --preset")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
     from .scene import limits
     limits.add_arguments(p)
@@ -125,20 +127,31 @@ def main(argv=None) -> int:
     return run(build_parser().parse_args(list(argv or [])))
 
 
+def sheet_params_of(args) -> ChainParams:
+    """The sheet's parameters: a ``--preset`` (or the defaults), the style over it (``--style``;
+    without it ``styles.SPRITES_DEFAULT``, unless a preset was given), the sprite defaults,
+    then the options given."""
+    from .params_cli import params_from_args
+    from .presets import load_preset
+    from .styles import SPRITES_DEFAULT, apply_style
+
+    base = load_preset(args.preset) if args.preset else ChainParams()
+    style = args.style or (None if args.preset else SPRITES_DEFAULT)
+    if style:
+        base = apply_style(style, base)
+    return params_from_args(args, base.apply(SPRITE_DEFAULTS))
+
+
 def run(args) -> int:
     """``pixelview sprites`` with parsed ``args``."""
     from .batch import run_batch
     from .export.formats import parse_formats
-    from .params_cli import params_from_args
-    from .presets import load_preset
-
     from .scene import limits
     load_limits = limits.from_args(args)          # also carried by every job (workers)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")
-    base = load_preset(args.preset) if args.preset else ChainParams()
-    params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
+    params = sheet_params_of(args)
     jobs = plan_jobs(args, params, formats, load_limits)
     if args.watch:
         if len(jobs) != 1 or args.scheduler:

@@ -286,7 +286,7 @@ def section_goals(res: dict, cases: C.Cases) -> list:
 
 
 SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "viewer",
-            "present", "unused", "sprites", "lod", "animation")
+            "present", "unused", "sprites", "lod", "animation", "art")
 
 
 def section_animation(b: Bench) -> dict:
@@ -305,6 +305,12 @@ def section_sprites(b: Bench) -> dict:
     from .sprites import sprite_rows
 
     return sprite_rows(b)
+
+
+def section_art(b: Bench) -> dict:
+    from .art import art_rows
+
+    return art_rows(b, quick=b.cases.quick)
 
 
 def section_present(b: Bench) -> list:

@@ -89,6 +89,9 @@ def buffer_layers(buffers: dict | None) -> dict:
     ids = buffers["ids"]
     out["ids"] = np.stack([(ids & 255).astype(np.uint8), (ids >> 8).astype(np.uint8),
                            np.zeros_like(cov), cov], axis=-1)
+    if "lines" in buffers:          # issue 20: grey 128 inner, 255 outer, alpha = line
+        g = buffers["lines"]
+        out["lines"] = np.stack([g, g, g, np.where(g > 0, 255, 0).astype(np.uint8)], axis=-1)
     return out
 
 

@@ -24,6 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    metavar="WxH")
     p.add_argument("--preset", help="start with the parameters of a .json preset or a "
                    "screenshot .png")
+    from ..styles import add_argument as add_style
+    add_style(p)
     p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
@@ -52,7 +54,11 @@ def options_from_args(a):
     from .core import ViewerOptions
 
     load_limits = limits.from_args(a)      # every model the viewer loads
-    params = params_from_args(a, load_preset(a.preset) if a.preset else None)
+    base = load_preset(a.preset) if a.preset else None
+    if a.style:
+        from ..styles import apply_style
+        base = apply_style(a.style, base)
+    params = params_from_args(a, base)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it
     chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,

@@ -1,0 +1,163 @@
+"""The pixel-art section of ``pixelview bench`` (issue 20; docs/lines.md, docs/benchmarks.md):
+for every shared animated model (testdata/models/animated), 8 directions, every clip at 12 fps,
+64-pixel sprites (PixelSize 2), per shipped style: orphans (% of opaque pixels, per frame),
+L-corner share and one-pixel share of the line pixels, silhouette closure, distinct colours
+(bench/art_metrics.py, on the sheet and its ``lines`` buffer), and the sheet's time against the
+same style without the new stages (``art`` at its defaults).
+
+    pixelview bench --only art [--quick]       (quick: the first two models, 4 directions)
+    python -m pixelview.bench.art [MODEL_SUBSTRING ...]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import art_metrics as M
+from .timing import loadavg
+
+DIRECTIONS, FPS, SPRITE, PIXEL = 8, 12.0, 64, 2
+MODEL_EXT = (".glb", ".gltf")
+
+
+def animated_models(root: Path | None) -> list[Path]:
+    if root is None:
+        return []
+    out = []
+    for d in sorted((root / "animated").iterdir()):
+        files = sorted(p for p in d.rglob("*") if p.suffix.lower() in MODEL_EXT)
+        if files:
+            out.append(files[0])
+    return out
+
+
+def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False):
+    from ..params import ChainParams
+    from ..params_art import ArtParams
+    from ..sprites import SPRITE_DEFAULTS
+    from ..styles import apply_style
+
+    p = apply_style(style).apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=PIXEL).set(
+        "sprites", directions=directions, sprite_size=SPRITE, clips="all", fps=FPS)
+    return p.replace(art=ArtParams()) if art_off else p
+
+
+def sheet_rows(sheet) -> list[dict]:
+    S = SPRITE
+    rows = []
+    for _name, x, y, *_ in sheet.cells:
+        img = sheet.image[y:y + S, x:x + S]
+        lines = sheet.buffers["lines"][y:y + S, x:x + S] > 0
+        rows.append(M.sprite_metrics(img, lines))
+    return rows
+
+
+def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
+    from ..scene.load import load_scene
+    from ..sprites import render_sheet
+
+    pipe.set_scene(load_scene(path))
+    out = []
+    for style in styles:
+        p = sheet_params(style, directions)
+        base = sheet_params(style, directions, art_off=True)
+        render_sheet(pipe, p, "bench", want_buffers=True)          # warm-up: programs
+        times = {}
+        for label, params in (("base", base), ("style", p), ("base2", base), ("style2", p)):
+            t = time.perf_counter()
+            sheet = render_sheet(pipe, params, "bench", want_buffers=label.startswith("style"))
+            times[label] = time.perf_counter() - t
+            if label == "style":
+                rows = sheet_rows(sheet)
+        tb = min(times["base"], times["base2"])
+        ts = min(times["style"], times["style2"])
+        row = {"model": path.parent.name, "style": style, "frames": len(rows),
+               "ms_per_frame": 1000.0 * ts / max(len(rows), 1), "time_ratio": ts / tb,
+               **M.summary(rows)}
+        out.append(row)
+    return out
+
+
+def art_rows(b=None, quick: bool = False, only=()) -> dict:
+    from ..gpu.context import GPU
+    from ..pipeline import Pipeline
+    from ..styles import names
+    from .scenes import testdata_dir
+
+    models = animated_models(testdata_dir())
+    if only:
+        models = [m for m in models if any(s in str(m) for s in only)]
+    directions = DIRECTIONS
+    if quick:
+        models, directions = models[:2], 4
+    gpu = b.gpu if b is not None else GPU.headless()
+    pipe = Pipeline(gpu)
+    rows, load0 = [], loadavg()
+    try:
+        for m in models:
+            try:
+                rows += measure_model(pipe, m, names(), directions)
+            except Exception as e:    # noqa: BLE001 - a model the chain refuses: say so, go on
+                rows.append({"model": m.parent.name, "error": f"{type(e).__name__}: {e}"})
+            if b is not None:
+                b.say(f"art: {m.parent.name}")
+    finally:
+        pipe.release()
+        if b is None:
+            gpu.release()
+    return {"rows": rows, "directions": directions, "fps": FPS, "sprite_size": SPRITE,
+            "pixel_size": PIXEL, "load_before": load0, "load_after": loadavg(),
+            "styles": list(names())}
+
+
+def by_style(res: dict) -> list[dict]:
+    """The rows summed per style (weighted by frames)."""
+    out = []
+    for style in res["styles"]:
+        rs = [r for r in res["rows"] if r.get("style") == style]
+        if not rs:
+            continue
+        n = sum(r["frames"] for r in rs)
+
+        def w(k):
+            return sum(r.get(k, 0.0) * r["frames"] for r in rs) / n
+
+        out.append({"style": style, "models": len(rs), "frames": n,
+                    "orphans_pct": w("orphans_pct"), "orphans_per_frame": w("orphans_per_frame"),
+                    "l_corner_pct": w("l_corner_pct"), "one_pixel_pct": w("one_pixel_pct"),
+                    "closure_pct": w("closure_pct"),
+                    "colors_max": max(r["colors_max"] for r in rs),
+                    "time_ratio_max": max(r["time_ratio"] for r in rs),
+                    "time_ratio_median": float(np.median([r["time_ratio"] for r in rs]))})
+    return out
+
+
+def markdown(res: dict) -> str:
+    head = ("| style | models | frames | orphans % | orphans / frame | L-corners % | "
+            "1-px % | closure % | colours (max) | time ratio (median / max) |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n")
+    body = "".join(
+        f"| {r['style']} | {r['models']} | {r['frames']} | {r['orphans_pct']:.2f} | "
+        f"{r['orphans_per_frame']:.1f} | {r['l_corner_pct']:.1f} | {r['one_pixel_pct']:.1f} | "
+        f"{r['closure_pct']:.1f} | {r['colors_max']} | {r['time_ratio_median']:.2f} / "
+        f"{r['time_ratio_max']:.2f} |\n" for r in by_style(res))
+    per = ("\n| model | style | frames | orphans % | L-corners % | closure % | ms / frame | "
+           "time ratio |\n|---|---|---|---|---|---|---|---|\n")
+    for r in res["rows"]:
+        if "error" in r:
+            per += f"| {r['model']} | - | refused: {r['error']} | | | | | |\n"
+        else:
+            per += (f"| {r['model']} | {r['style']} | {r['frames']} | {r['orphans_pct']:.2f} | "
+                    f"{r.get('l_corner_pct', 0):.1f} | {r.get('closure_pct', 0):.1f} | "
+                    f"{r['ms_per_frame']:.1f} | {r['time_ratio']:.2f} |\n")
+    return head + body + per
+
+
+if __name__ == "__main__":
+    res = art_rows(only=tuple(sys.argv[1:]))
+    print(f"load {res['load_before']} -> {res['load_after']}")
+    print(markdown(res))
