@@ -47,11 +47,12 @@ def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False
 
 
 def sheet_rows(sheet) -> list[dict]:
-    S = SPRITE
+    """``sprite_metrics`` of every frame of a sheet rendered with its buffers."""
     rows = []
-    for _name, x, y, *_ in sheet.cells:
-        img = sheet.image[y:y + S, x:x + S]
-        lines = sheet.buffers["lines"][y:y + S, x:x + S] > 0
+    for fr in sheet.frames:
+        x, y, w, h = fr.rect
+        img = sheet.image[y:y + h, x:x + w]
+        lines = sheet.buffers["lines"][y:y + h, x:x + w] > 0
         rows.append(M.sprite_metrics(img, lines))
     return rows
 

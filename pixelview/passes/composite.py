@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from ..params import OutputParams, PixelateParams
 from ..params_art import ArtParams
+from ..steps import CompositeStep, UpscaleStep
 from .base import Pass, Target
 from .outputs import Output, read_unorm
 
@@ -23,7 +24,7 @@ class CompositePass(Pass):
     def render(self, dithered, outline, pix: PixelateParams, output: OutputParams,
                objects=None, lines=None):
         """``objects``: an ObjectBinding when an object has its own outline settings;
-        ``lines``: ``LineDraw`` when the line stage ran (its state replaces ``outline``)."""
+        ``lines``: a ``LineDraw`` when the line stage ran (its state replaces ``outline``)."""
         self.out.ensure(dithered.size)
         tex = {"u_dithered": dithered}
         if lines is not None:
@@ -40,6 +41,19 @@ class CompositePass(Pass):
             lines.bind(tex, uni, defines, pix)
         self.fullscreen("composite.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
+
+    def run(self, step: CompositeStep, ctx) -> None:
+        p = ctx.params
+        lines = None
+        if step.lines:
+            lines = LineDraw(ctx.get("lines"), p.art, ctx.get("palette"), ctx.palette_size,
+                             p.dither.levels)
+        blocks = self.render(ctx.get("dithered"), ctx.get("outline"), p.pixelate, p.output,
+                             ctx.objects if step.objects else None, lines)
+        ctx.keep("final_blocks", blocks)
+        if step.final:      # at PixelSize 1 the block grid is the frame: no upscale pass
+            ctx.keep("final", blocks)
+            ctx.tick("final")
 
 
 @dataclass
@@ -84,3 +98,12 @@ class UpscalePass(Pass):
         self.out.ensure(size)
         self.fullscreen("upscale.frag", {"PIXEL_P": int(P)}).draw(self.out.fbo, {"u_blocks": blocks})
         return self.out.texture
+
+    def run(self, step: UpscaleStep, ctx) -> None:
+        """The W x H final image; with ``present='blocks'`` it is made when first asked for."""
+        blocks, size, P = ctx.get("final_blocks"), ctx.size, ctx.pixel_size
+        if ctx.request.present == "blocks":
+            ctx.frame.defer(ctx.outputs["final"], lambda: self.render(blocks, size, P))
+        else:
+            ctx.keep("final", self.render(blocks, size, P))
+        ctx.tick("final")

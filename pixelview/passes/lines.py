@@ -18,7 +18,9 @@ import math
 from ..params_art import ArtParams
 from ..reference.fills import HUE_CHROMA
 from ..reference.lines import ROUNDS, SUBFIELDS
+from ..steps import FlatFillStep, HueShiftStep, LinesStep
 from .base import Pass, Target
+from .dither import DitherPass
 from .outputs import Output, read_float
 
 
@@ -60,6 +62,16 @@ class LinesPass(Pass):
                     a, b = b, a
         return a.texture
 
+    def run(self, step: LinesStep, ctx) -> None:
+        p, gb = ctx.params, ctx.gbuffer
+        ids = nd = None
+        if gb is not None:
+            ids, nd = gb.ids, gb.normal_depth
+        ctx.keep("lines", self.render(ctx.get("pixelated"), ctx.get("outline"), p.art,
+                                      p.pixelate.outline_width, ids, nd,
+                                      1 if ctx.plan.pre_pixelated else ctx.pixel_size))
+        ctx.tick("lines")
+
 
 class HueShiftPass(Pass):
     name = "hue_shift"
@@ -80,6 +92,12 @@ class HueShiftPass(Pass):
             "u_highlight_dir": direction(art.highlight_hue)})
         return self.out.texture
 
+    def run(self, step: HueShiftStep, ctx) -> None:
+        """The shifted colours are what the steps after it read as ``pixelated`` (the
+        frame keeps the pixelation's own)."""
+        ctx.put("pixelated", self.render(ctx.get("pixelated"), ctx.params.art))
+        ctx.tick("hue_shift")
+
 
 class FlatFillPass(Pass):
     name = "flat_fill"
@@ -87,6 +105,17 @@ class FlatFillPass(Pass):
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
         self.out = Target(self.res, 4, "f4")
+        # the plain quantisation: the colour indices (released with the pipeline's passes)
+        self.index = DitherPass(gpu)
+
+    def run(self, step: FlatFillStep, ctx) -> None:
+        """Before the dither: the dither's own pattern, made after it, is never taken for
+        specks (docs/lines.md)."""
+        block = ctx.get("pixelated")
+        index = self.index.render(block, ctx.params.dither.replace(mode="none"),
+                                  palette=ctx.palette)
+        ctx.put("pixelated", self.render(block, index, ctx.get("lines"), ctx.params.art))
+        ctx.tick("flat_fill")
 
     def render(self, block, index, state, art: ArtParams):
         """``index``: the plain quantisation of ``block`` (a DitherPass with mode 'none')."""
