@@ -57,6 +57,27 @@ def sheet_rows(sheet) -> list[dict]:
     return rows
 
 
+def timing_params(p):
+    """A short sheet for the time ratio: the model's first clip, 2 frames a direction."""
+    return p.set("sprites", clips="", fps=0.0, frames=2)
+
+
+def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
+    """(ms per frame of ``p``, its ratio to ``base``): the two sheets alternately, the best
+    of ``reps`` each (other processes only ever add time), no buffers read back."""
+    from ..sprites import render_sheet
+
+    best = {"p": float("inf"), "b": float("inf")}
+    n = 1
+    for _ in range(reps):
+        for k, q in (("b", base), ("p", p)):
+            t = time.perf_counter()
+            sheet = render_sheet(pipe, q, "bench", want_buffers=False)
+            best[k] = min(best[k], time.perf_counter() - t)
+            n = len(sheet.frames)
+    return 1000.0 * best["p"] / n, best["p"] / best["b"], n
+
+
 def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
     from ..scene.load import load_scene
     from ..sprites import render_sheet
@@ -66,20 +87,13 @@ def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
     for style in styles:
         p = sheet_params(style, directions)
         base = sheet_params(style, directions, art_off=True)
-        render_sheet(pipe, p, "bench", want_buffers=True)          # warm-up: programs
-        times = {}
-        for label, params in (("base", base), ("style", p), ("base2", base), ("style2", p)):
-            t = time.perf_counter()
-            sheet = render_sheet(pipe, params, "bench", want_buffers=label.startswith("style"))
-            times[label] = time.perf_counter() - t
-            if label == "style":
-                rows = sheet_rows(sheet)
-        tb = min(times["base"], times["base2"])
-        ts = min(times["style"], times["style2"])
-        row = {"model": path.parent.name, "style": style, "frames": len(rows),
-               "ms_per_frame": 1000.0 * ts / max(len(rows), 1), "time_ratio": ts / tb,
-               **M.summary(rows)}
-        out.append(row)
+        rows = sheet_rows(render_sheet(pipe, p, "bench", want_buffers=True))
+        tp, tb = timing_params(p), timing_params(base)
+        render_sheet(pipe, tb, "bench", want_buffers=False)       # warm-up: programs
+        ms, ratio, n = time_ratio(pipe, tp, tb)
+        out.append({"model": path.parent.name, "style": style, "frames": len(rows),
+                    "ms_per_frame": ms, "time_ratio": ratio, "timed_frames": n,
+                    **M.summary(rows)})
     return out
 
 
