@@ -89,11 +89,14 @@ def test_aseprite_layers_are_the_buffer_sheets_on_the_same_rectangles(truck, tmp
     atlas, frames = png_frames(tmp_path)
     ase = ase_reader.read(tmp_path / "t.aseprite")
     names = [lay["name"] for lay in ase["layers"]]
-    assert names == ["color", "normal", "depth", "ids"] and ase["depth"] == 32
-    assert [lay["visible"] for lay in ase["layers"]] == [True, False, False, False]
+    # issue 20 added the line mask ('lines') after the ID buffer
+    assert names == ["color", "normal", "depth", "ids", "lines"] and ase["depth"] == 32
+    assert [lay["visible"] for lay in ase["layers"]] == [True, False, False, False, False]
     normal = np.asarray(Image.open(tmp_path / "t.normal.png"))
     depth = np.asarray(Image.open(tmp_path / "t.depth.png")).astype(np.uint16)
     ids = np.asarray(Image.open(tmp_path / "t.ids.png")).astype(np.uint16)
+    lines = np.asarray(Image.open(tmp_path / "t.lines.png"))
+    assert set(np.unique(lines)) <= {0, 128, 255} and lines.any()
     for i, fr in enumerate(atlas["frames"].values()):
         r = fr["frame"]
         sl = (slice(r["y"], r["y"] + r["h"]), slice(r["x"], r["x"] + r["w"]))
@@ -104,6 +107,9 @@ def test_aseprite_layers_are_the_buffer_sheets_on_the_same_rectangles(truck, tmp
         assert np.array_equal(d[..., 3] > 0, depth[sl] > 0)
         n = ase_reader.frame_rgba(ase, i, 3)
         assert np.array_equal(n[..., 0].astype(int) + 256 * n[..., 1].astype(int), ids[sl])
+        ln = ase_reader.frame_rgba(ase, i, 4)
+        assert np.array_equal(ln[..., 0], lines[sl]) and np.array_equal(ln[..., 3] > 0,
+                                                                         lines[sl] > 0)
     assert ase["width"] == 48                                              # --scale 2
 
 
