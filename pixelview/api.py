@@ -201,15 +201,23 @@ class Renderer:
 
     def sprite_sheet(self, model, out=None, *, formats=("png",), trim: bool = False,
                 scale: int = 1, params: ChainParams | None = None, preset=None,
-                **changes) -> Sheet:
+                style: str | None = None, **changes) -> Sheet:
         """The sprite sheet of ``model`` (a :class:`~pixelview.export.sheet.Sheet`: layers,
         frames, tags, times) with the sprite defaults of ``pixelview sprites`` (orthographic,
-        snapped, transparent); ``trim``: frames cut to their opaque pixels. ``out``: also
-        write it there in ``formats`` at ``scale``, the files ``pixelview sprites`` writes."""
+        snapped, transparent; the style ``styles.SPRITES_DEFAULT`` unless ``params``, a
+        ``preset`` or a ``style`` is given, docs/lines.md); ``trim``: frames cut to their
+        opaque pixels. ``out``: also write it there in ``formats`` at ``scale``, the files
+        ``pixelview sprites`` writes."""
+        from .styles import SPRITES_DEFAULT, apply_style
+
         if "size" in changes or "output.size" in changes:
             raise ParamError("a sprite's size is sprite_size (output.size follows from it)")
         self._check_open()
-        p = parameters(parameters(params, preset).apply(SPRITE_DEFAULTS), **changes)
+        base = parameters(params, preset)
+        style = style or (SPRITES_DEFAULT if params is None and preset is None else None)
+        if style:
+            base = apply_style(style, base)
+        p = parameters(base.apply(SPRITE_DEFAULTS), **changes)
         if out is not None:                  # refused before anything renders, as the CLI
             _check_output(out, formats)
         with self.gpu.activate(), tempfile.TemporaryDirectory() as tmp:
