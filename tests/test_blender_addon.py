@@ -22,6 +22,7 @@ from dataclasses import fields
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from pixelview.params import ChainParams, ObjectParams
 from pixelview.params_cli import params_from_args
@@ -231,3 +232,27 @@ def test_addon_command_line_is_pixelviews(tmp_path):
         command.sprites_argv("pixelview", "m.glb", "s.png", command.BakeSettings(clips=["a,b"]))
     assert command.error_line("pixelview: warning: x\npixelview: error: bad\n", 2) == \
         "pixelview: error: bad"
+
+
+def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
+    # Blender with its window on the tests' display (3.4; the bpy module has no window): the
+    # sidebar drawn with both panels, each draw ran to its end, no Python error on stderr
+    shot = tmp_path / "sidebar.png"
+    job = tmp_path / "job.json"
+    job.write_text(json.dumps({"zip": str(zip_addon.make_zip(tmp_path / "addon.zip")),
+                               "screenshot": str(shot)}))
+    for d in ("user_scripts", "user_config", "tmp"):
+        (tmp_path / d).mkdir()
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "user_scripts"),
+               BLENDER_USER_CONFIG=str(tmp_path / "user_config"), TMPDIR=str(tmp_path / "tmp"),
+               DISPLAY=x_display)
+    r = subprocess.run([shutil.which("blender"), "--factory-startup", "--python",
+                        str(DRIVER.parent / "blender_gui_driver.py"), "--", str(job)],
+                       capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
+    lines = [json.loads(x[len("PVRESULT "):]) for x in r.stdout.splitlines()
+             if x.startswith("PVRESULT ")]
+    gui = [x for x in lines if x["case"] == "gui"]
+    assert gui and gui[0]["drawn"] == ["PIXELVIEW_PT_object", "PIXELVIEW_PT_sprites"], \
+        (r.stdout[-2000:], r.stderr[-2000:])
+    assert "Traceback" not in r.stderr + r.stdout, r.stderr[-2000:]
+    assert Image.open(shot).size[0] > 0

@@ -23,9 +23,8 @@ class PIXELVIEW_PT_sprites(bpy.types.Panel):
         box.prop(s, "pixel_size")
         box = col.box()
         box.label(text="Sheet")
-        row = box.row()
-        row.prop(s, "directions")
-        row.prop(s, "size")
+        box.prop(s, "directions")
+        box.prop(s, "size")
         box.prop(s, "fps")
         row = box.row()
         row.prop(s, "in_place")
@@ -43,14 +42,14 @@ class PIXELVIEW_PT_sprites(bpy.types.Panel):
         box.label(text="Output")
         box.prop(s, "output_folder")
         box.prop(s, "sheet_name")
-        box.prop(s, "formats")
+        box.label(text="Formats")
+        box.grid_flow(columns=3, align=True).prop(s, "formats", expand=True)
         box.prop(s, "keep_export")
         col.operator(ops.PIXELVIEW_OT_bake.bl_idname, icon="RENDER_ANIMATION")
-        row = col.row()
-        row.operator(live.PIXELVIEW_OT_live_preview.bl_idname,
+        col.operator(live.PIXELVIEW_OT_live_preview.bl_idname,
                      text="Stop live preview" if live.running() else "Live preview",
                      icon="HIDE_OFF")
-        row.prop(s, "live_interval")
+        col.prop(s, "live_interval")
 
 
 class PIXELVIEW_PT_object(bpy.types.Panel):
