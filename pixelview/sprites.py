@@ -157,7 +157,7 @@ def _buffer_layers(bufs, shape, S: int):
     """The sheet-sized encoded buffers of [(x, y, block_buffers)] cells, on one depth range."""
     near, far = depth_range([b["depth"] for _, _, b in bufs])
     full = {"depth": np.zeros(shape, np.uint16), "normal": np.zeros(shape + (4,), np.uint8),
-            "ids": np.zeros(shape, np.uint16)}
+            "ids": np.zeros(shape, np.uint16), "lines": np.zeros(shape, np.uint8)}
     for x, y, b in bufs:
         enc = encode(b, near, far)
         for k in full:
