@@ -12,7 +12,7 @@
 
 Parameters are the schema's (``pixelview/params.py``): a field name where it is unique across
 the stages (``pixel_size=4``), ``stage.field`` as a key (``**{"dither.mode": "none"}``) or a
-stage's mapping (``dither={"mode": "none"}``); every value is checked by the schema itself, so
+stage's mapping (``dither={"mode": "none"}``), per-object settings as ``objects={name: {...}}``; every value is checked by the schema itself, so
 a value out of range raises the :class:`~pixelview.errors.ParamError` whose message the CLI
 prints. A :class:`Renderer` owns its GL context (made on construction, released by ``close``
 or the ``with`` block) and its pipeline; nothing is kept between Renderers, so several live
@@ -39,9 +39,11 @@ from .export.sheet import Sheet
 from .export.trim import trimmed
 from .gpu.context import GPU
 from .headless import HEADLESS, final_image
-from .params import STAGES, ChainParams
+from .params import STAGES, ChainParams, ObjectParams
 from .params_cli import parse_color, parse_size
 from .pipeline import Pipeline
+from .presets import load_preset
+from .scene.load import load_scene
 from .sprites import SPRITE_DEFAULTS, model_sheet
 from .visibility import empty_frame_warning
 
@@ -120,12 +122,14 @@ def parameters(base: ChainParams | None = None, preset=None, **changes) -> Chain
     """``base`` (default: the defaults, or the ``preset`` file's parameters: a .json preset
     or a pixelview PNG) with ``changes`` applied, each checked by the schema (ParamError)."""
     if preset is not None:
-        from .presets import load_preset     # reads PNG text chunks through Pillow: heavy
         base = load_preset(preset)
     params = base if base is not None else ChainParams()
     fields = _fields()
     per_stage: dict = {}
     for key, v in changes.items():
+        if key == "objects":                 # per-object settings: {name: {setting: value}}
+            params = _with_objects(params, v)
+            continue
         if key in fields:
             if not isinstance(v, Mapping):
                 raise ParamError(f"{key} must map its parameters to values "
@@ -138,6 +142,22 @@ def parameters(base: ChainParams | None = None, preset=None, **changes) -> Chain
             per_stage.setdefault(stage, {})[name] = _value(stage, fields[stage][name], x)
     for stage, kv in per_stage.items():
         params = params.set(stage, **kv)
+    return params
+
+
+def _with_objects(params: ChainParams, objects) -> ChainParams:
+    """``params`` with the per-object entries of ``objects`` ({object name: {setting: value}}
+    as a preset's ``objects``, docs/objects.md) set: each replaces the model file's settings
+    of that object."""
+    if not isinstance(objects, Mapping):
+        raise ParamError(f"objects must map object names to settings, not {objects!r}")
+    for name, o in objects.items():
+        if not isinstance(o, Mapping):
+            raise ParamError(f"objects.{name} must map settings to values, not {o!r}")
+        try:
+            params = params.set_object(str(name), ObjectParams.from_dict(dict(o)))
+        except (TypeError, ParamError) as e:
+            raise ParamError(f"objects.{name}: {e}") from None
     return params
 
 
@@ -185,8 +205,6 @@ class Renderer:
         """``model`` (a glTF / GLB / OBJ / PLY / STL path) through the chain: H x W x 4 uint8,
         row 0 at the top (alpha 255 unless ``transparent``): the pixels ``pixelview render``
         writes."""
-        from .scene.load import load_scene   # the readers (trimesh and friends): heavy
-
         self._check_open()
         p = parameters(params, preset, **changes)
         scene = load_scene(model, self.limits)
@@ -201,15 +219,23 @@ class Renderer:
 
     def sprite_sheet(self, model, out=None, *, formats=("png",), trim: bool = False,
                 scale: int = 1, params: ChainParams | None = None, preset=None,
-                **changes) -> Sheet:
+                style: str | None = None, **changes) -> Sheet:
         """The sprite sheet of ``model`` (a :class:`~pixelview.export.sheet.Sheet`: layers,
         frames, tags, times) with the sprite defaults of ``pixelview sprites`` (orthographic,
-        snapped, transparent); ``trim``: frames cut to their opaque pixels. ``out``: also
-        write it there in ``formats`` at ``scale``, the files ``pixelview sprites`` writes."""
+        snapped, transparent; the style ``styles.SPRITES_DEFAULT`` unless ``params``, a
+        ``preset`` or a ``style`` is given, docs/lines.md); ``trim``: frames cut to their
+        opaque pixels. ``out``: also write it there in ``formats`` at ``scale``, the files
+        ``pixelview sprites`` writes."""
+        from .styles import SPRITES_DEFAULT, apply_style
+
         if "size" in changes or "output.size" in changes:
             raise ParamError("a sprite's size is sprite_size (output.size follows from it)")
         self._check_open()
-        p = parameters(parameters(params, preset).apply(SPRITE_DEFAULTS), **changes)
+        base = parameters(params, preset)
+        style = style or (SPRITES_DEFAULT if params is None and preset is None else None)
+        if style:
+            base = apply_style(style, base)
+        p = parameters(base.apply(SPRITE_DEFAULTS), **changes)
         if out is not None:                  # refused before anything renders, as the CLI
             _check_output(out, formats)
         with self.gpu.activate(), tempfile.TemporaryDirectory() as tmp:

@@ -1,0 +1,87 @@
+"""The reference steps of issue 20's stages (docs/lines.md) inside ``reference.chain``: the
+line stage, the hue shift, the flat fill and the line composite, on the chain's ``_Frame``
+(its ``out`` dict). The colours the dither reads after them are ``out['fill']`` (the
+pixelation's own stay ``out['pixelated']``, as the GPU frame keeps them)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..steps import FlatFillStep, HueShiftStep, LinesStep
+from .dither import dither
+from .fills import composite_blocks, flat_fill, hue_shift
+from .lines import line_state
+from .pixelate import block_grid, expand_blocks
+
+
+def colors(f) -> np.ndarray:
+    """The block colours the next step reads: after a hue shift or a flat fill, theirs."""
+    return f.out.get("fill", f.out["pixelated"])
+
+
+def _centre_coverage(f) -> np.ndarray:
+    W, H = f.size
+    g = block_grid(W, H, f.params.pixelate.pixel_size)
+    if f.coverage is None:
+        return np.ones((g.nby, g.nbx), bool)
+    return np.asarray(f.coverage, bool)[g.cy[:, None], g.cx[None, :]]
+
+
+def region_key(f):
+    """(key, depth) of the blocks: the object id at the block centre (-1 = none), or, without
+    ids, 0 where the centre is covered; the centre's linear depth (None without geometry)."""
+    W, H = f.size
+    g = block_grid(W, H, f.params.pixelate.pixel_size)
+    geo = f.geometry
+    if geo is not None and geo.get("ids") is not None:
+        sel = (g.cy[:, None], g.cx[None, :])
+        ids = np.asarray(geo["ids"])[sel]
+        key = np.where(ids > 0, np.floor(ids + 0.5), -1).astype(np.int64)
+        return key, np.asarray(geo["depth"], np.float64)[sel]
+    return np.where(_centre_coverage(f), 0, -1).astype(np.int64), None
+
+
+def lines_step(step: LinesStep, f) -> None:
+    key, depth = region_key(f)
+    g_shape = key.shape
+    outline = f.out.get("outline", np.zeros(g_shape, bool))
+    art = f.params.art if step.perfect == f.params.art.pixel_perfect else \
+        f.params.art.replace(pixel_perfect=step.perfect)
+    f.out["key"] = key
+    f.out["lines"] = line_state(outline, key, art, depth)
+
+
+def hue_shift_step(step: HueShiftStep, f) -> None:
+    bg = ~_centre_coverage(f)
+    x = colors(f)
+    f.out["fill"] = np.where(bg[..., None], x, hue_shift(x, f.params.art))
+
+
+def flat_fill_step(step: FlatFillStep, f) -> None:
+    x = colors(f)
+    index = dither(x, f.params.dither.replace(mode="none"))
+    f.out["fill"] = flat_fill(x, index, f.out["lines"]["line"], f.out["key"], step.threshold)
+
+
+def final_lines(f) -> np.ndarray:
+    """``final`` with the line stage's composite (reference/fills.py composite_blocks)."""
+    from ..palettes import load_palette
+
+    p = f.params
+    W, H = f.size
+    g = block_grid(W, H, p.pixelate.pixel_size)
+    dp = p.dither
+    pal = np.asarray(load_palette(dp.palette), np.float64) \
+        if dp.palette and dp.palette != "auto" else None
+    cov = _centre_coverage(f).astype(np.float64)
+    D = np.concatenate([f.out["dithered"], cov[..., None]], axis=-1)
+    blocks = composite_blocks(D, f.out["lines"], f.out["key"], p.art, p.pixelate.outline_color,
+                              pal, dp.levels)
+    out = np.ones((H, W, 4), dtype=np.float64)
+    out[..., :3] = expand_blocks(blocks[..., :3], W, H, g.P)
+    if p.output.transparent:
+        out[..., 3] = expand_blocks(blocks[..., 3], W, H, g.P)
+    return out
+
+
+STEPS = {LinesStep: lines_step, HueShiftStep: hue_shift_step, FlatFillStep: flat_fill_step}
