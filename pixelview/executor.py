@@ -42,6 +42,7 @@ class StageContext:
     gbuffer: object = None              # the G-buffer pass that ran (its textures)
     region: object = None               # passes.coverage.Region: the tiles that may be shaded
     palette: np.ndarray | None = None   # the frame's fitted palette ('auto')
+    palette_size: int = 0               # colours of the dither's palette texture ('palette')
     textures: dict = field(default_factory=dict)   # stage name -> texture
 
     @property

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 from .errors import ParamError
 from .param_fields import P, Params     # how a field is declared and checked (also from here)
+from .params_art import ArtParams       # the pixel-art stages (issue 20)
 
 
 #: most point lights (the lighting shader's light array holds 2 entries per light)
@@ -404,6 +405,7 @@ STAGES = {
     "output": OutputParams,
     "sprites": SpritesParams,
     "lod": LodParams,
+    "art": ArtParams,
 }
 
 
@@ -419,6 +421,7 @@ class ChainParams:
     output: OutputParams = field(default_factory=OutputParams)
     sprites: SpritesParams = field(default_factory=SpritesParams)
     lod: LodParams = field(default_factory=LodParams)
+    art: ArtParams = field(default_factory=ArtParams)
     #: per-object settings set in the panel or a preset: ((object name, ObjectParams), ...),
     #: sorted by name; an entry replaces the model file's settings of that object
     #: (docs/objects.md)

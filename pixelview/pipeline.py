@@ -31,6 +31,7 @@ from .passes.edges import EdgeDetector
 from .passes.image_input import ImageInput
 from .passes.objects import ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass, reaching_lights
+from .passes.lines import FlatFillPass, HueShiftPass, LinesPass
 from .passes.outlines import OutlineStage
 from .passes.outputs import collect
 from .passes.pixelate import PixelatePass
@@ -38,8 +39,9 @@ from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .request import DEFAULT, RenderRequest
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
-                    GBufferStep, GeometryOutlineStep, LightingStep, OutlineStep,
-                    PaletteSelectStep, PixelateStep, Resolution, UploadStep, UpscaleStep)
+                    FlatFillStep, GBufferStep, GeometryOutlineStep, HueShiftStep, LightingStep,
+                    LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
+                    UploadStep, UpscaleStep)
 from .scene.camera import fit_camera
 from .scene.lights import place_lights, turn_lights
 from .scene.model import Scene
@@ -68,7 +70,8 @@ class Pipeline:
         self.scene: SceneGPU | None = None
         # what the passes declare they produce, in chain order
         self.outputs = collect((self.gbuffer, self.lighting, self.image_input, self.edges,
-                                self.pixelate, self.outlines, self.anchor, self.dither,
+                                self.pixelate, self.outlines, self.lines, self.anchor,
+                                self.dither,
                                 self.composite, self.upscale))
         # who runs each typed step (pixelview/steps.py)
         self.runners = {GBufferStep: self.gbuffer, LightingStep: self.lighting,
@@ -78,7 +81,8 @@ class Pipeline:
                         GeometryOutlineStep: self.outlines, DitherAnchorStep: self.anchor,
                         AutoPaletteStep: AutoPaletteStage(), DitherStep: self.dither,
                         PaletteSelectStep: self.palette_select, CompositeStep: self.composite,
-                        UpscaleStep: self.upscale}
+                        UpscaleStep: self.upscale, LinesStep: self.lines,
+                        HueShiftStep: self.hue_shift, FlatFillStep: self.flat_fill}
 
     @property
     def stage_names(self) -> tuple[str, ...]:
@@ -106,6 +110,9 @@ class Pipeline:
         self.dither = DitherPass(gpu)
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
+        self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
+        self.hue_shift = HueShiftPass(gpu)
+        self.flat_fill = FlatFillPass(gpu)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -177,6 +184,7 @@ class Pipeline:
         return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
                 self.dither, self.anchor, self.composite, self.upscale, self.image_input,
                 self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
+                self.lines, self.hue_shift, self.flat_fill, self.flat_fill.index,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:

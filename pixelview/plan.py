@@ -21,9 +21,10 @@ from dataclasses import dataclass, field
 from .errors import ParamError
 from .params import ChainParams
 from .steps import (Anchor, AutoPaletteStep, BlockColor, CompositeStep, DitherAnchorStep,
-                    DitherStep, EdgeStep, GBufferStep, GeometryOutlineStep, Hysteresis,
-                    LightingStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
-                    Source, Step, UploadStep, UpscaleStep)
+                    DitherStep, EdgeStep, FlatFillStep, GBufferStep, GeometryOutlineStep,
+                    HueShiftStep, Hysteresis, LightingStep, LinesStep, OutlineStep,
+                    PaletteSelectStep, PixelateStep, Resolution, Source, Step, UploadStep,
+                    UpscaleStep)
 
 SOURCES = tuple(str(s) for s in Source)
 
@@ -59,6 +60,11 @@ class ChainPlan:
     - ``objects``: the per-object stages the scene's objects ask for (docs/objects.md):
       'toon' (lighting), 'dither', 'palette' (a dither per object palette and the palette
       select), 'outline' (composite); empty for an image or a scene without settings.
+    - ``lines``: the line stage runs (issue 20, docs/lines.md: ``art.lines_active``, or a
+      flat fill, which reads its lines and regions); ``line_draw``: the composite draws the
+      lines from it; ``pixel_perfect``: its thinning runs.
+    - ``hue_shift``: the ramps' hue shift; ``flat_fill``: the orphan cleanup's threshold (0 =
+      off); both before the dither.
     """
 
     source: Source
@@ -80,6 +86,11 @@ class ChainPlan:
     hysteresis: Hysteresis | None = Hysteresis.LIST
     refine: bool = True
     auto_colors: int = 8
+    lines: bool = False
+    line_draw: bool = False
+    pixel_perfect: bool = False
+    hue_shift: bool = False
+    flat_fill: int = 0
     steps: tuple[Step, ...] = field(init=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -159,15 +170,22 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
                              not p.pre_pixelated))
     if p.geometry_outline:
         s.append(GeometryOutlineStep())
+    if p.lines:
+        s.append(LinesStep(perfect=p.pixel_perfect))
     if p.dither_anchor != Anchor.SCREEN:
         s.append(DitherAnchorStep(p.dither_anchor))
+    if p.hue_shift:
+        s.append(HueShiftStep())
     if p.auto_palette:
         s.append(AutoPaletteStep(p.auto_colors))
+    if p.flat_fill:
+        s.append(FlatFillStep(p.flat_fill))
     object_dither = "dither" in p.objects
     s.append(DitherStep(object_dither=object_dither, object_palettes="palette" in p.objects))
     if "palette" in p.objects:
         s.append(PaletteSelectStep(object_dither=object_dither))
-    s.append(CompositeStep(objects="outline" in p.objects, final=not p.upscale))
+    s.append(CompositeStep(objects="outline" in p.objects, final=not p.upscale,
+                           lines=p.line_draw))
     if p.upscale:
         s.append(UpscaleStep())
     return tuple(s)
@@ -234,4 +252,9 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         hysteresis=hysteresis,
         refine=ep.subpixel,
         auto_colors=dp.auto_colors,
+        lines=params.art.lines_active or params.art.flat_fill > 0,
+        line_draw=params.art.lines_active,
+        pixel_perfect=params.art.pixel_perfect,
+        hue_shift=params.art.hue_shift > 0.0,
+        flat_fill=params.art.flat_fill,
     )

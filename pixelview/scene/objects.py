@@ -71,6 +71,8 @@ def check_settings(raw, where: str, warn, base=None) -> dict:
         if k == "outline_color":
             v = _color(v)
         default = getattr(ObjectParams(), k)
+        if isinstance(default, bool) and type(v) is int and v in (0, 1):
+            v = bool(v)     # Blender 3.4 stores a boolean custom property as 0 / 1
         ok_type = (isinstance(v, bool) if isinstance(default, bool) else
                    isinstance(v, int) and not isinstance(v, bool) if isinstance(default, int)
                    else isinstance(v, str) if isinstance(default, str)
@@ -118,6 +120,15 @@ def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
             item.settings = {**item.settings, **s}
 
 
+def name_list(names, most: int = 12) -> str:
+    """``'a', 'b', 'c'`` (sorted; past ``most``: ``... and N more``), or ``none``."""
+    names = sorted(str(n) for n in set(names))
+    if not names:
+        return "none"
+    shown = ", ".join(repr(n) for n in names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
 def read_side_file(model, items: list, warn, error) -> None:
     """Apply ``MODEL.pixelview.json`` when it exists: material names first, then item names."""
     path = side_file(model)
@@ -143,7 +154,9 @@ def read_side_file(model, items: list, warn, error) -> None:
                for k, v in doc.items()}
     for k in doc:
         if k not in items_by and k not in mats_by:
-            warn(f"{name}: no object or material named {k!r}; its settings are unused")
+            warn(f"{name}: no object or material named {k!r}; its settings are unused "
+                 f"(the model has objects {name_list(items_by)}; materials "
+                 f"{name_list(mats_by)})")
     for item in items:
         s = dict(item.settings)
         s.update(checked.get(item.material.name, {}))
