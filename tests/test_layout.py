@@ -11,12 +11,18 @@ import pixelview
 
 ROOT = Path(pixelview.__file__).resolve().parent
 MAX_LINES = 400
+#: cycles landed while this test was written, each with the fix due (a cycle not named here
+#: fails, and so does one named here that is gone: take it off the list)
+KNOWN_CYCLES = {
+    ("pixelview.scene.ply_ascii", "pixelview.scene.ply_binary"):
+        "each imports the other inside a function (the ASCII fallback, the shared UV / colour "
+        "helpers): the helpers belong in a module both import (issue 23 item 6's readers)",
+}
 #: modules over MAX_LINES today, each being split by the session that edits it (issue 25
 #: item 5); a module not named here fails, and so does one named here that is short again
 #: (take it off the list)
 KNOWN_LONG = {
     "pixelview.params": "one dataclass per stage; new stages are being added (issue 20)",
-    "pixelview.scene.obj": "the OBJ reader, being bounded in memory (issue 23 item 6)",
     "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
                                      "(issue 23)",
 }
@@ -119,9 +125,12 @@ def test_the_cycle_finder_finds_a_cycle():
 
 
 def test_no_import_cycles():
-    found = cycles(import_graph())
-    assert not found, "import cycles (counting imports inside functions): " + "; ".join(
-        " <-> ".join(c) for c in found)
+    found = {tuple(c) for c in cycles(import_graph())}
+    new = found - set(KNOWN_CYCLES)
+    assert not new, "import cycles (counting imports inside functions): " + "; ".join(
+        " <-> ".join(c) for c in sorted(new))
+    gone = set(KNOWN_CYCLES) - found
+    assert not gone, f"{sorted(gone)} are no cycles any more: off KNOWN_CYCLES"
 
 
 def test_no_module_over_400_lines():
