@@ -45,6 +45,7 @@ from .pipeline import Pipeline
 from .presets import load_preset
 from .scene.load import load_scene
 from .sprites import SPRITE_DEFAULTS, model_sheet
+from .styles import SPRITES_DEFAULT, apply_style
 from .visibility import empty_frame_warning
 
 __all__ = ["Renderer", "parameters", "render", "sprite_sheet", "write_sheet"]
@@ -226,8 +227,6 @@ class Renderer:
         ``preset`` or a ``style`` is given, docs/lines.md); ``trim``: frames cut to their
         opaque pixels. ``out``: also write it there in ``formats`` at ``scale``, the files
         ``pixelview sprites`` writes."""
-        from .styles import SPRITES_DEFAULT, apply_style
-
         if "size" in changes or "output.size" in changes:
             raise ParamError("a sprite's size is sprite_size (output.size follows from it)")
         self._check_open()

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .color import oklab, srgb_decode, srgb_encode, to_codes
+from .export.images import write_text
 from .gpu.context import read_texture
 
 KMEANS_STEPS = 8
@@ -99,8 +100,6 @@ def auto_palette(colors, n: int, weights=None) -> np.ndarray:
 
 def write_hex(path, palette) -> None:
     """A Lospec ``.hex`` file (one RRGGBB a line) of an sRGB palette."""
-    from .export.images import write_text
-
     codes = to_codes(palette, int)
     write_text(path, "".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes))
 

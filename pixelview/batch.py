@@ -11,14 +11,18 @@ on; the caller exits non-zero when any failed.
 from __future__ import annotations
 
 import atexit
+import multiprocessing as mp
 import os
 import sys
 import threading
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import PixelviewError
+from .params import ChainParams
+from .scene.limits import LoadLimits
 
 CONNECT_TIMEOUT_S = 5
 
@@ -49,8 +53,8 @@ _LOCAL = threading.local()            # one context + pipeline per worker thread
 
 def _pipeline(gl_version):
     if getattr(_LOCAL, "pipe", None) is None:
-        from .gpu.context import GPU
-        from .pipeline import Pipeline
+        from .gpu.context import GPU  # heavy: moderngl, numpy
+        from .pipeline import Pipeline  # heavy: moderngl, numpy
 
         gpu = GPU.headless(max_version=gl_version)
         _LOCAL.gpu, _LOCAL.pipe = gpu, Pipeline(gpu)
@@ -68,14 +72,11 @@ def _release(gpu, pipe) -> None:
 
 def run_job(job: SpriteJob) -> JobResult:
     """One model to its sheet files; every failure becomes ``JobResult.error`` (one line)."""
-    from .params import ChainParams
-    from .sprites import sprite_model
+    from .sprites import sprite_model  # heavy: moderngl, numpy
 
     res = JobResult(model=job.model)
     t0 = time.perf_counter()
     try:
-        from .scene.limits import LoadLimits
-
         load_limits = LoadLimits(**job.limits) if job.limits is not None else None
         pipe = _pipeline(job.gl_version)
         written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
@@ -160,8 +161,6 @@ PRELOAD = ["pixelview.batch", "pixelview.sprites", "pixelview.pipeline", "pixelv
 def _context():
     """Worker processes forked from a clean server process that has the heavy modules
     imported (``forkserver``); ``spawn`` where there is no fork."""
-    import multiprocessing as mp
-
     try:
         ctx = mp.get_context("forkserver")
     except ValueError:
@@ -172,8 +171,6 @@ def _context():
 
 def run_processes(jobs, n: int, on_result) -> list[JobResult]:
     """``jobs`` on ``n`` worker processes (each its own GL context)."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
     threads = max(1, (os.cpu_count() or 1) // n)
     results = {}
     with ProcessPoolExecutor(max_workers=n, mp_context=_context(),
@@ -197,7 +194,7 @@ def connect(address: str, timeout_s: float = CONNECT_TIMEOUT_S):
     """A Dask ``Client`` for the scheduler at ``address``, or PixelviewError within
     ``timeout_s`` seconds."""
     try:
-        from distributed import Client
+        from distributed import Client  # optional: may be missing
     except ImportError:
         raise PixelviewError("--scheduler needs Dask: pip install 'pixelview[cluster]' "
                              "(dask, distributed)") from None
@@ -211,7 +208,7 @@ def connect(address: str, timeout_s: float = CONNECT_TIMEOUT_S):
 def run_dask(jobs, client, on_result) -> list[JobResult]:
     """``jobs`` on the Dask cluster of ``client`` (workers need pixelview and the same paths:
     a shared file system)."""
-    from distributed import as_completed
+    from distributed import as_completed  # heavy: distributed
 
     try:
         futures = client.map(run_job, list(jobs), pure=False)

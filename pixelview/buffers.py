@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from .color import block_centres, block_grid
+from .export.images import atomic
 
 
 def block_buffers(frame) -> dict:
@@ -85,7 +86,7 @@ def encode(buffers: dict, near: float, far: float) -> dict:
 
 
 def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -> Path:
-    from PIL import Image, PngImagePlugin
+    from PIL import Image, PngImagePlugin  # heavy: PIL
 
     if scale > 1:
         a = np.repeat(np.repeat(a, scale, axis=0), scale, axis=1)
@@ -93,7 +94,6 @@ def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -
     info = PngImagePlugin.PngInfo()
     for k, v in (text or {}).items():
         info.add_text(k, v)
-    from .export.images import atomic
 
     with atomic(path) as tmp:
         img.save(tmp, format="PNG", pnginfo=info)

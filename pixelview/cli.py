@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from dataclasses import dataclass
 from importlib import import_module
 from typing import Sequence
@@ -20,6 +21,9 @@ from . import __version__
 from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
+from .scene import limits
+from .styles import add_argument as add_style, apply_style
+from .watch import follow
 
 @dataclass(frozen=True)
 class Command:
@@ -68,7 +72,6 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
                    help="integer nearest-neighbour upscale of the written image")
     p.add_argument("--preset", metavar="FILE",
                    help="start from the parameters of a .json preset or a pixelview PNG")
-    from .styles import add_argument as add_style
     add_style(p)
     p.add_argument("--dump-stages", metavar="DIR",
                    help="write every stage as float32 .npy and .png into DIR")
@@ -77,7 +80,6 @@ def _common(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--timing", action="store_true",
                    help="print the time of each pass (CPU wall time around ctx.finish())")
     if what == "model":
-        from .scene import limits
         limits.add_arguments(p)
         p.add_argument("--watch", action="store_true",
                        help="re-render whenever the model or a file it references changes on "
@@ -117,30 +119,27 @@ def add_image_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _params(args) -> ChainParams:
-    from .presets import load_preset
+    from .presets import load_preset  # heavy: numpy
 
     base = load_preset(args.preset) if args.preset else ChainParams()
     if args.style:
-        from .styles import apply_style
         base = apply_style(args.style, base)
     return params_from_args(args, base)
 
 
 def run_chain(args) -> int:
     """``pixelview render`` / ``stylize`` with parsed ``args``."""
-    from .gpu.context import GPU
-    from .export.images import check_output_folder, image_format
+    from .gpu.context import GPU  # heavy: moderngl, numpy
+    from .export.images import check_output_folder, image_format  # heavy: numpy
 
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
     params = _params(args)
     load_limits = None
     if args.command == "render":
-        from .scene import limits
         load_limits = limits.from_args(args)
     gpu = GPU.headless(max_version=args.gl_version)
     if getattr(args, "watch", False):
-        from .watch import follow
         try:
             return follow(args.input, lambda: _write_one(args, params, gpu, load_limits))
         finally:
@@ -153,8 +152,8 @@ def run_chain(args) -> int:
 def _write_one(args, params, gpu, load_limits=None):
     """Render or stylize ``args.input`` once and write the outputs; returns the Result (its
     ``files``: what the model read)."""
-    from . import headless
-    from .presets import write_png
+    from . import headless  # heavy: moderngl, numpy, scipy
+    from .presets import write_png  # heavy: numpy
 
     dump = args.dump_stages is not None
     request = headless.dump_request(timing=args.timing, dump=dump)
@@ -174,7 +173,7 @@ def _write_one(args, params, gpu, load_limits=None):
         if params.output.buffers:
             if args.command != "render":
                 raise ParamError("--buffers needs a 3-D model (render): an image has no depth")
-            from .buffers import write_frame_buffers
+            from .buffers import write_frame_buffers  # heavy: numpy
             h0, w0 = result.image.shape[:2]
             for b in write_frame_buffers(path, result.frame, (w0 * args.scale, h0 * args.scale)):
                 print(f"wrote {b}")
@@ -201,7 +200,6 @@ def _warning_line(message, category, filename, lineno, file=None, line=None) -> 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    import warnings
     warnings.showwarning = _warning_line
     if not argv or argv[0] not in NAMES and argv[0] not in ("-h", "--help", "--version"):
         argv = ["view"] + argv          # the default command

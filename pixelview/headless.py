@@ -15,6 +15,7 @@ from .gpu.context import GPU
 from .params import ChainParams
 from .pipeline import Frame, Pipeline
 from .request import RenderRequest
+from .scene.load import load_scene
 from .visibility import empty_frame_warning
 
 MAX_IMAGE_PIXELS = 16384 * 16384
@@ -47,7 +48,7 @@ class Result:
 
 def load_image(path) -> np.ndarray:
     """An image file as H x W x 4 uint8 (sRGB), or LoadError with a one-line cause."""
-    from PIL import Image
+    from PIL import Image  # heavy: PIL
 
     path = Path(path)
     if not path.is_file():
@@ -93,8 +94,6 @@ def render_file(model, params: ChainParams, gpu: GPU | None = None,
     """Load ``model`` (within ``limits``, a scene.limits.LoadLimits; None: the defaults) and
     render it through the chain (``gpu``: a context to use, else a new headless one that the
     Result owns)."""
-    from .scene.load import load_scene
-
     scene = load_scene(model, limits)
     own = gpu is None
     gpu = gpu or GPU.headless()
@@ -154,7 +153,7 @@ DUMP_STAGES = ("lit", "depth", "normal", "color", "gray", "blur", "gx", "gy", "m
 
 def dump_stages(frame: Frame, directory) -> list[Path]:
     """Every stage the frame ran as float32 ``.npy`` and a ``.png`` picture of it."""
-    from PIL import Image
+    from PIL import Image  # heavy: PIL
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

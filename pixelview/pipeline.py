@@ -38,6 +38,7 @@ from .passes.pixelate import PixelatePass
 from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .request import DEFAULT, RenderRequest
+from .scene.animation import clip_bounds, pose
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
                     FlatFillStep, GBufferStep, GeometryOutlineStep, HueShiftStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
@@ -132,8 +133,6 @@ class Pipeline:
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
         scene's clip ``animation``, computed once per clip."""
-        from .scene.animation import clip_bounds
-
         key = (animation, in_place)
         cache = self.scene.clip_bounds
         if key not in cache:
@@ -150,7 +149,6 @@ class Pipeline:
         (docs/animation.md)."""
         if self.scene is None:
             return
-        from .scene.animation import pose
 
         sc = self.scene
         if framing is not None:

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LoadError, ParamError
+from .export.images import write_image
+from .palettes import BUILTIN
 from .params import STAGES, ChainParams, ObjectParams
 
 PNG_KEY = "pixelview"
@@ -47,13 +49,11 @@ def write_png(path, image: np.ndarray, params: ChainParams | None, scale: int = 
     extension names (``export.images``: PNG with the parameters as JSON under the text key
     ``pixelview`` and ``extra`` text chunks, lossless WebP; JPEG only with ``allow_lossy``).
     The file appears whole or not at all (written beside it, then renamed)."""
-    from .export.images import write_image
-
     return write_image(path, image, params, scale, extra, allow_lossy)
 
 
 def params_from_png(path, warn=None) -> ChainParams:
-    from PIL import Image
+    from PIL import Image  # heavy: PIL
 
     try:
         with Image.open(path) as img:
@@ -175,8 +175,6 @@ def _palette_beside(name: str, spec: str, path: Path) -> str:
     """A palette named in a preset: a built-in name as it is; a file only inside the preset's
     folder or below it (relative to it, or absolute; after following links), made absolute. A preset
     from elsewhere so cannot make pixelview read a file the user did not hand it."""
-    from .palettes import BUILTIN
-
     if spec.strip().lower() in BUILTIN or spec.strip().lower() in ("", "auto"):
         return spec
     folder = path.resolve().parent

@@ -5,20 +5,28 @@ are ``pixelview/sprites.py``."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 import time
 from pathlib import Path
 
+from .batch import SpriteJob, _pipeline, run_batch, run_job
 from .errors import ParamError, PixelviewError
+from .export.formats import FORMATS, parse_formats
+from .export.images import check_output_folder, image_format
 from .params import ChainParams
+from .params_cli import OneLineParser, add_param_arguments, params_from_args
+from .presets import load_preset
+from .scene import limits
+from .scene.load import READERS
 from .sprites import SPRITE_DEFAULTS
 from . import sprites as _sheets
+from .styles import SPRITES_DEFAULT, add_argument as add_style, apply_style
+from .watch import follow
 
 
 def model_files(folder) -> list[Path]:
-    from .scene.load import READERS
-
     return sorted(p for p in Path(folder).iterdir()
                   if p.is_file() and p.suffix.lower() in READERS)
 
@@ -27,8 +35,6 @@ DESCRIPTION = _sheets.__doc__.split("\n\n")[0]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .params_cli import OneLineParser
-
     p = OneLineParser(prog="pixelview sprites", description=DESCRIPTION)
     add_arguments(p)
     return p
@@ -36,9 +42,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``pixelview sprites``."""
-    from .export.formats import FORMATS
-    from .params_cli import add_param_arguments
-
     p.add_argument("input", metavar="MODEL", help="a model file, or a folder of models")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png",
                    help="the sheet (.png or lossless .webp); for a folder, the folder the "
@@ -56,10 +59,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lossy", action="store_true",
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
-    from .styles import SPRITES_DEFAULT, add_argument as add_style
     add_style(p, f"{SPRITES_DEFAULT}, or none with --preset")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
-    from .scene import limits
     limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera",
                             "output", "sprites"), skip={("output", "size"), ("output", "transparent")})
@@ -71,9 +72,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
     """The batch's jobs, after every check that needs no rendering: the output folder, the
     sheet format, two models writing one name."""
-    from .batch import SpriteJob
-    from .export.images import check_output_folder, image_format
-
     src = Path(args.input)
     if src.is_dir():
         models = model_files(src)
@@ -99,7 +97,6 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
         pairs = [(src, Path(args.output))]
     if args.scheduler:      # workers elsewhere: the same absolute paths on a shared disk
         pairs = [(m.resolve(), o.resolve()) for m, o in pairs]
-    import dataclasses
 
     d = params.to_dict()
     lim = None if limits is None else dataclasses.asdict(limits)
@@ -109,9 +106,6 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
 
 def _watch_job(job) -> int:
     """``--watch``: the one sheet again after every change of the model's files."""
-    from .batch import _pipeline, run_job
-    from .watch import follow
-
     def once():
         res = run_job(job)
         for w in res.warnings:
@@ -131,10 +125,6 @@ def sheet_params_of(args) -> ChainParams:
     """The sheet's parameters: a ``--preset`` (or the defaults), the style over it (``--style``;
     without it ``styles.SPRITES_DEFAULT``, unless a preset was given), the sprite defaults,
     then the options given."""
-    from .params_cli import params_from_args
-    from .presets import load_preset
-    from .styles import SPRITES_DEFAULT, apply_style
-
     base = load_preset(args.preset) if args.preset else ChainParams()
     style = args.style or (None if args.preset else SPRITES_DEFAULT)
     if style:
@@ -144,9 +134,6 @@ def sheet_params_of(args) -> ChainParams:
 
 def run(args) -> int:
     """``pixelview sprites`` with parsed ``args``."""
-    from .batch import run_batch
-    from .export.formats import parse_formats
-    from .scene import limits
     load_limits = limits.from_args(args)          # also carried by every job (workers)
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
@@ -158,8 +145,6 @@ def run(args) -> int:
             raise PixelviewError("--watch follows one model file, not a folder")
         return _watch_job(jobs[0])
     if len(jobs) == 1 and not args.scheduler:
-        from .batch import run_job
-
         res = run_job(jobs[0])
         for w in res.warnings:
             print(f"pixelview: warning: {w}", file=sys.stderr)

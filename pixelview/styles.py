@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from .errors import ParamError
+from .params import ChainParams
 
 STYLE_DIR = Path(__file__).parent / "style_presets"
 DEFAULT = "paper"
@@ -35,7 +36,7 @@ def style_path(name: str) -> Path:
 def style_changes(name: str) -> dict:
     """The ``{stage: {field: value}}`` a style sets, checked as any preset is
     (presets._from_json: types, ranges, unknown keys)."""
-    from .presets import load_preset
+    from .presets import load_preset  # heavy: numpy
 
     path = style_path(name)
     load_preset(path, warn=_refuse)          # validation: a bad style file is a packaging bug
@@ -48,8 +49,6 @@ def _refuse(message: str) -> None:
 
 def apply_style(name: str, base=None):
     """``base`` (default: the defaults) with style ``name``'s fields over it."""
-    from .params import ChainParams
-
     base = base if base is not None else ChainParams()
     return base.apply(style_changes(name))
 

@@ -19,6 +19,7 @@ import sys
 import threading
 from pathlib import Path
 
+from .errors import PixelviewError
 from .scene.objects import side_file   # MODEL.pixelview.json (docs/objects.md)
 
 #: quiet time (ms) after the last write before a change is reported
@@ -74,7 +75,7 @@ class FileWatcher:
         self._thread.start()
 
     def _run(self, folders, files, stop, ready) -> None:
-        import watchfiles
+        import watchfiles  # heavy: watchfiles
 
         def wanted(change, path: str) -> bool:
             return path in files or _real(path) in files
@@ -144,8 +145,6 @@ def follow(model, render_once, say=_print_flush, error=_print_error,
     now and after every change to the model or a file it references, until Ctrl-C (or
     ``stop``). ``render_once`` returns what it loaded (its ``files`` are watched next) and raises
     PixelviewError on bad input: the error is said in one line and the loop goes on. Returns 0."""
-    from .errors import PixelviewError
-
     watcher = watcher or FileWatcher()
     watcher.set_files(files_of(None, model))   # from the start: a write during the first render
     stop = stop or threading.Event()

@@ -17,19 +17,22 @@ strings, memory bandwidth), ``scenes`` and ``cases`` (what is measured, the pape
 from __future__ import annotations
 
 import argparse
+import getpass
 import json
 import shlex
 import sys
+import tempfile
 import time
 from pathlib import Path
+
+from ..params_cli import OneLineParser
+from .cases import Cases
 
 
 DESCRIPTION = __doc__.split("\n\n")[0]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from ..params_cli import OneLineParser
-
     p = OneLineParser(prog="pixelview bench", description=DESCRIPTION)
     add_arguments(p)
     return p
@@ -37,9 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``pixelview bench`` and its subcommand ``stability``."""
-    from . import stability_cli as stability
-    from ..params_cli import OneLineParser
-    from .runner import SECTIONS
+    from . import stability_cli as stability  # heavy: moderngl, numpy
+    from .runner import SECTIONS  # heavy: moderngl, numpy, scipy
 
     sub = p.add_subparsers(dest="bench_command", metavar="STUDY", parser_class=OneLineParser)
     stability.add_arguments(sub.add_parser(
@@ -63,9 +65,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def quick_out() -> Path:
     """Where ``--quick`` writes without ``--out``: a per-user scratch folder, never the checkout."""
-    import getpass
-    import tempfile
-
     return Path(tempfile.gettempdir()) / f"pixelview-bench-quick-{getpass.getuser()}"
 
 
@@ -84,12 +83,11 @@ def run(argv=None) -> dict:
 
 def run_args(args, argv=()) -> dict:
     """The benchmark of parsed ``args`` (``argv``: the command line, for the report)."""
-    from ..gpu.context import GPU
-    from . import analysis, plots, report
-    from .cases import Cases
-    from .machine import machine_info
-    from .runner import Bench, run_all
-    from .timing import loadavg
+    from ..gpu.context import GPU  # heavy: moderngl, numpy
+    from . import analysis, plots, report  # heavy: numpy
+    from .machine import machine_info  # heavy: numpy
+    from .runner import Bench, run_all  # heavy: moderngl, numpy, scipy
+    from .timing import loadavg  # heavy: numpy
 
     cases = Cases.make(args.quick)
     if args.frames:
@@ -130,7 +128,7 @@ def run_args(args, argv=()) -> dict:
 
 
 def _json_default(o):
-    import numpy as np
+    import numpy as np  # heavy: numpy
 
     if isinstance(o, (np.integer,)):
         return int(o)
@@ -147,7 +145,7 @@ def command(args) -> int:
     """``pixelview bench [STUDY]`` with parsed ``args`` (``args.argv``: the words after
     ``bench``, quoted in the report)."""
     if args.bench_command == "stability":
-        from . import stability_cli as stability
+        from . import stability_cli as stability  # heavy: moderngl, numpy
 
         return stability.command(args)
     run_args(args, getattr(args, "argv", ()))

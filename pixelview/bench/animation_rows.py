@@ -22,9 +22,11 @@ from ..pipeline import Pipeline
 from ..request import RenderRequest
 from ..scene.animation import pose, trs_matrix
 from ..scene.context import LoadContext
+from ..scene.load import load_scene
 from ..scene.mesh import MeshPart, finalize
-from ..scene.model import Animation, AnimationChannel, Node, Scene, Skin
+from ..scene.model import Animation, AnimationChannel, Material, Node, Scene, Skin
 from . import cases as C
+from .scenes import testdata_dir
 from .timing import Stats, loadavg, measure
 
 #: the real character (testdata/models/animated) and its clip
@@ -105,7 +107,6 @@ def skinned_tube(rings: int = 600, segments: int = 100, joints: int = 128) -> Sc
 
 
 def _material():
-    from ..scene.model import Material
     return Material(name="tube", base_color=(0.7, 0.55, 0.4, 1.0), double_sided=False)
 
 
@@ -170,9 +171,6 @@ def _same_pose_row(b, scene, clip, params) -> dict:
 
 
 def _character():
-    from ..scene.load import load_scene
-    from .scenes import testdata_dir
-
     root = testdata_dir()
     path = None if root is None else root / "animated" / CHARACTER[0]
     if path is None or not path.is_file():

@@ -17,7 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..params import ChainParams
+from ..params_art import ArtParams
+from ..scene.load import load_scene
+from ..styles import apply_style, names
 from . import art_metrics as M
+from .scenes import testdata_dir
 from .timing import loadavg
 
 DIRECTIONS, FPS, SPRITE, PIXEL = 8, 12.0, 64, 2
@@ -36,10 +41,7 @@ def animated_models(root: Path | None) -> list[Path]:
 
 
 def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False):
-    from ..params import ChainParams
-    from ..params_art import ArtParams
-    from ..sprites import SPRITE_DEFAULTS
-    from ..styles import apply_style
+    from ..sprites import SPRITE_DEFAULTS  # heavy: moderngl
 
     p = apply_style(style).apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=PIXEL).set(
         "sprites", directions=directions, sprite_size=SPRITE, clips="all", fps=FPS)
@@ -65,7 +67,7 @@ def timing_params(p):
 def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
     """(ms per frame of ``p``, its ratio to ``base``): the two sheets alternately, the best
     of ``reps`` each (other processes only ever add time), no buffers read back."""
-    from ..sprites import render_sheet
+    from ..sprites import render_sheet  # heavy: moderngl
 
     best = {"p": float("inf"), "b": float("inf")}
     n = 1
@@ -79,8 +81,7 @@ def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
 
 
 def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
-    from ..scene.load import load_scene
-    from ..sprites import render_sheet
+    from ..sprites import render_sheet  # heavy: moderngl
 
     pipe.set_scene(load_scene(path))
     out = []
@@ -98,10 +99,8 @@ def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
 
 
 def art_rows(b=None, quick: bool = False, only=()) -> dict:
-    from ..gpu.context import GPU
-    from ..pipeline import Pipeline
-    from ..styles import names
-    from .scenes import testdata_dir
+    from ..gpu.context import GPU  # heavy: moderngl
+    from ..pipeline import Pipeline  # heavy: moderngl
 
     models = animated_models(testdata_dir())
     if only:

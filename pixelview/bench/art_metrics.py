@@ -93,13 +93,13 @@ def distinct_colors(rgba: np.ndarray) -> int:
 
 def lines_8_components(lines: np.ndarray) -> int:
     """8-connected components of the line pixels."""
-    from scipy import ndimage
+    from scipy import ndimage  # heavy: scipy
     return int(ndimage.label(np.asarray(lines, bool), structure=np.ones((3, 3), bool))[1])
 
 
 def background_4_components(lines: np.ndarray) -> int:
     """4-connected components of the pixels that are not line pixels."""
-    from scipy import ndimage
+    from scipy import ndimage  # heavy: scipy
     return int(ndimage.label(~np.asarray(lines, bool))[1])
 
 

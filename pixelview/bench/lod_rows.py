@@ -8,10 +8,12 @@ falls on all of them."""
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 from scipy import ndimage
 
+from ..params import LodParams
 from ..pipeline import Pipeline
 from ..request import RenderRequest
 from . import cases as C, scenes
@@ -69,8 +71,6 @@ def paired(b, runs: list, pairs: int) -> list:
     than a round falls on every run of it, so these ratios are steadier than ratios of batch
     medians taken seconds apart (two runs of the same rows on this shared machine read igea's
     0.5-block frame at 0.98x and 1.59x the sphere by batches)."""
-    import time
-
     walls = [[] for _ in runs]
     for r in range(pairs + 1):
         for k, (pipe, params) in enumerate(runs):
@@ -92,7 +92,6 @@ def lod_rows(b) -> dict:
     errors = LOD_ERRORS if not cs.quick else (0.5,)
     rows = []
     sphere = models[0][1]
-    from ..params import LodParams
     default = LodParams().error
     for name, scene in models:
         for path, fn in C.PATHS.items():
@@ -184,8 +183,6 @@ def needs_goals(res: dict) -> list:
     """Issue 13's goals: the dense models with LOD at the default bound against the ~1k-triangle
     sphere of the same run, their outlines against the full mesh, the viewer's new present
     path against the old one."""
-    from ..params import LodParams
-
     G = NEEDS_GOALS
     goals = []
     lod = res.get("lod") or {}

@@ -37,7 +37,7 @@ def machine_info(gpu) -> dict:
     except AttributeError:
         cores_usable = os.cpu_count()
     try:
-        import psutil
+        import psutil  # heavy: psutil
         ram = psutil.virtual_memory().total
     except Exception:  # noqa: BLE001
         ram = None
@@ -63,7 +63,7 @@ def machine_info(gpu) -> dict:
 
 def _cv_threads():
     try:
-        import cv2
+        import cv2  # heavy: cv2
         return cv2.getNumThreads()
     except Exception:  # noqa: BLE001
         return None

@@ -29,7 +29,7 @@ class OpenCVChain:
     """Stages 2-10 on an H x W x 3 uint8 display image with OpenCV + numpy."""
 
     def __init__(self, params: ChainParams) -> None:
-        import cv2
+        import cv2  # heavy: cv2
 
         if not supported(params):
             raise ValueError("the OpenCV chain supports center blocks, bayer levels and image "

@@ -18,16 +18,19 @@ Error measures, all in OKLab (x 100, so 1 unit ~ half a just-noticeable differen
 from __future__ import annotations
 
 import argparse
+import colorsys
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
 from ..color import to_codes
-from ..params import DitherParams
+from ..palettes import load_palette
+from ..params import ChainParams, DitherParams
 from ..reference.color import srgb_decode
 from ..reference.dither import dither
 from ..reference.palette_rule import oklab
+from ..scene.default import load_default_scene
 
 PALETTES = ("pico8", "nes", "cga", "gameboy", "grey4")
 
@@ -78,14 +81,12 @@ def renders_error(images, pal, rule: str) -> dict:
 def render_images(size=(480, 300)):
     """Block colours (and coverage) of the bundled scene and the test primitives, two views
     each, as the chain computes them (GPU)."""
-    from ..params import ChainParams
-    from ..pipeline import headless_pipeline
-    from ..scene.default import load_default_scene
+    from ..pipeline import headless_pipeline  # heavy: moderngl
 
     out = []
     with headless_pipeline() as pipe:
         scenes = [load_default_scene()]
-        from ..testing.scenes import primitive_scene
+        from ..testing.scenes import primitive_scene  # heavy: trimesh
         scenes.append(primitive_scene())
         for sc in scenes:
             pipe.set_scene(sc)
@@ -100,8 +101,6 @@ def render_images(size=(480, 300)):
 
 
 def table(images) -> str:
-    from ..palettes import load_palette
-
     lines = ["| palette | rule | random: area error | random: spread | random: hue spread | "
              "renders: area error | renders: hue noise | grey ramp: chroma |",
              "|---|---|---:|---:|---:|---:|---:|---:|"]
@@ -120,11 +119,7 @@ def table(images) -> str:
 
 def comparison_image(images, path, palette="pico8") -> None:
     """Rows: the input blocks, 'segment', 'pair' on a render, a grey ramp and a hue ramp."""
-    import colorsys
-
-    from PIL import Image
-
-    from ..palettes import load_palette
+    from PIL import Image  # heavy: PIL
 
     pal = load_palette(palette)
     img, cov = images[0]

@@ -22,23 +22,23 @@ def available() -> bool:
 
 
 def _plt():
-    import matplotlib
+    import matplotlib  # heavy: matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # heavy: matplotlib
     return plt
 
 
 def _save(fig, path: Path) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # heavy: matplotlib
     plt.close(fig)
     return path.name
 
 
 def _log_ticks(ax, values, axis: str = "x") -> None:
     """A log axis labelled at 1-2-5 steps inside the data's range, no minor labels."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter  # heavy: matplotlib
 
     v = [x for x in values if x and x > 0]
     (ax.set_xscale if axis == "x" else ax.set_yscale)("log")

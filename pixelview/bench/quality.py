@@ -10,7 +10,9 @@ from ..color import to_codes
 from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
+from ..reference.chain import post_chain
 from . import accuracy, cases as C
+from .opencv_chain import OpenCVChain
 from .timing import KEEP_ALL, TIMED, measure, merge_best, per_pass
 
 
@@ -89,9 +91,6 @@ def _gl33_row(b: Bench, p: ChainParams, ref: dict) -> dict:
 def section_opencv(b: Bench) -> dict:
     """Our GPU post chain, an OpenCV CPU post chain and the numpy float64 reference on the same
     frames (the display images of the default scene from a few camera angles)."""
-    from ..reference.chain import post_chain
-    from .opencv_chain import OpenCVChain
-
     cs, scene = b.cases, b.default_scene()
     params = C.base_params(cs.main_size, cs.main_P)
     yaws = [35.0 + 45.0 * i for i in range(cs.opencv_frames)]

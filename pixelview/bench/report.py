@@ -242,13 +242,13 @@ def viewer_block(res: dict) -> str:
 
 
 def animation_block(res: dict) -> str | None:
-    from .animation_rows import animation_block as block
+    from .animation_rows import animation_block as block  # heavy: moderngl, numpy, scipy
 
     return block(res)
 
 
 def write(res: dict, plots: list[str], analysis: str) -> str:
-    from .sprites import sprites_block
+    from .sprites import sprites_block  # heavy: numpy
 
     cs = res["cases"]
     img = lambda n: f"![{n}](bench/{n})" if n in plots else ""  # noqa: E731

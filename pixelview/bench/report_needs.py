@@ -49,7 +49,7 @@ def unused_block(res: dict) -> str | None:
     rows = res.get("unused")
     if not rows:
         return None
-    from .unused import PASSES
+    from .unused import PASSES  # heavy: moderngl, numpy
 
     def passes(r, key):
         p = r[f"passes_{key}"]

@@ -18,15 +18,22 @@ from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
 from . import cases as C, scenes, traffic
+from .animation_rows import animation_rows
+from .art import art_rows
 from .lod_rows import lod_rows, needs_goals
+from .machine import memory_bandwidth
+from .present import present_rows
 from .quality import section_accuracy, section_opencv  # noqa: F401 - run_all's sections
+from .sprites import sprite_rows
 from .timing import TIMED, loadavg, measure, merge_best, per_pass
+from .unused import unused_rows
+from .viewer import viewer_rows
 
 
 
 def _rss() -> int | None:
     try:
-        import psutil
+        import psutil  # heavy: psutil
         return int(psutil.Process().memory_info().rss)
     except Exception:  # noqa: BLE001 - psutil is optional
         return None
@@ -161,8 +168,6 @@ def _fit(x, y) -> dict | None:
 def section_scaling(b: Bench, res: dict) -> dict:
     """Fitted cost per pixel, per light and per triangle, and the bandwidth floor (the frame's
     compulsory bytes over the measured memory bandwidth) beside the measured time."""
-    from .machine import memory_bandwidth
-
     cs = b.cases
     out: dict = {"bandwidth": memory_bandwidth(64 if cs.quick else 256)}
     bw = out["bandwidth"]["copy_GBps"] * 1e9
@@ -282,8 +287,6 @@ SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "v
 
 
 def section_animation(b: Bench) -> dict:
-    from .animation_rows import animation_rows
-
     return animation_rows(b)
 
 
@@ -293,32 +296,22 @@ def section_lod(b: Bench) -> dict:
 
 
 def section_sprites(b: Bench) -> dict:
-    from .sprites import sprite_rows
-
     return sprite_rows(b)
 
 
 def section_art(b: Bench) -> dict:
-    from .art import art_rows
-
     return art_rows(b, quick=b.cases.quick)
 
 
 def section_present(b: Bench) -> list:
-    from .present import present_rows
-
     return present_rows(b)
 
 
 def section_unused(b: Bench) -> list:
-    from .unused import unused_rows
-
     return unused_rows(b)
 
 
 def section_viewer(b: Bench) -> list:
-    from .viewer import viewer_rows
-
     cs = b.cases
     rows = viewer_rows(b.gpu, warmup=cs.warmup, frames=cs.frames, batches=cs.batches)
     for r in rows:

@@ -9,6 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import PixelviewError
+from ..scene.default import load_default_scene
+from ..scene.load import load_scene
 from ..scene.model import DrawItem, Material, Scene
 from ..testing.testdata import models_dir
 
@@ -20,8 +23,6 @@ MODEL_FILES = ("BoxTextured-glTF/BoxTextured.gltf", "ClearCoatTest/ClearCoatTest
 
 def default_scene() -> Scene:
     """The scene the viewer opens without a model (``assets/default_scene.glb``)."""
-    from ..scene.default import load_default_scene
-
     return load_default_scene()
 
 
@@ -86,9 +87,6 @@ def testdata_dir() -> Path | None:
 
 def model_scenes(names=MODEL_FILES) -> list[tuple[str, Scene]]:
     """(file name, Scene) of the real models that are present and load."""
-    from ..errors import PixelviewError
-    from ..scene.load import load_scene
-
     root = testdata_dir()
     if root is None:
         return []

@@ -21,6 +21,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..export.formats import write_formats
+from ..params import ChainParams
+from .scenes import testdata_dir
 from .timing import loadavg
 
 BATCH_MODELS = ("CesiumMilkTruck.glb", "animated/lumberjack/lumberjack.glb",
@@ -32,10 +35,8 @@ BATCH_ARGS = ("--directions", "8", "--pitches", "20,45", "--size", "64", "--pixe
 
 
 def frame_time(b, directions: int = 8, size: int = 64, reps: int = 3) -> dict:
-    from ..export.formats import write_formats
-    from ..params import ChainParams
-    from ..pipeline import Pipeline
-    from ..sprites import SPRITE_DEFAULTS, render_sheet
+    from ..pipeline import Pipeline  # heavy: moderngl
+    from ..sprites import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
 
     p = (ChainParams().apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=2)
          .set("dither", palette="pico8")
@@ -104,8 +105,6 @@ def batch_rates(b, models_dir: Path, batches: int = 2, limit: int | None = None,
 
 
 def sprite_rows(b) -> dict:
-    from .scenes import testdata_dir
-
     quick = b.cases.quick
     res = {"frame": frame_time(b, directions=2 if quick else 8, reps=1 if quick else 3)}
     models = testdata_dir()

@@ -63,7 +63,7 @@ def change_map(a: FrameData, b: FrameData) -> np.ndarray:
 
 def write_images(folder, model, size, base: ChainParams) -> list[str]:
     """Filmstrips and change maps of a few sequences (docs/stability.md)."""
-    from PIL import Image
+    from PIL import Image  # heavy: PIL
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

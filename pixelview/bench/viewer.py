@@ -27,7 +27,7 @@ def viewer_rows(gpu, window=(1280, 720), warmup: int = 3, frames: int = 15,
 
 
 def _viewer_sweep(gpu, window, warmup: int, frames: int) -> list:
-    from ..viewer.core import ViewerCore, ViewerOptions
+    from ..viewer.core import ViewerCore, ViewerOptions  # heavy: imgui_bundle, scipy
 
     rows = []
     for label, resolution, present in (

@@ -101,7 +101,7 @@ def write_image(path, image: np.ndarray, params=None, scale: int = 1,
     extension. PNG carries ``params`` as JSON under the text key ``pixelview`` (and ``extra``
     text chunks); WebP is lossless (exact colours, also under alpha 0) without the parameters;
     JPEG (``allow_lossy``) drops alpha."""
-    from PIL import Image, PngImagePlugin
+    from PIL import Image, PngImagePlugin  # heavy: PIL
 
     fmt = image_format(path, allow_lossy)
     img = Image.fromarray(np.ascontiguousarray(upscale(image, scale)))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..color import oklab, srgb_decode
+from ..palettes import load_palette
 from ..params import DitherParams
 from ..steps import DitherStep
 from .base import Pass, Target
@@ -79,7 +80,6 @@ class DitherPass(Pass):
         if colors is not None:
             pal = np.asarray(colors, np.float64).reshape(-1, 3)
         elif spec:
-            from ..palettes import load_palette
             pal = np.asarray(load_palette(spec), np.float64)
         if pal is not None:
             lin = srgb_decode(pal)

@@ -27,6 +27,7 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import float32
+from ..gpu.shaders import assemble
 
 
 class AnchorWarning(UserWarning):
@@ -133,8 +134,6 @@ class ModelAnchors:
     def capture(self, index: int) -> np.ndarray:
         """Item ``index``'s per-vertex model anchor as the G-buffer's vertex stage computes it
         (n x 3, read back by transform feedback; tests and the reference comparison)."""
-        from ..gpu.shaders import assemble     # only for this read-back
-
         g = self.sg.items[index]
         ctx = self.sg.gpu.ctx
         src = assemble("gbuffer.vert", self.sg.gpu.glsl_version,

@@ -8,8 +8,11 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import GPU, float32
+from ..gpu.shaders import assemble
 from ..scene.model import DrawItem, Scene, bounding_sphere
 from .deform import deformer
+from .model_anchor import ModelAnchors
+from .scene_lod import SceneLod
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -222,14 +225,12 @@ class SceneGPU:
     def model_anchors(self):
         """The items' model anchors (``passes.model_anchor``), made on first use."""
         if self.anchors is None:
-            from .model_anchor import ModelAnchors
             self.anchors = ModelAnchors(self)
         return self.anchors
 
     def levels(self):
         """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
         if self.lod is None:
-            from .scene_lod import SceneLod
             self.lod = SceneLod(self)
         return self.lod
 
@@ -281,8 +282,6 @@ class SceneGPU:
         read back by transform feedback: ``(positions n x 3, normals n x 3)`` in the frame of
         ``model_view`` (4 x 4 float64 applied after the item's transform; normals through its
         inverse transpose, not normalised). For tests and the reference comparison."""
-        from ..gpu.shaders import assemble
-
         g = self.items[index]
         ctx = self.gpu.ctx
         mv = model_view @ g.item.transform

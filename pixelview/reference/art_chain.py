@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..palettes import load_palette
 from ..steps import FlatFillStep, HueShiftStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
@@ -65,8 +66,6 @@ def flat_fill_step(step: FlatFillStep, f) -> None:
 
 def final_lines(f) -> np.ndarray:
     """``final`` with the line stage's composite (reference/fills.py composite_blocks)."""
-    from ..palettes import load_palette
-
     p = f.params
     W, H = f.size
     g = block_grid(W, H, p.pixelate.pixel_size)

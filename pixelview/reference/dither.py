@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..palettes import load_palette
 from ..params import DitherParams
-from .color import LUMA, srgb_decode
+from .color import LUMA, srgb_decode, srgb_encode
+from .palette_rule import pair_pick
 
 #: eq. (10) exactly as printed: Bayer's 8x8 matrix plus one (entries 1..64), row = y mod 8.
 BAYER_PAPER = np.array([
@@ -130,7 +132,6 @@ def _resolve_palette(params: DitherParams, palette):
     if params.palette == "auto":
         raise ValueError("the 'auto' palette needs its colours (palette=)")
     if params.palette:
-        from ..palettes import load_palette
         return load_palette(params.palette)
     return None
 
@@ -162,7 +163,6 @@ def dither(block_C, params: DitherParams, palette=None, thresholds_map=None,
         if hm.any():
             c = quantize8(block_C) / 255.0
             hl = 1.0 - (1.0 - srgb_decode(c)) * (1.0 - highlight)
-            from .color import srgb_encode
             hcode = quantize8(srgb_encode(hl)) / 255.0
             flat = _dither(hcode, params.replace(mode="none"), palette, None)
             out = np.where(hm[..., None], flat, out)
@@ -203,7 +203,6 @@ def _dither(block_C, params: DitherParams, palette, thresholds_map) -> np.ndarra
         return np.where(thr[..., None] <= kq, up, lo)
 
     if params.mode == "bayer" and params.palette_rule == "pair":
-        from .palette_rule import pair_pick
         p1, p2, k = pair_pick(q.reshape(-1, 3), srgb_decode(c).reshape(-1, 3), pal,
                               srgb_decode(pal), params.hue_penalty)
         idx = np.where(thr <= k.reshape(nby, nbx), p2.reshape(nby, nbx), p1.reshape(nby, nbx))

@@ -10,6 +10,8 @@ everything else itself, per vertex, in float64.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 
@@ -132,7 +134,5 @@ def rest_anchor(scene, item, centre) -> np.ndarray:
     """The model anchor of ``item`` (docs/algorithm.md, "Dither anchors"): its vertices in the
     scene's rest pose (no animation) without morph deltas, relative to ``centre`` (n x 3
     float64), computed per vertex by ``posed_item``."""
-    import dataclasses
-
     p, _ = posed_item(scene, dataclasses.replace(item, morph=None), None, 0.0)
     return p - np.asarray(centre, np.float64)

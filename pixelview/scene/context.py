@@ -9,6 +9,7 @@ from typing import NoReturn
 
 from ..errors import LoadError
 from .limits import LoadLimits
+from .progress import current
 from .resolve import SafeResolver
 
 #: Most warnings kept per file; the rest are summarised in one line.
@@ -19,7 +20,6 @@ class LoadContext:
     def __init__(self, path: str | os.PathLike, limits: LoadLimits | None = None):
         self.path = Path(path)
         self.limits = limits or LoadLimits()
-        from .progress import current
         self.progress = current()
         self.name = self.path.name or str(self.path)
         self.resolver = SafeResolver(self.path.parent if str(self.path.parent) else ".")

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import LoadError
+from .load import load_scene
 from .model import Scene
 
 DEFAULT_SCENE = "default_scene.glb"
@@ -30,6 +31,4 @@ def default_scene_path() -> Path:
 
 
 def load_default_scene() -> Scene:
-    from .load import load_scene
-
     return load_scene(default_scene_path())

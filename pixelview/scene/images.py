@@ -27,7 +27,7 @@ FORMATS = ("PNG", "JPEG", "WEBP", "BMP", "TGA", "GIF", "TIFF", "PPM")
 def decode_texture(data: bytes, what: str, ctx) -> np.ndarray | None:
     """``data`` decoded to an H x W x 4 uint8 array (sRGB as stored, row 0 = top), or None with
     a warning in ``ctx`` naming ``what`` (e.g. ``"image 0 'wood.png'"``)."""
-    from PIL import Image
+    from PIL import Image  # heavy: PIL
 
     if not data:
         ctx.warn(f"{what}: empty image, rendered untextured")

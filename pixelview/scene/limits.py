@@ -24,6 +24,7 @@ there is no process-wide setting. A load given no limits uses these defaults.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 from dataclasses import dataclass, field
 
@@ -88,8 +89,6 @@ def from_args(args) -> LoadLimits:
 
 
 def _positive(text: str) -> int:
-    import argparse
-
     try:
         v = int(text.replace("_", "").replace(",", ""))
     except ValueError:

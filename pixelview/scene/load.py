@@ -17,6 +17,7 @@ See ``docs/robustness.md`` for every case and the test that covers it.
 
 from __future__ import annotations
 
+import importlib
 import os
 import stat
 import warnings
@@ -25,9 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LoadError
+from .animation import pose
 from .context import LoadContext
 from .limits import LoadLimits, default as default_limits
 from .model import ReadResult, Scene
+from .objects import read_side_file
 
 #: The size limits (file, vertices, triangles, textures) live in :mod:`.limits`; referenced
 #: buffers are bounded by their byteLength.
@@ -42,8 +45,6 @@ READERS = {".glb": (".gltf", "read_gltf"), ".gltf": (".gltf", "read_gltf"),
 
 
 def _reader(ext: str):
-    import importlib
-
     module, name = READERS[ext]
     return getattr(importlib.import_module(module, __package__), name)
 
@@ -108,7 +109,7 @@ def _in_range(ctx, items: list) -> list:
     """Items whose world bounds lie within :data:`~.mesh.MAX_COORDINATE` (a node transform can
     carry vertices that were in range far beyond it); the others are skipped, named. One pass
     over the arrays (instances share theirs) and one batched transform of the box corners."""
-    from .mesh import MAX_COORDINATE, world_boxes
+    from .mesh import MAX_COORDINATE, world_boxes  # heavy: scipy
 
     if not items:
         return items
@@ -190,7 +191,6 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
         raise LoadError(path, f"nothing to render: no triangles{why}")
     for i, item in enumerate(items, start=1):
         item.object_id = i
-    from .objects import read_side_file
     errors: list[str] = []
     read_side_file(path, items, ctx.warn, errors.append)   # MODEL.pixelview.json
     scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),
@@ -199,6 +199,5 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
                   files=[Path(os.path.realpath(path))] + ctx.resolver.referenced,
                   errors=errors)
     if any(it.deforms for it in items):
-        from .animation import pose
         scene = pose(scene, None, 0.0)        # the rest pose: joint matrices, posed bounds
     return scene

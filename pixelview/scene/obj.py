@@ -35,6 +35,7 @@ import numpy as np
 
 from .mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
 from .obj_mtl import material as _material, read_materials
+from .obj_plain import read_plain
 from .text import decode_text
 
 _MTL_NAME = "__pixelview__.mtl"
@@ -51,8 +52,6 @@ _ZERO_INDEX = re.compile(r"(?m)^f [^\n]*?(?<![0-9])0+(?![0-9.])")
 
 
 def read_obj(ctx, data: bytes) -> list:
-    from .obj_plain import read_plain
-
     owned = [data]               # parsed in blocks, the file's bytes then let go
     del data
     plain = read_plain(owned)
@@ -216,7 +215,7 @@ def _face_line(line: str, nv: int, nvt: int, nvn: int) -> str | None:
 
 
 def _trimesh_parse(text: str, used: list) -> dict:
-    from trimesh.exchange.obj import load_obj
+    from trimesh.exchange.obj import load_obj  # heavy: trimesh
 
     synthetic = "".join(f"newmtl {n}\nKd 1 1 1\n" for n in used)
     body = (f"mtllib {_MTL_NAME}\n" if used else "") + text
@@ -225,7 +224,7 @@ def _trimesh_parse(text: str, used: list) -> dict:
 
 
 def _one_file_resolver():
-    import trimesh.resolvers
+    import trimesh.resolvers  # heavy: trimesh
 
     class OneFile(trimesh.resolvers.Resolver):
         """Serves the synthetic material library and nothing else: trimesh reads no file."""

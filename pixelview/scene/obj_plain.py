@@ -28,6 +28,8 @@ import warnings
 
 import numpy as np
 
+from .obj_unmerge import visual, with_attributes
+
 #: bytes of text parsed at a time (cut at a line end)
 BLOCK = 1 << 20
 _NUMBER = b"0123456789eE.+- "
@@ -51,8 +53,6 @@ def read_plain(owned: list):
     ``owned``: a one-element list holding the file's bytes. When the file is plain the bytes
     are taken out of it and freed once parsed (before the vertices are unmerged); when it is
     not, they are put back for the other path."""
-    from .obj_unmerge import with_attributes
-
     data = owned.pop()
     try:
         parsed = _read(data)
@@ -234,15 +234,15 @@ def _materials(used: list) -> dict:
     ``usemtl`` material (:func:`.obj._trimesh_parse`)."""
     if not used:
         return {}
-    from trimesh.exchange.obj import parse_mtl
-    from trimesh.visual.material import SimpleMaterial
+    from trimesh.exchange.obj import parse_mtl  # heavy: trimesh
+    from trimesh.visual.material import SimpleMaterial  # heavy: trimesh
 
     text = "".join(f"newmtl {n}\nKd 1 1 1\n" for n in used).encode("utf-8")
     return {k: SimpleMaterial(**kw) for k, kw in parse_mtl(text).items()}
 
 
 def _unique(name: str, taken: dict) -> str:
-    from trimesh.util import unique_name
+    from trimesh.util import unique_name  # heavy: trimesh
 
     name = unique_name(name, taken)
     taken[name] = True
@@ -252,8 +252,6 @@ def _unique(name: str, taken: dict) -> str:
 def _vertex_faces(v, vc, f, material) -> dict:
     """A v / f mesh as trimesh's ``load_obj`` leaves it: only the vertices the faces use, in
     file order (int32 faces kept)."""
-    from .obj_unmerge import visual
-
     if f.max() > len(v):
         raise _NotPlain                # out of range: the careful path drops them
     f -= 1                             # in place: a group's rows are already a copy
@@ -277,7 +275,7 @@ def _split_faces(v, vt, vn, vc, array, sample: str, material) -> tuple:
     """The face rows of one mesh split into vertex / UV / normal indices by trimesh's own
     function, every index checked (before the file's bytes are let go: a file that fails here
     still takes the other path); the arguments of :func:`.obj_unmerge.with_attributes`."""
-    from trimesh.exchange.obj import _parse_faces_vectorized
+    from trimesh.exchange.obj import _parse_faces_vectorized  # heavy: trimesh
 
     if array.min() < 1:
         raise _NotPlain

@@ -44,7 +44,7 @@ def with_attributes(v, vt, vn, vc, faces, faces_tex, faces_norm, material=None) 
 
 def visual(uv, material, n: int):
     """The ``visual`` trimesh's ``load_obj`` gives a mesh of ``n`` vertices."""
-    from trimesh.visual.texture import TextureVisuals
+    from trimesh.visual.texture import TextureVisuals  # heavy: trimesh
 
     if material is not None:
         return TextureVisuals(uv=uv, material=material)
@@ -57,7 +57,7 @@ def unmerge_faces(faces, *args):
     done as the stable sort it is: the (vertex, UV, normal) index rows hashed by trimesh's
     ``hashable_rows``, unique rows at their first occurrence in hash order, the vertex order
     by the same ``argsort``."""
-    from trimesh.grouping import hashable_rows
+    from trimesh.grouping import hashable_rows  # heavy: trimesh
 
     stack = np.column_stack([np.asanyarray(faces).reshape(-1)]
                             + [np.asanyarray(a).reshape(-1) for a in args])

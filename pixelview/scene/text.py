@@ -40,7 +40,7 @@ def _guess(data: bytes) -> str:
         if even > 0.4 and odd < 0.1:
             return data.decode("utf-16-be", errors="replace")
     try:
-        from charset_normalizer import from_bytes
+        from charset_normalizer import from_bytes  # heavy: charset_normalizer
 
         best = from_bytes(data[: 1 << 20]).best()
         if best is not None and best.encoding:

@@ -27,22 +27,22 @@ import io
 
 import numpy as np
 
-from .mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
+from .mesh import MAX_COORDINATE, MeshPart, fan_triangulate, finalize, srgb_to_linear
 from .normals import blocks
 from .model import Material
+from .ply_binary import STRIP_ELEMENTS, read_views, strips_to_triangles
+from .stl_ascii import read_soup
 
 
 
 def read_ply(ctx, data: bytes) -> list:
-    from .ply_binary import read_views
-
     kw = read_views(data)          # the common layouts: views of ``data`` or parsed blocks
     if kw is not None:
         # compact native copies of what is used; then the file's bytes can go
         kw = {k: None if v is None else _own(v) for k, v in kw.items()}
         del data
     else:
-        from trimesh.exchange.ply import load_ply
+        from trimesh.exchange.ply import load_ply  # heavy: trimesh
 
         kw = load_ply(io.BytesIO(data), resolver=None, fix_texture=False, skip_materials=True)
     verts = kw.get("vertices")
@@ -96,8 +96,6 @@ def _own(v: np.ndarray) -> np.ndarray:
 
 
 def _strips_from_raw(raw: dict):
-    from .ply_binary import STRIP_ELEMENTS, strips_to_triangles
-
     for key in STRIP_ELEMENTS:
         el = raw.get(key)
         if not isinstance(el, dict):
@@ -121,7 +119,7 @@ def _strips_from_raw(raw: dict):
 
 
 def read_stl(ctx, data: bytes) -> list:
-    from trimesh.exchange.stl import load_stl
+    from trimesh.exchange.stl import load_stl  # heavy: trimesh
 
     if len(data) >= 84 and data[:5].lower() != b"solid":
         count = int.from_bytes(data[80:84], "little")
@@ -144,7 +142,6 @@ def read_stl(ctx, data: bytes) -> list:
         item = finalize(part, ctx)
         return [] if item is None else [item]
     if not (len(data) >= 84 and len(data) - 84 == 50 * count):   # trimesh's ASCII branch
-        from .stl_ascii import read_soup
 
         soup = read_soup(data)          # one solid, parsed in blocks as trimesh parses it
         if soup is not None:
@@ -186,8 +183,6 @@ def weld_soup(soup):
     :data:`~.mesh.MAX_COORDINATE`, which each keep a vertex of their own: the cleanup then sees
     and counts exactly the vertices it saw in the soup, and its output does not depend on how
     the vertices are numbered (it only compares positions and walks corners)."""
-    from .mesh import MAX_COORDINATE
-
     if isinstance(soup, list):
         soup = soup.pop()
     m = soup.shape[0] // 3

@@ -342,8 +342,8 @@ def check_contract(o: Outcome, out: Path, report: Path, timeout: float) -> None:
         v.append("internal error: " + next(ln for ln in lines if "internal error" in ln)[:160])
     if o.rc == 0:
         try:
-            import numpy as np
-            from PIL import Image
+            import numpy as np  # heavy: numpy
+            from PIL import Image  # heavy: PIL
             with Image.open(out) as im:
                 im.load()
                 px = np.asarray(im.convert("RGBA"))

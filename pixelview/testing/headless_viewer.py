@@ -10,9 +10,10 @@ class HeadlessViewer:
     offscreen framebuffer of the window's size instead of a window."""
 
     def __init__(self, size=(800, 500), **options) -> None:
-        from ..gpu.context import GPU
-        from ..pipeline import Pipeline
-        from ..scene.load import load_scene
+        from ..gpu.context import GPU  # heavy: moderngl, numpy
+        from ..pipeline import Pipeline  # heavy: moderngl, numpy
+        from ..scene.load import load_scene  # heavy: numpy
+        # heavy: imgui_bundle, moderngl, numpy, scipy
         from ..viewer.core import ViewerCore, ViewerOptions
 
         self.gpu = GPU.headless()
@@ -36,7 +37,7 @@ class HeadlessViewer:
 
     def pixels(self):
         """The 'window' as H x W x 3 uint8, row 0 = top (as an X screenshot would be)."""
-        import numpy as np
+        import numpy as np  # heavy: numpy
 
         raw = self.target.read(components=3, alignment=1)
         return np.frombuffer(raw, np.uint8).reshape(self.size[1], self.size[0], 3)[::-1]

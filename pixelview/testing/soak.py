@@ -26,6 +26,7 @@ samples (a leak of one object a frame fails it, also in CI's short run); the RSS
 from __future__ import annotations
 
 import argparse
+import ctypes
 import gc
 import shutil
 import sys
@@ -120,8 +121,6 @@ class Report:
 
 def trim_heap() -> None:
     try:
-        import ctypes
-
         ctypes.CDLL("libc.so.6").malloc_trim(0)
     except (OSError, AttributeError):
         pass
@@ -241,7 +240,7 @@ def _sample(v, base, rep: Report, n: int, t: float) -> None:
     v.frame()
     gc.collect()
     trim_heap()
-    from ..viewer.core import rss_bytes
+    from ..viewer.core import rss_bytes  # heavy: imgui_bundle, moderngl, scipy
 
     rss = rss_bytes()                  # first: its first call imports psutil (6,000 blocks)
     rep.samples.append((t, n, _ui_chain_bytes(v.gpu), sys.getallocatedblocks(), rss))

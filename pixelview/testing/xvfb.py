@@ -12,13 +12,16 @@ X library. It installs nothing: the X tools come from ``scripts/setup-system`` (
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
+from ctypes import POINTER, byref, c_ubyte, c_ulong, cast, create_string_buffer
 from pathlib import Path
 
 from pixelview.viewer.options import STATE_EVERY  # frames between two state-file writes
@@ -73,8 +76,7 @@ def xdotool(display: str, *args) -> str:
 
 def grab_screen(display: str):
     """The whole X screen, captured by ImageMagick's ``import`` (not the app's framebuffer)."""
-    from PIL import Image
-    import io
+    from PIL import Image  # heavy: PIL
 
     png = subprocess.run(["import", "-window", "root", "png:-"], env=env_for(display),
                          check=True, capture_output=True, timeout=60).stdout
@@ -160,9 +162,7 @@ def xdnd_drop(display: str, window: str, x: int, y: int, paths, timeout: float =
 
 def _xdnd_source(target: int, x: int, y: int, paths, timeout: float = 15.0) -> None:
     """The drag source (runs in the helper subprocess)."""
-    from ctypes import byref, c_ulong, cast, create_string_buffer, POINTER, c_ubyte
-
-    from pyglet.libs.x11 import xlib
+    from pyglet.libs.x11 import xlib  # heavy: pyglet
 
     dpy = xlib.XOpenDisplay(None)
     if not dpy:
@@ -245,8 +245,6 @@ def _xdnd_source(target: int, x: int, y: int, paths, timeout: float = 15.0) -> N
 def docs_screenshot(out: str, model: str | None = None) -> None:
     """Regenerate docs/images/viewer.png: the viewer on a private Xvfb, a model dropped on it
     through XDND, the window cut from an X screenshot of the whole screen."""
-    import tempfile
-
     server = Xvfb()
     try:
         with tempfile.TemporaryDirectory() as tmp:

@@ -14,12 +14,15 @@ import json
 import os
 import time
 import weakref
+from ctypes import byref
 
 import moderngl_window as mglw
 from moderngl_window.timers.clock import Timer
 
 from ..errors import PixelviewError
 from ..gpu.context import GPU, window_error
+from ..pipeline import Pipeline
+from ..scene.load import load_scene
 from .core import ViewerCore
 from .state import STATE_EVERY, ViewerOptions
 
@@ -28,9 +31,6 @@ MGLW_BUTTONS = {1: 0, 2: 1, 3: 2}  # moderngl-window (left, right, middle) -> Im
 
 def default_backend():
     """The render chain class and the model loader the viewer uses."""
-    from ..pipeline import Pipeline
-    from ..scene.load import load_scene
-
     return Pipeline, load_scene
 
 
@@ -86,7 +86,7 @@ class ViewerApp(mglw.WindowConfig):
         self.core.scroll(x_offset, y_offset)
 
     def on_key_event(self, key, action, modifiers) -> None:
-        from pyglet.window import key as pyglet_key
+        from pyglet.window import key as pyglet_key  # heavy: pyglet
 
         name = pyglet_key.symbol_string(key)
         self.core.key(name, action == self.wnd.keys.ACTION_PRESS, bool(modifiers.ctrl),
@@ -121,9 +121,8 @@ def pump_selection_events(wnd) -> None:
     win = getattr(wnd, "_window", None)
     if win is None or not hasattr(win, "_x_display"):
         return
-    from ctypes import byref
 
-    from pyglet.libs.x11 import xlib
+    from pyglet.libs.x11 import xlib  # heavy: pyglet
 
     e = xlib.XEvent()
     while xlib.XCheckTypedWindowEvent(win._x_display, win._window, xlib.SelectionNotify,

@@ -21,6 +21,7 @@ from ..errors import PixelviewError
 from ..params import ChainParams
 from ..plan import KEEPABLE
 from ..request import RenderRequest
+from ..scene.default import default_scene_path
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit
 from .animation import AnimationPlayer
@@ -28,6 +29,7 @@ from .follow import Follower, reset_player
 from .file_browser import PRESET_EXTENSIONS, FileBrowser
 from .imgui_renderer import ImGuiInput, ImGuiRenderer
 from .loader import BackgroundLoader, error_line
+from .objects_panel import pick_click
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
 from ..visibility import empty_frame_warning
@@ -88,7 +90,6 @@ class ViewerCore:
         if options.model:
             self.open(options.model)
         elif options.open_default:
-            from ..scene.default import default_scene_path
             self.open(str(default_scene_path()))
 
     # -- events -----------------------------------------------------------------------------
@@ -143,7 +144,6 @@ class ViewerCore:
         """A left click on the view (not on ImGui, not a drag) selects the object under it."""
         click, self._click = self._click, None
         if click is not None and not self.input.wants_mouse:
-            from .objects_panel import pick_click
             pick_click(self, *click)
 
     def _route_pointer(self) -> None:

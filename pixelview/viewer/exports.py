@@ -10,7 +10,10 @@ import time
 from pathlib import Path
 
 from .. import presets
+from ..buffers import write_frame_buffers
 from ..errors import PixelviewError
+from ..export.formats import write_formats
+from ..export.trim import trimmed
 
 
 def reason(e: Exception) -> str:
@@ -45,7 +48,7 @@ def load_preset(core, path) -> dict | None:
 
 def freeze_palette(core) -> dict | None:
     """The automatic palette of this frame, saved as .hex and set as dither.palette."""
-    from ..auto_palette import auto_palette, covered_blocks, write_hex
+    from ..auto_palette import auto_palette, covered_blocks, write_hex  # heavy: moderngl
 
     if core.frame is None or "pixelated" not in core.frame.stages:
         core.show_error("no frame to take a palette from")
@@ -68,9 +71,7 @@ def freeze_palette(core) -> dict | None:
 
 def export_sprites(core) -> dict | None:
     """A sprite sheet of the current model with the current parameters."""
-    from ..export.formats import write_formats
-    from ..export.trim import trimmed
-    from ..sprites import SPRITE_DEFAULTS, render_sheet
+    from ..sprites import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
 
     if core.pipeline.scene is None:
         core.show_error("no model to make sprites of")
@@ -108,7 +109,6 @@ def screenshot(core) -> dict | None:
         return report(core, "screenshot", e)
     saved = str(path.resolve())
     if core.params.output.buffers:
-        from ..buffers import write_frame_buffers
         w, h = core.frame.size
         k = core.panel.screenshot_scale
         with core.gpu.activate():

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from imgui_bundle import imgui
 
+from ..errors import ParamError
+from ..palettes import load_palette
 from ..params import MAX_TOON_BANDS, ChainParams, ObjectParams
 from ..scene.objects import effective
 
@@ -25,7 +27,7 @@ def pick(frame, u: float, v: float) -> int:
 
 def image_uv(core, x, y) -> tuple[float, float] | None:
     """Window position -> (u, v) on the image the viewer shows (0..1 from its top-left)."""
-    from .blit import fit_rect
+    from .blit import fit_rect  # heavy: moderngl
 
     if core.frame is None:
         return None
@@ -133,8 +135,6 @@ class ObjectsSection:
         imgui.set_item_tooltip("a built-in palette name or a .hex / .gpl file ('' = the chain's "
                                "dither.palette); applied when it loads")
         if changed:
-            from ..errors import ParamError
-            from ..palettes import load_palette
             try:
                 if pal.strip():
                     load_palette(pal)

@@ -8,6 +8,8 @@ import sys
 
 from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+from ..scene import limits
+from ..styles import add_argument as add_style, apply_style
 from .state import STATE_EVERY, ViewerOptions
 
 __all__ = ["STATE_EVERY", "add_arguments", "argument_parser", "main", "options_from_args",
@@ -28,7 +30,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    metavar="WxH")
     p.add_argument("--preset", help="start with the parameters of a .json preset or a "
                    "screenshot .png")
-    from ..styles import add_argument as add_style
     add_style(p)
     p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
                    f"{STATE_EVERY} frames (for tests and automation)")
@@ -39,7 +40,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(also a panel toggle; docs/watch.md)")
     p.add_argument("--clip", metavar="NAME|INDEX",
                    help="the animation clip to start playing (default: the model's first)")
-    from ..scene import limits
     limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera", "lod"))
 
@@ -53,13 +53,11 @@ def argument_parser() -> argparse.ArgumentParser:
 
 def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
-    from ..presets import load_preset
-    from ..scene import limits
+    from ..presets import load_preset  # heavy: numpy
 
     load_limits = limits.from_args(a)      # every model the viewer loads
     base = load_preset(a.preset) if a.preset else None
     if a.style:
-        from ..styles import apply_style
         base = apply_style(a.style, base)
     params = params_from_args(a, base)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it

@@ -17,6 +17,7 @@ import math
 
 from imgui_bundle import imgui
 
+from ..export.formats import FORMATS, TIPS
 from . import actions as registry
 
 from ..errors import ParamError
@@ -183,8 +184,6 @@ class Panel:
 
     def _sprite_formats(self) -> None:
         """One checkbox per sprite format (docs/sprites.md) and one for --trim."""
-        from ..export.formats import FORMATS, TIPS
-
         for i, name in enumerate(FORMATS):
             if i % 3:
                 imgui.same_line()

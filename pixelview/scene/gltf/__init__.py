@@ -26,6 +26,7 @@ repaired with a warning.
 from __future__ import annotations
 
 from ..model import ReadResult
+from ..objects import gltf_settings
 from .build import build_scene
 from .document import Doc, load_buffers, parse_container
 
@@ -36,6 +37,5 @@ def read_gltf(ctx, data: bytes) -> ReadResult:
     doc = Doc(ctx, tree, bin_chunk)
     load_buffers(doc)
     result = build_scene(doc)
-    from ..objects import gltf_settings
     gltf_settings(tree, result.items, ctx.warn, ctx.path.parent)      # extras.pixelview, docs/objects.md
     return result

@@ -134,7 +134,7 @@ def decode_draco(doc: Doc, ext: dict, attributes: dict, what: str):
 
     Integer attributes (colours, quantised UVs) are normalised when the primitive's accessor for
     that semantic says ``normalized``, as the extension specifies."""
-    import DracoPy
+    import DracoPy  # heavy: DracoPy
 
     if not isinstance(ext, dict):
         raise Bad(f"{what}: KHR_draco_mesh_compression is not an object")
