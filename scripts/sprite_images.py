@@ -15,10 +15,11 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
+from pixelview.testing import ase_reader
+from pixelview.testing.testdata import models_dir
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-import ase_reader  # noqa: E402
-from loader_util import MODELS  # noqa: E402
+MODELS = models_dir()
 
 MODEL = MODELS / "animated" / "lumberjack" / "lumberjack.glb"
 ARGS = ["--directions", "4", "--size", "64", "--pixel-size", "2", "--palette", "pico8",
