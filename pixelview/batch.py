@@ -33,6 +33,7 @@ class SpriteJob:
     trim: bool = False
     gl_version: int | None = None
     limits: dict | None = None        # scene.limits.LoadLimits fields (the CLI's --max-* flags)
+    page_pixels: int | None = None    # atlas page cap (--page-pixels; None: atlas.PAGE_PIXELS)
 
 
 @dataclass
@@ -77,10 +78,13 @@ def run_job(job: SpriteJob) -> JobResult:
         from .scene.limits import LoadLimits
 
         load_limits = LoadLimits(**job.limits) if job.limits is not None else None
+        from .atlas import PAGE_PIXELS
+
         pipe = _pipeline(job.gl_version)
+        pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels
         written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
                                job.scale, job.formats, job.trim, warn=res.warnings.append,
-                               limits=load_limits)
+                               limits=load_limits, page_pixels=pages)
         res.written = [str(w) for w in written]
     except PixelviewError as e:
         res.error = str(e)

@@ -39,6 +39,9 @@ class Frame:
     # from the block image, upscaled on the CPU (docs/performance.md, the path to the screen)
     upscale: object = None
     upscale_output: object = None
+    # a sprite atlas page (pixelview/atlas.py): its tiles' pitch in pixels, where the stages
+    # that round a position do it within the tile; (0, 0): a frame of its own
+    tile: tuple = (0, 0)
 
     def defer(self, output, make) -> None:
         """Stage ``output`` (the final image) is made by ``make()`` when first asked for."""

@@ -191,6 +191,16 @@ class Pipeline(PostChain):
 
     def _render(self, params: ChainParams, request: RenderRequest) -> Frame:
         """Render the scene through the chain."""
+        frame, tick, objs, region = self._lit(params, request)
+        gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
+        self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
+                   frame.plan, tick, objs, region)
+        return frame
+
+    def _lit(self, params: ChainParams, request: RenderRequest, edges_region: bool = True):
+        """Stages 0-2 of the scene (G-buffer, lighting) for ``params``: (frame, tick, objects,
+        region). ``edges_region``: compute the coverage region the edge stages may use (a
+        sprite atlas runs its edges on a page instead: pixelview/atlas.py)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
         plan = chain_plan(params, "gbuffer", request.keep, objects=feats)
@@ -223,7 +233,7 @@ class Pipeline(PostChain):
         shaded = reaching_lights(lights, params.lighting) if request.skip_unused else lights
         frame.lights_shaded = len(shaded)
         region = None     # only used work: the tile spans near covered pixels (coverage.py)
-        if request.skip_unused and plan.maskable_edges:
+        if request.skip_unused and plan.maskable_edges and edges_region:
             region = self.coverage.region(self.gbuffer.depth, params.edge.blur_size // 2 + 1,
                                           self.lighting.background_gray(params.output.background))
             tick("coverage")
@@ -238,10 +248,7 @@ class Pipeline(PostChain):
         self._keep(frame, "ids", self.gbuffer.ids)
         self._keep(frame, "albedo", self.gbuffer.albedo)
         self._keep(frame, "color", self.lighting.color.texture)
-        gb = (self.gbuffer.normal_depth, self.gbuffer.ids)
-        self._post(frame, self.lighting.color.texture, self.lighting.gray.texture, gb, params,
-                   plan, tick, objs, region)
-        return frame
+        return frame, tick, objs, region
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):

@@ -120,7 +120,7 @@ class PostChain:
         r = self.edges.run(gray, _detector_params(ep, plan.canny, geometry),
                            gbuffer if geometry else None, tick,
                            outline=self.outline.out if plan.outline_image else None, P=P,
-                           want_subpixel=plan.keep_subpixel, region=region)
+                           want_subpixel=plan.keep_subpixel, region=region, tile=frame.tile)
         self._edge_stages(frame, self.edges, r)
         pixelated = self.pixelate.render(color, r.edges, pp)
         tick("pixelate")

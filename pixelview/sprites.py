@@ -41,6 +41,7 @@ from .errors import ParamError
 from .params import ChainParams, parse_pitches
 from .request import RenderRequest
 from .sprite_clips import frame_clips, plan_clips
+from .atlas import PAGE_PIXELS
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
                    "output": {"transparent": True}}
@@ -82,6 +83,16 @@ def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
 def _render_cell(pipe, params, request: RenderRequest):
     f = pipe.render(params, request)
     return f, f.read("final_blocks")
+
+
+def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool) -> list:
+    """The sheet's frames in the order the sheet places them: per cell, per clip, per time."""
+    from .atlas import FrameJob
+
+    def pose(index, t):
+        return lambda: pipe.set_pose(index, t, in_place, framing=pipe.scene.bounds)
+    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None)
+            for _, _, pitch, yaw in cells for clip in clips for t in clip.times]
 
 
 def origin_pivot(frame) -> tuple[float, float]:
@@ -134,9 +145,12 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
-                 want_buffers: bool | None = None) -> Sheet:
+                 want_buffers: bool | None = None, page_pixels: int = PAGE_PIXELS) -> Sheet:
     """Render every view of the scene loaded in ``pipe`` into one sheet. ``hex_path``: where
-    an 'auto' palette is written (None: not written)."""
+    an 'auto' palette is written (None: not written). The frames are rendered in atlas pages
+    of at most ``page_pixels`` pixels (pixelview/atlas.py; 0: one at a time), byte for byte
+    the frames rendered alone."""
+    from .atlas import FrameJob, render_cells
     from .auto_palette import auto_palette, write_hex
     from .buffers import block_buffers, depth_range, encode
 
@@ -152,8 +166,10 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         if params.dither.palette == "auto":
             cols = []
             probe = params.set("dither", palette="")
-            for _, _, pitch, yaw in cells:
-                f = pipe.render(_cell_params(probe, pitch, yaw), setup.request)
+            probes = render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
+                                         for _, _, pitch, yaw in cells], setup.request,
+                                  ("pixelated", "final_blocks"), page_pixels)
+            for f in probes:
                 pix = f.read("pixelated").astype(np.float64)
                 cov = f.read("final_blocks")[..., 3] > 0.5
                 cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
@@ -172,14 +188,16 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         out_cells = []
         cameras = []
         index = 0
+        keep = ("final_blocks",) + (("depth", "normal", "ids") if want else ())
+        rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
+                                                       in_place), setup.request, keep,
+                                     page_pixels))
         for r, c, pitch, yaw in cells:
             row0 = r * frames
             for clip in clips:
                 for fr, (t, ms) in enumerate(zip(clip.times, clip.durations_ms)):
-                    if animated:
-                        pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
-                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
-                                             setup.request)
+                    f = next(rendered)
+                    blocks = f.read("final_blocks")
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     sheet[y:y + S, x:x + S] = img[:S, :S]
@@ -288,7 +306,7 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
 
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
                  formats=("png",), trim: bool = False, warn=None,
-                 limits=None) -> list[Path]:
+                 limits=None, page_pixels: int = PAGE_PIXELS) -> list[Path]:
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
@@ -305,7 +323,8 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
             warn(text)
     pipe.set_scene(scene)
     out_png = Path(out_png)
-    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"),
+                         page_pixels=page_pixels)
     for w in sheet.warnings:
         text = f"{Path(model).name}: {w}"
         if warn is None:

@@ -57,6 +57,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="allow a lossy .jpg sheet (refused otherwise: it smears pixel art)")
     p.add_argument("--preset", metavar="FILE", help="start from a preset or pixelview PNG")
     p.add_argument("--gl-version", type=int, choices=(330, 430), default=None)
+    from .atlas import PAGE_PIXELS
+    p.add_argument("--page-pixels", type=int, default=PAGE_PIXELS, metavar="N",
+                   help=f"frames are rendered together on atlas pages of at most N pixels "
+                        f"(default {PAGE_PIXELS:,}: bounded memory; 0 = one frame at a time; "
+                        f"the same bytes either way: docs/sprites.md, \"Atlas batching\")")
     from .scene import limits
     limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "output",
@@ -101,8 +106,8 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
 
     d = params.to_dict()
     lim = None if limits is None else dataclasses.asdict(limits)
-    return [SpriteJob(str(m), str(o), d, formats, args.scale, args.trim, args.gl_version, lim)
-            for m, o in pairs]
+    return [SpriteJob(str(m), str(o), d, formats, args.scale, args.trim, args.gl_version, lim,
+                      args.page_pixels) for m, o in pairs]
 
 
 def _watch_job(job) -> int:
@@ -137,6 +142,9 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     if args.jobs is not None and args.jobs < 1:
         raise ParamError(f"--jobs must be at least 1, not {args.jobs}")
+    if args.page_pixels < 0:
+        raise ParamError(f"--page-pixels must be 0 (one frame at a time) or more, not "
+                         f"{args.page_pixels}")
     base = load_preset(args.preset) if args.preset else ChainParams()
     params = params_from_args(args, base.apply(SPRITE_DEFAULTS))
     jobs = plan_jobs(args, params, formats, load_limits)

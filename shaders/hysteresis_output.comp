@@ -10,6 +10,7 @@ layout(r8, binding = 0) writeonly uniform image2D u_edges;
 layout(r8, binding = 1) writeonly uniform image2D u_outline;
 uniform int u_P;
 uniform ivec2 u_blocks;
+uniform ivec2 u_tile;         // the atlas tile (0: a frame of its own; refined_block)
 #endif
 #ifdef WRITE_SUBPIXEL
 layout(rg32f, binding = 2) writeonly uniform image2D u_subpixel;
@@ -42,7 +43,7 @@ void main() {
     imageStore(u_subpixel, p, vec4(d, 0.0, 0.0));
 #endif
 #ifdef OUTLINE
-    ivec2 blk = clamp(ivec2(floor((vec2(p) + d + 0.5) / float(u_P))), ivec2(0), u_blocks - 1);
+    ivec2 blk = clamp(refined_block(p, d, u_P, u_tile), ivec2(0), u_blocks - 1);
     imageStore(u_outline, blk, vec4(1.0));
 #endif
 }

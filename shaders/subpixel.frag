@@ -12,6 +12,7 @@ uniform sampler2D u_magnitude;
 layout(location = 0) out vec4 o_offset;
 #ifdef OUTLINE_CODE
 uniform ivec2 u_blocks;
+uniform ivec2 u_tile;          // the atlas tile (0: a frame of its own; refined_block)
 layout(location = 1) out vec4 o_code;
 #endif
 void main() {
@@ -30,7 +31,7 @@ void main() {
     vec2 d = edge ? vec2(axis) * t : vec2(0.0);
     o_offset = vec4(d, 0.0, 0.0);
 #ifdef OUTLINE_CODE
-    ivec2 blk = clamp(ivec2(floor((vec2(p) + d + 0.5) / float(PIXEL_P))), ivec2(0), u_blocks - 1);
+    ivec2 blk = clamp(refined_block(p, d, PIXEL_P, u_tile), ivec2(0), u_blocks - 1);
     ivec2 off = blk - p / PIXEL_P;
     o_code = vec4(edge ? float(1 + (off.x + 2) + 5 * (off.y + 2)) / 255.0 : 0.0);
 #endif

@@ -197,7 +197,7 @@ class SubpixelPass(Pass):
         return self._fbos[with_codes][0]
 
     def render(self, edges, grad, magnitude, enabled: bool = True, mask=None,
-               P: int | None = None) -> moderngl.Texture:
+               P: int | None = None, tile=(0, 0)) -> moderngl.Texture:
         """``mask`` (``NMSPass.mask``): only candidate pixels (edges are candidates) are
         evaluated; the others keep the cleared offset 0 (and code 0)."""
         size = edges.size
@@ -208,7 +208,8 @@ class SubpixelPass(Pass):
                                                "OUTLINE_CODE": P is not None,
                                                "PIXEL_P": P or 1})
         tex = {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude}
-        uni = {"u_blocks": block_grid(size, P)} if P else {}
+        uni = {"u_blocks": block_grid(size, P),
+               "u_tile": tuple(int(v) for v in tile)} if P else {}
         fbo = self._fbo(P is not None, mask)
         if mask is None:
             fs.draw(fbo, tex, uni)
@@ -310,13 +311,14 @@ class EdgeDetector:
 
     def run(self, gray, params: EdgeParams, gbuffer=None, tick=None, outline=None,
             P: int = 1, want_subpixel: bool = False,
-            region: Region | None = None) -> EdgeResult:
+            region: Region | None = None, tile=(0, 0)) -> EdgeResult:
         """``gray``: the 0..255 greyscale texture; ``gbuffer``: (normal_depth, ids) textures for
         geometry edges; ``outline``: a block-grid Target that the compute path fills with the
         outline blocks of the image edges for PixelSize ``P`` (``r.outline`` is then set; the
         growth path sets ``r.outline_codes`` for ``OutlinePass`` instead); ``want_subpixel`` keeps the sub-pixel offsets as a texture; ``tick(name)`` is called
         after each pass (timing); ``region`` (``coverage.Region``, radius blur R + 1): blur,
-        Sobel and NMS shade only its tiles, the same outputs bit for bit."""
+        Sobel and NMS shade only its tiles, the same outputs bit for bit; ``tile``: the tile of an
+        atlas page (``Frame.tile``: the outline blocks are rounded within it)."""
         tick = tick or (lambda name: None)
         r = EdgeResult()
         if params.source in ("image", "both"):
@@ -333,7 +335,7 @@ class EdgeDetector:
             tick("nms")
             if use_list:
                 r.image_edges, r.subpixel = self.hysteresis.render_list(
-                    r.grad, r.magnitude, params, outline, P, want_subpixel)
+                    r.grad, r.magnitude, params, outline, P, want_subpixel, tile)
                 if outline is not None:
                     r.outline = outline.texture
             else:
@@ -346,7 +348,7 @@ class EdgeDetector:
                 r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude,
                                                   enabled=params.subpixel,
                                                   mask=None if use_list else self.nms.mask,
-                                                  P=P if codes else None)
+                                                  P=P if codes else None, tile=tile)
                 if codes:
                     r.outline_codes = self.subpixel.codes.texture
                 tick("subpixel")

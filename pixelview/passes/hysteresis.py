@@ -85,9 +85,10 @@ class HysteresisPass(Pass):
         return self.candidates is not None and params.hysteresis_passes == 0
 
     def render_list(self, grad, magnitude, params: EdgeParams, outline=None, P: int = 1,
-                    write_subpixel: bool = False):
+                    write_subpixel: bool = False, tile=(0, 0)):
         """The compute path, after ``NMSPass.render(..., candidates)``. ``outline`` (a block-grid
-        R8 target) receives the outline blocks for PixelSize ``P``. Returns (edges, subpixel)."""
+        R8 target) receives the outline blocks for PixelSize ``P``; ``tile``: the tile of an
+        atlas page (``Frame.tile``). Returns (edges, subpixel)."""
         size = grad.size
         w, h = size
         edges = self.ping.ensure(size)
@@ -115,6 +116,7 @@ class HysteresisPass(Pass):
             outline.texture.bind_to_image(1, read=False, write=True, format=self.GL_R8)
             out["u_P"].value = P
             out["u_blocks"].value = outline.texture.size
+            out["u_tile"].value = tuple(int(v) for v in tile)
         sub = None
         if write_subpixel:
             sub = self.subpixel.ensure(size)

@@ -14,3 +14,12 @@ float subpixel_offset(float m2, float m1, float m0, float p1, float p2) {
     if (p1 > m0 && p1 > m1) t = parabola_vertex(m0, p1, p2) + 1.0;
     return t;
 }
+
+// Stage 8's outline rule: the block holding the refined point p + d, floor((p + d + 0.5) / P).
+// tile > 0 (a sprite atlas page of tiles of tile pixels, a multiple of P: pixelview/atlas.py): the
+// rounding is done on p's place inside its tile, so every tile rounds as a frame at the origin does
+// (p + d in float32 rounds differently at x = 1400 than at x = 100); tile = 0: the frame itself.
+ivec2 refined_block(ivec2 p, vec2 d, int P, ivec2 tile) {
+    ivec2 local = tile.x > 0 ? p - (p / max(tile, ivec2(1))) * tile : p;
+    return (p - local) / P + ivec2(floor((vec2(local) + d + 0.5) / float(P)));
+}

@@ -1,0 +1,346 @@
+"""Atlas batching of sprite frames (issue 21; docs/sprites.md, "Atlas batching").
+
+A sheet is many small frames (64 x 64 sprite pixels: 256 x 256 screen pixels at PixelSize 4)
+and the chain's cost per frame was mostly its fixed part: a dozen full-screen passes, each a
+wait for the one before on a software renderer, and a read back. ``render_cells`` renders the
+frames of a sheet in pages instead:
+
+1. per frame (it needs the frame's own pose, camera and lights): the pose, the G-buffer and the
+   lighting, exactly as ``Pipeline.render`` draws them (at the target's origin, so every
+   rasterised and shaded value is today's), then one pass copies the display colour, the
+   greyscale, the depth (and, where the plan reads them, the normal/depth and ID textures) texel
+   for texel into the frame's tile of a page;
+2. per page: the post chain (edges, hysteresis, pixelation, outlines, dither, composite) runs
+   once over the whole page, and the page's block image is read back once.
+
+Why the result is byte for byte the frame rendered alone. Every post stage is a function of a
+bounded neighbourhood of its input (clamped at the target's edge), except the hysteresis, a
+flood through candidate pixels. The background is one constant (the lighting's clear values,
+which the page is cleared to as well) and has no candidates (a candidate needs a gradient
+magnitude m > low >= 0, and the background's is exactly 0). So a frame whose covered pixels all
+lie at least ``reach(params, plan)`` pixels inside its border sees, at every stage, the same
+values in its tile as alone: near its border both hold the background's values (the page's
+neighbours are background there too, by the same rule), and no flood crosses the background
+ring. The ring is checked exactly, per frame, on its coverage (the lighting's alpha); a frame
+whose model comes nearer its border is rendered alone (after the pages), as are the plans
+whose stages see the camera or the whole frame (``batch_refusal``). Tile origins are multiples
+of the dither's period (8 DitherSize blocks), so the screen-anchored Bayer pattern of every
+tile is the one of a frame at the origin; PixelSize divides them, so blocks never straddle
+tiles.
+
+Memory: a page holds at most ``page_pixels`` pixels of the lighting's output (default
+``PAGE_PIXELS`` = 2,097,152, 2048 x 1024; ``pixelview sprites --page-pixels``): the post
+chain's targets for a page are about 90 bytes a pixel (~190 MB), whatever the sheet's size; a
+sheet with more frames than a page takes more pages. A frame larger than the cap alone (or a
+cap of 0) is rendered one at a time, as before.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .gpu.context import read_texture
+from .params import ChainParams
+from .passes.base import Pass, Target, depth_test, mrt_framebuffer
+from .passes.objects import ObjectBinding
+from .request import RenderRequest
+
+#: default cap of one page, in pixels of the lighting's output (``--page-pixels``)
+PAGE_PIXELS = 2048 * 1024
+#: the largest page edge (GL_MAX_TEXTURE_SIZE is at least 16384 on every driver we run)
+MAX_EDGE = 8192
+#: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
+KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids")
+_GBUFFER_STAGES = ("depth", "normal", "ids")
+
+
+@dataclass
+class FrameJob:
+    """One frame of a sheet: its parameters (the cell's camera) and what poses the scene for
+    it (None: the pose the scene has)."""
+
+    params: ChainParams
+    pose: Callable[[], None] | None = None
+
+
+@dataclass
+class Cell:
+    """What a sheet keeps of one rendered frame: arrays, read back (a Frame's textures live
+    only until the next render). Duck-types the Frame for ``sprites.origin_pivot`` and
+    ``buffers.block_buffers``."""
+
+    size: tuple
+    pixel_size: int
+    camera: object
+    arrays: dict = field(default_factory=dict)
+    batched: bool = False
+
+    def read(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+
+def reach(params: ChainParams, plan) -> int:
+    """How far (in the lighting's output units: pixels, or blocks under block lighting) a
+    covered pixel can change the post chain's output: the blur's radius, Sobel, NMS, the
+    sub-pixel refinement and the outline scatter (2) on pixels, then the block a pixel lies in
+    and the outline's width in blocks; on the block grid the same stages count in blocks.
+    One more of each as margin."""
+    P = params.pixelate.pixel_size
+    rb = params.edge.blur_size // 2
+    w = params.pixelate.outline_width
+    if plan.block_edges:
+        blocks = rb + 6 + w + 1
+        return blocks if plan.pre_pixelated else blocks * P
+    return rb + 6 + (w + 2) * P
+
+
+def batch_refusal(params: ChainParams, plan, request: RenderRequest) -> str | None:
+    """Why frames of ``params`` cannot share a page (None: they can). Stages that see the
+    frame's camera or the whole frame after the lighting run on one frame only."""
+    if plan.geometry_outline:
+        return "geometry outlines (pixelate.geometry_outline) read the frame's camera"
+    if plan.dither_anchor != "screen":
+        return f"the '{plan.dither_anchor}' dither anchor reads the frame's camera"
+    if plan.auto_palette:
+        return "an 'auto' palette fitted per frame sees the whole frame"
+    if request.keep or request.timing:
+        return "a request that keeps extra stages or times passes"
+    return None
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Tiles of ``tile`` (w, h) on a ``pitch`` grid, ``cols`` x ``rows`` a page."""
+
+    tile: tuple
+    pitch: tuple
+    cols: int
+    rows: int
+
+    @property
+    def per_page(self) -> int:
+        return self.cols * self.rows
+
+    @property
+    def size(self) -> tuple:
+        return (self.cols * self.pitch[0], self.rows * self.pitch[1])
+
+    def origin(self, slot: int) -> tuple:
+        return ((slot % self.cols) * self.pitch[0], (slot // self.cols) * self.pitch[1])
+
+
+def layout(tile, align: int, frames: int, page_pixels: int) -> Layout | None:
+    """The page grid for ``frames`` tiles of ``tile``, origins on multiples of ``align``; None
+    when fewer than two tiles fit in ``page_pixels`` (one at a time is as fast).
+
+    One column while the page's edge allows: the edge stages shade per row of 16-pixel tiles
+    the span from the first to the last covered one (passes/coverage.py), so tiles side by
+    side would shade the gaps between their models; stacked, each row holds one frame and
+    shades what the frame alone does."""
+    pitch = tuple(-(-int(t) // align) * align for t in tile)
+    fit = page_pixels // max(1, pitch[0] * pitch[1])
+    n = min(frames, fit)
+    if n < 2:
+        return None
+    rows = max(1, min(n, MAX_EDGE // pitch[1]))
+    cols = max(1, min(-(-n // rows), fit // rows, MAX_EDGE // pitch[0]))
+    if cols * rows < 2:
+        return None
+    return Layout(tuple(int(t) for t in tile), pitch, cols, rows)
+
+
+class AtlasPage(Pass):
+    """The page's stage-1 textures (colour, greyscale, depth; the G-buffer's normal/depth and
+    IDs when asked) and the pass that copies a frame into its tile."""
+
+    name = "atlas"
+
+    def __init__(self, gpu) -> None:
+        super().__init__(gpu)
+        self.color = Target(self.res, 4, "f1")
+        self.gray = Target(self.res, 1, "f4")
+        self.normal_depth = Target(self.res, 4, "f4")
+        self.ids = Target(self.res, 1, "f4")
+        self.depth = None
+        self._fbo = None
+
+    def begin(self, size, gbuffer: bool, background_codes, background_gray: float) -> None:
+        """The page at ``size``, cleared to the background a frame's lighting leaves."""
+        atts = [self.color.ensure(size), self.gray.ensure(size)]
+        if gbuffer:
+            atts += [self.normal_depth.ensure(size), self.ids.ensure(size)]
+        if self.depth is None or self.depth.size != tuple(size):
+            if self.depth is not None:
+                self.res.release(self.depth)
+            self.depth = self.res.depth_texture(size)
+            self.depth.compare_func = ""       # read as values (coverage, the copy)
+        self._fbo = mrt_framebuffer(self.res, self._fbo, *atts, depth=self.depth)
+        self.gbuffer = gbuffer
+        self._background = (tuple(float(c) for c in background_codes), float(background_gray))
+        self.clear()
+
+    def clear(self, viewport=None) -> None:
+        """The page (or the ``viewport`` x, y, w, h of it) back to the background."""
+        codes, gray = self._background
+        self._fbo[0].clear(0.0, 0.0, 0.0, 0.0, depth=1.0, viewport=viewport)
+        self.color.fbo.clear(*codes, 0.0, viewport=viewport)
+        self.gray.fbo.clear(gray, 0.0, 0.0, 0.0, viewport=viewport)
+
+    def copy(self, pipe, origin, size) -> None:
+        """The frame ``pipe`` just lit, into the tile at ``origin``."""
+        gb, lit = pipe.gbuffer, pipe.lighting
+        gb.depth.compare_func = ""
+        tex = {"u_color": lit.color.texture, "u_gray": lit.gray.texture, "u_depth": gb.depth}
+        if self.gbuffer:
+            tex.update(u_normal_depth=gb.normal_depth, u_ids=gb.ids)
+        fs = self.fullscreen("atlas_copy.frag", {"GBUFFER": self.gbuffer})
+        with depth_test(self.gpu, "1"):
+            fs.draw(self._fbo[0], tex, {"u_origin": tuple(int(v) for v in origin)},
+                    viewport=tuple(int(v) for v in origin) + tuple(int(v) for v in size))
+
+    def release(self) -> None:
+        super().release()
+        self.depth = None
+        self._fbo = None
+
+
+def near_border(color: np.ndarray, ring: int) -> bool:
+    """Whether a covered pixel (alpha > 0) of ``color`` (H x W x 4 codes) lies within ``ring``
+    of the border."""
+    h, w = color.shape[:2]
+    a = color[..., 3]
+    if 2 * ring >= min(h, w):
+        return bool(a.any())
+    return bool(a[:ring].any() or a[h - ring:].any() or a[:, :ring].any()
+                or a[:, w - ring:].any())
+
+
+def _one(pipe, job: FrameJob, request: RenderRequest, keep) -> Cell:
+    """``job`` rendered on its own (``Pipeline.render``), the stages of ``keep`` read back."""
+    if job.pose is not None:
+        job.pose()
+    f = pipe.render(job.params, request)
+    return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep})
+
+
+def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
+                 page_pixels: int = PAGE_PIXELS) -> list[Cell]:
+    """Every job's frame, in order, the stages ``keep`` (of ``KEEP``) read back; the frames
+    batched on atlas pages where that is byte for byte the frame alone (module docstring)."""
+    jobs = list(jobs)
+    if not jobs:
+        return []
+    from .plan import chain_plan
+
+    p0 = jobs[0].params
+    feats = pipe.objects.update(pipe.scene.scene if pipe.scene else None, p0)
+    plan = chain_plan(p0, "gbuffer", request.keep, objects=feats)
+    P = p0.pixelate.pixel_size
+    unit = P if plan.pre_pixelated else 1          # screen pixels per lighting texel
+    w, h = p0.output.size
+    lay = None
+    if page_pixels > 0 and batch_refusal(p0, plan, request) is None and w % P == 0 \
+            and h % P == 0 and pipe.scene is not None:
+        align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
+        lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
+    if lay is None:
+        return [_one(pipe, j, request, keep) for j in jobs]
+    page = AtlasPage(pipe.gpu)
+    try:
+        return _render_pages(pipe, jobs, request, tuple(keep), plan, lay, page, unit)
+    finally:
+        with pipe.gpu.activate():
+            page.release()
+            pipe.gpu.frame_index += 1       # the page-sized chain targets are freed
+            pipe._sweep()
+
+
+def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
+                  unit: int) -> list[Cell]:
+    from .color import to_codes
+
+    p0 = jobs[0].params
+    P = p0.pixelate.pixel_size
+    ring = reach(p0, plan)
+    gbuffer = bool(plan.geometry_edges or plan.outline_geometry or plan.objects
+                   or set(keep) & set(_GBUFFER_STAGES))
+    bg = p0.output.background
+    bg_codes = to_codes(np.asarray(bg, np.float64), np.float64) / 255.0
+    bg_gray = pipe.lighting.background_gray(bg)
+    cells: list = [None] * len(jobs)
+    alone = []
+    request = request.replace(present="blocks")     # the page's W x H image is never needed
+    for start in range(0, len(jobs), lay.per_page):
+        chunk = list(range(start, min(len(jobs), start + lay.per_page)))
+        placed = []
+        with pipe.gpu.activate():
+            pipe.gpu.frame_index += 1
+            page.begin(lay.size, gbuffer, bg_codes, bg_gray)
+            for i in chunk:
+                job = jobs[i]
+                if job.pose is not None:
+                    job.pose()
+                frame, _, _, _ = pipe._lit(job.params, request, edges_region=False)
+                origin = lay.origin(len(placed))
+                page.copy(pipe, origin, lay.tile)
+                placed.append((i, origin, frame.camera))
+            # one read of the page: a frame whose model comes within the ring of its border is
+            # cleared off the page (before the post chain: it would reach its neighbours too)
+            color = read_texture(page.color.texture)
+            tw, th = lay.tile
+            for i, (x, y), _ in placed:
+                if near_border(color[y:y + th, x:x + tw], ring):
+                    alone.append(i)
+                    page.clear((x, y, tw, th))
+            gone = set(alone)
+            placed = [c for c in placed if c[0] not in gone]
+            if not placed:
+                continue
+            arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep)
+        for i, (x, y), camera in placed:
+            cells[i] = Cell(p0.output.size, P, camera, _slice(arrays, x, y, lay.tile, unit, P),
+                            batched=True)
+    for i in alone:
+        cells[i] = _one(pipe, jobs[i], request.replace(present="gpu"), keep)
+    return cells
+
+
+def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: int,
+               keep) -> dict:
+    """The post chain over the page; the stages of ``keep`` read back whole."""
+    from .frame import Frame
+
+    P = params.pixelate.pixel_size
+    W, H = lay.size
+    frame = Frame(size=(W * unit, H * unit), pixel_size=P, gpu=pipe.gpu, plan=plan,
+                  request=request, tile=tuple(v * unit for v in lay.pitch))
+    for name, tex in (("color", page.color.texture), ("depth", page.normal_depth.texture),
+                      ("normal", page.normal_depth.texture), ("ids", page.ids.texture)):
+        if tex is not None and (name == "color" or page.gbuffer):
+            pipe._keep(frame, name, tex)
+    gb = (page.normal_depth.texture, page.ids.texture) if page.gbuffer else None
+    objs = ObjectBinding(pipe.objects.texture, page.ids.texture, 1 if unit > 1 else P,
+                         plan.objects) if plan.objects else None
+    region = None
+    if request.skip_unused and plan.maskable_edges:
+        region = pipe.coverage.region(page.depth, params.edge.blur_size // 2 + 1,
+                                      pipe.lighting.background_gray(params.output.background))
+    pipe._post(frame, page.color.texture, page.gray.texture, gb, params, plan,
+               lambda name: None, objs, region)
+    return {k: frame.read(k) for k in keep}
+
+
+def _slice(arrays: dict, x: int, y: int, tile, unit: int, P: int) -> dict:
+    """The tile at (x, y) (lighting units) of each page array: the block grid ones
+    (final_blocks, pixelated) in blocks, the G-buffer ones in the G-buffer's units."""
+    out = {}
+    for k, a in arrays.items():
+        if k in _GBUFFER_STAGES:
+            s = 1
+        else:
+            s = 1 if unit > 1 else P        # lighting units per block
+        out[k] = np.ascontiguousarray(a[y // s:(y + tile[1]) // s, x // s:(x + tile[0]) // s])
+    return out
