@@ -45,6 +45,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     stability.add_arguments(sub.add_parser(
         "stability", help="crawl and flicker under camera moves (docs/stability.md)",
         description=stability.DESCRIPTION))
+    from . import gpu
+    gpu.add_arguments(sub.add_parser(
+        "gpu", help="the first run on a real GPU: Table 2 with timer queries (issue 21)",
+        description=gpu.DESCRIPTION))
     p.add_argument("--quick", action="store_true",
                    help="small cases and few frames: the same code path in under a minute")
     p.add_argument("--out", default=None, metavar="DIR",
@@ -150,6 +154,10 @@ def command(args) -> int:
         from . import stability
 
         return stability.command(args)
+    if args.bench_command == "gpu":
+        from . import gpu
+
+        return gpu.command(args)
     run_args(args, getattr(args, "argv", ()))
     return 0
 
