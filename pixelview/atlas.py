@@ -37,6 +37,7 @@ cap of 0) is rendered one at a time, as before.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -47,6 +48,7 @@ from .params import ChainParams
 from .passes.base import Pass, Target, depth_test, mrt_framebuffer
 from .passes.objects import ObjectBinding
 from .request import RenderRequest
+from .steps import GBufferStep, LightingStep
 
 #: default cap of one page, in pixels of the lighting's output (``--page-pixels``)
 PAGE_PIXELS = 2048 * 1024
@@ -189,13 +191,14 @@ class AtlasPage(Pass):
         self.color.fbo.clear(*codes, 0.0, viewport=viewport)
         self.gray.fbo.clear(gray, 0.0, 0.0, 0.0, viewport=viewport)
 
-    def copy(self, pipe, origin, size) -> None:
-        """The frame ``pipe`` just lit, into the tile at ``origin``."""
-        gb, lit = pipe.gbuffer, pipe.lighting
-        gb.depth.compare_func = ""
-        tex = {"u_color": lit.color.texture, "u_gray": lit.gray.texture, "u_depth": gb.depth}
+    def copy(self, ctx, origin, size) -> None:
+        """The frame ``ctx`` just lit (its stages 'color', 'gray', 'normal', 'ids' and the
+        G-buffer's depth) into the tile at ``origin``."""
+        depth = ctx.gbuffer.depth
+        depth.compare_func = ""
+        tex = {"u_color": ctx.get("color"), "u_gray": ctx.get("gray"), "u_depth": depth}
         if self.gbuffer:
-            tex.update(u_normal_depth=gb.normal_depth, u_ids=gb.ids)
+            tex.update(u_normal_depth=ctx.get("normal"), u_ids=ctx.get("ids"))
         fs = self.fullscreen("atlas_copy.frag", {"GBUFFER": self.gbuffer})
         with depth_test(self.gpu, "1"):
             fs.draw(self._fbo[0], tex, {"u_origin": tuple(int(v) for v in origin)},
@@ -233,11 +236,9 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
     jobs = list(jobs)
     if not jobs:
         return []
-    from .plan import chain_plan
-
     p0 = jobs[0].params
-    feats = pipe.objects.update(pipe.scene.scene if pipe.scene else None, p0)
-    plan = chain_plan(p0, "gbuffer", request.keep, objects=feats)
+    with pipe.gpu.activate():
+        plan = pipe.scene_context(p0, request).plan
     P = p0.pixelate.pixel_size
     unit = P if plan.pre_pixelated else 1          # screen pixels per lighting texel
     w, h = p0.output.size
@@ -258,6 +259,18 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
             pipe._sweep()
 
 
+def _stage1(plan) -> tuple:
+    """The steps that run per frame (they read its pose, camera and lights): the G-buffer and
+    the lighting, the lighting without its coverage region (the page has its own)."""
+    out = []
+    for step in plan.steps:
+        if isinstance(step, GBufferStep):
+            out.append(step)
+        elif isinstance(step, LightingStep):
+            out.append(dataclasses.replace(step, maskable=False))
+    return tuple(out)
+
+
 def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                   unit: int) -> list[Cell]:
     from .color import to_codes
@@ -270,6 +283,7 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
     bg = p0.output.background
     bg_codes = to_codes(np.asarray(bg, np.float64), np.float64) / 255.0
     bg_gray = pipe.lighting.background_gray(bg)
+    first = _stage1(plan)
     cells: list = [None] * len(jobs)
     alone = []
     request = request.replace(present="blocks")     # the page's W x H image is never needed
@@ -283,10 +297,12 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                 job = jobs[i]
                 if job.pose is not None:
                     job.pose()
-                frame, _, _, _ = pipe._lit(job.params, request, edges_region=False)
+                ctx = pipe.scene_context(job.params, request)
+                for step in first:
+                    pipe.runners[type(step)].run(step, ctx)
                 origin = lay.origin(len(placed))
-                page.copy(pipe, origin, lay.tile)
-                placed.append((i, origin, frame.camera))
+                page.copy(ctx, origin, lay.tile)
+                placed.append((i, origin, ctx.camera))
             # one read of the page: a frame whose model comes within the ring of its border is
             # cleared off the page (before the post chain: it would reach its neighbours too)
             color = read_texture(page.color.texture)
@@ -310,26 +326,36 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
 
 def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: int,
                keep) -> dict:
-    """The post chain over the page; the stages of ``keep`` read back whole."""
+    """The post chain (every step after the lighting) over the page; the stages of ``keep``
+    read back whole."""
     from .frame import Frame
 
     P = params.pixelate.pixel_size
     W, H = lay.size
-    frame = Frame(size=(W * unit, H * unit), pixel_size=P, gpu=pipe.gpu, plan=plan,
-                  request=request, tile=tuple(v * unit for v in lay.pitch))
-    for name, tex in (("color", page.color.texture), ("depth", page.normal_depth.texture),
-                      ("normal", page.normal_depth.texture), ("ids", page.ids.texture)):
-        if tex is not None and (name == "color" or page.gbuffer):
-            pipe._keep(frame, name, tex)
-    gb = (page.normal_depth.texture, page.ids.texture) if page.gbuffer else None
-    objs = ObjectBinding(pipe.objects.texture, page.ids.texture, 1 if unit > 1 else P,
-                         plan.objects) if plan.objects else None
-    region = None
-    if request.skip_unused and plan.maskable_edges:
-        region = pipe.coverage.region(page.depth, params.edge.blur_size // 2 + 1,
-                                      pipe.lighting.background_gray(params.output.background))
-    pipe._post(frame, page.color.texture, page.gray.texture, gb, params, plan,
-               lambda name: None, objs, region)
+    size = (W * unit, H * unit)
+    frame = Frame(size=size, pixel_size=P, gpu=pipe.gpu, plan=plan, request=request,
+                  tile=tuple(v * unit for v in lay.pitch))
+    params = params.set("output", size=size)
+    ctx = pipe._context(frame, params, plan, request, scene=pipe.scene,
+                        object_table=pipe.objects.texture,
+                        object_palettes=tuple(pipe.objects.palettes))
+    ctx.keep("color", page.color.texture)
+    ctx.keep("gray", page.gray.texture)
+    if page.gbuffer:
+        for name, tex in (("depth", page.normal_depth.texture),
+                          ("normal", page.normal_depth.texture), ("ids", page.ids.texture)):
+            ctx.keep(name, tex)
+    if plan.objects:
+        ctx.objects = ObjectBinding(pipe.objects.texture, page.ids.texture,
+                                    1 if unit > 1 else P, plan.objects)
+    light = plan.step(LightingStep)
+    if light is not None and light.maskable and request.skip_unused:
+        ctx.region = pipe.lighting.coverage.region(
+            page.depth, params.edge.blur_size // 2 + 1,
+            pipe.lighting.background_gray(params.output.background))
+    for step in plan.steps:
+        if not isinstance(step, (GBufferStep, LightingStep)):
+            pipe.runners[type(step)].run(step, ctx)
     return {k: frame.read(k) for k in keep}
 
 
@@ -338,9 +364,6 @@ def _slice(arrays: dict, x: int, y: int, tile, unit: int, P: int) -> dict:
     (final_blocks, pixelated) in blocks, the G-buffer ones in the G-buffer's units."""
     out = {}
     for k, a in arrays.items():
-        if k in _GBUFFER_STAGES:
-            s = 1
-        else:
-            s = 1 if unit > 1 else P        # lighting units per block
+        s = 1 if k in _GBUFFER_STAGES or unit > 1 else P     # lighting units per array texel
         out[k] = np.ascontiguousarray(a[y // s:(y + tile[1]) // s, x // s:(x + tile[0]) // s])
     return out

@@ -45,12 +45,16 @@ def assert_same(a, b) -> None:
     diff = (a.image != b.image).any(-1)
     assert not diff.any(), f"{int(diff.sum())} sheet pixels differ, first at " \
                            f"{tuple(int(v) for v in np.argwhere(diff)[0][::-1])}"
-    assert a.atlas == b.atlas
-    assert (a.buffers is None) == (b.buffers is None)
-    if a.buffers is not None:
-        for k in a.buffers:
-            assert np.array_equal(a.buffers[k], b.buffers[k]), k
-        assert a.depth_range == b.depth_range
+    assert a.layers.keys() == b.layers.keys()
+    for k in a.layers:
+        assert np.array_equal(a.layers[k], b.layers[k]), k
+    assert a.depth_range == b.depth_range and a.tags == b.tags and a.info == b.info
+
+    def rows(sheet):
+        return [(f.name, f.rect, f.offset, f.source, f.start, f.end, f.pivot) for f in
+                sheet.frames]
+    assert rows(a) == rows(b)
+    assert (a.palette is None) == (b.palette is None)
     if a.palette is not None:
         assert np.array_equal(a.palette, b.palette)
 
