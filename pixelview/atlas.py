@@ -1,38 +1,34 @@
 """Atlas batching of sprite frames (issue 21; docs/sprites.md, "Atlas batching").
 
-A sheet is many small frames (64 x 64 sprite pixels: 256 x 256 screen pixels at PixelSize 4)
-and the chain's cost per frame was mostly its fixed part: a dozen full-screen passes, each a
-wait for the one before on a software renderer, and a read back. ``render_cells`` renders the
-frames of a sheet in pages instead:
+``render_cells`` renders the frames of a sheet in pages instead of one chain run each:
 
-1. per frame (it needs the frame's own pose, camera and lights): the pose, the G-buffer and the
-   lighting, exactly as ``Pipeline.render`` draws them (at the target's origin, so every
-   rasterised and shaded value is today's), then one pass copies the display colour, the
-   greyscale, the depth (and, where the plan reads them, the normal/depth and ID textures) texel
-   for texel into the frame's tile of a page;
-2. per page: the post chain (edges, hysteresis, pixelation, outlines, dither, composite) runs
-   once over the whole page, and the page's block image is read back once.
+1. per frame (it needs the frame's own pose, camera and lights): the pose and the plan's
+   G-buffer and lighting steps, exactly as ``Pipeline.render`` runs them (at the target's
+   origin: every rasterised and shaded value is the frame's own), then one pass copies the
+   colour, greyscale and depth (and the normal/depth and IDs where the plan or the caller reads
+   them) texel for texel into the frame's tile of a page;
+2. per page: every later step of the plan (edges, hysteresis, pixelation, outlines, dither,
+   composite) once over the page, and one read back.
 
 Why the result is byte for byte the frame rendered alone. Every post stage is a function of a
 bounded neighbourhood of its input (clamped at the target's edge), except the hysteresis, a
 flood through candidate pixels. The background is one constant (the lighting's clear values,
 which the page is cleared to as well) and has no candidates (a candidate needs a gradient
-magnitude m > low >= 0, and the background's is exactly 0). So a frame whose covered pixels all
-lie at least ``reach(params, plan)`` pixels inside its border sees, at every stage, the same
-values in its tile as alone: near its border both hold the background's values (the page's
-neighbours are background there too, by the same rule), and no flood crosses the background
-ring. The ring is checked exactly, per frame, on its coverage (the lighting's alpha); a frame
-whose model comes nearer its border is rendered alone (after the pages), as are the plans
-whose stages see the camera or the whole frame (``batch_refusal``). Tile origins are multiples
-of the dither's period (8 DitherSize blocks), so the screen-anchored Bayer pattern of every
-tile is the one of a frame at the origin; PixelSize divides them, so blocks never straddle
-tiles.
+magnitude m > low >= 0; the background's is exactly 0). So a frame whose covered pixels all lie
+at least ``reach(params, plan)`` inside its border sees the same values in its tile at every
+stage as alone: near its border both hold the background's, and no flood crosses the
+background ring. The ring is checked exactly on each frame's coverage (one read of the page);
+a frame whose model comes nearer its border is cleared off the page and rendered alone, as are
+the plans whose later stages read the frame's camera or the whole frame (``batch_refusal``).
+Tile origins are multiples of the dither period (8 DitherSize blocks) and of PixelSize, and the
+one stage that rounds a float position (the outline block of a refined edge point) rounds it
+within its tile (``Frame.tile``, ``refined_block`` in shaders/common/subpixel.glsl).
 
 Memory: a page holds at most ``page_pixels`` pixels of the lighting's output (default
-``PAGE_PIXELS`` = 2,097,152, 2048 x 1024; ``pixelview sprites --page-pixels``): the post
-chain's targets for a page are about 90 bytes a pixel (~190 MB), whatever the sheet's size; a
-sheet with more frames than a page takes more pages. A frame larger than the cap alone (or a
-cap of 0) is rendered one at a time, as before.
+``PAGE_PIXELS`` = 1,048,576 = 1024 x 1024; ``pixelview sprites --page-pixels``), whatever
+the sheet's size: a longer sheet takes more pages (measured: about 70 MB more at the peak than
+frame by frame, 160 MB with ``--buffers``). A frame larger than the cap (or a cap of 0) is
+rendered one at a time, as before.
 """
 
 from __future__ import annotations
@@ -51,7 +47,7 @@ from .request import RenderRequest
 from .steps import GBufferStep, LightingStep
 
 #: default cap of one page, in pixels of the lighting's output (``--page-pixels``)
-PAGE_PIXELS = 2048 * 1024
+PAGE_PIXELS = 1024 * 1024
 #: the largest page edge (GL_MAX_TEXTURE_SIZE is at least 16384 on every driver we run)
 MAX_EDGE = 8192
 #: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
@@ -82,6 +78,15 @@ class Cell:
 
     def read(self, name: str) -> np.ndarray:
         return self.arrays[name]
+
+    def reduced(self) -> "Cell":
+        """The G-buffer stages kept at the block centres only (``buffers.block_buffers``: what
+        a sheet keeps of them), so a long sheet holds blocks, not screen pixels."""
+        if "depth" in self.arrays:
+            from .buffers import block_buffers
+
+            self.arrays.update(block_buffers(self))
+        return self
 
 
 def reach(params: ChainParams, plan) -> int:
@@ -226,13 +231,15 @@ def _one(pipe, job: FrameJob, request: RenderRequest, keep) -> Cell:
     if job.pose is not None:
         job.pose()
     f = pipe.render(job.params, request)
-    return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep})
+    return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep}).reduced()
 
 
 def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
-                 page_pixels: int = PAGE_PIXELS) -> list[Cell]:
+                 page_pixels: int = PAGE_PIXELS, stats: dict | None = None) -> list[Cell]:
     """Every job's frame, in order, the stages ``keep`` (of ``KEEP``) read back; the frames
-    batched on atlas pages where that is byte for byte the frame alone (module docstring)."""
+    batched on atlas pages where that is byte for byte the frame alone (module docstring).
+    ``stats`` (a dict, for benchmarks): seconds per phase added to it, each phase ended by
+    ``ctx.finish()`` (which serialises the work: only asked for when measuring)."""
     jobs = list(jobs)
     if not jobs:
         return []
@@ -247,11 +254,14 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
             and h % P == 0 and pipe.scene is not None:
         align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
         lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
+    clock = _Clock(pipe.gpu, stats)
     if lay is None:
-        return [_one(pipe, j, request, keep) for j in jobs]
+        out = [_one(pipe, j, request, keep) for j in jobs]
+        clock("alone")
+        return out
     page = AtlasPage(pipe.gpu)
     try:
-        return _render_pages(pipe, jobs, request, tuple(keep), plan, lay, page, unit)
+        return _render_pages(pipe, jobs, request, tuple(keep), plan, lay, page, unit, clock)
     finally:
         with pipe.gpu.activate():
             page.release()
@@ -271,8 +281,27 @@ def _stage1(plan) -> tuple:
     return tuple(out)
 
 
+class _Clock:
+    """Seconds per phase into ``stats`` (nothing when None), each phase ended by a finish."""
+
+    def __init__(self, gpu, stats: dict | None) -> None:
+        import time
+
+        self.gpu, self.stats, self.now = gpu, stats, time.perf_counter
+        self.last = self.now()
+
+    def __call__(self, phase: str) -> None:
+        if self.stats is None:
+            return
+        with self.gpu.activate():
+            self.gpu.finish()
+        t = self.now()
+        self.stats[phase] = self.stats.get(phase, 0.0) + t - self.last
+        self.last = t
+
+
 def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
-                  unit: int) -> list[Cell]:
+                  unit: int, clock: _Clock) -> list[Cell]:
     from .color import to_codes
 
     p0 = jobs[0].params
@@ -297,12 +326,15 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                 job = jobs[i]
                 if job.pose is not None:
                     job.pose()
+                clock("pose")
                 ctx = pipe.scene_context(job.params, request)
                 for step in first:
                     pipe.runners[type(step)].run(step, ctx)
+                clock("gbuffer_lighting")
                 origin = lay.origin(len(placed))
                 page.copy(ctx, origin, lay.tile)
                 placed.append((i, origin, ctx.camera))
+                clock("copy")
             # one read of the page: a frame whose model comes within the ring of its border is
             # cleared off the page (before the post chain: it would reach its neighbours too)
             color = read_texture(page.color.texture)
@@ -313,19 +345,22 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                     page.clear((x, y, tw, th))
             gone = set(alone)
             placed = [c for c in placed if c[0] not in gone]
+            clock("border_check")
             if not placed:
                 continue
-            arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep)
+            arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep, clock)
         for i, (x, y), camera in placed:
             cells[i] = Cell(p0.output.size, P, camera, _slice(arrays, x, y, lay.tile, unit, P),
-                            batched=True)
+                            batched=True).reduced()
+        clock("slices")
     for i in alone:
         cells[i] = _one(pipe, jobs[i], request.replace(present="gpu"), keep)
+    clock("alone")
     return cells
 
 
 def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: int,
-               keep) -> dict:
+               keep, clock) -> dict:
     """The post chain (every step after the lighting) over the page; the stages of ``keep``
     read back whole."""
     from .frame import Frame
@@ -356,7 +391,10 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
     for step in plan.steps:
         if not isinstance(step, (GBufferStep, LightingStep)):
             pipe.runners[type(step)].run(step, ctx)
-    return {k: frame.read(k) for k in keep}
+    clock("post_chain")
+    out = {k: frame.read(k) for k in keep}
+    clock("readback")
+    return out
 
 
 def _slice(arrays: dict, x: int, y: int, tile, unit: int, P: int) -> dict:

@@ -1,0 +1,63 @@
+"""The viewer playing an animated shared character at 1280 x 720 on the fast path (issue 21
+goal 2; docs/benchmarks.md, "The viewer playing a character"): ``ViewerCore`` drawing into an
+offscreen framebuffer of the window's size (chain, panel, overlay, our ImGui renderer; only the
+window system's swap left out, as scripts/viewer_lod_fps.py), ``lighting.resolution = block``,
+``lod.mode = auto`` (levels waited for first), the model's first clip playing at 60 Hz steps;
+the clip's time is checked to advance, so every timed frame poses the character anew.
+
+    PYTHONPATH=$PWD flock -x /tmp/pv-cpu.lock python scripts/viewer_anim_fps.py [MODEL] [BATCHES]
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from viewer_lod_fps import WINDOW, batch
+
+from pixelview.bench.scenes import testdata_dir
+from pixelview.gpu.context import GPU
+from pixelview.pipeline import Pipeline
+from pixelview.scene.load import load_scene
+from pixelview.viewer.core import ViewerCore, ViewerOptions
+
+
+def main(argv) -> None:
+    default = testdata_dir() / "animated" / "lumberjack" / "lumberjack.glb"
+    model = Path(argv[1]) if len(argv) > 1 and argv[1] else default
+    batches = int(argv[2]) if len(argv) > 2 else 3
+    gpu = GPU.headless()
+    res = gpu.resources("viewer anim fps window")
+    target = res.framebuffer([res.texture(WINDOW, 4)])
+    pipe = Pipeline(gpu)
+    core = ViewerCore(gpu, pipe, load_scene, ViewerOptions(window_size=WINDOW, model=str(model)))
+    try:
+        core.loader.wait()
+        core.render(target, 1 / 60)
+        core.params = core.params.set("lighting", resolution="block").set("lod", mode="auto")
+        core.message = None
+        core.render(target, 1 / 60)
+        pipe.scene.levels().wait()
+        assert core.player.playing, "the model's clip does not play"
+        best = None
+        for _ in range(batches):
+            t0 = core.player.time
+            r = batch(gpu, core, target)
+            assert core.player.time != t0, "the clip's time did not advance"
+            print(f"{1e3 / r['wall_ms']:.1f} FPS, {r['wall_ms']:.1f} ms wall, "
+                  f"{r['cpu_ms']:.1f} ms CPU, {r['triangles']:,} triangles", flush=True)
+            if best is None or r["wall_ms"] < best["wall_ms"]:
+                best = r
+        print(f"{model.name} playing '{core.player.names[core.player.clip]}', window "
+              f"{WINDOW[0]}x{WINDOW[1]}, render size {core.frame.size}, fast path, lod auto; "
+              f"best of {batches}: {1e3 / best['wall_ms']:.1f} FPS ({best['wall_ms']:.1f} ms "
+              f"wall, {best['cpu_ms']:.1f} ms CPU)")
+    finally:
+        core.release()
+        pipe.release()
+        res.release()
+        gpu.release()
+
+
+if __name__ == "__main__":
+    main(sys.argv)
