@@ -20,9 +20,9 @@ from pixelview.scene.load import load_scene
 from pixelview.scene.default import load_default_scene
 from pixelview.scene.objects import side_file
 
+from loader_util import MODELS
 from tolerances import check
 
-MODELS = Path("/work/shared/testdata/models")
 SIZE = (320, 200)
 
 
@@ -104,6 +104,16 @@ def test_unknown_keys_and_wrong_types_warn_naming_object_and_key(tmp_path):
     assert "node 'Box'" in text and "'outline' must be true or false" in text
     assert "unknown pixelview key 'glow'" in text and "'toon_bands'" in text
     assert all("\n" not in w for w in s.warnings)
+
+
+def test_blender_integer_booleans_are_read_as_booleans(tmp_path):
+    # Blender 3.x keeps a Python bool in a custom property as the integer 0 / 1, and its glTF
+    # exporter writes the integer into extras: 0 and 1 are read as false and true, 2 is not
+    path = cube_gltf(tmp_path, node_extras={"pixelview": {"outline": 0, "dither": 1,
+                                                          "edges": 2}})
+    s = load_scene(path)
+    assert s.items[0].settings == {"outline": False, "dither": True}
+    assert any("'edges' must be true or false" in w for w in s.warnings)
 
 
 def test_side_file_maps_node_and_material_names_for_obj(tmp_path, cube_obj):
