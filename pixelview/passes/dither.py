@@ -132,4 +132,7 @@ class DitherPass(Pass):
             edge_class=ctx.get("geometry_outline"), highlight=ctx.params.pixelate.highlight,
             palette=ctx.palette, objects=ctx.objects if step.object_dither else None))
         ctx.frame.palette = self.palette
+        if self.palette is not None:       # for the line stage's sel-out (composite)
+            ctx.put("palette", self.palette_tex)
+            ctx.palette_size = int(self.palette.shape[0])
         ctx.tick("dither")
