@@ -51,7 +51,7 @@ PAGE_PIXELS = 1024 * 1024
 #: the largest page edge (GL_MAX_TEXTURE_SIZE is at least 16384 on every driver we run)
 MAX_EDGE = 8192
 #: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
-KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids")
+KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline")
 _GBUFFER_STAGES = ("depth", "normal", "ids")
 
 
@@ -75,6 +75,11 @@ class Cell:
     camera: object
     arrays: dict = field(default_factory=dict)
     batched: bool = False
+    plan: object = None
+
+    @property
+    def stages(self) -> tuple:
+        return tuple(self.arrays)
 
     def read(self, name: str) -> np.ndarray:
         return self.arrays[name]
@@ -85,7 +90,8 @@ class Cell:
         if "depth" in self.arrays:
             from .buffers import block_buffers
 
-            self.arrays.update(block_buffers(self))
+            b = block_buffers(self)
+            self.arrays.update({k: b[k] for k in _GBUFFER_STAGES})
         return self
 
 
@@ -231,7 +237,8 @@ def _one(pipe, job: FrameJob, request: RenderRequest, keep) -> Cell:
     if job.pose is not None:
         job.pose()
     f = pipe.render(job.params, request)
-    return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep}).reduced()
+    return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep if k in f.stages},
+                plan=f.plan).reduced()
 
 
 def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
@@ -351,7 +358,7 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
             arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep, clock)
         for i, (x, y), camera in placed:
             cells[i] = Cell(p0.output.size, P, camera, _slice(arrays, x, y, lay.tile, unit, P),
-                            batched=True).reduced()
+                            batched=True, plan=plan).reduced()
         clock("slices")
     for i in alone:
         cells[i] = _one(pipe, jobs[i], request.replace(present="gpu"), keep)
@@ -392,7 +399,7 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
         if not isinstance(step, (GBufferStep, LightingStep)):
             pipe.runners[type(step)].run(step, ctx)
     clock("post_chain")
-    out = {k: frame.read(k) for k in keep}
+    out = {k: frame.read(k) for k in keep if k in frame.stages}
     clock("readback")
     return out
 

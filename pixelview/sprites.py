@@ -197,7 +197,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         image = np.zeros((len(pitches) * rows * S, params.sprites.directions * S, 4), np.uint8)
         want = params.output.buffers if want_buffers is None else want_buffers
         bufs, frames, tags = [], [], []
-        keep = ("final_blocks",) + (("depth", "normal", "ids") if want else ())
+        keep = ("final_blocks",) + (("depth", "normal", "ids", "lines", "outline") if want
+                                    else ())
         rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
                                                        in_place), setup.request, keep,
                                      page_pixels))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from loader_util import MODELS
-from pixelview import atlas, sprites
+from pixelview import atlas, sprites, styles
 from pixelview.params import ChainParams
 from pixelview.plan import chain_plan
 from pixelview.request import RenderRequest
@@ -111,6 +111,8 @@ STYLES = {
     "named_palette": {"dither": {"palette": "pico8"}},
     "auto_palette": {"dither": {"palette": "auto", "auto_colors": 6}},
 }
+#: and every shipped style (pixelview/style_presets): the art stages' lines, fills and hues
+STYLES.update({f"style_{n}": styles.style_changes(n) for n in styles.names()})
 
 
 @pytest.mark.parametrize("style", sorted(STYLES))
