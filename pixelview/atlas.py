@@ -113,8 +113,6 @@ def reach(params: ChainParams, plan) -> int:
 def batch_refusal(params: ChainParams, plan, request: RenderRequest) -> str | None:
     """Why frames of ``params`` cannot share a page (None: they can). Stages that see the
     frame's camera or the whole frame after the lighting run on one frame only."""
-    if plan.geometry_outline:
-        return "geometry outlines (pixelate.geometry_outline) read the frame's camera"
     if plan.dither_anchor != "screen":
         return f"the '{plan.dither_anchor}' dither anchor reads the frame's camera"
     if plan.auto_palette:
@@ -314,7 +312,8 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
     p0 = jobs[0].params
     P = p0.pixelate.pixel_size
     ring = reach(p0, plan)
-    gbuffer = bool(plan.geometry_edges or plan.outline_geometry or plan.objects
+    gbuffer = bool(plan.geometry_edges or plan.outline_geometry or plan.geometry_outline
+                   or plan.objects
                    or set(keep) & set(_GBUFFER_STAGES))
     bg = p0.output.background
     bg_codes = to_codes(np.asarray(bg, np.float64), np.float64) / 255.0
@@ -335,6 +334,9 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                     job.pose()
                 clock("pose")
                 ctx = pipe.scene_context(job.params, request)
+                if placed and _lens(ctx.camera) != _lens(placed[0][2]):
+                    alone.append(i)       # the page's geometry outlines see one lens
+                    continue
                 for step in first:
                     pipe.runners[type(step)].run(step, ctx)
                 clock("gbuffer_lighting")
@@ -355,7 +357,8 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
             clock("border_check")
             if not placed:
                 continue
-            arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep, clock)
+            arrays = _post_page(pipe, page, p0, plan, request, lay, unit, keep, clock,
+                                placed[0][2])
         for i, (x, y), camera in placed:
             cells[i] = Cell(p0.output.size, P, camera, _slice(arrays, x, y, lay.tile, unit, P),
                             batched=True, plan=plan).reduced()
@@ -366,8 +369,17 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
     return cells
 
 
+def _lens(camera) -> tuple:
+    """What the page's camera-reading stage (geometry outlines) takes from a frame's camera:
+    the same for every frame of a sheet (one projection, scale and lens shift) or the frame is
+    rendered alone."""
+    from .passes.anchors import half_extent
+
+    return (half_extent(camera), bool(camera.ortho), tuple(float(v) for v in camera.pixel_offset))
+
+
 def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: int,
-               keep, clock) -> dict:
+               keep, clock, camera) -> dict:
     """The post chain (every step after the lighting) over the page; the stages of ``keep``
     read back whole."""
     from .frame import Frame
@@ -376,9 +388,10 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
     W, H = lay.size
     size = (W * unit, H * unit)
     frame = Frame(size=size, pixel_size=P, gpu=pipe.gpu, plan=plan, request=request,
-                  tile=tuple(v * unit for v in lay.pitch))
+                  tile=tuple(v * unit for v in lay.pitch),
+                  tile_frame=tuple(v * unit for v in lay.tile))
     params = params.set("output", size=size)
-    ctx = pipe._context(frame, params, plan, request, scene=pipe.scene,
+    ctx = pipe._context(frame, params, plan, request, scene=pipe.scene, camera=camera,
                         object_table=pipe.objects.texture,
                         object_palettes=tuple(pipe.objects.palettes))
     ctx.keep("color", page.color.texture)

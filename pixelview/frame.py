@@ -42,6 +42,7 @@ class Frame:
     # a sprite atlas page (pixelview/atlas.py): its tiles' pitch in pixels, where the stages
     # that round a position do it within the tile; (0, 0): a frame of its own
     tile: tuple = (0, 0)
+    tile_frame: tuple = (0, 0)       # and the frame size of each tile, in pixels
 
     def defer(self, output, make) -> None:
         """Stage ``output`` (the final image) is made by ``make()`` when first asked for."""

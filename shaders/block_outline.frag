@@ -14,6 +14,8 @@ uniform ivec2 u_blocks;
 uniform vec2 u_half_extent;
 uniform bool u_ortho;
 uniform vec2 u_pixel_offset;        // a snapped camera's lens shift (Camera.pixel_offset)
+uniform ivec2 u_tile;               // a sprite atlas page (pixelview/atlas.py): the tiles' pitch,
+uniform ivec2 u_frame;              // and each tile's frame size; u_tile = 0: a frame of its own
 uniform float u_depth_threshold;
 uniform float u_cos_normal;
 uniform bool u_use_ids;
@@ -30,9 +32,12 @@ Sample fetch(ivec2 b) {
     s.n = nd.xyz;
     s.z = nd.w;
     s.id = texelFetch(u_id, t, 0).r;
-    vec2 pc = vec2(c) + u_pixel_offset;
-    vec2 ndc = vec2((pc.x + 0.5) / float(u_full_size.x) * 2.0 - 1.0,
-                    1.0 - (pc.y + 0.5) / float(u_full_size.y) * 2.0);
+    // the view position from the sample's pixel in its own frame (on a page: within its tile)
+    ivec2 cl = u_tile.x > 0 ? c - (c / max(u_tile, ivec2(1))) * u_tile : c;
+    vec2 fsz = vec2(u_tile.x > 0 ? u_frame : u_full_size);
+    vec2 pc = vec2(cl) + u_pixel_offset;
+    vec2 ndc = vec2((pc.x + 0.5) / fsz.x * 2.0 - 1.0,
+                    1.0 - (pc.y + 0.5) / fsz.y * 2.0);
     s.p = u_ortho ? vec3(ndc * u_half_extent, -s.z) : vec3(ndc * u_half_extent * s.z, -s.z);
     return s;
 }

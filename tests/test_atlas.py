@@ -69,18 +69,24 @@ def batched_share(pipe, p) -> float:
     return sum(c.batched for c in out) / len(out)
 
 
+@pytest.mark.parametrize("style", ["defaults", styles.SPRITES_DEFAULT])
 @pytest.mark.parametrize("model", MODELS_ANIMATED, ids=lambda m: m.stem)
-def test_every_shared_animated_model_batches_to_the_same_bytes(pipeline, model, tmp_path):
+def test_every_shared_animated_model_batches_to_the_same_bytes(pipeline, model, style,
+                                                                tmp_path):
+    """The chain's defaults and the command's default style (its geometry outlines)."""
     pipeline.set_scene(load_scene(model))
-    a, b = both(pipeline, params(), tmp_path, want_buffers=True)
+    p = params() if style == "defaults" else params().apply(styles.style_changes(style))
+    a, b = both(pipeline, p, tmp_path, want_buffers=True)
     assert_same(a, b)
 
 
 def test_the_lumberjack_at_64_px_mostly_goes_on_pages(pipeline, tmp_path):
-    """The default sprite size and PixelSize 4: the frames really share pages (a test of the
-    batch, not of the fallback), and the sheet is the one made frame by frame."""
+    """The command's defaults (64 px, PixelSize 4, the 'clean' style with its geometry
+    outlines): the frames really share pages (a test of the batch, not of the fallback), and
+    the sheet is the one made frame by frame."""
     pipeline.set_scene(load_scene(LUMBERJACK))
-    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses")
+    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses").apply(
+        styles.style_changes(styles.SPRITES_DEFAULT))
     assert batched_share(pipeline, p) >= 0.9
     assert_same(*both(pipeline, p, tmp_path))
 
@@ -110,6 +116,9 @@ STYLES = {
     "average_pixel_1": {"pixelate": {"mode": "average", "pixel_size": 1}},
     "named_palette": {"dither": {"palette": "pico8"}},
     "auto_palette": {"dither": {"palette": "auto", "auto_colors": 6}},
+    "geometry_outline": {"pixelate": {"geometry_outline": True, "highlight": 0.5}},
+    "geometry_outline_block_lit": {"pixelate": {"geometry_outline": True},
+                                   "lighting": {"resolution": "block"}},
 }
 #: and every shipped style (pixelview/style_presets): the art stages' lines, fills and hues
 STYLES.update({f"style_{n}": styles.style_changes(n) for n in styles.names()})
@@ -126,7 +135,6 @@ def test_every_style_batches_to_the_same_bytes(pipeline, style, tmp_path):
 
 
 @pytest.mark.parametrize("change,why", [
-    ({"pixelate": {"geometry_outline": True}}, "geometry outlines"),
     ({"dither": {"anchor": "block"}}, "dither anchor"),
     ({"dither": {"anchor": "surface"}}, "dither anchor")])
 def test_plans_that_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
@@ -210,8 +218,8 @@ def test_the_viewer_export_is_batched_and_the_frame_by_frame_sheet(headless_view
     v.core.loader.wait()
     v.frame(2)
     assert v.core.model == str(LUMBERJACK)
-    v.core.params = v.core.params.set("sprites", directions=2, sprite_size=32, clips="Walk",
-                                      fps=3.0).set("dither", palette="pico8")
+    v.core.apply(params=v.core.params.set("sprites", directions=2, sprite_size=32,
+                                          clips="Walk", fps=3.0).set("dither", palette="pico8"))
     v.frame(2)
     assert "export_sprites" in v.core.panel.rects
     x0, y0, x1, y1 = v.core.panel.rects["export_sprites"]

@@ -27,7 +27,9 @@ class BlockOutlinePass(Pass):
 
     def render(self, normal_depth: moderngl.Texture, ids: moderngl.Texture, camera: Camera,
                full_size: tuple[int, int], pp: PixelateParams,
-               ep: EdgeParams) -> moderngl.Texture:
+               ep: EdgeParams, tile=(0, 0), frame=(0, 0)) -> moderngl.Texture:
+        """``tile``, ``frame``: a sprite atlas page's tile pitch and frame size in pixels
+        (``Frame.tile``): the view positions are those of each tile's own frame."""
         P = pp.pixel_size
         blocks = block_grid(full_size, P)
         self.out.ensure(blocks)
@@ -40,6 +42,8 @@ class BlockOutlinePass(Pass):
                 "u_half_extent": half_extent(camera),
                 "u_ortho": camera.ortho,
                 "u_pixel_offset": tuple(float(v) for v in camera.pixel_offset),
+                "u_tile": tuple(int(v) for v in tile),
+                "u_frame": tuple(int(v) for v in frame),
                 "u_depth_threshold": ep.depth_threshold,
                 "u_cos_normal": math.cos(math.radians(ep.normal_threshold)),
                 "u_use_ids": ep.object_ids,

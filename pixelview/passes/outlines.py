@@ -52,7 +52,8 @@ class OutlineStage:
     def _geometry_outline(self, ctx) -> None:
         p = ctx.params
         edge_class = self.block_outline.render(ctx.get("normal"), ctx.get("ids"), ctx.camera,
-                                               ctx.size, p.pixelate, p.edge)
+                                               ctx.size, p.pixelate, p.edge, ctx.frame.tile,
+                                               ctx.frame.tile_frame)
         ctx.keep("geometry_outline", edge_class)
         outline = ctx.get("outline")
         ctx.keep("outline", edge_class if outline is None else
