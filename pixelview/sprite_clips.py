@@ -19,6 +19,7 @@ import numpy as np
 
 from .errors import ParamError
 from .scene.animation import fps_times, frame_times
+from .scene.limits import default
 
 
 @dataclass(frozen=True)
@@ -60,12 +61,31 @@ def select_clips(animations: list, clips: str, animation: int) -> list:
     return list(dict.fromkeys(out))
 
 
-def plan_clips(animations: list, sp) -> list:
+def clip_frames(a, sp) -> int:
+    """How many frames ``plan_clips`` gives clip ``a`` (counted, not made)."""
+    if a.duration <= 0:
+        return 1
+    if sp.fps > 0:
+        n = max(1, int(round(min(a.duration * sp.fps, 2.0**62))))
+        return n if sp.loop or n == 1 else n + 1
+    return max(1, sp.frames)
+
+
+def plan_clips(animations: list, sp, limits=None) -> list:
     """The :class:`ClipPlan` list of a sheet with sprite parameters ``sp``; one still when
-    the model plays nothing."""
+    the model plays nothing. More frames in all than ``limits.sheet_frames`` (default:
+    ``scene.limits``'): a ParamError before any time is made."""
     idx = select_clips(animations, sp.clips, sp.animation)
     if not idx:
         return [ClipPlan(None, "", (0.0,), (sp.frame_ms / 1000.0,))]
+    counts = {i: clip_frames(animations[i], sp) for i in idx}
+    total = sum(counts.values())
+    big = max(counts, key=counts.get)
+    msg = (limits or default()).over(
+        "sheet_frames", total, f"sprites: {total:,} frames to render (the longest clip, "
+        f"'{animations[big].name}', lasts {animations[big].duration:.6g} s)")
+    if msg:
+        raise ParamError(msg)
     plans = []
     for i in idx:
         a = animations[i]

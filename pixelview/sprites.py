@@ -103,11 +103,11 @@ class _SheetSetup:
     and the request: the sphere framing and (``sprites.lights = camera``) lights that turn
     with the view."""
 
-    def __init__(self, pipe, params: ChainParams) -> None:
+    def __init__(self, pipe, params: ChainParams, limits=None) -> None:
         self.pipe = pipe
         # the clips first: their bounds are what the sheet frames (and fill_scale measures)
         self.clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
-                                params.sprites)
+                                params.sprites, limits)
         self.animated = self.clips[0].index is not None
         self.warnings = frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
@@ -165,10 +165,11 @@ def _buffer_layers(bufs, shape, S: int):
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
-                 want_buffers: bool | None = None) -> Sheet:
+                 want_buffers: bool | None = None, limits=None) -> Sheet:
     """Render every view of the scene loaded in ``pipe`` into one :class:`Sheet`.
-    ``hex_path``: where an 'auto' palette is written (None: not written)."""
-    setup = _SheetSetup(pipe, params)
+    ``hex_path``: where an 'auto' palette is written (None: not written); ``limits``: the
+    ``LoadLimits`` whose ``sheet_frames`` bounds the frames (default: the defaults)."""
+    setup = _SheetSetup(pipe, params, limits)
     clips, animated = setup.clips, setup.animated
     in_place = params.sprites.in_place
     params = setup.params
@@ -264,7 +265,8 @@ def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
             warn(text)
     pipe.set_scene(scene)
     out_png = Path(out_png)
-    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"))
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=out_png.with_suffix(".hex"),
+                         limits=limits)
     for w in sheet.warnings:
         text = f"{Path(model).name}: {w}"
         if warn is None:

@@ -178,3 +178,59 @@ def test_viewer_load_shows_progress_and_can_be_cancelled(headless_viewer, tmp_pa
     view.core.loader.wait()
     view.frame()
     assert view.core.model == str(other) and view.core.error is None
+
+
+def _chain_gltf(tmp_path, depth: int, width: int = 1):
+    """A cube below ``depth`` plain nodes (a root is depth 1), and ``width`` - 1 more roots."""
+    b = GltfBuilder()
+    mesh = b.mesh(*cube())
+    last = b.node(name="c0")
+    for k in range(1, depth):
+        child = b.node(mesh if k == depth - 1 else None, root=False, name=f"c{k}")
+        b.tree["nodes"][last]["children"] = [child]
+        last = child
+    for k in range(width - 1):
+        b.node(name=f"r{k}")
+    return b.write_glb(tmp_path / f"chain{depth}x{width}.glb")
+
+
+def test_node_depth_and_count_limits(tmp_path):
+    """Issue 23 item 3: a node chain deeper than the limit and more nodes than the limit are
+    refused while the node tree is walked (a 10,000-deep chain above a skinned mesh took 70 s
+    to make a sheet of); at the limit the model loads."""
+    assert len(load_scene(_chain_gltf(tmp_path, 1000)).items) == 1         # the default, 1,000
+    refused(_chain_gltf(tmp_path, 1001),
+            "a node chain 1,001 deep, over the limit of 1,000 (--max-node-depth raises it)")
+    refused(_chain_gltf(tmp_path, 10_000), "(--max-node-depth raises it)")
+    p = _chain_gltf(tmp_path, 5, width=8)
+    refused(p, "12 nodes, over the limit of 11 (--max-nodes raises it)",
+            limits=LoadLimits(nodes=11))
+    assert len(load_scene(p, LoadLimits(nodes=12)).items) == 1
+    r = run_cli("render", _chain_gltf(tmp_path, 30), "-o", tmp_path / "c.png",
+                "--max-node-depth", "20")
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        "pixelview: error: chain30x1.glb: a node chain 21 deep, over the limit of 20 "
+        "(--max-node-depth raises it)"]
+
+
+def test_sheet_frame_limit(tmp_path):
+    """A clip whose last key is at 1e9 s asked ``sprites --fps 4`` for 4e9 frames (a
+    MemoryError); refused in one line when the clips are planned, before any pose."""
+    from test_skinning import bar
+
+    p = bar(tmp_path, times=(0.0, 1e9), name="long.glb")
+    t0 = time.perf_counter()
+    r = run_cli("sprites", p, "-o", tmp_path / "s.png", "--fps", "4")
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        "pixelview: error: sprites: 4,000,000,000 frames to render (the longest clip, 'bend', "
+        "lasts 1e+09 s), over the limit of 4,096 (--max-sheet-frames raises it)"]
+    assert time.perf_counter() - t0 < 20
+    ok = bar(tmp_path, times=(0.0, 2.0), name="short.glb")          # 8 frames at 4 fps
+    r = run_cli("sprites", ok, "-o", tmp_path / "s.png", "--fps", "4", "--max-sheet-frames", "7",
+                "--directions", "1", "--size", "16")
+    assert r.returncode == 2 and "8 frames to render" in r.stderr
+    r = run_cli("sprites", ok, "-o", tmp_path / "s.png", "--fps", "4", "--max-sheet-frames", "8",
+                "--directions", "1", "--size", "16")
+    assert r.returncode == 0, r.stderr

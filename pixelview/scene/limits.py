@@ -14,9 +14,19 @@ Defaults and why:
   counted once): Lucy's 28M triangles pass; past that the upload alone is several GB of GPU
   memory;
 - 64 Mpx per texture (an 8192 x 8192 texture; photogrammetry atlases are 8K) and 4x that per
-  file: 256 MiB of RGBA8 for one texture, 1 GiB for all.
+  file: 256 MiB of RGBA8 for one texture, 1 GiB for all;
+- 1,000,000 glTF nodes and a node chain at most 1,000 deep (issue 23 item 3: a 10,000-deep chain
+  of plain nodes above a skinned mesh took 70 s to make a sheet of): the shared corpus's
+  deepest is 21 (lumberjack's rig) and its largest 62 nodes; a city of 20,000 instances of one
+  mesh is one level of 20,000 nodes. Refused while the node tree is walked, before any mesh is
+  decoded;
+- 4,096 frames per sprite sheet (all clips, ``round(duration x fps)`` each, or ``sprites.frames``):
+  a 60 s clip at 30 fps is 1,800; 4,096 frames of 64 x 64 sprites in 8 directions is a 537 MB
+  image. A clip whose last key is at 1e9 s asked for 4e9 frames (a MemoryError); refused when
+  the clips are planned, before anything is posed or rendered.
 
-The flags (``--max-file-mb``, ``--max-vertices``, ``--max-triangles``, ``--max-texture-mpx``)
+The flags (``--max-file-mb``, ``--max-vertices``, ``--max-triangles``, ``--max-texture-mpx``,
+``--max-nodes``, ``--max-node-depth``, ``--max-sheet-frames``)
 are read by ``pixelview``, ``render`` and ``sprites``, and each passes the resulting
 ``LoadLimits`` to its loads (``load_scene(path, limits)``, the viewer's loader, every sprite job);
 there is no process-wide setting. A load given no limits uses these defaults.
@@ -39,6 +49,13 @@ class LoadLimits:
     texture_mpx: int = field(default=64, metadata={
         "flag": "--max-texture-mpx",
         "help": "largest texture decoded, in megapixels (a file may decode 4x this in all)"})
+    nodes: int = field(default=1_000_000, metadata={
+        "flag": "--max-nodes", "help": "most glTF nodes one model file may have"})
+    node_depth: int = field(default=1_000, metadata={
+        "flag": "--max-node-depth", "help": "deepest glTF node chain (a root is depth 1)"})
+    sheet_frames: int = field(default=4_096, metadata={
+        "flag": "--max-sheet-frames",
+        "help": "most frames one sprite sheet may render (all clips: duration x fps each)"})
 
     @property
     def file_bytes(self) -> int:
@@ -55,12 +72,20 @@ class LoadLimits:
     def flag(self, name: str) -> str:
         return next(f.metadata["flag"] for f in dataclasses.fields(self) if f.name == name)
 
-    def check_count(self, ctx, what: str, count: int) -> None:
-        """LoadError in ``ctx`` when ``count`` ``what`` ("vertices", "triangles") is over."""
+    def check_count(self, ctx, what: str, count: int, noun: str | None = None) -> None:
+        """LoadError in ``ctx`` when ``count`` ``what`` ("vertices", "triangles", "nodes") is
+        over; ``noun``: how the count reads when it is not "<count> <what>"."""
+        msg = self.over(what, count, noun)
+        if msg:
+            ctx.fail(msg)
+
+    def over(self, what: str, count: int, noun: str | None = None) -> str | None:
+        """The message when ``count`` is over the limit ``what`` (None: within it)."""
         limit = getattr(self, what)
-        if count > limit:
-            ctx.fail(f"{count:,} {what}, over the limit of {limit:,} ({self.flag(what)} "
-                     "raises it)")
+        if count <= limit:
+            return None
+        return (f"{noun or f'{count:,} {what}'}, over the limit of {limit:,} "
+                f"({self.flag(what)} raises it)")
 
 
 DEFAULT = LoadLimits()

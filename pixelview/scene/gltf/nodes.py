@@ -59,6 +59,8 @@ def walk(doc: Doc) -> NodeTree:
     """The node tree of the default scene and every node that instances a mesh."""
     ctx = doc.ctx
     nodes = doc.array("nodes")
+    limits = ctx.limits
+    limits.check_count(ctx, "nodes", len(nodes))
     out = NodeTree()
     roots = _roots(doc)
     if roots is None:
@@ -72,9 +74,11 @@ def walk(doc: Doc) -> NodeTree:
                              for i in range(len(doc.array("meshes")))]
             return out
     seen = set()
-    stack = [(r, np.eye(4), None) for r in reversed(roots)]
+    stack = [(r, np.eye(4), None, 1) for r in reversed(roots)]
     while stack:
-        ni, parent, parent_index = stack.pop()
+        ni, parent, parent_index, depth = stack.pop()
+        if depth > limits.node_depth:
+            limits.check_count(ctx, "node_depth", depth, f"a node chain {depth:,} deep")
         try:
             node = doc.item("nodes", ni, "node")
             ni = int(ni)
@@ -102,7 +106,7 @@ def walk(doc: Doc) -> NodeTree:
         if not isinstance(kids, list):
             ctx.warn(f"node '{name}': 'children' is not an array")
             continue
-        stack.extend((c, world, ni) for c in reversed(kids))
+        stack.extend((c, world, ni, depth + 1) for c in reversed(kids))
     return out
 
 
