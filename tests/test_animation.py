@@ -166,3 +166,40 @@ def test_world_matrices_match_the_reference_node_by_node():
                     scale = max(1.0, float(np.abs(ref[n]).max()))
                     assert np.abs(m - ref[n]).max() <= 1e-12 * scale, (name, n, f)
         assert scene.pose_tables is not None and scene.pose_tables.valid_for(scene)
+
+
+def _naive_world(scene, anim, t) -> dict:
+    """Node by node, parents first: world = parent's world @ (fixed matrix, or the TRS with the
+    clip's channels sampled at t) -- the composition ``PoseTables.world`` must give."""
+    from pixelview.scene.animation import trs_matrix
+
+    trs = {n: {"translation": nd.translation, "rotation": nd.rotation, "scale": nd.scale}
+           for n, nd in scene.nodes.items()}
+    for ch in anim.channels:
+        if ch.path != "weights" and ch.node in trs:
+            trs[ch.node][ch.path] = sample(ch, t)
+    out = {}
+    for n in scene.node_order:
+        nd = scene.nodes[n]
+        local = nd.matrix if nd.matrix is not None else trs_matrix(**{
+            "t": trs[n]["translation"], "r": trs[n]["rotation"], "s": trs[n]["scale"]})
+        out[n] = (out[nd.parent] if nd.parent in out else np.eye(4)) @ local
+    return out
+
+
+@pytest.mark.parametrize("name", ["lumberjack/lumberjack.glb", "greenman/greenman.glb",
+                                  "RiggedSimple/RiggedSimple.glb"])
+def test_world_matrices_are_the_node_by_node_composition(name):
+    """Issue 23 item 3: only the nodes a clip moves are composed per time (the others keep
+    the rest pose's matrices, made once); every node's world matrix is still its parent's
+    times its local one at every time, for every clip."""
+    path = MODELS / "animated" / name
+    scene = load_scene(path)
+    assert scene.animations
+    for anim in scene.animations:
+        for t in np.linspace(0.0, anim.duration, 5):
+            got = world_matrices(scene, anim, float(t))
+            want = _naive_world(scene, anim, float(t))
+            for n in scene.node_order:
+                assert np.allclose(got[n], want[n], rtol=0, atol=1e-9 * max(
+                    1.0, float(np.abs(want[n]).max()))), (anim.name, t, n)

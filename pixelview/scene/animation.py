@@ -139,16 +139,10 @@ class PoseTables:
         for k, nd in enumerate(nodes):            # a parent outside node_order: a root
             if nd.parent is not None and nd.parent in self.pos:
                 parent[k] = self.pos[nd.parent]
-        # pointer jumping: after step i, world[k] is the product of the 2^i nearest locals
-        # up k's chain; log2(depth) batched products, not one per level of the tree
-        self.steps = []
-        anc = parent.copy()
-        while True:
-            live = np.flatnonzero(anc >= 0)
-            if not live.size:
-                break
-            self.steps.append((live, anc[live]))
-            anc[live] = anc[anc[live]]
+        self.parent = parent
+        self.steps = _jumps(parent)
+        self._rest: np.ndarray | None = None    # the rest pose's world matrices, made once
+        self._moving: dict = {}                 # id(animation) -> (animation, _Moving)
         self._clips: dict = {}                  # id(animation) -> (animation, tables)
         self._skins: dict = {}                  # skin index -> joint positions
         self._starts: dict = {}                 # id(animation) -> (animation, root start)
@@ -187,26 +181,98 @@ class PoseTables:
                 [self.pos.get(j, len(self.order)) for j in joints], int).reshape(-1)
         return idx
 
+    def rest_world(self) -> np.ndarray:
+        """len(node_order) + 1 x 4 x 4 world matrices of the rest pose (the last an identity),
+        made once; the caller must not change them."""
+        if self._rest is None:
+            n = len(self.order)
+            self._rest = self._compose(np.arange(n), self.rest, np.zeros(n, int), self.steps,
+                                       np.eye(4)[None])
+        return self._rest
+
+    def _compose(self, at, trs, base, steps, below) -> np.ndarray:
+        """World matrices of the nodes at positions ``at`` (parents first) from their TRS
+        values: ``below[base] @ local``, then the ancestor ``steps`` among them."""
+        w = trs_matrices(trs["translation"], trs["rotation"], trs["scale"])
+        fixed = np.isin(at, self.fixed)
+        if fixed.any():
+            w[fixed] = self.fixed_matrices[np.searchsorted(self.fixed, at[fixed])]
+        w = below[base] @ w
+        for live, src in steps:
+            w[live] = w[src] @ w[live]
+        if len(at) == len(self.order):
+            return np.concatenate([w, np.eye(4)[None]])
+        return w
+
+    def moving(self, animation: Animation):
+        """The nodes ``animation`` moves: those its translation / rotation / scale channels
+        target and every node below one (made once per clip). Only these are composed per
+        time; every other node keeps its rest-pose world matrix."""
+        hit = self._moving.get(id(animation))
+        if hit is None or hit[0] is not animation:
+            hit = self._moving[id(animation)] = (animation, _Moving(self, animation))
+        return hit[1]
+
     def world(self, animation: Animation | None, t: float) -> tuple[np.ndarray, dict]:
         """(len(node_order) + 1 x 4 x 4 world matrices, the last an identity; node -> animated
-        morph weights) at time ``t``."""
-        trs = {path: a.copy() for path, a in self.rest.items()}
+        morph weights) at time ``t``. The cost is in the nodes the clip moves
+        (:meth:`moving`), not in the whole tree: a deep chain of still nodes above a skinned
+        mesh is composed once, for the rest pose."""
+        world = self.rest_world().copy()
         weights: dict = {}
-        if animation is not None:
-            for (path, interp, times, nodes, values), at, which in self.clip(animation):
-                vals = sample_values(times, values, interp, path, t)
-                if path == "weights":
-                    weights.update(zip(nodes, vals))
-                elif at.size:
-                    trs[path][at] = vals[which]
-        n = len(self.order)
-        world = np.empty((n + 1, 4, 4))
-        world[:n] = trs_matrices(trs["translation"], trs["rotation"], trs["scale"])
-        world[n] = np.eye(4)
-        world[self.fixed] = self.fixed_matrices
-        for live, src in self.steps:
-            world[live] = world[src] @ world[live]
+        if animation is None:
+            return world, weights
+        mv = self.moving(animation)
+        trs = {path: a[mv.at].copy() for path, a in self.rest.items()}
+        for (path, interp, times, nodes, values), at, which in self.clip(animation):
+            vals = sample_values(times, values, interp, path, t)
+            if path == "weights":
+                weights.update(zip(nodes, vals))
+            elif at.size:
+                trs[path][mv.index[at]] = vals[which]
+        if mv.at.size:
+            world[mv.at] = self._compose(mv.at, trs, mv.base, mv.steps, world)
         return world, weights
+
+
+def _jumps(parent: np.ndarray) -> list:
+    """Pointer jumping over a forest (``parent``: -1 at a root): after step i, ``w[k]`` holds
+    the product of the 2^i nearest locals up k's chain; log2(depth) batched products, not one
+    per level of the tree."""
+    steps = []
+    anc = parent.copy()
+    while True:
+        live = np.flatnonzero(anc >= 0)
+        if not live.size:
+            return steps
+        steps.append((live, anc[live]))
+        anc[live] = anc[anc[live]]
+
+
+class _Moving:
+    """The nodes one clip moves (``PoseTables.moving``): their positions ``at`` in node order
+    (parents first), ``index`` (position -> row of ``at``, -1 for a still node), ``base`` (the
+    world row each composes onto: its parent's when the parent is still, else the identity
+    row), and the pointer-jumping ``steps`` among them."""
+
+    def __init__(self, tab: PoseTables, animation: Animation) -> None:
+        n = len(tab.order)
+        moved = np.zeros(n, bool)
+        for (path, *_), at, _which in tab.clip(animation):
+            if path != "weights":
+                moved[at] = True
+        parent = tab.parent
+        flags = moved.tolist()
+        for k, p in enumerate(parent.tolist()):        # parents come first in node order
+            if p >= 0 and flags[p]:
+                flags[k] = True
+        self.at = np.flatnonzero(flags)
+        self.index = np.full(n, -1)
+        self.index[self.at] = np.arange(self.at.size)
+        par = parent[self.at]
+        inner = np.where(par >= 0, self.index[np.maximum(par, 0)], -1)
+        self.base = np.where(inner >= 0, n, np.where(par >= 0, par, n))
+        self.steps = _jumps(inner)
 
 
 def tables(scene: Scene) -> PoseTables:
