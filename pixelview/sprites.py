@@ -47,6 +47,7 @@ from .export.trim import trimmed
 from .params import CameraParams, ChainParams, parse_pitches
 from .request import RenderRequest
 from .scene.camera import fit_camera
+from .sprite_checks import SheetCheck
 from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
@@ -111,8 +112,11 @@ class _SheetSetup:
         self.animated = self.clips[0].index is not None
         self.warnings = frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
-        self.params = params.set("camera", distance=params.camera.distance
-                                 * fill_scale(pipe, params))
+        # a clip collapsed to a point (a joint scaled by 0) fits at a vanishing distance: kept
+        # at the parameter's least, the sheet then says it shows nothing (sprite_checks)
+        lo = CameraParams.__dataclass_fields__["distance"].metadata["lo"]
+        self.params = params.set("camera", distance=max(
+            lo, params.camera.distance * fill_scale(pipe, params)))
         self.request = RenderRequest(
             framing="sphere",
             lights_yaw=self.params.camera.view_yaw if self.params.sprites.lights == "camera" else None)
@@ -171,6 +175,7 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     ``LoadLimits`` whose ``sheet_frames`` bounds the frames (default: the defaults)."""
     setup = _SheetSetup(pipe, params, limits)
     clips, animated = setup.clips, setup.animated
+    check = SheetCheck(pipe.scene.scene if pipe.scene is not None else None)
     in_place = params.sprites.in_place
     params = setup.params
     cells, pitches = views(params)
@@ -191,11 +196,13 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                 for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
                     if animated:
                         pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
+                    check.frame(clip, fr, t, in_place)
                     f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
                                              setup.request)
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     image[y:y + S, x:x + S] = img[:S, :S]
+                    check.cell(clip, fr, t, img[:S, :S])
                     px, py = origin_pivot(f)
                     clip_part = f" {clip.name}" if animated and len(clips) > 1 else ""
                     frames.append(Frame(
@@ -223,7 +230,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     return Sheet(name=name, layers=layers, frames=tuple(frames), tags=tuple(tags),
                  palette=None if palette is None else
                  to_codes(np.asarray(palette, np.float64)).reshape(-1, 3),
-                 depth_range=near_far, info=info, warnings=list(setup.warnings))
+                 depth_range=near_far, info=info,
+                 warnings=list(setup.warnings) + check.warnings(clips))
 
 
 def fill_scale(pipe, params: ChainParams) -> float:

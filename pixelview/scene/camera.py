@@ -18,13 +18,23 @@ from ..color import blocks_along
 from ..params import CameraParams
 
 
+def _unit(v: np.ndarray, fallback) -> np.ndarray:
+    """``v`` normalised; ``fallback`` where it has no direction (zero, tiny or non-finite):
+    no numpy warning, no NaN (issue 23: a collapsed pose put the eye on the target)."""
+    n = float(np.linalg.norm(v)) if np.isfinite(v).all() else 0.0
+    if not (n > 1e-300 and math.isfinite(n)):
+        return np.asarray(fallback, np.float64)
+    return v / n
+
+
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
-    f = target - eye
-    f = f / np.linalg.norm(f)
+    """World -> view matrix of an eye looking at ``target``; an eye on the target (or a
+    non-finite one) looks down -z, an ``up`` along the view direction is replaced by +z."""
+    f = _unit(np.asarray(target, np.float64) - eye, (0.0, 0.0, -1.0))
     s = np.cross(f, up)
-    if np.linalg.norm(s) < 1e-12:  # looking straight along up
+    if not np.linalg.norm(s) >= 1e-12:  # looking straight along up (or no up)
         s = np.cross(f, np.array([0.0, 0.0, 1.0]))
-    s = s / np.linalg.norm(s)
+    s = _unit(s, (1.0, 0.0, 0.0))
     u = np.cross(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
@@ -169,13 +179,16 @@ def fit_camera(params: CameraParams, center: np.ndarray, radius: float,
     fit_bounds = None if sphere else bounds
     aspect = w / h
     center = np.asarray(center, dtype=np.float64)
+    center = np.where(np.isfinite(center), center, 0.0)
     radius = float(radius)
+    if not (math.isfinite(radius) and radius > 0.0):
+        radius = 1.0        # no extent (a pose collapsed to a point, non-finite bounds): a unit
+        #                     sphere, so no matrix holds a NaN (the frame then shows nothing)
     yaw, pitch = math.radians(params.view_yaw), math.radians(params.view_pitch)
     back = np.array([math.cos(pitch) * math.sin(yaw), math.sin(pitch),
                      math.cos(pitch) * math.cos(yaw)])
     world_up = np.array([0.0, 1.0, 0.0])
-    right = np.cross(world_up, back)
-    right /= np.linalg.norm(right)
+    right = _unit(np.cross(world_up, back), (math.cos(yaw), 0.0, -math.sin(yaw)))
     up = np.cross(back, right)
     target = center + radius * (params.pan_x * right + params.pan_y * up)
     corners = None
