@@ -22,6 +22,7 @@ from scipy import ndimage
 from ..params import ChainParams
 from ..plan import ChainPlan, chain_plan
 from ..steps import CompositeStep, DitherStep, EdgeStep, OutlineStep, PixelateStep, Resolution
+from . import art_chain
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
 from .pixelate import block_colors, block_grid, expand_blocks, outline_mask
@@ -105,7 +106,7 @@ def _outline(step: OutlineStep, f: _Frame) -> None:
 
 
 def _dither(step: DitherStep, f: _Frame) -> None:
-    pixelated = f.out["pixelated"]
+    pixelated = art_chain.colors(f)
     W, H = f.size
     dithered = dither(pixelated, f.params.dither)
     # background blocks (centre not covered) keep their colour: no pattern over empty space
@@ -116,6 +117,9 @@ def _dither(step: DitherStep, f: _Frame) -> None:
 
 def _composite(step: CompositeStep, f: _Frame) -> None:
     """Stage 10 and the upscale: the outline colour over the dithered blocks, W x H."""
+    if step.lines:
+        f.out["final"] = art_chain.final_lines(f)
+        return
     p = f.params
     W, H = f.size
     g = block_grid(W, H, p.pixelate.pixel_size)
@@ -133,7 +137,7 @@ def _composite(step: CompositeStep, f: _Frame) -> None:
 
 #: the reference of each step it runs (see the module docstring for the others)
 STEPS = {PixelateStep: _pixelate, EdgeStep: _edges, OutlineStep: _outline,
-         DitherStep: _dither, CompositeStep: _composite}
+         DitherStep: _dither, CompositeStep: _composite, **art_chain.STEPS}
 
 
 def block_coverage(coverage, W, H, P):
@@ -170,6 +174,6 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
         run = STEPS.get(type(step))
         if run is not None:
             run(step, f)
-    for working in ("canny_edges", "geometry_edges"):
+    for working in ("canny_edges", "geometry_edges", "fill"):
         f.out.pop(working, None)
     return f.out
