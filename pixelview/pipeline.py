@@ -212,6 +212,14 @@ class Pipeline:
 
     def _render(self, params: ChainParams, request: RenderRequest) -> Frame:
         """Render the scene through the chain."""
+        ctx = self.scene_context(params, request)
+        execute(ctx.plan, self.runners, ctx)
+        return ctx.frame
+
+    def scene_context(self, params: ChainParams, request: RenderRequest) -> StageContext:
+        """The plan, camera, lights and frame of the scene for ``params``, as the context the
+        steps run in (``_render`` runs them all; a sprite atlas, pixelview/atlas.py, runs the
+        G-buffer and lighting steps of each frame and the rest once a page)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
         plan = chain_plan(params, "gbuffer", request.keep, objects=feats,
@@ -239,8 +247,7 @@ class Pipeline:
         ctx.lod, waited = self._lod_view(params, request, plan.pre_pixelated and P > 1, h / P)
         if waited:
             ctx.tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
-        execute(plan, self.runners, ctx)
-        return frame
+        return ctx
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):
