@@ -49,6 +49,7 @@ from .params import CameraParams, ChainParams, parse_pitches
 from .request import RenderRequest
 from .scene.camera import fit_camera
 from .scene.load import load_scene
+from .sprite_checks import SheetCheck
 from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
@@ -113,16 +114,19 @@ class _SheetSetup:
     and the request: the sphere framing and (``sprites.lights = camera``) lights that turn
     with the view."""
 
-    def __init__(self, pipe, params: ChainParams) -> None:
+    def __init__(self, pipe, params: ChainParams, limits=None) -> None:
         self.pipe = pipe
         # the clips first: their bounds are what the sheet frames (and fill_scale measures)
         self.clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
-                                params.sprites)
+                                params.sprites, limits)
         self.animated = self.clips[0].index is not None
         self.warnings = frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
-        self.params = params.set("camera", distance=params.camera.distance
-                                 * fill_scale(pipe, params))
+        # a clip collapsed to a point (a joint scaled by 0) fits at a vanishing distance: kept
+        # at the parameter's least, the sheet then says it shows nothing (sprite_checks)
+        lo = CameraParams.__dataclass_fields__["distance"].metadata["lo"]
+        self.params = params.set("camera", distance=max(
+            lo, params.camera.distance * fill_scale(pipe, params)))
         self.request = RenderRequest(
             framing="sphere",
             lights_yaw=self.params.camera.view_yaw if self.params.sprites.lights == "camera" else None)
@@ -177,13 +181,16 @@ def _buffer_layers(bufs, shape, S: int):
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
-                 want_buffers: bool | None = None, page_pixels: int = PAGE_PIXELS) -> Sheet:
+                 want_buffers: bool | None = None, page_pixels: int = PAGE_PIXELS,
+                 limits=None) -> Sheet:
     """Render every view of the scene loaded in ``pipe`` into one :class:`Sheet`.
     ``hex_path``: where an 'auto' palette is written (None: not written). The frames are
     rendered on atlas pages of at most ``page_pixels`` pixels (pixelview/atlas.py; 0: one at
-    a time), byte for byte the frames rendered alone."""
-    setup = _SheetSetup(pipe, params)
+    a time), byte for byte the frames rendered alone. ``limits``: the ``LoadLimits`` whose
+    ``sheet_frames`` bounds the frames (default: the defaults)."""
+    setup = _SheetSetup(pipe, params, limits)
     clips, animated = setup.clips, setup.animated
+    check = SheetCheck(pipe.scene.scene if pipe.scene is not None else None)
     in_place = params.sprites.in_place
     params = setup.params
     cells, pitches = views(params)
@@ -209,9 +216,11 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
                 for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
                     f = next(rendered)
                     blocks = f.read("final_blocks")
+                    check.frame(clip, fr, t, in_place)
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     image[y:y + S, x:x + S] = img[:S, :S]
+                    check.cell(clip, fr, t, img[:S, :S])
                     px, py = origin_pivot(f)
                     clip_part = f" {clip.name}" if animated and len(clips) > 1 else ""
                     frames.append(Frame(
@@ -239,7 +248,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     return Sheet(name=name, layers=layers, frames=tuple(frames), tags=tuple(tags),
                  palette=None if palette is None else
                  to_codes(np.asarray(palette, np.float64)).reshape(-1, 3),
-                 depth_range=near_far, info=info, warnings=list(setup.warnings))
+                 depth_range=near_far, info=info,
+                 warnings=list(setup.warnings) + check.warnings(clips))
 
 
 def fill_scale(pipe, params: ChainParams) -> float:
@@ -281,7 +291,7 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
         say(w)
     pipe.set_scene(scene)
     sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path,
-                         page_pixels=page_pixels)
+                         page_pixels=page_pixels, limits=limits)
     for w in sheet.warnings:
         say(w)
     return sheet
