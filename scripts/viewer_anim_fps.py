@@ -5,7 +5,7 @@ window system's swap left out, as scripts/viewer_lod_fps.py), ``lighting.resolut
 ``lod.mode = auto`` (levels waited for first), the model's first clip playing at 60 Hz steps;
 the clip's time is checked to advance, so every timed frame poses the character anew.
 
-    PYTHONPATH=$PWD flock -x /tmp/pv-cpu.lock python scripts/viewer_anim_fps.py [MODEL] [BATCHES]
+    PYTHONPATH=$PWD flock -x $LOCK python scripts/viewer_anim_fps.py [MODEL] [BATCHES]
 """
 
 from __future__ import annotations
