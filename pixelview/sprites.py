@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .atlas import PAGE_PIXELS, FrameJob, render_cells
 from .auto_palette import auto_palette, write_hex
 from .buffers import block_buffers, depth_range, encode
 from .color import to_codes
@@ -48,6 +49,7 @@ from .params import CameraParams, ChainParams, parse_pitches
 from .request import RenderRequest
 from .scene.camera import fit_camera
 from .scene.load import load_scene
+from .sprite_checks import SheetCheck
 from .sprite_clips import frame_clips, plan_clips
 
 SPRITE_DEFAULTS = {"camera": {"projection": "orthographic", "snap": True},
@@ -86,6 +88,14 @@ def _render_cell(pipe, params, request: RenderRequest):
     return f, f.read("final_blocks")
 
 
+def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool) -> list:
+    """The sheet's frames in the order the sheet places them: per cell, per clip, per time."""
+    def pose(index, t):
+        return lambda: pipe.set_pose(index, t, in_place, framing=pipe.scene.bounds)
+    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None)
+            for _, _, pitch, yaw in cells for clip in clips for t in clip.times]
+
+
 def origin_pivot(frame) -> tuple[float, float]:
     """Where the model's origin (world 0, 0, 0) lands in a sprite, in sprite pixels (x right,
     y down, from the sprite's top-left corner): the point that stays put between frames."""
@@ -104,16 +114,19 @@ class _SheetSetup:
     and the request: the sphere framing and (``sprites.lights = camera``) lights that turn
     with the view."""
 
-    def __init__(self, pipe, params: ChainParams) -> None:
+    def __init__(self, pipe, params: ChainParams, limits=None) -> None:
         self.pipe = pipe
         # the clips first: their bounds are what the sheet frames (and fill_scale measures)
         self.clips = plan_clips(pipe.scene.scene.animations if pipe.scene is not None else [],
-                                params.sprites)
+                                params.sprites, limits)
         self.animated = self.clips[0].index is not None
         self.warnings = frame_clips(pipe, self.clips, params.sprites.in_place)
         params = sprite_params(params)
-        self.params = params.set("camera", distance=params.camera.distance
-                                 * fill_scale(pipe, params))
+        # a clip collapsed to a point (a joint scaled by 0) fits at a vanishing distance: kept
+        # at the parameter's least, the sheet then says it shows nothing (sprite_checks)
+        lo = CameraParams.__dataclass_fields__["distance"].metadata["lo"]
+        self.params = params.set("camera", distance=max(
+            lo, params.camera.distance * fill_scale(pipe, params)))
         self.request = RenderRequest(
             framing="sphere",
             lights_yaw=self.params.camera.view_yaw if self.params.sprites.lights == "camera" else None)
@@ -135,13 +148,15 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
     return to_codes(blocks)[:S, :S]
 
 
-def _auto_palette(pipe, params: ChainParams, cells, request, hex_path) -> np.ndarray:
+def _auto_palette(pipe, params: ChainParams, cells, request, hex_path,
+                  page_pixels: int = PAGE_PIXELS) -> np.ndarray:
     """The first pass of an 'auto' sheet palette: fitted to the block colours of every view,
     written to ``hex_path``."""
     cols = []
     probe = params.set("dither", palette="")
-    for _, _, pitch, yaw in cells:
-        f = pipe.render(_cell_params(probe, pitch, yaw), request)
+    for f in render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
+                                 for _, _, pitch, yaw in cells], request,
+                          ("pixelated", "final_blocks"), page_pixels):
         pix = f.read("pixelated").astype(np.float64)
         cov = f.read("final_blocks")[..., 3] > 0.5
         cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
@@ -166,11 +181,16 @@ def _buffer_layers(bufs, shape, S: int):
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
-                 want_buffers: bool | None = None) -> Sheet:
+                 want_buffers: bool | None = None, page_pixels: int = PAGE_PIXELS,
+                 limits=None) -> Sheet:
     """Render every view of the scene loaded in ``pipe`` into one :class:`Sheet`.
-    ``hex_path``: where an 'auto' palette is written (None: not written)."""
-    setup = _SheetSetup(pipe, params)
+    ``hex_path``: where an 'auto' palette is written (None: not written). The frames are
+    rendered on atlas pages of at most ``page_pixels`` pixels (pixelview/atlas.py; 0: one at
+    a time), byte for byte the frames rendered alone. ``limits``: the ``LoadLimits`` whose
+    ``sheet_frames`` bounds the frames (default: the defaults)."""
+    setup = _SheetSetup(pipe, params, limits)
     clips, animated = setup.clips, setup.animated
+    check = SheetCheck(pipe.scene.scene if pipe.scene is not None else None)
     in_place = params.sprites.in_place
     params = setup.params
     cells, pitches = views(params)
@@ -179,23 +199,28 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     with setup:
         palette = None
         if params.dither.palette == "auto":
-            palette = _auto_palette(pipe, params, cells, setup.request, hex_path)
+            palette = _auto_palette(pipe, params, cells, setup.request, hex_path, page_pixels)
             params = params.set("dither", palette=str(hex_path))
         image = np.zeros((len(pitches) * rows * S, params.sprites.directions * S, 4), np.uint8)
         want = params.output.buffers if want_buffers is None else want_buffers
         bufs, frames, tags = [], [], []
+        keep = ("final_blocks",) + (("depth", "normal", "ids", "lines", "outline") if want
+                                    else ())
+        rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
+                                                       in_place), setup.request, keep,
+                                     page_pixels))
         for r, c, pitch, yaw in cells:
             row0 = r * rows
             for clip in clips:
                 first = len(frames)
                 for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
-                    if animated:
-                        pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
-                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
-                                             setup.request)
+                    f = next(rendered)
+                    blocks = f.read("final_blocks")
+                    check.frame(clip, fr, t, in_place)
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     image[y:y + S, x:x + S] = img[:S, :S]
+                    check.cell(clip, fr, t, img[:S, :S])
                     px, py = origin_pivot(f)
                     clip_part = f" {clip.name}" if animated and len(clips) > 1 else ""
                     frames.append(Frame(
@@ -223,7 +248,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     return Sheet(name=name, layers=layers, frames=tuple(frames), tags=tuple(tags),
                  palette=None if palette is None else
                  to_codes(np.asarray(palette, np.float64)).reshape(-1, 3),
-                 depth_range=near_far, info=info, warnings=list(setup.warnings))
+                 depth_range=near_far, info=info,
+                 warnings=list(setup.warnings) + check.warnings(clips))
 
 
 def fill_scale(pipe, params: ChainParams) -> float:
@@ -249,10 +275,10 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
 
 
 def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
-                limits=None) -> Sheet:
+                limits=None, page_pixels: int = PAGE_PIXELS) -> Sheet:
     """Load ``model`` into ``pipe`` and render its :class:`Sheet`; ``warn(text)`` gets the
     loader's and the sheet's warnings (default: stderr); ``hex_path``: where an 'auto'
-    palette is written."""
+    palette is written; ``page_pixels``: the atlas page cap (``render_sheet``)."""
     def say(w) -> None:
         text = f"{Path(model).name}: {w}"
         if warn is None:
@@ -264,7 +290,8 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
     for w in list(scene.warnings) + list(scene.errors):
         say(w)
     pipe.set_scene(scene)
-    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path)
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path,
+                         page_pixels=page_pixels, limits=limits)
     for w in sheet.warnings:
         say(w)
     return sheet
@@ -272,12 +299,13 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
 
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
                  formats=("png",), trim: bool = False, warn=None,
-                 limits=None) -> list[Path]:
+                 limits=None, page_pixels: int = PAGE_PIXELS) -> list[Path]:
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
     out_png = Path(out_png)
-    sheet = model_sheet(pipe, model, params, out_png.with_suffix(".hex"), warn, limits)
+    sheet = model_sheet(pipe, model, params, out_png.with_suffix(".hex"), warn, limits,
+                        page_pixels)
     if trim:
         sheet = trimmed(sheet)
     return write_formats(sheet, out_png, params, formats, scale, name=Path(model).stem)
