@@ -115,3 +115,23 @@ def test_the_command_line_warns_in_pixelview_lines_only(tmp_path):
         lines = r.stderr.strip().splitlines()
         assert lines and all(ln.startswith("pixelview: warning: ") for ln in lines), lines
         assert any("the sheet shows nothing of the model" in ln for ln in lines), lines
+
+
+def test_a_mesh_node_among_its_own_joints_and_an_empty_morph_target_are_warned(tmp_path):
+    def own_joint(tree):
+        tree["skins"][0]["joints"].append(2)          # node 2 draws the skinned mesh
+        acc = tree["accessors"][tree["skins"][0]["inverseBindMatrices"]]
+        del acc["bufferView"]                          # zeros, of the new count
+        acc["count"] = 3
+    s = load_scene(bar(tmp_path, edit=own_joint, name="own.glb"))
+    assert any("node 'skinned' is a joint of its own skin 0" in w for w in s.warnings), \
+        s.warnings
+    assert not any("own skin" in w for w in load_scene(bar(tmp_path)).warnings)
+
+    p = _morph(tmp_path, "empty.glb")
+    tree, binary = read_glb(p)
+    tree["meshes"][0]["primitives"][0]["targets"][1] = {}
+    s = load_scene(write_glb(p, tree, binary))
+    assert any("morph target 1 is empty (no POSITION or NORMAL deltas): it moves nothing" in w
+               for w in s.warnings), s.warnings
+    assert len(s.items) == 1 and s.items[0].morph is not None

@@ -92,6 +92,9 @@ def _skin_of(doc: Doc, inst, skins: list, mesh_items: list) -> int | None:
         doc.ctx.warn(f"node '{inst.name}': skin {int(inst.skin)} but the mesh has no "
                      "JOINTS_0/WEIGHTS_0; drawn unskinned")
         return None
+    if inst.node in skins[int(inst.skin)].joints:     # legal JSON, no sense (issue 23)
+        doc.ctx.warn(f"node '{inst.name}' is a joint of its own skin {int(inst.skin)}: its "
+                     "mesh moves with itself (drawn as the file says)")
     return int(inst.skin)
 
 

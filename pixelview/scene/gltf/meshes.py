@@ -213,6 +213,8 @@ def _targets(doc: Doc, targets: list, n: int, has_normals: bool, what: str):
         if not isinstance(tg, dict):
             ctx.warn(f"{tw} is not an object; zero deltas used")
             continue
+        if "POSITION" not in tg and "NORMAL" not in tg:      # {} (issue 23): legal, moves nothing
+            ctx.warn(f"{tw} is empty (no POSITION or NORMAL deltas): it moves nothing")
         for sem, out in (("POSITION", pos), ("NORMAL", nrm)):
             if sem not in tg or out is None:
                 continue
