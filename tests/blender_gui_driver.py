@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import tempfile
 
 import bpy
 
@@ -21,6 +22,18 @@ import blender_driver as driver     # noqa: E402 - beside this file, not a packa
 
 JOB = json.load(open(driver.job_file()))
 DRAWN: set[str] = set()
+
+
+def quitting_on_error(fn):
+    def run():
+        try:
+            return fn()
+        except BaseException:
+            import traceback
+            traceback.print_exc()
+            bpy.ops.wm.quit_blender()
+            return None
+    return run
 
 
 def wrap(cls):
@@ -48,6 +61,7 @@ def setup() -> None:
         bpy.utils.register_class(c)
 
 
+@quitting_on_error
 def show() -> None:
     for area in bpy.context.screen.areas:
         if area.type == "VIEW_3D":
@@ -58,11 +72,64 @@ def show() -> None:
     bpy.app.timers.register(shoot, first_interval=0.5)
 
 
+def view3d_override() -> dict:
+    win = bpy.context.window_manager.windows[0]
+    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return dict(window=win, screen=win.screen, area=area, region=region)
+
+
+@quitting_on_error
 def shoot() -> None:
     bpy.ops.wm.redraw_timer(type="DRAW_WIN_SWAP", iterations=1)
     bpy.ops.screen.screenshot(filepath=JOB["screenshot"])
     driver.emit(case="gui", drawn=sorted(DRAWN))
-    bpy.ops.wm.quit_blender()
+    s = bpy.context.scene.pixelview
+    for k, v in JOB["bake"].items():
+        setattr(s, k, set(v) if k == "formats" else v)
+    s.last_command = ""
+    with bpy.context.temp_override(**view3d_override()):
+        # the button's way: invoke, modal while pixelview runs (the progress bar)
+        started = bpy.ops.pixelview.bake("INVOKE_DEFAULT")
+    STATE.update(started=sorted(started), polls=0)     # its temporary folder exists now
+    bpy.app.timers.register(wait_for_bake, first_interval=0.5)
+
+
+STATE: dict = {}
+
+
+def bakes_running() -> bool:
+    return any(n.startswith("pixelview-bake-") for n in os.listdir(tempfile.gettempdir()))
+
+
+@quitting_on_error
+def wait_for_bake():
+    s = bpy.context.scene.pixelview
+    STATE["polls"] += 1
+    if bakes_running() and STATE["polls"] < 240:
+        return 0.5
+    if "command" not in STATE:      # the good bake ended: now one that pixelview refuses
+        STATE["command"] = s.last_command
+        s.palette = "no-such-palette"
+        with bpy.context.temp_override(**view3d_override()):
+            STATE["started_bad"] = sorted(bpy.ops.pixelview.bake("INVOKE_DEFAULT"))
+        return 0.5
+    try:
+        driver.emit(case="modal", reports=reports(), **STATE)
+    finally:
+        bpy.ops.wm.quit_blender()
+    return None
+
+
+def reports() -> list[str]:
+    """The lines of Blender's report area (the Info editor's reports, copied)."""
+    o = view3d_override()
+    o["area"].type = "INFO"
+    o["region"] = next(r for r in o["area"].regions if r.type == "WINDOW")
+    with bpy.context.temp_override(**o):
+        bpy.ops.info.select_all(action="SELECT")
+        bpy.ops.info.report_copy()
+    return bpy.context.window_manager.clipboard.splitlines()
 
 
 setup()

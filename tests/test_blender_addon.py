@@ -239,16 +239,19 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
     # sidebar drawn with both panels, each draw ran to its end, no Python error on stderr
     shot = tmp_path / "sidebar.png"
     job = tmp_path / "job.json"
+    out = tmp_path / "out"
     job.write_text(json.dumps({"zip": str(zip_addon.make_zip(tmp_path / "addon.zip")),
-                               "screenshot": str(shot)}))
+                               "screenshot": str(shot),
+                               "bake": dict(BASE, output_folder=str(out), keep_export=False)}))
     for d in ("user_scripts", "user_config", "tmp"):
         (tmp_path / d).mkdir()
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "user_scripts"),
                BLENDER_USER_CONFIG=str(tmp_path / "user_config"), TMPDIR=str(tmp_path / "tmp"),
-               DISPLAY=x_display)
+               DISPLAY=x_display,
+               PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}")
     r = subprocess.run([shutil.which("blender"), "--factory-startup", "--python",
                         str(DRIVER.parent / "blender_gui_driver.py"), "--", str(job)],
-                       capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
+                       capture_output=True, text=True, env=env, timeout=200, cwd=tmp_path)
     lines = [json.loads(x[len("PVRESULT "):]) for x in r.stdout.splitlines()
              if x.startswith("PVRESULT ")]
     gui = [x for x in lines if x["case"] == "gui"]
@@ -256,3 +259,15 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
         (r.stdout[-2000:], r.stderr[-2000:])
     assert "Traceback" not in r.stderr + r.stdout, r.stderr[-2000:]
     assert Image.open(shot).size[0] > 0
+    # the button's modal bake: running after invoke, then finished with the sheet written
+    modal = [x for x in lines if x["case"] == "modal"][0]
+    assert modal["started"] == ["RUNNING_MODAL"] and modal["command"], modal
+    # Blender's report area: the bake's summary, then the refused bake's one line (pixelview's
+    # own error, an unknown palette), and nothing more written
+    assert modal["started_bad"] == ["RUNNING_MODAL"]
+    rep = modal["reports"]
+    assert any(f"pixelview: 3 files in {out}" in x for x in rep), rep
+    assert [x for x in rep if "pixelview: error:" in x] == \
+        [x for x in rep if x.startswith("pixelview: error: unknown palette 'no-such-palette'")]
+    assert len([x for x in rep if "pixelview: error:" in x]) == 1, rep
+    assert sorted(p.name for p in out.iterdir()) == ["hero.aseprite", "hero.json", "hero.png"]
