@@ -4,10 +4,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
+from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+from .state import STATE_EVERY, ViewerOptions
 
-STATE_EVERY = 5  # frames between two writes of --state-file
+__all__ = ["STATE_EVERY", "add_arguments", "argument_parser", "main", "options_from_args",
+           "parse_options", "run"]
 MAX_SIDE = 16384
 
 
@@ -24,6 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    metavar="WxH")
     p.add_argument("--preset", help="start with the parameters of a .json preset or a "
                    "screenshot .png")
+    from ..styles import add_argument as add_style
+    add_style(p)
     p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
                    f"{STATE_EVERY} frames (for tests and automation)")
     p.add_argument("--frames", type=int, default=0, help="quit after N frames (0: never)")
@@ -35,7 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the animation clip to start playing (default: the model's first)")
     from ..scene import limits
     limits.add_arguments(p)
-    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "camera", "lod"))
+    add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera", "lod"))
 
 
 def argument_parser() -> argparse.ArgumentParser:
@@ -49,10 +55,13 @@ def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
     from ..presets import load_preset
     from ..scene import limits
-    from .core import ViewerOptions
 
     load_limits = limits.from_args(a)      # every model the viewer loads
-    params = params_from_args(a, load_preset(a.preset) if a.preset else None)
+    base = load_preset(a.preset) if a.preset else None
+    if a.style:
+        from ..styles import apply_style
+        base = apply_style(a.style, base)
+    params = params_from_args(a, base)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it
     chosen = a.preset is not None or getattr(a, "p__lighting__resolution", None) is not None
     return ViewerOptions(model=a.model, screenshot_dir=a.screenshot_dir,
@@ -64,8 +73,24 @@ def options_from_args(a):
                          watch=a.watch, clip=a.clip, limits=load_limits)
 
 
+def parse_options(argv=None) -> ViewerOptions:
+    """The ``ViewerOptions`` of a command line (a bad preset: one line, exit status 1)."""
+    a = argument_parser().parse_args(argv)
+    try:
+        return options_from_args(a)
+    except PixelviewError as e:
+        raise SystemExit(f"pixelview: error: {e}") from None
+
+
 def run(args) -> int:
     """``pixelview view``: open the window."""
-    from .app import run_viewer
+    from .app import run_viewer     # the window toolkit (pyglet, moderngl-window): heavy
 
     return run_viewer(options_from_args(args))
+
+
+def main(argv=None) -> int:
+    """``python -m pixelview.viewer [MODEL] [options]``."""
+    from .app import run_viewer     # the window toolkit: heavy
+
+    return run_viewer(parse_options(list(sys.argv[1:] if argv is None else argv)))
