@@ -25,6 +25,7 @@ import pytest
 from PIL import Image
 
 from pixelview.params import ChainParams, ObjectParams
+from pixelview import styles
 from pixelview.params_cli import params_from_args
 from pixelview.scene.load import load_scene
 from pixelview.sprites_cli import build_parser
@@ -208,6 +209,10 @@ def test_blender_addon_bad_input_is_one_line_and_nothing_written(blender_run):
     check_bad_input(tmp, res, cases)
 
 
+def test_addon_styles_are_pixelviews():
+    assert command.STYLES == styles.names()
+
+
 def test_addon_object_keys_are_pixelviews():
     d = ObjectParams()
     assert command.OBJECT_DEFAULTS == {f.name: getattr(d, f.name) for f in fields(d)}
@@ -215,12 +220,13 @@ def test_addon_object_keys_are_pixelviews():
 
 def test_addon_command_line_is_pixelviews(tmp_path):
     s = command.BakeSettings(directions=4, size=48, fps=10.0, clips=["Walk", "Run"],
-                             formats=["png", "godot"], preset="", palette="pico8",
+                             formats=["png", "godot"], style="retro", preset="", palette="pico8",
                              pixel_size=3, in_place=True, trim=True,
                              extra=["--outline-width", "2"])
     argv = command.sprites_argv("pixelview", "m.glb", "out/s.png", s)
     a = build_parser().parse_args(argv[2:])
-    assert (a.input, a.output, a.format, a.trim) == ("m.glb", "out/s.png", ["png", "godot"], True)
+    assert (a.input, a.output, a.format, a.trim, a.style) == \
+        ("m.glb", "out/s.png", ["png", "godot"], True, "retro")
     p = params_from_args(a, ChainParams())
     assert (p.sprites.directions, p.sprites.sprite_size, p.sprites.clips, p.sprites.fps,
             p.sprites.in_place) == (4, 48, "Walk,Run", 10.0, True)

@@ -61,6 +61,11 @@ def test_wheel_and_sdist_carry_the_shaders_and_the_scene(dists):
         inside = {n[len(f"pixelview/{folder}/"):] for n in names
                   if n.startswith(f"pixelview/{folder}/")}
         assert inside == _repo_files(folder), folder
+    # and every file of the package itself (style presets, data beside the modules)
+    inside = {n[len("pixelview/"):] for n in names if n.startswith("pixelview/")}
+    missing = [f for f in _repo_files("pixelview") if not f.endswith(".pyc")
+               and f not in inside]
+    assert missing == []
     assert "pixelview/assets/default_scene.glb" in names
     assert any(n.endswith("entry_points.txt") for n in names)
     with tarfile.open(dists["sdist"]) as t:

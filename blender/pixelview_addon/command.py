@@ -36,6 +36,9 @@ OBJECT_DEFAULTS = {
 
 FORMATS = ("png", "aseprite", "godot", "godot3", "gif", "apng")
 
+# pixelview's named styles (pixelview/styles.py: names()); the test holds them equal
+STYLES = ("clean", "gameboy", "paper", "retro")
+
 
 def find_executable(preference: str = "") -> str:
     """The pixelview command: the preference when set (a file, or a name looked up on PATH),
@@ -91,7 +94,8 @@ class BakeSettings:
     fps: float = 12.0
     clips: list = field(default_factory=list)      # action names; [] = stills
     formats: list = field(default_factory=lambda: ["png"])
-    preset: str = ""            # a .json preset or pixelview PNG: the style
+    style: str = ""             # a named style ('' = pixelview's sprite default)
+    preset: str = ""            # a .json preset or pixelview PNG
     palette: str = ""
     pixel_size: int = 0         # 0 = the preset's / pixelview's default
     in_place: bool = False
@@ -114,6 +118,10 @@ def sprites_argv(exe: str, model: str, sheet: str, s: BakeSettings) -> list[str]
         argv += ["--clips", ",".join(s.clips), "--fps", f"{s.fps:g}"]
     else:
         argv += ["--clips", "none"]
+    if s.style:
+        if s.style not in STYLES:
+            raise BakeError(f"unknown style {s.style!r} (known: {', '.join(STYLES)})")
+        argv += ["--style", s.style]
     if s.preset.strip():
         argv += ["--preset", s.preset.strip()]
     if s.palette.strip():

@@ -18,6 +18,7 @@ class PIXELVIEW_PT_sprites(bpy.types.Panel):
         col = self.layout.column()
         box = col.box()
         box.label(text="Style")
+        box.prop(s, "style")
         box.prop(s, "preset")
         box.prop(s, "palette")
         box.prop(s, "pixel_size")

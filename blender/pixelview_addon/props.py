@@ -10,7 +10,7 @@ import shlex
 import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty)
 
-from .command import FORMATS, BakeError, BakeSettings
+from .command import FORMATS, STYLES, BakeError, BakeSettings
 
 ADDON = __package__
 
@@ -32,10 +32,13 @@ def preferences(context) -> PixelviewPreferences | None:
 
 
 class PixelviewSceneSettings(bpy.types.PropertyGroup):
-    preset: StringProperty(name="Style", subtype="FILE_PATH", default="",
+    style: EnumProperty(name="Style", default="DEFAULT",
+                        items=[("DEFAULT", "default", "pixelview's sprite style (clean), or "
+                                "none with a preset")]
+                        + [(n, n, f"pixelview's '{n}' style (docs/lines.md)") for n in STYLES])
+    preset: StringProperty(name="Preset", subtype="FILE_PATH", default="",
                            description="A pixelview preset (.json) or a pixelview PNG: the "
-                           "style every other setting starts from (empty: pixelview's sprite "
-                           "defaults)")
+                           "parameters the style and the settings below go over")
     palette: StringProperty(name="Palette", default="",
                             description="A built-in palette (pico8, gameboy, nes, ...), a .hex "
                             "/ .gpl file, or 'auto' (empty: the style's)")
@@ -80,6 +83,7 @@ def bake_settings(s: PixelviewSceneSettings, clips: list[str]) -> BakeSettings:
         raise BakeError(f"More options: {e}") from None
     return BakeSettings(directions=s.directions, size=s.size, fps=s.fps, clips=clips,
                         formats=[f for f in FORMATS if f in s.formats],
+                        style="" if s.style == "DEFAULT" else s.style,
                         preset=bpy.path.abspath(s.preset) if s.preset.strip() else "",
                         palette=s.palette, pixel_size=s.pixel_size, in_place=s.in_place,
                         trim=s.trim, extra=extra)
