@@ -13,11 +13,7 @@ ROOT = Path(pixelview.__file__).resolve().parent
 MAX_LINES = 400
 #: cycles landed while this test was written, each with the fix due (a cycle not named here
 #: fails, and so does one named here that is gone: take it off the list)
-KNOWN_CYCLES = {
-    ("pixelview.scene.ply_ascii", "pixelview.scene.ply_binary"):
-        "each imports the other inside a function (the ASCII fallback, the shared UV / colour "
-        "helpers): the helpers belong in a module both import (issue 23 item 6's readers)",
-}
+KNOWN_CYCLES: dict = {}
 #: modules over MAX_LINES today, each being split by the session that edits it (issue 25
 #: item 5); a module not named here fails, and so does one named here that is short again
 #: (take it off the list)

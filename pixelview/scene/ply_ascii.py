@@ -20,6 +20,8 @@ import warnings
 
 import numpy as np
 
+from .ply_fields import COLORS as _COLORS, UV_PAIRS, uvs
+
 #: bytes of text parsed at a time (cut at a line end)
 BLOCK = 1 << 20
 _KEEP = b"0123456789eE.+- \t\r\n"
@@ -41,8 +43,6 @@ def read_ascii(data: bytes, elements: list, offset: int):
 
 
 def _read(data: bytes, elements: list, offset: int) -> dict:
-    from .ply_binary import UV_PAIRS, _COLORS, uvs
-
     if sorted(e[0] for e in elements) != ["face", "vertex"] or not data.isascii():
         raise _NotPlain
     if data.count(b"\r", offset) != data.count(b"\r\n", offset):

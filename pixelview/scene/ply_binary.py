@@ -18,16 +18,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from .ply_ascii import read_ascii
+from .ply_fields import COLORS as _COLORS, UV_PAIRS, uvs
+
 _TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4", "int8": "i1",
           "int16": "i2", "int32": "i4", "int64": "i8", "uint": "u4", "uint8": "u1",
           "uint16": "u2", "uint32": "u4", "uint64": "u8", "float": "f4", "float16": "f2",
           "float32": "f4", "float64": "f8", "double": "f8"}
 _INDEX_NAMES = ("vertex_index", "vertex_indices")
-#: vertex property pairs trimesh reads as texture coordinates, in its order of preference
-UV_PAIRS = (("texture_u", "texture_v"), ("u", "v"), ("s", "t"))
 #: PLY element names that hold triangle strips
 STRIP_ELEMENTS = ("tristrips", "tristrip", "triangle_strips")
-_COLORS = ("red", "green", "blue", "alpha")
 
 
 def header(data: bytes):
@@ -82,8 +82,6 @@ def read_views(data: bytes):
         return None
     fmt, elements, offset = head
     if fmt == "ascii":
-        from .ply_ascii import read_ascii
-
         return read_ascii(data, elements, offset)
     names = {e[0] for e in elements}
     if len(elements) != 2 or "vertex" not in names or not names & {"face", *STRIP_ELEMENTS}:
@@ -164,26 +162,6 @@ def _dtype(name: str, count: int, props: list, data: bytes, offset: int):
     return np.dtype(fields)
 
 
-def uvs(n: int, faces, texcoord, columns):
-    """The n x 2 UVs trimesh's ``load_ply`` (``fix_texture=False``) gives: zeros, then each
-    face corner's coordinates written at its vertex, from the face's ``texcoord`` list or the
-    vertex's (u, v) properties, in face order, a block of faces at a time. None when a face
-    index is out of range (trimesh raises there: its path says so)."""
-    from .normals import blocks
-
-    m = len(faces)
-    if m and (int(faces.min()) < 0 or int(faces.max()) >= n):
-        return None
-    out = np.zeros((n, 2))
-    for s, e in blocks(m):
-        fr = faces[s:e].reshape(-1)
-        if texcoord is not None:
-            out[fr] = texcoord[s:e].reshape((-1, 2))
-        else:
-            out[fr] = np.stack((columns[0][fr], columns[1][fr]), axis=-1)
-    return out
-
-
 def _columns(rec: np.ndarray, names) -> np.ndarray:
     """``np.column_stack`` of three fields, as a strided view when they lie side by side with
     one dtype (x, y, z of a scan always do)."""
@@ -201,7 +179,7 @@ def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
     alternating along each strip, degenerate (repeated-index) triangles dropped: the triangles
     of trimesh's path (strip by strip, in order), computed a block of strip positions at a
     time; int32 when every index fits (int64 otherwise)."""
-    from .normals import blocks
+    from .normals import blocks     # heavy: scipy (the normals' components)
 
     idx = np.asarray(idx).reshape(-1)
     n = idx.size
