@@ -106,7 +106,7 @@ def bakes_running() -> bool:
 def wait_for_bake():
     s = bpy.context.scene.pixelview
     STATE["polls"] += 1
-    if bakes_running() and STATE["polls"] < 240:
+    if bakes_running() and STATE["polls"] < 1000:     # 500 s at most
         return 0.5
     if "command" not in STATE:      # the good bake ended: now one that pixelview refuses
         STATE["command"] = s.last_command

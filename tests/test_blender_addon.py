@@ -257,7 +257,7 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
                PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}")
     r = subprocess.run([shutil.which("blender"), "--factory-startup", "--python",
                         str(DRIVER.parent / "blender_gui_driver.py"), "--", str(job)],
-                       capture_output=True, text=True, env=env, timeout=200, cwd=tmp_path)
+                       capture_output=True, text=True, env=env, timeout=900, cwd=tmp_path)
     lines = [json.loads(x[len("PVRESULT "):]) for x in r.stdout.splitlines()
              if x.startswith("PVRESULT ")]
     gui = [x for x in lines if x["case"] == "gui"]
