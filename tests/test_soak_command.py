@@ -17,8 +17,10 @@ from pixelview.testing.soak import soak
 
 @pytest.mark.slow
 def test_short_soak_keeps_gpu_bytes_flat_and_rss_bounded():
+    # 45 s, and on until 3 samples follow the warm-up (a busy machine's warm-up alone can
+    # take longer than 45 s); at most 10 minutes
     rep = soak(45.0, load_every=30, touch_every=90, touch_at=5, sample_every=3.0,
-               say=lambda s: None)
+               say=lambda s: None, min_samples=3, max_seconds=600.0)
     print(rep.summary())
     print(rep.table())
     assert len(rep.samples) >= 3, rep.summary()

@@ -137,8 +137,11 @@ SAVE_WAIT_S = 20.0
 
 
 def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at: int = 0,
-         sample_every: float = 10.0, seed: int = 14, say=print) -> Report:
-    """Run for ``seconds``. The warm-up is ``WARMUP_ROTATIONS`` full rotations of the models
+         sample_every: float = 10.0, seed: int = 14, say=print, min_samples: int = 0,
+         max_seconds: float | None = None) -> Report:
+    """Run for ``seconds``, and on until ``min_samples`` samples are taken (a state, not a
+    time: on a busy machine the warm-up alone can outlast ``seconds``), at most ``max_seconds``
+    in all. The warm-up is ``WARMUP_ROTATIONS`` full rotations of the models
     (every model, shader variant and texture size seen) and every stage shown once; samples
     follow, each on the watched model (reloaded
     for it) and the base parameters: like with like. A save of the followed file falls due on
@@ -164,7 +167,13 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
             cycle = len(rotation) * 3 // 2 + 1     # loads in one rotation (every 3rd: watched)
             n = k = 0
             save_due, save = False, None      # save: (reloads before it, when it was written)
-            while time.perf_counter() - t0 < seconds:
+            cap = seconds if max_seconds is None else max(seconds, max_seconds)
+
+            def running() -> bool:
+                t = time.perf_counter() - t0
+                return t < seconds or (len(rep.samples) < min_samples and t < cap)
+
+            while running():
                 n += 1
                 stage, name, draw = CHANGES[n % len(CHANGES)]
                 core.apply(params=core.params.set(stage, **{name: draw(rng)}))
