@@ -25,6 +25,7 @@ import pytest
 from PIL import Image
 
 from pixelview.params import ChainParams, ObjectParams
+from pixelview import styles
 from pixelview.params_cli import params_from_args
 from pixelview.scene.load import load_scene
 from pixelview.sprites_cli import build_parser
@@ -208,6 +209,10 @@ def test_blender_addon_bad_input_is_one_line_and_nothing_written(blender_run):
     check_bad_input(tmp, res, cases)
 
 
+def test_addon_styles_are_pixelviews():
+    assert command.STYLES == styles.names()
+
+
 def test_addon_object_keys_are_pixelviews():
     d = ObjectParams()
     assert command.OBJECT_DEFAULTS == {f.name: getattr(d, f.name) for f in fields(d)}
@@ -215,12 +220,13 @@ def test_addon_object_keys_are_pixelviews():
 
 def test_addon_command_line_is_pixelviews(tmp_path):
     s = command.BakeSettings(directions=4, size=48, fps=10.0, clips=["Walk", "Run"],
-                             formats=["png", "godot"], preset="", palette="pico8",
+                             formats=["png", "godot"], style="retro", preset="", palette="pico8",
                              pixel_size=3, in_place=True, trim=True,
                              extra=["--outline-width", "2"])
     argv = command.sprites_argv("pixelview", "m.glb", "out/s.png", s)
     a = build_parser().parse_args(argv[2:])
-    assert (a.input, a.output, a.format, a.trim) == ("m.glb", "out/s.png", ["png", "godot"], True)
+    assert (a.input, a.output, a.format, a.trim, a.style) == \
+        ("m.glb", "out/s.png", ["png", "godot"], True, "retro")
     p = params_from_args(a, ChainParams())
     assert (p.sprites.directions, p.sprites.sprite_size, p.sprites.clips, p.sprites.fps,
             p.sprites.in_place) == (4, 48, "Walk,Run", 10.0, True)
@@ -239,16 +245,19 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
     # sidebar drawn with both panels, each draw ran to its end, no Python error on stderr
     shot = tmp_path / "sidebar.png"
     job = tmp_path / "job.json"
+    out = tmp_path / "out"
     job.write_text(json.dumps({"zip": str(zip_addon.make_zip(tmp_path / "addon.zip")),
-                               "screenshot": str(shot)}))
+                               "screenshot": str(shot),
+                               "bake": dict(BASE, output_folder=str(out), keep_export=False)}))
     for d in ("user_scripts", "user_config", "tmp"):
         (tmp_path / d).mkdir()
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "user_scripts"),
                BLENDER_USER_CONFIG=str(tmp_path / "user_config"), TMPDIR=str(tmp_path / "tmp"),
-               DISPLAY=x_display)
+               DISPLAY=x_display,
+               PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}")
     r = subprocess.run([shutil.which("blender"), "--factory-startup", "--python",
                         str(DRIVER.parent / "blender_gui_driver.py"), "--", str(job)],
-                       capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
+                       capture_output=True, text=True, env=env, timeout=200, cwd=tmp_path)
     lines = [json.loads(x[len("PVRESULT "):]) for x in r.stdout.splitlines()
              if x.startswith("PVRESULT ")]
     gui = [x for x in lines if x["case"] == "gui"]
@@ -256,3 +265,15 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
         (r.stdout[-2000:], r.stderr[-2000:])
     assert "Traceback" not in r.stderr + r.stdout, r.stderr[-2000:]
     assert Image.open(shot).size[0] > 0
+    # the button's modal bake: running after invoke, then finished with the sheet written
+    modal = [x for x in lines if x["case"] == "modal"][0]
+    assert modal["started"] == ["RUNNING_MODAL"] and modal["command"], modal
+    # Blender's report area: the bake's summary, then the refused bake's one line (pixelview's
+    # own error, an unknown palette), and nothing more written
+    assert modal["started_bad"] == ["RUNNING_MODAL"]
+    rep = modal["reports"]
+    assert any(f"pixelview: 3 files in {out}" in x for x in rep), rep
+    assert [x for x in rep if "pixelview: error:" in x] == \
+        [x for x in rep if x.startswith("pixelview: error: unknown palette 'no-such-palette'")]
+    assert len([x for x in rep if "pixelview: error:" in x]) == 1, rep
+    assert sorted(p.name for p in out.iterdir()) == ["hero.aseprite", "hero.json", "hero.png"]
