@@ -31,7 +31,7 @@ from .passes.edges import EdgeDetector
 from .passes.image_input import ImageInput
 from .passes.objects import ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass, reaching_lights
-from .passes.lines import FlatFillPass, HueShiftPass, LinesPass
+from .passes.lines import FillsPass, LinesPass
 from .passes.outlines import OutlineStage
 from .passes.outputs import collect
 from .passes.pixelate import PixelatePass
@@ -39,7 +39,7 @@ from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .request import DEFAULT, RenderRequest
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
-                    FlatFillStep, GBufferStep, GeometryOutlineStep, HueShiftStep, LightingStep,
+                    FillsStep, GBufferStep, GeometryOutlineStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
                     UploadStep, UpscaleStep)
 from .scene.camera import fit_camera
@@ -82,7 +82,7 @@ class Pipeline:
                         AutoPaletteStep: AutoPaletteStage(), DitherStep: self.dither,
                         PaletteSelectStep: self.palette_select, CompositeStep: self.composite,
                         UpscaleStep: self.upscale, LinesStep: self.lines,
-                        HueShiftStep: self.hue_shift, FlatFillStep: self.flat_fill}
+                        FillsStep: self.fills}
 
     @property
     def stage_names(self) -> tuple[str, ...]:
@@ -111,8 +111,7 @@ class Pipeline:
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
         self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
-        self.hue_shift = HueShiftPass(gpu)
-        self.flat_fill = FlatFillPass(gpu)
+        self.fills = FillsPass(gpu, self.dither)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -184,7 +183,7 @@ class Pipeline:
         return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
                 self.dither, self.anchor, self.composite, self.upscale, self.image_input,
                 self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
-                self.lines, self.hue_shift, self.flat_fill, self.flat_fill.index,
+                self.lines, self.fills,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 from .errors import ParamError
 from .params import ChainParams
 from .steps import (Anchor, AutoPaletteStep, BlockColor, CompositeStep, DitherAnchorStep,
-                    DitherStep, EdgeStep, FlatFillStep, GBufferStep, GeometryOutlineStep,
-                    HueShiftStep, Hysteresis, LightingStep, LinesStep, OutlineStep,
+                    DitherStep, EdgeStep, FillsStep, GBufferStep, GeometryOutlineStep,
+                    Hysteresis, LightingStep, LinesStep, OutlineStep,
                     PaletteSelectStep, PixelateStep, Resolution, Source, Step, UploadStep,
                     UpscaleStep)
 
@@ -64,7 +64,8 @@ class ChainPlan:
       flat fill, which reads its lines and regions); ``line_draw``: the composite draws the
       lines from it; ``pixel_perfect``: its thinning runs.
     - ``hue_shift``: the ramps' hue shift; ``flat_fill``: the orphan cleanup's threshold (0 =
-      off); both before the dither.
+      off); both in the fills step before the dither (after an 'auto' palette's fit, which
+      so sees the unshifted colours).
     """
 
     source: Source
@@ -174,12 +175,10 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
         s.append(LinesStep(perfect=p.pixel_perfect))
     if p.dither_anchor != Anchor.SCREEN:
         s.append(DitherAnchorStep(p.dither_anchor))
-    if p.hue_shift:
-        s.append(HueShiftStep())
     if p.auto_palette:
         s.append(AutoPaletteStep(p.auto_colors))
-    if p.flat_fill:
-        s.append(FlatFillStep(p.flat_fill))
+    if p.hue_shift or p.flat_fill:
+        s.append(FillsStep(hue=p.hue_shift, flat=p.flat_fill))
     object_dither = "dither" in p.objects
     s.append(DitherStep(object_dither=object_dither, object_palettes="palette" in p.objects))
     if "palette" in p.objects:

@@ -216,17 +216,17 @@ class LinesStep(Step):
 
 
 @dataclass(frozen=True)
-class HueShiftStep(Step):
-    """The ramps' hue shift of the block colours, before the dither (docs/lines.md)."""
-    name: ClassVar[str] = "hue_shift"
+class FillsStep(Step):
+    """Issue 20's fills before the dither, in one pass (docs/lines.md): ``hue``: the ramps'
+    hue shift; ``flat``: the orphan cleanup on the plain quantisation's colour indices (blocks
+    with fewer than ``flat`` same-index neighbours; 0 = off)."""
+    name: ClassVar[str] = "fills"
+    hue: bool = False
+    flat: int = 0
 
-
-@dataclass(frozen=True)
-class FlatFillStep(Step):
-    """The orphan cleanup before the dither, on the plain quantisation's colour indices
-    (blocks with fewer than ``threshold`` same-index neighbours; docs/lines.md)."""
-    name: ClassVar[str] = "flat_fill"
-    threshold: int = 1
+    @property
+    def label(self) -> str:
+        return "+".join(m for m, on in (("hue", self.hue), ("flat", self.flat)) if on)
 
 
 @dataclass(frozen=True)

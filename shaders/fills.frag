@@ -1,5 +1,5 @@
 // The fills of issue 20 before the dither (docs/lines.md; reference/fills.py hue_shift,
-// flat_fill), one pass:
+// flat_fill): HUE and FLAT_MIN > 0 each a pass of its own (passes/lines.py FillsPass):
 // HUE: the ramps' hue shift of the covered blocks: (a, b) += strength * w * (cos h, sin h) in
 // OKLab, w = (pivot - L) / pivot toward the shadow hue or (L - pivot) / (1 - pivot) toward the
 // highlight hue, clamped to 0..1; L kept; clipped into sRGB.
@@ -66,6 +66,33 @@ ivec3 index_of(vec3 c) {
 }
 #endif
 
+#if FLAT_MIN > 0
+// one 4-neighbour of the flat fill: usable (same region, not line, inside), its colour, index
+struct Nb { bool ok; vec4 col; ivec3 idx; };
+Nb neighbour(ivec2 q, vec4 st, ivec2 nb) {
+    Nb n = Nb(false, vec4(0.0), ivec3(-1));
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, nb))) return n;
+    vec4 sq = texelFetch(u_state, q, 0);
+    if (sq.a != st.a || sq.r > 0.5) return n;
+    n.ok = true;
+    n.col = colour(q);
+    n.idx = index_of(n.col.rgb);
+    return n;
+}
+int same(Nb a, ivec3 idx) { return a.ok && all(equal(a.idx, idx)) ? 1 : 0; }
+int dist2(ivec3 a, ivec3 b) { ivec3 d = a - b; return d.x * d.x + d.y * d.y + d.z * d.z; }
+// the better of candidate n (count cnt) and the best so far: more neighbours of its index,
+// then the index nearer to the block's own (earlier N4 sides win ties: they come first)
+void consider(Nb n, int cnt, ivec3 me, inout bool found, inout vec4 col, inout int bn,
+              inout int bd) {
+    if (!n.ok) return;
+    int dd = dist2(n.idx, me);
+    if (!found || cnt > bn || (cnt == bn && dd < bd)) {
+        found = true; col = n.col; bn = cnt; bd = dd;
+    }
+}
+#endif
+
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
     vec4 own = colour(b);
@@ -75,34 +102,22 @@ void main() {
     vec4 st = texelFetch(u_state, b, 0);
     if (st.a < 0.0 || st.r > 0.5) return;
     ivec3 me = index_of(own.rgb);
-    bool ok[4];
-    ivec3 idx[4];
-    vec4 col[4];
-    int n = 0, same = 0;
-    for (int s = 0; s < 4; ++s) {
-        ivec2 q = b + N4[s];
-        ok[s] = false;
-        idx[s] = ivec3(-1);
-        col[s] = own;
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, nb))) continue;
-        vec4 sq = texelFetch(u_state, q, 0);
-        if (sq.a != st.a || sq.r > 0.5) continue;
-        ok[s] = true;
-        col[s] = colour(q);
-        idx[s] = index_of(col[s].rgb);
-        n += 1;
-        same += all(equal(idx[s], me)) ? 1 : 0;
-    }
-    if (same >= FLAT_MIN || n == 0) return;
-    int best = -1, bn = 0, bd = 0;
-    for (int s = 0; s < 4; ++s) {
-        if (!ok[s]) continue;
-        int cnt = 0;
-        for (int t = 0; t < 4; ++t) cnt += ok[t] && all(equal(idx[t], idx[s])) ? 1 : 0;
-        ivec3 d = idx[s] - me;
-        int dd = d.x * d.x + d.y * d.y + d.z * d.z;
-        if (best < 0 || cnt > bn || (cnt == bn && dd < bd)) { best = s; bn = cnt; bd = dd; }
-    }
-    o_color = col[best];
+    Nb n0 = neighbour(b + N4[0], st, nb), n1 = neighbour(b + N4[1], st, nb),
+       n2 = neighbour(b + N4[2], st, nb), n3 = neighbour(b + N4[3], st, nb);
+    int usable = int(n0.ok) + int(n1.ok) + int(n2.ok) + int(n3.ok);
+    int alike = same(n0, me) + same(n1, me) + same(n2, me) + same(n3, me);
+    if (alike >= FLAT_MIN || usable == 0) return;
+    bool found = false;
+    vec4 col = own;
+    int bn = 0, bd = 0;
+    consider(n0, same(n0, n0.idx) + same(n1, n0.idx) + same(n2, n0.idx) + same(n3, n0.idx),
+             me, found, col, bn, bd);
+    consider(n1, same(n0, n1.idx) + same(n1, n1.idx) + same(n2, n1.idx) + same(n3, n1.idx),
+             me, found, col, bn, bd);
+    consider(n2, same(n0, n2.idx) + same(n1, n2.idx) + same(n2, n2.idx) + same(n3, n2.idx),
+             me, found, col, bn, bd);
+    consider(n3, same(n0, n3.idx) + same(n1, n3.idx) + same(n2, n3.idx) + same(n3, n3.idx),
+             me, found, col, bn, bd);
+    o_color = col;
 #endif
 }

@@ -20,17 +20,13 @@ void main() {
     vec4 st = texelFetch(u_state, b, 0);
     o_state = st;
     if (st.r < 0.5 || any(notEqual(b % 2, u_subfield))) return;
-    bool nb[4];
-    int count = 0;
-    for (int s = 0; s < 4; ++s) {
-        nb[s] = line_at(b + N4[s]);
-        count += nb[s] ? 1 : 0;
-    }
-    if (count != 2 || !((nb[0] || nb[1]) && (nb[2] || nb[3]))) return;
-    int a = nb[0] ? 1 : 0;          // the sides opposite the horizontal / vertical neighbour
-    int c = nb[2] ? 3 : 2;
-    ivec2 qa = b + N4[a], qc = b + N4[c];
-    if (line_at(b + N4[a] + N4[c]) || !inside(qa) || !inside(qc)) return;
+    bool r = line_at(b + N4[0]), l = line_at(b + N4[1]), u = line_at(b + N4[2]),
+         d = line_at(b + N4[3]);
+    if (int(r) + int(l) + int(u) + int(d) != 2 || !((r || l) && (u || d))) return;
+    int a = r ? 1 : 0;              // the sides opposite the horizontal / vertical neighbour
+    int c = u ? 3 : 2;
+    ivec2 qa = b + (r ? N4[1] : N4[0]), qc = b + (u ? N4[3] : N4[2]);
+    if (line_at(qa + qc - b) || !inside(qa) || !inside(qc)) return;
     float ka = texelFetch(u_state, qa, 0).a, kc = texelFetch(u_state, qc, 0).a;
     if (ka != kc) return;
     o_state = vec4(0.0, 0.0, ka == st.a ? -1.0 : float(a), st.a);

@@ -253,3 +253,24 @@ def test_paper_defaults_run_no_art_stage(primitives):
     f = primitives.render(ChainParams().set("output", size=SIZE))
     assert "lines" not in f.stages
     assert not (f.plan.lines or f.plan.hue_shift or f.plan.flat_fill)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_art_stages_on_an_image_match_the_reference_chain(pipeline, seed):
+    """A 2-D image (no ids: covered blocks are one region): the frame's plan drives the float64
+    chain (reference/art_chain.py) to the same final image, up to float ties."""
+    from test_gpu_parity import random_image
+    from pixelview.reference.chain import post_chain
+
+    rng = np.random.default_rng(seed)
+    img = random_image(rng, 150, 110)
+    p = ChainParams().set("pixelate", pixel_size=3).apply(
+        {"art": {"pixel_perfect": True, "line_color": "selout", "flat_fill": 2,
+                 "hue_shift": 0.8}, "dither": {"palette": "pico8"}})
+    f = pipeline.stylize(img, p, RenderRequest.everything())
+    assert [s.name for s in f.plan.steps][-4:] == ["fills", "dither", "composite", "upscale"]
+    ref = post_chain(img / 255.0, p, plan=f.plan)
+    st = f.read("lines")
+    assert np.array_equal(st[..., 0] > 0.5, ref["lines"]["line"])
+    d = np.abs(f.read("final")[..., :3].astype(np.float64) - ref["final"][..., :3])
+    assert np.mean(np.any(d > 1.01 / 255, axis=-1)) <= 0.01

@@ -89,6 +89,15 @@ class DitherPass(Pass):
             self.palette = pal
         self._palette_key = key
 
+    def prepare(self, params: DitherParams, palette: np.ndarray | None = None):
+        """The level table and the palette texture of ``params`` (``palette``: the frame's
+        'auto' colours), made or kept: (lut, palette texture or None, palette size); the
+        flat fill's colour indices read them (passes/lines.py)."""
+        self._ensure_lut(params.levels)
+        self._ensure_palette("" if params.palette == "auto" else params.palette, palette)
+        n = 0 if self.palette is None else int(self.palette.shape[0])
+        return self.lut, self.palette_tex, n
+
     def render(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
                thresholds=None, edge_class=None, highlight: float = 0.0,
                palette: np.ndarray | None = None, objects=None):

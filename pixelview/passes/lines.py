@@ -1,12 +1,12 @@
 """The pixel-art stages of issue 20 on the block grid (docs/lines.md; float64 twins in
-pixelview/reference/lines.py and reference/fills.py):
+pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` x the four 2 x 2 subfields
-  (``lines_thin.frag``, two targets in turn);
-- ``HueShiftPass``: the ramps' hue shift of the pixelated colours (``hue_shift.frag``);
-- ``FlatFillPass``: the orphan cleanup before the dither (``flat_fill.frag``).
+  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass
+  each (``lines_thin.frag``, two targets in turn);
+- ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
+  (``fills.frag``).
 
 The composite (passes/composite.py) draws the lines from the state.
 """
@@ -18,9 +18,8 @@ import math
 from ..params_art import ArtParams
 from ..reference.fills import HUE_CHROMA
 from ..reference.lines import ROUNDS, SUBFIELDS
-from ..steps import FlatFillStep, HueShiftStep, LinesStep
+from ..steps import FillsStep, LinesStep
 from .base import Pass, Target
-from .dither import DitherPass
 from .outputs import Output, read_float
 
 
@@ -40,10 +39,8 @@ class LinesPass(Pass):
         """``block``: the pixelated colours (alpha = coverage) on the block grid;
         ``outline``: the outline blocks (None: no outlines); ``ids`` / ``normal_depth``: the
         G-buffer's (None for a 2-D image)."""
-        size = block.size
         a, b = self.targets
-        a.ensure(size)
-        b.ensure(size)
+        a.ensure(block.size)
         tex = {"u_block": block}
         uni = {"u_outer_on": art.outer_lines, "u_inner_on": art.inner_lines}
         defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": outline_width - 1,
@@ -55,6 +52,7 @@ class LinesPass(Pass):
             uni["u_ids_P"] = int(ids_P)
         self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
         if art.pixel_perfect and outline is not None:
+            b.ensure(block.size)
             thin = self.fullscreen("lines_thin.frag")
             for _ in range(ROUNDS):
                 for sub in SUBFIELDS:
@@ -73,53 +71,52 @@ class LinesPass(Pass):
         ctx.tick("lines")
 
 
-class HueShiftPass(Pass):
-    name = "hue_shift"
+def _direction(deg: float) -> tuple[float, float]:
+    return (math.cos(math.radians(deg)), math.sin(math.radians(deg)))
 
-    def __init__(self, gpu) -> None:
+
+class FillsPass(Pass):
+    """The fills step: the hue shift, then the flat fill (``fills.frag``, a pass each); the flat
+    fill's colour indices are the plain quantisation of the dither that follows (its level
+    table and palette, ``DitherPass.prepare``)."""
+
+    name = "fills"
+
+    def __init__(self, gpu, dither) -> None:
         super().__init__(gpu)
+        self.shifted = Target(self.res, 4, "f4")
         self.out = Target(self.res, 4, "f4")
+        self.dither = dither            # the chain's dither pass: its tables (not owned)
 
-    def render(self, block, art: ArtParams):
+    def render(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
+               palette=None):
+        """``state``: the line stage's (regions and lines; needed with ``flat``);
+        ``dither``: the DitherParams whose quantisation gives the colour indices."""
+        if hue:     # its own pass: the flat fill reads each block's shifted colour 5 times
+            self.shifted.ensure(block.size)
+            self.fullscreen("fills.frag", {"HUE": True, "FLAT_MIN": 0}).draw(
+                self.shifted.fbo, {"u_block": block}, {
+                    "u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
+                    "u_shadow_dir": _direction(art.shadow_hue),
+                    "u_highlight_dir": _direction(art.highlight_hue)})
+            block = self.shifted.texture
+        if not flat:
+            return block
         self.out.ensure(block.size)
-
-        def direction(deg):
-            return (math.cos(math.radians(deg)), math.sin(math.radians(deg)))
-
-        self.fullscreen("hue_shift.frag").draw(self.out.fbo, {"u_block": block}, {
-            "u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
-            "u_shadow_dir": direction(art.shadow_hue),
-            "u_highlight_dir": direction(art.highlight_hue)})
+        lut, pal, n = self.dither.prepare(dither, palette)
+        tex, uni = {"u_block": block, "u_state": state, "u_lut": lut}, {}
+        defines = {"FLAT_MIN": int(flat), "PALETTE": pal is not None}
+        if pal is not None:
+            tex["u_palette"] = pal
+            uni["u_palette_size"] = n
+        self.fullscreen("fills.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
 
-    def run(self, step: HueShiftStep, ctx) -> None:
-        """The shifted colours are what the steps after it read as ``pixelated`` (the
-        frame keeps the pixelation's own)."""
-        ctx.put("pixelated", self.render(ctx.get("pixelated"), ctx.params.art))
-        ctx.tick("hue_shift")
-
-
-class FlatFillPass(Pass):
-    name = "flat_fill"
-
-    def __init__(self, gpu) -> None:
-        super().__init__(gpu)
-        self.out = Target(self.res, 4, "f4")
-        # the plain quantisation: the colour indices (released with the pipeline's passes)
-        self.index = DitherPass(gpu)
-
-    def run(self, step: FlatFillStep, ctx) -> None:
-        """Before the dither: the dither's own pattern, made after it, is never taken for
+    def run(self, step: FillsStep, ctx) -> None:
+        """The filled colours are what the dither reads as ``pixelated`` (the frame keeps the
+        pixelation's own). Before the dither: its pattern, made after, is never taken for
         specks (docs/lines.md)."""
-        block = ctx.get("pixelated")
-        index = self.index.render(block, ctx.params.dither.replace(mode="none"),
-                                  palette=ctx.palette)
-        ctx.put("pixelated", self.render(block, index, ctx.get("lines"), ctx.params.art))
-        ctx.tick("flat_fill")
-
-    def render(self, block, index, state, art: ArtParams):
-        """``index``: the plain quantisation of ``block`` (a DitherPass with mode 'none')."""
-        self.out.ensure(block.size)
-        self.fullscreen("flat_fill.frag", {"FLAT_MIN": int(art.flat_fill)}).draw(
-            self.out.fbo, {"u_block": block, "u_index": index, "u_state": state})
-        return self.out.texture
+        ctx.put("pixelated", self.render(ctx.get("pixelated"), ctx.params.art, step.hue,
+                                         step.flat, ctx.get("lines"), ctx.params.dither,
+                                         ctx.palette))
+        ctx.tick("fills")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..steps import FlatFillStep, HueShiftStep, LinesStep
+from ..steps import FillsStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
 from .lines import line_state
@@ -51,16 +51,17 @@ def lines_step(step: LinesStep, f) -> None:
     f.out["lines"] = line_state(outline, key, art, depth)
 
 
-def hue_shift_step(step: HueShiftStep, f) -> None:
-    bg = ~_centre_coverage(f)
+def fills_step(step: FillsStep, f) -> None:
+    """The hue shift of the covered blocks, then the flat fill on the plain quantisation's
+    indices of the shifted colours."""
     x = colors(f)
-    f.out["fill"] = np.where(bg[..., None], x, hue_shift(x, f.params.art))
-
-
-def flat_fill_step(step: FlatFillStep, f) -> None:
-    x = colors(f)
-    index = dither(x, f.params.dither.replace(mode="none"))
-    f.out["fill"] = flat_fill(x, index, f.out["lines"]["line"], f.out["key"], step.threshold)
+    if step.hue:
+        bg = ~_centre_coverage(f)
+        x = np.where(bg[..., None], x, hue_shift(x, f.params.art))
+    if step.flat:
+        index = dither(x, f.params.dither.replace(mode="none"))
+        x = flat_fill(x, index, f.out["lines"]["line"], f.out["key"], step.flat)
+    f.out["fill"] = x
 
 
 def final_lines(f) -> np.ndarray:
@@ -84,4 +85,4 @@ def final_lines(f) -> np.ndarray:
     return out
 
 
-STEPS = {LinesStep: lines_step, HueShiftStep: hue_shift_step, FlatFillStep: flat_fill_step}
+STEPS = {LinesStep: lines_step, FillsStep: fills_step}

@@ -1,5 +1,5 @@
 """Float64 twins of the fill stages of issue 20 (docs/lines.md; GPU: passes/lines.py,
-shaders/hue_shift.frag, flat_fill.frag, composite.frag's LINE_STATE): the hue shift of the
+shaders/fills.frag, composite.frag's LINE_STATE): the hue shift of the
 block colours in OKLab, the flat-fill cleanup of orphan blocks, and the line colours of the
 composite (fixed per class or sel-out). Colours are sRGB-encoded 0..1; arrays are block grids
 (row 0 = texel row 0). OKLab and its inverse are written here once more, independently of
