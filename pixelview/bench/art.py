@@ -6,7 +6,7 @@ L-corner share and one-pixel share of the line pixels, silhouette closure, disti
 same style without the new stages (``art`` at its defaults).
 
     pixelview bench --only art [--quick]       (quick: the first two models, 4 directions)
-    python -m pixelview.bench.art [MODEL_SUBSTRING ...]
+    python -m pixelview.bench.art [MODEL_SUBSTRING ...] [--no-timing | --timing-only] [OUT.json]
 """
 
 from __future__ import annotations
@@ -35,7 +35,8 @@ def animated_models(root: Path | None) -> list[Path]:
     return out
 
 
-def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False):
+def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False,
+                 quick: bool = False):
     from ..params import ChainParams
     from ..params_art import ArtParams
     from ..sprites import SPRITE_DEFAULTS
@@ -43,6 +44,8 @@ def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False
 
     p = apply_style(style).apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=PIXEL).set(
         "sprites", directions=directions, sprite_size=SPRITE, clips="all", fps=FPS)
+    if quick:
+        p = p.set("sprites", clips="", fps=0.0, frames=2)
     return p.replace(art=ArtParams()) if art_off else p
 
 
@@ -78,26 +81,32 @@ def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
     return 1000.0 * best["p"] / n, best["p"] / best["b"], n
 
 
-def measure_model(pipe, path: Path, styles, directions: int) -> list[dict]:
+def measure_model(pipe, path: Path, styles, directions: int, metrics: bool = True,
+                  timing: bool = True, quick: bool = False) -> list[dict]:
     from ..scene.load import load_scene
     from ..sprites import render_sheet
 
     pipe.set_scene(load_scene(path))
     out = []
     for style in styles:
-        p = sheet_params(style, directions)
-        base = sheet_params(style, directions, art_off=True)
-        rows = sheet_rows(render_sheet(pipe, p, "bench", want_buffers=True))
-        tp, tb = timing_params(p), timing_params(base)
-        render_sheet(pipe, tb, "bench", want_buffers=False)       # warm-up: programs
-        ms, ratio, n = time_ratio(pipe, tp, tb)
-        out.append({"model": path.parent.name, "style": style, "frames": len(rows),
-                    "ms_per_frame": ms, "time_ratio": ratio, "timed_frames": n,
-                    **M.summary(rows)})
+        p = sheet_params(style, directions, quick=quick)
+        base = sheet_params(style, directions, art_off=True, quick=quick)
+        row = {"model": path.parent.name, "style": style}
+        if metrics:
+            rows = sheet_rows(render_sheet(pipe, p, "bench", want_buffers=True))
+            row.update(M.summary(rows))
+        if timing:
+            tp, tb = timing_params(p), timing_params(base)
+            render_sheet(pipe, tb, "bench", want_buffers=False)       # warm-up: programs
+            render_sheet(pipe, tp, "bench", want_buffers=False)
+            ms, ratio, n = time_ratio(pipe, tp, tb)
+            row.update(ms_per_frame=ms, time_ratio=ratio, timed_frames=n)
+        out.append(row)
     return out
 
 
-def art_rows(b=None, quick: bool = False, only=()) -> dict:
+def art_rows(b=None, quick: bool = False, only=(), metrics: bool = True,
+             timing: bool = True) -> dict:
     from ..gpu.context import GPU
     from ..pipeline import Pipeline
     from ..styles import names
@@ -107,15 +116,15 @@ def art_rows(b=None, quick: bool = False, only=()) -> dict:
     if only:
         models = [m for m in models if any(s in str(m) for s in only)]
     directions = DIRECTIONS
-    if quick:
-        models, directions = models[:2], 4
+    if quick:           # the same code path, small: one model, 2 directions, 2 frames a clip
+        models, directions = models[:1], 2
     gpu = b.gpu if b is not None else GPU.headless()
     pipe = Pipeline(gpu)
     rows, load0 = [], loadavg()
     try:
         for m in models:
             try:
-                rows += measure_model(pipe, m, names(), directions)
+                rows += measure_model(pipe, m, names(), directions, metrics, timing, quick)
             except Exception as e:    # noqa: BLE001 - a model the chain refuses: say so, go on
                 rows.append({"model": m.parent.name, "error": f"{type(e).__name__}: {e}"})
             if b is not None:
@@ -133,7 +142,7 @@ def by_style(res: dict) -> list[dict]:
     """The rows summed per style (weighted by frames)."""
     out = []
     for style in res["styles"]:
-        rs = [r for r in res["rows"] if r.get("style") == style]
+        rs = [r for r in res["rows"] if r.get("style") == style and "frames" in r]
         if not rs:
             continue
         n = sum(r["frames"] for r in rs)
@@ -143,36 +152,46 @@ def by_style(res: dict) -> list[dict]:
 
         out.append({"style": style, "models": len(rs), "frames": n,
                     "orphans_pct": w("orphans_pct"), "orphans_per_frame": w("orphans_per_frame"),
+                    "fill_orphans_pct": w("fill_orphans_pct"),
                     "l_corner_pct": w("l_corner_pct"), "one_pixel_pct": w("one_pixel_pct"),
                     "closure_pct": w("closure_pct"),
                     "colors_max": max(r["colors_max"] for r in rs),
-                    "time_ratio_max": max(r["time_ratio"] for r in rs),
-                    "time_ratio_median": float(np.median([r["time_ratio"] for r in rs]))})
+                    "time_ratio_max": max((r.get("time_ratio", np.nan) for r in rs)),
+                    "time_ratio_median": float(np.median([r.get("time_ratio", np.nan)
+                                                          for r in rs]))})
     return out
 
 
 def markdown(res: dict) -> str:
-    head = ("| style | models | frames | orphans % | orphans / frame | L-corners % | "
-            "1-px % | closure % | colours (max) | time ratio (median / max) |\n"
-            "|---|---|---|---|---|---|---|---|---|---|\n")
+    head = ("| style | models | frames | orphans % | orphans / frame | fill orphans % | "
+            "L-corners % | 1-px % | closure % | colours (max) | time ratio (median / max) |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r['style']} | {r['models']} | {r['frames']} | {r['orphans_pct']:.2f} | "
-        f"{r['orphans_per_frame']:.1f} | {r['l_corner_pct']:.1f} | {r['one_pixel_pct']:.1f} | "
+        f"{r['orphans_per_frame']:.1f} | {r['fill_orphans_pct']:.2f} | "
+        f"{r['l_corner_pct']:.1f} | {r['one_pixel_pct']:.1f} | "
         f"{r['closure_pct']:.1f} | {r['colors_max']} | {r['time_ratio_median']:.2f} / "
         f"{r['time_ratio_max']:.2f} |\n" for r in by_style(res))
-    per = ("\n| model | style | frames | orphans % | L-corners % | closure % | ms / frame | "
-           "time ratio |\n|---|---|---|---|---|---|---|---|\n")
+    per = ("\n| model | style | frames | orphans % | fill orphans % | L-corners % | closure % | "
+           "ms / frame | time ratio |\n|---|---|---|---|---|---|---|---|---|\n")
     for r in res["rows"]:
         if "error" in r:
-            per += f"| {r['model']} | - | refused: {r['error']} | | | | | |\n"
+            per += f"| {r['model']} | - | refused: {r['error']} | | | | | | |\n"
         else:
             per += (f"| {r['model']} | {r['style']} | {r['frames']} | {r['orphans_pct']:.2f} | "
+                    f"{r.get('fill_orphans_pct', 0):.2f} | "
                     f"{r.get('l_corner_pct', 0):.1f} | {r.get('closure_pct', 0):.1f} | "
-                    f"{r['ms_per_frame']:.1f} | {r['time_ratio']:.2f} |\n")
+                    f"{r.get('ms_per_frame', np.nan):.1f} | {r.get('time_ratio', np.nan):.2f} |\n")
     return head + body + per
 
 
 if __name__ == "__main__":
-    res = art_rows(only=tuple(sys.argv[1:]))
+    import json
+    words = [a for a in sys.argv[1:] if not a.endswith(".json") and not a.startswith("--")]
+    res = art_rows(only=tuple(words), metrics="--timing-only" not in sys.argv,
+                   timing="--no-timing" not in sys.argv)
+    for a in sys.argv[1:]:
+        if a.endswith(".json"):
+            Path(a).write_text(json.dumps(res, indent=1))
     print(f"load {res['load_before']} -> {res['load_after']}")
     print(markdown(res))

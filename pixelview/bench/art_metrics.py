@@ -2,7 +2,9 @@
 numpy on an RGBA sprite (one pixel = one block) and, where the chain drew lines, its line mask.
 
 - **orphans**: opaque pixels none of whose 4 neighbours is opaque with the same RGB (a speck;
-  pixel-art lint tools fail a sprite past about 15 of them);
+  pixel-art lint tools fail a sprite past about 15 of them); **fill orphans**: those that are
+  not line pixels, of the opaque pixels that are not (a one-pixel diagonal line is made of
+  4-neighbour orphans by construction: its pixels touch only diagonally);
 - **L-corners**: line pixels with a line neighbour both horizontally and vertically (the line
   is locally two pixels thick; Aseprite's "pixel perfect" stroke removes them);
 - **one-pixel share**: line pixels whose shorter run (horizontal or vertical, along line
@@ -112,6 +114,7 @@ def sprite_metrics(rgba: np.ndarray, lines: np.ndarray | None = None) -> dict:
     if lines is not None:
         m = np.asarray(lines, bool) & op
         out.update(line=int(m.sum()), l_corners=int(l_corners(m).sum()),
+                   fill_orphans=int((orphans(rgba) & ~m).sum()),
                    one_pixel=int(one_pixel(m).sum()), closed=int((sil & m).sum()))
     return out
 
@@ -131,7 +134,8 @@ def summary(rows: list[dict]) -> dict:
            "orphans_max_frame": max((r["orphans"] for r in rows), default=0),
            "colors_max": max((r["colors"] for r in rows), default=0)}
     if rows and "line" in rows[0]:
-        out.update(l_corner_pct=pct(tot("l_corners"), tot("line")),
+        out.update(fill_orphans_pct=pct(tot("fill_orphans"), tot("opaque") - tot("line")),
+                   l_corner_pct=pct(tot("l_corners"), tot("line")),
                    one_pixel_pct=pct(tot("one_pixel"), tot("line")),
                    closure_pct=pct(tot("closed"), tot("silhouette")))
     return out

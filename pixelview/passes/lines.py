@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 from ..params_art import ArtParams
-from ..reference.fills import HUE_CHROMA
+from ..reference.fills import FLAT_PASSES, HUE_CHROMA
 from ..reference.lines import ROUNDS, SUBFIELDS
 from ..steps import FillsStep, LinesStep
 from .base import Pass, Target
@@ -85,7 +85,7 @@ class FillsPass(Pass):
     def __init__(self, gpu, dither) -> None:
         super().__init__(gpu)
         self.shifted = Target(self.res, 4, "f4")
-        self.out = Target(self.res, 4, "f4")
+        self.out = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
         self.dither = dither            # the chain's dither pass: its tables (not owned)
 
     def render(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
@@ -102,15 +102,19 @@ class FillsPass(Pass):
             block = self.shifted.texture
         if not flat:
             return block
-        self.out.ensure(block.size)
         lut, pal, n = self.dither.prepare(dither, palette)
         tex, uni = {"u_block": block, "u_state": state, "u_lut": lut}, {}
         defines = {"FLAT_MIN": int(flat), "PALETTE": pal is not None}
         if pal is not None:
             tex["u_palette"] = pal
             uni["u_palette_size"] = n
-        self.fullscreen("fills.frag", defines).draw(self.out.fbo, tex, uni)
-        return self.out.texture
+        flat_pass = self.fullscreen("fills.frag", defines)
+        for k in range(FLAT_PASSES):        # two adjacent specks: the second pass
+            t = self.out[k % 2]
+            t.ensure(block.size)
+            flat_pass.draw(t.fbo, {**tex, "u_block": block}, uni)
+            block = t.texture
+        return block
 
     def run(self, step: FillsStep, ctx) -> None:
         """The filled colours are what the dither reads as ``pixelated`` (the frame keeps the

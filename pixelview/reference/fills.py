@@ -60,17 +60,33 @@ def _codes(rgb) -> np.ndarray:
     return (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
 
 
-def flat_fill(pixelated, index_rgb, line, key, threshold: int) -> np.ndarray:
+#: flat-fill passes: a pass cleans the orphans whose chosen neighbour stays; the next cleans
+#: the ones beside another orphan that changed too (two adjacent specks)
+FLAT_PASSES = 2
+
+
+def flat_fill(pixelated, index_rgb, line, key, threshold: int,
+              passes: int = FLAT_PASSES) -> np.ndarray:
+    """``passes`` x ``flat_fill_pass``: a block that takes a neighbour's colour takes its
+    index (the plain quantisation of that colour) with it."""
+    C, idx = np.asarray(pixelated, np.float64), np.asarray(index_rgb, np.float64)
+    for _ in range(passes):
+        C, idx = flat_fill_pass(C, idx, line, key, threshold)
+    return C
+
+
+def flat_fill_pass(pixelated, index_rgb, line, key, threshold: int):
     """Orphan cleanup before the dither: a covered, non-line block with fewer than
     ``threshold`` 4-neighbours of its own region (not line) sharing its colour index (the
     plain quantisation ``index_rgb``) takes the pixelated colour of the first such neighbour
     (order N4) whose index is the neighbours' majority; ties: the index nearest to the block's
     own in 8-bit codes (squared), then the first in N4. One pass, every block reading the
-    input."""
+    input. Returns the new colours and their indices."""
     C = np.asarray(pixelated, np.float64)
     idx = _codes(index_rgb)
     rgb = np.floor(np.clip(np.asarray(index_rgb, np.float64), 0, 1) * 255 + 0.5)
     out = C.copy()
+    out_idx = np.asarray(index_rgb, np.float64).copy()
     H, W = idx.shape
     for y in range(H):
         for x in range(W):
@@ -93,7 +109,8 @@ def flat_fill(pixelated, index_rgb, line, key, threshold: int) -> np.ndarray:
                 if bscore is None or score < bscore:
                     best, bscore = (yy, xx), score
             out[y, x] = C[best]
-    return out
+            out_idx[y, x] = index_rgb[best]
+    return out, out_idx
 
 
 def darken(rgb, amount: float) -> np.ndarray:
