@@ -366,9 +366,13 @@ class ObjectParams(Params):
                         "2..16 evenly spaced)", lo=-1, hi=MAX_TOON_BANDS)
     palette: str = P("", "this object's palette: a built-in name or a .hex / .gpl file ('' = "
                      "dither.palette)")
+    outer_lines: bool = P(True, "the line stage's outer lines of this object (its silhouette; "
+                          "docs/lines.md)")
+    inner_lines: bool = P(True, "the line stage's inner lines of this object (creases, edges "
+                          "inside it)")
 
     def _check(self) -> None:
-        for name in ("outline", "edges", "dither"):
+        for name in ("outline", "edges", "dither", "outer_lines", "inner_lines"):
             if not isinstance(getattr(self, name), bool):
                 raise ParamError(f"object {name} must be true or false, not "
                                  f"{getattr(self, name)!r}")

@@ -190,7 +190,7 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     return tuple(s)
 
 
-OBJECT_STAGES = ("toon", "dither", "palette", "outline")
+OBJECT_STAGES = ("toon", "dither", "palette", "outline", "lines")
 
 
 def chain_plan(params: ChainParams, source: str = "gbuffer",
@@ -229,6 +229,7 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
     else:
         hysteresis = Hysteresis.LIST if compute else Hysteresis.GROW
     anchor = Anchor(dp.anchor)
+    object_lines = gbuffer and "lines" in objects
     return ChainPlan(
         source=Source(source),
         lighting=lighting,
@@ -251,8 +252,8 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         hysteresis=hysteresis,
         refine=ep.subpixel,
         auto_colors=dp.auto_colors,
-        lines=params.art.lines_active or params.art.flat_fill > 0,
-        line_draw=params.art.lines_active,
+        lines=params.art.lines_active or params.art.flat_fill > 0 or object_lines,
+        line_draw=params.art.lines_active or object_lines,
         pixel_perfect=params.art.pixel_perfect,
         hue_shift=params.art.hue_shift > 0.0,
         flat_fill=params.art.flat_fill,

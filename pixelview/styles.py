@@ -54,6 +54,30 @@ def apply_style(name: str, base=None):
     return base.apply(style_changes(name))
 
 
+#: the groups a style sets; the others (camera, output, sprites, lod, objects) are the scene's
+LOOK = ("lighting", "edge", "pixelate", "dither", "art")
+
+
+def switch_style(params, name: str):
+    """``params`` with its look replaced by style ``name``'s (the look's groups from the
+    defaults, then the style), the rest kept, and ``lighting.resolution`` kept (where the
+    lighting runs is the machine's choice, docs/viewer.md)."""
+    from .params import ChainParams
+
+    d = ChainParams()
+    base = params.replace(**{g: getattr(d, g) for g in LOOK})
+    out = apply_style(name, base)
+    return out.set("lighting", resolution=params.lighting.resolution)
+
+
+def matching_style(params) -> str | None:
+    """The style whose look ``params`` has (``switch_style`` of it changes nothing), or None."""
+    for name in names():
+        if switch_style(params, name) == params:
+            return name
+    return None
+
+
 def add_argument(parser, default: str | None = None) -> None:
     """``--style NAME`` of a command (``default``: the style used without the option)."""
     parser.add_argument("--style", default=None, metavar="NAME",

@@ -13,6 +13,11 @@ uniform int u_ids_P;                // PixelSize for a full-resolution buffer, 1
 #endif
 uniform bool u_outer_on;
 uniform bool u_inner_on;
+#ifdef OBJECT_LINES
+// per-object keys (docs/objects.md): the object table (passes/objects.py), texel (id, 0).y =
+// outline, .z = edges, texel (id, 2).y / .z = outer / inner lines (1 = on)
+uniform sampler2D u_objects;
+#endif
 out vec4 o_state;
 
 ivec2 g_nb;
@@ -58,6 +63,19 @@ void main() {
 #endif
         }
         line = outer ? u_outer_on : u_inner_on;
+#ifdef OBJECT_LINES
+        // the object of the line: its own, or on the background the largest id beside it
+        float id = k;
+        for (int s = 0; s < 4; ++s) {
+            ivec2 q = b + N4[s];
+            if (k < 0.0 && inside(q)) id = max(id, key_of(q));
+        }
+        int obj = id > 0.0 && id < float(textureSize(u_objects, 0).x) ? int(id) : 0;
+        vec4 f0 = texelFetch(u_objects, ivec2(obj, 0), 0);
+        vec4 f2 = texelFetch(u_objects, ivec2(obj, 2), 0);
+        bool kept = f0.y > 0.5 && (k < 0.0 || f0.z > 0.5) && (outer ? f2.y : f2.z) > 0.5;
+        line = line && kept;
+#endif
     }
     o_state = vec4(line ? 1.0 : 0.0, line && outer ? 1.0 : 0.0, -1.0, k);
 }

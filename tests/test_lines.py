@@ -274,3 +274,29 @@ def test_art_stages_on_an_image_match_the_reference_chain(pipeline, seed):
     assert np.array_equal(st[..., 0] > 0.5, ref["lines"]["line"])
     d = np.abs(f.read("final")[..., :3].astype(np.float64) - ref["final"][..., :3])
     assert np.mean(np.any(d > 1.01 / 255, axis=-1)) <= 0.01
+
+
+def test_per_object_line_keys_match_the_reference(primitives):
+    """An object's own keys (docs/objects.md): its outer lines off, another's inner lines
+    off; the GPU's kept lines are the reference's with the same table."""
+    from pixelview.params import ObjectParams
+    from pixelview.passes.objects import resolve
+
+    items = sorted(primitives.scene.scene.items, key=lambda it: it.object_id)
+    assert len(items) >= 2
+    p = (ChainParams().set("output", size=SIZE).apply(ART_CASES["classes"])
+         .set("art", inner_lines=True, pixel_perfect=True)
+         .set_object(items[0].name, ObjectParams(outer_lines=False))
+         .set_object(items[1].name, ObjectParams(inner_lines=False)))
+    f = primitives.render(p, RenderRequest.everything())
+    assert "lines" in f.plan.objects and f.plan.line_draw
+    P = p.pixelate.pixel_size
+    ids = _centres(f, "ids", P, False)
+    depth = _centres(f, "depth", P, False)
+    key = np.where(ids > 0, np.floor(ids + 0.5), -1).astype(np.int64)
+    table = dict(enumerate(resolve(primitives.scene.scene, p), start=1))
+    want = lines.line_state(f.read("outline") > 0.5, key, p.art, depth, table)
+    got = f.read("lines")[..., 0] > 0.5
+    assert np.array_equal(got, want["line"])
+    plain = lines.line_state(f.read("outline") > 0.5, key, p.art, depth)
+    assert plain["line"].sum() > want["line"].sum()         # the keys removed lines

@@ -76,3 +76,14 @@ def test_sprites_default_to_the_clean_style_unless_a_preset_is_given(tmp_path):
     assert not sheet_params_of(args).art.pixel_perfect
     args = parser.parse_args(["sprites", "m.glb", "-o", "s.png", "--style", "paper"])
     assert sheet_params_of(args) == ChainParams().apply(SPRITE_DEFAULTS)
+
+
+def test_the_viewer_switches_styles_and_keeps_the_scene_settings():
+    p = ChainParams().set("camera", yaw=80.0).set("lighting", resolution="block")
+    clean = styles.switch_style(p, "clean")
+    assert clean.camera.yaw == 80.0 and clean.lighting.resolution == "block"
+    assert clean.art == styles.apply_style("clean").art
+    assert styles.matching_style(clean) == "clean"
+    back = styles.switch_style(clean, "paper")
+    assert back == p and styles.matching_style(back) == "paper"
+    assert styles.matching_style(clean.set("dither", levels=3)) is None

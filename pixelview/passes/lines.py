@@ -35,21 +35,25 @@ class LinesPass(Pass):
         self.targets = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
 
     def render(self, block, outline, art: ArtParams, outline_width: int, ids=None,
-               normal_depth=None, ids_P: int = 1):
+               normal_depth=None, ids_P: int = 1, objects=None):
         """``block``: the pixelated colours (alpha = coverage) on the block grid;
         ``outline``: the outline blocks (None: no outlines); ``ids`` / ``normal_depth``: the
-        G-buffer's (None for a 2-D image)."""
+        G-buffer's (None for a 2-D image); ``objects``: the object table texture when objects
+        have their own line or outline keys (docs/objects.md)."""
         a, b = self.targets
         a.ensure(block.size)
         tex = {"u_block": block}
         uni = {"u_outer_on": art.outer_lines, "u_inner_on": art.inner_lines}
         defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": outline_width - 1,
-                   "HAS_IDS": ids is not None}
+                   "HAS_IDS": ids is not None,
+                   "OBJECT_LINES": ids is not None and objects is not None}
         if outline is not None:
             tex["u_outline"] = outline
         if ids is not None:
             tex["u_ids"], tex["u_normal_depth"] = ids, normal_depth
             uni["u_ids_P"] = int(ids_P)
+            if objects is not None:
+                tex["u_objects"] = objects
         self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
         if art.pixel_perfect and outline is not None:
             b.ensure(block.size)
@@ -65,9 +69,11 @@ class LinesPass(Pass):
         ids = nd = None
         if gb is not None:
             ids, nd = gb.ids, gb.normal_depth
+        keyed = {"lines", "outline"} & ctx.plan.objects and ctx.objects is not None
         ctx.keep("lines", self.render(ctx.get("pixelated"), ctx.get("outline"), p.art,
                                       p.pixelate.outline_width, ids, nd,
-                                      1 if ctx.plan.pre_pixelated else ctx.pixel_size))
+                                      1 if ctx.plan.pre_pixelated else ctx.pixel_size,
+                                      ctx.objects.table if keyed else None))
         ctx.tick("lines")
 
 

@@ -36,6 +36,7 @@ def table_rows(settings: list[ObjectParams], palettes=()) -> np.ndarray:
     t = np.zeros((3, n + 1, 4), np.float32)
     t[0, :, 0] = -1.0
     t[0, :, 1:4] = 1.0
+    t[2, :, 1:3] = 1.0          # outer, inner lines on (issue 20, docs/lines.md)
     for i, s in enumerate(settings, start=1):
         t[0, i] = (s.toon_bands, float(s.outline), float(s.edges), float(s.dither))
         if s.outline_color:
@@ -43,12 +44,13 @@ def table_rows(settings: list[ObjectParams], palettes=()) -> np.ndarray:
             t[1, i, 3] = 1.0
         if s.palette in palettes:
             t[2, i, 0] = palettes.index(s.palette) + 1
+        t[2, i, 1:3] = (float(s.outer_lines), float(s.inner_lines))
     return t
 
 
 def features(settings: list[ObjectParams], chain_palette: str = "") -> frozenset:
     """Which per-object stages run: 'toon' (lighting), 'dither', 'palette' (dither and the
-    palette select), 'outline' (composite)."""
+    palette select), 'outline' (composite), 'lines' (the line stage's classes, docs/lines.md)."""
     f = set()
     if object_palettes(settings, chain_palette):
         f.add("palette")
@@ -59,6 +61,8 @@ def features(settings: list[ObjectParams], chain_palette: str = "") -> frozenset
             f.add("dither")
         if not s.outline or not s.edges or s.outline_color:
             f.add("outline")
+        if not s.outer_lines or not s.inner_lines:
+            f.add("lines")
     return frozenset(f)
 
 

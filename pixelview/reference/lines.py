@@ -92,13 +92,36 @@ def thin(line, key, rounds: int = ROUNDS):
     return m, take
 
 
-def line_state(outline, key, art, depth=None) -> dict:
+def object_keep(outline, key, outer, table) -> np.ndarray:
+    """Per-object keys (docs/objects.md): a line block is kept where its object (its own, or on
+    the background the largest id among its 4-neighbours) has its outline on, its edges on (for
+    a block of the object itself) and its class on. ``table``: id -> ObjectParams."""
+    H, W = key.shape
+    keep = np.ones((H, W), bool)
+    for y, x in zip(*np.nonzero(outline)):
+        k = key[y, x]
+        oid = k
+        if k < 0:
+            for dy, dx in N4:
+                n = _at(key, y + dy, x + dx, None)
+                if n is not None:
+                    oid = max(oid, n)
+        o = table.get(int(oid))
+        if o is not None:
+            keep[y, x] = o.outline and (k < 0 or o.edges) and \
+                (o.outer_lines if outer[y, x] else o.inner_lines)
+    return keep
+
+
+def line_state(outline, key, art, depth=None, objects=None) -> dict:
     """The line stage: ``line`` (kept line blocks), ``outer`` (class), ``take`` (see
-    ``thin``)."""
+    ``thin``); ``objects``: {object id: ObjectParams} of objects with their own keys."""
     outline = np.asarray(outline, bool)
     key = np.asarray(key, np.int64)
     outer = classify(outline, key, depth)
     keep = np.where(outer, art.outer_lines, art.inner_lines)
+    if objects:
+        keep &= object_keep(outline, key, outer, objects)
     line = outline & keep
     take = np.full(line.shape, -1, np.int64)
     if art.pixel_perfect:

@@ -144,6 +144,7 @@ class Panel:
                 params = self._field(params, s, fields[s][name], label, f"top.{name}",
                                      editable_size)
             stage = self._stage_combo(stage, stage_names)
+            params = self._style_combo(params)
             if imgui.button(registry.button("defaults")):
                 actions.add("defaults")
             imgui.same_line()
@@ -168,6 +169,23 @@ class Panel:
         imgui.end()
         imgui.pop_style_var(2)
         return PanelResult(params, stage, actions)
+
+    def _style_combo(self, params: ChainParams) -> ChainParams:
+        """The named styles (docs/lines.md): choosing one sets its look, keeping the camera,
+        the output, the sprite and LOD settings, the objects and where lighting runs."""
+        from ..styles import matching_style, names, switch_style
+
+        known = list(names())
+        current = matching_style(params)
+        items = known + ([] if current else ["(custom)"])
+        idx = known.index(current) if current else len(items) - 1
+        changed, idx = imgui.combo("style##style", idx, items)
+        self._record("style")
+        _tooltip("a named parameter set (docs/lines.md): the look's parameters; explicit "
+                 "changes after it are kept until another style is chosen")
+        if changed and idx < len(known):
+            params = switch_style(params, known[idx])
+        return params
 
     def _stage_combo(self, stage: str, stage_names) -> str:
         names = list(stage_names)

@@ -3,6 +3,7 @@
 //   texel (id, 0) = (toon bands: -1 the chain's / 0 off / n, outline, edges, dither) (1 = on)
 //   texel (id, 1) = (outline colour sRGB, 1 if the object has its own colour)
 //   texel (id, 2).x = the object's palette: 0 = the chain's, k = ObjectTable.palettes[k - 1]
+//   texel (id, 2).yz = the line stage's outer / inner lines of the object (1 = on; issue 20)
 // Row id 0 is the background: every setting as the chain.
 uniform sampler2D u_ids;        // R32F object ids: the full-resolution or the block G-buffer
 uniform sampler2D u_objects;    // (objects + 1) x 2 RGBA32F
