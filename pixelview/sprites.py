@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .atlas import PAGE_PIXELS, FrameJob, render_cells
 from .auto_palette import auto_palette, write_hex
 from .buffers import block_buffers, depth_range, encode
 from .color import to_codes
@@ -84,6 +85,14 @@ def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
 def _render_cell(pipe, params, request: RenderRequest):
     f = pipe.render(params, request)
     return f, f.read("final_blocks")
+
+
+def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool) -> list:
+    """The sheet's frames in the order the sheet places them: per cell, per clip, per time."""
+    def pose(index, t):
+        return lambda: pipe.set_pose(index, t, in_place, framing=pipe.scene.bounds)
+    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None)
+            for _, _, pitch, yaw in cells for clip in clips for t in clip.times]
 
 
 def origin_pivot(frame) -> tuple[float, float]:
@@ -135,13 +144,15 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
     return to_codes(blocks)[:S, :S]
 
 
-def _auto_palette(pipe, params: ChainParams, cells, request, hex_path) -> np.ndarray:
+def _auto_palette(pipe, params: ChainParams, cells, request, hex_path,
+                  page_pixels: int = PAGE_PIXELS) -> np.ndarray:
     """The first pass of an 'auto' sheet palette: fitted to the block colours of every view,
     written to ``hex_path``."""
     cols = []
     probe = params.set("dither", palette="")
-    for _, _, pitch, yaw in cells:
-        f = pipe.render(_cell_params(probe, pitch, yaw), request)
+    for f in render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
+                                 for _, _, pitch, yaw in cells], request,
+                          ("pixelated", "final_blocks"), page_pixels):
         pix = f.read("pixelated").astype(np.float64)
         cov = f.read("final_blocks")[..., 3] > 0.5
         cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
@@ -166,9 +177,11 @@ def _buffer_layers(bufs, shape, S: int):
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
-                 want_buffers: bool | None = None) -> Sheet:
+                 want_buffers: bool | None = None, page_pixels: int = PAGE_PIXELS) -> Sheet:
     """Render every view of the scene loaded in ``pipe`` into one :class:`Sheet`.
-    ``hex_path``: where an 'auto' palette is written (None: not written)."""
+    ``hex_path``: where an 'auto' palette is written (None: not written). The frames are
+    rendered on atlas pages of at most ``page_pixels`` pixels (pixelview/atlas.py; 0: one at
+    a time), byte for byte the frames rendered alone."""
     setup = _SheetSetup(pipe, params)
     clips, animated = setup.clips, setup.animated
     in_place = params.sprites.in_place
@@ -179,20 +192,23 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
     with setup:
         palette = None
         if params.dither.palette == "auto":
-            palette = _auto_palette(pipe, params, cells, setup.request, hex_path)
+            palette = _auto_palette(pipe, params, cells, setup.request, hex_path, page_pixels)
             params = params.set("dither", palette=str(hex_path))
         image = np.zeros((len(pitches) * rows * S, params.sprites.directions * S, 4), np.uint8)
         want = params.output.buffers if want_buffers is None else want_buffers
         bufs, frames, tags = [], [], []
+        keep = ("final_blocks",) + (("depth", "normal", "ids", "lines", "outline") if want
+                                    else ())
+        rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
+                                                       in_place), setup.request, keep,
+                                     page_pixels))
         for r, c, pitch, yaw in cells:
             row0 = r * rows
             for clip in clips:
                 first = len(frames)
                 for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
-                    if animated:
-                        pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
-                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
-                                             setup.request)
+                    f = next(rendered)
+                    blocks = f.read("final_blocks")
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     image[y:y + S, x:x + S] = img[:S, :S]
@@ -249,10 +265,10 @@ def write_sheet(sheet: Sheet, path, params: ChainParams, scale: int = 1) -> list
 
 
 def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
-                limits=None) -> Sheet:
+                limits=None, page_pixels: int = PAGE_PIXELS) -> Sheet:
     """Load ``model`` into ``pipe`` and render its :class:`Sheet`; ``warn(text)`` gets the
     loader's and the sheet's warnings (default: stderr); ``hex_path``: where an 'auto'
-    palette is written."""
+    palette is written; ``page_pixels``: the atlas page cap (``render_sheet``)."""
     def say(w) -> None:
         text = f"{Path(model).name}: {w}"
         if warn is None:
@@ -264,7 +280,8 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
     for w in list(scene.warnings) + list(scene.errors):
         say(w)
     pipe.set_scene(scene)
-    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path)
+    sheet = render_sheet(pipe, params, Path(model).stem, hex_path=hex_path,
+                         page_pixels=page_pixels)
     for w in sheet.warnings:
         say(w)
     return sheet
@@ -272,12 +289,13 @@ def model_sheet(pipe, model, params: ChainParams, hex_path=None, warn=None,
 
 def sprite_model(pipe, model, out_png, params: ChainParams, scale: int = 1,
                  formats=("png",), trim: bool = False, warn=None,
-                 limits=None) -> list[Path]:
+                 limits=None, page_pixels: int = PAGE_PIXELS) -> list[Path]:
     """Load ``model`` into ``pipe`` and write its sheet to ``out_png`` in ``formats``
     (``export.formats``); ``trim``: frames cut to their opaque pixels. ``warn(text)`` gets the
     loader's warnings (default: stderr)."""
     out_png = Path(out_png)
-    sheet = model_sheet(pipe, model, params, out_png.with_suffix(".hex"), warn, limits)
+    sheet = model_sheet(pipe, model, params, out_png.with_suffix(".hex"), warn, limits,
+                        page_pixels)
     if trim:
         sheet = trimmed(sheet)
     return write_formats(sheet, out_png, params, formats, scale, name=Path(model).stem)
