@@ -185,6 +185,19 @@ def markdown(res: dict) -> str:
     return head + body + per
 
 
+def art_block(res: dict) -> str | None:
+    """The section of docs/benchmarks.md (None where the section did not run)."""
+    a = res.get("art")
+    if not a or not a.get("rows"):
+        return None
+    return ("## Pixel art (issue 20)\n\n"
+            f"`pixelview bench --only art`: every shared animated model, {a['directions']} "
+            f"directions, every clip at {a['fps']:g} fps, {a['sprite_size']}-pixel sprites "
+            f"(PixelSize {a['pixel_size']}), per style (docs/lines.md); time ratio: the style "
+            "against the same style with the `art` stages off, on a short sheet of each model. "
+            f"Load {a['load_before']} before, {a['load_after']} after.\n\n" + markdown(a))
+
+
 if __name__ == "__main__":
     import json
     words = [a for a in sys.argv[1:] if not a.endswith(".json") and not a.startswith("--")]

@@ -247,6 +247,12 @@ def animation_block(res: dict) -> str | None:
     return block(res)
 
 
+def art_block(res: dict) -> str | None:
+    from .art import art_block as block
+
+    return block(res)
+
+
 def write(res: dict, plots: list[str], analysis: str) -> str:
     from .sprites import sprites_block
 
@@ -379,6 +385,8 @@ def write(res: dict, plots: list[str], analysis: str) -> str:
         sprites_block(res),
         "",
         animation_block(res),
+        "",
+        art_block(res),
         "",
     ]
     if not plots:
