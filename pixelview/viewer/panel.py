@@ -17,10 +17,12 @@ import math
 
 from imgui_bundle import imgui
 
+from ..export.formats import FORMATS, TIPS
 from . import actions as registry
 
 from ..errors import ParamError
 from ..params import STAGES, ChainParams
+from ..styles import matching_style, names as style_names, switch_style
 from .objects_panel import ObjectsSection
 
 # (stage, field, label): the parameters asked for by name, at the top of the panel
@@ -173,9 +175,7 @@ class Panel:
     def _style_combo(self, params: ChainParams) -> ChainParams:
         """The named styles (docs/lines.md): choosing one sets its look, keeping the camera,
         the output, the sprite and LOD settings, the objects and where lighting runs."""
-        from ..styles import matching_style, names, switch_style
-
-        known = list(names())
+        known = list(style_names())
         current = matching_style(params)
         items = known + ([] if current else ["(custom)"])
         idx = known.index(current) if current else len(items) - 1
@@ -201,8 +201,6 @@ class Panel:
 
     def _sprite_formats(self) -> None:
         """One checkbox per sprite format (docs/sprites.md) and one for --trim."""
-        from ..export.formats import FORMATS, TIPS
-
         for i, name in enumerate(FORMATS):
             if i % 3:
                 imgui.same_line()
