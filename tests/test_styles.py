@@ -87,3 +87,11 @@ def test_the_viewer_switches_styles_and_keeps_the_scene_settings():
     back = styles.switch_style(clean, "paper")
     assert back == p and styles.matching_style(back) == "paper"
     assert styles.matching_style(clean.set("dither", levels=3)) is None
+
+
+def test_the_viewer_takes_a_style_and_its_default_is_paper():
+    from pixelview.viewer.options import argument_parser, options_from_args
+
+    o = options_from_args(argument_parser().parse_args(["--style", "clean", "--levels", "3"]))
+    assert o.params.art == styles.apply_style("clean").art and o.params.dither.levels == 3
+    assert options_from_args(argument_parser().parse_args([])).params.art == ArtParams()
