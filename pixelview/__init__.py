@@ -29,7 +29,7 @@ def __getattr__(name: str):
         from . import api          # heavy: numpy, moderngl, the pipeline (see above)
         return getattr(api, name)
     if name == "Sheet":
-        from .export.sheet import Sheet   # numpy
+        from .export.sheet import Sheet   # heavy: numpy
         return Sheet
     raise AttributeError(f"module 'pixelview' has no attribute {name!r}")
 

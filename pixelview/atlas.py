@@ -34,13 +34,18 @@ rendered one at a time, as before.
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
+from .buffers import block_buffers
+from .color import to_codes
+from .frame import Frame
 from .gpu.context import read_texture
 from .params import ChainParams
+from .passes.anchors import half_extent
 from .passes.base import Pass, Target, depth_test, mrt_framebuffer
 from .passes.objects import ObjectBinding
 from .request import RenderRequest
@@ -88,8 +93,6 @@ class Cell:
         """The G-buffer stages kept at the block centres only (``buffers.block_buffers``: what
         a sheet keeps of them), so a long sheet holds blocks, not screen pixels."""
         if "depth" in self.arrays:
-            from .buffers import block_buffers
-
             b = block_buffers(self)
             self.arrays.update({k: b[k] for k in _GBUFFER_STAGES})
         return self
@@ -290,8 +293,6 @@ class _Clock:
     """Seconds per phase into ``stats`` (nothing when None), each phase ended by a finish."""
 
     def __init__(self, gpu, stats: dict | None) -> None:
-        import time
-
         self.gpu, self.stats, self.now = gpu, stats, time.perf_counter
         self.last = self.now()
 
@@ -307,8 +308,6 @@ class _Clock:
 
 def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                   unit: int, clock: _Clock) -> list[Cell]:
-    from .color import to_codes
-
     p0 = jobs[0].params
     P = p0.pixelate.pixel_size
     ring = reach(p0, plan)
@@ -373,8 +372,6 @@ def _lens(camera) -> tuple:
     """What the page's camera-reading stage (geometry outlines) takes from a frame's camera:
     the same for every frame of a sheet (one projection, scale and lens shift) or the frame is
     rendered alone."""
-    from .passes.anchors import half_extent
-
     return (half_extent(camera), bool(camera.ortho), tuple(float(v) for v in camera.pixel_offset))
 
 
@@ -382,8 +379,6 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
                keep, clock, camera) -> dict:
     """The post chain (every step after the lighting) over the page; the stages of ``keep``
     read back whole."""
-    from .frame import Frame
-
     P = params.pixelate.pixel_size
     W, H = lay.size
     size = (W * unit, H * unit)

@@ -79,7 +79,7 @@ def run_job(job: SpriteJob) -> JobResult:
     t0 = time.perf_counter()
     try:
         load_limits = LoadLimits(**job.limits) if job.limits is not None else None
-        from .atlas import PAGE_PIXELS
+        from .atlas import PAGE_PIXELS  # heavy: moderngl, numpy
 
         pipe = _pipeline(job.gl_version)
         pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels

@@ -1,10 +1,12 @@
 """The package's layout rules (STYLE.md, issue 25): no import cycle between pixelview's
-modules, counting the imports inside functions (they run too, only later), and no module over
-400 lines. Read from the source with ``ast``: nothing is imported."""
+modules, counting the imports inside functions (they run too, only later); an import inside a
+function says beside it why it is there (``# heavy: ...`` or ``# optional: ...``); no module
+over 400 lines. Read from the source with ``ast``: nothing is imported."""
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pixelview
@@ -129,6 +131,25 @@ def test_no_import_cycles():
         " <-> ".join(c) for c in sorted(new))
     gone = set(KNOWN_CYCLES) - found
     assert not gone, f"{sorted(gone)} are no cycles any more: off KNOWN_CYCLES"
+
+
+def test_imports_inside_functions_say_why():
+    """Heavy (a module the rest of its importer does not need, e.g. the window toolkit or
+    moderngl kept out of the command line's parser) or optional (may be missing); everything
+    else is imported at the top of the module."""
+    silent = []
+    for name, path in modules().items():
+        src = path.read_text().splitlines()
+        for f in ast.walk(ast.parse("\n".join(src))):
+            if not isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for x in ast.walk(f):
+                if isinstance(x, (ast.Import, ast.ImportFrom)):
+                    near = " ".join(src[max(0, x.lineno - 2):x.end_lineno])
+                    if not re.search(r"#.*\b(heavy|optional)\b", near):
+                        silent.append(f"{name}:{x.lineno}: {src[x.lineno - 1].strip()}")
+    assert not silent, "imports inside functions without '# heavy: ...' or '# optional: " \
+        "...' beside them (else import at the top):\n" + "\n".join(silent)
 
 
 def test_no_module_over_400_lines():

@@ -47,7 +47,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     stability.add_arguments(sub.add_parser(
         "stability", help="crawl and flicker under camera moves (docs/stability.md)",
         description=stability.DESCRIPTION))
-    from . import gpu
+    from . import gpu  # heavy: numpy
     gpu.add_arguments(sub.add_parser(
         "gpu", help="the first run on a real GPU: Table 2 with timer queries (issue 21)",
         description=gpu.DESCRIPTION))
@@ -153,7 +153,7 @@ def command(args) -> int:
 
         return stability.command(args)
     if args.bench_command == "gpu":
-        from . import gpu
+        from . import gpu  # heavy: numpy
 
         return gpu.command(args)
     run_args(args, getattr(args, "argv", ()))

@@ -19,11 +19,20 @@ correctness run of the same code; its times mean nothing.
 
 from __future__ import annotations
 
+import getpass
 import json
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from ..params import ChainParams
+from ..scene.load import load_scene
+from . import cases as C, scenes
+from .machine import machine_info
+from .scenes import testdata_dir
+from .timing import loadavg
 
 DESCRIPTION = __doc__.split("\n\n")[0]
 #: the whole run stays under this (rows that would start after it are listed as skipped)
@@ -44,9 +53,6 @@ def add_arguments(p) -> None:
 
 
 def scratch() -> Path:
-    import getpass
-    import tempfile
-
     return Path(tempfile.gettempdir()) / f"pixelview-bench-gpu-{getpass.getuser()}"
 
 
@@ -75,8 +81,7 @@ def time_frames(gpu, render, warmup: int, frames: int) -> dict:
 
 
 def table2_rows(gpu, lights, frames: int, deadline: float) -> list:
-    from ..pipeline import Pipeline
-    from . import cases as C, scenes
+    from ..pipeline import Pipeline  # heavy: moderngl
 
     scene = scenes.default_scene()
     rows = []
@@ -102,12 +107,9 @@ def sprite_rows(gpu, deadline: float) -> list:
     """The lumberjack's Walk, 8 directions at 64 px (PixelSize 4): frames per second one at a
     time and on atlas pages (wall clock around the whole sheet; no timer query: a sheet is
     many frames and reads back)."""
-    from ..params import ChainParams
-    from ..pipeline import Pipeline
-    from ..scene.load import load_scene
-    from ..sprites import SPRITE_DEFAULTS, render_sheet
-    from ..atlas import PAGE_PIXELS
-    from .scenes import testdata_dir
+    from ..pipeline import Pipeline  # heavy: moderngl
+    from ..sprites import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl, scipy
+    from ..atlas import PAGE_PIXELS  # heavy: moderngl
 
     data = testdata_dir()
     model = None if data is None else data / "animated" / "lumberjack" / "lumberjack.glb"
@@ -136,9 +138,7 @@ def sprite_rows(gpu, deadline: float) -> list:
 
 
 def run(args) -> dict:
-    from ..gpu.context import GPU
-    from .machine import machine_info
-    from .timing import loadavg
+    from ..gpu.context import GPU  # heavy: moderngl
 
     t_start = time.perf_counter()
     deadline = t_start + float(args.budget)

@@ -15,7 +15,7 @@ PASS_ORDER = ("gbuffer", "lighting", "pixelate", "gray", "blur", "sobel", "nms",
 
 def available() -> bool:
     try:
-        import matplotlib  # noqa: F401
+        import matplotlib  # noqa: F401 - optional: may be missing
         return True
     except ImportError:
         return False

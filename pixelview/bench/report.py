@@ -248,7 +248,7 @@ def animation_block(res: dict) -> str | None:
 
 
 def art_block(res: dict) -> str | None:
-    from .art import art_block as block
+    from .art import art_block as block  # heavy: numpy
 
     return block(res)
 
