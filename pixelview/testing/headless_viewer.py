@@ -14,7 +14,6 @@ class HeadlessViewer:
         from ..pipeline import Pipeline  # heavy: moderngl, numpy
         from ..scene.load import load_scene  # heavy: numpy
         # heavy: imgui_bundle, moderngl, numpy, scipy
-        # heavy: imgui_bundle, moderngl, numpy, scipy
         from ..viewer.core import ViewerCore, ViewerOptions
 
         self.gpu = GPU.headless()
