@@ -75,3 +75,26 @@ def test_audit_hook_reports_a_file_opened_outside_the_case_folder(tmp_path, cube
         assert r.returncode == 0, r.stderr
         opened = report.read_text()
         assert (str(outside / "cube.obj") in opened) is expect, opened
+
+
+ANIMATION_CI_CASES = 4      # about 25 s on the 2-core development machine
+
+
+def test_animation_cases_are_reproducible_and_edit_the_animation():
+    """Issue 23 item 4: the animation family (pixelview/testing/fuzz_animation.py), seeded."""
+    a = fz.make_animation_cases(MODELS, 30, seed=23)
+    b = fz.make_animation_cases(MODELS, 30, seed=23)
+    assert [(c.source, c.edit, c.data) for c in a] == [(c.source, c.edit, c.data) for c in b]
+    assert all(c.command[0] == "sprites" and c.source.startswith("animated/") for c in a)
+    words = " ".join(c.edit for c in a)
+    for kind in ("joint", "chain", "sampler", "morph target", "made a child", "inverse bind"):
+        assert kind in words, kind
+
+
+def test_short_animation_fuzz_run_keeps_the_contract():
+    cases = fz.make_animation_cases(MODELS, ANIMATION_CI_CASES, seed=23)
+    outcomes = fz.run(cases, MODELS, fz.REPO, timeout=60.0, jobs=2)
+    broken = [(o.case.index, o.case.source, o.case.edit, o.violations)
+              for o in outcomes if not o.ok]
+    assert not broken, broken
+    assert {o.rc for o in outcomes} <= {0, 2}

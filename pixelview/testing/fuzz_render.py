@@ -44,6 +44,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import fuzz_animation
 from .testdata import models_dir
 
 REPO = Path(__file__).resolve().parents[2]
@@ -98,6 +99,8 @@ class Case:
     edit: str
     data: bytes = b""
     name: str = ""
+    #: the command and the arguments after ``MODEL -o OUT`` (the animation family: sprites)
+    command: tuple = ("render",)
 
 
 @dataclass
@@ -139,6 +142,22 @@ def make_cases(models: Path, count: int, seed: int) -> list[Case]:
             data = raw[src]
         new, edit = MUTATORS[fam](rnd, data, src.suffix)
         cases.append(Case(i, fam, str(src.relative_to(models)), edit, new, src.name))
+    return cases
+
+
+def make_animation_cases(models: Path, count: int, seed: int) -> list[Case]:
+    """Cases of the animation family (:mod:`.fuzz_animation`): glTF edits of the animated
+    seeds, each run through ``pixelview sprites``."""
+    rnd = random.Random(seed)
+    seeds = [models / s for s in fuzz_animation.SEEDS if (models / s).is_file()]
+    if not seeds:
+        raise SystemExit(f"no animated seed models under {models}")
+    cases = []
+    for i in range(count):
+        src = rnd.choice(seeds)
+        new, edit = _gltf(rnd, src.read_bytes(), src.suffix, fuzz_animation.animation_edit)
+        cases.append(Case(i, "animation", str(src.relative_to(models)), edit, new, src.name,
+                          ("sprites", *fuzz_animation.SPRITES_ARGS)))
     return cases
 
 
@@ -212,7 +231,7 @@ def _gltf_edit(rnd, doc) -> str:
     return f"{'/'.join(map(str, path))} = {json.dumps(value)}"
 
 
-def _gltf(rnd, data: bytes, ext: str):
+def _gltf(rnd, data: bytes, ext: str, edit=None):
     try:
         if ext == ".glb":
             jlen = struct.unpack_from("<I", data, 12)[0]
@@ -222,7 +241,7 @@ def _gltf(rnd, data: bytes, ext: str):
             doc, rest = json.loads(data), None
     except (ValueError, struct.error, UnicodeDecodeError):
         return _byteflip(rnd, data, ext)
-    edits = [_gltf_edit(rnd, doc) for _ in range(rnd.randint(1, 3))]
+    edits = [(edit or _gltf_edit)(rnd, doc) for _ in range(rnd.randint(1, 3))]
     text = json.dumps(doc).encode()
     if rest is None:
         return text, "; ".join(edits)
@@ -310,8 +329,9 @@ def run_case(case: Case, models: Path, work: Path, code: Path, timeout: float,
     out, report = folder / "out.png", folder / "opened.json"
     env = dict(os.environ)
     env.pop("PIXELVIEW_DEBUG", None)
+    tail = ["--size", size] if case.command == ("render",) else list(case.command[1:])
     cmd = [sys.executable, "-c", _CHILD, str(code), str(folder), str(report),
-           "render", case.name, "-o", out.name, "--size", size]
+           case.command[0], case.name, "-o", out.name, *tail]
     t0 = time.perf_counter()
     try:
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
@@ -377,7 +397,7 @@ def run(cases: list[Case], models: Path, code: Path, timeout: float, jobs: int,
 
 def summary(outcomes: list[Outcome], seed: int, timeout: float, code: Path) -> str:
     rows = []
-    for fam in FAMILIES:
+    for fam in FAMILIES + ("animation",):
         sel = [o for o in outcomes if o.case.family == fam]
         if not sel:
             continue
@@ -430,8 +450,11 @@ def main(argv=None) -> int:
     ap.add_argument("--code", type=Path, default=REPO,
                     help="the repository whose pixelview is tested (default: this one)")
     ap.add_argument("--doc", type=Path, help="write the summary into this markdown file")
+    ap.add_argument("--animation", action="store_true",
+                    help="the animation family (pixelview.testing.fuzz_animation) instead")
     args = ap.parse_args(argv)
-    cases = make_cases(args.models, args.cases, args.seed)
+    cases = (make_animation_cases if args.animation else make_cases)(
+        args.models, args.cases, args.seed)
 
     def progress(o: Outcome) -> None:
         mark = "ok" if o.ok else "BROKEN: " + "; ".join(o.violations)
