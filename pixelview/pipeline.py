@@ -31,15 +31,16 @@ from .passes.edges import EdgeDetector
 from .passes.image_input import ImageInput
 from .passes.objects import ObjectTable, PaletteSelectPass
 from .passes.lighting import GBufferPass, LightingPass, reaching_lights
-from .passes.lines import FlatFillPass, HueShiftPass, LinesPass
+from .passes.lines import FillsPass, LinesPass
 from .passes.outlines import OutlineStage
 from .passes.outputs import collect
 from .passes.pixelate import PixelatePass
 from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .request import DEFAULT, RenderRequest
+from .scene.animation import clip_bounds, pose
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
-                    FlatFillStep, GBufferStep, GeometryOutlineStep, HueShiftStep, LightingStep,
+                    FillsStep, GBufferStep, GeometryOutlineStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
                     UploadStep, UpscaleStep)
 from .scene.camera import fit_camera
@@ -82,7 +83,7 @@ class Pipeline:
                         AutoPaletteStep: AutoPaletteStage(), DitherStep: self.dither,
                         PaletteSelectStep: self.palette_select, CompositeStep: self.composite,
                         UpscaleStep: self.upscale, LinesStep: self.lines,
-                        HueShiftStep: self.hue_shift, FlatFillStep: self.flat_fill}
+                        FillsStep: self.fills}
 
     @property
     def stage_names(self) -> tuple[str, ...]:
@@ -111,8 +112,7 @@ class Pipeline:
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
         self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
-        self.hue_shift = HueShiftPass(gpu)
-        self.flat_fill = FlatFillPass(gpu)
+        self.fills = FillsPass(gpu, self.dither)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -132,8 +132,6 @@ class Pipeline:
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
         scene's clip ``animation``, computed once per clip."""
-        from .scene.animation import clip_bounds
-
         key = (animation, in_place)
         cache = self.scene.clip_bounds
         if key not in cache:
@@ -150,7 +148,6 @@ class Pipeline:
         (docs/animation.md)."""
         if self.scene is None:
             return
-        from .scene.animation import pose
 
         sc = self.scene
         if framing is not None:
@@ -184,7 +181,7 @@ class Pipeline:
         return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
                 self.dither, self.anchor, self.composite, self.upscale, self.image_input,
                 self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
-                self.lines, self.hue_shift, self.flat_fill, self.flat_fill.index,
+                self.lines, self.fills,
                 *self.edges.passes, *self.block_edges.passes)
 
     def _sweep(self) -> None:

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from .errors import ParamError
+from .params import ChainParams
 
 STYLE_DIR = Path(__file__).parent / "style_presets"
 DEFAULT = "paper"
@@ -35,7 +36,7 @@ def style_path(name: str) -> Path:
 def style_changes(name: str) -> dict:
     """The ``{stage: {field: value}}`` a style sets, checked as any preset is
     (presets._from_json: types, ranges, unknown keys)."""
-    from .presets import load_preset
+    from .presets import load_preset  # heavy: numpy
 
     path = style_path(name)
     load_preset(path, warn=_refuse)          # validation: a bad style file is a packaging bug
@@ -48,10 +49,30 @@ def _refuse(message: str) -> None:
 
 def apply_style(name: str, base=None):
     """``base`` (default: the defaults) with style ``name``'s fields over it."""
-    from .params import ChainParams
-
     base = base if base is not None else ChainParams()
     return base.apply(style_changes(name))
+
+
+#: the groups a style sets; the others (camera, output, sprites, lod, objects) are the scene's
+LOOK = ("lighting", "edge", "pixelate", "dither", "art")
+
+
+def switch_style(params, name: str):
+    """``params`` with its look replaced by style ``name``'s (the look's groups from the
+    defaults, then the style), the rest kept, and ``lighting.resolution`` kept (where the
+    lighting runs is the machine's choice, docs/viewer.md)."""
+    d = ChainParams()
+    base = params.replace(**{g: getattr(d, g) for g in LOOK})
+    out = apply_style(name, base)
+    return out.set("lighting", resolution=params.lighting.resolution)
+
+
+def matching_style(params) -> str | None:
+    """The style whose look ``params`` has (``switch_style`` of it changes nothing), or None."""
+    for name in names():
+        if switch_style(params, name) == params:
+            return name
+    return None
 
 
 def add_argument(parser, default: str | None = None) -> None:
