@@ -42,8 +42,12 @@ def models(names):
     return [p for p in found if not names or p.stem in names]
 
 
-def sheet_params(directions: int, fps: float) -> ChainParams:
-    return ChainParams().apply(sprites.SPRITE_DEFAULTS).set(
+def sheet_params(directions: int, fps: float, style: str) -> ChainParams:
+    """The command's sheet: its defaults, ``style`` (the command's default 'clean', or
+    'paper': the chain's defaults), all clips at ``fps``, 64 px."""
+    from pixelview.styles import apply_style
+
+    return apply_style(style).apply(sprites.SPRITE_DEFAULTS).set(
         "sprites", directions=directions, clips="all", fps=fps, sprite_size=64)
 
 
@@ -92,15 +96,16 @@ def main(argv=None) -> int:
     ap.add_argument("--fps", type=float, default=4.0)
     ap.add_argument("--models", nargs="*", default=[])
     ap.add_argument("--split-model", default="lumberjack")
+    ap.add_argument("--style", default="clean")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     gpu = GPU.headless()
     pipe = Pipeline(gpu)
-    p = sheet_params(a.directions, a.fps)
+    p = sheet_params(a.directions, a.fps, a.style)
     out = {"started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
            "load_before": os.getloadavg(), "device": gpu.info()["renderer"],
-           "directions": a.directions, "fps": a.fps, "sprite_size": 64, "pixel_size": 4,
-           "page_pixels": PAGE_PIXELS, "rows": []}
+           "directions": a.directions, "fps": a.fps, "style": a.style, "sprite_size": 64,
+           "pixel_size": 4, "page_pixels": PAGE_PIXELS, "rows": []}
     total = [0, 0.0, 0.0]
     for m in models(a.models):
         pipe.set_scene(load_scene(m))

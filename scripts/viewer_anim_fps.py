@@ -34,7 +34,7 @@ def main(argv) -> None:
     try:
         core.loader.wait()
         core.render(target, 1 / 60)
-        core.params = core.params.set("lighting", resolution="block").set("lod", mode="auto")
+        core.apply(params=core.params.set("lighting", resolution="block").set("lod", mode="auto"))
         core.message = None
         core.render(target, 1 / 60)
         pipe.scene.levels().wait()
