@@ -81,12 +81,12 @@ def test_every_shared_animated_model_batches_to_the_same_bytes(pipeline, model, 
 
 
 def test_the_lumberjack_at_64_px_mostly_goes_on_pages(pipeline, tmp_path):
-    """The command's defaults (64 px, PixelSize 4, the 'clean' style with its geometry
-    outlines): the frames really share pages (a test of the batch, not of the fallback), and
-    the sheet is the one made frame by frame."""
+    """64 px, PixelSize 4, with geometry outlines on the paper path: the frames really share
+    pages (a test of the batch, not of the fallback), and the sheet is the one made frame by
+    frame."""
     pipeline.set_scene(load_scene(LUMBERJACK))
-    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses").apply(
-        styles.style_changes(styles.SPRITES_DEFAULT))
+    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses").set(
+        "pixelate", geometry_outline=True)
     assert batched_share(pipeline, p) >= 0.9
     assert_same(*both(pipeline, p, tmp_path))
 
@@ -135,9 +135,11 @@ def test_every_style_batches_to_the_same_bytes(pipeline, style, tmp_path):
 
 
 @pytest.mark.parametrize("change,why", [
+    ({"edge": {"source": "none"}}, "no full-resolution edge stage"),
+    ({"edge": {"resolution": "block"}}, "no full-resolution edge stage"),
     ({"dither": {"anchor": "block"}}, "dither anchor"),
     ({"dither": {"anchor": "surface"}}, "dither anchor")])
-def test_plans_that_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
+def test_plans_that_do_not_pay_or_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
                                                                       tmp_path):
     pipeline.set_scene(load_scene(LUMBERJACK))
     p = params(clips="Walk", fps=2.0).apply(change)
