@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..color import oklab, srgb_decode
+from ..palettes import load_palette
 from ..params import DitherParams
 from ..steps import DitherStep
 from .base import Pass, Target
@@ -79,7 +80,6 @@ class DitherPass(Pass):
         if colors is not None:
             pal = np.asarray(colors, np.float64).reshape(-1, 3)
         elif spec:
-            from ..palettes import load_palette
             pal = np.asarray(load_palette(spec), np.float64)
         if pal is not None:
             lin = srgb_decode(pal)
@@ -88,6 +88,15 @@ class DitherPass(Pass):
             self.palette_tex = self.res.texture((pal.shape[0], 3), 4, "f4", data=rgba.tobytes())
             self.palette = pal
         self._palette_key = key
+
+    def prepare(self, params: DitherParams, palette: np.ndarray | None = None):
+        """The level table and the palette texture of ``params`` (``palette``: the frame's
+        'auto' colours), made or kept: (lut, palette texture or None, palette size); the
+        flat fill's colour indices read them (passes/lines.py)."""
+        self._ensure_lut(params.levels)
+        self._ensure_palette("" if params.palette == "auto" else params.palette, palette)
+        n = 0 if self.palette is None else int(self.palette.shape[0])
+        return self.lut, self.palette_tex, n
 
     def render(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
                thresholds=None, edge_class=None, highlight: float = 0.0,
