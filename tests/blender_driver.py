@@ -108,6 +108,8 @@ def build_scene(job) -> dict:
     bpy.ops.pixelview.object_settings(outline=False, toon_bands=3)
     return {"actions": {a.name: list(a.frame_range) for a in acts}, "fps": scene.render.fps,
             "body_settings": body["pixelview"].to_dict(), "rig": rig.name,
+            "settings_operator": [p.identifier for p in
+                                  bpy.ops.pixelview.object_settings.get_rna_type().properties],
             "lonely": lonely.name, "still": still.name}
 
 

@@ -130,6 +130,8 @@ def check_installed(tmp: Path, res: dict) -> None:
 
 def check_bake(tmp: Path, res: dict) -> None:
     scene, bake = res["scene"], res["bake"]
+    # the settings operator offers every per-object key pixelview reads
+    assert set(command.OBJECT_DEFAULTS) <= set(scene["settings_operator"])
     assert bake["error"] is None and bake["result"] == ["FINISHED"]
     out = tmp / "out_bake"
     assert sorted(p.name for p in out.iterdir()) == ["hero.aseprite", "hero.glb", "hero.json",

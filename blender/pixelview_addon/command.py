@@ -32,6 +32,8 @@ OBJECT_DEFAULTS = {
     "dither": True,
     "toon_bands": -1,
     "palette": "",
+    "outer_lines": True,
+    "inner_lines": True,
 }
 
 FORMATS = ("png", "aseprite", "godot", "godot3", "gif", "apng")

@@ -170,6 +170,10 @@ class PIXELVIEW_OT_object_settings(bpy.types.Operator):
     toon_bands: IntProperty(name="Toon bands", default=OBJECT_DEFAULTS["toon_bands"], min=-1,
                             max=16, description="-1: the chain's, 0: off, 2..16")
     palette: StringProperty(name="Palette", default=OBJECT_DEFAULTS["palette"])
+    outer_lines: BoolProperty(name="Outer lines", default=OBJECT_DEFAULTS["outer_lines"],
+                              description="The line stage's outer lines (silhouette)")
+    inner_lines: BoolProperty(name="Inner lines", default=OBJECT_DEFAULTS["inner_lines"],
+                              description="The line stage's inner lines (creases)")
 
     @classmethod
     def poll(cls, context):
@@ -192,6 +196,7 @@ class PIXELVIEW_OT_object_settings(bpy.types.Operator):
             return {"CANCELLED"}
         values = {"outline": self.outline, "edges": self.edges, "dither": self.dither,
                   "toon_bands": self.toon_bands, "palette": self.palette.strip(),
+                  "outer_lines": self.outer_lines, "inner_lines": self.inner_lines,
                   "outline_color": tuple(round(c, 4) for c in self.outline_color)
                   if self.own_outline_color else ()}
         changed = {k: (list(v) if isinstance(v, tuple) else v) for k, v in values.items()
