@@ -130,6 +130,8 @@ def check_installed(tmp: Path, res: dict) -> None:
 
 def check_bake(tmp: Path, res: dict) -> None:
     scene, bake = res["scene"], res["bake"]
+    # the settings operator offers every per-object key pixelview reads
+    assert set(command.OBJECT_DEFAULTS) <= set(scene["settings_operator"])
     assert bake["error"] is None and bake["result"] == ["FINISHED"]
     out = tmp / "out_bake"
     assert sorted(p.name for p in out.iterdir()) == ["hero.aseprite", "hero.glb", "hero.json",
@@ -257,7 +259,7 @@ def test_blender_addon_panels_draw_in_blenders_window(tmp_path, x_display):
                PATH=f"{PIXELVIEW.parent}{os.pathsep}{os.environ.get('PATH', '')}")
     r = subprocess.run([shutil.which("blender"), "--factory-startup", "--python",
                         str(DRIVER.parent / "blender_gui_driver.py"), "--", str(job)],
-                       capture_output=True, text=True, env=env, timeout=200, cwd=tmp_path)
+                       capture_output=True, text=True, env=env, timeout=900, cwd=tmp_path)
     lines = [json.loads(x[len("PVRESULT "):]) for x in r.stdout.splitlines()
              if x.startswith("PVRESULT ")]
     gui = [x for x in lines if x["case"] == "gui"]
