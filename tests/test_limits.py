@@ -206,6 +206,11 @@ def test_node_depth_and_count_limits(tmp_path):
     refused(p, "12 nodes, over the limit of 11 (--max-nodes raises it)",
             limits=LoadLimits(nodes=11))
     assert len(load_scene(p, LoadLimits(nodes=12)).items) == 1
+    b = GltfBuilder()                         # the default, 100,000: refused before the walk
+    b.node(b.mesh(*cube()))
+    b.tree["nodes"] += [{} for _ in range(100_000)]
+    refused(b.write_glb(tmp_path / "many.glb"),
+            "100,001 nodes, over the limit of 100,000 (--max-nodes raises it)")
     r = run_cli("render", _chain_gltf(tmp_path, 30), "-o", tmp_path / "c.png",
                 "--max-node-depth", "20")
     assert r.returncode == 2

@@ -15,10 +15,12 @@ Defaults and why:
   memory;
 - 64 Mpx per texture (an 8192 x 8192 texture; photogrammetry atlases are 8K) and 4x that per
   file: 256 MiB of RGBA8 for one texture, 1 GiB for all;
-- 1,000,000 glTF nodes and a node chain at most 1,000 deep (issue 23 item 3: a 10,000-deep chain
+- 100,000 glTF nodes and a node chain at most 1,000 deep (issue 23 item 3: a 10,000-deep chain
   of plain nodes above a skinned mesh took 70 s to make a sheet of): the shared corpus's
   deepest is 21 (lumberjack's rig) and its largest 62 nodes; a city of 20,000 instances of one
-  mesh is one level of 20,000 nodes. Refused while the node tree is walked, before any mesh is
+  mesh (2.6 s to load here) passes; the node walk costs about 0.1 ms a node (100,000 plain
+  nodes: 11.6 s on the loaded 2-core VM), so a million would be two minutes of work for nothing.
+  The count is refused before the walk, the depth while the tree is walked, before any mesh is
   decoded;
 - 4,096 frames per sprite sheet (all clips, ``round(duration x fps)`` each, or ``sprites.frames``):
   a 60 s clip at 30 fps is 1,800; 4,096 frames of 64 x 64 sprites in 8 directions is a 537 MB
@@ -50,7 +52,7 @@ class LoadLimits:
     texture_mpx: int = field(default=64, metadata={
         "flag": "--max-texture-mpx",
         "help": "largest texture decoded, in megapixels (a file may decode 4x this in all)"})
-    nodes: int = field(default=1_000_000, metadata={
+    nodes: int = field(default=100_000, metadata={
         "flag": "--max-nodes", "help": "most glTF nodes one model file may have"})
     node_depth: int = field(default=1_000, metadata={
         "flag": "--max-node-depth", "help": "deepest glTF node chain (a root is depth 1)"})
