@@ -35,7 +35,6 @@ def main(argv) -> None:
         core.loader.wait()
         core.render(target, 1 / 60)
         core.apply(params=core.params.set("lighting", resolution="block").set("lod", mode="auto"))
-        core.message = None
         core.render(target, 1 / 60)
         pipe.scene.levels().wait()
         assert core.player.playing, "the model's clip does not play"
