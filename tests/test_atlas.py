@@ -179,7 +179,8 @@ def test_the_command_writes_the_same_files_batched_trimmed_with_buffers(tmp_path
     """``pixelview sprites`` with --trim, --buffers, an auto palette and the formats: the
     files of --page-pixels 0 (one frame at a time) and of the default pages are the same
     bytes; a negative cap is a one-line error."""
-    args = ["--directions", "2", "--size", "32", "--clips", "Walk", "--fps", "4", "--trim",
+    args = ["--style", "paper",      # the command's default style runs frame by frame
+            "--directions", "2", "--size", "32", "--clips", "Walk", "--fps", "4", "--trim",
             "--buffers", "--palette", "auto", "--format", "png", "aseprite", "godot"]
     outs = []
     for pages in ("0", str(atlas.PAGE_PIXELS)):
@@ -201,7 +202,8 @@ def test_a_folder_on_two_jobs_is_batched_and_writes_the_frame_by_frame_bytes(tmp
     models.mkdir()
     for m in (LUMBERJACK, ANIMATED / "greenman" / "greenman.glb"):
         (models / m.name).symlink_to(m)
-    args = ["--directions", "2", "--size", "32", "--frames", "3", "--palette", "pico8"]
+    args = ["--style", "paper", "--directions", "2", "--size", "32", "--frames", "3",
+            "--palette", "pico8"]
     r0 = run_cli("sprites", models, "-o", tmp_path / "a", "--jobs", "1", "--page-pixels", "0",
                  *args)
     r1 = run_cli("sprites", models, "-o", tmp_path / "b", "--jobs", "2", *args)
