@@ -176,8 +176,9 @@ def markdown(res: dict) -> str:
         if "error" in r:
             per += f"| {r['model']} | - | refused: {r['error']} | | | | | | |\n"
         else:
-            per += (f"| {r['model']} | {r['style']} | {r['frames']} | {r['orphans_pct']:.2f} | "
-                    f"{r.get('fill_orphans_pct', 0):.2f} | "
+            per += (f"| {r['model']} | {r['style']} | {r.get('frames', '-')} | "
+                    f"{r.get('orphans_pct', np.nan):.2f} | "
+                    f"{r.get('fill_orphans_pct', np.nan):.2f} | "
                     f"{r.get('l_corner_pct', 0):.1f} | {r.get('closure_pct', 0):.1f} | "
                     f"{r.get('ms_per_frame', np.nan):.1f} | {r.get('time_ratio', np.nan):.2f} |\n")
     return head + body + per
