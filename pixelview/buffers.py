@@ -12,6 +12,12 @@ from in ``center`` mode), so one buffer pixel lines up with one pixel-art pixel:
   up, z towards the viewer (the "OpenGL" green-up convention of Godot, Unity and most 2-D
   lighting); alpha = coverage, background ``(128, 128, 255, 0)``.
 - ``ids``: 16-bit grey PNG of the object ID (0 = background, the draw item's ``object_id``).
+- ``motion`` (a frame that wrote motion vectors: an animated sprite sheet, the viewer's
+  screenshot of the ``motion`` stage): RGBA8 PNG, where the surface point of each pixel-art pixel
+  was in the previous frame, relative to it, in pixel-art pixels (blocks; x right, y down):
+  ``R, G = clip(128 + round(16 dx), 0, 255), clip(128 + round(16 dy), 0, 255)`` (1/16 pixel
+  steps, -8..+7.94 pixels), ``B = 0``, ``A = 255`` where covered, background ``(128, 128, 0,
+  0)``; the encoding is in the PNG text chunk ``pixelview-motion``.
 """
 
 from __future__ import annotations
@@ -33,11 +39,20 @@ def block_buffers(frame) -> dict:
     normal = frame.read("normal").astype(np.float64)
     ids = frame.read("ids").astype(np.float64)
     nbx, nby = block_grid((W, H), P)
-    if depth.shape == (nby, nbx) and P > 1:     # block-resolution G-buffer
-        return {"depth": depth, "normal": normal, "ids": ids}
-    cx, cy = block_centres(W, H, P)
-    sel = (cy[:, None], cx[None, :])
-    return {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel]}
+    motion = frame.read("motion").astype(np.float64) if "motion" in frame.stages else None
+    block_gb = depth.shape == (nby, nbx) and P > 1     # block-resolution G-buffer
+    cx, cy = block_centres(W, H, P, block_gb)
+    if block_gb:
+        out = {"depth": depth, "normal": normal, "ids": ids}
+    else:
+        sel = (cy[:, None], cx[None, :])
+        out = {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel]}
+        motion = None if motion is None else motion[sel]
+    if motion is not None:      # previous position - this sample's pixel centre, in blocks
+        dx = (motion[..., 0] - (cx[None, :] + 0.5)) / P
+        dy = (motion[..., 1] - (cy[:, None] + 0.5)) / P
+        out["motion"] = np.stack([dx, dy, motion[..., 3] > 0], axis=-1)
+    return out
 
 
 def depth_range(depths) -> tuple[float, float]:
@@ -62,7 +77,25 @@ def encode(buffers: dict, near: float, far: float) -> dict:
     rgb[~cov] = (128, 128, 255)
     nrm = np.concatenate([rgb, (cov * 255).astype(np.uint8)[..., None]], axis=-1)
     ids = np.clip(np.rint(buffers["ids"]), 0, 65535).astype(np.uint16)
-    return {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids}
+    out = {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids}
+    if "motion" in buffers:
+        out["motion"] = encode_motion(buffers["motion"])
+    return out
+
+
+MOTION_ENCODING = ("R, G = clip(128 + round(16 d), 0, 255) of the previous position minus "
+                   "this pixel, in pixels (x right, y down); B = 0; A = 255 covered")
+
+
+def encode_motion(m: np.ndarray) -> np.ndarray:
+    """``block_buffers``' motion (nby x nbx x (dx, dy, covered)) as RGBA8 (module docstring)."""
+    cov = m[..., 2] > 0
+    d = np.where(cov[..., None], np.nan_to_num(m[..., :2]), 0.0)
+    rg = np.clip(128 + np.rint(16 * d), 0, 255).astype(np.uint8)
+    out = np.zeros(m.shape[:2] + (4,), np.uint8)
+    out[..., :2] = rg
+    out[..., 3] = cov * 255
+    return out
 
 
 def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -> Path:
@@ -82,10 +115,12 @@ def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -
 
 
 def buffer_paths(image_path) -> dict:
-    """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png``."""
+    """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png`` (and
+    ``OUT.motion.png`` where a frame wrote motion vectors)."""
     p = Path(image_path)
     stem = p.with_suffix("")
-    return {k: stem.with_name(f"{stem.name}.{k}.png") for k in ("depth", "normal", "ids")}
+    return {k: stem.with_name(f"{stem.name}.{k}.png")
+            for k in ("depth", "normal", "ids", "motion")}
 
 
 def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int = 1) -> list:
@@ -93,9 +128,11 @@ def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int =
     text = {"pixelview-depth": json.dumps({"near": near, "far": far, "background": 0,
                                            "encoding": "1 + round(65534 (far - z) / (far - "
                                                        "near))"})}
+    texts = {"depth": text, "motion": {"pixelview-motion": MOTION_ENCODING}}
     out = []
     for name, path in buffer_paths(image_path).items():
-        out.append(_save(path, arrays[name], text if name == "depth" else None, scale))
+        if name in arrays:
+            out.append(_save(path, arrays[name], texts.get(name), scale))
     return out
 
 

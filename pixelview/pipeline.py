@@ -34,6 +34,7 @@ from .passes.outputs import collect
 from .passes.pixelate import OutlinePass, PixelatePass
 from .passes.scene_gpu import SceneGPU
 from .plan import chain_plan
+from .pose import REST, Pose, PoseCache
 from .post_chain import PostChain
 from .request import DEFAULT, RenderRequest
 from .scene.camera import fit_camera
@@ -49,6 +50,8 @@ class Pipeline(PostChain):
 
     def __init__(self, gpu: GPU) -> None:
         self.gpu = gpu
+        self.pose = REST             # drawn where a request names no pose (``set_pose``)
+        self.poses = PoseCache()     # the pose on the GPU, the last few resolved
         with gpu.activate():      # the passes create GPU objects (the lights' buffer)
             self._make_passes(gpu)
         self.scene: SceneGPU | None = None
@@ -103,6 +106,8 @@ class Pipeline(PostChain):
             if self.scene is not None:
                 self.scene.release()
             self.scene = new
+            self.pose = REST
+            self.poses.reset(new)
 
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
@@ -117,25 +122,16 @@ class Pipeline(PostChain):
 
     def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
                  framing: np.ndarray | None = None) -> None:
-        """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
-        rest pose). Transforms, joint matrices and morph weights change, no vertex data is
-        uploaded. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
+        """The pose later frames draw when their request names none (``RenderRequest.pose``):
+        time ``t`` of ``scene.animations[animation]`` (None: the rest pose). The loaded scene
+        is not changed; transforms, joint matrices and morph weights go to the GPU, no vertex
+        data. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
         over its whole duration, so nothing jumps while it plays; the rest pose frames the
         scene's bounds. ``in_place``: the root's horizontal motion removed
         (docs/animation.md)."""
-        if self.scene is None:
-            return
-        from .scene.animation import pose
-
-        sc = self.scene
-        if framing is not None:
-            sc.frame(framing)
-        elif animation is None:
-            sc.frame(sc.scene.bounds())
-        else:
-            sc.frame(self.clip_bounds(animation, in_place)[0])
-        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items,
-                rest=animation is None)
+        self.pose = Pose(animation, t, in_place, framing)
+        with self.gpu.activate():
+            self.poses.apply(self.scene, self.pose, self.clip_bounds)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
@@ -197,6 +193,8 @@ class Pipeline(PostChain):
         plan = chain_plan(params, "gbuffer", request.keep, objects=feats)
         w, h = params.output.size
         P = params.pixelate.pixel_size
+        pose = request.pose or self.pose
+        self.poses.apply(self.scene, pose, self.clip_bounds)
         if self.scene is not None:
             center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background
@@ -217,10 +215,17 @@ class Pipeline(PostChain):
             tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
         model_anchor = plan.dither_anchor == "surface" and self.scene is not None \
             and self.scene.posed
+        motion = None
+        if request.motion and self.scene is not None:
+            prev = fit_camera(request.previous_camera or params.camera, center, radius, (w, h),
+                              bounds, block=P, sphere=request.framing == "sphere")
+            motion = (self.poses.items(self.scene, request.previous_pose or pose), prev)
         self.gbuffer.render(self.scene, camera, (w, h), block, lod=lod,
-                            model_anchor=model_anchor)
+                            model_anchor=model_anchor, motion=motion)
         if model_anchor:
             self._keep(frame, "model_anchor", self.gbuffer.anchor)
+        if motion is not None:
+            self._keep(frame, "motion", self.gbuffer.motion)
         if self.scene is not None:
             frame.triangles_drawn = self.scene.last_triangles
         tick("gbuffer")

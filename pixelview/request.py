@@ -25,15 +25,24 @@ the request says what the caller needs from this frame:
   whose every term is exactly 0 never reach the shader. False: every pixel and light, as
   before (the tests and the benchmark compare the two).
 
-More fields (a pose and time for animation, per-object settings) are added here, with defaults
-that leave today's frames as they are.
+- ``pose``: the pose of the loaded scene to draw (``pose.Pose``: clip, time, in place,
+  framing); None: the pipeline's own (``Pipeline.set_pose``, the rest pose after a load).
+- ``motion``: also write the motion vectors (the stage ``motion``: where each pixel's surface
+  point was in the previous frame; docs/algorithm.md, "Motion vectors") from
+  ``previous_pose`` and ``previous_camera`` (a ``CameraParams``; None: this frame's pose or
+  camera).
+
+More fields (per-object settings) are added here, with defaults that leave today's frames as
+they are.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from .params import CameraParams
 from .plan import KEEPABLE
+from .pose import Pose
 
 FRAMINGS = ("view", "sphere")
 PRESENTS = ("gpu", "blocks")
@@ -48,6 +57,10 @@ class RenderRequest:
     present: str = "gpu"
     lod_wait: bool = True
     skip_unused: bool = True
+    pose: Pose | None = None
+    motion: bool = False
+    previous_pose: Pose | None = None
+    previous_camera: CameraParams | None = None
 
     def __post_init__(self) -> None:
         keep = frozenset(self.keep)

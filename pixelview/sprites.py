@@ -39,6 +39,7 @@ import numpy as np
 from .color import to_codes
 from .errors import ParamError
 from .params import ChainParams, parse_pitches
+from .pose import Pose
 from .request import RenderRequest
 from .sprite_clips import frame_clips, plan_clips
 
@@ -79,6 +80,14 @@ def views(params: ChainParams):
         for c in range(sp.directions):
             out.append((r, c, pitch, cam.replace(yaw=cam.yaw + c * turn).view_yaw))
     return out, pitches
+
+
+def _previous_time(clip, frame: int, loop: bool) -> float:
+    """The time of the frame before ``frame`` of ``clip`` (a looping clip's first frame
+    follows its last; a clip played once starts from its own first frame: no motion)."""
+    if frame > 0:
+        return float(clip.times[frame - 1])
+    return float(clip.times[-1] if loop else clip.times[0])
 
 
 def _cell_params(params: ChainParams, pitch: float, yaw: float) -> ChainParams:
@@ -182,10 +191,14 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
             row0 = r * frames
             for clip in clips:
                 for fr, (t, ms) in enumerate(zip(clip.times, clip.durations_ms)):
+                    request = setup.request
                     if animated:
                         pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
-                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw),
-                                             setup.request)
+                        if want:     # the motion from the clip's previous frame (buffers)
+                            request = request.replace(motion=True, previous_pose=Pose(
+                                clip.index, _previous_time(clip, fr, params.sprites.loop),
+                                in_place, pipe.scene.bounds))
+                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw), request)
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     sheet[y:y + S, x:x + S] = img[:S, :S]
@@ -232,6 +245,8 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
             full = {"depth": np.zeros(sheet.shape[:2], np.uint16),
                     "normal": np.zeros(sheet.shape[:2] + (4,), np.uint8),
                     "ids": np.zeros(sheet.shape[:2], np.uint16)}
+            if bufs and all("motion" in b for _, _, b in bufs):
+                full["motion"] = np.zeros(sheet.shape[:2] + (4,), np.uint8)
             for x, y, b in bufs:
                 enc = encode(b, near, far)
                 for k in full:

@@ -28,6 +28,15 @@ in vec3 v_anchor_normal;
 uniform bool u_anchor_valid;
 layout(location = 3) out vec4 o_anchor;
 #endif
+#ifdef MOTION_OUT
+// the motion vector (docs/algorithm.md, "Motion vectors"): where this surface point was in the
+// previous frame, xy in pixels of the full frame (x right, y down, pixel (i, j) spans [i, i + 1)
+// x [j, j + 1): a pixel centre is at + 0.5), z = its view depth then, w = 1 (0: background)
+in vec4 v_prev_clip;
+in float v_prev_depth;
+uniform vec2 u_full_size;
+layout(location = MOTION_LOCATION) out vec4 o_motion;
+#endif
 
 void main() {
     vec4 kd = u_base_color;
@@ -50,5 +59,10 @@ void main() {
     vec3 an = abs(v_anchor_normal);
     float axis = (an.x >= an.y && an.x >= an.z) ? 1.0 : (an.y >= an.z ? 2.0 : 3.0);
     o_anchor = vec4(v_anchor, u_anchor_valid ? axis : 0.0);
+#endif
+#ifdef MOTION_OUT
+    vec2 ndc = v_prev_clip.xy / v_prev_clip.w;
+    o_motion = vec4((ndc.x + 1.0) * 0.5 * u_full_size.x, (1.0 - ndc.y) * 0.5 * u_full_size.y,
+                    v_prev_depth, 1.0);
 #endif
 }

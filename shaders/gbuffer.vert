@@ -7,6 +7,9 @@
 // "Dither anchors"): the rest-pose vertex (in_anchor_position / normal: the item's rest buffers,
 // before morph deltas and skinning) through u_anchor_matrix, the item's rest-pose transform
 // relative to the scene's rest centre (float64-composed on the CPU, passes/model_anchor.py).
+// MOTION_OUT: the motion vector (passes/motion.py): the vertex in the previous pose
+// (in_prev_position: a rigid item's own vertex, a deforming item's posed on the CPU for that
+// pose) through the previous camera and item transform.
 in vec3 in_position;
 in vec3 in_normal;
 #ifdef HAS_UV
@@ -33,6 +36,13 @@ uniform mat3 u_anchor_normal_matrix;
 out vec3 v_anchor;
 out vec3 v_anchor_normal;
 #endif
+#ifdef MOTION_OUT
+in vec3 in_prev_position;
+uniform mat4 u_prev_model_view;   // previous camera's view @ previous item transform
+uniform mat4 u_prev_proj;         // previous camera's projection (no y flip, no block mapping)
+out vec4 v_prev_clip;
+out float v_prev_depth;
+#endif
 
 void main() {
     vec3 pos = in_position;
@@ -46,6 +56,11 @@ void main() {
 #ifdef ANCHOR_OUT
     v_anchor = (u_anchor_matrix * vec4(in_anchor_position, 1.0)).xyz;
     v_anchor_normal = u_anchor_normal_matrix * in_anchor_normal;
+#endif
+#ifdef MOTION_OUT
+    vec4 pv = u_prev_model_view * vec4(in_prev_position, 1.0);
+    v_prev_clip = u_prev_proj * pv;
+    v_prev_depth = -pv.z;
 #endif
 #ifdef HAS_UV
     v_uv = in_uv;

@@ -72,7 +72,9 @@ class GBufferPass(Pass):
                Output("ids", read_float, view="never"),
                Output("albedo", read_unorm, view="never"),
                # the model anchor (passes/model_anchor.py): rest-pose position, 1 + axis
-               Output("model_anchor", read_float, view="never"))
+               Output("model_anchor", read_float, view="never"),
+               # the motion vectors (passes/motion.py): previous pixel x, y (y down), depth, 1
+               Output("motion", read_float, view="when_run"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -82,18 +84,21 @@ class GBufferPass(Pass):
         self.depth = None
         self.fbo = None
         self._size = None
-        # the model anchor attachment and the framebuffer with it, made when a frame asks
+        # the model anchor and motion attachments, and the framebuffers with them, made when
+        # a frame asks
         self.anchor = None
-        self.anchor_fbo = None
+        self.motion = None
+        self._extra_fbos: dict = {}
 
     def _ensure(self, size) -> None:
         if self._size == size:
             return
-        for obj in (self.anchor_fbo, self.anchor, self.fbo, self.albedo, self.normal_depth,
-                    self.ids, self.depth):
+        for obj in (*self._extra_fbos.values(), self.anchor, self.motion, self.fbo,
+                    self.albedo, self.normal_depth, self.ids, self.depth):
             if obj is not None:
                 self.res.release(obj)
-        self.anchor = self.anchor_fbo = None
+        self.anchor = self.motion = None
+        self._extra_fbos = {}
         self.albedo = self.res.texture(size, 4, "f1")   # sRGB codes
         self.normal_depth = self.res.texture(size, 4, "f4")
         self.ids = self.res.texture(size, 1, "f4")
@@ -102,35 +107,52 @@ class GBufferPass(Pass):
         self._size = size
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1, lod=None, model_anchor: bool = False) -> tuple[int, int]:
+               block: int = 1, lod=None, model_anchor: bool = False,
+               motion=None) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
         ``lod``: a ``LodView`` (levels of detail) or None (full meshes); ``model_anchor``:
-        also write the model anchor (``self.anchor``; the full meshes)."""
+        also write the model anchor (``self.anchor``); ``motion``: (previous items, previous
+        ``Camera``) to also write the motion vectors (``self.motion``); either draws the full
+        meshes."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
         ctx = self.gpu.ctx
-        anchors = None
+        anchors = vectors = None
         if scene is not None:
             scene.deform()      # the posed items first, before the clear (SceneGPU.deform)
             if model_anchor:
                 anchors = scene.model_anchors()
-        fbo = self.fbo
-        if anchors is not None:
-            if self.anchor is None:
-                self.anchor = self.res.texture(size, 4, "f4")
-                self.anchor_fbo = self.res.framebuffer(
-                    [self.albedo, self.normal_depth, self.ids, self.anchor], self.depth)
-            fbo = self.anchor_fbo
+            if motion is not None:
+                vectors = scene.motion_vectors()
+                vectors.prepare(motion[0], motion[1], full_size)
+        fbo = self._framebuffer(anchors is not None, vectors is not None, size)
         fbo.use()
         fbo.viewport = (0, 0) + size
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         if scene is not None:
             ctx.enable(moderngl.DEPTH_TEST)
-            scene.draw(camera, camera.raster_proj(w, h, block), lod=None if anchors else lod,
-                       anchors=anchors)
+            extra = anchors is not None or vectors is not None
+            scene.draw(camera, camera.raster_proj(w, h, block), lod=None if extra else lod,
+                       anchors=anchors, motion=vectors)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
+
+    def _framebuffer(self, anchor: bool, motion: bool, size):
+        """The G-buffer's framebuffer with the extra attachments a frame writes."""
+        if not (anchor or motion):
+            return self.fbo
+        fbo = self._extra_fbos.get((anchor, motion))
+        if fbo is None:
+            atts = [self.albedo, self.normal_depth, self.ids]
+            if anchor:
+                self.anchor = self.anchor or self.res.texture(size, 4, "f4")
+                atts.append(self.anchor)
+            if motion:
+                self.motion = self.motion or self.res.texture(size, 4, "f4")
+                atts.append(self.motion)
+            fbo = self._extra_fbos[(anchor, motion)] = self.res.framebuffer(atts, self.depth)
+        return fbo
 
 
 class LightingPass(Pass):

@@ -68,20 +68,21 @@ def skinned_rest(item, centre) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def _content(g, prog, rest) -> list:
-    """The vertex array content of item ``g`` for anchor program ``prog``: its G-buffer
-    attributes and the anchor buffers ``rest`` (None: the item's rest buffers; a rigid item's
-    are its own)."""
+    """The anchor attributes of item ``g`` (with its G-buffer ones where ``prog`` is given,
+    those ``prog`` reads): the anchor buffers ``rest`` (None: the item's rest buffers; a rigid
+    item's are its own)."""
     if rest is None:
         rest = g.deformer.rest if g.deformer is not None else (g.content[0][0],
                                                                  g.content[1][0])
-    content = list(g.content) + [(rest[0], "3f", "in_anchor_position"),
-                                 (rest[1], "3f", "in_anchor_normal")]
-    return [c for c in content if c[2] in prog]
+    anchor = [(rest[0], "3f", "in_anchor_position"), (rest[1], "3f", "in_anchor_normal")]
+    if prog is None:
+        return anchor
+    return [c for c in list(g.content) + anchor if c[2] in prog]
 
 
 class ModelAnchors:
-    """The anchor programs and vertex arrays of a ``SceneGPU``'s items (made on first use, one
-    per item) and their matrices; released with the scene."""
+    """The anchor matrices and buffers of a ``SceneGPU``'s items (the programs that read them:
+    ``passes.gbuffer_variants``); released with the scene."""
 
     def __init__(self, scene_gpu) -> None:
         self.sg = scene_gpu
@@ -104,21 +105,12 @@ class ModelAnchors:
                 warnings.warn(f"'{it.name}': morph target deltas are not finite: its blocks "
                               "keep the screen dither anchor", AnchorWarning, stacklevel=2)
             self.matrices.append(a)
-        self._made: dict = {}
 
-    def program(self, index: int, g) -> tuple[moderngl.Program, moderngl.VertexArray]:
-        """Item ``index``'s G-buffer program with ANCHOR_OUT and its vertex array, the
-        anchor uniforms set."""
-        made = self._made.get(index)
-        if made is None:
-            defines = dict(g.defines, ANCHOR_OUT=True)
-            prog = self.sg.gpu.shaders.program("gbuffer.vert", "gbuffer.frag", defines,
-                                               pin=True)
-            ibo = self.sg.index_buffer(g.item)
-            vao = self.res.vertex_array(prog, _content(g, prog, self.buffers[index]),
-                                        index_buffer=ibo)
-            made = self._made[index] = (prog, vao)
-        prog, vao = made
+    def attributes(self, index: int, g) -> list:
+        """The anchor attributes of item ``index`` (``g``) for its vertex array."""
+        return _content(g, None, self.buffers[index])
+
+    def set_uniforms(self, index: int, prog) -> None:
         a = self.matrices[index]
         valid = a is not None
         if not valid:
@@ -128,7 +120,6 @@ class ModelAnchors:
         if "u_anchor_normal_matrix" in prog:
             prog["u_anchor_normal_matrix"].value = tuple(float32(nm.T).ravel())
         prog["u_anchor_valid"].value = valid
-        return prog, vao
 
     def capture(self, index: int) -> np.ndarray:
         """Item ``index``'s per-vertex model anchor as the G-buffer's vertex stage computes it
@@ -161,4 +152,3 @@ class ModelAnchors:
 
     def release(self) -> None:
         self.res.release()
-        self._made.clear()

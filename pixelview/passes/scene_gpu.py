@@ -56,6 +56,8 @@ class SceneGPU:
         #: anchor (``passes.model_anchor``) instead of the world position
         self.posed = False
         self.anchors = None        # ModelAnchors, made when a posed frame first asks for them
+        self.motion = None         # MotionVectors, made when a frame first asks for them
+        self.variants = None       # GBufferVariants: the programs that write those
         #: (animation, in_place) -> (clip AABB, largest displacement), filled by the pipeline
         self.clip_bounds: dict = {}
         self.items: list[GPUItem] = []
@@ -222,9 +224,16 @@ class SceneGPU:
     def model_anchors(self):
         """The items' model anchors (``passes.model_anchor``), made on first use."""
         if self.anchors is None:
-            from .model_anchor import ModelAnchors
+            from .model_anchor import ModelAnchors      # only scenes drawn posed need it
             self.anchors = ModelAnchors(self)
         return self.anchors
+
+    def motion_vectors(self):
+        """The items' previous-pose inputs (``passes.motion``), made on first use."""
+        if self.motion is None:
+            from .motion import MotionVectors           # only frames that ask for motion
+            self.motion = MotionVectors(self)
+        return self.motion
 
     def levels(self):
         """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
@@ -233,10 +242,15 @@ class SceneGPU:
             self.lod = SceneLod(self)
         return self.lod
 
-    def draw(self, camera, proj: np.ndarray, lod=None, anchors=None) -> None:
+    def draw(self, camera, proj: np.ndarray, lod=None, anchors=None, motion=None) -> None:
         """Draw every item with ``proj`` (the raster projection) into the bound framebuffer;
         ``lod`` (a ``LodView``) picks each item's level of detail; ``anchors`` (the
-        ``ModelAnchors``): the programs that also write the model anchor (full meshes)."""
+        ``ModelAnchors``), ``motion`` (the prepared ``MotionVectors``): the programs that also
+        write the model anchor, the motion vectors (``passes.gbuffer_variants``; full
+        meshes)."""
+        if (anchors is not None or motion is not None) and self.variants is None:
+            from .gbuffer_variants import GBufferVariants
+            self.variants = GBufferVariants(self)
         ctx = self.gpu.ctx
         proj32 = tuple(float32(proj.T).ravel())
         self.last_triangles = 0
@@ -246,7 +260,8 @@ class SceneGPU:
             nm = np.linalg.inv(mv[:3, :3]).T
             if not (np.all(np.isfinite(nm)) and np.all(np.isfinite(mv))):
                 continue  # a degenerate (scale 0) transform draws nothing
-            p, anchor_vao = (g.program, None) if anchors is None else anchors.program(i, g)
+            p, extra_vao = (g.program, None) if anchors is None and motion is None else \
+                self.variants.program(i, g, anchors, motion)
             p["u_model_view"].value = tuple(float32(mv.T).ravel())
             p["u_normal_matrix"].value = tuple(float32(nm.T).ravel())
             p["u_proj"].value = proj32
@@ -266,8 +281,8 @@ class SceneGPU:
             else:
                 ctx.enable(moderngl.CULL_FACE)
                 ctx.cull_face = "back"
-            if anchor_vao is not None:
-                vao, tris = anchor_vao, it.triangle_count
+            if extra_vao is not None:
+                vao, tris = extra_vao, it.triangle_count
             else:
                 vao, tris = (g.vao, it.triangle_count) if lod is None else \
                     lod.pick(i, g, camera)
@@ -315,9 +330,10 @@ class SceneGPU:
         return data[:, :3], data[:, 3:]
 
     def release(self) -> None:
-        if self.anchors is not None:
-            self.anchors.release()
-            self.anchors = None
+        for part in (self.variants, self.anchors, self.motion):
+            if part is not None:
+                part.release()
+        self.variants = self.anchors = self.motion = None
         if self.lod is not None:
             self.lod.release()
             self.lod = None

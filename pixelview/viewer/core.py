@@ -99,6 +99,7 @@ class ViewerCore:
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.player = AnimationPlayer()
+        self._drawn = (None, None)       # the pose and camera of the last frame (motion)
         self.params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
         if options.fast_on_software and self.software:
@@ -340,9 +341,13 @@ class ViewerCore:
             # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
             keep = (self.stage,) if self.stage in KEEPABLE else ()
+            motion = self.stage == "motion"      # from the pose and camera drawn last
             self.frame = self.pipeline.render(
                 self.params, RenderRequest(keep=keep, timing=self._timed_frame(),
-                                           present=self.present, lod_wait=False))
+                                           present=self.present, lod_wait=False,
+                                           motion=motion, previous_pose=self._drawn[0],
+                                           previous_camera=self._drawn[1]))
+            self._drawn = (self.pipeline.pose, self.params.camera)
             if self.frame.timings:
                 self.pass_times = dict(self.frame.timings)
         except PixelviewError as e:
@@ -378,7 +383,10 @@ class ViewerCore:
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
         dither anchors), in chain order."""
-        return self.pipeline.stage_names_of(self.frame)
+        names = self.pipeline.stage_names_of(self.frame)
+        if self.player.names and "motion" not in names:    # offered where something moves
+            names = tuple(n for n in self.pipeline.outputs if n in names or n == "motion")
+        return names
 
     def _draw_stage(self, target) -> None:
         draw_stage(self, target)
