@@ -153,3 +153,30 @@ def test_the_viewer_shows_the_motion_stage_of_a_playing_model(headless_viewer):
     ys, xs = np.nonzero(cov)
     assert cov.any() and np.isfinite(m).all()
     assert np.hypot(m[cov][:, 0] - xs - 0.5, m[cov][:, 1] - ys - 0.5).max() > 0.01
+
+
+def test_the_motion_metric_agrees_with_the_camera_metric(pipeline):
+    """The animation flicker metric (bench/stability_motion.py) carries pixels back by their
+    motion vectors; for a camera move the camera rows' reprojection does the same: the two
+    count the same pixels, and a snapped one-block pan with the block anchor changes none."""
+    from pixelview.bench import stability as st
+    from pixelview.bench.stability_motion import motion_change
+
+    pipeline.set_scene(primitive_scene())
+    for snap, anchor, pan in ((False, "screen", 0.013), (True, "block", None)):
+        p = st.bench_params(SIZE, "orthographic", snap, anchor)
+        a = pipeline.render(p, st.SPHERE)
+        d = a.camera.block_world / a.camera.scene_radius if pan is None else pan
+        q = p.set("camera", pan_x=d)
+        b = pipeline.render(q, st.SPHERE.replace(motion=True, previous_camera=p.camera))
+        fa, fb = st.capture(a), st.capture(b)
+        border = st.BORDER_BLOCKS * p.pixelate.pixel_size
+        cam = st.spurious_change(fa, fb, border)
+        mot = motion_change(fa, fb, b.read("motion").astype(np.float64), border)
+        assert mot.covered == cam.covered
+        assert abs(mot.tracked - cam.tracked) <= 0.002 * cam.covered
+        assert abs(mot.spurious - cam.spurious) <= 0.002 * cam.covered
+        if snap:
+            assert mot.spurious == 0 and mot.tracked > 0.9 * mot.covered
+        else:
+            assert mot.spurious > 0
