@@ -45,8 +45,7 @@ def load_preset(core, path) -> None:
 
 def freeze_palette(core) -> Path | None:
     """The automatic palette of this frame, saved as .hex and set as dither.palette."""
-    from ..auto_palette import auto_palette, write_hex
-    from ..gpu.context import read_texture
+    from ..auto_palette import auto_palette, covered_blocks, write_hex
 
     if core.frame is None or "pixelated" not in core.frame.stages:
         core.show_error("no frame to take a palette from")
@@ -56,12 +55,7 @@ def freeze_palette(core) -> Path | None:
         pal = core.frame.palette
     else:
         with core.gpu.activate():
-            tex = core.frame.stage_texture("pixelated")
-            blocks = read_texture(tex).astype("float64")
-        if tex.dtype == "f1":
-            blocks /= 255.0
-        cov = blocks[..., 3] > 0 if blocks.shape[-1] == 4 else blocks[..., 0] >= 0
-        pal = auto_palette(blocks[..., :3][cov], n)
+            pal = auto_palette(covered_blocks(core.frame.stage_texture("pixelated")), n)
     name = f"palette-{len(pal)}-{time.strftime('%Y%m%d-%H%M%S')}.hex"
     path = Path(core.options.screenshot_dir) / name
     try:
@@ -76,7 +70,7 @@ def freeze_palette(core) -> Path | None:
 def export_sprites(core) -> Path | None:
     """A sprite sheet of the current model with the current parameters."""
     from ..export.formats import write_formats
-    from ..export.trim import trim_sheet
+    from ..export.trim import trimmed
     from ..sprites import SPRITE_DEFAULTS, render_sheet
 
     if core.pipeline.scene is None:
@@ -93,14 +87,14 @@ def export_sprites(core) -> Path | None:
     try:
         sheet = render_sheet(core.pipeline, p, stem, hex_path=out.with_suffix(".hex"))
         if core.panel.sprite_trim:
-            sheet = trim_sheet(sheet)
+            sheet = trimmed(sheet)
         written = write_formats(sheet, out, p, core.panel.sprite_formats or ["png"],
                                 name=stem)
     except (OSError, PixelviewError) as e:
         return report(core, "sprites", e)
     core.last_sprites = str(written[0].resolve())
     core.last_sprite_files = [str(w.resolve()) for w in written]
-    core.say(f"sprite sheet ({len(sheet.cells)} sprites, {len(written)} files: "
+    core.say(f"sprite sheet ({len(sheet.frames)} sprites, {len(written)} files: "
              f"{', '.join(core.panel.sprite_formats or ['png'])}) saved beside "
              f"{core.last_sprites}", 12.0)
     return written[0]
