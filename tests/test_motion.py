@@ -166,10 +166,11 @@ def test_the_motion_metric_agrees_with_the_camera_metric(pipeline):
     for snap, anchor, pan in ((False, "screen", 0.013), (True, "block", None)):
         p = st.bench_params(SIZE, "orthographic", snap, anchor)
         a = pipeline.render(p, st.SPHERE)
+        fa = st.capture(a)            # read now: the next render reuses the textures
         d = a.camera.block_world / a.camera.scene_radius if pan is None else pan
         q = p.set("camera", pan_x=d)
         b = pipeline.render(q, st.SPHERE.replace(motion=True, previous_camera=p.camera))
-        fa, fb = st.capture(a), st.capture(b)
+        fb = st.capture(b)
         border = st.BORDER_BLOCKS * p.pixelate.pixel_size
         cam = st.spurious_change(fa, fb, border)
         mot = motion_change(fa, fb, b.read("motion").astype(np.float64), border)
@@ -180,3 +181,17 @@ def test_the_motion_metric_agrees_with_the_camera_metric(pipeline):
             assert mot.spurious == 0 and mot.tracked > 0.9 * mot.covered
         else:
             assert mot.spurious > 0
+
+
+def test_the_animation_rows_measure_every_clip_per_anchor():
+    from pixelview.bench import stability_motion as sm
+
+    path = MODELS / "animated" / "AnimatedMorphCube" / "AnimatedMorphCube.gltf"
+    small = (("96", {"output": {"size": (96, 96)}, "pixelate": {"pixel_size": 4}}, "view"),)
+    rows = sm.animation_rows([path], setups=small, fps=6.0)
+    assert {r["anchor"] for r in rows} == set(sm.ANCHORS)
+    assert all(0.0 <= r["spurious"] <= r["worst"] <= 1.0 for r in rows)
+    assert any(r["spurious"] > 0 for r in rows)          # a morphing cube changes pixels
+    g = sm.goals(rows)
+    assert len(g) == len({r["clip"] for r in rows}) and "| AnimatedMorphCube |" in \
+        sm.format_animation(rows)

@@ -9,8 +9,8 @@ same object at the same depth (within ``DEPTH_TOLERANCE``); a tracked pixel whos
 differs is a spurious change. Fraction = spurious / pixels of B that show geometry, border
 blocks left out, mean over the steps of a sequence.
 
-Animation: every clip of every shared animated model (``--models``: the test corpus'
-``animated/`` folder) stepped at ``FPS`` frames per second, at two setups: ``64 px`` (a sprite:
+Animation: every clip of every shared animated model (the test corpus' ``animated/`` folder,
+``testing.testdata.models_dir``; or ``--model``'s) stepped at ``FPS`` frames per second, at two setups: ``64 px`` (a sprite:
 orthographic snapped camera, 64 x 64 pixel-art pixels, PixelSize 4, the clip framed by its
 sphere) and ``320x240`` (the default perspective camera, PixelSize 4, framed by the clip's
 bounds); per dither anchor (screen, world, surface). Lighting diffuse only, as the camera rows.
@@ -22,7 +22,6 @@ steps, on a still model (the camera rows' metric: nothing but the camera moves).
 from __future__ import annotations
 
 import math
-import os
 import time
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from ..pose import Pose
 from ..request import RenderRequest
 from ..scene.animation import fps_times
 from ..scene.load import load_scene
+from ..testing.testdata import models_dir
 from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, Change, _inner, capture,
                         run_sequence)
 
@@ -51,19 +51,10 @@ TURN_STEP = 1.0            # degrees of yaw per turntable step
 TURN_STEPS = 8
 
 
-def corpus() -> Path:
-    """The shared test models: $PIXELVIEW_TESTDATA, else ../shared/testdata/models beside the
-    repository."""
-    env = os.environ.get("PIXELVIEW_TESTDATA")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[3] / "shared" / "testdata" / "models"
-
-
 def animated_models(root: Path | None = None) -> list[Path]:
     """The shared animated models (glTF / GLB under ``animated/``; the validator's cases are
     conformance files, not characters)."""
-    base = (root or corpus()) / "animated"
+    base = (root or models_dir()) / "animated"
     return sorted(p for p in base.glob("*/*") if p.suffix in (".gltf", ".glb")
                   and "validator" not in p.parts[-2]) if base.is_dir() else []
 
@@ -158,6 +149,49 @@ def turntable_rows(model=None, directions: int = 8, anchors=ANCHORS, progress=No
     return rows
 
 
+def translation_rows(model=None, shifts=(1.0, 0.5, 0.25), anchors=ANCHORS, progress=None):
+    """The whole model moved rigidly along the view's right axis by ``shifts`` blocks (the
+    snapped orthographic camera of the camera rows, 320x200): what the anchors do when the body
+    moves by whole blocks and by fractions of one (one row per anchor and shift)."""
+    import dataclasses
+
+    from .stability import SPHERE, _scene, bench_params
+
+    scene = _scene(model)
+    rows = []
+    with headless_pipeline(scene) as pipe:
+        sg = pipe.scene
+        for anchor in anchors:
+            for shift in shifts:
+                p = _with_anchor(bench_params((320, 200), "orthographic", True, "screen"),
+                                 anchor)
+                sg.pose(list(scene.items), rest=True)
+                a = pipe.render(p, SPHERE)
+                fa, cam = capture(a), a.camera
+                m = np.eye(4)
+                m[:3, 3] = cam.right * cam.block_world * shift
+                sg.pose([dataclasses.replace(it, transform=m @ it.transform)
+                         for it in scene.items])
+                b = pipe.render(p, SPHERE.replace(motion=True, previous_pose=Pose()))
+                ch = motion_change(fa, capture(b), b.read("motion").astype(np.float64),
+                                   BORDER_BLOCKS * p.pixelate.pixel_size)
+                rows.append(dict(anchor=anchor, shift=shift, spurious=ch.fraction))
+                if progress:
+                    progress(rows[-1])
+        sg.pose(list(scene.items), rest=True)
+    return rows
+
+
+def format_translation(rows: list[dict]) -> str:
+    shifts = sorted({r["shift"] for r in rows}, reverse=True)
+    lines = ["| dither anchor | " + " | ".join(f"moved {s:g} block" for s in shifts) + " |",
+             "|---|" + "---:|" * len(shifts)]
+    for a in dict.fromkeys(r["anchor"] for r in rows):
+        v = {r["shift"]: r["spurious"] for r in rows if r["anchor"] == a}
+        lines.append(f"| {a} | " + " | ".join(_pct(v[s]) for s in shifts) + " |")
+    return "\n".join(lines)
+
+
 def _with_anchor(p: ChainParams, anchor: str) -> ChainParams:
     """``p`` with dither anchor ``anchor`` ('none': no dither)."""
     if anchor == "none":
@@ -248,14 +282,17 @@ def command(args) -> int:
     turn = turntable_rows(None, progress=lambda r: print(f"  turntable {r['anchor']:8s} "
                                                          f"{100 * r['spurious']:7.3f} %",
                                                          file=sys.stderr, flush=True))
-    text = report(rows, turn, time.perf_counter() - t0)
+    moved = translation_rows(None, progress=lambda r: print(
+        f"  moved {r['shift']:g} block {r['anchor']:8s} {100 * r['spurious']:7.3f} %",
+        file=sys.stderr, flush=True))
+    text = report(rows, turn, moved, time.perf_counter() - t0)
     print(text)
     if args.output:
         Path(args.output).write_text(text + "\n")
     return 0
 
 
-def report(rows, turn, seconds: float) -> str:
+def report(rows, turn, moved, seconds: float) -> str:
     s = summary(rows)
     mean = s["mean"]
     return "\n".join([
@@ -282,4 +319,9 @@ def report(rows, turn, seconds: float) -> str:
         f"{TURN_STEPS} steps of {TURN_STEP:g} degree)",
         "",
         format_turntable(turn),
+        "",
+        "## A rigid move by whole blocks and by fractions of a block (the bundled scene, "
+        "orthographic snapped camera, 320x200, every node moved along the view's right axis)",
+        "",
+        format_translation(moved),
     ])

@@ -160,6 +160,9 @@ def write_report(rows, variants, path, images, size, frames, model, base, second
         "\"Pixel-stable camera\"); the sub-block remainder is shown by the viewer as a shift of "
         "the whole image, which changes no content.",
         "- **dither anchor**: `dither.anchor` (docs/algorithm.md, \"Dither anchors\").",
+        "- Animation clips (by motion vectors), the sprite directions' turntable and rigid "
+        "moves of the model: `docs/stability_animation.md` (`pixelview bench stability "
+        "--animation`).",
         f"- Every camera frames the bounding sphere (`camera.distance = {base.camera.distance}`)"
         "; lighting is diffuse only (`Ks = 0`); everything else is the schema's default.",
         "",
