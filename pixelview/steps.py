@@ -204,16 +204,44 @@ class PaletteSelectStep(Step):
 
 
 @dataclass(frozen=True)
-class CompositeStep(Step):
-    """Stage 10 on the block grid: outline colour, transparency. ``objects``: per-object
-    outline settings; ``final``: the block grid is the frame (PixelSize 1, no upscale)."""
-    name: ClassVar[str] = "composite"
-    objects: bool = False
-    final: bool = False
+class LinesStep(Step):
+    """Issue 20's line stage (docs/lines.md): the outline blocks classified outer / inner and
+    kept per class, the blocks' regions; ``perfect``: the pixel-perfect thinning runs."""
+    name: ClassVar[str] = "lines"
+    perfect: bool = False
 
     @property
     def label(self) -> str:
-        return "objects" if self.objects else ""
+        return "perfect" if self.perfect else ""
+
+
+@dataclass(frozen=True)
+class HueShiftStep(Step):
+    """The ramps' hue shift of the block colours, before the dither (docs/lines.md)."""
+    name: ClassVar[str] = "hue_shift"
+
+
+@dataclass(frozen=True)
+class FlatFillStep(Step):
+    """The orphan cleanup before the dither, on the plain quantisation's colour indices
+    (blocks with fewer than ``threshold`` same-index neighbours; docs/lines.md)."""
+    name: ClassVar[str] = "flat_fill"
+    threshold: int = 1
+
+
+@dataclass(frozen=True)
+class CompositeStep(Step):
+    """Stage 10 on the block grid: outline colour, transparency. ``objects``: per-object
+    outline settings; ``final``: the block grid is the frame (PixelSize 1, no upscale);
+    ``lines``: the lines come from the line stage (class colours, sel-out; docs/lines.md)."""
+    name: ClassVar[str] = "composite"
+    objects: bool = False
+    final: bool = False
+    lines: bool = False
+
+    @property
+    def label(self) -> str:
+        return "lines" if self.lines else "objects" if self.objects else ""
 
 
 @dataclass(frozen=True)

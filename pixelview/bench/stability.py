@@ -25,16 +25,13 @@ viewer applies it); the metric compares the images the chain produced.
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..params import ChainParams
-from ..params_cli import OneLineParser, parse_size
 from ..pipeline import headless_pipeline
 from ..request import RenderRequest
 from ..scene.camera import Camera
@@ -258,6 +255,7 @@ def run_variants(model=None, size=(320, 200), frames=9, base: ChainParams | None
 
 
 DESCRIPTION = __doc__.split("\n\n")[0]
+<<<<<<< HEAD
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
@@ -318,3 +316,5 @@ def command(args) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main(sys.argv[1:]))
+=======
+>>>>>>> main
