@@ -145,7 +145,7 @@ def test_the_viewer_shows_the_motion_stage_of_a_playing_model(headless_viewer):
     v.core.loader.wait()
     v.frame(2)
     assert "motion" in v.core.stage_names()            # offered: the model has clips
-    v.core.stage = "motion"
+    v.core.apply(stage="motion")
     v.frame(3)                                          # playing: each frame from the last
     assert v.core.player.playing and "motion" in v.core.frame.stages
     m = v.core.frame.read("motion")
