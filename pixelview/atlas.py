@@ -51,7 +51,7 @@ PAGE_PIXELS = 1024 * 1024
 #: the largest page edge (GL_MAX_TEXTURE_SIZE is at least 16384 on every driver we run)
 MAX_EDGE = 8192
 #: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
-KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline")
+KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline", "motion")
 _GBUFFER_STAGES = ("depth", "normal", "ids")
 
 
@@ -62,6 +62,9 @@ class FrameJob:
 
     params: ChainParams
     pose: Callable[[], None] | None = None
+    #: its own request (an animated sheet's motion vectors: the previous frame's pose);
+    #: a sheet with such jobs renders every frame alone
+    request: RenderRequest | None = None
 
 
 @dataclass
@@ -90,8 +93,16 @@ class Cell:
         if "depth" in self.arrays:
             from .buffers import block_buffers
 
+            m = self.arrays.get("motion")
             b = block_buffers(self)
             self.arrays.update({k: b[k] for k in _GBUFFER_STAGES})
+            W, H = self.size
+            P = self.pixel_size
+            if m is not None and m.shape[:2] == (H, W):      # the samples at the centres
+                from .color import block_centres
+
+                cx, cy = block_centres(W, H, P)
+                self.arrays["motion"] = m[cy][:, cx]
         return self
 
 
@@ -236,7 +247,7 @@ def _one(pipe, job: FrameJob, request: RenderRequest, keep) -> Cell:
     """``job`` rendered on its own (``Pipeline.render``), the stages of ``keep`` read back."""
     if job.pose is not None:
         job.pose()
-    f = pipe.render(job.params, request)
+    f = pipe.render(job.params, job.request or request)
     return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep if k in f.stages},
                 plan=f.plan).reduced()
 
@@ -257,7 +268,8 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
     unit = P if plan.pre_pixelated else 1          # screen pixels per lighting texel
     w, h = p0.output.size
     lay = None
-    if page_pixels > 0 and batch_refusal(p0, plan, request) is None and w % P == 0 \
+    if page_pixels > 0 and all(j.request is None for j in jobs) \
+            and batch_refusal(p0, plan, request) is None and w % P == 0 \
             and h % P == 0 and pipe.scene is not None:
         align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
         lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)

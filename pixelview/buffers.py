@@ -12,18 +12,15 @@ from in ``center`` mode), so one buffer pixel lines up with one pixel-art pixel:
   up, z towards the viewer (the "OpenGL" green-up convention of Godot, Unity and most 2-D
   lighting); alpha = coverage, background ``(128, 128, 255, 0)``.
 - ``ids``: 16-bit grey PNG of the object ID (0 = background, the draw item's ``object_id``).
-<<<<<<< HEAD
-- ``motion`` (a frame that wrote motion vectors: an animated sprite sheet, the viewer's
-  screenshot of the ``motion`` stage): RGBA8 PNG, where the surface point of each pixel-art pixel
-  was in the previous frame, relative to it, in pixel-art pixels (blocks; x right, y down):
-  ``R, G = clip(128 + round(16 dx), 0, 255), clip(128 + round(16 dy), 0, 255)`` (1/16 pixel
-  steps, -8..+7.94 pixels), ``B = 0``, ``A = 255`` where covered, background ``(128, 128, 0,
-  0)``; the encoding is in the PNG text chunk ``pixelview-motion``.
-=======
 - ``lines``: 8-bit grey PNG of the line blocks (issue 20, docs/lines.md): 0 = no line,
   128 = an inner line (or, without the line stage, any outline block), 255 = an outer line, so
   an engine can recolour or hide lines at run time.
->>>>>>> main
+- ``motion`` (a frame that wrote motion vectors: an animated sprite sheet): RGBA8 PNG, where
+  the surface point of each pixel-art pixel was in the previous frame, relative to it, in
+  pixel-art pixels (blocks; x right, y down): ``R, G = clip(128 + round(16 dx), 0, 255),
+  clip(128 + round(16 dy), 0, 255)`` (1/16 pixel steps, -8..+7.94 pixels), ``B = 0``,
+  ``A = 255`` where covered, background ``(128, 128, 0, 0)``; the encoding is in the PNG text
+  chunk ``pixelview-motion``.
 """
 
 from __future__ import annotations
@@ -45,28 +42,22 @@ def block_buffers(frame) -> dict:
     normal = frame.read("normal").astype(np.float64)
     ids = frame.read("ids").astype(np.float64)
     nbx, nby = block_grid((W, H), P)
-<<<<<<< HEAD
+    lines = line_classes(frame, (nby, nbx))
     motion = frame.read("motion").astype(np.float64) if "motion" in frame.stages else None
     block_gb = depth.shape == (nby, nbx) and P > 1     # block-resolution G-buffer
     cx, cy = block_centres(W, H, P, block_gb)
     if block_gb:
-        out = {"depth": depth, "normal": normal, "ids": ids}
+        out = {"depth": depth, "normal": normal, "ids": ids, "lines": lines}
     else:
         sel = (cy[:, None], cx[None, :])
-        out = {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel]}
-        motion = None if motion is None else motion[sel]
+        out = {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel], "lines": lines}
+        if motion is not None and motion.shape[:2] == depth.shape:
+            motion = motion[sel]
     if motion is not None:      # previous position - this sample's pixel centre, in blocks
         dx = (motion[..., 0] - (cx[None, :] + 0.5)) / P
         dy = (motion[..., 1] - (cy[:, None] + 0.5)) / P
         out["motion"] = np.stack([dx, dy, motion[..., 3] > 0], axis=-1)
     return out
-=======
-    lines = line_classes(frame, (nby, nbx))
-    if depth.shape == (nby, nbx) and P > 1:     # block-resolution G-buffer
-        return {"depth": depth, "normal": normal, "ids": ids, "lines": lines}
-    cx, cy = block_centres(W, H, P)
-    sel = (cy[:, None], cx[None, :])
-    return {"depth": depth[sel], "normal": normal[sel], "ids": ids[sel], "lines": lines}
 
 
 def line_classes(frame, shape) -> np.ndarray:
@@ -81,7 +72,6 @@ def line_classes(frame, shape) -> np.ndarray:
 
 #: the grey of each line class in the ``lines`` PNG
 LINE_GREY = np.array([0, 128, 255], np.uint8)
->>>>>>> main
 
 
 def depth_range(depths) -> tuple[float, float]:
@@ -106,8 +96,8 @@ def encode(buffers: dict, near: float, far: float) -> dict:
     rgb[~cov] = (128, 128, 255)
     nrm = np.concatenate([rgb, (cov * 255).astype(np.uint8)[..., None]], axis=-1)
     ids = np.clip(np.rint(buffers["ids"]), 0, 65535).astype(np.uint16)
-<<<<<<< HEAD
-    out = {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids}
+    out = {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids,
+           "lines": LINE_GREY[np.asarray(buffers["lines"], np.intp)]}
     if "motion" in buffers:
         out["motion"] = encode_motion(buffers["motion"])
     return out
@@ -126,10 +116,6 @@ def encode_motion(m: np.ndarray) -> np.ndarray:
     out[..., :2] = rg
     out[..., 3] = cov * 255
     return out
-=======
-    return {"depth": d16.astype(np.uint16), "normal": nrm, "ids": ids,
-            "lines": LINE_GREY[np.asarray(buffers["lines"], np.intp)]}
->>>>>>> main
 
 
 def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -> Path:
@@ -149,21 +135,12 @@ def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -
 
 
 def buffer_paths(image_path) -> dict:
-<<<<<<< HEAD
-    """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png`` (and
-    ``OUT.motion.png`` where a frame wrote motion vectors)."""
-    p = Path(image_path)
-    stem = p.with_suffix("")
-    return {k: stem.with_name(f"{stem.name}.{k}.png")
-            for k in ("depth", "normal", "ids", "motion")}
-=======
     """``OUT.png`` -> ``OUT.depth.png``, ``OUT.normal.png``, ``OUT.ids.png``,
-    ``OUT.lines.png``."""
+    ``OUT.lines.png`` (and ``OUT.motion.png`` where a frame wrote motion vectors)."""
     p = Path(image_path)
     stem = p.with_suffix("")
     return {k: stem.with_name(f"{stem.name}.{k}.png")
-            for k in ("depth", "normal", "ids", "lines")}
->>>>>>> main
+            for k in ("depth", "normal", "ids", "lines", "motion")}
 
 
 def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int = 1) -> list:
@@ -174,14 +151,9 @@ def write_arrays(image_path, arrays: dict, near: float, far: float, scale: int =
     texts = {"depth": text, "motion": {"pixelview-motion": MOTION_ENCODING}}
     out = []
     for name, path in buffer_paths(image_path).items():
-<<<<<<< HEAD
-        if name in arrays:
-            out.append(_save(path, arrays[name], texts.get(name), scale))
-=======
         if name not in arrays:
             continue
-        out.append(_save(path, arrays[name], text if name == "depth" else None, scale))
->>>>>>> main
+        out.append(_save(path, arrays[name], texts.get(name), scale))
     return out
 
 

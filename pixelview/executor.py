@@ -42,11 +42,8 @@ class StageContext:
     gbuffer: object = None              # the G-buffer pass that ran (its textures)
     region: object = None               # passes.coverage.Region: the tiles that may be shaded
     palette: np.ndarray | None = None   # the frame's fitted palette ('auto')
-<<<<<<< HEAD
-    motion: tuple | None = None         # (previous items, previous Camera): motion vectors
-=======
     palette_size: int = 0               # colours of the dither's palette texture ('palette')
->>>>>>> main
+    motion: tuple | None = None         # (previous items, previous Camera): motion vectors
     textures: dict = field(default_factory=dict)   # stage name -> texture
 
     @property

@@ -89,12 +89,23 @@ def _render_cell(pipe, params, request: RenderRequest):
     return f, f.read("final_blocks")
 
 
-def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool) -> list:
-    """The sheet's frames in the order the sheet places them: per cell, per clip, per time."""
+def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool,
+                motion: RenderRequest | None = None) -> list:
+    """The sheet's frames in the order the sheet places them: per cell, per clip, per time;
+    ``motion`` (the sheet's request): each animated frame asks for its motion vectors from the
+    clip's previous frame (the ``motion`` buffer)."""
     def pose(index, t):
         return lambda: pipe.set_pose(index, t, in_place, framing=pipe.scene.bounds)
-    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None)
-            for _, _, pitch, yaw in cells for clip in clips for t in clip.times]
+
+    def request(clip, fr):
+        if motion is None:
+            return None
+        return motion.replace(motion=True, previous_pose=Pose(
+            clip.index, _previous_time(clip, fr, params.sprites.loop), in_place,
+            pipe.scene.bounds))
+    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None,
+                     request(clip, fr))
+            for _, _, pitch, yaw in cells for clip in clips for fr, t in enumerate(clip.times)]
 
 
 def origin_pivot(frame) -> tuple[float, float]:
@@ -173,13 +184,9 @@ def _buffer_layers(bufs, shape, S: int):
     """The sheet-sized encoded buffers of [(x, y, block_buffers)] cells, on one depth range."""
     near, far = depth_range([b["depth"] for _, _, b in bufs])
     full = {"depth": np.zeros(shape, np.uint16), "normal": np.zeros(shape + (4,), np.uint8),
-<<<<<<< HEAD
-            "ids": np.zeros(shape, np.uint16)}
+            "ids": np.zeros(shape, np.uint16), "lines": np.zeros(shape, np.uint8)}
     if bufs and all("motion" in b for _, _, b in bufs):      # an animated sheet's
         full["motion"] = np.zeros(shape + (4,), np.uint8)
-=======
-            "ids": np.zeros(shape, np.uint16), "lines": np.zeros(shape, np.uint8)}
->>>>>>> main
     for x, y, b in bufs:
         enc = encode(b, near, far)
         for k in full:
@@ -220,29 +227,19 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         want = params.output.buffers if want_buffers is None else want_buffers
         bufs, frames, tags = [], [], []
         keep = ("final_blocks",) + (("depth", "normal", "ids", "lines", "outline") if want
-                                    else ())
+                                    else ()) + (("motion",) if want and animated else ())
+        motion = setup.request if want and animated else None
         rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
-                                                       in_place), setup.request, keep,
+                                                       in_place, motion), setup.request, keep,
                                      page_pixels))
         for r, c, pitch, yaw in cells:
             row0 = r * rows
             for clip in clips:
                 first = len(frames)
                 for fr, (t, end) in enumerate(zip(clip.times, clip.ends)):
-<<<<<<< HEAD
-                    request = setup.request
-                    if animated:
-                        pipe.set_pose(clip.index, t, in_place, framing=pipe.scene.bounds)
-                        if want:     # the motion from the clip's previous frame (buffers)
-                            request = request.replace(motion=True, previous_pose=Pose(
-                                clip.index, _previous_time(clip, fr, params.sprites.loop),
-                                in_place, pipe.scene.bounds))
-                    f, blocks = _render_cell(pipe, _cell_params(params, pitch, yaw), request)
-=======
                     f = next(rendered)
                     blocks = f.read("final_blocks")
                     check.frame(clip, fr, t, in_place)
->>>>>>> main
                     img = to_codes(blocks) if blocks.dtype != np.uint8 else blocks
                     x, y = c * S, (row0 + fr) * S
                     image[y:y + S, x:x + S] = img[:S, :S]

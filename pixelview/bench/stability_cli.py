@@ -25,6 +25,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--output", "-o", help="write the Markdown report here (e.g. "
                     "docs/stability.md)")
     ap.add_argument("--images", help="write example PNGs into this folder")
+    ap.add_argument("--animation", action="store_true",
+                    help="the animation, turntable, rigid-move and style rows instead (every "
+                    "clip of the shared animated models, or --model's; "
+                    "bench/stability_motion.py)")
 
 
 def main(argv=None) -> int:
@@ -36,6 +40,9 @@ def main(argv=None) -> int:
 
 def command(args) -> int:
     """``pixelview bench stability`` with parsed ``args``."""
+    if getattr(args, "animation", False):
+        from .stability_motion import command as animation_command   # its own rows
+        return animation_command(args)
     size = tuple(args.size)
     base = ChainParams().set("camera", distance=DISTANCE)
     if args.pixel_size:

@@ -149,6 +149,48 @@ def turntable_rows(model=None, directions: int = 8, anchors=ANCHORS, progress=No
     return rows
 
 
+#: the clips of the per-style rows: a walk, a run, a rig (model folder, clip index)
+STYLE_CLIPS = (("lumberjack", 0), ("greenman", 2), ("simple_skin", 0))
+
+
+def style_rows(styles=None, anchors=("screen", "world", "surface"), progress=None):
+    """The shipped styles (``pixelview.styles``) on ``STYLE_CLIPS`` at 320x240, per dither
+    anchor (a style that does not dither draws the same whatever the anchor)."""
+    from .. import styles as st
+
+    rows = []
+    paths = {p.parent.name: p for p in animated_models()}
+    for folder, ci in STYLE_CLIPS:
+        if folder not in paths:
+            continue
+        scene = load_scene(paths[folder])
+        clip = scene.animations[ci]
+        times = fps_times(clip, FPS, loop=True)
+        with headless_pipeline(scene) as pipe:
+            for style in styles or st.names():
+                base = st.apply_style(style).apply(SETUPS[1][1]).set("lighting", Ks=0.0)
+                for anchor in anchors:
+                    steps = clip_sequence(pipe, _with_anchor(base, anchor), ci, times, "view")
+                    rows.append(dict(model=folder, clip=clip.name or str(ci), style=style,
+                                     anchor=anchor,
+                                     spurious=float(np.mean([c.fraction for c in steps]))))
+                    if progress:
+                        progress(rows[-1])
+    return rows
+
+
+def format_styles(rows: list[dict]) -> str:
+    anchors = list(dict.fromkeys(r["anchor"] for r in rows))
+    lines = ["| model | clip | style | " + " | ".join(anchors) + " |",
+             "|---|---|---|" + "---:|" * len(anchors)]
+    keys = list(dict.fromkeys((r["model"], r["clip"], r["style"]) for r in rows))
+    for m, c, st in keys:
+        v = {r["anchor"]: r["spurious"] for r in rows
+             if (r["model"], r["clip"], r["style"]) == (m, c, st)}
+        lines.append(f"| {m} | {c} | {st} | " + " | ".join(_pct(v[a]) for a in anchors) + " |")
+    return "\n".join(lines)
+
+
 def translation_rows(model=None, shifts=(1.0, 0.5, 0.25), anchors=ANCHORS, progress=None):
     """The whole model moved rigidly along the view's right axis by ``shifts`` blocks (the
     snapped orthographic camera of the camera rows, 320x200): what the anchors do when the body
@@ -285,14 +327,17 @@ def command(args) -> int:
     moved = translation_rows(None, progress=lambda r: print(
         f"  moved {r['shift']:g} block {r['anchor']:8s} {100 * r['spurious']:7.3f} %",
         file=sys.stderr, flush=True))
-    text = report(rows, turn, moved, time.perf_counter() - t0)
+    styled = style_rows(progress=lambda r: print(
+        f"  style {r['style']:8s} {r['model']:12s} {r['anchor']:8s} "
+        f"{100 * r['spurious']:7.3f} %", file=sys.stderr, flush=True))
+    text = report(rows, turn, moved, time.perf_counter() - t0, styled)
     print(text)
     if args.output:
         Path(args.output).write_text(text + "\n")
     return 0
 
 
-def report(rows, turn, moved, seconds: float) -> str:
+def report(rows, turn, moved, seconds: float, styled=()) -> str:
     s = summary(rows)
     mean = s["mean"]
     return "\n".join([
@@ -324,4 +369,8 @@ def report(rows, turn, moved, seconds: float) -> str:
         "orthographic snapped camera, 320x200, every node moved along the view's right axis)",
         "",
         format_translation(moved),
+        "",
+        "## Per style (the shipped styles on a walk, a run and a rig, 320x240)",
+        "",
+        format_styles(styled) if styled else "(not run)",
     ])
