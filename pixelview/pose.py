@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .scene.animation import pose as posed
+
 
 @dataclass(frozen=True)
 class Pose:
@@ -60,8 +62,6 @@ class PoseCache:
 
     def items(self, sc, pose: Pose) -> list:
         """The items of ``sc``'s loaded scene in ``pose`` (new items; the scene is unchanged)."""
-        from .scene.animation import pose as posed      # the posing module (numpy work)
-
         key = (id(sc), pose.animation, pose.t, pose.in_place)
         got = self._items.pop(key, None)
         if got is None:

@@ -10,6 +10,7 @@ import time
 from ..params import ChainParams
 from ..params_cli import OneLineParser, parse_size
 from .stability import DESCRIPTION, DISTANCE, run, run_variants
+from .stability_motion import command as animation_command
 from .stability_report import format_table, format_variants, write_images, write_report
 
 __all__ = ["DESCRIPTION", "add_arguments", "command", "main"]
@@ -41,7 +42,6 @@ def main(argv=None) -> int:
 def command(args) -> int:
     """``pixelview bench stability`` with parsed ``args``."""
     if getattr(args, "animation", False):
-        from .stability_motion import command as animation_command   # its own rows
         return animation_command(args)
     size = tuple(args.size)
     base = ChainParams().set("camera", distance=DISTANCE)

@@ -21,12 +21,15 @@ steps, on a still model (the camera rows' metric: nothing but the camera moves).
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from .. import styles as named_styles
 from ..params import ChainParams
 from ..pipeline import headless_pipeline
 from ..pose import Pose
@@ -34,8 +37,9 @@ from ..request import RenderRequest
 from ..scene.animation import fps_times
 from ..scene.load import load_scene
 from ..testing.testdata import models_dir
-from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, Change, _inner, capture,
-                        run_sequence)
+from . import stability
+from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, SPHERE, Change, _inner, _scene,
+                        bench_params, capture, run_sequence)
 
 FPS = 12.0
 #: the dither anchors measured, and 'none': no dither at all (plain quantisation), the floor
@@ -131,8 +135,6 @@ def turntable_rows(model=None, directions: int = 8, anchors=ANCHORS, progress=No
     """The sprite directions' views (orthographic snapped, 64 px, PixelSize 4) each turned
     ``TURN_STEPS`` steps of ``TURN_STEP`` degrees: one row per anchor, the mean over the
     directions."""
-    from .stability import _scene
-
     rows = []
     with headless_pipeline(_scene(model)) as pipe:
         for anchor in anchors:
@@ -156,8 +158,6 @@ STYLE_CLIPS = (("lumberjack", 0), ("greenman", 2), ("simple_skin", 0))
 def style_rows(styles=None, anchors=("screen", "world", "surface"), progress=None):
     """The shipped styles (``pixelview.styles``) on ``STYLE_CLIPS`` at 320x240, per dither
     anchor (a style that does not dither draws the same whatever the anchor)."""
-    from .. import styles as st
-
     rows = []
     paths = {p.parent.name: p for p in animated_models()}
     for folder, ci in STYLE_CLIPS:
@@ -167,8 +167,8 @@ def style_rows(styles=None, anchors=("screen", "world", "surface"), progress=Non
         clip = scene.animations[ci]
         times = fps_times(clip, FPS, loop=True)
         with headless_pipeline(scene) as pipe:
-            for style in styles or st.names():
-                base = st.apply_style(style).apply(SETUPS[1][1]).set("lighting", Ks=0.0)
+            for style in styles or named_styles.names():
+                base = named_styles.apply_style(style).apply(SETUPS[1][1]).set("lighting", Ks=0.0)
                 for anchor in anchors:
                     steps = clip_sequence(pipe, _with_anchor(base, anchor), ci, times, "view")
                     rows.append(dict(model=folder, clip=clip.name or str(ci), style=style,
@@ -195,10 +195,6 @@ def translation_rows(model=None, shifts=(1.0, 0.5, 0.25), anchors=ANCHORS, progr
     """The whole model moved rigidly along the view's right axis by ``shifts`` blocks (the
     snapped orthographic camera of the camera rows, 320x200): what the anchors do when the body
     moves by whole blocks and by fractions of one (one row per anchor and shift)."""
-    import dataclasses
-
-    from .stability import SPHERE, _scene, bench_params
-
     scene = _scene(model)
     rows = []
     with headless_pipeline(scene) as pipe:
@@ -244,8 +240,6 @@ def _with_anchor(p: ChainParams, anchor: str) -> ChainParams:
 def _turn(pipe, p):
     """One direction's turntable: ``TURN_STEPS`` steps of ``TURN_STEP`` degrees (the camera
     rows' orbit, at this step)."""
-    from . import stability
-
     step = stability.ORBIT_STEP
     stability.ORBIT_STEP = TURN_STEP
     try:
@@ -310,8 +304,6 @@ def summary(rows: list[dict]) -> dict:
 def command(args) -> int:
     """``pixelview bench stability --animation``: print the animation and turntable tables;
     ``-o FILE`` writes them as a Markdown report."""
-    import sys
-
     t0 = time.perf_counter()
     models = [Path(args.model)] if args.model else animated_models()
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..gpu.context import float32
+from ..scene.animation import deform
 
 
 class MotionVectors:
@@ -44,8 +45,6 @@ class MotionVectors:
     def prepare(self, prev_items, prev_camera, size) -> None:
         """The previous pose's items (``scene.animation.pose(...).items``, the uploaded ones'
         order) and camera (a ``scene.camera.Camera``) for a frame of ``size`` pixels."""
-        from ..scene.animation import deform    # the posing module, only where motion is asked
-
         self.model_views = []
         for i, (g, it) in enumerate(zip(self.sg.items, prev_items)):
             mv = np.nan_to_num(prev_camera.view @ np.asarray(it.transform, np.float64))

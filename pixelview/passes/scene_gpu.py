@@ -8,8 +8,13 @@ import moderngl
 import numpy as np
 
 from ..gpu.context import GPU, float32
+from ..gpu.shaders import assemble
 from ..scene.model import DrawItem, Scene, bounding_sphere
 from .deform import deformer
+from .gbuffer_variants import GBufferVariants
+from .model_anchor import ModelAnchors
+from .motion import MotionVectors
+from .scene_lod import SceneLod
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -224,21 +229,18 @@ class SceneGPU:
     def model_anchors(self):
         """The items' model anchors (``passes.model_anchor``), made on first use."""
         if self.anchors is None:
-            from .model_anchor import ModelAnchors      # only scenes drawn posed need it
             self.anchors = ModelAnchors(self)
         return self.anchors
 
     def motion_vectors(self):
         """The items' previous-pose inputs (``passes.motion``), made on first use."""
         if self.motion is None:
-            from .motion import MotionVectors           # only frames that ask for motion
             self.motion = MotionVectors(self)
         return self.motion
 
     def levels(self):
         """The scene's levels of detail (``passes.scene_lod``), built off this thread."""
         if self.lod is None:
-            from .scene_lod import SceneLod
             self.lod = SceneLod(self)
         return self.lod
 
@@ -249,7 +251,6 @@ class SceneGPU:
         write the model anchor, the motion vectors (``passes.gbuffer_variants``; full
         meshes)."""
         if (anchors is not None or motion is not None) and self.variants is None:
-            from .gbuffer_variants import GBufferVariants
             self.variants = GBufferVariants(self)
         ctx = self.gpu.ctx
         proj32 = tuple(float32(proj.T).ravel())
@@ -296,8 +297,6 @@ class SceneGPU:
         read back by transform feedback: ``(positions n x 3, normals n x 3)`` in the frame of
         ``model_view`` (4 x 4 float64 applied after the item's transform; normals through its
         inverse transpose, not normalised). For tests and the reference comparison."""
-        from ..gpu.shaders import assemble
-
         g = self.items[index]
         ctx = self.gpu.ctx
         mv = model_view @ g.item.transform
