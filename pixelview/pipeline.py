@@ -98,9 +98,10 @@ class Pipeline:
         """Stages offered when a frame ran them (geometry outlines, dither anchors)."""
         return tuple(n for n, o in self.outputs.items() if o.view == "when_run")
 
-    def stage_names_of(self, frame: Frame | None) -> tuple[str, ...]:
-        """The stages a stage view can show for ``frame``, in chain order."""
-        ran = frame.stages if frame is not None else ()
+    def stage_names_of(self, frame: Frame | None, offer: tuple = ()) -> tuple[str, ...]:
+        """The stages a stage view can show for ``frame``, in chain order; ``offer``: optional
+        stages offered although the frame did not run them (the next frame will)."""
+        ran = (frame.stages if frame is not None else ()) + tuple(offer)
         return tuple(n for n, o in self.outputs.items()
                      if o.view == "always" or (o.view == "when_run" and n in ran))
 

@@ -288,11 +288,11 @@ class ViewerCore:
             # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
             keep = (self.stage,) if self.stage in KEEPABLE else ()
-            motion = self.stage == "motion"      # from the pose and camera drawn last
-            self.frame = self.pipeline.render(
+            self.frame = self.pipeline.render(     # motion: from the pose and camera drawn last
                 self.params, RenderRequest(keep=keep, timing=self._timed_frame(),
                                            present=self.present, lod_wait=False,
-                                           motion=motion, previous_pose=self._drawn[0],
+                                           motion=self.stage == "motion",
+                                           previous_pose=self._drawn[0],
                                            previous_camera=self._drawn[1]))
             self._drawn = (self.pipeline.pose, self.params.camera)
             if self.frame.timings:
@@ -330,10 +330,8 @@ class ViewerCore:
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
         dither anchors), in chain order."""
-        names = self.pipeline.stage_names_of(self.frame)
-        if self.player.names and "motion" not in names:    # offered where something moves
-            names = tuple(n for n in self.pipeline.outputs if n in names or n == "motion")
-        return names
+        # motion vectors are offered where something moves (a model with clips)
+        return self.pipeline.stage_names_of(self.frame, ("motion",) if self.player.names else ())
 
     def _run_pending(self) -> None:
         """The deferred actions asked for since the last frame, in the registry's order."""
