@@ -34,13 +34,18 @@ rendered one at a time, as before.
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
+from .buffers import block_buffers
+from .color import block_centres, to_codes
+from .frame import Frame
 from .gpu.context import read_texture
 from .params import ChainParams
+from .passes.anchors import half_extent
 from .passes.base import Pass, Target, depth_test, mrt_framebuffer
 from .passes.objects import ObjectBinding
 from .atlas_rules import Layout, batch_refusal, layout, near_border, reach
@@ -90,16 +95,12 @@ class Cell:
         """The G-buffer stages kept at the block centres only (``buffers.block_buffers``: what
         a sheet keeps of them), so a long sheet holds blocks, not screen pixels."""
         if "depth" in self.arrays:
-            from .buffers import block_buffers
-
             m = self.arrays.get("motion")
             b = block_buffers(self)
             self.arrays.update({k: b[k] for k in _GBUFFER_STAGES})
             W, H = self.size
             P = self.pixel_size
             if m is not None and m.shape[:2] == (H, W):      # the samples at the centres
-                from .color import block_centres
-
                 cx, cy = block_centres(W, H, P)
                 self.arrays["motion"] = m[cy][:, cx]
         return self
@@ -222,8 +223,6 @@ class _Clock:
     """Seconds per phase into ``stats`` (nothing when None), each phase ended by a finish."""
 
     def __init__(self, gpu, stats: dict | None) -> None:
-        import time
-
         self.gpu, self.stats, self.now = gpu, stats, time.perf_counter
         self.last = self.now()
 
@@ -239,8 +238,6 @@ class _Clock:
 
 def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                   unit: int, clock: _Clock) -> list[Cell]:
-    from .color import to_codes
-
     p0 = jobs[0].params
     P = p0.pixelate.pixel_size
     ring = reach(p0, plan)
@@ -310,8 +307,6 @@ def _lens(camera) -> tuple:
     """What the page's camera-reading stage (geometry outlines) takes from a frame's camera:
     the same for every frame of a sheet (one projection, scale and lens shift) or the frame is
     rendered alone."""
-    from .passes.anchors import half_extent
-
     return (half_extent(camera), bool(camera.ortho), tuple(float(v) for v in camera.pixel_offset))
 
 
@@ -319,8 +314,6 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
                keep, clock, camera) -> dict:
     """The post chain (every step after the lighting) over the page; the stages of ``keep``
     read back whole."""
-    from .frame import Frame
-
     P = params.pixelate.pixel_size
     W, H = lay.size
     size = (W * unit, H * unit)
