@@ -34,24 +34,28 @@ rendered one at a time, as before.
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
+from .buffers import block_buffers
+from .color import block_centres, to_codes
+from .frame import Frame
 from .gpu.context import read_texture
 from .params import ChainParams
+from .passes.anchors import half_extent
 from .passes.base import Pass, Target, depth_test, mrt_framebuffer
 from .passes.objects import ObjectBinding
+from .atlas_rules import Layout, batch_refusal, layout, near_border, reach
 from .request import RenderRequest
 from .steps import GBufferStep, LightingStep
 
 #: default cap of one page, in pixels of the lighting's output (``--page-pixels``)
 PAGE_PIXELS = 1024 * 1024
-#: the largest page edge (GL_MAX_TEXTURE_SIZE is at least 16384 on every driver we run)
-MAX_EDGE = 8192
 #: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
-KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline")
+KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline", "motion")
 _GBUFFER_STAGES = ("depth", "normal", "ids")
 
 
@@ -62,6 +66,9 @@ class FrameJob:
 
     params: ChainParams
     pose: Callable[[], None] | None = None
+    #: its own request (an animated sheet's motion vectors: the previous frame's pose);
+    #: a sheet with such jobs renders every frame alone
+    request: RenderRequest | None = None
 
 
 @dataclass
@@ -88,79 +95,15 @@ class Cell:
         """The G-buffer stages kept at the block centres only (``buffers.block_buffers``: what
         a sheet keeps of them), so a long sheet holds blocks, not screen pixels."""
         if "depth" in self.arrays:
-            from .buffers import block_buffers
-
+            m = self.arrays.get("motion")
             b = block_buffers(self)
             self.arrays.update({k: b[k] for k in _GBUFFER_STAGES})
+            W, H = self.size
+            P = self.pixel_size
+            if m is not None and m.shape[:2] == (H, W):      # the samples at the centres
+                cx, cy = block_centres(W, H, P)
+                self.arrays["motion"] = m[cy][:, cx]
         return self
-
-
-def reach(params: ChainParams, plan) -> int:
-    """How far (in the lighting's output units: pixels, or blocks under block lighting) a
-    covered pixel can change the post chain's output: the blur's radius, Sobel, NMS, the
-    sub-pixel refinement and the outline scatter (2) on pixels, then the block a pixel lies in
-    and the outline's width in blocks; on the block grid the same stages count in blocks.
-    One more of each as margin."""
-    P = params.pixelate.pixel_size
-    rb = params.edge.blur_size // 2
-    w = params.pixelate.outline_width
-    if plan.block_edges:
-        blocks = rb + 6 + w + 1
-        return blocks if plan.pre_pixelated else blocks * P
-    return rb + 6 + (w + 2) * P
-
-
-def batch_refusal(params: ChainParams, plan, request: RenderRequest) -> str | None:
-    """Why frames of ``params`` cannot share a page (None: they can). Stages that see the
-    frame's camera or the whole frame after the lighting run on one frame only."""
-    if plan.dither_anchor != "screen":
-        return f"the '{plan.dither_anchor}' dither anchor reads the frame's camera"
-    if plan.auto_palette:
-        return "an 'auto' palette fitted per frame sees the whole frame"
-    if request.keep or request.timing:
-        return "a request that keeps extra stages or times passes"
-    return None
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Tiles of ``tile`` (w, h) on a ``pitch`` grid, ``cols`` x ``rows`` a page."""
-
-    tile: tuple
-    pitch: tuple
-    cols: int
-    rows: int
-
-    @property
-    def per_page(self) -> int:
-        return self.cols * self.rows
-
-    @property
-    def size(self) -> tuple:
-        return (self.cols * self.pitch[0], self.rows * self.pitch[1])
-
-    def origin(self, slot: int) -> tuple:
-        return ((slot % self.cols) * self.pitch[0], (slot // self.cols) * self.pitch[1])
-
-
-def layout(tile, align: int, frames: int, page_pixels: int) -> Layout | None:
-    """The page grid for ``frames`` tiles of ``tile``, origins on multiples of ``align``; None
-    when fewer than two tiles fit in ``page_pixels`` (one at a time is as fast).
-
-    One column while the page's edge allows: the edge stages shade per row of 16-pixel tiles
-    the span from the first to the last covered one (passes/coverage.py), so tiles side by
-    side would shade the gaps between their models; stacked, each row holds one frame and
-    shades what the frame alone does."""
-    pitch = tuple(-(-int(t) // align) * align for t in tile)
-    fit = page_pixels // max(1, pitch[0] * pitch[1])
-    n = min(frames, fit)
-    if n < 2:
-        return None
-    rows = max(1, min(n, MAX_EDGE // pitch[1]))
-    cols = max(1, min(-(-n // rows), fit // rows, MAX_EDGE // pitch[0]))
-    if cols * rows < 2:
-        return None
-    return Layout(tuple(int(t) for t in tile), pitch, cols, rows)
 
 
 class AtlasPage(Pass):
@@ -219,22 +162,11 @@ class AtlasPage(Pass):
         self._fbo = None
 
 
-def near_border(color: np.ndarray, ring: int) -> bool:
-    """Whether a covered pixel (alpha > 0) of ``color`` (H x W x 4 codes) lies within ``ring``
-    of the border."""
-    h, w = color.shape[:2]
-    a = color[..., 3]
-    if 2 * ring >= min(h, w):
-        return bool(a.any())
-    return bool(a[:ring].any() or a[h - ring:].any() or a[:, :ring].any()
-                or a[:, w - ring:].any())
-
-
 def _one(pipe, job: FrameJob, request: RenderRequest, keep) -> Cell:
     """``job`` rendered on its own (``Pipeline.render``), the stages of ``keep`` read back."""
     if job.pose is not None:
         job.pose()
-    f = pipe.render(job.params, request)
+    f = pipe.render(job.params, job.request or request)
     return Cell(f.size, f.pixel_size, f.camera, {k: f.read(k) for k in keep if k in f.stages},
                 plan=f.plan).reduced()
 
@@ -255,7 +187,8 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
     unit = P if plan.pre_pixelated else 1          # screen pixels per lighting texel
     w, h = p0.output.size
     lay = None
-    if page_pixels > 0 and batch_refusal(p0, plan, request) is None and w % P == 0 \
+    if page_pixels > 0 and all(j.request is None for j in jobs) \
+            and batch_refusal(p0, plan, request) is None and w % P == 0 \
             and h % P == 0 and pipe.scene is not None:
         align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
         lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
@@ -290,8 +223,6 @@ class _Clock:
     """Seconds per phase into ``stats`` (nothing when None), each phase ended by a finish."""
 
     def __init__(self, gpu, stats: dict | None) -> None:
-        import time
-
         self.gpu, self.stats, self.now = gpu, stats, time.perf_counter
         self.last = self.now()
 
@@ -307,8 +238,6 @@ class _Clock:
 
 def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                   unit: int, clock: _Clock) -> list[Cell]:
-    from .color import to_codes
-
     p0 = jobs[0].params
     P = p0.pixelate.pixel_size
     ring = reach(p0, plan)
@@ -324,6 +253,11 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
     request = request.replace(present="blocks")     # the page's W x H image is never needed
     for start in range(0, len(jobs), lay.per_page):
         chunk = list(range(start, min(len(jobs), start + lay.per_page)))
+        if start and 2 * len(alone) > start:
+            # most frames so far reached their border (a model that fills its frame): the
+            # rest is rendered alone at once rather than lit twice
+            alone += chunk
+            continue
         placed = []
         with pipe.gpu.activate():
             pipe.gpu.frame_index += 1
@@ -373,8 +307,6 @@ def _lens(camera) -> tuple:
     """What the page's camera-reading stage (geometry outlines) takes from a frame's camera:
     the same for every frame of a sheet (one projection, scale and lens shift) or the frame is
     rendered alone."""
-    from .passes.anchors import half_extent
-
     return (half_extent(camera), bool(camera.ortho), tuple(float(v) for v in camera.pixel_offset))
 
 
@@ -382,8 +314,6 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
                keep, clock, camera) -> dict:
     """The post chain (every step after the lighting) over the page; the stages of ``keep``
     read back whole."""
-    from .frame import Frame
-
     P = params.pixelate.pixel_size
     W, H = lay.size
     size = (W * unit, H * unit)

@@ -43,6 +43,7 @@ class StageContext:
     region: object = None               # passes.coverage.Region: the tiles that may be shaded
     palette: np.ndarray | None = None   # the frame's fitted palette ('auto')
     palette_size: int = 0               # colours of the dither's palette texture ('palette')
+    motion: tuple | None = None         # (previous items, previous Camera): motion vectors
     textures: dict = field(default_factory=dict)   # stage name -> texture
 
     @property

@@ -81,12 +81,12 @@ def test_every_shared_animated_model_batches_to_the_same_bytes(pipeline, model, 
 
 
 def test_the_lumberjack_at_64_px_mostly_goes_on_pages(pipeline, tmp_path):
-    """The command's defaults (64 px, PixelSize 4, the 'clean' style with its geometry
-    outlines): the frames really share pages (a test of the batch, not of the fallback), and
-    the sheet is the one made frame by frame."""
+    """64 px, PixelSize 4, with geometry outlines on the paper path: the frames really share
+    pages (a test of the batch, not of the fallback), and the sheet is the one made frame by
+    frame."""
     pipeline.set_scene(load_scene(LUMBERJACK))
-    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses").apply(
-        styles.style_changes(styles.SPRITES_DEFAULT))
+    p = params(sprite_size=64, fps=3.0, clips="Walk,Poses").set(
+        "pixelate", geometry_outline=True)
     assert batched_share(pipeline, p) >= 0.9
     assert_same(*both(pipeline, p, tmp_path))
 
@@ -135,9 +135,11 @@ def test_every_style_batches_to_the_same_bytes(pipeline, style, tmp_path):
 
 
 @pytest.mark.parametrize("change,why", [
+    ({"edge": {"source": "none"}}, "no full-resolution edge stage"),
+    ({"edge": {"resolution": "block"}}, "no full-resolution edge stage"),
     ({"dither": {"anchor": "block"}}, "dither anchor"),
     ({"dither": {"anchor": "surface"}}, "dither anchor")])
-def test_plans_that_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
+def test_plans_that_do_not_pay_or_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
                                                                       tmp_path):
     pipeline.set_scene(load_scene(LUMBERJACK))
     p = params(clips="Walk", fps=2.0).apply(change)
@@ -177,7 +179,8 @@ def test_the_command_writes_the_same_files_batched_trimmed_with_buffers(tmp_path
     """``pixelview sprites`` with --trim, --buffers, an auto palette and the formats: the
     files of --page-pixels 0 (one frame at a time) and of the default pages are the same
     bytes; a negative cap is a one-line error."""
-    args = ["--directions", "2", "--size", "32", "--clips", "Walk", "--fps", "4", "--trim",
+    args = ["--style", "paper",      # the command's default style runs frame by frame
+            "--directions", "2", "--size", "32", "--clips", "Walk", "--fps", "4", "--trim",
             "--buffers", "--palette", "auto", "--format", "png", "aseprite", "godot"]
     outs = []
     for pages in ("0", str(atlas.PAGE_PIXELS)):
@@ -199,7 +202,8 @@ def test_a_folder_on_two_jobs_is_batched_and_writes_the_frame_by_frame_bytes(tmp
     models.mkdir()
     for m in (LUMBERJACK, ANIMATED / "greenman" / "greenman.glb"):
         (models / m.name).symlink_to(m)
-    args = ["--directions", "2", "--size", "32", "--frames", "3", "--palette", "pico8"]
+    args = ["--style", "paper", "--directions", "2", "--size", "32", "--frames", "3",
+            "--palette", "pico8"]
     r0 = run_cli("sprites", models, "-o", tmp_path / "a", "--jobs", "1", "--page-pixels", "0",
                  *args)
     r1 = run_cli("sprites", models, "-o", tmp_path / "b", "--jobs", "2", *args)

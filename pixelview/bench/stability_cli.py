@@ -10,6 +10,7 @@ import time
 from ..params import ChainParams
 from ..params_cli import OneLineParser, parse_size
 from .stability import DESCRIPTION, DISTANCE, run, run_variants
+from .stability_motion import command as animation_command
 from .stability_report import format_table, format_variants, write_images, write_report
 
 __all__ = ["DESCRIPTION", "add_arguments", "command", "main"]
@@ -25,6 +26,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--output", "-o", help="write the Markdown report here (e.g. "
                     "docs/stability.md)")
     ap.add_argument("--images", help="write example PNGs into this folder")
+    ap.add_argument("--animation", action="store_true",
+                    help="the animation, turntable, rigid-move and style rows instead (every "
+                    "clip of the shared animated models, or --model's; "
+                    "bench/stability_motion.py)")
 
 
 def main(argv=None) -> int:
@@ -36,6 +41,8 @@ def main(argv=None) -> int:
 
 def command(args) -> int:
     """``pixelview bench stability`` with parsed ``args``."""
+    if getattr(args, "animation", False):
+        return animation_command(args)
     size = tuple(args.size)
     base = ChainParams().set("camera", distance=DISTANCE)
     if args.pixel_size:
