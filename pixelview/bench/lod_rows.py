@@ -8,10 +8,12 @@ falls on all of them."""
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 from scipy import ndimage
 
+from ..params import LodParams
 from ..pipeline import Pipeline
 from ..request import RenderRequest
 from . import cases as C, scenes
@@ -69,8 +71,6 @@ def paired(b, runs: list, pairs: int) -> list:
     than a round falls on every run of it, so these ratios are steadier than ratios of batch
     medians taken seconds apart (two runs of the same rows on this shared machine read igea's
     0.5-block frame at 0.98x and 1.59x the sphere by batches)."""
-    import time
-
     walls = [[] for _ in runs]
     for r in range(pairs + 1):
         for k, (pipe, params) in enumerate(runs):
@@ -92,7 +92,6 @@ def lod_rows(b) -> dict:
     errors = LOD_ERRORS if not cs.quick else (0.5,)
     rows = []
     sphere = models[0][1]
-    from ..params import LodParams
     default = LodParams().error
     for name, scene in models:
         for path, fn in C.PATHS.items():
@@ -184,9 +183,6 @@ def needs_goals(res: dict) -> list:
     """Issue 13's goals: the dense models with LOD at the default bound against the ~1k-triangle
     sphere of the same run, their outlines against the full mesh, the viewer's new present
     path against the old one."""
-    from ..params import LodParams
-    from .runner import _goal
-
     G = NEEDS_GOALS
     goals = []
     lod = res.get("lod") or {}
@@ -207,13 +203,13 @@ def needs_goals(res: dict) -> list:
             # frame by frame in turn with the sphere where measured, else the batch medians
             paired_ = "paired_vs_sphere" in s
             how = "frames in turn" if paired_ else "batch medians"
-            goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
+            goals.append(C.goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x the "
                                f"{r['sphere_triangles']}-triangle sphere ({path} path; {how})",
                                s["paired_vs_sphere"] if paired_ else
                                s["total"]["median_ms"] / base, G[key], "x"))
             twin = r.get("matched_total")        # beside it: the sphere with the model's material
             if twin is not None:
-                goals.append(_goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
+                goals.append(C.goal(f"{r['model']} with LOD ({default:g} blocks) <= {G[key]:g}x "
                                    f"that sphere with {r['model']}'s material ({path} path, "
                                    f"{how}; not the issue's yardstick)",
                                    s.get("paired_vs_matched",
@@ -222,14 +218,14 @@ def needs_goals(res: dict) -> list:
             for what in ("precision", "recall"):
                 v = s.get(f"outline_near_{what}")
                 if v is not None:
-                    goals.append(_goal(f"{r['model']} LOD outline {what} within one block "
+                    goals.append(C.goal(f"{r['model']} LOD outline {what} within one block "
                                        f">= {G['lod_outline']:.0%} of the full mesh's ({path})",
                                        v, G["lod_outline"], "share", at_most=False))
     view = res.get("viewer") or []
     new = next((r for r in view if r.get("present") == "blocks" and "fast" in r["label"]), None)
     old = next((r for r in view if r.get("present") == "gpu" and "fast" in r["label"]), None)
     if new and old:
-        goals.append(_goal(f"viewer FPS (fast path) >= {G['viewer_speedup']:g}x the old present "
+        goals.append(C.goal(f"viewer FPS (fast path) >= {G['viewer_speedup']:g}x the old present "
                            "path's (same run)", new["fps"] / old["fps"], G["viewer_speedup"],
                            "x", at_most=False))
     return goals

@@ -18,14 +18,22 @@ from ..gpu.context import GPU
 from ..params import ChainParams
 from ..pipeline import Pipeline
 from . import cases as C, scenes, traffic
+from .animation_rows import animation_rows
+from .art import art_rows
+from .lod_rows import lod_rows, needs_goals
+from .machine import memory_bandwidth
+from .present import present_rows
 from .quality import section_accuracy, section_opencv  # noqa: F401 - run_all's sections
+from .sprites import sprite_rows
 from .timing import TIMED, loadavg, measure, merge_best, per_pass
+from .unused import unused_rows
+from .viewer import viewer_rows
 
 
 
 def _rss() -> int | None:
     try:
-        import psutil
+        import psutil  # heavy: psutil
         return int(psutil.Process().memory_info().rss)
     except Exception:  # noqa: BLE001 - psutil is optional
         return None
@@ -160,8 +168,6 @@ def _fit(x, y) -> dict | None:
 def section_scaling(b: Bench, res: dict) -> dict:
     """Fitted cost per pixel, per light and per triangle, and the bandwidth floor (the frame's
     compulsory bytes over the measured memory bandwidth) beside the measured time."""
-    from .machine import memory_bandwidth
-
     cs = b.cases
     out: dict = {"bandwidth": memory_bandwidth(64 if cs.quick else 256)}
     bw = out["bandwidth"]["copy_GBps"] * 1e9
@@ -222,15 +228,6 @@ def section_scaling(b: Bench, res: dict) -> dict:
     return out
 
 
-def _goal(goal: str, value: float, target: float, unit: str, at_most: bool = True) -> dict:
-    """One goal: ``off_by`` > 1 means missed by that factor (value / target for an upper bound,
-    target / value for a lower bound)."""
-    met = value <= target if at_most else value >= target
-    off = value / target if at_most else (target / value if value else float("inf"))
-    return {"goal": goal, "value": round(float(value), 4), "target": target, "unit": unit,
-            "at_most": at_most, "met": bool(met), "off_by": round(float(off), 3)}
-
-
 def section_goals(res: dict, cases: C.Cases) -> list:
     """Issue 4's goals, each with the measured value, met or not, and by how much."""
     G = C.GOALS
@@ -247,13 +244,13 @@ def section_goals(res: dict, cases: C.Cases) -> list:
     for path in C.PATHS:
         r = find(passes, path=path, size=[W, H], P=cases.main_P, lights=1)
         if r:
-            goals.append(_goal(f"full chain <= {G['frame_ms']:g} ms, 1 light ({path} path)",
+            goals.append(C.goal(f"full chain <= {G['frame_ms']:g} ms, 1 light ({path} path)",
                                r["total"]["median_ms"], G["frame_ms"], "ms"))
     lights = res.get("lights", [])
     for path in C.PATHS:
         a, z = find(lights, path=path, lights=1), find(lights, path=path, lights=100)
         if a and z:
-            goals.append(_goal(f"100 lights <= {G['lights_ratio']:g}x the 1-light frame "
+            goals.append(C.goal(f"100 lights <= {G['lights_ratio']:g}x the 1-light frame "
                                f"({path} path)",
                                z["total"]["median_ms"] / a["total"]["median_ms"],
                                G["lights_ratio"], "x"))
@@ -265,14 +262,14 @@ def section_goals(res: dict, cases: C.Cases) -> list:
         if small and big:
             a = min(small, key=lambda r: abs(np.log(r["triangles"] / 1000)))
             z = big[-1]
-            goals.append(_goal(f"{z['triangles'] / 1000:.0f}k triangles <= "
+            goals.append(C.goal(f"{z['triangles'] / 1000:.0f}k triangles <= "
                                f"{G['triangles_ratio']:g}x the {a['triangles']}-triangle frame "
                                f"({path} path)",
                                z["total"]["median_ms"] / a["total"]["median_ms"],
                                G["triangles_ratio"], "x"))
     cv = res.get("opencv")
     if cv:
-        goals.append(_goal(f"GPU post chain >= {G['opencv_speedup']:g}x as fast as OpenCV "
+        goals.append(C.goal(f"GPU post chain >= {G['opencv_speedup']:g}x as fast as OpenCV "
                            "(same frames)", cv["ratios"]["opencv_over_gpu"],
                            G["opencv_speedup"], "x", at_most=False))
     acc = res.get("accuracy")
@@ -280,7 +277,7 @@ def section_goals(res: dict, cases: C.Cases) -> list:
         r = next((r for r in acc["rows"] if r["knob"] == "exact (paper path)"), None)
         if r and r["passes"]:
             share = r["passes"].get("hysteresis", 0.0) / max(1e-9, sum(r["passes"].values()))
-            goals.append(_goal(f"exact hysteresis <= {G['hysteresis_share']:.0%} of the chain "
+            goals.append(C.goal(f"exact hysteresis <= {G['hysteresis_share']:.0%} of the chain "
                                "(paper path)", share, G["hysteresis_share"], "share"))
     return goals
 
@@ -290,44 +287,31 @@ SECTIONS = ("passes", "lights", "triangles", "accuracy", "opencv", "scaling", "v
 
 
 def section_animation(b: Bench) -> dict:
-    from .animation_rows import animation_rows
-
     return animation_rows(b)
 
 
 def section_lod(b: Bench) -> dict:
-    from .lod_rows import lod_rows
 
     return lod_rows(b)
 
 
 def section_sprites(b: Bench) -> dict:
-    from .sprites import sprite_rows
-
     return sprite_rows(b)
 
 
 def section_art(b: Bench) -> dict:
-    from .art import art_rows
-
     return art_rows(b, quick=b.cases.quick)
 
 
 def section_present(b: Bench) -> list:
-    from .present import present_rows
-
     return present_rows(b)
 
 
 def section_unused(b: Bench) -> list:
-    from .unused import unused_rows
-
     return unused_rows(b)
 
 
 def section_viewer(b: Bench) -> list:
-    from .viewer import viewer_rows
-
     cs = b.cases
     rows = viewer_rows(b.gpu, warmup=cs.warmup, frames=cs.frames, batches=cs.batches)
     for r in rows:
@@ -347,7 +331,6 @@ def run_all(b: Bench, only=None) -> dict:
         else:
             res[name] = globals()[f"section_{name}"](b)
         res.setdefault("section_seconds", {})[name] = round(time.perf_counter() - t, 2)
-    from .lod_rows import needs_goals
 
     res["goals"] = section_goals(res, b.cases) + needs_goals(res)
     return res

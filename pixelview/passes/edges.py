@@ -199,9 +199,10 @@ class SubpixelPass(Pass):
         return self._fbos[with_codes][0]
 
     def render(self, edges, grad, magnitude, enabled: bool = True, mask=None,
-               P: int | None = None) -> moderngl.Texture:
+               P: int | None = None, tile=(0, 0)) -> moderngl.Texture:
         """``mask`` (``NMSPass.mask``): only candidate pixels (edges are candidates) are
-        evaluated; the others keep the cleared offset 0 (and code 0)."""
+        evaluated; the others keep the cleared offset 0 (and code 0). ``tile``: the tile of an
+        atlas page (``Frame.tile``: the outline codes are rounded within it)."""
         size = edges.size
         self.out.ensure(size)
         if P is not None:
@@ -210,7 +211,8 @@ class SubpixelPass(Pass):
                                                "OUTLINE_CODE": P is not None,
                                                "PIXEL_P": P or 1})
         tex = {"u_edges": edges, "u_grad": grad, "u_magnitude": magnitude}
-        uni = {"u_blocks": block_grid(size, P)} if P else {}
+        uni = {"u_blocks": block_grid(size, P),
+               "u_tile": tuple(int(v) for v in tile)} if P else {}
         fbo = self._fbo(P is not None, mask)
         if mask is None:
             fs.draw(fbo, tex, uni)
@@ -356,7 +358,8 @@ class EdgeDetector:
                     outline = self.hysteresis.outline_blocks
                     outline.ensure(block_grid(gray.size, P))
                 r.image_edges, r.subpixel = self.hysteresis.render_list(
-                    r.grad, r.magnitude, params, outline, P, step.keep_subpixel)
+                    r.grad, r.magnitude, params, outline, P, step.keep_subpixel,
+                    ctx.frame.tile)
                 if outline is not None:
                     r.outline = outline.texture
             else:
@@ -368,7 +371,8 @@ class EdgeDetector:
                 r.subpixel = self.subpixel.render(r.image_edges, r.grad, r.magnitude,
                                                   enabled=step.refine,
                                                   mask=None if use_list else self.nms.mask,
-                                                  P=P if codes else None)
+                                                  P=P if codes else None,
+                                                  tile=ctx.frame.tile)
                 if codes:
                     r.outline_codes = self.subpixel.codes.texture
                 tick("subpixel")

@@ -4,10 +4,16 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
+from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+from ..scene import limits
+from ..styles import add_argument as add_style, apply_style
+from .state import STATE_EVERY, ViewerOptions
 
-STATE_EVERY = 5  # frames between two writes of --state-file
+__all__ = ["STATE_EVERY", "add_arguments", "argument_parser", "main", "options_from_args",
+           "parse_options", "run"]
 MAX_SIDE = 16384
 
 
@@ -24,7 +30,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    metavar="WxH")
     p.add_argument("--preset", help="start with the parameters of a .json preset or a "
                    "screenshot .png")
-    from ..styles import add_argument as add_style
     add_style(p)
     p.add_argument("--state-file", help="rewrite this JSON file with the viewer's state every "
                    f"{STATE_EVERY} frames (for tests and automation)")
@@ -35,7 +40,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(also a panel toggle; docs/watch.md)")
     p.add_argument("--clip", metavar="NAME|INDEX",
                    help="the animation clip to start playing (default: the model's first)")
-    from ..scene import limits
     limits.add_arguments(p)
     add_param_arguments(p, ("lighting", "edge", "pixelate", "dither", "art", "camera", "lod"))
 
@@ -49,14 +53,11 @@ def argument_parser() -> argparse.ArgumentParser:
 
 def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
-    from ..presets import load_preset
-    from ..scene import limits
-    from .core import ViewerOptions
+    from ..presets import load_preset  # heavy: numpy
 
     load_limits = limits.from_args(a)      # every model the viewer loads
     base = load_preset(a.preset) if a.preset else None
     if a.style:
-        from ..styles import apply_style
         base = apply_style(a.style, base)
     params = params_from_args(a, base)
     # the user chose where lighting runs (an option or a preset): the viewer keeps it
@@ -70,8 +71,24 @@ def options_from_args(a):
                          watch=a.watch, clip=a.clip, limits=load_limits)
 
 
+def parse_options(argv=None) -> ViewerOptions:
+    """The ``ViewerOptions`` of a command line (a bad preset: one line, exit status 1)."""
+    a = argument_parser().parse_args(argv)
+    try:
+        return options_from_args(a)
+    except PixelviewError as e:
+        raise SystemExit(f"pixelview: error: {e}") from None
+
+
 def run(args) -> int:
     """``pixelview view``: open the window."""
-    from .app import run_viewer
+    from .app import run_viewer     # the window toolkit (pyglet, moderngl-window): heavy
 
     return run_viewer(options_from_args(args))
+
+
+def main(argv=None) -> int:
+    """``python -m pixelview.viewer [MODEL] [options]``."""
+    from .app import run_viewer     # the window toolkit: heavy
+
+    return run_viewer(parse_options(list(sys.argv[1:] if argv is None else argv)))
