@@ -46,6 +46,7 @@ from .export.formats import write_formats
 from .export.sheet import ClipInfo, Frame, Sheet, SheetInfo, Tag, View, scaled
 from .export.trim import trimmed
 from .params import CameraParams, ChainParams, parse_pitches
+from .pose import Pose
 from .request import RenderRequest
 from .scene.camera import fit_camera
 from .scene.load import load_scene
@@ -88,12 +89,23 @@ def _render_cell(pipe, params, request: RenderRequest):
     return f, f.read("final_blocks")
 
 
-def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool) -> list:
-    """The sheet's frames in the order the sheet places them: per cell, per clip, per time."""
+def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool,
+                motion: RenderRequest | None = None) -> list:
+    """The sheet's frames in the order the sheet places them: per cell, per clip, per time;
+    ``motion`` (the sheet's request): each animated frame asks for its motion vectors from the
+    clip's previous frame (the ``motion`` buffer)."""
     def pose(index, t):
         return lambda: pipe.set_pose(index, t, in_place, framing=pipe.scene.bounds)
-    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None)
-            for _, _, pitch, yaw in cells for clip in clips for t in clip.times]
+
+    def request(clip, fr):
+        if motion is None:
+            return None
+        return motion.replace(motion=True, previous_pose=Pose(
+            clip.index, _previous_time(clip, fr, params.sprites.loop), in_place,
+            pipe.scene.bounds))
+    return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None,
+                     request(clip, fr))
+            for _, _, pitch, yaw in cells for clip in clips for fr, t in enumerate(clip.times)]
 
 
 def origin_pivot(frame) -> tuple[float, float]:
@@ -173,11 +185,21 @@ def _buffer_layers(bufs, shape, S: int):
     near, far = depth_range([b["depth"] for _, _, b in bufs])
     full = {"depth": np.zeros(shape, np.uint16), "normal": np.zeros(shape + (4,), np.uint8),
             "ids": np.zeros(shape, np.uint16), "lines": np.zeros(shape, np.uint8)}
+    if bufs and all("motion" in b for _, _, b in bufs):      # an animated sheet's
+        full["motion"] = np.zeros(shape + (4,), np.uint8)
     for x, y, b in bufs:
         enc = encode(b, near, far)
         for k in full:
             full[k][y:y + S, x:x + S] = enc[k][:S, :S]
     return full, (near, far)
+
+
+def _previous_time(clip, frame: int, loop: bool) -> float:
+    """The time of the frame before ``frame`` of ``clip`` (a looping clip's first frame
+    follows its last; a clip played once starts from its own first frame: no motion)."""
+    if frame > 0:
+        return float(clip.times[frame - 1])
+    return float(clip.times[-1] if loop else clip.times[0])
 
 
 def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
@@ -205,9 +227,10 @@ def render_sheet(pipe, params: ChainParams, name: str = "sprite", hex_path=None,
         want = params.output.buffers if want_buffers is None else want_buffers
         bufs, frames, tags = [], [], []
         keep = ("final_blocks",) + (("depth", "normal", "ids", "lines", "outline") if want
-                                    else ())
+                                    else ()) + (("motion",) if want and animated else ())
+        motion = setup.request if want and animated else None
         rendered = iter(render_cells(pipe, _frame_jobs(pipe, params, cells, clips, animated,
-                                                       in_place), setup.request, keep,
+                                                       in_place, motion), setup.request, keep,
                                      page_pixels))
         for r, c, pitch, yaw in cells:
             row0 = r * rows
