@@ -27,3 +27,16 @@ def test_the_gpu_benchmark_writes_its_report_with_device_times_and_anchors(tmp_p
     md = (tmp_path / "gpu" / "gpu.md").read_text()
     assert res["device"] in md and "14.88" in md and "80.21" in md and "timer query" in md
     assert str(tmp_path / "gpu") in r.stdout
+
+
+def test_the_sprite_rows_bake_the_lumberjack_both_ways(gpu):
+    """The full run's sprite rows (not in --quick): the same frames both ways."""
+    import time
+
+    from pixelview.bench import gpu as bench_gpu
+
+    with gpu.activate():
+        rows = bench_gpu.sprite_rows(gpu, time.perf_counter() + 600)
+    assert [r["mode"] for r in rows] == ["frame by frame", "atlas pages"]
+    assert rows[0]["frames"] == rows[1]["frames"] > 0
+    assert all(r["frames_per_s"] > 0 for r in rows)

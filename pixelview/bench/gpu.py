@@ -130,8 +130,8 @@ def sprite_rows(gpu, deadline: float) -> list:
             sheet = render_sheet(pipe, p, "bench", page_pixels=pages)
             gpu.finish()
             dt = time.perf_counter() - t0
-            rows.append({"section": "sprites", "mode": label, "frames": len(sheet.cells),
-                         "wall_s": round(dt, 3), "frames_per_s": round(len(sheet.cells) / dt, 2)})
+            rows.append({"section": "sprites", "mode": label, "frames": len(sheet.frames),
+                         "wall_s": round(dt, 3), "frames_per_s": round(len(sheet.frames) / dt, 2)})
     finally:
         pipe.release()
     return rows
