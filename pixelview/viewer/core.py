@@ -62,6 +62,7 @@ class ViewerCore:
         self.follow = Follower(options.watch)
         self.panel, self.browser, self.stats = Panel(), FileBrowser(), FrameStats()
         self.player = AnimationPlayer()
+        self._drawn = (None, None)       # the pose and camera of the last frame (motion)
         params = options.params or ChainParams()
         self.software = is_software_renderer(gpu)
         if options.fast_on_software and self.software:
@@ -287,9 +288,13 @@ class ViewerCore:
             # per-pass times (CPU wall around ctx.finish()) only while the overlay shows them;
             # the linear radiance and the sub-pixel offsets are kept only when shown
             keep = (self.stage,) if self.stage in KEEPABLE else ()
-            self.frame = self.pipeline.render(
+            self.frame = self.pipeline.render(     # motion: from the pose and camera drawn last
                 self.params, RenderRequest(keep=keep, timing=self._timed_frame(),
-                                           present=self.present, lod_wait=False))
+                                           present=self.present, lod_wait=False,
+                                           motion=self.stage == "motion",
+                                           previous_pose=self._drawn[0],
+                                           previous_camera=self._drawn[1]))
+            self._drawn = (self.pipeline.pose, self.params.camera)
             if self.frame.timings:
                 self.pass_times = dict(self.frame.timings)
         except PixelviewError as e:
@@ -325,7 +330,8 @@ class ViewerCore:
     def stage_names(self) -> tuple:
         """The chain's stages, plus the optional ones this frame ran (geometry outlines,
         dither anchors), in chain order."""
-        return self.pipeline.stage_names_of(self.frame)
+        # motion vectors are offered where something moves (a model with clips)
+        return self.pipeline.stage_names_of(self.frame, ("motion",) if self.player.names else ())
 
     def _run_pending(self) -> None:
         """The deferred actions asked for since the last frame, in the registry's order."""
