@@ -37,8 +37,9 @@ from .passes.outputs import collect
 from .passes.pixelate import PixelatePass
 from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
+from .pose import REST, Pose, PoseCache
 from .request import DEFAULT, RenderRequest
-from .scene.animation import clip_bounds, pose
+from .scene.animation import clip_bounds
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
                     FillsStep, GBufferStep, GeometryOutlineStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
@@ -66,6 +67,8 @@ class Pipeline:
 
     def __init__(self, gpu: GPU) -> None:
         self.gpu = gpu
+        self.pose = REST             # drawn where a request names no pose (``set_pose``)
+        self.poses = PoseCache()     # the pose on the GPU, the last few resolved
         with gpu.activate():      # the passes create GPU objects (the lights' buffer)
             self._make_passes(gpu)
         self.scene: SceneGPU | None = None
@@ -95,9 +98,10 @@ class Pipeline:
         """Stages offered when a frame ran them (geometry outlines, dither anchors)."""
         return tuple(n for n, o in self.outputs.items() if o.view == "when_run")
 
-    def stage_names_of(self, frame: Frame | None) -> tuple[str, ...]:
-        """The stages a stage view can show for ``frame``, in chain order."""
-        ran = frame.stages if frame is not None else ()
+    def stage_names_of(self, frame: Frame | None, offer: tuple = ()) -> tuple[str, ...]:
+        """The stages a stage view can show for ``frame``, in chain order; ``offer``: optional
+        stages offered although the frame did not run them (the next frame will)."""
+        ran = (frame.stages if frame is not None else ()) + tuple(offer)
         return tuple(n for n, o in self.outputs.items()
                      if o.view == "always" or (o.view == "when_run" and n in ran))
 
@@ -128,6 +132,8 @@ class Pipeline:
             if self.scene is not None:
                 self.scene.release()
             self.scene = new
+            self.pose = REST
+            self.poses.reset(new)
 
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
@@ -140,24 +146,16 @@ class Pipeline:
 
     def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
                  framing: np.ndarray | None = None) -> None:
-        """Pose the loaded scene at time ``t`` of ``scene.animations[animation]`` (None: the
-        rest pose). Transforms, joint matrices and morph weights change, no vertex data is
-        uploaded. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
+        """The pose later frames draw when their request names none (``RenderRequest.pose``):
+        time ``t`` of ``scene.animations[animation]`` (None: the rest pose). The loaded scene
+        is not changed; transforms, joint matrices and morph weights go to the GPU, no vertex
+        data. The camera frames ``framing`` (a world AABB) if given, else the clip's bounds
         over its whole duration, so nothing jumps while it plays; the rest pose frames the
         scene's bounds. ``in_place``: the root's horizontal motion removed
         (docs/animation.md)."""
-        if self.scene is None:
-            return
-
-        sc = self.scene
-        if framing is not None:
-            sc.frame(framing)
-        elif animation is None:
-            sc.frame(sc.scene.bounds())
-        else:
-            sc.frame(self.clip_bounds(animation, in_place)[0])
-        sc.pose(pose(sc.scene, animation, t, in_place=in_place, bounds=False).items,
-                rest=animation is None)
+        self.pose = Pose(animation, t, in_place, framing)
+        with self.gpu.activate():
+            self.poses.apply(self.scene, self.pose, self.clip_bounds)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
@@ -223,6 +221,8 @@ class Pipeline:
                           compute=self.gpu.compute)
         w, h = params.output.size
         P = params.pixelate.pixel_size
+        pose = request.pose or self.pose
+        self.poses.apply(self.scene, pose, self.clip_bounds)
         if self.scene is not None:
             center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background
@@ -241,6 +241,10 @@ class Pipeline:
         ctx = self._context(frame, params, plan, request, camera=camera, lights=shaded,
                             scene=self.scene, object_table=self.objects.texture,
                             object_palettes=tuple(self.objects.palettes))
+        if request.motion and self.scene is not None:     # the previous pose and camera
+            prev = fit_camera(request.previous_camera or params.camera, center, radius, (w, h),
+                              bounds, block=P, sphere=request.framing == "sphere")
+            ctx.motion = (self.poses.items(self.scene, request.previous_pose or pose), prev)
         ctx.lod, waited = self._lod_view(params, request, plan.pre_pixelated and P > 1, h / P)
         if waited:
             ctx.tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
