@@ -9,6 +9,22 @@ from dataclasses import dataclass
 from .errors import ParamError
 from .param_fields import P, Params
 
+# The stages' fixed constants, read by the GPU passes (passes/lines.py) and by their float64
+# twins (reference/lines.py, reference/fills.py) alike: production code never imports the
+# reference, so they live here beside the parameters.
+#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order
+SUBFIELDS = ((0, 0), (1, 0), (0, 1), (1, 1))
+#: thinning rounds (each: the four subfields). A second round would remove the corners a first
+#: round's removals turn into L-corners (a T whose stem was cut); measured on the clean style's
+#: sheets of lumberjack, SimpleMorph and luanti_spider it changed no pixel's L-corner share
+#: (1, 2 and 3 rounds alike), so one round: four passes (docs/lines.md)
+ROUNDS = 1
+#: the OKLab chroma a full-weight hue shift of strength 1 adds toward its hue
+HUE_CHROMA = 0.1
+#: flat-fill passes: a pass cleans the orphans whose chosen neighbour stays; the next cleans
+#: the ones beside another orphan that changed too (two adjacent specks)
+FLAT_PASSES = 2
+
 
 def _color_ok(c: tuple) -> bool:
     return len(c) in (0, 3) and all(not isinstance(x, bool) and isinstance(x, (int, float))

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import math
 
-from ..params_art import ArtParams
-from ..reference.fills import FLAT_PASSES, HUE_CHROMA
-from ..reference.lines import ROUNDS, SUBFIELDS
+from ..params_art import FLAT_PASSES, HUE_CHROMA, ROUNDS, SUBFIELDS, ArtParams
 from ..steps import FillsStep, LinesStep
 from .base import Pass, Target
 from .outputs import Output, read_float

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .color import srgb_decode, srgb_encode
+from ..params_art import FLAT_PASSES, HUE_CHROMA
 from .lines import N4
 
 _M1 = np.array([[0.4122214708, 0.5363325363, 0.0514459929],
@@ -34,8 +35,6 @@ def _from_lab(lab):
     return srgb_encode(np.clip(oklab_inverse(lab), 0.0, 1.0))
 
 
-#: the OKLab chroma a full-weight hue shift of strength 1 adds toward its hue
-HUE_CHROMA = 0.1
 
 
 def hue_shift(rgb, art) -> np.ndarray:
@@ -60,9 +59,6 @@ def _codes(rgb) -> np.ndarray:
     return (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
 
 
-#: flat-fill passes: a pass cleans the orphans whose chosen neighbour stays; the next cleans
-#: the ones beside another orphan that changed too (two adjacent specks)
-FLAT_PASSES = 2
 
 
 def flat_fill(pixelated, index_rgb, line, key, threshold: int,

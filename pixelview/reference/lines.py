@@ -12,16 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..params_art import ROUNDS, SUBFIELDS
+
 #: (dy, dx) of the 4 neighbours in the order every rule visits them: right, left, up, down
 #: ('up' = the previous texel row); the GPU shaders use the same order
 N4 = ((0, 1), (0, -1), (-1, 0), (1, 0))
-#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order
-SUBFIELDS = ((0, 0), (1, 0), (0, 1), (1, 1))
-#: thinning rounds (each: the four subfields). A second round would remove the corners a first
-#: round's removals turn into L-corners (a T whose stem was cut); measured on the clean style's
-#: sheets of lumberjack, SimpleMorph and luanti_spider it changed no pixel's L-corner share
-#: (1, 2 and 3 rounds alike), so one round: four passes (docs/lines.md)
-ROUNDS = 1
 
 
 def _at(a, y, x, fill):
