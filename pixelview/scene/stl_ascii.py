@@ -7,10 +7,12 @@ parses them with ``np.fromstring``: 10-20x the file. :func:`read_soup` does the 
 numbers are the ones trimesh reads, in the same order; the corners are then welded on their
 bits (:func:`.trimesh_formats.weld_soup`, as for a binary STL) before the cleanup.
 
-Only the common file is read here: ASCII text holding one ``solid`` ... ``endsolid``. Anything
-else (other encodings, no ``endsolid``, several solids, a count of numbers that is not three
-per corner, a token ``np.fromstring`` cannot read) returns None and takes trimesh's path
-unchanged, errors included.
+ASCII text of ``solid`` ... ``endsolid`` blocks is read here, solid by solid on trimesh's own
+finds: one solid with corners gives its corners; several (or none with corners) give an empty
+array, as trimesh's loader gives no mesh for them (its ``{"geometry": ...}`` dict is not
+loaded: "nothing to render"). Anything else (other encodings, no ``solid`` ... ``endsolid``,
+``endsolid`` first, a count of numbers that is not three per corner, a token ``np.fromstring``
+cannot read) returns None and takes trimesh's path unchanged, errors included.
 """
 
 from __future__ import annotations
@@ -28,27 +30,45 @@ class _NotPlain(Exception):
 
 
 def read_soup(data: bytes):
-    """The 3m x 3 float64 corners of the file's one solid, as trimesh reads them, or None."""
+    """The 3m x 3 float64 corners of the file's one solid with corners, as trimesh reads
+    them; an empty (0, 3) array where trimesh's loader gives no mesh (several solids with
+    corners, or none); or None (trimesh's path)."""
     if not data.isascii() or b"\0" in data:
         return None
-    start = _find(data, b"solid", 0)
-    end = _find(data, b"endsolid", 0)
-    if start < 0 or end < 0 or _find(data, b"solid", end + len(b"endsolid")) >= 0:
-        return None                    # no solid, or several: trimesh's path
-    parts = []
+    kept, count, seen, pos = None, 0, False, 0
     try:
-        for block in _blocks(data, start, end):
-            pieces = block.lower().split(b"vertex")[1:]
-            text = b" ".join(p[:p.find(b"\n")] for p in pieces)
-            del pieces
-            parts.append(_parse(text))
+        while True:                    # trimesh's loop over the solids, on the same finds
+            start = _find(data, b"solid", pos)
+            end = _find(data, b"endsolid", pos)
+            pos = end + len(b"endsolid")
+            if start < 0 or end < 0:
+                break
+            if start > end:
+                raise _NotPlain        # trimesh: "`endsolid` precedes `solid`!"
+            seen = True
+            soup = _solid(data, start, end)
+            if len(soup) < 3:
+                continue               # trimesh skips a solid without corners
+            if len(soup) % 9:
+                raise _NotPlain        # trimesh's error: not three corners of three numbers
+            count += 1
+            kept = soup.reshape(-1, 3) if count == 1 else None
     except _NotPlain:
         return None
-    soup = np.concatenate(parts) if parts else np.zeros(0)
-    del parts
-    if len(soup) < 3 or len(soup) % 9:
-        return None                    # nothing, or not three corners of three numbers
-    return soup.reshape(-1, 3)
+    if not seen:
+        return None                    # no solid at all: trimesh's path (and its message)
+    return kept if count == 1 else np.zeros((0, 3))
+
+
+def _solid(data: bytes, start: int, end: int) -> np.ndarray:
+    """The numbers after each ``vertex`` of ``data[start:end]``, as trimesh parses them."""
+    parts = []
+    for block in _blocks(data, start, end):
+        pieces = block.lower().split(b"vertex")[1:]
+        text = b" ".join(p[:p.find(b"\n")] for p in pieces)
+        del pieces
+        parts.append(_parse(text))
+    return np.concatenate(parts) if parts else np.zeros(0)
 
 
 def _blocks(data: bytes, start: int, stop: int):

@@ -143,9 +143,11 @@ def read_stl(ctx, data: bytes) -> list:
         return [] if item is None else [item]
     if not (len(data) >= 84 and len(data) - 84 == 50 * count):   # trimesh's ASCII branch
 
-        soup = read_soup(data)          # one solid, parsed in blocks as trimesh parses it
+        soup = read_soup(data)          # the solids, parsed in blocks as trimesh parses them
         if soup is not None:
             del data
+            if not len(soup):
+                return []               # several solids (or none with corners): no mesh
             verts, faces = weld_soup([soup])
             part = MeshPart(name=ctx.path.stem, positions=verts, faces=faces,
                             transform=np.eye(4), cull_if_closed=True,

@@ -4,7 +4,7 @@
 
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
 ``ply-ascii``, ``ply-uv`` (binary, u v per vertex), ``ply-strips`` (one ``tristrips``
-row), ``stl-ascii``, ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors`` (``v x y z r g b``),
+row), ``stl-ascii``, ``stl-solids`` (the ASCII sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors`` (``v x y z r g b``),
 ``obj-neg`` (relative indices). Writes a subdivided sine sheet (the surface of
 ``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
 of about ``--mb`` MiB in each format into a
@@ -47,6 +47,7 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
+             "stl-solids": 2 * 215,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28}
 
 
@@ -156,6 +157,13 @@ def write_stl_ascii(path: Path, v, f) -> None:
         out.write("endsolid sheet\n")
 
 
+def write_stl_solids(path: Path, v, f) -> None:
+    """The ASCII STL sheet, then an empty second solid (several ``solid`` blocks, one mesh)."""
+    write_stl_ascii(path, v, f)
+    with open(path, "a") as out:
+        out.write("solid empty\nendsolid empty\n")
+
+
 def write_obj_mtl(path: Path, v, f) -> None:
     """``mtllib`` (written beside it) and four ``usemtl`` runs of two materials."""
     path.with_suffix(".mtl").write_text("newmtl warm\nKd 0.8 0.4 0.2\nnewmtl cool\n"
@@ -185,6 +193,7 @@ def write_obj_neg(path: Path, v, f) -> None:
 
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
            "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
+           "stl-solids": write_stl_solids,
            "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg}
 
 
