@@ -120,6 +120,19 @@ def _cases() -> dict:
     files["b_uv_oob.ply"] = ply_bytes(XYZ + [("s", "f"), ("t", "f")], np.c_[v, v[:, :2]], fb)
     files["b_uv_half.ply"] = ply_bytes(XYZ + [("u", "f")], np.c_[v, v[:, 0]], f)
     files["b_texcoord_odd.ply"] = _with_texcoord(v, f, tc[:, :4])
+    files["a_texcoord.ply"] = _ascii_texcoord(v, f, tc)
+    files["a_texcoord_colors.ply"] = _ascii_texcoord(v, f, tc, colors=rng.integers(0, 256, (m, 3)))
+    files["a_texcoord_uv.ply"] = _ascii_texcoord(v, f, tc, uv=True)
+    qt = rng.random((len(quads), 8)).astype(np.float32)
+    files["a_texcoord_quads.ply"] = _ascii_texcoord(v, quads, qt)
+    files["a_texcoord_one.ply"] = _ascii_texcoord(v, f[:1], tc[:1])
+    files["a_texcoord_odd.ply"] = _ascii_texcoord(v, f, tc[:, :4])
+    files["a_texcoord_oob.ply"] = _ascii_texcoord(v, fb, tc)
+    ragged = _ascii_texcoord(v, f, tc).decode().split("\n")
+    at = ragged.index("end_header") + n + 2                      # a face row: 3 + 6 -> 4 + 5
+    r = ragged[at].split()
+    ragged[at] = " ".join(["4", *r[1:4], r[5], "5", *r[6:]])
+    files["a_texcoord_ragged.ply"] = "\n".join(ragged).encode()
     # binary PLY with triangle strips
     strip = _strips(31, 21)
     files["s_grid.ply"] = ply_bytes(XYZ, v, strip, strips=True, count="i")
@@ -234,6 +247,24 @@ def _interleaved(v, quads, attrs=False) -> str:
         refs = ["-4", "-3", "-2", "-1"]
         out.append("f " + " ".join(f"{r}/{r}/{r}" if attrs else r for r in refs))
     return "\n".join(out) + "\n"
+
+
+def _ascii_texcoord(v, f, tc, colors=None, uv=False) -> bytes:
+    """An ASCII PLY whose faces hold a ``texcoord`` list after the index list (``colors``:
+    red green blue bytes after it; ``uv``: vertex u v too, which the list overrides)."""
+    props = XYZ + ([("u", "f"), ("v", "f")] if uv else [])
+    text = ply_ascii(props, np.c_[v, v[:, :2] / 9] if uv else v, []).decode()
+    head, _, body = text.partition("end_header\n")
+    head = head.replace("element face 0", f"element face {len(f)}")
+    head += "property list uchar float texcoord\n"
+    if colors is not None:
+        head += "".join(f"property uchar {c}\n" for c in ("red", "green", "blue"))
+    rows = []
+    for i, fc in enumerate(f):
+        row = [str(len(fc)), *map(str, fc), str(tc.shape[1]), *("%.6f" % x for x in tc[i])]
+        row += [str(int(c)) for c in colors[i]] if colors is not None else []
+        rows.append(" ".join(row))
+    return (head + "end_header\n" + body + "\n".join(rows) + "\n").encode()
 
 
 def _with_texcoord(v, f, tc, endian="<") -> bytes:

@@ -3,15 +3,17 @@
 trimesh's ``load_ply`` splits the whole decoded text into lines and parses each line into a
 float64 array (a Python object per row: 10-20x the file); its columns then become the
 properties' types (``astype``). Here a ``vertex`` element of scalar properties and a ``face``
-element of one index list (``vertex_indices`` / ``vertex_index``) beside scalar properties are
-read 1 MiB of lines at a time: each block is checked (only digits, signs, dots, exponents and
-blanks; every line holding the number of values its element's first line holds, as trimesh's
-``np.vstack`` requires), parsed by the same ``np.fromstring(sep=" ")`` and its columns cast to
-the same types straight into preallocated arrays. :func:`read_ascii` returns what
-:func:`.ply_binary.read_views` returns for a binary file, or None for anything else (other
-elements, lists in the vertex element, a second list, blank / short / long lines, NaN or any
-other spelling, too few lines, text after the last element, line breaks other than ``\n`` /
-``\r\n``), which takes trimesh's path unchanged, errors included.
+element of one index list (``vertex_indices`` / ``vertex_index``; optionally a ``texcoord`` list
+of two numbers per corner after it, every row's lengths then those of the first) beside scalar
+properties are read 1 MiB of lines at a time: each block is checked (only digits, signs, dots,
+exponents and blanks; every line holding the number of values its element's first line holds,
+as trimesh's ``np.vstack`` requires), parsed by the same ``np.fromstring(sep=" ")`` and its
+columns cast to the same types straight into preallocated arrays. :func:`read_ascii` returns
+what :func:`.ply_binary.read_views` returns for a binary file, or None for anything else
+(other elements, lists in the vertex element, another second list, one face with two lists,
+blank / short / long lines, NaN or any other spelling, too few lines, text after the last
+element, line breaks other than ``\n`` / ``\r\n``), which takes trimesh's path unchanged,
+errors included.
 """
 
 from __future__ import annotations
@@ -54,26 +56,32 @@ def _read(data: bytes, elements: list, offset: int) -> dict:
         lists = [p for p, t in props if isinstance(t, tuple)]
         if name == "vertex" and lists:
             raise _NotPlain
-        if name == "face" and (len(lists) != 1 or lists[0] not in _INDEX_NAMES):
+        if name == "face" and (lists[1:] not in ([], ["texcoord"])
+                               or lists[0] not in _INDEX_NAMES):
             raise _NotPlain
         layout, width = _layout(data, pos, props)
+        if len(lists) == 2 and (count == 1 or layout["texcoord"][1] != 2 * layout[lists[0]][1]):
+            raise _NotPlain            # trimesh's squeeze of one row; not two per corner
         out = {p: np.empty((count, k) if k else count, dt) for p, (c, k, dt) in layout.items()
                if p in _WANTED or k}
-        pos = _rows(data, pos, count, width, layout, out)
+        # two lists: trimesh reads each row's own lengths, so each row must hold the first's
+        check = [(layout[p][0] - 1, layout[p][1]) for p in lists] if len(lists) == 2 else []
+        pos = _rows(data, pos, count, width, layout, out, check)
         cols[name] = out
     if data[pos:].translate(None, b" \t\r\n"):
         raise _NotPlain                # trimesh parses every line after them too
     vert, face = cols["vertex"], cols["face"]
     result = {"vertices": np.column_stack([vert[c] for c in "xyz"]),
-              "faces": next(v for v in face.values() if v.ndim == 2)}
+              "faces": next(face[p] for p in _INDEX_NAMES if p in face)}
     if {"nx", "ny", "nz"} <= vert.keys():
         result["vertex_normals"] = np.column_stack([vert[c] for c in ("nx", "ny", "nz")])
     for key, el in (("vertex_colors", vert), ("face_colors", face)):
         have = [c for c in _COLORS if c in el]
         result[key] = np.column_stack([el[c] for c in have]) if len(have) >= 3 else None
     uv = next((pair for pair in UV_PAIRS if set(pair) <= vert.keys()), None)
-    if uv is not None:
-        result["uvs"] = uvs(len(vert["x"]), result["faces"], None, (vert[uv[0]], vert[uv[1]]))
+    if uv is not None or "texcoord" in face:
+        cols = None if uv is None else (vert[uv[0]], vert[uv[1]])
+        result["uvs"] = uvs(len(vert["x"]), result["faces"], face.get("texcoord"), cols)
         if result["uvs"] is None:
             raise _NotPlain
     return result
@@ -102,9 +110,10 @@ def _layout(data: bytes, pos: int, props: list):
     return layout, col
 
 
-def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict) -> int:
-    """Parses ``count`` lines of ``width`` numbers from ``pos`` into ``out``; the position
-    after them."""
+def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict,
+          check: list) -> int:
+    """Parses ``count`` lines of ``width`` numbers from ``pos`` into ``out``, each holding
+    ``k`` in column ``c`` for each ``(c, k)`` of ``check``; the position after them."""
     done = 0
     while done < count:
         if pos >= len(data):
@@ -129,6 +138,8 @@ def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict
         if rows.size != take * width:
             raise _NotPlain
         rows = rows.reshape(take, width)
+        if any((rows[:, c] != k).any() for c, k in check):
+            raise _NotPlain            # a row whose lists differ from the first row's
         for p, arr in out.items():
             c, k, dt = layout[p]
             arr[done:done + take] = rows[:, c:c + k].astype(dt) if k else rows[:, c].astype(dt)

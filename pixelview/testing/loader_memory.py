@@ -3,8 +3,10 @@
     python -m pixelview.testing.loader_memory [--mb 100] [--formats ply,stl,obj] [--keep DIR]
 
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
-``ply-ascii``, ``ply-uv`` (binary, u v per vertex), ``ply-strips`` (one ``tristrips``
-row), ``stl-ascii``, ``stl-solids`` (the ASCII sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors`` (``v x y z r g b``),
+``ply-ascii``, ``ply-texcoord`` (ASCII, a face ``texcoord`` list), ``ply-uv`` (binary, u v per
+vertex), ``ply-strips`` (one ``tristrips`` row), ``stl-ascii``, ``stl-solids`` (the ASCII
+sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors``
+(``v x y z r g b``),
 ``obj-neg`` (relative indices). Writes a subdivided sine sheet (the surface of
 ``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
 of about ``--mb`` MiB in each format into a
@@ -47,7 +49,7 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
-             "stl-solids": 2 * 215,
+             "stl-solids": 2 * 215, "ply-texcoord": 2 * 60 + 30,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28}
 
 
@@ -114,6 +116,18 @@ def write_ply_ascii(path: Path, v, f) -> None:
                   "property list uchar int vertex_indices\nend_header\n")
         _lines(out, "%.6f %.6f %.6f\n", v)
         _lines(out, "3 %d %d %d\n", f)
+
+
+def write_ply_texcoord(path: Path, v, f) -> None:
+    """ASCII PLY whose faces hold a ``texcoord`` list (each corner's x, y scaled to 0..1)."""
+    tc = (v[f][:, :, :2] / 10).reshape(-1, 6)
+    with open(path, "w") as out:
+        out.write(f"ply\nformat ascii 1.0\nelement vertex {len(v)}\nproperty float x\n"
+                  f"property float y\nproperty float z\nelement face {len(f)}\n"
+                  "property list uchar int vertex_indices\n"
+                  "property list uchar float texcoord\nend_header\n")
+        _lines(out, "%.6f %.6f %.6f\n", v)
+        _lines(out, "3 %d %d %d 6 %.5f %.5f %.5f %.5f %.5f %.5f\n", np.c_[f, tc])
 
 
 def write_ply_uv(path: Path, v, f) -> None:
@@ -193,7 +207,7 @@ def write_obj_neg(path: Path, v, f) -> None:
 
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
            "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
-           "stl-solids": write_stl_solids,
+           "stl-solids": write_stl_solids, "ply-texcoord": write_ply_texcoord,
            "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg}
 
 
