@@ -211,6 +211,28 @@ def _obj_cases(v, f, quads, rng) -> dict:
     files["o_neg_forward_pos.obj"] = "f 1 2 3\n" + _interleaved(v, quads)
     files["o_neg_zero.obj"] = obj_text(v, f, neg=True).replace(f"f {-n}", "f -0", 1)
     files["o_neg_far.obj"] = obj_text(v, f, neg=True) + f"f -1 -2 {-n - 5}\n"
+    files.update(_obj_layouts(v, f, vt, vn, body))
+    return files
+
+
+def _obj_layouts(v, f, vt, vn, body) -> dict:
+    """Issue 23 item 6: layouts the block parser cleans up as the old path does."""
+    files = {"o_ws_tabs.obj": body.replace(" ", "\t"),
+             "o_ws_runs.obj": body.replace(" ", "   "),
+             "o_ws_indent.obj": "".join(f"  {ln} \t\n" for ln in body.split("\n")),
+             "o_ws_vtvn_tabs.obj": obj_text(v, f, vt=vt, vn=vn).replace(" ", " \t ")}
+    lines = body.split("\n")
+    for i in range(0, len(lines), 4):
+        lines[i] += " # note " + str(i)
+    files["o_ws_comments.obj"] = "\n".join(lines).replace("mtllib lib.mtl",
+                                                          "mtllib lib.mtl # the library")
+    files["o_ws_crlf_mixed.obj"] = files["o_ws_comments.obj"].replace(" ", "\t ").replace(
+        "\n", "\r\n")
+    utf8 = "o pi\xe8ce\n" + body.replace("usemtl red", "usemtl caf\xe9 # r\xf6t")
+    files["o_ws_utf8.obj"] = utf8.encode("utf-8")
+    files["o_ws_cp1252.obj"] = body.replace("usemtl red", "usemtl caf\xe9\t\u20ac").encode(
+        "cp1252")
+    files["o_ws_nbsp.obj"] = body.replace("usemtl red", "usemtl caf\xa0e")
     return files
 
 

@@ -26,7 +26,12 @@ LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double",
         "o_mtl_comments", "o_mtl_crlf", "o_mtl_geometry", "o_mtl_interleaved", "o_mtl_missing",
         "o_mtl_nolib", "o_mtl_none_first", "o_mtl_one", "o_mtl_texture", "o_mtl_two_libs",
         "o_mtl_vt", "o_mtl_vtvn", "o_neg", "o_neg_colors", "o_neg_interleaved", "o_neg_mixed",
-        "o_neg_mtl", "o_neg_vtvn", "o_sci"}
+        "o_neg_mtl", "o_neg_vtvn", "o_sci",
+        # issue 23 item 6: tabs, runs of blanks, indentation, comments after a statement, CRLF,
+        # names in UTF-8 or a one-byte code page (cleaned up block by block, obj_blocks.py)
+        "o_mtl_latin1", "o_mtl_spaces", "o_mtl_tabs", "o_name_latin1", "o_ws_comments",
+        "o_ws_crlf_mixed", "o_ws_indent", "o_ws_runs", "o_ws_tabs", "o_ws_utf8",
+        "o_ws_vtvn_tabs"}
 
 
 def _lean(path) -> bool:

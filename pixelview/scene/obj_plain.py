@@ -16,9 +16,11 @@ which drops such faces); the faces grouped by ``usemtl`` material in trimesh's o
 trimesh's own ``_parse_faces_vectorized`` and its vertices unmerged by its ``unmerge_faces``
 steps (:mod:`.obj_unmerge`) where UVs or normals differ; the ``o`` name trimesh would pick;
 unreferenced vertices removed as trimesh does. A v / f mesh keeps int32 faces and no other
-copy. Anything else (zero / out-of-range indices, polygons of mixed sizes, tabs, repeated
-blanks, comments after a statement, NaN spelled out, other encodings, any other statement)
-returns None and takes the old path, unchanged.
+copy. Tabs, repeated blanks, indentation and comments after a statement are cleaned up block
+by block as the old path cleans the whole text (:mod:`.obj_blocks`); names are decoded as it
+decodes them (UTF-8 or a one-byte code page). Anything else (zero / out-of-range indices,
+polygons of mixed sizes, NaN spelled out, UTF-16 or a BOM, any other statement) returns None
+and takes the old path, unchanged.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import warnings
 
 import numpy as np
 
+from . import obj_blocks
 from .obj_unmerge import visual, with_attributes
 
 #: bytes of text parsed at a time (cut at a line end)
@@ -91,7 +94,8 @@ class _Lines:
     """What the statements of the file so far say: counts of v / vt / vn / f lines, the
     ``usemtl`` switches (face count, name), the ``mtllib`` lines, the mesh's ``o`` name."""
 
-    def __init__(self):
+    def __init__(self, encoding: str):
+        self.encoding = encoding
         self.v = self.vt = self.vn = self.f = 0
         self.switches, self.libs = [], []
         self.name, self.starter = None, False     # the first o/g/s/f/usemtl names the mesh
@@ -119,42 +123,46 @@ class _Lines:
             elif b"#" in ln:
                 raise _NotPlain        # a comment after a statement: the clean-up path
             elif ln[:7] == b"usemtl ":
-                self.switches.append((self.f, ln[7:].decode("ascii")))
+                self.switches.append((self.f, obj_blocks.name(ln[7:], self.encoding)))
                 self.starter = True
             elif ln[:7] == b"mtllib ":
-                self.libs.append(ln[7:].decode("ascii"))
+                continue               # read from the raw block (_read)
             elif head not in (b"o ", b"g ", b"s "):
                 raise _NotPlain
             elif not self.starter:
                 self.starter = True
                 if head == b"o ":
-                    self.name = ln[2:].decode("ascii").strip() or None
+                    self.name = obj_blocks.name(ln[2:], self.encoding).strip() or None
                     if self.name is None:
                         raise _NotPlain
         return bases
 
 
 def _read(data: bytes):
-    if (not data.isascii() or b"\0" in data or b"\\" in data or b"\t" in data
-            or b"\f" in data or b"\v" in data or data.count(b"\r") != data.count(b"\r\n")):
+    if (b"\0" in data or b"\\" in data or data.count(b"\r") != data.count(b"\r\n")
+            or obj_blocks.msvc_numbers(data)):
         raise _NotPlain
-    for key in (b"mtllib", b"usemtl"):
-        if data.count(key) != data.count(b"\n" + key + b" ") + data.startswith(key + b" "):
-            raise _NotPlain            # the word elsewhere than starting a statement
-    count = {k: data.count(b"\n" + k + b" ") + data.startswith(k + b" ")
-             for k in (b"v", b"vt", b"vn", b"f")}
+    encoding = obj_blocks.encoding(data, BLOCK)
+    if encoding is None:
+        raise _NotPlain
+    rough = obj_blocks.irregular(data)
+    count = dict.fromkeys((b"v", b"vt", b"vn", b"f"), 0)
+    for _, block in (_blocks(data, True) if rough else [(None, data)]):
+        for key in (b"mtllib", b"usemtl"):
+            if block.count(key) != block.count(b"\n" + key + b" ") + block.startswith(key + b" "):
+                raise _NotPlain        # the word elsewhere than starting a statement
+        for k in count:
+            count[k] += block.count(b"\n" + k + b" ") + block.startswith(k + b" ")
+        del block
     if not count[b"v"] or not count[b"f"]:
         raise _NotPlain
     arrays = {k: _Arrays(n) for k, n in count.items()}
     skeleton = sample = kinds = None   # every face line alike: digits apart, the same text
-    state = _Lines()
+    state = _Lines(encoding)
     relative = forward = False         # '-' indices; an index past the vertices read so far
-    pos = 0
-    while pos < len(data):
-        end = data.find(b"\n", pos + BLOCK)
-        end = len(data) if end < 0 else end + 1
-        block = data[pos:end].replace(b"\r\n", b"\n")
-        pos = end
+    for raw, block in _blocks(data, rough):
+        state.libs += obj_blocks.libraries(raw, encoding)
+        del raw
         if (b"  " in block or b" \n" in block or b"\n " in block or block.startswith(b" ")
                 or block.endswith(b" ") or b"/ " in block or b" /" in block
                 or b"/\n" in block or block.endswith(b"/") or b"///" in block):
@@ -214,6 +222,19 @@ def _read(data: bytes):
         else:
             geometry.append((name, _vertex_faces(v, vc, faces, mat)))
     return geometry, state.libs, used
+
+
+def _blocks(data: bytes, rough: bool):
+    """(raw, regular) blocks of about :data:`BLOCK` bytes cut at line ends, ``\\n`` line ends;
+    regular is the raw block itself unless ``rough``."""
+    pos = 0
+    while pos < len(data):
+        end = data.find(b"\n", pos + BLOCK)
+        end = len(data) if end < 0 else end + 1
+        raw = data[pos:end].replace(b"\r\n", b"\n")
+        pos = end
+        yield raw, (obj_blocks.regular(raw) if rough else raw)
+        del raw
 
 
 def _groups(f: np.ndarray, switches: list) -> list:

@@ -31,20 +31,28 @@ def decode_text(data: bytes) -> str:
 
 
 def _guess(data: bytes) -> str:
+    return data.decode(guess_encoding(data), errors="replace")
+
+
+def guess_encoding(data: bytes) -> str:
+    """The encoding :func:`decode_text` decodes BOM-less, not-UTF-8 ``data`` with: UTF-16
+    without BOM (NUL bytes on alternate positions), else charset-normalizer's best guess on the
+    first MiB, else Latin-1 (which decodes any byte)."""
     head = data[:4096]
     if len(head) >= 4:
         even = head[0::2].count(0) / max(1, len(head[0::2]))
         odd = head[1::2].count(0) / max(1, len(head[1::2]))
         if odd > 0.4 and even < 0.1:
-            return data.decode("utf-16-le", errors="replace")
+            return "utf-16-le"
         if even > 0.4 and odd < 0.1:
-            return data.decode("utf-16-be", errors="replace")
+            return "utf-16-be"
     try:
         from charset_normalizer import from_bytes  # heavy: charset_normalizer
 
         best = from_bytes(data[: 1 << 20]).best()
         if best is not None and best.encoding:
-            return data.decode(best.encoding, errors="replace")
+            codecs.lookup(best.encoding)
+            return best.encoding
     except Exception:  # a guess that fails falls through to Latin-1
         pass
-    return data.decode("latin-1")
+    return "latin-1"

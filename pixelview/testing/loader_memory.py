@@ -5,7 +5,8 @@
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
 ``ply-ascii``, ``ply-uv`` (binary, u v per vertex), ``ply-strips`` (one ``tristrips``
 row), ``stl-ascii``, ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors`` (``v x y z r g b``),
-``obj-neg`` (relative indices). Writes a subdivided sine sheet (the surface of
+``obj-neg`` (relative indices), ``obj-ws`` (tabs, indentation, a comment after each
+statement, CRLF). Writes a subdivided sine sheet (the surface of
 ``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
 of about ``--mb`` MiB in each format into a
 temporary folder, then loads each file in a fresh process and reports the extra peak resident
@@ -47,7 +48,8 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
-             "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28}
+             "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28,
+             "obj-ws": 2 * 32 + 38}
 
 
 def surface(nx: int, ny: int):
@@ -183,9 +185,18 @@ def write_obj_neg(path: Path, v, f) -> None:
         _lines(out, "f %d %d %d\n", f.astype(np.int64) - len(v))
 
 
+def write_obj_ws(path: Path, v, f) -> None:
+    """Tabs between the numbers, indented lines, a comment after each statement, CRLF."""
+    with open(path, "w", newline="") as out:
+        out.write("# pixelview loader_memory: a sine sheet\r\n\to sheet # the name\r\n")
+        _lines(out, "  v\t%.6f\t%.6f  %.6f # p\r\n", v)
+        _lines(out, "\tf %d\t%d %d\t#\r\n", f + 1)
+
+
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
            "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
-           "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg}
+           "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg,
+           "obj-ws": write_obj_ws}
 
 
 def write(folder: Path, mb: float, fmt: str) -> Path:
