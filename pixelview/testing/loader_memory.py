@@ -49,7 +49,7 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28,
-             "obj-ws": 2 * 32 + 38}
+             "obj-ws": 2 * 27 + 37}
 
 
 def surface(nx: int, ny: int):
