@@ -102,6 +102,10 @@ def _cases() -> dict:
     plain = ply_ascii(XYZ, v, f)
     files["a_blank_line.ply"] = plain.replace(b"\n3 ", b"\n\n3 ", 1)
     files["a_nan.ply"] = plain.replace(b"\n0.000000 ", b"\nnan ", 2)
+    files["a_nan_spelled.ply"] = plain.replace(b"\n0.000000 ", b"\nNaN ", 1).replace(
+        b"\n1.000000 ", b"\n-inf ", 1).replace(b" 0.000000\n", b" Infinity\n", 1)
+    files["a_nan_index.ply"] = plain.replace(b"\n3 0 ", b"\n3 nan ", 1)
+    files["a_nan_word.ply"] = plain.replace(b"\n0.000000 ", b"\nnana ", 1)
     files["a_mixed.ply"] = ply_ascii(XYZ, v, [list(q) for q in quads[:50]] + [list(t) for t in f])
     files["a_short.ply"] = plain[: plain.rindex(b"\n3 ")]
     files["a_cr.ply"] = plain.replace(b"\n", b"\r")

@@ -6,14 +6,15 @@ properties' types (``astype``). Here a ``vertex`` element of scalar properties a
 element of one index list (``vertex_indices`` / ``vertex_index``; optionally a ``texcoord`` list
 of two numbers per corner after it, every row's lengths then those of the first) beside scalar
 properties are read 1 MiB of lines at a time: each block is checked (only digits, signs, dots,
-exponents and blanks; every line holding the number of values its element's first line holds,
+exponents, blanks and the letters of nan / inf, each word then parsed or refused by
+``np.fromstring``; every line holding the number of values its element's first line holds,
 as trimesh's ``np.vstack`` requires), parsed by the same ``np.fromstring(sep=" ")`` and its
 columns cast to the same types straight into preallocated arrays. :func:`read_ascii` returns
 what :func:`.ply_binary.read_views` returns for a binary file, or None for anything else
 (other elements, lists in the vertex element, another second list, one face with two lists,
-blank / short / long lines, NaN or any other spelling, too few lines, text after the last
-element, line breaks other than ``\n`` / ``\r\n``), which takes trimesh's path unchanged,
-errors included.
+blank / short / long lines, NaN / inf in an integer property, a word ``np.fromstring`` cannot
+read, too few lines, text after the last element, line breaks other than ``\n`` / ``\r\n``),
+which takes trimesh's path unchanged, errors included.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ from .ply_fields import COLORS as _COLORS, UV_PAIRS, uvs
 #: bytes of text parsed at a time (cut at a line end)
 BLOCK = 1 << 20
 _KEEP = b"0123456789eE.+- \t\r\n"
+#: the letters of ``nan`` / ``inf`` / ``infinity`` (any case), which ``np.fromstring`` reads
+_WORDS = b"nNaAiIfFtTyY"
 _INDEX_NAMES = ("vertex_index", "vertex_indices")
 _WANTED = ("x", "y", "z", "nx", "ny", "nz", "red", "green", "blue", "alpha",
            "texture_u", "texture_v", "u", "v", "s", "t")
@@ -127,8 +130,9 @@ def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict
             ends = np.append(ends, len(a))          # the last line, without its '\n'
         take = min(count - done, len(ends))
         block, a = block[:ends[take - 1] + 1], a[:ends[take - 1] + 1]
-        if block.translate(None, _KEEP):
-            raise _NotPlain            # letters (nan, inf, comments), other characters
+        spelled = block.translate(None, _KEEP)
+        if spelled.translate(None, _WORDS):
+            raise _NotPlain            # letters of no nan / inf, comments, other characters
         word = a > 32
         starts = np.flatnonzero(word & ~np.concatenate(([False], word[:-1])))
         per_line = np.diff(np.searchsorted(starts, ends[:take]), prepend=0)
@@ -138,6 +142,9 @@ def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict
         if rows.size != take * width:
             raise _NotPlain
         rows = rows.reshape(take, width)
+        if spelled and not all(np.isfinite(rows[:, c:c + (k or 1)]).all()
+                               for p, (c, k, dt) in layout.items() if dt.kind != "f"):
+            raise _NotPlain            # NaN / inf cast to an integer type: numpy warns
         if any((rows[:, c] != k).any() for c, k in check):
             raise _NotPlain            # a row whose lists differ from the first row's
         for p, arr in out.items():

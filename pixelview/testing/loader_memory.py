@@ -3,7 +3,8 @@
     python -m pixelview.testing.loader_memory [--mb 100] [--formats ply,stl,obj] [--keep DIR]
 
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
-``ply-ascii``, ``ply-texcoord`` (ASCII, a face ``texcoord`` list), ``ply-uv`` (binary, u v per
+``ply-ascii``, ``ply-texcoord`` (ASCII, a face ``texcoord`` list), ``ply-nan``
+(ASCII, some z ``nan``), ``ply-uv`` (binary, u v per
 vertex), ``ply-strips`` (one ``tristrips`` row), ``stl-ascii``, ``stl-solids`` (the ASCII
 sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors``
 (``v x y z r g b``), ``obj-neg`` (relative indices), ``obj-ws`` (tabs, indentation, a comment
@@ -50,6 +51,7 @@ print(s.triangle_count, s.vertex_count, dt, base, hwm())
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
              "stl-solids": 2 * 215, "ply-texcoord": 2 * 60 + 30,
+             "ply-nan": 70,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28,
              "obj-ws": 2 * 27 + 37}
 
@@ -117,6 +119,13 @@ def write_ply_ascii(path: Path, v, f) -> None:
                   "property list uchar int vertex_indices\nend_header\n")
         _lines(out, "%.6f %.6f %.6f\n", v)
         _lines(out, "3 %d %d %d\n", f)
+
+
+def write_ply_nan(path: Path, v, f) -> None:
+    """The ASCII PLY sheet with every 1000th vertex's z written ``nan``."""
+    v = v.copy()
+    v[::1000, 2] = np.nan
+    write_ply_ascii(path, v, f)
 
 
 def write_ply_texcoord(path: Path, v, f) -> None:
@@ -217,6 +226,7 @@ def write_obj_ws(path: Path, v, f) -> None:
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
            "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
            "stl-solids": write_stl_solids, "ply-texcoord": write_ply_texcoord,
+           "ply-nan": write_ply_nan,
            "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg,
            "obj-ws": write_obj_ws}
 
