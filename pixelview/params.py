@@ -157,6 +157,11 @@ class PixelateParams(Params):
                   "light), 'edge_aware' = average of the pixels connected to the centre without "
                   "crossing an edge", choices=("center", "average", "edge_aware"),
                   cli="--pixel-mode")
+    grid: str = P("screen", "where the blocks are: 'screen' = PixelSize squares of the image; "
+                  "'surface' = texels on the surfaces, one block wide at the target depth "
+                  "(each pixel shows its texel's colour: the pixels stay on the body under an "
+                  "orbit; docs/stability.md)", choices=("screen", "surface"),
+                  cli="--pixel-grid")
     outline: bool = P(True, "draw outlines on the block grid from the edges")
     outline_width: int = P(1, "outline width in blocks", lo=1, hi=8, cli="--outline-width")
     outline_color: tuple = P((0.07, 0.05, 0.09), "outline colour (sRGB, 0..1)",

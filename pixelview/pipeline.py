@@ -47,6 +47,7 @@ from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep
 from .scene.camera import fit_camera
 from .scene.lights import place_lights, turn_lights
 from .scene.model import Scene
+from .texels import surface_grid
 
 __all__ = ["Frame", "Pipeline", "headless_pipeline"]
 
@@ -217,8 +218,10 @@ class Pipeline:
         G-buffer and lighting steps of each frame and the rest once a page)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
+        # pixel grid 'surface': texels on the surfaces, the rest of the chain per pixel
+        params, texel = surface_grid(params)
         plan = chain_plan(params, "gbuffer", request.keep, objects=feats,
-                          compute=self.gpu.compute)
+                          compute=self.gpu.compute, texel=texel)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose

@@ -92,6 +92,7 @@ class ChainPlan:
     pixel_perfect: bool = False
     hue_shift: bool = False
     flat_fill: int = 0
+    texel: int = 0
     steps: tuple[Step, ...] = field(init=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -151,7 +152,8 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     """The stages in the order they run, each with its choices made."""
     s: list[Step] = []
     if p.source == Source.GBUFFER:
-        s += [GBufferStep(p.lighting, model_anchor=p.dither_anchor == Anchor.SURFACE),
+        s += [GBufferStep(p.lighting, model_anchor=p.dither_anchor == Anchor.SURFACE,
+                          texel=p.texel),
               LightingStep(p.lighting, keep_lit=p.keep_lit, toon="toon" in p.objects,
                            maskable=p.maskable_edges)]
     else:
@@ -162,7 +164,8 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     mode = p.pixelate_mode
     if mode == BlockColor.EDGE_AWARE and (p.block_edges or not (edges.canny or edges.geometry)):
         mode = BlockColor.AVERAGE
-    pixelate = PixelateStep(mode, lit=p.pre_pixelated)
+    # surface texels: the chain runs per pixel, where every block rule is the pixel itself
+    pixelate = PixelateStep(mode, lit=p.pre_pixelated or p.texel > 0)
     s += [pixelate, edges] if p.block_edges else [edges, pixelate]
     if p.outline:
         s.append(OutlineStep(p.edge_resolution, image=p.outline_image,
@@ -195,11 +198,13 @@ OBJECT_STAGES = ("toon", "dither", "palette", "outline", "lines")
 
 def chain_plan(params: ChainParams, source: str = "gbuffer",
                keep: frozenset | tuple = (), objects: frozenset | tuple = (),
-               compute: bool = True) -> ChainPlan:
+               compute: bool = True, texel: int = 0) -> ChainPlan:
     """The plan of one frame of ``params`` on an input that offers ``source``; ``keep``: the
     optional stages (``KEEPABLE``) to read back; ``objects``: the per-object stages the scene's
     settings ask for (``passes.objects.features``; an image has no objects); ``compute``: the
-    GPU has compute shaders (``GPU.compute``: exact hysteresis over a candidate list)."""
+    GPU has compute shaders (``GPU.compute``: exact hysteresis over a candidate list);
+    ``texel``: the surface texels' size in pixels (``texels.surface_grid``: ``params`` are
+    then its per-pixel ones; 0 = the screen grid)."""
     if source not in SOURCES:
         raise ValueError(f"plan source must be one of {SOURCES}, not {source!r}")
     ep, pp, dp = params.edge, params.pixelate, params.dither
@@ -212,6 +217,9 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         if pp.geometry_outline:
             raise ParamError("geometry outlines need a 3-D model: a 2-D image has no depth "
                              "or normals")
+        if pp.grid == "surface":
+            raise ParamError("pixel grid 'surface' needs a 3-D model: a 2-D image has no "
+                             "surfaces (use --pixel-grid screen)")
         if dp.anchor in (Anchor.SURFACE, Anchor.WORLD):
             raise ParamError(f"dither anchor '{dp.anchor}' needs a 3-D model: a 2-D image has "
                              "no surfaces (use --dither-anchor screen)")
@@ -257,4 +265,5 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         pixel_perfect=params.art.pixel_perfect,
         hue_shift=params.art.hue_shift > 0.0,
         flat_fill=params.art.flat_fill,
+        texel=texel if gbuffer else 0,
     )

@@ -68,10 +68,13 @@ class Step:
 class GBufferStep(Step):
     """Stage 1a: rasterise the scene, at full resolution or one sample per block;
     ``model_anchor``: also the model anchor (passes/model_anchor.py) where the scene is posed
-    (the surface dither anchor reads it)."""
+    (the surface dither anchor reads it); ``texel``: the surface texels' size in pixels
+    (``pixelate.grid`` 'surface', pixelview/texels.py: the attributes at the texel centres and
+    the model anchor on a still scene too; 0 = none)."""
     name: ClassVar[str] = "gbuffer"
     resolution: Resolution = Resolution.FULL
     model_anchor: bool = False
+    texel: int = 0
 
     @property
     def label(self) -> str:

@@ -36,6 +36,8 @@ uniform vec3 u_eye_rel;             // eye - scene centre, world
 uniform float u_cell_rel;           // DitherSize blocks at the target depth / scene radius
 uniform float u_radius;             // scene radius
 uniform float u_z_ref;              // view depth of the orbit target
+uniform float u_fixed_cell;         // > 0: every cell this world size (pixelate.grid 'surface':
+                                    // DitherSize texels, pixelview/texels.py)
 #ifdef ANCHOR_MODEL
 uniform sampler2D u_anchor;         // G-buffer: rest-pose position, 1 + dominant axis (0: none)
 #endif
@@ -66,7 +68,7 @@ void main() {
     vec2 uv = (n.x >= n.y && n.x >= n.z) ? p.yz : (n.y >= n.z ? p.xz : p.xy);
 #endif
     float rel = u_ortho ? u_cell_rel : u_cell_rel * (z / u_z_ref);
-    float cell = u_radius * exp2(ceil(log2(rel)));
+    float cell = u_fixed_cell > 0.0 ? u_fixed_cell : u_radius * exp2(ceil(log2(rel)));
     ivec2 ij = ivec2(floor(uv / cell));
     o_index = vec4(float(entry(ij)));
 }

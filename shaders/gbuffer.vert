@@ -36,6 +36,9 @@ uniform mat3 u_anchor_normal_matrix;
 out vec3 v_anchor;
 out vec3 v_anchor_normal;
 #endif
+#ifdef TEXEL_SNAP
+out vec3 v_view_pos;              // the surface texels' lighting position (gbuffer.frag)
+#endif
 #ifdef MOTION_OUT
 in vec3 in_prev_position;
 uniform mat4 u_prev_model_view;   // previous camera's view @ previous item transform
@@ -50,6 +53,9 @@ void main() {
     vec4 p = u_model_view * vec4(pos, 1.0);
     v_normal = u_normal_matrix * nrm;
     v_depth = -p.z;
+#ifdef TEXEL_SNAP
+    v_view_pos = p.xyz;
+#endif
 #ifdef CAPTURE
     v_view_position = p.xyz;
 #endif

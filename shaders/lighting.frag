@@ -13,6 +13,10 @@
 
 uniform sampler2D u_albedo;     // sRGB codes of kd
 uniform sampler2D u_normal_depth;
+#ifdef TEXEL_POSITION
+uniform sampler2D u_texel_position;   // surface texels: the texel centre's view position
+uniform sampler2D u_texel_normal;     // and its normal (the G-buffer's is the pixel's)
+#endif
 uniform vec2 u_full_size;       // W, H of the full-resolution frame
 uniform vec2 u_grid;            // sample pixel = frag * u_grid.x + u_grid.y (block path: P, P//2)
 uniform vec2 u_half_extent;     // tan(fov/2) * (aspect, 1) (perspective) or half width/height
@@ -167,8 +171,14 @@ void main() {
         vec2 ndc = vec2((pix.x + 0.5) / u_full_size.x * 2.0 - 1.0,
                         1.0 - (pix.y + 0.5) / u_full_size.y * 2.0);
         vec3 p = u_ortho ? vec3(ndc * u_half_extent, -z) : vec3(ndc * u_half_extent * z, -z);
+#ifdef TEXEL_POSITION
+        p = texelFetch(u_texel_position, q, 0).xyz;
+#endif
         vec3 v = u_ortho ? vec3(0.0, 0.0, 1.0) : -p / length(p);
         vec3 n = nd.xyz;
+#ifdef TEXEL_POSITION
+        n = texelFetch(u_texel_normal, q, 0).xyz;
+#endif
         float nn = dot(n, n);
         n = nn > 1e-24 ? n * inversesqrt(nn) : v;        // a zero normal faces the eye
         vec3 kd = decode_codes(texelFetch(u_albedo, q, 0).rgb);

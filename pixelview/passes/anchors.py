@@ -13,6 +13,7 @@ import moderngl
 import numpy as np
 
 from ..params import DitherParams
+from ..reference.stable import texel_cell
 from ..scene.camera import Camera
 from ..steps import Anchor, DitherAnchorStep
 from .base import Pass, Target
@@ -61,9 +62,10 @@ class DitherAnchorPass(Pass):
     def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
                normal_depth: moderngl.Texture | None = None,
                model_anchor: moderngl.Texture | None = None,
-               anchor: Anchor = Anchor.BLOCK) -> moderngl.Texture:
+               anchor: Anchor = Anchor.BLOCK, fixed_cell: float = 0.0) -> moderngl.Texture:
         """The entries of ``anchor``; ``model_anchor``: the G-buffer's model anchor where the
-        scene is posed (anchor 'surface'), else None."""
+        scene is posed (anchor 'surface'), else None; ``fixed_cell`` > 0: every cell of this
+        world size (the surface texels' dither, pixelview/texels.py)."""
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
         if anchor == Anchor.BLOCK:
@@ -93,11 +95,14 @@ class DitherAnchorPass(Pass):
                 "u_cell_rel": float(u["cell_rel"]),
                 "u_radius": float(u["radius"]),
                 "u_z_ref": float(u["z_ref"]),
+                "u_fixed_cell": float(fixed_cell),
             })
         return self.out.texture
 
     def run(self, step: DitherAnchorStep, ctx) -> None:
+        # surface texels: DitherSize texels a cell, of one world size (pixelview/texels.py)
+        fixed = texel_cell(ctx.camera, ctx.params.dither.dither_size) if ctx.plan.texel else 0.0
         ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
                                              ctx.pixel_size, ctx.get("normal"),
-                                             ctx.get("model_anchor"), step.anchor))
+                                             ctx.get("model_anchor"), step.anchor, fixed))
         ctx.tick("dither_anchor")

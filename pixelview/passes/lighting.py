@@ -24,6 +24,7 @@ from .outputs import (Output, read_channel, read_float, read_rgb,
 from .objects import ObjectBinding
 from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
+from ..reference.stable import texel_cell
 from ..steps import GBufferStep, LightingStep, Resolution
 
 
@@ -65,6 +66,12 @@ def reaching_lights(lights: Lights, params: LightingParams) -> Lights:
                   Ip=np.asarray(lights.Ip)[keep])
 
 
+def texel_uniforms(camera: Camera, texel: int) -> dict:
+    """The surface texels' uniforms (``gbuffer.frag``, ``TEXEL_SNAP``): the world size of the
+    dither anchor's orthographic cell (``reference.stable.texel_cell``) of ``texel`` pixels."""
+    return {"u_texel_cell": float(texel_cell(camera, texel))}
+
+
 class GBufferPass(Pass):
     name = "gbuffer"
     # depth: the view-space distance (its range is the camera's near..far, Frame.stage_range)
@@ -75,7 +82,10 @@ class GBufferPass(Pass):
                # the model anchor (passes/model_anchor.py): rest-pose position, 1 + axis
                Output("model_anchor", read_float, view="never"),
                # the motion vectors (passes/motion.py): previous pixel x, y (y down), depth, 1
-               Output("motion", read_float, view="when_run"))
+               Output("motion", read_float, view="when_run"),
+               # surface texels (pixelview/texels.py): the texel centre's view position
+               Output("texel_position", read_float, view="never"),
+               Output("texel_normal", read_float, view="never"))
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -89,16 +99,17 @@ class GBufferPass(Pass):
         # a frame asks
         self.anchor = None
         self.motion = None
+        self.texel_position = self.texel_normal = None
         self._extra_fbos: dict = {}
 
     def _ensure(self, size) -> None:
         if self._size == size:
             return
-        for obj in (*self._extra_fbos.values(), self.anchor, self.motion, self.fbo,
-                    self.albedo, self.normal_depth, self.ids, self.depth):
+        for obj in (*self._extra_fbos.values(), self.anchor, self.motion, self.texel_position,
+                    self.texel_normal, self.fbo, self.albedo, self.normal_depth, self.ids, self.depth):
             if obj is not None:
                 self.res.release(obj)
-        self.anchor = self.motion = None
+        self.anchor = self.motion = self.texel_position = self.texel_normal = None
         self._extra_fbos = {}
         self.albedo = self.res.texture(size, 4, "f1")   # sRGB codes
         self.normal_depth = self.res.texture(size, 4, "f4")
@@ -109,12 +120,13 @@ class GBufferPass(Pass):
 
     def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
                block: int = 1, lod=None, model_anchor: bool = False,
-               motion=None) -> tuple[int, int]:
+               motion=None, texel: int = 0) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
         ``lod``: a ``LodView`` (levels of detail) or None (full meshes); ``model_anchor``:
         also write the model anchor (``self.anchor``); ``motion``: (previous items, previous
         ``Camera``) to also write the motion vectors (``self.motion``); either draws the full
-        meshes."""
+        meshes; ``texel``: with ``model_anchor``, the attributes at the centres of surface
+        texels of this many pixels (pixelview/texels.py)."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
@@ -127,7 +139,8 @@ class GBufferPass(Pass):
             if motion is not None:
                 vectors = scene.motion_vectors()
                 vectors.prepare(motion[0], motion[1], full_size)
-        fbo = self._framebuffer(anchors is not None, vectors is not None, size)
+        fbo = self._framebuffer(anchors is not None, vectors is not None, size,
+                                bool(anchors is not None and texel))
         fbo.use()
         fbo.viewport = (0, 0) + size
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
@@ -135,7 +148,8 @@ class GBufferPass(Pass):
             ctx.enable(moderngl.DEPTH_TEST)
             extra = anchors is not None or vectors is not None
             scene.draw(camera, camera.raster_proj(w, h, block), lod=None if extra else lod,
-                       anchors=anchors, motion=vectors)
+                       anchors=anchors, motion=vectors,
+                       texels=texel_uniforms(camera, texel) if anchors and texel else None)
             ctx.disable(moderngl.DEPTH_TEST)
         return size
 
@@ -144,11 +158,16 @@ class GBufferPass(Pass):
         binding the later stages read them through (``ctx.objects``)."""
         block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
         # the rest-pose anchor exists only for a posed scene (at rest it is the world one)
-        anchor = step.model_anchor and ctx.scene is not None and ctx.scene.posed
+        # (surface texels: at rest too, the texel centres)
+        anchor = ctx.scene is not None and (step.texel > 0 or
+                                            step.model_anchor and ctx.scene.posed)
         self.render(ctx.scene, ctx.camera, ctx.size, block, lod=ctx.lod, model_anchor=anchor,
-                    motion=ctx.motion)
+                    motion=ctx.motion, texel=step.texel)
         if anchor:
             ctx.keep("model_anchor", self.anchor)
+        if anchor and step.texel:
+            ctx.keep("texel_position", self.texel_position)
+            ctx.keep("texel_normal", self.texel_normal)
         if ctx.motion is not None and ctx.scene is not None:
             ctx.keep("motion", self.motion)
         if ctx.scene is not None:
@@ -162,11 +181,11 @@ class GBufferPass(Pass):
             ctx.objects = ObjectBinding(ctx.object_table, self.ids,
                                         1 if block > 1 else ctx.pixel_size, ctx.plan.objects)
 
-    def _framebuffer(self, anchor: bool, motion: bool, size):
+    def _framebuffer(self, anchor: bool, motion: bool, size, texel: bool = False):
         """The G-buffer's framebuffer with the extra attachments a frame writes."""
         if not (anchor or motion):
             return self.fbo
-        fbo = self._extra_fbos.get((anchor, motion))
+        fbo = self._extra_fbos.get((anchor, motion, texel))
         if fbo is None:
             atts = [self.albedo, self.normal_depth, self.ids]
             if anchor:
@@ -175,7 +194,12 @@ class GBufferPass(Pass):
             if motion:
                 self.motion = self.motion or self.res.texture(size, 4, "f4")
                 atts.append(self.motion)
-            fbo = self._extra_fbos[(anchor, motion)] = self.res.framebuffer(atts, self.depth)
+            if texel:
+                self.texel_position = self.texel_position or self.res.texture(size, 4, "f4")
+                self.texel_normal = self.texel_normal or self.res.texture(size, 4, "f4")
+                atts += [self.texel_position, self.texel_normal]
+            fbo = self._extra_fbos[(anchor, motion, texel)] = self.res.framebuffer(atts,
+                                                                                  self.depth)
         return fbo
 
 
@@ -205,7 +229,9 @@ class LightingPass(Pass):
         block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
         self.render(ctx.gbuffer, p.lighting, ctx.lights, ctx.camera, ctx.size, block,
                     p.output.background, write_lit=step.keep_lit,
-                    objects=ctx.objects if step.toon else None, region=ctx.region)
+                    objects=ctx.objects if step.toon else None, region=ctx.region,
+                    texel_position=ctx.get("texel_position"),
+                    texel_normal=ctx.get("texel_normal"))
         ctx.tick("lighting")
         if step.keep_lit:
             ctx.keep("lit", self.lit.texture)
@@ -251,9 +277,12 @@ class LightingPass(Pass):
 
     def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
                full_size: tuple[int, int], block: int, background: tuple,
-               write_lit: bool = False, objects=None, region=None) -> None:
+               write_lit: bool = False, objects=None, region=None,
+               texel_position=None, texel_normal=None) -> None:
         """``objects``: an ObjectBinding when an object has its own toon bands; ``region``
-        (``coverage.Region``): rasterise only its tile spans (they hold every covered pixel)."""
+        (``coverage.Region``): rasterise only its tile spans (they hold every covered pixel);
+        ``texel_position``, ``texel_normal``: the surface texels' view positions and normals
+        (pixelview/texels.py), lit instead of the pixels'."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
@@ -267,6 +296,7 @@ class LightingPass(Pass):
                                                "HALF_LAMBERT": params.half_lambert,
                                                "ALPHA_VIEW": params.alpha == "view",
                                                "MAX_LIGHTS": MAX_LIGHTS,
+                                               "TEXEL_POSITION": texel_position is not None,
                                                **toon_defines(params),
                                                **({"OBJECT_TOON": True,
                                                    "MAX_TOON_BANDS": MAX_TOON_BANDS}
@@ -281,6 +311,9 @@ class LightingPass(Pass):
         self.ubo.bind_to_uniform_block(0)
         textures = {"u_albedo": gbuf.albedo, "u_normal_depth": gbuf.normal_depth,
                     "u_srgb_lut": self.gpu.srgb_decode_lut()}
+        if texel_position is not None:
+            textures["u_texel_position"] = texel_position
+            textures["u_texel_normal"] = texel_normal
         uniforms = {
             "u_full_size": (float(full_size[0]), float(full_size[1])),
             "u_grid": (float(block), float(block // 2)) if block > 1 else (1.0, 0.0),

@@ -244,12 +244,13 @@ class SceneGPU:
             self.lod = SceneLod(self)
         return self.lod
 
-    def draw(self, camera, proj: np.ndarray, lod=None, anchors=None, motion=None) -> None:
+    def draw(self, camera, proj: np.ndarray, lod=None, anchors=None, motion=None,
+             texels=None) -> None:
         """Draw every item with ``proj`` (the raster projection) into the bound framebuffer;
         ``lod`` (a ``LodView``) picks each item's level of detail; ``anchors`` (the
         ``ModelAnchors``), ``motion`` (the prepared ``MotionVectors``): the programs that also
         write the model anchor, the motion vectors (``passes.gbuffer_variants``; full
-        meshes)."""
+        meshes); ``texels``: with ``anchors``, the surface texels' uniforms."""
         if (anchors is not None or motion is not None) and self.variants is None:
             self.variants = GBufferVariants(self)
         ctx = self.gpu.ctx
@@ -262,7 +263,7 @@ class SceneGPU:
             if not (np.all(np.isfinite(nm)) and np.all(np.isfinite(mv))):
                 continue  # a degenerate (scale 0) transform draws nothing
             p, extra_vao = (g.program, None) if anchors is None and motion is None else \
-                self.variants.program(i, g, anchors, motion)
+                self.variants.program(i, g, anchors, motion, texels)
             p["u_model_view"].value = tuple(float32(mv.T).ravel())
             p["u_normal_matrix"].value = tuple(float32(nm.T).ravel())
             p["u_proj"].value = proj32

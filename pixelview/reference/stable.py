@@ -138,6 +138,15 @@ def surface_thresholds(depth, normal, W: int, H: int, P: int, half_extent, ortho
     return np.where(z > 0, out, 1)
 
 
+def texel_cell(camera, texel: int) -> float:
+    """The world size of a surface texel of ``texel`` pixels (``pixelate.grid`` 'surface',
+    pixelview/texels.py): the surface anchor's cell at any depth in orthographic, i.e.
+    ``radius 2^ceil(log2(texel s / radius))`` with ``s`` one pixel's world size at the target
+    depth (``camera.block_world`` of the per-pixel camera)."""
+    r = camera.scene_radius
+    return r * 2.0 ** math.ceil(math.log2(texel * camera.block_world / r))
+
+
 def _cell_entries(p, ax, z, ortho: bool, cell_rel: float, radius: float, z_ref: float):
     """The matrix entry of the cell holding ``p`` on the plane of dominant axis ``ax`` (the
     surface rule of ``surface_thresholds``)."""
