@@ -30,7 +30,9 @@ CAPS = {("edge", "hysteresis_passes"): 64, ("edge", "low"): 300.0, ("edge", "hig
 SKIP = {("edge", "source"), ("edge", "resolution"), ("lighting", "resolution"),
         ("edge", "precision"), ("dither", "palette"),   # approximation knob: tests/test_knobs.py
         # these need a 3-D model (a G-buffer), as edge.source = geometry does
-        ("pixelate", "geometry_outline"), ("dither", "anchor")}
+        ("pixelate", "geometry_outline"), ("dither", "anchor"),
+        # the surface texels too (tests/test_texels.py)
+        ("pixelate", "grid")}
 
 KEEP_ALL = RenderRequest.everything()   # every optional stage (lit, subpixel)
 

@@ -11,6 +11,8 @@ from ..params import ChainParams
 from ..params_cli import OneLineParser, parse_size
 from .stability import DESCRIPTION, DISTANCE, run, run_variants
 from .stability_motion import command as animation_command
+from .stability_causes import command as causes_command
+from .stability_texels import command as texels_command
 from .stability_report import format_table, format_variants, write_images, write_report
 
 __all__ = ["DESCRIPTION", "add_arguments", "command", "main"]
@@ -30,6 +32,12 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                     help="the animation, turntable, rigid-move and style rows instead (every "
                     "clip of the shared animated models, or --model's; "
                     "bench/stability_motion.py)")
+    ap.add_argument("--texels", action="store_true",
+                    help="the continuous orbit with the surface texels (pixelate.grid surface) "
+                    "against the screen grid, and their frame times (bench/stability_texels.py)")
+    ap.add_argument("--causes", action="store_true",
+                    help="what the spurious change of a few animation clips is made of, and what "
+                    "the surface texels leave of it (bench/stability_causes.py)")
 
 
 def main(argv=None) -> int:
@@ -43,6 +51,10 @@ def command(args) -> int:
     """``pixelview bench stability`` with parsed ``args``."""
     if getattr(args, "animation", False):
         return animation_command(args)
+    if getattr(args, "texels", False):
+        return texels_command(args)
+    if getattr(args, "causes", False):
+        return causes_command(args)
     size = tuple(args.size)
     base = ChainParams().set("camera", distance=DISTANCE)
     if args.pixel_size:
