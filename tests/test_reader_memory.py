@@ -66,7 +66,7 @@ def test_broken_copies_match_the_old_readers(tmp_path):
 @pytest.mark.parametrize("seed", range(6))
 def test_strips_to_triangles_matches_the_old_one(monkeypatch, seed):
     """Random strips (cuts anywhere, runs shorter than three, repeated indices, uint32
-    sentinels), in blocks of 64 positions so the carry between blocks is exercised."""
+    sentinels), in blocks of 2 positions so the carry between blocks is exercised."""
     from pixelview.scene import normals
     from pixelview.scene.ply_binary import strips_to_triangles
 

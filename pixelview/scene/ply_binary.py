@@ -177,16 +177,21 @@ def _columns(rec: np.ndarray, names) -> np.ndarray:
 def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
     """Triangle strips separated by negative indices (``-1``) -> m x 3 triangles, the winding
     alternating along each strip, degenerate (repeated-index) triangles dropped: the triangles
-    of trimesh's path (strip by strip, in order), computed a block of strip positions at a
-    time; int32 when every index fits (int64 otherwise)."""
+    of trimesh's path (strip by strip, in order), computed a block of :data:`~.normals.CHUNK`
+    strip positions at a time straight into the output (allocated for the n - 2 triangles a
+    strip of n positions can hold, then shrunk in place to those kept: no list of blocks and
+    no concatenated copy, the file's strips of 4 bytes a triangle never held twice as 12);
+    int32 when every index fits (int64 otherwise)."""
     from .normals import blocks     # heavy: scipy (the normals' components)
 
     idx = np.asarray(idx).reshape(-1)
     n = idx.size
-    big = n >= 3 and int(idx.max()) >= 2**31
-    out_dt = np.int64 if big else np.int32
-    out, last = [], -1                  # the last cut before the block
-    for s, e in blocks(max(n - 2, 0), scale=32):
+    if n < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    out_dt = np.int64 if int(idx.max()) >= 2**31 else np.int32
+    out = np.empty((n - 2, 3), dtype=out_dt)
+    filled, last = 0, -1                # triangles written; the last cut before the block
+    for s, e in blocks(n - 2):
         x = idx[s:e + 2].astype(np.int64)
         cut = x < 0
         lc = np.maximum.accumulate(np.where(cut, np.arange(s, s + len(x)), last))
@@ -195,7 +200,13 @@ def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
         ok = ~(cut[:t] | cut[1:t + 1] | cut[2:t + 2])
         odd = ((np.arange(s, e) - lc[:t] - 1) & 1).astype(bool)
         a, b, c = x[:t], x[1:t + 1], x[2:t + 2]
-        tri = np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1)[ok]
-        keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
-        out.append(tri[keep].astype(out_dt))
-    return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
+        ok &= (a != b) & (b != c) & (a != c)
+        k = int(np.count_nonzero(ok))
+        dst = out[filled:filled + k]
+        dst[:, 0] = np.where(odd, b, a)[ok]
+        dst[:, 1] = np.where(odd, a, b)[ok]
+        dst[:, 2] = c[ok]
+        filled += k
+        del dst
+    out.resize((filled, 3), refcheck=False)     # in place: the unused tail is given back
+    return out
