@@ -207,13 +207,6 @@ MEMORY_FORMATS = {"ply": 300_000, "stl": 300_000, "obj": 300_000, "ply-ascii": 3
                   "obj-colors": 300_000, "obj-neg": 300_000, "obj-ws": 300_000}
 
 
-#: MiB of the file per layout where 16 is not enough: OBJ with vertex colours keeps about
-#: 13 MiB that do not scale with the file (its 16 MiB loads measured 3.64-4.03x, spread by the
-#: allocator run to run; 32 MiB 3.45-3.71x, 48 MiB 3.29-3.54x, 100 MiB 3.03x, on the 2-core
-#: VM 2026-12-21): its bound is judged at 48 MiB, where the fixed part no longer decides it
-MEMORY_MB = {"obj-colors": 48}
-
-
 @pytest.mark.parametrize("fmt", sorted(MEMORY_FORMATS))
 def test_peak_memory_under_4x_the_file(tmp_path, fmt):
     """A 16 MiB file of a real surface (the subdivided sine sheet of
@@ -230,7 +223,7 @@ def test_peak_memory_under_4x_the_file(tmp_path, fmt):
     on a loaded 2-core VM."""
     from pixelview.testing.loader_memory import measure, write
 
-    row = measure(write(tmp_path, MEMORY_MB.get(fmt, 16), fmt))
+    row = measure(write(tmp_path, 16, fmt))
     assert row["triangles"] > MEMORY_FORMATS[fmt]
     assert row["ratio"] < 4.0, row
 

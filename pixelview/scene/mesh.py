@@ -140,6 +140,7 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
     normals = _take(part.normals, keep, 3)
     uvs = _take(part.uvs, keep, 2)
     colors = _take(part.colors, keep, 4)
+    own_colors = keep is not None          # _take copied them
     extra = {k: None if getattr(part, k) is None else np.asarray(getattr(part, k))
              if keep is None else np.asarray(getattr(part, k))[keep] for k in VERTEX_EXTRAS}
     del keep
@@ -156,7 +157,8 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
                                              keep_vertices=uvs is not None or colors is not None)
         pos = pos[src]
         uvs = None if uvs is None else uvs[src]
-        colors = None if colors is None else colors[src]
+        colors = None if colors is None else np.asarray(colors, dtype=np.float64)[src]
+        own_colors = True
         extra = {k: None if v is None else v[src] for k, v in extra.items()}
         del src
 
@@ -167,7 +169,12 @@ def finalize(part: MeshPart, ctx) -> DrawItem | None:
                      "to 0")
             uvs = np.where(np.isfinite(uvs), uvs, 0.0)
     if colors is not None:
-        colors = np.clip(np.nan_to_num(np.asarray(colors, dtype=np.float64), nan=1.0), 0.0, 1.0)
+        # NaN -> 1, clamped to 0..1, in place where the array is this function's own copy
+        fresh = own_colors or np.asarray(colors).dtype != np.float64
+        colors = np.asarray(colors, dtype=np.float64)
+        colors = colors if fresh else colors.copy()
+        np.nan_to_num(colors, nan=1.0, copy=False)
+        np.clip(colors, 0.0, 1.0, out=colors)
 
     lo, hi = bounds(pos)
     material = part.material
@@ -323,13 +330,23 @@ def fan_triangulate(faces: np.ndarray) -> np.ndarray:
 
 def srgb_to_linear(c: np.ndarray, n: int):
     """n x 3/4 sRGB colours (uint8, or floats 0..1; floats above 1 read as 0..255) -> n x 4
-    linear float RGBA (alpha kept linear), or None when the shape does not fit ``n``."""
+    linear float RGBA (alpha kept linear), or None when the shape does not fit ``n``. Decoded
+    a block of rows at a time into the output (the same operations on every value as on the
+    whole array: no float64 temporaries of every colour)."""
     if c.ndim != 2 or c.shape[0] != n or c.shape[1] not in (3, 4):
         return None
-    f = c.astype(np.float64)
-    if c.dtype.kind in "iu" or np.nanmax(f, initial=0) > 1.0:
-        f = f / 255.0
-    f = np.nan_to_num(f, nan=1.0)
-    lin = srgb_decode(f[:, :3])
-    a = np.clip(f[:, 3:4], 0, 1) if c.shape[1] == 4 else np.ones((n, 1))
-    return np.hstack([lin, a])
+    scale = c.dtype.kind in "iu"
+    if not scale:
+        for s, e in blocks(n):
+            if np.nanmax(c[s:e].astype(np.float64), initial=0) > 1.0:
+                scale = True
+                break
+    out = np.empty((n, 4))
+    for s, e in blocks(n):
+        f = c[s:e].astype(np.float64)
+        if scale:
+            f = f / 255.0
+        f = np.nan_to_num(f, nan=1.0)
+        out[s:e, :3] = srgb_decode(f[:, :3])
+        out[s:e, 3:] = np.clip(f[:, 3:4], 0, 1) if c.shape[1] == 4 else 1.0
+    return out

@@ -5,7 +5,7 @@ A file of ``v x y z`` (or ``v x y z r g b``: vertex colours), ``vt``, ``vn`` and
 (indices written alike in every face: ``a b c``, ``a/t``, ``a//n`` or ``a/t/n``, the same number
 of corners; positive, or negative = relative to the lines read so far), comment lines, blank
 lines, ``o`` / ``g`` / ``s`` statements and ``mtllib`` / ``usemtl``, in ASCII with ``\n`` or
-``\r\n`` line ends, is read here 1 MiB at a time straight into preallocated float64 / int
+``\r\n`` line ends, is read here 256 KiB at a time straight into preallocated float64 / int
 arrays: no decoded copy of the text, no clean-up passes over it, no token lists of the whole
 file. It gives what :func:`.obj.read_obj`'s trimesh path gives for such a file: the same values,
 parsed by the same ``np.fromstring``; relative indices made absolute as its careful path does
@@ -34,7 +34,7 @@ from . import obj_blocks
 from .obj_unmerge import visual, with_attributes
 
 #: bytes of text parsed at a time (cut at a line end)
-BLOCK = 1 << 20
+BLOCK = 1 << 18
 _NUMBER = b"0123456789eE.+- "
 _INDEX = b"0123456789 /-"
 _DIGITS = b"0123456789"
@@ -71,23 +71,31 @@ def read_plain(owned: list):
 
 
 class _Arrays:
-    """A preallocated n x k array filled block by block (k from the first line)."""
+    """A preallocated n x k array filled block by block (k from the first line); ``split``:
+    the widths at which the columns go into arrays of their own instead (``v x y z r g b``:
+    positions and colours apart, so no n x 6 array is held and copied apart later)."""
 
-    def __init__(self, count: int):
-        self.count, self.filled, self.array = count, 0, None
+    def __init__(self, count: int, split: tuple = ()):
+        self.count, self.filled, self.arrays, self.split = count, 0, None, split
 
     def add(self, rows: np.ndarray) -> None:
-        if self.array is None:
-            self.array = np.empty((self.count, rows.shape[1]), dtype=rows.dtype)
-        if rows.shape[1] != self.array.shape[1] or self.filled + len(rows) > self.count:
+        k = rows.shape[1]
+        if self.arrays is None:
+            widths = (3, k - 3) if k in self.split else (k,)
+            self.arrays = [np.empty((self.count, w), dtype=rows.dtype) for w in widths]
+        if k != sum(a.shape[1] for a in self.arrays) or self.filled + len(rows) > self.count:
             raise _NotPlain            # rows of different widths: trimesh's slow loop
-        self.array[self.filled:self.filled + len(rows)] = rows
+        col = 0
+        for a in self.arrays:
+            a[self.filled:self.filled + len(rows)] = rows[:, col:col + a.shape[1]]
+            col += a.shape[1]
         self.filled += len(rows)
 
-    def done(self) -> np.ndarray | None:
+    def done(self) -> list:
+        """The arrays (one, or the split ones; ``[None]`` when no row was added)."""
         if self.filled != self.count:
             raise _NotPlain
-        return self.array
+        return self.arrays or [None]
 
 
 class _Lines:
@@ -156,7 +164,7 @@ def _read(data: bytes):
         del block
     if not count[b"v"] or not count[b"f"]:
         raise _NotPlain
-    arrays = {k: _Arrays(n) for k, n in count.items()}
+    arrays = {k: _Arrays(n, (6,) if k == b"v" else ()) for k, n in count.items()}
     skeleton = sample = kinds = None   # every face line alike: digits apart, the same text
     state = _Lines(encoding)
     relative = forward = False         # '-' indices; an index past the vertices read so far
@@ -199,10 +207,8 @@ def _read(data: bytes):
             del idx
     if relative and forward:
         raise _NotPlain                # the careful path drops faces that look ahead
-    v, vt, vn, f = (arrays[k].done() for k in (b"v", b"vt", b"vn", b"f"))
-    vc = None
-    if v.shape[1] == 6:                # v x y z r g b: trimesh's vertex colours
-        v, vc = v[:, :3], v[:, 3:6]
+    (vt,), (vn,), (f,) = (arrays[k].done() for k in (b"vt", b"vn", b"f"))
+    v, vc = (arrays[b"v"].done() + [None])[:2]   # v x y z r g b: trimesh's vertex colours
     if f.shape[1] < 3 or f.min() < 1:
         raise _NotPlain                # zero (or too far back): the careful path drops them
     used = sorted({name for _, name in state.switches})
