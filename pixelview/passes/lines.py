@@ -3,8 +3,9 @@ pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass
-  each (``lines_thin.frag``, two targets in turn);
+  ``art.pixel_perfect``, the thinning (the L-corner rule, and at outline width 1 the two-wide
+  rule): ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass each (``lines_thin.frag``, two
+  targets in turn);
 - ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
   (``fills.frag``).
 
@@ -55,7 +56,8 @@ class LinesPass(Pass):
         self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
         if art.pixel_perfect and outline is not None:
             b.ensure(block.size)
-            thin = self.fullscreen("lines_thin.frag")
+            # the two-wide rule only at width 1: a wider line was asked for
+            thin = self.fullscreen("lines_thin.frag", {"TWO_WIDE": outline_width <= 1})
             for _ in range(ROUNDS):
                 for sub in SUBFIELDS:
                     thin.draw(b.fbo, {"u_state": a.texture}, {"u_subfield": sub})

@@ -49,7 +49,8 @@ def lines_step(step: LinesStep, f) -> None:
     art = f.params.art if step.perfect == f.params.art.pixel_perfect else \
         f.params.art.replace(pixel_perfect=step.perfect)
     f.out["key"] = key
-    f.out["lines"] = line_state(outline, key, art, depth)
+    f.out["lines"] = line_state(outline, key, art, depth,
+                                outline_width=f.params.pixelate.outline_width)
 
 
 def fills_step(step: FillsStep, f) -> None:
