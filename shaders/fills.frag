@@ -1,17 +1,22 @@
 // The fills of issue 20 before the dither (docs/lines.md; reference/fills.py hue_shift,
-// flat_fill): HUE and FLAT_MIN > 0 each a pass of its own (passes/lines.py FillsPass):
-// HUE: the ramps' hue shift of the covered blocks: (a, b) += strength * w * (cos h, sin h) in
-// OKLab, w = (pivot - L) / pivot toward the shadow hue or (L - pivot) / (1 - pivot) toward the
-// highlight hue, clamped to 0..1; L kept; clipped into sRGB.
-// FLAT_MIN > 0: the flat fill: a covered, non-line block with fewer than FLAT_MIN 4-neighbours
-// of its own region (not line) sharing its colour index takes the (shifted) colour of the first
-// such neighbour (order N4) whose index is the neighbours' majority; ties: the index nearest to
-// the block's own in 8-bit codes (squared), then the first in N4. The colour index is the
-// dither's plain quantisation ('none', dither.frag): the nearest palette colour (LUMA-weighted
-// linear distance) or each channel's nearest level (u_lut.w).
+// flat_fill), two kinds of pass (passes/lines.py FillsPass):
+// PREP: per block, the ramps' hue shift (HUE) of the covered blocks: (a, b) += strength * w *
+// (cos h, sin h) in OKLab, w = (pivot - L) / pivot toward the shadow hue or (L - pivot) /
+// (1 - pivot) toward the highlight hue, clamped to 0..1; L kept; clipped into sRGB; and (INDEX)
+// the colour index of the (shifted) colour, packed r * 65536 + g * 256 + b (exact in a float).
+// The colour index is the dither's plain quantisation ('none', dither.frag): the nearest palette
+// colour (LUMA-weighted linear distance) or each channel's nearest level (u_lut.w).
+// FLAT_MIN > 0: the flat fill, both of its passes (FLAT_PASSES = 2) in one, on PREP's colours
+// and indices. One pass: a covered, non-line block with fewer than FLAT_MIN 4-neighbours of its
+// own region (not line) sharing its colour index takes the colour and index of the first such
+// neighbour (order N4) whose index is the neighbours' majority; ties: the index nearest to the
+// block's own in 8-bit codes (squared), then the first in N4. The second pass reads the first's
+// result at the block and its 4 neighbours: the first pass is evaluated there (each from its
+// own 4 neighbours), exact, and one pass of fixed cost instead of two.
 #include "common/line_state.glsl"
 #include "common/srgb.glsl"
 #include "common/oklab.glsl"
+#ifdef PREP
 uniform sampler2D u_block;          // pixelated C, alpha = coverage
 #ifdef HUE
 uniform float u_strength;           // art.hue_shift * HUE_CHROMA
@@ -19,15 +24,17 @@ uniform float u_pivot;
 uniform vec2 u_shadow_dir;          // (cos, sin) of the shadow hue
 uniform vec2 u_highlight_dir;
 #endif
-#if FLAT_MIN > 0
-uniform sampler2D u_state;          // the line stage: r line, a region key
+#ifdef INDEX
 uniform sampler2D u_lut;            // the dither's level table: w = the nearest level
 #ifdef PALETTE
 uniform sampler2D u_palette;        // n x 3: row 1 = linear
 uniform int u_palette_size;
 #endif
 #endif
-out vec4 o_color;
+layout(location = 0) out vec4 o_color;
+#ifdef INDEX
+layout(location = 1) out vec4 o_index;
+#endif
 
 vec4 colour(ivec2 q) {
     vec4 c = texelFetch(u_block, q, 0);
@@ -43,7 +50,7 @@ vec4 colour(ivec2 q) {
     return c;
 }
 
-#if FLAT_MIN > 0
+#ifdef INDEX
 const vec3 LUMA = vec3(0.299, 0.587, 0.114);
 ivec3 index_of(vec3 c) {
     vec3 code = floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5);
@@ -66,58 +73,85 @@ ivec3 index_of(vec3 c) {
 }
 #endif
 
-#if FLAT_MIN > 0
-// one 4-neighbour of the flat fill: usable (same region, not line, inside), its colour, index
-struct Nb { bool ok; vec4 col; ivec3 idx; };
-Nb neighbour(ivec2 q, vec4 st, ivec2 nb) {
-    Nb n = Nb(false, vec4(0.0), ivec3(-1));
-    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, nb))) return n;
-    vec4 sq = texelFetch(u_state, q, 0);
-    if (sq.a != st.a || sq.r > 0.5) return n;
-    n.ok = true;
-    n.col = colour(q);
-    n.idx = index_of(n.col.rgb);
-    return n;
-}
-int same(Nb a, ivec3 idx) { return a.ok && all(equal(a.idx, idx)) ? 1 : 0; }
-int dist2(ivec3 a, ivec3 b) { ivec3 d = a - b; return d.x * d.x + d.y * d.y + d.z * d.z; }
-// the better of candidate n (count cnt) and the best so far: more neighbours of its index,
-// then the index nearer to the block's own (earlier N4 sides win ties: they come first)
-void consider(Nb n, int cnt, ivec3 me, inout bool found, inout vec4 col, inout int bn,
-              inout int bd) {
-    if (!n.ok) return;
-    int dd = dist2(n.idx, me);
-    if (!found || cnt > bn || (cnt == bn && dd < bd)) {
-        found = true; col = n.col; bn = cnt; bd = dd;
-    }
+void main() {
+    ivec2 b = ivec2(gl_FragCoord.xy);
+    o_color = colour(b);
+#ifdef INDEX
+    ivec3 i = index_of(o_color.rgb);
+    o_index = vec4(float(i.r * 65536 + i.g * 256 + i.b), 0.0, 0.0, 1.0);
+#endif
 }
 #endif
 
+#if FLAT_MIN > 0
+uniform sampler2D u_block;          // PREP's colours
+uniform sampler2D u_index;          // PREP's packed indices (r)
+uniform sampler2D u_state;          // the line stage: r line, a region key
+out vec4 o_color;
+
+ivec2 g_nb;
+ivec3 unpack(float v) { int k = int(v + 0.5); return ivec3(k >> 16, (k >> 8) & 255, k & 255); }
+// a block the fill may read: inside, and (given its region) of region k and not line
+bool usable(ivec2 q, float k) {
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, g_nb))) return false;
+    vec4 sq = texelFetch(u_state, q, 0);
+    return sq.a == k && sq.r < 0.5;
+}
+int dist2(ivec3 a, ivec3 b) { ivec3 d = a - b; return d.x * d.x + d.y * d.y + d.z * d.z; }
+
+// One flat-fill pass at an eligible block q of region k, from the four neighbours' usability
+// ok[s] and indices id[s] and q's own index me: the N4 side whose colour and index q takes,
+// or -1 (kept).
+int decide(bool ok[4], float id[4], float me) {
+    int usable_n = 0, alike = 0;
+    for (int s = 0; s < 4; ++s) {
+        usable_n += int(ok[s]);
+        alike += int(ok[s] && id[s] == me);
+    }
+    if (alike >= FLAT_MIN || usable_n == 0) return -1;
+    ivec3 mi = unpack(me);
+    int best = -1, bn = 0, bd = 0;
+    for (int s = 0; s < 4; ++s) {
+        if (!ok[s]) continue;
+        int cnt = 0;
+        for (int t = 0; t < 4; ++t) cnt += int(ok[t] && id[t] == id[s]);
+        int dd = dist2(unpack(id[s]), mi);
+        if (best < 0 || cnt > bn || (cnt == bn && dd < bd)) { best = s; bn = cnt; bd = dd; }
+    }
+    return best;
+}
+
+// the first pass at q (eligible, region k): the block whose colour and index q then has
+ivec2 first_pass(ivec2 q, float k) {
+    bool ok[4];
+    float id[4];
+    for (int s = 0; s < 4; ++s) {
+        ivec2 r = q + N4[s];
+        ok[s] = usable(r, k);
+        id[s] = ok[s] ? texelFetch(u_index, r, 0).r : -1.0;
+    }
+    int s = decide(ok, id, texelFetch(u_index, q, 0).r);
+    return s < 0 ? q : q + N4[s];
+}
+
 void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
-    vec4 own = colour(b);
-    o_color = own;
-#if FLAT_MIN > 0
-    ivec2 nb = textureSize(u_block, 0);
+    g_nb = textureSize(u_block, 0);
     vec4 st = texelFetch(u_state, b, 0);
+    o_color = texelFetch(u_block, b, 0);
     if (st.a < 0.0 || st.r > 0.5) return;
-    ivec3 me = index_of(own.rgb);
-    Nb n0 = neighbour(b + N4[0], st, nb), n1 = neighbour(b + N4[1], st, nb),
-       n2 = neighbour(b + N4[2], st, nb), n3 = neighbour(b + N4[3], st, nb);
-    int usable = int(n0.ok) + int(n1.ok) + int(n2.ok) + int(n3.ok);
-    int alike = same(n0, me) + same(n1, me) + same(n2, me) + same(n3, me);
-    if (alike >= FLAT_MIN || usable == 0) return;
-    bool found = false;
-    vec4 col = own;
-    int bn = 0, bd = 0;
-    consider(n0, same(n0, n0.idx) + same(n1, n0.idx) + same(n2, n0.idx) + same(n3, n0.idx),
-             me, found, col, bn, bd);
-    consider(n1, same(n0, n1.idx) + same(n1, n1.idx) + same(n2, n1.idx) + same(n3, n1.idx),
-             me, found, col, bn, bd);
-    consider(n2, same(n0, n2.idx) + same(n1, n2.idx) + same(n2, n2.idx) + same(n3, n2.idx),
-             me, found, col, bn, bd);
-    consider(n3, same(n0, n3.idx) + same(n1, n3.idx) + same(n2, n3.idx) + same(n3, n3.idx),
-             me, found, col, bn, bd);
-    o_color = col;
-#endif
+    // the second pass on the first's results: each usable neighbour's first-pass source
+    bool ok[4];
+    float id[4];
+    ivec2 src[4];
+    for (int s = 0; s < 4; ++s) {
+        ivec2 r = b + N4[s];
+        ok[s] = usable(r, st.a);
+        src[s] = ok[s] ? first_pass(r, st.a) : r;
+        id[s] = ok[s] ? texelFetch(u_index, src[s], 0).r : -1.0;
+    }
+    ivec2 own = first_pass(b, st.a);
+    int s = decide(ok, id, texelFetch(u_index, own, 0).r);
+    o_color = texelFetch(u_block, s < 0 ? own : src[s], 0);
 }
+#endif

@@ -3,10 +3,10 @@ pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass
-  each (``lines_thin.frag``, two targets in turn);
+  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, two
+  subfields a pass (``lines_thin.frag``, exact: see there; two targets in turn);
 - ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
-  (``fills.frag``).
+  (``fills.frag``: a pass for the shift and the colour indices, one for both flat passes).
 
 The composite (passes/composite.py) draws the lines from the state.
 """
@@ -17,7 +17,7 @@ import math
 
 from ..params_art import FLAT_PASSES, HUE_CHROMA, ROUNDS, SUBFIELDS, ArtParams
 from ..steps import FillsStep, LinesStep
-from .base import Pass, Target
+from .base import Pass, Target, mrt_framebuffer
 from .outputs import Output, read_float
 
 
@@ -57,8 +57,9 @@ class LinesPass(Pass):
             b.ensure(block.size)
             thin = self.fullscreen("lines_thin.frag")
             for _ in range(ROUNDS):
-                for sub in SUBFIELDS:
-                    thin.draw(b.fbo, {"u_state": a.texture}, {"u_subfield": sub})
+                for first, second in zip(SUBFIELDS[0::2], SUBFIELDS[1::2]):
+                    thin.draw(b.fbo, {"u_state": a.texture},
+                              {"u_first": first, "u_second": second})
                     a, b = b, a
         return a.texture
 
@@ -80,45 +81,51 @@ def _direction(deg: float) -> tuple[float, float]:
 
 
 class FillsPass(Pass):
-    """The fills step: the hue shift, then the flat fill (``fills.frag``, a pass each); the flat
-    fill's colour indices are the plain quantisation of the dither that follows (its level
-    table and palette, ``DitherPass.prepare``)."""
+    """The fills step (``fills.frag``): one PREP pass (the hue shift, and for the flat fill each
+    block's colour index, the plain quantisation of the dither that follows: its level table and
+    palette, ``DitherPass.prepare``), then the flat fill's ``FLAT_PASSES`` = 2 passes as one."""
 
     name = "fills"
 
     def __init__(self, gpu, dither) -> None:
         super().__init__(gpu)
         self.shifted = Target(self.res, 4, "f4")
-        self.out = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
+        self.index = Target(self.res, 1, "f4")
+        self.out = Target(self.res, 4, "f4")
+        self._fbo = None
         self.dither = dither            # the chain's dither pass: its tables (not owned)
 
     def render(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
                palette=None):
         """``state``: the line stage's (regions and lines; needed with ``flat``);
         ``dither``: the DitherParams whose quantisation gives the colour indices."""
-        if hue:     # its own pass: the flat fill reads each block's shifted colour 5 times
-            self.shifted.ensure(block.size)
-            self.fullscreen("fills.frag", {"HUE": True, "FLAT_MIN": 0}).draw(
-                self.shifted.fbo, {"u_block": block}, {
-                    "u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
-                    "u_shadow_dir": _direction(art.shadow_hue),
-                    "u_highlight_dir": _direction(art.highlight_hue)})
-            block = self.shifted.texture
-        if not flat:
+        if not hue and not flat:
             return block
-        lut, pal, n = self.dither.prepare(dither, palette)
-        tex, uni = {"u_block": block, "u_state": state, "u_lut": lut}, {}
-        defines = {"FLAT_MIN": int(flat), "PALETTE": pal is not None}
-        if pal is not None:
-            tex["u_palette"] = pal
-            uni["u_palette_size"] = n
-        flat_pass = self.fullscreen("fills.frag", defines)
-        for k in range(FLAT_PASSES):        # two adjacent specks: the second pass
-            t = self.out[k % 2]
-            t.ensure(block.size)
-            flat_pass.draw(t.fbo, {**tex, "u_block": block}, uni)
-            block = t.texture
-        return block
+        assert FLAT_PASSES == 2, "fills.frag runs the flat fill's two passes as one"
+        defines = {"PREP": True, "HUE": hue, "INDEX": bool(flat), "FLAT_MIN": 0}
+        tex, uni = {"u_block": block}, {}
+        if hue:
+            uni.update({"u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
+                        "u_shadow_dir": _direction(art.shadow_hue),
+                        "u_highlight_dir": _direction(art.highlight_hue)})
+        out = [self.shifted.ensure(block.size)]
+        if flat:
+            lut, pal, n = self.dither.prepare(dither, palette)
+            tex["u_lut"] = lut
+            defines["PALETTE"] = pal is not None
+            if pal is not None:
+                tex["u_palette"] = pal
+                uni["u_palette_size"] = n
+            out.append(self.index.ensure(block.size))
+        self._fbo = mrt_framebuffer(self.res, self._fbo, *out)
+        self.fullscreen("fills.frag", defines).draw(self._fbo[0], tex, uni)
+        if not flat:
+            return self.shifted.texture
+        self.out.ensure(block.size)
+        self.fullscreen("fills.frag", {"FLAT_MIN": int(flat)}).draw(
+            self.out.fbo, {"u_block": self.shifted.texture, "u_index": self.index.texture,
+                           "u_state": state})
+        return self.out.texture
 
     def run(self, step: FillsStep, ctx) -> None:
         """The filled colours are what the dither reads as ``pixelated`` (the frame keeps the
