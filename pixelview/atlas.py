@@ -69,6 +69,22 @@ class FrameJob:
     #: its own request (an animated sheet's motion vectors: the previous frame's pose);
     #: a sheet with such jobs renders every frame alone
     request: RenderRequest | None = None
+    #: what ``pose`` poses (jobs with equal keys pose the scene alike; None: its own): the
+    #: frames of one pose are rendered one after another (``pose_order``), so the scene is
+    #: posed and its vertices deformed once per pose, not once per frame
+    key: object = None
+
+
+def pose_order(jobs) -> list[int]:
+    """The jobs' indices grouped by pose (``FrameJob.key``), each group in the jobs' order and
+    the groups in the order of their first job: a sheet's directions share their poses (its
+    jobs go per direction, per clip, per time), so each pose is set once. Every frame is
+    rendered from its own pose, camera and lights whatever the order (a frame's result does
+    not depend on the one before: the byte-identity tests, tests/test_atlas.py)."""
+    groups: dict = {}
+    for i, j in enumerate(jobs):
+        groups.setdefault(("job", i) if j.key is None else ("key", j.key), []).append(i)
+    return [i for g in groups.values() for i in g]
 
 
 @dataclass
@@ -194,7 +210,12 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
         lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
     clock = _Clock(pipe.gpu, stats)
     if lay is None:
-        out = [_one(pipe, j, request, keep) for j in jobs]
+        if page_pixels <= 0:           # one at a time in the sheet's order, as before pages
+            out = [_one(pipe, j, request, keep) for j in jobs]
+        else:                          # alone, each pose set once (``pose_order``)
+            out = [None] * len(jobs)
+            for i in pose_order(jobs):
+                out[i] = _one(pipe, jobs[i], request, keep)
         clock("alone")
         return out
     page = AtlasPage(pipe.gpu)
@@ -251,8 +272,9 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
     cells: list = [None] * len(jobs)
     alone = []
     request = request.replace(present="blocks")     # the page's W x H image is never needed
+    order = pose_order(jobs)
     for start in range(0, len(jobs), lay.per_page):
-        chunk = list(range(start, min(len(jobs), start + lay.per_page)))
+        chunk = order[start:start + lay.per_page]
         if start and 2 * len(alone) > start:
             # most frames so far reached their border (a model that fills its frame): the
             # rest is rendered alone at once rather than lit twice

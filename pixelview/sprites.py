@@ -104,7 +104,7 @@ def _frame_jobs(pipe, params, cells, clips, animated: bool, in_place: bool,
             clip.index, _previous_time(clip, fr, params.sprites.loop), in_place,
             pipe.scene.bounds))
     return [FrameJob(_cell_params(params, pitch, yaw), pose(clip.index, t) if animated else None,
-                     request(clip, fr))
+                     request(clip, fr), (clip.index, float(t)) if animated else None)
             for _, _, pitch, yaw in cells for clip in clips for fr, t in enumerate(clip.times)]
 
 
