@@ -38,8 +38,10 @@ class ArtParams(Params):
     """Pixel-art stages: line topology, selective outlines, flat fills, hue-shifted ramps."""
 
     pixel_perfect: bool = P(False, "lines: remove each L-corner block (a line block with a line "
-                            "neighbour both horizontally and vertically) where the line stays "
-                            "8-connected and no gap opens to another region (docs/lines.md)",
+                            "neighbour both horizontally and vertically) and, at outline width "
+                            "1, one block of each run two line blocks across, where the line "
+                            "stays 8-connected and no gap opens to another region "
+                            "(docs/lines.md)",
                             cli="--pixel-perfect")
     outer_lines: bool = P(True, "lines: draw the outer lines (silhouette: on the background, "
                           "against it, or against a farther object)", cli="--outer-lines")
