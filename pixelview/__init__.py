@@ -6,7 +6,7 @@ Implements Hou et al. 2023, "Real-Time Pixelated Non-Photorealistic Rendering Me
 As a library (docs/library.md): ``pixelview.render(model, **params)`` -> an RGBA array,
 ``pixelview.sprite_sheet(model, out, **params)`` -> a ``Sheet``, ``with pixelview.Renderer()
 as r`` for one GL context over many calls, ``pixelview.parameters(**params)`` ->
-``ChainParams``. (``pixelview.sprites`` is the module of the ``sprites`` command.)
+``ChainParams``. (``pixelview.sprites`` is the package of the ``sprites`` command.)
 """
 
 __version__ = "0.1.0"
@@ -29,7 +29,7 @@ def __getattr__(name: str):
         from . import api          # heavy: numpy, moderngl, the pipeline (see above)
         return getattr(api, name)
     if name == "Sheet":
-        from .export.sheet import Sheet   # heavy: numpy
+        from .sprites.sheet import Sheet   # heavy: numpy
         return Sheet
     raise AttributeError(f"module 'pixelview' has no attribute {name!r}")
 

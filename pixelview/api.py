@@ -33,20 +33,20 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ParamError, PixelviewError, PixelviewWarning
-from .export.formats import parse_formats, write_formats
-from .export.images import check_output_folder, image_format
-from .export.sheet import Sheet
-from .export.trim import trimmed
+from .sprites.export.formats import parse_formats, write_formats
+from .image_files import check_output_folder, image_format
+from .sprites.sheet import Sheet
+from .sprites.trim import trimmed
 from .gpu.context import GPU
 from .headless import HEADLESS, final_image
 from .params import STAGES, ChainParams, ObjectParams
 from .params_cli import parse_color, parse_size
-from .pipeline import Pipeline
+from .chain.pipeline import Pipeline
 from .presets import load_preset
-from .scene.load import load_scene
-from .sprites import SPRITE_DEFAULTS, model_sheet
+from .scene.readers.load import load_scene
+from .sprites.render import SPRITE_DEFAULTS, model_sheet
 from .styles import SPRITES_DEFAULT, apply_style
-from .visibility import empty_frame_warning
+from .chain.visibility import empty_frame_warning
 
 __all__ = ["Renderer", "parameters", "render", "sprite_sheet", "write_sheet"]
 
@@ -221,7 +221,7 @@ class Renderer:
     def sprite_sheet(self, model, out=None, *, formats=("png",), trim: bool = False,
                 scale: int = 1, params: ChainParams | None = None, preset=None,
                 style: str | None = None, **changes) -> Sheet:
-        """The sprite sheet of ``model`` (a :class:`~pixelview.export.sheet.Sheet`: layers,
+        """The sprite sheet of ``model`` (a :class:`~pixelview.sprites.sheet.Sheet`: layers,
         frames, tags, times) with the sprite defaults of ``pixelview sprites`` (orthographic,
         snapped, transparent; the style ``styles.SPRITES_DEFAULT`` unless ``params``, a
         ``preset`` or a ``style`` is given, docs/lines.md); ``trim``: frames cut to their

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .color import oklab, srgb_decode, srgb_encode, to_codes
-from .export.images import write_text
+from .image_files import write_text
 from .gpu.context import read_texture
 
 KMEANS_STEPS = 8

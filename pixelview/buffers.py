@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .color import block_centres, block_grid
-from .export.images import atomic
+from .image_files import atomic
 
 
 def block_buffers(frame) -> dict:

@@ -21,7 +21,7 @@ from . import __version__
 from .errors import ParamError, PixelviewError
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
-from .scene import limits
+from .scene.readers import limits
 from .styles import add_argument as add_style, apply_style
 from .watch import follow
 
@@ -49,7 +49,7 @@ COMMANDS = (
             "pixelview stylize IMAGE -o OUT.png   edges, pixelation and dither on an image",
             add="add_image_arguments", run="run_chain"),
     Command("sprites", "sprite sheets, .aseprite, Godot, GIF/APNG (docs/sprites.md)",
-            ".sprites_cli",
+            ".sprites.cli",
             "pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG"),
     Command("bench", "speed and accuracy report (docs/benchmarks.md)", ".bench",
             "pixelview bench [--quick]            speed and accuracy report "
@@ -130,7 +130,7 @@ def _params(args) -> ChainParams:
 def run_chain(args) -> int:
     """``pixelview render`` / ``stylize`` with parsed ``args``."""
     from .gpu.context import GPU  # heavy: moderngl, numpy
-    from .export.images import check_output_folder, image_format  # heavy: numpy
+    from .image_files import check_output_folder, image_format  # heavy: numpy
 
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)

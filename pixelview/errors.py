@@ -14,7 +14,7 @@ class PixelviewError(Exception):
 
 
 class PixelviewWarning(UserWarning):
-    """What a library call (``pixelview.render``, ``pixelview.sprites``) warns of: a model's
+    """What a library call (``pixelview.render``, ``pixelview.sprite_sheet``) warns of: a model's
     repairs and refusals, one line each (the CLI prints the same lines on stderr)."""
 
 

@@ -13,10 +13,10 @@ from .color import srgb_encode, to_codes
 from .errors import LoadError
 from .gpu.context import GPU
 from .params import ChainParams
-from .pipeline import Frame, Pipeline
-from .request import RenderRequest
-from .scene.load import load_scene
-from .visibility import empty_frame_warning
+from .chain.pipeline import Frame, Pipeline
+from .chain.request import RenderRequest
+from .scene.readers.load import load_scene
+from .chain.visibility import empty_frame_warning
 
 MAX_IMAGE_PIXELS = 16384 * 16384
 

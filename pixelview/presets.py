@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LoadError, ParamError
-from .export.images import write_image
+from .image_files import write_image
 from .palettes import BUILTIN
 from .params import STAGES, ChainParams, ObjectParams
 

@@ -20,10 +20,10 @@ MODEL = models_dir() / "animated" / "lumberjack" / "lumberjack.glb"
 
 
 def main() -> int:
-    from pixelview import sprites
+    from pixelview.sprites import render as sprites
     from pixelview.params import ChainParams
-    from pixelview.pipeline import headless_pipeline
-    from pixelview.scene.load import load_scene
+    from pixelview.chain.pipeline import headless_pipeline
+    from pixelview.scene.readers.load import load_scene
 
     scene = load_scene(MODEL)
     p = (ChainParams().set("pixelate", pixel_size=3).apply(sprites.SPRITE_DEFAULTS)

@@ -30,7 +30,7 @@ def _model() -> Path:
 
 
 def _frames(pipe, params) -> list[np.ndarray]:
-    from pixelview.sprites import render_sheet
+    from pixelview.sprites.render import render_sheet
 
     sheet = render_sheet(pipe, params, "art", want_buffers=False)
     by_view = {}
@@ -60,9 +60,9 @@ def _row(frames, bg=(236, 232, 224)) -> np.ndarray:
 
 def main() -> int:
     from pixelview.params import ChainParams
-    from pixelview.pipeline import headless_pipeline
-    from pixelview.scene.load import load_scene
-    from pixelview.sprites import SPRITE_DEFAULTS
+    from pixelview.chain.pipeline import headless_pipeline
+    from pixelview.scene.readers.load import load_scene
+    from pixelview.sprites.render import SPRITE_DEFAULTS
     from pixelview.styles import apply_style, names
     from pixelview.testing.pictures import label
 

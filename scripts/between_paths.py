@@ -30,7 +30,7 @@ from pixelview.passes.base import TILE, Target
 from pixelview.passes.coverage import Region
 from pixelview.passes.edges import EdgeDetector
 from pixelview.passes.lighting import GBufferPass, LightingPass
-from pixelview.pipeline import Pipeline
+from pixelview.chain.pipeline import Pipeline
 
 W, H, P = 1280, 720, 4
 

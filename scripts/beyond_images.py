@@ -19,10 +19,10 @@ OUT = ROOT / "docs" / "images"
 
 def main() -> int:
     from pixelview.params import ChainParams
-    from pixelview.pipeline import headless_pipeline
+    from pixelview.chain.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene
-    from pixelview.scene.load import load_scene
-    from pixelview import sprites
+    from pixelview.scene.readers.load import load_scene
+    from pixelview.sprites import render as sprites
 
     OUT.mkdir(parents=True, exist_ok=True)
     with headless_pipeline(load_default_scene()) as pipe:

@@ -39,7 +39,7 @@ from pixelview.bench import scenes
 from pixelview.params import CameraParams
 from pixelview.scene import lod as L
 from pixelview.scene.camera import fit_camera
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.testing.testdata import models_dir
 
 W, H = 320, 180

@@ -34,8 +34,8 @@ def chain_file(depth: int, folder: Path) -> Path:
 
 def main() -> None:
     from pixelview.scene import animation as A
-    from pixelview.scene.limits import LoadLimits
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.limits import LoadLimits
+    from pixelview.scene.readers.load import load_scene
 
     depth = int(sys.argv[1]) if len(sys.argv) > 1 else 10_000
     with tempfile.TemporaryDirectory() as tmp:

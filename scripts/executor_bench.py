@@ -21,7 +21,7 @@ WORKER = r"""
 import json, sys, time
 from pixelview.bench import cases as C
 from pixelview.bench.scenes import default_scene
-from pixelview.pipeline import headless_pipeline
+from pixelview.chain.pipeline import headless_pipeline
 out = {}
 with headless_pipeline(default_scene()) as pipe:
     for name, make in (("paper", C.paper_path), ("fast", C.fast_path)):

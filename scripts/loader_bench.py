@@ -25,7 +25,7 @@ CHILD = """
 import sys, time
 sys.path.insert(0, {root!r})
 import numpy, trimesh, PIL.Image, scipy.sparse.csgraph  # imports are not the loader's time
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 def hwm():  # peak resident set of this process (ru_maxrss would include the forking parent)
     for line in open("/proc/self/status"):

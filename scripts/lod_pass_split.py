@@ -16,8 +16,8 @@ import numpy as np
 from pixelview.bench import cases as C
 from pixelview.bench import scenes
 from pixelview.gpu.context import GPU
-from pixelview.pipeline import Pipeline
-from pixelview.request import RenderRequest
+from pixelview.chain.pipeline import Pipeline
+from pixelview.chain.request import RenderRequest
 
 ROUNDS, WARMUP = 40, 5
 

@@ -25,7 +25,7 @@ SETTINGS = {"spot": {"outline_color": (0.9, 0.1, 0.1)},
 def main() -> int:
     from pixelview.testing.pictures import label
     from pixelview.params import ChainParams, ObjectParams
-    from pixelview.pipeline import headless_pipeline
+    from pixelview.chain.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene
 
     base = ChainParams().set("output", size=(480, 300)).set("camera", distance=0.8)

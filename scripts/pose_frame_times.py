@@ -3,8 +3,8 @@ bundled still scene and the lumberjack walk (a set_pose per frame), 320x240, med
 after 5 warm-up. Run it with each checkout on the path: python scripts/pose_frame_times.py MODEL."""
 import sys, time, statistics
 from pixelview.gpu.context import GPU
-from pixelview.pipeline import Pipeline
-from pixelview.scene.load import load_scene
+from pixelview.chain.pipeline import Pipeline
+from pixelview.scene.readers.load import load_scene
 from pixelview.scene.default import load_default_scene
 from pixelview.params import ChainParams
 gpu = GPU.headless(); pipe = Pipeline(gpu)

@@ -25,15 +25,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from pixelview.atlas import PAGE_PIXELS, render_cells  # noqa: E402
+from pixelview.sprites.atlas import PAGE_PIXELS, render_cells  # noqa: E402
 from pixelview.bench.scenes import testdata_dir  # noqa: E402
-from pixelview.export.formats import write_formats  # noqa: E402
+from pixelview.sprites.export.formats import write_formats  # noqa: E402
 from pixelview.gpu.context import GPU  # noqa: E402
 from pixelview.params import ChainParams  # noqa: E402
-from pixelview.pipeline import Pipeline  # noqa: E402
-from pixelview.request import RenderRequest  # noqa: E402
-from pixelview.scene.load import load_scene  # noqa: E402
-from pixelview import sprites  # noqa: E402
+from pixelview.chain.pipeline import Pipeline  # noqa: E402
+from pixelview.chain.request import RenderRequest  # noqa: E402
+from pixelview.scene.readers.load import load_scene  # noqa: E402
+from pixelview.sprites import render as sprites  # noqa: E402
 
 
 def models(names):

@@ -25,9 +25,9 @@ LOOKS = (("paper lighting", {}),
 def main() -> int:
     from pixelview.testing.pictures import label
     from pixelview.params import ChainParams
-    from pixelview.pipeline import headless_pipeline
+    from pixelview.chain.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
 
     OUT.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -19,8 +19,8 @@ import numpy as np
 
 from pixelview.bench.scenes import testdata_dir
 from pixelview.gpu.context import GPU
-from pixelview.pipeline import Pipeline
-from pixelview.scene.load import load_scene
+from pixelview.chain.pipeline import Pipeline
+from pixelview.scene.readers.load import load_scene
 from pixelview.viewer.core import ViewerCore, ViewerOptions
 
 WINDOW = (1280, 720)

@@ -10,7 +10,7 @@ import subprocess
 import pytest
 
 from pixelview.gpu.context import GPU
-from pixelview.pipeline import Pipeline
+from pixelview.chain.pipeline import Pipeline
 from pixelview.testing.headless_viewer import HeadlessViewer
 try:
     from . import xvfb  # tests/ as a package

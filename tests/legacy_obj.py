@@ -34,11 +34,11 @@ import re
 
 import numpy as np
 
-from pixelview.scene.images import decode_texture
+from pixelview.scene.readers.images import decode_texture
 from legacy_mesh import MeshPart, fan_triangulate, finalize, srgb_to_linear
 from pixelview.scene.model import Material
-from pixelview.scene.resolve import ResolveError
-from pixelview.scene.text import decode_text
+from pixelview.scene.readers.resolve import ResolveError
+from pixelview.scene.readers.text import decode_text
 
 _MTL_NAME = "__pixelview__.mtl"
 _NOT_NUMBER_LINE = re.compile(r"(?m)^(v[tn]?) ([^\n]*[^0-9eE.+\- \n][^\n]*)$")

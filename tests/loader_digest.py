@@ -54,7 +54,7 @@ def digest(scene) -> dict:
 def load(path):
     """The scene, or the LoadError's message (the one-line error the user sees)."""
     from pixelview.errors import LoadError
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
 
     try:
         return load_scene(path)
@@ -71,8 +71,8 @@ def load_digest(path) -> dict:
 def legacy_readers():
     """``load_scene`` with the readers and the cleanup of before the memory-lean change."""
     import legacy_mesh
-    from pixelview.scene import load as load_module
-    from pixelview.scene.gltf import meshes
+    from pixelview.scene.readers import load as load_module
+    from pixelview.scene.readers.gltf import meshes
 
     readers, finalize = dict(load_module.READERS), meshes.finalize
     load_module.READERS.update({".obj": ("legacy_obj", "read_obj"),

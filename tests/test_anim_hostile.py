@@ -10,9 +10,9 @@ import warnings
 import numpy as np
 import pytest
 
-from pixelview import sprites
+from pixelview.sprites import render as sprites
 from pixelview.params import ChainParams
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.testing.cli import run_cli
 
 from loader_util import read_glb, write_glb

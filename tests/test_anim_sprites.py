@@ -8,12 +8,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pixelview import cli, sprites
+from pixelview import cli
+from pixelview.sprites import render as sprites
 from pixelview.errors import ParamError
-from pixelview.export.atlas import to_json
+from pixelview.sprites.export.json_atlas import to_json
 from pixelview.params import ChainParams
 from pixelview.scene.animation import remove_root_motion, root_node, world_matrices
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 

@@ -13,7 +13,7 @@ from PIL import Image
 
 from pixelview.params import ChainParams
 from pixelview.scene.animation import pose, sample, world_matrices
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS, GltfBuilder, cube
 
@@ -109,8 +109,8 @@ def test_the_milk_truck_turns_its_wheels():
 
 
 def test_sprite_sheet_plays_the_animation(tmp_path, pipeline):
-    from pixelview import sprites
-    from pixelview.export.atlas import to_json
+    from pixelview.sprites import render as sprites
+    from pixelview.sprites.export.json_atlas import to_json
 
     s = load_scene(MODELS / "CesiumMilkTruck.glb")
     pipeline.set_scene(s)

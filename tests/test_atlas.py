@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 from loader_util import MODELS
-from pixelview import atlas, sprites, styles
+from pixelview.sprites import atlas, render as sprites
+from pixelview import styles
 from pixelview.params import ChainParams
-from pixelview.plan import chain_plan
-from pixelview.request import RenderRequest
-from pixelview.scene.load import load_scene
+from pixelview.chain.plan import chain_plan
+from pixelview.chain.request import RenderRequest
+from pixelview.scene.readers.load import load_scene
 from pixelview.testing.cli import run_cli
 
 ANIMATED = MODELS / "animated"

@@ -27,8 +27,8 @@ from PIL import Image
 from pixelview.params import ChainParams, ObjectParams
 from pixelview import styles
 from pixelview.params_cli import params_from_args
-from pixelview.scene.load import load_scene
-from pixelview.sprites_cli import build_parser
+from pixelview.scene.readers.load import load_scene
+from pixelview.sprites.cli import build_parser
 
 REPO = Path(__file__).resolve().parent.parent
 DRIVER = Path(__file__).resolve().parent / "blender_driver.py"

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams
-from pixelview.pipeline import Pipeline
-from pixelview.scene.load import load_scene
+from pixelview.chain.pipeline import Pipeline
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 

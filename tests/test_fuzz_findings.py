@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 from pixelview.gpu.context import GPU
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.scene.mesh import MAX_COORDINATE
 from pixelview.testing.cli import run_cli
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.reference.dither import BAYER_PAPER
 from pixelview.reference.synthetic import disk_coverage, edge_line, halfplane_coverage
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from test_gpu_parity import post_parity, reference_lit
 from test_reference_opencv import IMAGES

@@ -9,9 +9,9 @@ import pytest
 
 from pixelview.params import ChainParams, toon_thresholds
 from pixelview.passes.lighting import toon_defines
-from pixelview.plan import chain_plan
+from pixelview.chain.plan import chain_plan
 from pixelview.reference.chain import post_chain
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.reference import dither as rdither
 from pixelview.reference import edges as redges
 from pixelview.reference import lighting as rlight

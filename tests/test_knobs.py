@@ -9,8 +9,8 @@ import pytest
 
 from pixelview.gpu.context import GPU
 from pixelview.params import ChainParams
-from pixelview.request import RenderRequest
-from pixelview.pipeline import Pipeline
+from pixelview.chain.request import RenderRequest
+from pixelview.chain.pipeline import Pipeline
 
 from scenes import primitive_scene
 

@@ -18,8 +18,8 @@ import pytest
 
 from loader_util import GltfBuilder, cube, model, png_claiming
 from pixelview.errors import LoadError
-from pixelview.scene.limits import LoadLimits
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.limits import LoadLimits
+from pixelview.scene.readers.load import load_scene
 from pixelview.testing.cli import run_cli
 
 

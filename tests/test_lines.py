@@ -12,7 +12,7 @@ from pixelview.params import ChainParams
 from pixelview.params_art import ArtParams
 from pixelview.reference import dither as rdither
 from pixelview.reference import fills, lines
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 
 from scenes import primitive_scene
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pixelview.errors import LoadError
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.scene.default import default_scene_path, load_default_scene
 
 from loader_util import MODELS, GltfBuilder, cube, model, png_bytes
@@ -488,7 +488,7 @@ def test_closed_meshes_are_culled_open_ones_stay_double_sided(pipeline):
     import numpy as np
 
     from pixelview.params import ChainParams
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
     from pixelview.scene.model import Scene
 
     closed = {"featuretype.STL", "spot.obj", "fuze/fuze.obj", "box_UTF16BE.obj"}

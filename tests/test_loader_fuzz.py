@@ -36,7 +36,7 @@ WORKER = textwrap.dedent("""
     import numpy as np
     sys.path.insert(0, sys.argv[1])
     from pixelview.errors import LoadError
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
 
     def check(s):
         assert s.items

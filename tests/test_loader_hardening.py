@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pixelview.errors import LoadError
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import GltfBuilder, cube, png_bytes, png_claiming, read_glb, wavy_grid, write_glb
 

@@ -256,7 +256,7 @@ def test_unmerge_faces_matches_trimesh():
     one uint64 per row by trimesh's hashable_rows) and large ones (rows hashed as bytes)."""
     from trimesh.visual.texture import unmerge_faces as trimesh_unmerge
 
-    from pixelview.scene.obj_unmerge import unmerge_faces
+    from pixelview.scene.readers.obj_unmerge import unmerge_faces
 
     rng = np.random.default_rng(3)
     for trial in range(40):

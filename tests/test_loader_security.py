@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from pixelview.errors import LoadError
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS, GltfBuilder, cube, png_bytes
 

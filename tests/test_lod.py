@@ -14,9 +14,9 @@ import pytest
 from scipy import ndimage
 
 from pixelview.params import ChainParams
-from pixelview.pipeline import Pipeline
+from pixelview.chain.pipeline import Pipeline
 from pixelview.scene import lod as L
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 

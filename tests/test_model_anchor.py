@@ -23,7 +23,7 @@ from pixelview.passes.anchors import half_extent, surface_uniforms
 from pixelview.passes.model_anchor import AnchorWarning
 from pixelview.reference import stable as rstable
 from pixelview.reference.skinning import rest_anchor
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.scene.model import MorphTargets, Scene
 
 from loader_util import MODELS

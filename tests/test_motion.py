@@ -1,4 +1,4 @@
-"""The pose as a value passed with the request (``RenderRequest.pose``; pixelview/pose.py) and
+"""The pose as a value passed with the request (``RenderRequest.pose``; pixelview/chain/pose.py) and
 the motion vectors it makes possible (``RenderRequest.motion``; passes/motion.py,
 docs/algorithm.md "Motion vectors"): GPU against the float64 reference
 (``reference/motion.py``) for a rigid motion with a moving camera, the previous skinned pose
@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pixelview import sprites
+from pixelview.sprites import render as sprites
 from pixelview.params import ChainParams
-from pixelview.pose import REST, Pose
+from pixelview.chain.pose import REST, Pose
 from pixelview.reference.motion import previous_positions
 from pixelview.reference.skinning import posed_item
-from pixelview.request import RenderRequest
-from pixelview.scene.load import load_scene
+from pixelview.chain.request import RenderRequest
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 from scenes import primitive_scene

@@ -16,7 +16,7 @@ from pixelview.passes.objects import features, resolve
 from pixelview.reference import lighting as rlight
 from pixelview.reference import objects as robj
 from pixelview.reference import pixelate as rpix
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.scene.default import load_default_scene
 from pixelview.scene.objects import side_file
 
@@ -212,7 +212,7 @@ def test_defaults_compile_nothing_per_object(scene_pipe):
 
 @pytest.mark.parametrize("case", ["full", "block_lighting", "toon_chain", "wide_outline"])
 def test_per_object_stages_match_the_reference(scene_pipe, case):
-    from pixelview.request import RenderRequest
+    from pixelview.chain.request import RenderRequest
     pipe, scene = scene_pipe
     base = ChainParams().set("output", size=SIZE).set("camera", distance=0.8) \
         .set("lighting", toon_softness=0.1)
@@ -329,7 +329,7 @@ def test_render_with_a_preset_applies_its_object_settings(tmp_path):
 
 
 def test_the_plan_carries_the_per_object_stages(scene_pipe):
-    from pixelview.plan import chain_plan
+    from pixelview.chain.plan import chain_plan
     pipe, scene = scene_pipe
     p = object_params(scene, ChainParams().set("output", size=SIZE))
     f = pipe.render(p)

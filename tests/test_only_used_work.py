@@ -13,7 +13,7 @@ from pixelview.gpu.context import read_texture
 from pixelview.params import ChainParams
 from pixelview.passes.base import TILE
 from pixelview.passes.lighting import reaching_lights
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.scene.lights import place_lights
 
 from scenes import primitive_scene
@@ -153,7 +153,7 @@ def test_lit_lights_are_kept_even_when_far():
 def test_only_the_variants_a_scene_uses_are_compiled():
     """A plain scene compiles no texture, vertex-colour, skin or morph code, no toon, rim or
     object stages, one lighting program (its own GPU: a fresh shader library)."""
-    from pixelview.pipeline import headless_pipeline
+    from pixelview.chain.pipeline import headless_pipeline
 
     with headless_pipeline(sphere_scene(200)) as pipe:
         pipe.render(base((160, 100)))
@@ -168,7 +168,7 @@ def test_only_the_variants_a_scene_uses_are_compiled():
 
 
 def test_the_plan_says_where_the_edge_stages_may_be_masked():
-    from pixelview.plan import chain_plan
+    from pixelview.chain.plan import chain_plan
 
     p = ChainParams()
     assert chain_plan(p).maskable_edges

@@ -10,7 +10,7 @@ import trimesh
 
 from pixelview.bench import stability as st
 from pixelview.params import ChainParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.passes.anchors import half_extent, lattice_offset, surface_uniforms
 from pixelview.reference import dither as rdither
 from pixelview.reference import lighting as rlight

@@ -1,4 +1,4 @@
-"""The chain plan alone (pixelview/plan.py), no GPU: every combination of input, edge source,
+"""The chain plan alone (pixelview/chain/plan.py), no GPU: every combination of input, edge source,
 edge and lighting resolution, palette mode and PixelSize gives the stages docs/architecture.md
 describes, in order; what an image cannot give is refused."""
 
@@ -10,8 +10,8 @@ import pytest
 
 from pixelview.errors import ParamError
 from pixelview.params import ChainParams
-from pixelview.plan import KEEPABLE, chain_plan
-from pixelview.request import RenderRequest
+from pixelview.chain.plan import KEEPABLE, chain_plan
+from pixelview.chain.request import RenderRequest
 
 SOURCES = ("image", "geometry", "both", "none")
 RESOLUTIONS = ("full", "block")

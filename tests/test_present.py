@@ -10,7 +10,7 @@ import pytest
 
 from pixelview.gpu.context import read_texture
 from pixelview.params import ChainParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.viewer.blit import ScreenBlit, fit_rect
 
 

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pixelview.params import ChainParams, DitherParams, EdgeParams, LightingParams, PixelateParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 
 from scenes import primitive_scene
 from test_gpu_parity import post_parity, reference_lit

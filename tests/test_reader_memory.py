@@ -38,9 +38,9 @@ LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double",
 
 
 def _lean(path) -> bool:
-    from pixelview.scene.obj_plain import read_plain
-    from pixelview.scene.ply_binary import read_views
-    from pixelview.scene.stl_ascii import read_soup
+    from pixelview.scene.readers.obj_plain import read_plain
+    from pixelview.scene.readers.ply_binary import read_views
+    from pixelview.scene.readers.stl_ascii import read_soup
 
     data = path.read_bytes()
     if path.suffix == ".obj":
@@ -68,7 +68,7 @@ def test_strips_to_triangles_matches_the_old_one(monkeypatch, seed):
     """Random strips (cuts anywhere, runs shorter than three, repeated indices, uint32
     sentinels), in blocks of 64 positions so the carry between blocks is exercised."""
     from pixelview.scene import normals
-    from pixelview.scene.ply_binary import strips_to_triangles
+    from pixelview.scene.readers.ply_binary import strips_to_triangles
 
     monkeypatch.setattr(normals, "CHUNK", 2)
     rng = np.random.default_rng(seed)

@@ -15,7 +15,7 @@ import pytest
 from pixelview.errors import LoadError
 from pixelview.reference.skinning import posed_item
 from pixelview.scene.animation import clip_bounds, deform, fps_times, pose
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS, GltfBuilder
 

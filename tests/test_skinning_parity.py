@@ -14,7 +14,7 @@ import pytest
 
 from pixelview.reference.skinning import posed_item
 from pixelview.scene.animation import pose
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 

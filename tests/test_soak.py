@@ -19,7 +19,7 @@ import pytest
 
 from pixelview.errors import LoadError
 from pixelview.params import ChainParams
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.viewer.core import rss_bytes
 
 from loader_util import MODELS  # noqa: E402
@@ -134,7 +134,7 @@ def test_soak_10000_frames_100_loads(pipeline):
 def test_headless_pipeline_releases_pipeline_then_context_also_on_error():
     """``headless_pipeline`` owns its context: everything it made is gone on leaving the block,
     an exception included (the exception itself goes through)."""
-    from pixelview.pipeline import headless_pipeline
+    from pixelview.chain.pipeline import headless_pipeline
     from scenes import primitive_scene
 
     cube_scene = primitive_scene()

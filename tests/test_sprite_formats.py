@@ -14,11 +14,11 @@ from PIL import Image
 
 import ase_reader
 from loader_util import MODELS
-from pixelview import sprites
-from pixelview.export.formats import write_formats
+from pixelview.sprites import render as sprites
+from pixelview.sprites.export.formats import write_formats
 from pixelview.palettes import load_palette, palette_codes
 from pixelview.params import ChainParams
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 
 
 def truck_params(**sp):
@@ -36,7 +36,7 @@ def sheet_files(truck, tmp_path, formats, p=None, trim=False, scale=1):
     p = p or truck_params().set("dither", palette="pico8")
     sheet = sprites.render_sheet(truck, p, "truck", hex_path=tmp_path / "t.hex")
     if trim:
-        from pixelview.export.trim import trimmed
+        from pixelview.sprites.trim import trimmed
         sheet = trimmed(sheet)
     written = write_formats(sheet, tmp_path / "t.png", p, formats, scale=scale)
     return sheet, written, p
@@ -214,8 +214,8 @@ def test_previews_one_per_tag_exact_colours_transparency_durations(truck, tmp_pa
 
 def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
     from pixelview.errors import ParamError
-    from pixelview.export.preview import write_gifs
-    from pixelview.export.sheet import Frame, Sheet, Tag
+    from pixelview.sprites.export.preview import write_gifs
+    from pixelview.sprites.sheet import Frame, Sheet, Tag
 
     img = np.zeros((20, 20, 4), np.uint8)
     img[..., 0] = np.arange(400).reshape(20, 20) % 256
@@ -227,7 +227,7 @@ def test_gif_with_too_many_colours_is_refused_with_the_reason(tmp_path):
         write_gifs(sheet, tmp_path / "many")
     assert not list(tmp_path.iterdir())                   # nothing half-written
     # through the sprite writer: refused before the sheet's other formats are written
-    from pixelview.export.atlas import from_json
+    from pixelview.sprites.export.json_atlas import from_json
 
     atlas = {"frames": {"f": {"frame": {"x": 0, "y": 0, "w": 20, "h": 20}, "duration": 100,
                               "spriteSourceSize": {"x": 0, "y": 0, "w": 20, "h": 20},
@@ -264,8 +264,8 @@ def test_trim_keeps_every_frame_and_its_place(truck, tmp_path):
 
 
 def write_godot(folder):
-    from pixelview.export import godot
-    from pixelview.export.atlas import from_json
+    from pixelview.sprites.export import godot
+    from pixelview.sprites.export.json_atlas import from_json
 
     atlas = json.loads((folder / "t.json").read_text())
     img = np.asarray(Image.open(folder / "t.png").convert("RGBA"))
@@ -293,7 +293,7 @@ def test_pivot_is_the_projected_origin_and_fixed_through_a_clip(truck, tmp_path)
 
 
 def test_viewer_sprite_export_offers_the_same_formats(headless_viewer, tmp_path):
-    from pixelview.export.formats import FORMATS
+    from pixelview.sprites.export.formats import FORMATS
 
     v = headless_viewer(size=(800, 900), open_default=True, screenshot_dir=str(tmp_path))
     v.core.apply(params=v.core.params.set("sprites", directions=2, sprite_size=16)

@@ -14,13 +14,13 @@ from PIL import Image
 
 import ase_reader
 from loader_util import MODELS
-from pixelview import sprites
-from pixelview.export.formats import write_formats
-from pixelview.export.preview import delay_fraction
-from pixelview.export.sheet import Frame, scaled, ticks
-from pixelview.export.trim import trimmed
+from pixelview.sprites import render as sprites
+from pixelview.sprites.export.formats import write_formats
+from pixelview.sprites.export.preview import delay_fraction
+from pixelview.sprites.sheet import Frame, scaled, ticks
+from pixelview.sprites.trim import trimmed
 from pixelview.params import ChainParams
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from test_sprite_formats import parse_tres, visible
 
 LUMBERJACK = MODELS / "animated" / "lumberjack" / "lumberjack.glb"
@@ -124,7 +124,7 @@ def test_apng_delay_fractions_are_the_clip_time(walk_files):
 
 def test_trim_and_scale_are_functions_from_sheet_to_sheet(walk_files):
     out, _, _ = walk_files
-    from pixelview.export.atlas import from_json
+    from pixelview.sprites.export.json_atlas import from_json
 
     image = np.asarray(Image.open(out / "lj.png").convert("RGBA"))
     sheet = from_json("lj", image, json.loads((out / "lj.json").read_text()))

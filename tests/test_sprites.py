@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pixelview import cli, sprites
+from pixelview import cli
+from pixelview.sprites import render as sprites
 from pixelview.palettes import load_palette, palette_codes
 from pixelview.params import ChainParams
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pixelview.params import ChainParams, LightingParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.reference import lighting as rlight
 from pixelview.reference.color import srgb_decode
 from pixelview.scene.camera import fit_camera

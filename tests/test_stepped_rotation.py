@@ -8,10 +8,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pixelview import sprites
+from pixelview.sprites import render as sprites
 from pixelview.errors import ParamError
 from pixelview.params import CameraParams, ChainParams
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.viewer import camera_control as cam_ctl
 
 from scenes import primitive_scene

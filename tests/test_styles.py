@@ -63,8 +63,8 @@ def test_old_presets_load_unchanged(tmp_path):
 
 
 def test_sprites_default_to_the_clean_style_unless_a_preset_is_given(tmp_path):
-    from pixelview.sprites import SPRITE_DEFAULTS
-    from pixelview.sprites_cli import sheet_params_of
+    from pixelview.sprites.render import SPRITE_DEFAULTS
+    from pixelview.sprites.cli import sheet_params_of
 
     parser = cli.build_parser()
     args = parser.parse_args(["sprites", "m.glb", "-o", "s.png"])

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from pixelview.errors import LoadError
-from pixelview.scene.load import load_scene
+from pixelview.scene.readers.load import load_scene
 from pixelview.watch import FileWatcher, files_of, follow, side_file
 
 from loader_util import MODELS

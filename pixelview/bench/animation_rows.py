@@ -18,11 +18,11 @@ import time
 
 import numpy as np
 
-from ..pipeline import Pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import Pipeline
+from ..chain.request import RenderRequest
 from ..scene.animation import pose, trs_matrix
-from ..scene.context import LoadContext
-from ..scene.load import load_scene
+from ..scene.readers.context import LoadContext
+from ..scene.readers.load import load_scene
 from ..scene.mesh import MeshPart, finalize
 from ..scene.model import Animation, AnimationChannel, Material, Node, Scene, Skin
 from . import cases as C

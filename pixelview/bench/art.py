@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..params_art import ArtParams
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from ..styles import apply_style, names
 from . import art_metrics as M
 from .scenes import testdata_dir
@@ -41,7 +41,7 @@ def animated_models(root: Path | None) -> list[Path]:
 
 def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False,
                  quick: bool = False):
-    from ..sprites import SPRITE_DEFAULTS  # heavy: moderngl
+    from ..sprites.render import SPRITE_DEFAULTS  # heavy: moderngl
 
     p = apply_style(style).apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=PIXEL).set(
         "sprites", directions=directions, sprite_size=SPRITE, clips="all", fps=FPS)
@@ -69,7 +69,7 @@ def timing_params(p):
 def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
     """(ms per frame of ``p``, its ratio to ``base``): the two sheets alternately, the best
     of ``reps`` each (other processes only ever add time), no buffers read back."""
-    from ..sprites import render_sheet  # heavy: moderngl
+    from ..sprites.render import render_sheet  # heavy: moderngl
 
     best = {"p": float("inf"), "b": float("inf")}
     n = 1
@@ -84,7 +84,7 @@ def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
 
 def measure_model(pipe, path: Path, styles, directions: int, metrics: bool = True,
                   timing: bool = True, quick: bool = False) -> list[dict]:
-    from ..sprites import render_sheet  # heavy: moderngl
+    from ..sprites.render import render_sheet  # heavy: moderngl
 
     pipe.set_scene(load_scene(path))
     out = []
@@ -108,7 +108,7 @@ def measure_model(pipe, path: Path, styles, directions: int, metrics: bool = Tru
 def art_rows(b=None, quick: bool = False, only=(), metrics: bool = True,
              timing: bool = True) -> dict:
     from ..gpu.context import GPU  # heavy: moderngl
-    from ..pipeline import Pipeline  # heavy: moderngl
+    from ..chain.pipeline import Pipeline  # heavy: moderngl
 
     models = animated_models(testdata_dir())
     if only:

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..params import ChainParams
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from . import cases as C, scenes
 from .machine import machine_info
 from .scenes import testdata_dir
@@ -81,7 +81,7 @@ def time_frames(gpu, render, warmup: int, frames: int) -> dict:
 
 
 def table2_rows(gpu, lights, frames: int, deadline: float) -> list:
-    from ..pipeline import Pipeline  # heavy: moderngl
+    from ..chain.pipeline import Pipeline  # heavy: moderngl
 
     scene = scenes.default_scene()
     rows = []
@@ -107,9 +107,9 @@ def sprite_rows(gpu, deadline: float) -> list:
     """The lumberjack's Walk, 8 directions at 64 px (PixelSize 4): frames per second one at a
     time and on atlas pages (wall clock around the whole sheet; no timer query: a sheet is
     many frames and reads back)."""
-    from ..pipeline import Pipeline  # heavy: moderngl
-    from ..sprites import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl, scipy
-    from ..atlas import PAGE_PIXELS  # heavy: moderngl
+    from ..chain.pipeline import Pipeline  # heavy: moderngl
+    from ..sprites.render import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl, scipy
+    from ..sprites.atlas import PAGE_PIXELS  # heavy: moderngl
 
     data = testdata_dir()
     model = None if data is None else data / "animated" / "lumberjack" / "lumberjack.glb"

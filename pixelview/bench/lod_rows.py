@@ -14,8 +14,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..params import LodParams
-from ..pipeline import Pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import Pipeline
+from ..chain.request import RenderRequest
 from . import cases as C, scenes
 from .accuracy import image_errors
 from .timing import loadavg, measure

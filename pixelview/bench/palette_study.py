@@ -81,7 +81,7 @@ def renders_error(images, pal, rule: str) -> dict:
 def render_images(size=(480, 300)):
     """Block colours (and coverage) of the bundled scene and the test primitives, two views
     each, as the chain computes them (GPU)."""
-    from ..pipeline import headless_pipeline  # heavy: moderngl
+    from ..chain.pipeline import headless_pipeline  # heavy: moderngl
 
     out = []
     with headless_pipeline() as pipe:

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..gpu.context import read_texture
-from ..pipeline import Pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import Pipeline
+from ..chain.request import RenderRequest
 from . import cases as C
 from .timing import loadavg, measure
 

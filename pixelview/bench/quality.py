@@ -9,7 +9,7 @@ import numpy as np
 from ..color import to_codes
 from ..gpu.context import GPU
 from ..params import ChainParams
-from ..pipeline import Pipeline
+from ..chain.pipeline import Pipeline
 from ..reference.chain import post_chain
 from . import accuracy, cases as C
 from .opencv_chain import OpenCVChain

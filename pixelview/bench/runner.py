@@ -16,7 +16,7 @@ import numpy as np
 
 from ..gpu.context import GPU
 from ..params import ChainParams
-from ..pipeline import Pipeline
+from ..chain.pipeline import Pipeline
 from . import cases as C, scenes, traffic
 from .animation_rows import animation_rows
 from .art import art_rows

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import PixelviewError
 from ..scene.default import load_default_scene
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from ..scene.model import DrawItem, Material, Scene
 from ..testing.testdata import models_dir
 

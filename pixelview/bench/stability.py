@@ -32,11 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import ChainParams
-from ..pipeline import headless_pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import headless_pipeline
+from ..chain.request import RenderRequest
 from ..scene.camera import Camera
 from ..scene.default import load_default_scene
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 
 PAN_STEP = (0.25, 0.1)     # blocks per frame (x right, y up)
 DISTANCE = 0.6             # camera.distance: the bounding sphere frames loosely

@@ -31,11 +31,11 @@ import numpy as np
 
 from .. import styles as named_styles
 from ..params import ChainParams
-from ..pipeline import headless_pipeline
-from ..pose import Pose
-from ..request import RenderRequest
+from ..chain.pipeline import headless_pipeline
+from ..chain.pose import Pose
+from ..chain.request import RenderRequest
 from ..scene.animation import fps_times
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from ..testing.testdata import models_dir
 from . import stability
 from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, SPHERE, Change, _inner, _scene,

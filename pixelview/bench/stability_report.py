@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..params import ChainParams
-from ..pipeline import headless_pipeline
+from ..chain.pipeline import headless_pipeline
 from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, ORBIT_STEP, PAN_STEP,
                         FrameData, _scene, bench_params, project, run_sequence,
                         world_points)

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..request import RenderRequest
+from ..chain.request import RenderRequest
 
 #: a frame with per-pass times (every pass followed by ctx.finish())
 TIMED = RenderRequest(timing=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
-from ..steps import EdgeStep, Hysteresis, Resolution
+from ..chain.steps import EdgeStep, Hysteresis, Resolution
 
 _BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}
 

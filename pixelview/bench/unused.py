@@ -5,8 +5,8 @@ stage of the frame has the same bytes either way (docs/performance.md, "Only use
 
 from __future__ import annotations
 
-from ..pipeline import Pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import Pipeline
+from ..chain.request import RenderRequest
 from . import cases as C
 from .timing import loadavg, measure, per_pass
 

@@ -7,9 +7,9 @@ times measured in every frame), measured in the same run."""
 
 from __future__ import annotations
 
-from ..pipeline import Pipeline
+from ..chain.pipeline import Pipeline
 from ..scene.default import default_scene_path
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from .timing import measure
 
 

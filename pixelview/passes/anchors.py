@@ -14,7 +14,7 @@ import numpy as np
 
 from ..params import DitherParams
 from ..scene.camera import Camera
-from ..steps import Anchor, DitherAnchorStep
+from ..chain.steps import Anchor, DitherAnchorStep
 from .base import Pass, Target
 from .outputs import Output, read_float
 from .pixelate import block_grid

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..params import OutputParams, PixelateParams
 from ..params_art import ArtParams
-from ..steps import CompositeStep, UpscaleStep
+from ..chain.steps import CompositeStep, UpscaleStep
 from .base import Pass, Target
 from .outputs import Output, read_unorm
 

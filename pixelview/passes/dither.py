@@ -12,7 +12,7 @@ import numpy as np
 from ..color import oklab, srgb_decode
 from ..palettes import load_palette
 from ..params import DitherParams
-from ..steps import DitherStep
+from ..chain.steps import DitherStep
 from .base import Pass, Target
 from .outputs import Output, read_unorm_rgb
 

@@ -16,7 +16,7 @@ from ..color import block_grid
 from ..params import EdgeParams
 from ..gpu.context import read_texture
 from .base import Pass, Target, depth_test, mrt_framebuffer
-from ..steps import EdgeStep, Hysteresis
+from ..chain.steps import EdgeStep, Hysteresis
 from .coverage import Region
 from .hysteresis import HysteresisPass
 from .image_input import GrayPass

@@ -24,7 +24,7 @@ from .outputs import (Output, read_channel, read_float, read_rgb,
 from .objects import ObjectBinding
 from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
-from ..steps import GBufferStep, LightingStep, Resolution
+from ..chain.steps import GBufferStep, LightingStep, Resolution
 
 
 def toon_defines(params: LightingParams) -> dict:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 from ..params_art import FLAT_PASSES, HUE_CHROMA, ROUNDS, SUBFIELDS, ArtParams
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .base import Pass, Target
 from .outputs import Output, read_float
 

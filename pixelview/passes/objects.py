@@ -13,7 +13,7 @@ import numpy as np
 
 from ..params import ChainParams, ObjectParams
 from ..scene.objects import effective
-from ..steps import PaletteSelectStep
+from ..chain.steps import PaletteSelectStep
 from .base import Pass, Target
 from .dither import DitherPass
 

@@ -3,7 +3,7 @@ geometry outline (``GeometryOutlineStep``), unioned on the block grid into stage
 
 from __future__ import annotations
 
-from ..steps import GeometryOutlineStep, OutlineStep, Resolution
+from ..chain.steps import GeometryOutlineStep, OutlineStep, Resolution
 from .block_outline import BlockOutlinePass
 from .edges import CombinePass, GeometryEdgePass
 from .pixelate import OutlinePass

@@ -6,7 +6,7 @@ from __future__ import annotations
 import moderngl
 
 from ..color import block_grid
-from ..steps import BlockColor, PixelateStep
+from ..chain.steps import BlockColor, PixelateStep
 from .base import Pass, Target
 from .outputs import Output, read_edge, read_rgb
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..palettes import load_palette
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
 from .lines import line_state

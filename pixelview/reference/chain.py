@@ -5,7 +5,7 @@ filled in) and returns the dict of stages: full-resolution ``gray, blur, gx, gy,
 edges, subpixel`` (H x W [x 2]); block-grid ``pixelated, dithered, outline`` (nby x nbx [x 3]);
 and ``final`` (H x W x 4 float RGBA, sRGB).
 
-It runs the typed steps of a plan (pixelview/steps.py), the ones the GPU runs, one function per
+It runs the typed steps of a plan (pixelview/chain/steps.py), the ones the GPU runs, one function per
 step (``STEPS``). The steps before the display image (G-buffer, lighting, upload) have their
 references in ``reference.lighting``; the geometry outline, dither anchors, the 'auto' palette
 and the per-object steps theirs in ``reference.stable``, ``reference.objects`` and
@@ -20,8 +20,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..params import ChainParams
-from ..plan import ChainPlan, chain_plan
-from ..steps import CompositeStep, DitherStep, EdgeStep, OutlineStep, PixelateStep, Resolution
+from ..chain.plan import ChainPlan, chain_plan
+from ..chain.steps import CompositeStep, DitherStep, EdgeStep, OutlineStep, PixelateStep, Resolution
 from . import art_chain
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
@@ -152,7 +152,7 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
                plan: ChainPlan | None = None) -> dict:
     """Run the steps of ``plan`` on the display image ``C``.
 
-    ``plan`` (pixelview/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
+    ``plan`` (pixelview/chain/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
     of ``params`` for a rendered model (``chain_plan(params, 'gbuffer')``): the reference stands
     for the chain after a G-buffer, whose ``geometry`` a caller may give or leave out.
 

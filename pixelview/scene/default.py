@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import LoadError
-from .load import load_scene
+from .readers.load import load_scene
 from .model import Scene
 
 DEFAULT_SCENE = "default_scene.glb"

@@ -1,6 +1,6 @@
 """The scene as the renderer sees it: a flat list of draw items with world transforms.
 
-This is the contract between the loader (``pixelview.scene.load``) and the GPU upload
+This is the contract between the loader (``pixelview.scene.readers.load``) and the GPU upload
 (``pixelview.passes.scene_gpu``). Everything here is plain numpy, no GL.
 """
 

@@ -1,5 +1,5 @@
 """An independent ``.aseprite`` reader for the tests and scripts/sprite_images.py, written from
-Aseprite's docs/ase-file-specs.md and sharing no code with pixelview/export/aseprite.py: it
+Aseprite's docs/ase-file-specs.md and sharing no code with pixelview/sprites/export/aseprite.py: it
 walks the bytes with a cursor, honours the chunk sizes it reads, and composes every frame of
 every layer back into full-canvas RGBA images (indexed sprites through their palette)."""
 

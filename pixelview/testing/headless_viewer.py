@@ -11,8 +11,8 @@ class HeadlessViewer:
 
     def __init__(self, size=(800, 500), **options) -> None:
         from ..gpu.context import GPU  # heavy: moderngl, numpy
-        from ..pipeline import Pipeline  # heavy: moderngl, numpy
-        from ..scene.load import load_scene  # heavy: numpy
+        from ..chain.pipeline import Pipeline  # heavy: moderngl, numpy
+        from ..scene.readers.load import load_scene  # heavy: numpy
         # heavy: imgui_bundle, moderngl, numpy, scipy
         from ..viewer.core import ViewerCore, ViewerOptions
 

@@ -32,8 +32,8 @@ import numpy as np
 CHILD = """
 import sys, time
 import numpy, scipy.sparse.csgraph, PIL.Image, trimesh  # imports are not the loader's memory
-from pixelview.scene.load import load_scene
-import pixelview.scene.mesh, pixelview.scene.obj, pixelview.scene.trimesh_formats
+from pixelview.scene.readers.load import load_scene
+import pixelview.scene.mesh, pixelview.scene.readers.obj, pixelview.scene.readers.trimesh_formats
 
 def hwm():
     for line in open("/proc/self/status"):

@@ -21,8 +21,8 @@ from moderngl_window.timers.clock import Timer
 
 from ..errors import PixelviewError
 from ..gpu.context import GPU, window_error
-from ..pipeline import Pipeline
-from ..scene.load import load_scene
+from ..chain.pipeline import Pipeline
+from ..scene.readers.load import load_scene
 from .core import ViewerCore
 from .state import STATE_EVERY, ViewerOptions
 

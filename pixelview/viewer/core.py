@@ -19,8 +19,8 @@ from imgui_bundle import imgui, implot
 
 from ..errors import PixelviewError
 from ..params import ChainParams
-from ..plan import KEEPABLE
-from ..request import RenderRequest
+from ..chain.plan import KEEPABLE
+from ..chain.request import RenderRequest
 from ..scene.default import default_scene_path
 from . import camera_control as cam_ctl
 from .blit import ScreenBlit
@@ -32,7 +32,7 @@ from .loader import BackgroundLoader, error_line
 from .objects_panel import pick_click
 from .overlay import FrameStats, draw_overlay
 from .panel import WIDTH as PANEL_WIDTH, Panel
-from ..visibility import empty_frame_warning
+from ..chain.visibility import empty_frame_warning
 from .shortcuts import draw_help
 from .stage_view import draw_stage
 from . import actions, exports, ui

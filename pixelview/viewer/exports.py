@@ -12,8 +12,8 @@ from pathlib import Path
 from .. import presets
 from ..buffers import write_frame_buffers
 from ..errors import PixelviewError
-from ..export.formats import write_formats
-from ..export.trim import trimmed
+from ..sprites.export.formats import write_formats
+from ..sprites.trim import trimmed
 
 
 def reason(e: Exception) -> str:
@@ -71,7 +71,7 @@ def freeze_palette(core) -> dict | None:
 
 def export_sprites(core) -> dict | None:
     """A sprite sheet of the current model with the current parameters."""
-    from ..sprites import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
+    from ..sprites.render import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
 
     if core.pipeline.scene is None:
         core.show_error("no model to make sprites of")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
-from ..scene.load import supported_extensions
+from ..scene.readers.load import supported_extensions
 
 MODEL_EXTENSIONS = tuple(supported_extensions())
 PRESET_EXTENSIONS = (".json", ".png")

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..errors import PixelviewError
-from ..scene.progress import LoadCancelled, LoadProgress, tracking
+from ..scene.readers.progress import LoadCancelled, LoadProgress, tracking
 
 
 @dataclass

@@ -8,7 +8,7 @@ import sys
 
 from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
-from ..scene import limits
+from ..scene.readers import limits
 from ..styles import add_argument as add_style, apply_style
 from .state import STATE_EVERY, ViewerOptions
 

@@ -17,7 +17,7 @@ import math
 
 from imgui_bundle import imgui
 
-from ..export.formats import FORMATS, TIPS
+from ..sprites.export.formats import FORMATS, TIPS
 from . import actions as registry
 
 from ..errors import ParamError
