@@ -12,7 +12,9 @@ from .param_fields import P, Params
 # The stages' fixed constants, read by the GPU passes (passes/lines.py) and by their float64
 # twins (reference/lines.py, reference/fills.py) alike: production code never imports the
 # reference, so they live here beside the parameters.
-#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order
+#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order; the GPU runs them
+#: in pairs, (0,0)+(1,0) and (0,1)+(1,1), a pass each (shaders/lines_thin.frag: a pair's second
+#: subfield reads only its left and right neighbours from the first)
 SUBFIELDS = ((0, 0), (1, 0), (0, 1), (1, 1))
 #: thinning rounds (each: the four subfields). A second round would remove the corners a first
 #: round's removals turn into L-corners (a T whose stem was cut); measured on the clean style's
@@ -36,8 +38,10 @@ class ArtParams(Params):
     """Pixel-art stages: line topology, selective outlines, flat fills, hue-shifted ramps."""
 
     pixel_perfect: bool = P(False, "lines: remove each L-corner block (a line block with a line "
-                            "neighbour both horizontally and vertically) where the line stays "
-                            "8-connected and no gap opens to another region (docs/lines.md)",
+                            "neighbour both horizontally and vertically) and, at outline width "
+                            "1, one block of each run two line blocks across, where the line "
+                            "stays 8-connected and no gap opens to another region "
+                            "(docs/lines.md)",
                             cli="--pixel-perfect")
     outer_lines: bool = P(True, "lines: draw the outer lines (silhouette: on the background, "
                           "against it, or against a farther object)", cli="--outer-lines")
