@@ -39,7 +39,8 @@ from .sprites.sheet import Sheet
 from .sprites.trim import trimmed
 from .gpu.context import GPU
 from .headless import HEADLESS, final_image
-from .params import STAGES, ChainParams, ObjectParams
+from .params import STAGES, ChainParams
+from .params_objects import ObjectParams
 from .params_cli import parse_color, parse_size
 from .chain.pipeline import Pipeline
 from .presets import load_preset

@@ -12,6 +12,10 @@ from typing import Any, Iterator
 
 from .errors import ParamError
 
+#: most toon bands (the shader's threshold array holds MAX_TOON_BANDS - 1 edges; bounds
+#: ``lighting.toon_bands`` and an object's ``toon_bands``)
+MAX_TOON_BANDS = 16
+
 
 def P(default: Any, doc: str, *, lo: float | None = None, hi: float | None = None,
       choices: tuple | None = None, cli: str | None = None, step: float | None = None,

@@ -1,6 +1,8 @@
 """The one parameter schema of pixelview.
 
-Every parameter of the chain is defined once, here: one dataclass per stage. Each field carries
+Every parameter of the chain is defined once, here: one dataclass per stage (the pixel-art
+stages in ``params_art.py``, sprite sheets in ``params_sprites.py``, per-object settings in
+``params_objects.py``, how a field is declared in ``param_fields.py``). Each field carries
 its default (the dataclass default), its range or choices, its help text and its command-line
 name in the field metadata. The CLI (``pixelview.cli``), the viewer panel, the shader uniforms
 (each pass reads its dataclass) and the float64 reference (``pixelview.reference``) all read these
@@ -16,15 +18,14 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import ParamError
-from .param_fields import P, Params     # how a field is declared and checked (also from here)
+from .param_fields import MAX_TOON_BANDS, P, Params  # how a field is declared and checked
 from .params_art import ArtParams       # the pixel-art stages (issue 20)
+from .params_objects import ObjectParams, objects_from_dict   # per-object settings
+from .params_sprites import SpritesParams                     # sprite sheets
 
 
 #: most point lights (the lighting shader's light array holds 2 entries per light)
 MAX_LIGHTS = 128
-
-#: most toon bands (the shader's threshold array holds MAX_TOON_BANDS - 1 edges)
-MAX_TOON_BANDS = 16
 
 
 @dataclass(frozen=True)
@@ -282,39 +283,6 @@ class OutputParams(Params):
 
 
 @dataclass(frozen=True)
-class SpritesParams(Params):
-    """Sprite sheets: one orthographic, snapped render per direction (and pitch)."""
-
-    directions: int = P(8, "views around the model (yaw steps of 360 / directions degrees, "
-                        "starting at camera.yaw)", lo=1, hi=64, cli="--directions")
-    pitches: str = P("", "comma-separated pitch angles in degrees, one row of directions each "
-                     "('' = camera.pitch)", cli="--pitches")
-    sprite_size: int = P(64, "sprite edge in sprite pixels (= blocks; the chain renders "
-                         "sprite_size x PixelSize screen pixels)", lo=4, hi=1024, cli="--size")
-    frame_ms: int = P(100, "duration of each sprite in the atlas, in milliseconds (an animated "
-                      "model's frames last one loop / frames instead)", lo=1, hi=10000,
-                      cli="--frame-ms")
-    animation: int = P(0, "the glTF animation the sprites play (its index; -1 = none: stills)",
-                       lo=-1, hi=63, cli="--animation")
-    frames: int = P(8, "animation frames per view, evenly over one loop (a model without the "
-                    "animation gets 1)", lo=1, hi=64, cli="--frames")
-    clips: str = P("", "the clips the sheet plays: 'all', 'none', or names / indices separated "
-                   "by commas ('' = the one 'animation' names)", cli="--clips")
-    fps: float = P(0.0, "stepped frames per second: a clip gets round(duration x fps) frames "
-                   "(0 = 'frames' evenly over each clip)", lo=0.0, hi=240.0, cli="--fps")
-    loop: bool = P(True, "clips loop: the last frame is not the first one again (off: the "
-                   "clip's last key is a frame too)", cli="--loop")
-    in_place: bool = P(False, "root motion removed: the character walks on the spot (the "
-                       "root's horizontal translation taken off)", cli="--in-place")
-    lights: str = P("camera", "'camera' = the lights turn with the view (the model turns under "
-                    "a fixed light, as a game character does); 'world' = lights fixed to the "
-                    "model", choices=("camera", "world"), cli="--sprite-lights")
-
-    def _check(self) -> None:
-        parse_pitches(self.pitches)
-
-
-@dataclass(frozen=True)
 class LodParams(Params):
     """Level of detail: meshes simplified for the block grid they are drawn on."""
 
@@ -330,74 +298,6 @@ class LodParams(Params):
     def active(self, block_gbuffer: bool) -> bool:
         """Whether levels are drawn, for a G-buffer at the block grid or at full size."""
         return self.mode == "on" or (self.mode == "auto" and block_gbuffer)
-
-
-def parse_pitches(text: str) -> tuple[float, ...]:
-    """The pitch list of ``SpritesParams.pitches`` (empty: none given)."""
-    out = []
-    for part in str(text).replace(" ", "").split(","):
-        if not part:
-            continue
-        try:
-            v = float(part)
-        except ValueError:
-            raise ParamError(f"sprites.pitches must be numbers separated by commas, not "
-                             f"{text!r}") from None
-        if not -89.9 <= v <= 89.9 or v != v:
-            raise ParamError(f"sprites.pitches: {v} is outside -89.9..89.9")
-        out.append(v)
-    return tuple(out)
-
-
-@dataclass(frozen=True)
-class ObjectParams(Params):
-    """Per-object settings (docs/objects.md): from glTF ``extras.pixelview`` on nodes and
-    materials, a ``MODEL.pixelview.json`` side file, the panel and presets. Each default means
-    'as the chain': an object with all defaults is drawn exactly as without the feature."""
-
-    outline: bool = P(True, "draw outline blocks that belong to this object (off: no line in "
-                      "or around it)")
-    outline_color: tuple = P((), "this object's outline colour (sRGB, 0..1; () = "
-                             "pixelate.outline_color)")
-    edges: bool = P(True, "take part in the edges (off: no outline on the object's own blocks, "
-                    "inner edges gone; its silhouette on the background stays)")
-    dither: bool = P(True, "dither the object's blocks (off: plain nearest quantisation)")
-    toon_bands: int = P(-1, "toon bands of this object (-1 = lighting.toon_bands, 0 = off, "
-                        "2..16 evenly spaced)", lo=-1, hi=MAX_TOON_BANDS)
-    palette: str = P("", "this object's palette: a built-in name or a .hex / .gpl file ('' = "
-                     "dither.palette)")
-    outer_lines: bool = P(True, "the line stage's outer lines of this object (its silhouette; "
-                          "docs/lines.md)")
-    inner_lines: bool = P(True, "the line stage's inner lines of this object (creases, edges "
-                          "inside it)")
-
-    def _check(self) -> None:
-        for name in ("outline", "edges", "dither", "outer_lines", "inner_lines"):
-            if not isinstance(getattr(self, name), bool):
-                raise ParamError(f"object {name} must be true or false, not "
-                                 f"{getattr(self, name)!r}")
-        if isinstance(self.toon_bands, bool) or not isinstance(self.toon_bands, int):
-            raise ParamError(f"object toon_bands must be an integer, not {self.toon_bands!r}")
-        if not isinstance(self.palette, str):
-            raise ParamError(f"object palette must be a name or a file, not {self.palette!r}")
-        if self.toon_bands == 1:
-            raise ParamError("object toon_bands must be -1 (the chain's), 0 (off) or 2..16")
-        c = self.outline_color
-        if len(c) not in (0, 3) or any(isinstance(x, bool) or not isinstance(x, (int, float))
-                                       or not 0.0 <= x <= 1.0 for x in c):
-            raise ParamError("object outline_color must be three numbers in 0..1 (or empty)")
-        if self.palette.strip().lower() == "auto":
-            raise ParamError("object palette cannot be 'auto' (the frame's palette is the "
-                             "chain's dither.palette)")
-
-    @property
-    def stage(self) -> str:
-        return "object"
-
-    def changed(self) -> dict:
-        """The fields that differ from the defaults (what a preset or a side file holds)."""
-        d = ObjectParams().to_dict()
-        return {k: v for k, v in self.to_dict().items() if v != d[k]}
 
 
 STAGES = {
@@ -453,7 +353,7 @@ class ChainParams:
         kwargs = {}
         for k, v in d.items():
             if k == "objects":
-                kwargs[k] = _objects_from_dict(v)
+                kwargs[k] = objects_from_dict(v)
                 continue
             if k not in STAGES:
                 raise ParamError(f"unknown parameter group {k!r}")
@@ -475,16 +375,3 @@ class ChainParams:
         for stage, kv in changes.items():
             p = p.set(stage, **kv)
         return p
-
-
-def _objects_from_dict(v) -> tuple:
-    if not isinstance(v, dict) or not all(isinstance(k, str) and isinstance(o, dict)
-                                          for k, o in v.items()):
-        raise ParamError("parameter group 'objects' must map object names to mappings")
-    out = {}
-    for name, o in v.items():
-        try:
-            out[name] = ObjectParams.from_dict(o)
-        except (TypeError, ParamError) as e:
-            raise ParamError(f"objects.{name}: {e}") from None
-    return tuple(sorted(out.items()))

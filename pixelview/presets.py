@@ -19,7 +19,8 @@ import numpy as np
 from .errors import LoadError, ParamError
 from .image_files import write_image
 from .palettes import BUILTIN
-from .params import STAGES, ChainParams, ObjectParams
+from .params import STAGES, ChainParams
+from .params_objects import ObjectParams
 
 PNG_KEY = "pixelview"
 

@@ -24,7 +24,8 @@ SETTINGS = {"spot": {"outline_color": (0.9, 0.1, 0.1)},
 
 def main() -> int:
     from pixelview.testing.pictures import label
-    from pixelview.params import ChainParams, ObjectParams
+    from pixelview.params import ChainParams
+    from pixelview.params_objects import ObjectParams
     from pixelview.chain.pipeline import headless_pipeline
     from pixelview.scene.default import load_default_scene
 

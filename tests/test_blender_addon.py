@@ -24,7 +24,8 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from pixelview.params import ChainParams, ObjectParams
+from pixelview.params import ChainParams
+from pixelview.params_objects import ObjectParams
 from pixelview import styles
 from pixelview.params_cli import params_from_args
 from pixelview.scene.readers.load import load_scene

@@ -20,9 +20,6 @@ KNOWN_CYCLES: dict = {}
 #: item 5); a module not named here fails, and so does one named here that is short again
 #: (take it off the list)
 KNOWN_LONG = {
-    "pixelview.params": "one dataclass per stage; new stages are being added (issue 20)",
-    "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
-                                     "(issue 23)",
     "pixelview.scene.animation": "the animation runtime, landed at 458 lines (issues 23, 24)",
 }
 

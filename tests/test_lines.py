@@ -279,7 +279,7 @@ def test_art_stages_on_an_image_match_the_reference_chain(pipeline, seed):
 def test_per_object_line_keys_match_the_reference(primitives):
     """An object's own keys (docs/objects.md): its outer lines off, another's inner lines
     off; the GPU's kept lines are the reference's with the same table."""
-    from pixelview.params import ObjectParams
+    from pixelview.params_objects import ObjectParams
     from pixelview.passes.objects import resolve
 
     items = sorted(primitives.scene.scene.items, key=lambda it: it.object_id)

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pixelview.params import ChainParams, ObjectParams
+from pixelview.params import ChainParams
+from pixelview.params_objects import ObjectParams
 from pixelview.passes.objects import features, resolve
 from pixelview.reference import lighting as rlight
 from pixelview.reference import objects as robj

@@ -22,7 +22,7 @@ class BakeError(Exception):
     """A bake that cannot run or failed; ``str()`` is the one line for Blender's report area."""
 
 
-# The per-object keys and their defaults: pixelview's ObjectParams (pixelview/params.py). The
+# The per-object keys and their defaults: pixelview's ObjectParams (pixelview/params_objects.py). The
 # add-on cannot import pixelview (Blender's Python lacks its dependencies), so they are listed
 # here once for the add-on; tests/test_blender_addon.py asserts they equal ObjectParams'.
 OBJECT_DEFAULTS = {

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import MAX_LIGHTS, MAX_TOON_BANDS, LightingParams, toon_thresholds
+from ..param_fields import MAX_TOON_BANDS
+from ..params import MAX_LIGHTS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test, mrt_framebuffer

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..params import ChainParams, ObjectParams
+from ..params import ChainParams
+from ..params_objects import ObjectParams
 from ..scene.objects import effective
 from ..chain.steps import PaletteSelectStep
 from .base import Pass, Target

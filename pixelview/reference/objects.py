@@ -1,6 +1,6 @@
 """Per-object settings (docs/objects.md) in float64 / numpy, independent of the GPU code.
 
-``settings`` below is a list of :class:`~pixelview.params.ObjectParams` for object ids 1..n
+``settings`` below is a list of :class:`~pixelview.params_objects.ObjectParams` for object ids 1..n
 (id 0, the background, is always 'as the chain'); ``ids`` is the G-buffer's object id per pixel
 (H x W, y-down, as ``Frame.read('ids')``).
 
@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..params import ChainParams, ObjectParams
+from ..params import ChainParams
+from ..params_objects import ObjectParams
 from .dither import dither
 from .pixelate import block_grid
 

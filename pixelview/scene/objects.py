@@ -8,7 +8,7 @@ Two sources, applied in this order (a later one wins, key by key):
    ``{"NAME": {"outline": false, ...}, ...}`` where NAME is a material name or an object (draw
    item) name; material entries first, then object entries.
 
-The keys are the fields of :class:`~pixelview.params.ObjectParams`. An unknown key or a value of
+The keys are the fields of :class:`~pixelview.params_objects.ObjectParams`. An unknown key or a value of
 the wrong type is a warning naming the object and the key, and the rest is applied; a side file
 that is not JSON (or not a mapping) is a one-line error and the model loads without it. The
 result is ``DrawItem.settings`` (the checked overrides, a dict of ObjectParams fields).
@@ -20,7 +20,7 @@ import json
 from pathlib import Path
 
 from ..errors import ParamError
-from ..params import ObjectParams
+from ..params_objects import ObjectParams
 
 KEY = "pixelview"
 FIELDS = {f.name for f in ObjectParams.fields()}

@@ -45,7 +45,8 @@ from .export import json_atlas as atlas
 from .export.formats import write_formats
 from .sheet import ClipInfo, Frame, Sheet, SheetInfo, Tag, View, scaled
 from .trim import trimmed
-from ..params import CameraParams, ChainParams, parse_pitches
+from ..params import CameraParams, ChainParams
+from ..params_sprites import parse_pitches
 from ..chain.pose import Pose
 from ..chain.request import RenderRequest
 from ..scene.camera import fit_camera

@@ -11,7 +11,9 @@ from imgui_bundle import imgui
 
 from ..errors import ParamError
 from ..palettes import load_palette
-from ..params import MAX_TOON_BANDS, ChainParams, ObjectParams
+from ..param_fields import MAX_TOON_BANDS
+from ..params import ChainParams
+from ..params_objects import ObjectParams
 from ..scene.objects import effective
 
 
