@@ -403,7 +403,7 @@ def test_art_stages_on_an_image_match_the_reference_chain(pipeline, seed):
 def test_per_object_line_keys_match_the_reference(primitives):
     """An object's own keys (docs/objects.md): its outer lines off, another's inner lines
     off; the GPU's kept lines are the reference's with the same table."""
-    from pixelview.params import ObjectParams
+    from pixelview.params_objects import ObjectParams
     from pixelview.passes.objects import resolve
 
     items = sorted(primitives.scene.scene.items, key=lambda it: it.object_id)
@@ -436,7 +436,7 @@ def test_the_thinning_on_real_models_matches_and_keeps_the_topology(pipeline, na
     before the thinning every line's 8-connectivity, every region's 4-connectivity and the
     silhouette are kept, with fewer L-corners."""
     from loader_util import MODELS
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
     from pixelview.styles import apply_style
 
     path = next((MODELS / "animated" / name).rglob("*.gl[tb]*"))
