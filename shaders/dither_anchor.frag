@@ -37,7 +37,7 @@ uniform float u_cell_rel;           // DitherSize blocks at the target depth / s
 uniform float u_radius;             // scene radius
 uniform float u_z_ref;              // view depth of the orbit target
 uniform float u_fixed_cell;         // > 0: every cell this world size (pixelate.grid 'surface':
-                                    // DitherSize texels, pixelview/texels.py)
+                                    // DitherSize texels, pixelview/chain/texels.py)
 #ifdef ANCHOR_MODEL
 uniform sampler2D u_anchor;         // G-buffer: rest-pose position, 1 + dominant axis (0: none)
 #endif

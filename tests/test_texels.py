@@ -1,4 +1,4 @@
-"""Surface texels (``pixelate.grid`` 'surface'; pixelview/texels.py, docs/algorithm.md "Surface
+"""Surface texels (``pixelate.grid`` 'surface'; pixelview/chain/texels.py, docs/algorithm.md "Surface
 texels"): the G-buffer's snapped attributes against the float64 reference
 (``reference.texels.snapped_attributes``), one colour and one dither entry per texel, the
 per-pixel parameters the chain runs with, the refusal on a 2-D image, and an orbit that keeps
@@ -21,9 +21,9 @@ from pixelview.reference import stable as rstable
 from pixelview.reference import texels as rtex
 from pixelview.reference.color import srgb_encode
 from pixelview.reference.dither import BAYER_PAPER
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from pixelview.scene.model import DrawItem, Material, Scene
-from pixelview.texels import surface_grid
+from pixelview.chain.texels import surface_grid
 
 from scenes import primitive_scene
 

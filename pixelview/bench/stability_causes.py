@@ -1,6 +1,6 @@
 """``pixelview bench stability --causes``: what the spurious change of an animation clip is
 made of (docs/stability_animation.md, "Causes"), and what the surface texels
-(``pixelate.grid`` 'surface', pixelview/texels.py) leave of it.
+(``pixelate.grid`` 'surface', pixelview/chain/texels.py) leave of it.
 
 On a few clips of the shared animated models (``CLIPS``; 320x240, the default perspective
 camera framed by the clip's bounds, PixelSize 4, lighting diffuse only: the animation rows'
@@ -24,9 +24,9 @@ import time
 import numpy as np
 
 from ..params import ChainParams
-from ..pipeline import headless_pipeline
+from ..chain.pipeline import headless_pipeline
 from ..scene.animation import fps_times
-from ..scene.load import load_scene
+from ..scene.readers.load import load_scene
 from .stability_motion import FPS, SETUPS, animated_models, clip_sequence
 
 #: (model folder, clip name) of the breakdown: a walk, a run, a rig, a skinned tube, a morph

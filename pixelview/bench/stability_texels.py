@@ -1,5 +1,5 @@
 """``pixelview bench stability --texels``: the continuous orbit with the surface texels
-(``pixelate.grid`` 'surface', pixelview/texels.py) against the screen grid, and their frame
+(``pixelate.grid`` 'surface', pixelview/chain/texels.py) against the screen grid, and their frame
 times against the fast path's (docs/stability.md, "The continuous orbit").
 
 Orbit rows: the camera rows' metric (``stability.run_sequence``: 0.5 degree yaw steps, the
@@ -18,8 +18,8 @@ import time
 import numpy as np
 
 from ..params import ChainParams
-from ..pipeline import headless_pipeline
-from ..request import RenderRequest
+from ..chain.pipeline import headless_pipeline
+from ..chain.request import RenderRequest
 from ..scene.default import load_default_scene
 from . import stability as st
 from .timing import loadavg, measure

@@ -15,7 +15,7 @@ import numpy as np
 from ..params import DitherParams
 from ..reference.stable import texel_cell
 from ..scene.camera import Camera
-from ..steps import Anchor, DitherAnchorStep
+from ..chain.steps import Anchor, DitherAnchorStep
 from .base import Pass, Target
 from .outputs import Output, read_float
 from .pixelate import block_grid
@@ -65,7 +65,7 @@ class DitherAnchorPass(Pass):
                anchor: Anchor = Anchor.BLOCK, fixed_cell: float = 0.0) -> moderngl.Texture:
         """The entries of ``anchor``; ``model_anchor``: the G-buffer's model anchor where the
         scene is posed (anchor 'surface'), else None; ``fixed_cell`` > 0: every cell of this
-        world size (the surface texels' dither, pixelview/texels.py)."""
+        world size (the surface texels' dither, pixelview/chain/texels.py)."""
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
         if anchor == Anchor.BLOCK:
@@ -100,7 +100,7 @@ class DitherAnchorPass(Pass):
         return self.out.texture
 
     def run(self, step: DitherAnchorStep, ctx) -> None:
-        # surface texels: DitherSize texels a cell, of one world size (pixelview/texels.py)
+        # surface texels: DitherSize texels a cell, of one world size (pixelview/chain/texels.py)
         fixed = texel_cell(ctx.camera, ctx.params.dither.dither_size) if ctx.plan.texel else 0.0
         ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
                                              ctx.pixel_size, ctx.get("normal"),

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import MAX_LIGHTS, MAX_TOON_BANDS, LightingParams, toon_thresholds
+from ..param_fields import MAX_TOON_BANDS
+from ..params import MAX_LIGHTS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test, mrt_framebuffer
@@ -24,8 +25,8 @@ from .outputs import (Output, read_channel, read_float, read_rgb,
 from .objects import ObjectBinding
 from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
+from ..chain.steps import GBufferStep, LightingStep, Resolution
 from ..reference.stable import texel_cell
-from ..steps import GBufferStep, LightingStep, Resolution
 
 
 def toon_defines(params: LightingParams) -> dict:
@@ -83,7 +84,7 @@ class GBufferPass(Pass):
                Output("model_anchor", read_float, view="never"),
                # the motion vectors (passes/motion.py): previous pixel x, y (y down), depth, 1
                Output("motion", read_float, view="when_run"),
-               # surface texels (pixelview/texels.py): the texel centre's view position
+               # surface texels (pixelview/chain/texels.py): the texel centre's view position
                Output("texel_position", read_float, view="never"),
                Output("texel_normal", read_float, view="never"))
 
@@ -126,7 +127,7 @@ class GBufferPass(Pass):
         also write the model anchor (``self.anchor``); ``motion``: (previous items, previous
         ``Camera``) to also write the motion vectors (``self.motion``); either draws the full
         meshes; ``texel``: with ``model_anchor``, the attributes at the centres of surface
-        texels of this many pixels (pixelview/texels.py)."""
+        texels of this many pixels (pixelview/chain/texels.py)."""
         w, h = full_size
         size = (blocks_along(w, block), blocks_along(h, block))
         self._ensure(size)
@@ -282,7 +283,7 @@ class LightingPass(Pass):
         """``objects``: an ObjectBinding when an object has its own toon bands; ``region``
         (``coverage.Region``): rasterise only its tile spans (they hold every covered pixel);
         ``texel_position``, ``texel_normal``: the surface texels' view positions and normals
-        (pixelview/texels.py), lit instead of the pixels'."""
+        (pixelview/chain/texels.py), lit instead of the pixels'."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..palettes import load_palette
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
 from .lines import line_state
@@ -49,7 +49,8 @@ def lines_step(step: LinesStep, f) -> None:
     art = f.params.art if step.perfect == f.params.art.pixel_perfect else \
         f.params.art.replace(pixel_perfect=step.perfect)
     f.out["key"] = key
-    f.out["lines"] = line_state(outline, key, art, depth)
+    f.out["lines"] = line_state(outline, key, art, depth,
+                                outline_width=f.params.pixelate.outline_width)
 
 
 def fills_step(step: FillsStep, f) -> None:

@@ -140,7 +140,7 @@ def surface_thresholds(depth, normal, W: int, H: int, P: int, half_extent, ortho
 
 def texel_cell(camera, texel: int) -> float:
     """The world size of a surface texel of ``texel`` pixels (``pixelate.grid`` 'surface',
-    pixelview/texels.py): the surface anchor's cell at any depth in orthographic, i.e.
+    pixelview/chain/texels.py): the surface anchor's cell at any depth in orthographic, i.e.
     ``radius 2^ceil(log2(texel s / radius))`` with ``s`` one pixel's world size at the target
     depth (``camera.block_world`` of the per-pixel camera)."""
     r = camera.scene_radius

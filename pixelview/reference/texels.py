@@ -1,4 +1,4 @@
-"""Surface texels (``pixelate.grid`` 'surface', pixelview/texels.py; docs/algorithm.md,
+"""Surface texels (``pixelate.grid`` 'surface', pixelview/chain/texels.py; docs/algorithm.md,
 "Surface texels") in float64: the G-buffer's attributes at the texel centres.
 
 A pixel's texel: its model anchor ``p`` (the surface point in the rest pose, relative to the
