@@ -20,6 +20,7 @@ back by its motion vector) under chains that each remove one cause (``VARIANTS``
 
 from __future__ import annotations
 
+import sys
 import time
 import numpy as np
 
@@ -104,7 +105,6 @@ def format_causes(rows: list) -> str:
 
 def command(args) -> int:
     """``pixelview bench stability --causes``: the table on stdout."""
-    import sys
     t0 = time.perf_counter()
     rows = cause_rows(progress=lambda r: print(
         f"  {r['model']:22s} {r['clip']:14s} {r['variant']:42s} {100 * r['spurious']:6.2f} % "

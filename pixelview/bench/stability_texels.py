@@ -13,6 +13,7 @@ inside the timed region, medians), with the texels' frame per pass.
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -131,13 +132,30 @@ def format_report(rows: list, times: dict, seconds: float) -> str:
     return "\n".join(out)
 
 
+def write_image(path, size=(480, 300)) -> None:
+    """The screen grid (top) and the surface texels (bottom), orthographic (left) and
+    perspective (right), the orbit rows' first frame, as one PNG."""
+    from PIL import Image    # optional: Pillow writes the picture only
+    base = ChainParams().set("camera", distance=st.DISTANCE)
+    w, h = size
+    out = Image.new("RGB", (2 * w, 2 * h))
+    with headless_pipeline(load_default_scene()) as pipe:
+        for row, grid in enumerate(("screen", "surface")):
+            for col, proj in enumerate(("orthographic", "perspective")):
+                p = st.bench_params(size, proj, True, "screen", base).set("pixelate", grid=grid)
+                img = pipe.render(p, st.SPHERE).final_rgba8()[..., :3]
+                out.paste(Image.fromarray(np.ascontiguousarray(img)), (col * w, row * h))
+    out.save(path)
+
+
 def command(args) -> int:
     """``pixelview bench stability --texels``: both tables on stdout."""
-    import sys
     t0 = time.perf_counter()
     rows = orbit_rows(progress=lambda r: print(
         f"  {r['projection']:12s} {r['mode']:36s} {100 * r['spurious']:7.3f} %",
         file=sys.stderr, flush=True))
     times = frame_times()
     print(format_report(rows, times, time.perf_counter() - t0))
+    if getattr(args, "images", None):
+        write_image(f"{args.images}/stability_texels.png")
     return 0

@@ -165,7 +165,7 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     if mode == BlockColor.EDGE_AWARE and (p.block_edges or not (edges.canny or edges.geometry)):
         mode = BlockColor.AVERAGE
     # surface texels: the chain runs per pixel, where every block rule is the pixel itself
-    pixelate = PixelateStep(mode, lit=p.pre_pixelated or p.texel > 0)
+    pixelate = PixelateStep(mode, lit=p.pre_pixelated or (p.texel > 0 and not p.upscale))
     s += [pixelate, edges] if p.block_edges else [edges, pixelate]
     if p.outline:
         s.append(OutlineStep(p.edge_resolution, image=p.outline_image,
