@@ -207,7 +207,7 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
             and batch_refusal(p0, plan, request) is None and w % P == 0 \
             and h % P == 0 and pipe.scene is not None:
         align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
-        lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
+        lay = layout((w // unit, h // unit), align, len(jobs), page_pixels, unit)
     clock = _Clock(pipe.gpu, stats)
     if lay is None:
         if page_pixels <= 0:           # one at a time in the sheet's order, as before pages
@@ -293,9 +293,11 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                 if placed and _lens(ctx.camera) != _lens(placed[0][2]):
                     alone.append(i)       # the page's geometry outlines see one lens
                     continue
+                pipe.scene.deform()       # what the G-buffer pass does first (once per pose)
+                clock("deform")
                 for step in first:
                     pipe.runners[type(step)].run(step, ctx)
-                clock("gbuffer_lighting")
+                    clock("gbuffer" if isinstance(step, GBufferStep) else "lighting")
                 origin = lay.origin(len(placed))
                 page.copy(ctx, origin, lay.tile)
                 placed.append((i, origin, ctx.camera))

@@ -33,9 +33,6 @@ def reach(params: ChainParams, plan) -> int:
 def batch_refusal(params: ChainParams, plan, request: RenderRequest) -> str | None:
     """Why frames of ``params`` cannot share a page (None: they can). Stages that see the
     frame's camera or the whole frame after the lighting run on one frame only."""
-    if not plan.maskable_edges:
-        return ("the post chain has no full-resolution edge stage: a frame's own post chain "
-                "costs less than copying it onto a page")
     if plan.dither_anchor != "screen":
         return f"the '{plan.dither_anchor}' dither anchor reads the frame's camera"
     if plan.auto_palette:
@@ -66,9 +63,11 @@ class Layout:
         return ((slot % self.cols) * self.pitch[0], (slot // self.cols) * self.pitch[1])
 
 
-def layout(tile, align: int, frames: int, page_pixels: int) -> Layout | None:
+def layout(tile, align: int, frames: int, page_pixels: int, unit: int = 1) -> Layout | None:
     """The page grid for ``frames`` tiles of ``tile``, origins on multiples of ``align``; None
-    when fewer than two tiles fit in ``page_pixels`` (one at a time is as fast).
+    when fewer than two tiles fit in ``page_pixels`` (one at a time is as fast). ``unit``:
+    screen pixels per tile texel (PixelSize under block lighting): the page's screen size, the
+    output size of its post chain, stays within ``MAX_EDGE`` on each side.
 
     One column while the page's edge allows: the edge stages shade per row of 16-pixel tiles
     the span from the first to the last covered one (passes/coverage.py), so tiles side by
@@ -79,8 +78,9 @@ def layout(tile, align: int, frames: int, page_pixels: int) -> Layout | None:
     n = min(frames, fit)
     if n < 2:
         return None
-    rows = max(1, min(n, MAX_EDGE // pitch[1]))
-    cols = max(1, min(-(-n // rows), fit // rows, MAX_EDGE // pitch[0]))
+    edge = MAX_EDGE // max(1, int(unit))
+    rows = max(1, min(n, edge // pitch[1]))
+    cols = max(1, min(-(-n // rows), fit // rows, edge // pitch[0]))
     if cols * rows < 2:
         return None
     return Layout(tuple(int(t) for t in tile), pitch, cols, rows)

@@ -134,13 +134,28 @@ def test_every_style_batches_to_the_same_bytes(pipeline, style, tmp_path):
         assert (tmp_path / "a.hex").read_bytes() == (tmp_path / "b.hex").read_bytes()
 
 
+@pytest.mark.parametrize("change", [
+    {"edge": {"source": "none"}}, {"edge": {"resolution": "block"}},
+    {"lighting": {"resolution": "block"}, "edge": {"resolution": "block"}}],
+    ids=["no_edges", "block_edges", "block_lighting"])
+def test_plans_without_a_full_resolution_edge_stage_go_on_pages_too(pipeline, change,
+                                                                    tmp_path):
+    """The clean style's chain (no edge stage) and the block-grid ones: once refused (a frame's
+    copy cost more than its share of the page's post chain), on pages since a sheet is
+    rendered pose by pose (docs/benchmarks.md, "Sprite baking on atlas pages")."""
+    pipeline.set_scene(load_scene(LUMBERJACK))
+    p = params(clips="Walk", fps=2.0, sprite_size=64).apply(change)
+    plan = chain_plan(sprites.sprite_params(p), "gbuffer")
+    assert atlas.batch_refusal(p, plan, RenderRequest()) is None
+    assert batched_share(pipeline, p) >= 0.5
+    assert_same(*both(pipeline, p, tmp_path))
+
+
 @pytest.mark.parametrize("change,why", [
-    ({"edge": {"source": "none"}}, "no full-resolution edge stage"),
-    ({"edge": {"resolution": "block"}}, "no full-resolution edge stage"),
     ({"dither": {"anchor": "block"}}, "dither anchor"),
     ({"dither": {"anchor": "surface"}}, "dither anchor")])
-def test_plans_that_do_not_pay_or_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
-                                                                      tmp_path):
+def test_plans_that_see_the_camera_are_rendered_alone_and_identical(pipeline, change, why,
+                                                                    tmp_path):
     pipeline.set_scene(load_scene(LUMBERJACK))
     p = params(clips="Walk", fps=2.0).apply(change)
     plan = chain_plan(sprites.sprite_params(p), "gbuffer")
@@ -165,6 +180,16 @@ def test_a_small_page_cap_splits_the_sheet_into_pages(pipeline, tmp_path):
     assert lay.per_page == 3 and lay.size[0] * lay.size[1] <= 3 * 128 * 128
     assert_same(*both(pipeline, p, tmp_path, page_pixels=3 * 128 * 128))
     assert atlas.layout((128, 128), 32, 8, 128 * 128) is None     # one tile: frame by frame
+
+
+def test_a_block_lit_page_stays_within_the_largest_output():
+    """Under block lighting a tile texel is a block: the page's screen size (its post chain's
+    output size) stays within MAX_EDGE, whatever the number of frames."""
+    from pixelview.atlas_rules import MAX_EDGE
+    for unit in (1, 2, 4, 8):
+        lay = atlas.layout((64, 64), 8, 1000, 1 << 20, unit)
+        assert lay.per_page >= 2
+        assert max(lay.size) * unit <= MAX_EDGE
 
 
 def test_tile_origins_keep_the_dither_period_and_the_block_grid():
