@@ -15,7 +15,8 @@ import numpy as np
 
 from ..gpu.context import float32
 from ..color import blocks_along, srgb_decode, to_codes
-from ..params import MAX_LIGHTS, MAX_TOON_BANDS, LightingParams, toon_thresholds
+from ..param_fields import MAX_TOON_BANDS
+from ..params import MAX_LIGHTS, LightingParams, toon_thresholds
 from ..scene.camera import Camera
 from ..scene.lights import Lights
 from .base import Pass, Target, depth_test, mrt_framebuffer
@@ -24,7 +25,7 @@ from .outputs import (Output, read_channel, read_float, read_rgb,
 from .objects import ObjectBinding
 from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
-from ..steps import GBufferStep, LightingStep, Resolution
+from ..chain.steps import GBufferStep, LightingStep, Resolution
 
 
 def toon_defines(params: LightingParams) -> dict:
