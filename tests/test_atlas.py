@@ -186,7 +186,7 @@ def test_a_small_page_cap_splits_the_sheet_into_pages(pipeline, tmp_path):
 def test_a_block_lit_page_stays_within_the_largest_output():
     """Under block lighting a tile texel is a block: the page's screen size (its post chain's
     output size) stays within MAX_EDGE, whatever the number of frames."""
-    from pixelview.atlas_rules import MAX_EDGE
+    from pixelview.sprites.atlas_rules import MAX_EDGE
     for unit in (1, 2, 4, 8):
         lay = atlas.layout((64, 64), 8, 1000, 1 << 20, unit)
         assert lay.per_page >= 2
