@@ -47,6 +47,7 @@ from .gpu.context import read_texture
 from .params import ChainParams
 from .passes.anchors import half_extent
 from .passes.base import Pass, Target, depth_test, mrt_framebuffer
+from .passes.lighting import background_gray
 from .passes.objects import ObjectBinding
 from .atlas_rules import Layout, batch_refusal, layout, near_border, reach
 from .request import RenderRequest
@@ -246,7 +247,7 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                    or set(keep) & set(_GBUFFER_STAGES))
     bg = p0.output.background
     bg_codes = to_codes(np.asarray(bg, np.float64), np.float64) / 255.0
-    bg_gray = pipe.lighting.background_gray(bg)
+    bg_gray = background_gray(bg)
     first = _stage1(plan)
     cells: list = [None] * len(jobs)
     alone = []
@@ -337,7 +338,7 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
     if light is not None and light.maskable and request.skip_unused:
         ctx.region = pipe.lighting.coverage.region(
             page.depth, params.edge.blur_size // 2 + 1,
-            pipe.lighting.background_gray(params.output.background))
+            background_gray(params.output.background))
     for step in plan.steps:
         if not isinstance(step, (GBufferStep, LightingStep)):
             pipe.runners[type(step)].run(step, ctx)

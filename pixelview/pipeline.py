@@ -116,7 +116,7 @@ class Pipeline:
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
         self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
-        self.fills = FillsPass(gpu, self.dither)
+        self.fills = FillsPass(gpu, self.dither.ditherer)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -177,7 +177,7 @@ class Pipeline:
 
     def _passes(self):
         return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
-                self.dither, self.anchor, self.composite, self.upscale, self.image_input,
+                *self.dither.passes, self.anchor, self.composite, self.upscale, self.image_input,
                 self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
                 self.lines, self.fills,
                 *self.edges.passes, *self.block_edges.passes)
@@ -277,12 +277,19 @@ class Pipeline:
     def _image_frame(self, img: np.ndarray | None, size: tuple[int, int], params: ChainParams,
                      request: RenderRequest) -> Frame:
         """The plan of an image of ``size`` (``img``: to upload; None: the one uploaded)."""
+        ctx = self.image_context(img, size, params, request)
+        execute(ctx.plan, self.runners, ctx)
+        return ctx.frame
+
+    def image_context(self, img: np.ndarray | None, size: tuple[int, int], params: ChainParams,
+                      request: RenderRequest = DEFAULT) -> StageContext:
+        """The plan and frame of an image of ``size`` (``img``: RGBA to upload; None: the one
+        uploaded before), as the context its steps run in."""
         plan = chain_plan(params, "image", request.keep, compute=self.gpu.compute)
         params = params.set("output", size=size)
         frame = Frame(size=size, pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
                       plan=plan, request=request)
-        execute(plan, self.runners, self._context(frame, params, plan, request, image=img))
-        return frame
+        return self._context(frame, params, plan, request, image=img)
 
     def _ticker(self, frame: Frame, on: bool):
         if not on:

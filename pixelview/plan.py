@@ -44,7 +44,8 @@ class ChainPlan:
     - ``edge_resolution``: full (Canny on screen pixels, then pixelate with the edges) or
       block (pixelate first, Canny on the block grid).
     - ``edge_source``: ``edge.source`` as given (image | geometry | both | none).
-    - ``canny``: the Canny stages (gray..hysteresis) run; ``hysteresis``: how stage 6 runs.
+    - ``canny``: the Canny stages (gray..hysteresis) run; ``hysteresis``: how stage 6 runs;
+      ``grow_passes``: its pass count where it is ``CAPPED``.
     - ``geometry_edges``: geometry edges inside the edge detector: full (full-resolution
       G-buffer), block (the block G-buffer of block lighting) or None.
     - ``keep_subpixel``: keep the sub-pixel offsets as a texture (else they may live only in
@@ -85,6 +86,7 @@ class ChainPlan:
     upscale: bool
     objects: frozenset = frozenset()
     hysteresis: Hysteresis | None = Hysteresis.LIST
+    grow_passes: int = 0
     refine: bool = True
     auto_colors: int = 8
     lines: bool = False
@@ -141,6 +143,8 @@ def _edge_step(p: ChainPlan) -> EdgeStep:
     subpixel_pass = p.canny and grow and (p.refine or keep or codes)
     return EdgeStep(resolution=p.edge_resolution, canny=p.canny, geometry=geometry,
                     hysteresis=p.hysteresis if p.canny else None,
+                    grow_passes=p.grow_passes if p.canny and
+                    p.hysteresis == Hysteresis.CAPPED else 0,
                     subpixel_pass=subpixel_pass, refine=p.refine, keep_subpixel=keep,
                     scatter_outline=scatter and not grow, outline_codes=codes,
                     block_gray=block and not p.pre_pixelated,
@@ -168,13 +172,19 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
         s.append(OutlineStep(p.edge_resolution, image=p.outline_image,
                              geometry=p.outline_geometry,
                              geometry_full=p.block_edges and p.outline_geometry and
-                             not p.pre_pixelated))
+                             not p.pre_pixelated,
+                             codes=edges.outline_codes, edges=edges.canny or edges.geometry))
+    # a G-buffer of one sample per block (block lighting) that is not the frame's pixels
+    block_gbuffer = p.pre_pixelated and p.upscale
     if p.geometry_outline:
-        s.append(GeometryOutlineStep())
+        s.append(GeometryOutlineStep(block_gbuffer=block_gbuffer))
     if p.lines:
-        s.append(LinesStep(perfect=p.pixel_perfect))
+        gbuffer = p.source == Source.GBUFFER
+        s.append(LinesStep(perfect=p.pixel_perfect, ids=gbuffer,
+                           block_ids=gbuffer and p.pre_pixelated,
+                           objects=bool({"lines", "outline"} & p.objects)))
     if p.dither_anchor != Anchor.SCREEN:
-        s.append(DitherAnchorStep(p.dither_anchor))
+        s.append(DitherAnchorStep(p.dither_anchor, block_gbuffer=block_gbuffer))
     if p.auto_palette:
         s.append(AutoPaletteStep(p.auto_colors))
     if p.hue_shift or p.flat_fill:
@@ -250,6 +260,7 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         objects=frozenset(o for o in objects if o in OBJECT_STAGES) if gbuffer
         else frozenset(),
         hysteresis=hysteresis,
+        grow_passes=int(ep.hysteresis_passes) if hysteresis == Hysteresis.CAPPED else 0,
         refine=ep.subpixel,
         auto_colors=dp.auto_colors,
         lines=params.art.lines_active or params.art.flat_fill > 0 or object_lines,

@@ -108,12 +108,15 @@ class EdgeStep(Step):
     G-buffer; ``subpixel_pass``: the eq. 8 pass runs (``refine``: with the fit, else offsets 0);
     ``keep_subpixel``: the offsets kept as a texture; ``scatter_outline``: the compute
     hysteresis scatters the outline blocks; ``outline_codes``: the sub-pixel pass writes the
-    growth path's outline codes; ``maskable``: only the coverage region may be shaded."""
+    growth path's outline codes; ``maskable``: only the coverage region may be shaded;
+    ``grow_passes``: the growth passes of ``CAPPED`` (``edge.hysteresis_passes``; 0 otherwise:
+    ``GROW`` runs until no pixel changes)."""
     name: ClassVar[str] = "edges"
     resolution: Resolution = Resolution.FULL
     canny: bool = True
     geometry: bool = False
     hysteresis: Hysteresis | None = Hysteresis.LIST
+    grow_passes: int = 0
     subpixel_pass: bool = False
     refine: bool = True
     keep_subpixel: bool = False
@@ -145,13 +148,17 @@ class PixelateStep(Step):
 @dataclass(frozen=True)
 class OutlineStep(Step):
     """Outline blocks (stage 8's outline) from the image (Canny) edges and/or the geometry
-    edges. On the block grid each edge block is an outline block; ``geometry_full``: the
-    geometry edges are found at full resolution for it (block edges of a full G-buffer)."""
+    edges. At full resolution the image outline blocks are the growth path's outline codes
+    made blocks (``codes``) or those the compute hysteresis scattered; on the block grid each
+    edge block is an outline block (``edges``: the edge step found some); ``geometry_full``:
+    the geometry edges are found at full resolution for it (block edges of a full G-buffer)."""
     name: ClassVar[str] = "outline"
     resolution: Resolution = Resolution.FULL
     image: bool = False
     geometry: bool = False
     geometry_full: bool = False
+    codes: bool = False
+    edges: bool = False
 
     @property
     def label(self) -> str:
@@ -161,15 +168,19 @@ class OutlineStep(Step):
 
 @dataclass(frozen=True)
 class GeometryOutlineStep(Step):
-    """The one-block geometry outline pass (``pixelate.geometry_outline``, docs/outlines.md)."""
+    """The one-block geometry outline pass (``pixelate.geometry_outline``, docs/outlines.md);
+    ``block_gbuffer``: the G-buffer has one sample per block (block lighting, PixelSize > 1)."""
     name: ClassVar[str] = "geometry_outline"
+    block_gbuffer: bool = False
 
 
 @dataclass(frozen=True)
 class DitherAnchorStep(Step):
-    """The per-block dither matrix entries of a block or surface anchor."""
+    """The per-block dither matrix entries of a block or surface anchor; ``block_gbuffer``:
+    the G-buffer has one sample per block (block lighting, PixelSize > 1)."""
     name: ClassVar[str] = "dither_anchor"
     anchor: Anchor = Anchor.BLOCK
+    block_gbuffer: bool = False
 
     @property
     def label(self) -> str:
@@ -206,9 +217,15 @@ class PaletteSelectStep(Step):
 @dataclass(frozen=True)
 class LinesStep(Step):
     """Issue 20's line stage (docs/lines.md): the outline blocks classified outer / inner and
-    kept per class, the blocks' regions; ``perfect``: the pixel-perfect thinning runs."""
+    kept per class, the blocks' regions; ``perfect``: the pixel-perfect thinning runs (on the
+    outline blocks, where there are any); ``ids``: the G-buffer's object ids and
+    depth are read (a model), ``block_ids``: one id sample per block (block lighting);
+    ``objects``: objects have their own line or outline keys (the object table is read)."""
     name: ClassVar[str] = "lines"
     perfect: bool = False
+    ids: bool = False
+    block_ids: bool = False
+    objects: bool = False
 
     @property
     def label(self) -> str:

@@ -24,13 +24,14 @@ from scipy import ndimage
 
 from pixelview.bench import cases as C, scenes
 from pixelview.bench.lod_rows import outline_near
-from pixelview.color import block_grid
 from pixelview.gpu.context import GPU, read_texture
-from pixelview.passes.base import TILE, Target
+from pixelview.passes.base import TILE
 from pixelview.passes.coverage import Region
 from pixelview.passes.edges import EdgeDetector
-from pixelview.passes.lighting import GBufferPass, LightingPass
+from pixelview.passes.lighting import GBufferPass, LightingPass, background_gray
 from pixelview.pipeline import Pipeline
+from pixelview.request import RenderRequest
+from pixelview.steps import EdgeStep, GBufferStep, LightingStep
 
 W, H, P = 1280, 720, 4
 
@@ -48,10 +49,11 @@ def main(T: float, model: str | None) -> None:
         paper = C.base_params((W, H), P)
         fast = C.fast_path(paper)
         gb, lit, edges = GBufferPass(gpu), LightingPass(gpu), EdgeDetector(gpu)
+        own = {GBufferStep: gb, LightingStep: lit, EdgeStep: edges}
+        request = RenderRequest(skip_unused=False)
         rows = -(-H // TILE)
         spans = gpu.ctx.texture((1, rows), 2, dtype="f4")
-        outline = Target(pipe.coverage.res, 1, "f1")
-        bg = lit.background_gray(paper.output.background)
+        bg = background_gray(paper.output.background)
 
         def between(parts=None) -> np.ndarray:
             t0 = time.perf_counter()
@@ -66,13 +68,14 @@ def main(T: float, model: str | None) -> None:
                     sp[j] = (xs[0] * P // TILE, -(-(xs[-1] + 1) * P // TILE))
             spans.write(sp.tobytes())
             t1 = time.perf_counter()
-            gb.render(pipe.scene, f.camera, (W, H), 1)
-            lit.render(gb, paper.lighting, f.light_set, f.camera, (W, H), 1,
-                       paper.output.background)
-            outline.ensure(block_grid((W, H), P))
-            r = edges.run(lit.gray.texture, paper.edge, outline=outline, P=P,
-                          region=Region(spans, (W, H), bg))
-            out = (read_texture(r.outline) > 0.5) & keep
+            # the paper path's G-buffer, lighting and edge steps on passes of their own, the
+            # edges on the spans only (the lighting shades every covered pixel)
+            ctx = pipe.scene_context(paper, request)
+            for step in ctx.plan.steps[:2]:
+                own[type(step)].run(step, ctx)
+            ctx.region = Region(spans, (W, H), bg)
+            own[EdgeStep].run(ctx.plan.step(EdgeStep), ctx)
+            out = (read_texture(ctx.get("outline_scattered")) > 0.5) & keep
             if parts is not None:
                 parts.append(((t1 - t0) * 1e3, (time.perf_counter() - t1) * 1e3))
             return out
@@ -107,7 +110,7 @@ def main(T: float, model: str | None) -> None:
               f"{best['paper'] / best['fast']:.2f}x; between's parts (fast frame + seeds, "
               f"full-resolution G-buffer + lighting + Canny) ms "
               f"{np.median(np.array(parts), axis=0).round(2)}; seed-only mask share {share:.3f}")
-        for p in (gb, lit, edges):
+        for p in (gb, lit, lit.coverage, edges):
             p.release()
         spans.release()
         pipe.release()

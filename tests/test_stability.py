@@ -12,12 +12,16 @@ import math
 import numpy as np
 import pytest
 
+from pixelview.executor import StageContext
+from pixelview.frame import Frame
 from pixelview.params import ChainParams, LightingParams
+from pixelview.plan import chain_plan
 from pixelview.request import RenderRequest
 from pixelview.reference import lighting as rlight
 from pixelview.reference.color import srgb_decode
 from pixelview.scene.camera import fit_camera
 from pixelview.scene.lights import Lights
+from pixelview.steps import LightingStep
 
 from scenes import primitive_scene
 from test_gpu_parity import post_parity, reference_lit
@@ -47,9 +51,14 @@ def assert_finite_and_in_range(frame):
 
 def light_synthetic(pipeline, albedo, normal, depth, lights: Lights, params: LightingParams,
                     camera):
-    """Run the lighting pass on a G-buffer written directly; returns the linear ``lit``."""
+    """Run the lighting step on a G-buffer written directly; returns the linear ``lit``."""
     gpu = pipeline.gpu
     h, w = depth.shape
+    chain = ChainParams().replace(lighting=params).set("output", size=(w, h),
+                                                       background=(0.1, 0.1, 0.1))
+    request = RenderRequest(keep=frozenset({"lit"}), skip_unused=False)
+    plan = chain_plan(chain, "gbuffer", request.keep)
+    step = plan.step(LightingStep)
     with gpu.activate():
         gb = pipeline.gbuffer
         gb._ensure((w, h))
@@ -61,8 +70,11 @@ def light_synthetic(pipeline, albedo, normal, depth, lights: Lights, params: Lig
         gb.albedo.write(np.ascontiguousarray(rgba).tobytes())
         nd = np.concatenate([normal, depth[..., None]], axis=2).astype(np.float32)
         gb.normal_depth.write(np.ascontiguousarray(nd).tobytes())
-        pipeline.lighting.render(gb, params, lights, camera, (w, h), 1, (0.1, 0.1, 0.1),
-                                 write_lit=True)
+        ctx = StageContext(frame=Frame(size=(w, h), pixel_size=1, gpu=gpu, plan=plan,
+                                       request=request), params=chain, plan=plan,
+                           request=request, outputs=pipeline.outputs, camera=camera,
+                           lights=lights, gbuffer=gb)
+        pipeline.runners[LightingStep].run(step, ctx)
         raw = pipeline.lighting.lit.texture.read()
     return np.frombuffer(raw, np.float32).reshape(h, w, 4)[..., :3].astype(np.float64)
 

@@ -58,12 +58,18 @@ class DitherAnchorPass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f4")
 
-    def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
-               normal_depth: moderngl.Texture | None = None,
-               model_anchor: moderngl.Texture | None = None,
-               anchor: Anchor = Anchor.BLOCK) -> moderngl.Texture:
-        """The entries of ``anchor``; ``model_anchor``: the G-buffer's model anchor where the
-        scene is posed (anchor 'surface'), else None."""
+    def run(self, step: DitherAnchorStep, ctx) -> None:
+        ctx.keep("dither_index", self._draw(step, ctx.params.dither, ctx.camera, ctx.size,
+                                            ctx.pixel_size, ctx.get("normal"),
+                                            ctx.get("model_anchor")))
+        ctx.tick("dither_anchor")
+
+    def _draw(self, step: DitherAnchorStep, params: DitherParams, camera: Camera,
+              full_size: tuple[int, int], P: int, normal_depth: moderngl.Texture | None = None,
+              model_anchor: moderngl.Texture | None = None) -> moderngl.Texture:
+        """The entries of ``step.anchor``; ``model_anchor``: the G-buffer's model anchor where
+        the scene is posed (anchor 'surface'), else None."""
+        anchor = step.anchor
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
         if anchor == Anchor.BLOCK:
@@ -83,7 +89,7 @@ class DitherAnchorPass(Pass):
             self.out.fbo, textures, {
                 "u_dither_size": params.dither_size,
                 "u_P": P,
-                "u_block_gbuffer": normal_depth.size == (nbx, nby) and P > 1,
+                "u_block_gbuffer": step.block_gbuffer,
                 "u_full_size": tuple(int(v) for v in full_size),
                 "u_half_extent": half_extent(camera),
                 "u_ortho": camera.ortho,
@@ -95,9 +101,3 @@ class DitherAnchorPass(Pass):
                 "u_z_ref": float(u["z_ref"]),
             })
         return self.out.texture
-
-    def run(self, step: DitherAnchorStep, ctx) -> None:
-        ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
-                                             ctx.pixel_size, ctx.get("normal"),
-                                             ctx.get("model_anchor"), step.anchor))
-        ctx.tick("dither_anchor")

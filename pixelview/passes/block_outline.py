@@ -26,17 +26,17 @@ class BlockOutlinePass(Pass):
         self.out = Target(self.res, 4, "f1")
 
     def render(self, normal_depth: moderngl.Texture, ids: moderngl.Texture, camera: Camera,
-               full_size: tuple[int, int], pp: PixelateParams,
+               full_size: tuple[int, int], P: int, block_gbuffer: bool, pp: PixelateParams,
                ep: EdgeParams, tile=(0, 0), frame=(0, 0)) -> moderngl.Texture:
-        """``tile``, ``frame``: a sprite atlas page's tile pitch and frame size in pixels
-        (``Frame.tile``): the view positions are those of each tile's own frame."""
-        P = pp.pixel_size
+        """``block_gbuffer``: the G-buffer has one sample per block (``P`` > 1); ``tile``,
+        ``frame``: a sprite atlas page's tile pitch and frame size in pixels (``Frame.tile``):
+        the view positions are those of each tile's own frame."""
         blocks = block_grid(full_size, P)
         self.out.ensure(blocks)
         self.fullscreen("block_outline.frag").draw(
             self.out.fbo, {"u_normal_depth": normal_depth, "u_id": ids}, {
                 "u_P": P,
-                "u_block_gbuffer": normal_depth.size == blocks and P > 1,
+                "u_block_gbuffer": block_gbuffer,
                 "u_full_size": tuple(int(v) for v in full_size),
                 "u_blocks": blocks,
                 "u_half_extent": half_extent(camera),

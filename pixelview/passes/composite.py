@@ -21,8 +21,8 @@ class CompositePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 4, "f1")
 
-    def render(self, dithered, outline, pix: PixelateParams, output: OutputParams,
-               objects=None, lines=None):
+    def _draw(self, dithered, outline, pix: PixelateParams, output: OutputParams,
+              objects=None, lines=None):
         """``objects``: an ObjectBinding when an object has its own outline settings;
         ``lines``: a ``LineDraw`` when the line stage ran (its state replaces ``outline``)."""
         self.out.ensure(dithered.size)
@@ -48,8 +48,8 @@ class CompositePass(Pass):
         if step.lines:
             lines = LineDraw(ctx.get("lines"), p.art, ctx.get("palette"), ctx.palette_size,
                              p.dither.levels)
-        blocks = self.render(ctx.get("dithered"), ctx.get("outline"), p.pixelate, p.output,
-                             ctx.objects if step.objects else None, lines)
+        blocks = self._draw(ctx.get("dithered"), ctx.get("outline"), p.pixelate, p.output,
+                            ctx.objects if step.objects else None, lines)
         ctx.keep("final_blocks", blocks)
         if step.final:      # at PixelSize 1 the block grid is the frame: no upscale pass
             ctx.keep("final", blocks)
@@ -94,7 +94,7 @@ class UpscalePass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 4, "f1")
 
-    def render(self, blocks, size, P: int):
+    def _draw(self, blocks, size, P: int):
         self.out.ensure(size)
         self.fullscreen("upscale.frag", {"PIXEL_P": int(P)}).draw(self.out.fbo, {"u_blocks": blocks})
         return self.out.texture
@@ -103,7 +103,7 @@ class UpscalePass(Pass):
         """The W x H final image; with ``present='blocks'`` it is made when first asked for."""
         blocks, size, P = ctx.get("final_blocks"), ctx.size, ctx.pixel_size
         if ctx.request.present == "blocks":
-            ctx.frame.defer(ctx.outputs["final"], lambda: self.render(blocks, size, P))
+            ctx.frame.defer(ctx.outputs["final"], lambda: self._draw(blocks, size, P))
         else:
-            ctx.keep("final", self.render(blocks, size, P))
+            ctx.keep("final", self._draw(blocks, size, P))
         ctx.tick("final")

@@ -43,9 +43,12 @@ def level_table(levels: int) -> np.ndarray:
     return np.stack([lo, hi, k, nearest], axis=1).astype(np.float32)
 
 
-class DitherPass(Pass):
+class Ditherer(Pass):
+    """The dither's drawing primitive (``draw``) and its tables (``prepare``): the dither step
+    (``DitherPass``), each object palette's dither (``PaletteSelectPass``) and the flat fill's
+    colour indices (``FillsPass``) draw with one each."""
+
     name = "dither"
-    outputs = (Output("dithered", read_unorm_rgb),)
     MODES = {"bayer": "MODE_BAYER", "none": "MODE_NONE", "paper": "MODE_PAPER"}
 
     def __init__(self, gpu) -> None:
@@ -67,8 +70,10 @@ class DitherPass(Pass):
         self._lut_levels = levels
 
     def _ensure_palette(self, spec, colors: np.ndarray | None = None) -> None:
-        """``spec``: a palette name or file; ``colors`` (n x 3 sRGB) overrides it (the 'auto'
-        palette of the frame)."""
+        """``spec``: a palette name or file ('' for levels); ``colors`` (n x 3 sRGB) overrides
+        it (the frame's fitted palette: an 'auto' one has no other)."""
+        if colors is None and spec == "auto":
+            raise ValueError("the 'auto' palette needs its colours (palette=)")
         key = spec if colors is None else ("colors", np.asarray(colors, np.float64).tobytes())
         if key == self._palette_key:
             return
@@ -94,20 +99,19 @@ class DitherPass(Pass):
         'auto' colours), made or kept: (lut, palette texture or None, palette size); the
         flat fill's colour indices read them (passes/lines.py)."""
         self._ensure_lut(params.levels)
-        self._ensure_palette("" if params.palette == "auto" else params.palette, palette)
+        self._ensure_palette(params.palette, palette)
         n = 0 if self.palette is None else int(self.palette.shape[0])
         return self.lut, self.palette_tex, n
 
-    def render(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
-               thresholds=None, edge_class=None, highlight: float = 0.0,
-               palette: np.ndarray | None = None, objects=None):
+    def draw(self, block: "moderngl.Texture", params: DitherParams,  # noqa: F821
+             thresholds=None, edge_class=None, highlight: float = 0.0,
+             palette: np.ndarray | None = None, objects=None):
         """``thresholds``: per-block matrix entries (dither anchors); ``edge_class``: the
         geometry outline classes (g = highlight block), used when ``highlight > 0``;
-        ``palette``: explicit colours (n x 3 sRGB), e.g. the frame's 'auto' palette."""
-        if params.palette == "auto" and palette is None:
-            raise ValueError("the 'auto' palette needs its colours (palette=)")
+        ``palette``: explicit colours (n x 3 sRGB: the frame's fitted palette, which an
+        'auto' palette needs), else ``params.palette``."""
         self._ensure_lut(params.levels)
-        self._ensure_palette("" if params.palette == "auto" else params.palette, palette)
+        self._ensure_palette(params.palette, palette)
         self.out.ensure(block.size)
         has_pal = self.palette is not None
         defines = {self.MODES[params.mode]: True, "PALETTE": has_pal,
@@ -133,15 +137,34 @@ class DitherPass(Pass):
         self.fullscreen("dither.frag", defines).draw(self.out.fbo, tex, uni)
         return self.out.texture
 
+
+
+class DitherPass:
+    """The dither step: the block colours dithered with this frame's anchor thresholds,
+    geometry outline highlights and fitted palette where they ran."""
+
+    outputs = (Output("dithered", read_unorm_rgb),)
+
+    def __init__(self, gpu) -> None:
+        self.ditherer = Ditherer(gpu)     # also the flat fill's tables (passes/lines.py)
+        self.passes = (self.ditherer,)
+
+    @property
+    def palette(self) -> np.ndarray | None:
+        """The palette of the last frame (n x 3 sRGB; None: levels)."""
+        return self.ditherer.palette
+
     def run(self, step: DitherStep, ctx) -> None:
-        """The dither of the block colours, with this frame's anchor thresholds, geometry
-        outline highlights and fitted palette where they ran."""
-        ctx.keep("dithered", self.render(
+        d = self.ditherer
+        ctx.keep("dithered", d.draw(
             ctx.get("pixelated"), ctx.params.dither, thresholds=ctx.get("dither_index"),
             edge_class=ctx.get("geometry_outline"), highlight=ctx.params.pixelate.highlight,
             palette=ctx.palette, objects=ctx.objects if step.object_dither else None))
-        ctx.frame.palette = self.palette
-        if self.palette is not None:       # for the line stage's sel-out (composite)
-            ctx.put("palette", self.palette_tex)
-            ctx.palette_size = int(self.palette.shape[0])
+        ctx.frame.palette = d.palette
+        if d.palette is not None:       # for the line stage's sel-out (composite)
+            ctx.put("palette", d.palette_tex)
+            ctx.palette_size = int(d.palette.shape[0])
         ctx.tick("dither")
+
+    def release(self) -> None:
+        self.ditherer.release()

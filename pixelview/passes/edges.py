@@ -358,12 +358,13 @@ class EdgeDetector:
                     outline = self.hysteresis.outline_blocks
                     outline.ensure(block_grid(gray.size, P))
                 r.image_edges, r.subpixel = self.hysteresis.render_list(
-                    r.grad, r.magnitude, params, outline, P, step.keep_subpixel,
+                    r.grad, r.magnitude, step.refine, outline, P, step.keep_subpixel,
                     ctx.frame.tile)
                 if outline is not None:
                     r.outline = outline.texture
             else:
-                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params,
+                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture,
+                                                            step.grow_passes,
                                                             mask=self.nms.mask)
             tick("hysteresis")
             if step.subpixel_pass:

@@ -7,7 +7,6 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..params import EdgeParams
 from .base import Pass, Target, depth_test, mrt_framebuffer
 
 
@@ -82,11 +81,12 @@ class HysteresisPass(Pass):
         if self.candidates is not None and self.candidates.used < frame_index:
             self.candidates.free()
 
-    def render_list(self, grad, magnitude, params: EdgeParams, outline=None, P: int = 1,
+    def render_list(self, grad, magnitude, refine: bool, outline=None, P: int = 1,
                     write_subpixel: bool = False, tile=(0, 0)):
-        """The compute path, after ``NMSPass.render(..., candidates)``. ``outline`` (a block-grid
-        R8 target) receives the outline blocks for PixelSize ``P``; ``tile``: the tile of an
-        atlas page (``Frame.tile``). Returns (edges, subpixel)."""
+        """The compute path, after ``NMSPass.render(..., candidates)``. ``refine``: the eq. 8
+        fit (else offsets 0); ``outline`` (a block-grid R8 target) receives the outline blocks
+        for PixelSize ``P``; ``tile``: the tile of an atlas page (``Frame.tile``). Returns
+        (edges, subpixel)."""
         size = grad.size
         w, h = size
         edges = self.ping.ensure(size)
@@ -106,7 +106,7 @@ class HysteresisPass(Pass):
         self.gpu.shaders.compute("hysteresis_resolve.comp").run_indirect(cl.counts, 8)
         ctx.memory_barrier()
         defines = {"OUTLINE": outline is not None, "WRITE_SUBPIXEL": write_subpixel,
-                   "NO_SUBPIXEL": not params.subpixel}
+                   "NO_SUBPIXEL": not refine}
         out = self.gpu.shaders.compute("hysteresis_output.comp", defines)
         edges.bind_to_image(0, read=False, write=True, format=self.GL_R8)
         if outline is not None:
@@ -137,10 +137,11 @@ class HysteresisPass(Pass):
                                                  target.texture, depth=mask, depth_write=False)
         return self._masked_fbos[key][0]
 
-    def render_grow(self, cls: moderngl.Texture, params: EdgeParams,
+    def render_grow(self, cls: moderngl.Texture, passes: int = 0,
                     mask=None) -> moderngl.Texture:
-        """Growth passes from the strong pixels: exact (until no change) or capped. With
-        ``mask`` (``NMSPass.mask``) every pass runs on the candidate pixels only."""
+        """Growth passes from the strong pixels: exact (``passes`` 0: until no change) or
+        exactly ``passes`` of them (capped). With ``mask`` (``NMSPass.mask``) every pass runs
+        on the candidate pixels only."""
         size = cls.size
         self.ping.ensure(size)
         self.pong.ensure(size)
@@ -150,16 +151,15 @@ class HysteresisPass(Pass):
         self.pong.fbo.clear(0.0, 0.0, 0.0, 0.0)
         if mask is not None:
             with depth_test(self.gpu, ">"):     # candidates: mask 0 < the pass's depth 0.5
-                return self._grow(cls, params, seed, grow,
+                return self._grow(cls, passes, seed, grow,
                                   lambda t: self._masked(t, mask))
-        return self._grow(cls, params, seed, grow, lambda t: t.fbo)
+        return self._grow(cls, passes, seed, grow, lambda t: t.fbo)
 
-    def _grow(self, cls, params, seed, grow, fbo_of) -> moderngl.Texture:
+    def _grow(self, cls, passes: int, seed, grow, fbo_of) -> moderngl.Texture:
         seed.draw(fbo_of(self.ping), {"u_class": cls})
         src, dst = self.ping, self.pong
-        max_passes = params.hysteresis_passes
-        exact = max_passes == 0
-        limit = max_passes if not exact else 1 << 30
+        exact = passes == 0
+        limit = passes if not exact else 1 << 30
         last_count = -1
         done = 0
         while done < limit:

@@ -22,7 +22,7 @@ class ImageInput(Pass):
         self.color = Target(self.res, 4, "f1")     # 8-bit sRGB codes, as the lighting writes C
         self.gray = Target(self.res, 1, "f4")
 
-    def upload(self, rgba: np.ndarray) -> None:
+    def _upload(self, rgba: np.ndarray) -> None:
         """``rgba``: H x W x 4, float sRGB in 0..1 or uint8 codes (alpha = coverage)."""
         h, w = rgba.shape[:2]
         if rgba.dtype == np.uint8:
@@ -30,18 +30,18 @@ class ImageInput(Pass):
         else:
             codes = to_codes(rgba)
         self.color.ensure((w, h)).write(codes.tobytes())
-        self.gray_of(self.color.texture, self.gray)
+        self._gray_of(self.color.texture, self.gray)
 
     def run(self, step, ctx) -> None:
         """The upload step: ``ctx.image`` goes up (None: the image of the last upload stays,
         ``Pipeline.restylize``); the colour and its greyscale are the stages after it."""
         if ctx.image is not None:
-            self.upload(ctx.image)
+            self._upload(ctx.image)
             ctx.tick("upload")
         ctx.keep("color", self.color.texture)
         ctx.keep("gray", self.gray.texture)
 
-    def gray_of(self, color, target: Target) -> moderngl.Texture:
+    def _gray_of(self, color, target: Target) -> moderngl.Texture:
         target.ensure(color.size)
         self.fullscreen("gray.frag").draw(target.fbo, {"u_color": color})
         return target.texture

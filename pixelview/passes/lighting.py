@@ -65,6 +65,12 @@ def reaching_lights(lights: Lights, params: LightingParams) -> Lights:
                   Ip=np.asarray(lights.Ip)[keep])
 
 
+def background_gray(background: tuple) -> float:
+    """The greyscale of every background pixel (the lighting's gray target's clear value)."""
+    C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
+    return float(np.float32(255.0 * C.sum() / 3.0))
+
+
 class GBufferPass(Pass):
     name = "gbuffer"
     # depth: the view-space distance (its range is the camera's near..far, Frame.stage_range)
@@ -107,9 +113,9 @@ class GBufferPass(Pass):
         self.fbo = self.res.framebuffer([self.albedo, self.normal_depth, self.ids], self.depth)
         self._size = size
 
-    def render(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
-               block: int = 1, lod=None, model_anchor: bool = False,
-               motion=None) -> tuple[int, int]:
+    def _draw(self, scene: SceneGPU | None, camera: Camera, full_size: tuple[int, int],
+              block: int = 1, lod=None, model_anchor: bool = False,
+              motion=None) -> tuple[int, int]:
         """Rasterise into a G-buffer of ``full_size`` (block = 1) or of the block grid;
         ``lod``: a ``LodView`` (levels of detail) or None (full meshes); ``model_anchor``:
         also write the model anchor (``self.anchor``); ``motion``: (previous items, previous
@@ -145,8 +151,8 @@ class GBufferPass(Pass):
         block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
         # the rest-pose anchor exists only for a posed scene (at rest it is the world one)
         anchor = step.model_anchor and ctx.scene is not None and ctx.scene.posed
-        self.render(ctx.scene, ctx.camera, ctx.size, block, lod=ctx.lod, model_anchor=anchor,
-                    motion=ctx.motion)
+        self._draw(ctx.scene, ctx.camera, ctx.size, block, lod=ctx.lod, model_anchor=anchor,
+                   motion=ctx.motion)
         if anchor:
             ctx.keep("model_anchor", self.anchor)
         if ctx.motion is not None and ctx.scene is not None:
@@ -200,12 +206,12 @@ class LightingPass(Pass):
         p = ctx.params
         if step.maskable and ctx.request.skip_unused:
             ctx.region = self.coverage.region(ctx.gbuffer.depth, p.edge.blur_size // 2 + 1,
-                                              self.background_gray(p.output.background))
+                                              background_gray(p.output.background))
             ctx.tick("coverage")
         block = ctx.pixel_size if step.resolution == Resolution.BLOCK else 1
-        self.render(ctx.gbuffer, p.lighting, ctx.lights, ctx.camera, ctx.size, block,
-                    p.output.background, write_lit=step.keep_lit,
-                    objects=ctx.objects if step.toon else None, region=ctx.region)
+        self._draw(ctx.gbuffer, p.lighting, ctx.lights, ctx.camera, ctx.size, block,
+                   p.output.background, write_lit=step.keep_lit,
+                   objects=ctx.objects if step.toon else None, region=ctx.region)
         ctx.tick("lighting")
         if step.keep_lit:
             ctx.keep("lit", self.lit.texture)
@@ -219,22 +225,16 @@ class LightingPass(Pass):
         self._fbo = mrt_framebuffer(self.res, self._fbo, *atts, depth=depth, depth_write=False)
         return self._fbo[0]
 
-    @staticmethod
-    def background_gray(background: tuple) -> float:
-        """The greyscale of every background pixel (the gray target's clear value)."""
-        C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
-        return float(np.float32(255.0 * C.sum() / 3.0))
-
     def _clear_background(self, background: tuple, write_lit: bool) -> None:
         """Background pixels are not shaded (depth test): they keep these clear values, the
         ones lighting.frag would write there (C = the background's codes, coverage 0)."""
         C = to_codes(np.asarray(background, np.float64), np.float64) / 255.0
         self.color.fbo.clear(float(C[0]), float(C[1]), float(C[2]), 0.0)
-        self.gray.fbo.clear(self.background_gray(background), 0.0, 0.0, 0.0)
+        self.gray.fbo.clear(background_gray(background), 0.0, 0.0, 0.0)
         if write_lit:
             self.lit.fbo.clear(0.0, 0.0, 0.0, 0.0)
 
-    def upload_lights(self, lights: Lights, camera: Camera, params: LightingParams) -> None:
+    def _upload_lights(self, lights: Lights, camera: Camera, params: LightingParams) -> None:
         """Per light: the view-space position, sqrt(N) I_i (eq. 1's factors) and M Ks Ip_i
         (eq. 2's), multiplied here in float64 rather than per pixel and light on the GPU."""
         n = len(lights)
@@ -249,15 +249,15 @@ class LightingPass(Pass):
             self.ubo.write(raw)
             self._ubo_data = raw
 
-    def render(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
-               full_size: tuple[int, int], block: int, background: tuple,
-               write_lit: bool = False, objects=None, region=None) -> None:
+    def _draw(self, gbuf: GBufferPass, params: LightingParams, lights: Lights, camera: Camera,
+              full_size: tuple[int, int], block: int, background: tuple,
+              write_lit: bool = False, objects=None, region=None) -> None:
         """``objects``: an ObjectBinding when an object has its own toon bands; ``region``
         (``coverage.Region``): rasterise only its tile spans (they hold every covered pixel)."""
         size = gbuf.albedo.size
         fbo = self._targets(size, write_lit, gbuf.depth)
         self._clear_background(background, write_lit)
-        self.upload_lights(lights, camera, params)
+        self._upload_lights(lights, camera, params)
         beta = float(params.beta)
         int_beta = int(beta) if beta == int(beta) and 1 <= beta <= 64 else False
         fs = self.fullscreen("lighting.frag", tiles=region is not None, defines={

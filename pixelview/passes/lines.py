@@ -32,8 +32,8 @@ class LinesPass(Pass):
         super().__init__(gpu)
         self.targets = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
 
-    def render(self, block, outline, art: ArtParams, outline_width: int, ids=None,
-               normal_depth=None, ids_P: int = 1, objects=None):
+    def _draw(self, step: LinesStep, block, outline, art: ArtParams, outline_width: int,
+              ids=None, normal_depth=None, ids_P: int = 1, objects=None):
         """``block``: the pixelated colours (alpha = coverage) on the block grid;
         ``outline``: the outline blocks (None: no outlines); ``ids`` / ``normal_depth``: the
         G-buffer's (None for a 2-D image); ``objects``: the object table texture when objects
@@ -53,7 +53,7 @@ class LinesPass(Pass):
             if objects is not None:
                 tex["u_objects"] = objects
         self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
-        if art.pixel_perfect and outline is not None:
+        if step.perfect and outline is not None:
             b.ensure(block.size)
             thin = self.fullscreen("lines_thin.frag")
             for _ in range(ROUNDS):
@@ -63,15 +63,14 @@ class LinesPass(Pass):
         return a.texture
 
     def run(self, step: LinesStep, ctx) -> None:
-        p, gb = ctx.params, ctx.gbuffer
+        p = ctx.params
         ids = nd = None
-        if gb is not None:
-            ids, nd = gb.ids, gb.normal_depth
-        keyed = {"lines", "outline"} & ctx.plan.objects and ctx.objects is not None
-        ctx.keep("lines", self.render(ctx.get("pixelated"), ctx.get("outline"), p.art,
-                                      p.pixelate.outline_width, ids, nd,
-                                      1 if ctx.plan.pre_pixelated else ctx.pixel_size,
-                                      ctx.objects.table if keyed else None))
+        if step.ids:
+            ids, nd = ctx.get("ids"), ctx.get("normal")
+        ctx.keep("lines", self._draw(step, ctx.get("pixelated"), ctx.get("outline"), p.art,
+                                     p.pixelate.outline_width, ids, nd,
+                                     1 if step.block_ids else ctx.pixel_size,
+                                     ctx.objects.table if step.objects else None))
         ctx.tick("lines")
 
 
@@ -82,7 +81,7 @@ def _direction(deg: float) -> tuple[float, float]:
 class FillsPass(Pass):
     """The fills step: the hue shift, then the flat fill (``fills.frag``, a pass each); the flat
     fill's colour indices are the plain quantisation of the dither that follows (its level
-    table and palette, ``DitherPass.prepare``)."""
+    table and palette, ``Ditherer.prepare``)."""
 
     name = "fills"
 
@@ -90,10 +89,10 @@ class FillsPass(Pass):
         super().__init__(gpu)
         self.shifted = Target(self.res, 4, "f4")
         self.out = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
-        self.dither = dither            # the chain's dither pass: its tables (not owned)
+        self.dither = dither            # the chain's Ditherer: its tables (not owned)
 
-    def render(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
-               palette=None):
+    def _draw(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
+              palette=None):
         """``state``: the line stage's (regions and lines; needed with ``flat``);
         ``dither``: the DitherParams whose quantisation gives the colour indices."""
         if hue:     # its own pass: the flat fill reads each block's shifted colour 5 times
@@ -124,7 +123,7 @@ class FillsPass(Pass):
         """The filled colours are what the dither reads as ``pixelated`` (the frame keeps the
         pixelation's own). Before the dither: its pattern, made after, is never taken for
         specks (docs/lines.md)."""
-        ctx.put("pixelated", self.render(ctx.get("pixelated"), ctx.params.art, step.hue,
-                                         step.flat, ctx.get("lines"), ctx.params.dither,
-                                         ctx.palette))
+        ctx.put("pixelated", self._draw(ctx.get("pixelated"), ctx.params.art, step.hue,
+                                        step.flat, ctx.get("lines"), ctx.params.dither,
+                                        ctx.palette))
         ctx.tick("fills")

@@ -15,7 +15,7 @@ from ..params import ChainParams, ObjectParams
 from ..scene.objects import effective
 from ..steps import PaletteSelectStep
 from .base import Pass, Target
-from .dither import DitherPass
+from .dither import Ditherer
 
 MAX_OBJECTS = 16383     # the table's width (texture width limit 16384, id 0 = background)
 
@@ -128,7 +128,7 @@ class PaletteSelectPass(Pass):
         super().__init__(gpu)
         self.targets = [Target(self.res, 4, "f1"), Target(self.res, 4, "f1")]
         self._turn = 0
-        self.dithers: list[DitherPass] = []    # one per object palette in use
+        self.dithers: list[Ditherer] = []    # one per object palette in use
 
     def run(self, step: PaletteSelectStep, ctx) -> None:
         """The dither once more with each object palette (``ctx.object_palettes``), its
@@ -137,16 +137,16 @@ class PaletteSelectPass(Pass):
         dithered = ctx.get("dithered")
         for k, spec in enumerate(ctx.object_palettes, start=1):
             if len(self.dithers) < k:
-                self.dithers.append(DitherPass(self.gpu))
-            dk = self.dithers[k - 1].render(
+                self.dithers.append(Ditherer(self.gpu))
+            dk = self.dithers[k - 1].draw(
                 ctx.get("pixelated"), dp.replace(palette=spec),
                 thresholds=ctx.get("dither_index"), edge_class=ctx.get("geometry_outline"),
                 highlight=highlight, objects=ctx.objects if step.object_dither else None)
-            dithered = self.render(dithered, dk, k, ctx.objects)
+            dithered = self._select(dithered, dk, k, ctx.objects)
         ctx.keep("dithered", dithered)
         ctx.tick("dither")
 
-    def render(self, base, other, index: int, objects: ObjectBinding):
+    def _select(self, base, other, index: int, objects: ObjectBinding):
         out = self.targets[self._turn]
         self._turn ^= 1
         out.ensure(base.size)

@@ -25,7 +25,7 @@ class OutlineStage:
 
     def run(self, step: OutlineStep | GeometryOutlineStep, ctx) -> None:
         if isinstance(step, GeometryOutlineStep):
-            self._geometry_outline(ctx)
+            self._geometry_outline(step, ctx)
             return
         P = ctx.pixel_size
         parts = []
@@ -33,13 +33,12 @@ class OutlineStage:
             # image edges: scattered by the compute hysteresis, or one pass over the growth
             # path's outline codes; geometry edges: the blocks holding them
             if step.image:
-                scattered = ctx.get("outline_scattered")
-                parts.append(scattered if scattered is not None else
-                             self.codes.render(ctx.get("outline_codes"), P, codes=True))
+                parts.append(self.codes.render(ctx.get("outline_codes"), P, codes=True)
+                             if step.codes else ctx.get("outline_scattered"))
             if step.geometry:
                 parts.append(self.geometry.render(ctx.get("geometry_edges"), P))
         else:
-            if ctx.get("edges") is not None:   # on the block grid each edge block outlines
+            if step.edges:      # on the block grid each edge block outlines
                 parts.append(ctx.get("edges"))
             if step.geometry_full:
                 g = self.full_geometry.render(ctx.get("normal"), ctx.get("ids"),
@@ -49,10 +48,11 @@ class OutlineStage:
                  self.union.render(parts[0], parts[1]))
         ctx.tick("outline")
 
-    def _geometry_outline(self, ctx) -> None:
+    def _geometry_outline(self, step: GeometryOutlineStep, ctx) -> None:
         p = ctx.params
         edge_class = self.block_outline.render(ctx.get("normal"), ctx.get("ids"), ctx.camera,
-                                               ctx.size, p.pixelate, p.edge, ctx.frame.tile,
+                                               ctx.size, ctx.pixel_size, step.block_gbuffer,
+                                               p.pixelate, p.edge, ctx.frame.tile,
                                                ctx.frame.tile_frame)
         ctx.keep("geometry_outline", edge_class)
         outline = ctx.get("outline")

@@ -14,7 +14,8 @@ from .outputs import Output, read_edge, read_rgb
 class PixelatePass(Pass):
     name = "pixelate"
     outputs = (Output("pixelated", read_rgb),)
-    MODES = {"center": "MODE_CENTER", "average": "MODE_AVERAGE", "edge_aware": "MODE_EDGE_AWARE"}
+    MODES = {BlockColor.CENTER: "MODE_CENTER", BlockColor.AVERAGE: "MODE_AVERAGE",
+             BlockColor.EDGE_AWARE: "MODE_EDGE_AWARE"}
 
     def __init__(self, gpu) -> None:
         super().__init__(gpu)
@@ -26,12 +27,12 @@ class PixelatePass(Pass):
         if step.lit:
             ctx.keep("pixelated", ctx.get("color"))
             return
-        ctx.keep("pixelated", self.render(ctx.get("color"), ctx.get("edges"), step.mode,
-                                          ctx.pixel_size))
+        ctx.keep("pixelated", self._draw(ctx.get("color"), ctx.get("edges"), step.mode,
+                                         ctx.pixel_size))
         ctx.tick("pixelate")
 
-    def render(self, color: moderngl.Texture, edges: moderngl.Texture | None,
-               mode: BlockColor, P: int) -> moderngl.Texture:
+    def _draw(self, color: moderngl.Texture, edges: moderngl.Texture | None,
+              mode: BlockColor, P: int) -> moderngl.Texture:
         """``edges`` are read by the edge-aware mode only."""
         self.out.ensure(block_grid(color.size, P))
         tex = {"u_color": color, "u_srgb_lut": self.gpu.srgb_decode_lut()}

@@ -12,7 +12,7 @@ from ..steps import FillsStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
 from .lines import line_state
-from .pixelate import block_grid, expand_blocks
+from .pixelate import block_grid
 
 
 def colors(f) -> np.ndarray:
@@ -65,11 +65,10 @@ def fills_step(step: FillsStep, f) -> None:
     f.out["fill"] = x
 
 
-def final_lines(f) -> np.ndarray:
-    """``final`` with the line stage's composite (reference/fills.py composite_blocks)."""
+def line_blocks(f) -> np.ndarray:
+    """The composite's blocks (nby x nbx x 4 RGBA) with the line stage's lines
+    (reference/fills.py composite_blocks); alpha 1 unless ``output.transparent``."""
     p = f.params
-    W, H = f.size
-    g = block_grid(W, H, p.pixelate.pixel_size)
     dp = p.dither
     pal = np.asarray(load_palette(dp.palette), np.float64) \
         if dp.palette and dp.palette != "auto" else None
@@ -77,10 +76,10 @@ def final_lines(f) -> np.ndarray:
     D = np.concatenate([f.out["dithered"], cov[..., None]], axis=-1)
     blocks = composite_blocks(D, f.out["lines"], f.out["key"], p.art, p.pixelate.outline_color,
                               pal, dp.levels)
-    out = np.ones((H, W, 4), dtype=np.float64)
-    out[..., :3] = expand_blocks(blocks[..., :3], W, H, g.P)
+    out = np.ones(blocks.shape[:2] + (4,), dtype=np.float64)
+    out[..., :3] = blocks[..., :3]
     if p.output.transparent:
-        out[..., 3] = expand_blocks(blocks[..., 3], W, H, g.P)
+        out[..., 3] = blocks[..., 3]
     return out
 
 

@@ -5,11 +5,13 @@ filled in) and returns the dict of stages: full-resolution ``gray, blur, gx, gy,
 edges, subpixel`` (H x W [x 2]); block-grid ``pixelated, dithered, outline`` (nby x nbx [x 3]);
 and ``final`` (H x W x 4 float RGBA, sRGB).
 
-It runs the typed steps of a plan (pixelview/steps.py), the ones the GPU runs, one function per
-step (``STEPS``). The steps before the display image (G-buffer, lighting, upload) have their
-references in ``reference.lighting``; the geometry outline, dither anchors, the 'auto' palette
-and the per-object steps theirs in ``reference.stable``, ``reference.objects`` and
-``auto_palette`` (compared by their own tests); the upscale is part of ``final`` here.
+It walks every typed step of a plan (pixelview/steps.py), the ones the GPU runs, with one
+function per step type (``STEPS``, which names every type): the steps that make the display
+image (G-buffer, lighting, upload) are its input ``C`` (their references are in
+``reference.lighting``); the geometry outline, the dither anchors and the per-object palette
+select need the camera and the scene's objects, which this chain does not take: their
+references are ``reference.stable`` and ``reference.objects`` (compared by their own tests),
+and a plan with one of them is refused here with a ValueError, never skipped.
 """
 
 from __future__ import annotations
@@ -21,7 +23,10 @@ from scipy import ndimage
 
 from ..params import ChainParams
 from ..plan import ChainPlan, chain_plan
-from ..steps import CompositeStep, DitherStep, EdgeStep, OutlineStep, PixelateStep, Resolution
+from ..auto_palette import auto_palette
+from ..steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
+                     GBufferStep, GeometryOutlineStep, LightingStep, OutlineStep,
+                     PaletteSelectStep, PixelateStep, Resolution, Step, UploadStep, UpscaleStep)
 from . import art_chain
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
@@ -37,6 +42,7 @@ class _Frame:
     coverage: np.ndarray | None
     geometry: dict | None
     out: dict = field(default_factory=dict)
+    palette: np.ndarray | None = None     # the frame's fitted palette ('auto')
 
     @property
     def size(self) -> tuple[int, int]:
@@ -54,6 +60,16 @@ class _Frame:
         W, H = self.size
         return outline_mask(self.geometry_edges(), None, self.params.pixelate.pixel_size,
                             W, H, 1)
+
+
+def _input(step: Step, f: _Frame) -> None:
+    """The G-buffer, lighting or upload step: the display image ``C`` is what they made."""
+
+
+def _elsewhere(step: Step, f: _Frame) -> None:
+    raise ValueError(f"the float64 chain does not run step {step.name!r}: it needs the camera "
+                     "and the scene's objects (its reference: reference.stable / "
+                     "reference.objects)")
 
 
 def _pixelate(step: PixelateStep, f: _Frame) -> None:
@@ -105,10 +121,18 @@ def _outline(step: OutlineStep, f: _Frame) -> None:
     f.out["outline"] = outline
 
 
+def _auto_palette(step: AutoPaletteStep, f: _Frame) -> None:
+    """The 'auto' palette: fitted to the covered blocks' colours (as the GPU frame reads them
+    back, pixelview/auto_palette.py)."""
+    W, H = f.size
+    covered = block_coverage(f.coverage, W, H, f.params.pixelate.pixel_size)
+    f.palette = auto_palette(f.out["pixelated"][covered], step.colors)
+
+
 def _dither(step: DitherStep, f: _Frame) -> None:
     pixelated = art_chain.colors(f)
     W, H = f.size
-    dithered = dither(pixelated, f.params.dither)
+    dithered = dither(pixelated, f.params.dither, palette=f.palette)
     # background blocks (centre not covered) keep their colour: no pattern over empty space
     bg = ~block_coverage(f.coverage, W, H, f.params.pixelate.pixel_size)
     codes = np.floor(np.clip(pixelated, 0.0, 1.0) * 255.0 + 0.5) / 255.0
@@ -116,28 +140,40 @@ def _dither(step: DitherStep, f: _Frame) -> None:
 
 
 def _composite(step: CompositeStep, f: _Frame) -> None:
-    """Stage 10 and the upscale: the outline colour over the dithered blocks, W x H."""
+    """Stage 10 on the block grid: the outline colour over the dithered blocks (RGBA,
+    ``final_blocks``); at PixelSize 1 (``step.final``) they are the frame."""
     if step.lines:
-        f.out["final"] = art_chain.final_lines(f)
-        return
-    p = f.params
+        blocks = art_chain.line_blocks(f)
+    else:
+        p = f.params
+        W, H = f.size
+        g = block_grid(W, H, p.pixelate.pixel_size)
+        outline = f.out.setdefault("outline", np.zeros((g.nby, g.nbx), dtype=bool))
+        oc = np.asarray(p.pixelate.outline_color, dtype=np.float64)
+        blocks = np.ones((g.nby, g.nbx, 4), dtype=np.float64)
+        blocks[..., :3] = np.where(outline[..., None], oc, f.out["dithered"])
+        if p.output.transparent and f.coverage is not None:
+            cov = np.asarray(f.coverage, dtype=np.float64)
+            blocks[..., 3] = np.maximum(cov[g.cy[:, None], g.cx[None, :]],
+                                        outline.astype(np.float64))
+    f.out["final_blocks"] = blocks
+    if step.final:
+        f.out["final"] = blocks
+
+
+def _upscale(step: UpscaleStep, f: _Frame) -> None:
+    """The W x H frame: pixel (x, y) takes block (x // P, y // P)."""
     W, H = f.size
-    g = block_grid(W, H, p.pixelate.pixel_size)
-    outline = f.out.setdefault("outline", np.zeros((g.nby, g.nbx), dtype=bool))
-    oc = np.asarray(p.pixelate.outline_color, dtype=np.float64)
-    blocks = np.where(outline[..., None], oc, f.out["dithered"])
-    out = np.ones((H, W, 4), dtype=np.float64)
-    out[..., :3] = expand_blocks(blocks, W, H, g.P)
-    if p.output.transparent and f.coverage is not None:
-        cov = np.asarray(f.coverage, dtype=np.float64)
-        alpha = np.maximum(cov[g.cy[:, None], g.cx[None, :]], outline.astype(np.float64))
-        out[..., 3] = expand_blocks(alpha, W, H, g.P)
-    f.out["final"] = out
+    f.out["final"] = expand_blocks(f.out["final_blocks"], W, H, f.params.pixelate.pixel_size)
 
 
-#: the reference of each step it runs (see the module docstring for the others)
-STEPS = {PixelateStep: _pixelate, EdgeStep: _edges, OutlineStep: _outline,
-         DitherStep: _dither, CompositeStep: _composite, **art_chain.STEPS}
+#: the reference of every step type (see the module docstring)
+STEPS = {GBufferStep: _input, LightingStep: _input, UploadStep: _input,
+         PixelateStep: _pixelate, EdgeStep: _edges, OutlineStep: _outline,
+         GeometryOutlineStep: _elsewhere, DitherAnchorStep: _elsewhere,
+         AutoPaletteStep: _auto_palette, DitherStep: _dither,
+         PaletteSelectStep: _elsewhere, CompositeStep: _composite, UpscaleStep: _upscale,
+         **art_chain.STEPS}
 
 
 def block_coverage(coverage, W, H, P):
@@ -171,9 +207,7 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
     f = _Frame(np.asarray(C, dtype=np.float64), params, coverage, geometry)
     plan = plan if plan is not None else chain_plan(params, "gbuffer")
     for step in plan.steps:
-        run = STEPS.get(type(step))
-        if run is not None:
-            run(step, f)
+        STEPS[type(step)](step, f)
     for working in ("canny_edges", "geometry_edges", "fill"):
         f.out.pop(working, None)
     return f.out
