@@ -29,9 +29,9 @@ from pixelview.passes.base import TILE
 from pixelview.passes.coverage import Region
 from pixelview.passes.edges import EdgeDetector
 from pixelview.passes.lighting import GBufferPass, LightingPass, background_gray
-from pixelview.pipeline import Pipeline
-from pixelview.request import RenderRequest
-from pixelview.steps import EdgeStep, GBufferStep, LightingStep
+from pixelview.chain.pipeline import Pipeline
+from pixelview.chain.request import RenderRequest
+from pixelview.chain.steps import EdgeStep, GBufferStep, LightingStep
 
 W, H, P = 1280, 720, 4
 

@@ -12,16 +12,16 @@ import math
 import numpy as np
 import pytest
 
-from pixelview.executor import StageContext
-from pixelview.frame import Frame
+from pixelview.chain.executor import StageContext
+from pixelview.chain.frame import Frame
 from pixelview.params import ChainParams, LightingParams
-from pixelview.plan import chain_plan
-from pixelview.request import RenderRequest
+from pixelview.chain.plan import chain_plan
+from pixelview.chain.request import RenderRequest
 from pixelview.reference import lighting as rlight
 from pixelview.reference.color import srgb_decode
 from pixelview.scene.camera import fit_camera
 from pixelview.scene.lights import Lights
-from pixelview.steps import LightingStep
+from pixelview.chain.steps import LightingStep
 
 from scenes import primitive_scene
 from test_gpu_parity import post_parity, reference_lit

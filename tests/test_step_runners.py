@@ -11,13 +11,13 @@ import inspect
 import numpy as np
 import pytest
 
-from pixelview import steps as S
-from pixelview.executor import execute
+from pixelview.chain import steps as S
+from pixelview.chain.executor import execute
 from pixelview.params import ChainParams
 from pixelview.passes.base import Pass
-from pixelview.plan import chain_plan
+from pixelview.chain.plan import chain_plan
 from pixelview.reference.chain import STEPS as REFERENCE_STEPS
-from pixelview.request import RenderRequest
+from pixelview.chain.request import RenderRequest
 from scenes import primitive_scene
 
 STEP_TYPES = {c for c in vars(S).values()

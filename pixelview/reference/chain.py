@@ -5,8 +5,8 @@ filled in) and returns the dict of stages: full-resolution ``gray, blur, gx, gy,
 edges, subpixel`` (H x W [x 2]); block-grid ``pixelated, dithered, outline`` (nby x nbx [x 3]);
 and ``final`` (H x W x 4 float RGBA, sRGB).
 
-It walks every typed step of a plan (pixelview/steps.py), the ones the GPU runs, with one
-function per step type (``STEPS``, which names every type): the steps that make the display
+It walks every typed step of a plan (pixelview/chain/steps.py), the ones the GPU runs, with
+one function per step type (``STEPS``, which names every type): the steps that make the display
 image (G-buffer, lighting, upload) are its input ``C`` (their references are in
 ``reference.lighting``); the geometry outline, the dither anchors and the per-object palette
 select need the camera and the scene's objects, which this chain does not take: their
@@ -22,11 +22,12 @@ import numpy as np
 from scipy import ndimage
 
 from ..params import ChainParams
-from ..plan import ChainPlan, chain_plan
+from ..chain.plan import ChainPlan, chain_plan
 from ..auto_palette import auto_palette
-from ..steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
-                     GBufferStep, GeometryOutlineStep, LightingStep, OutlineStep,
-                     PaletteSelectStep, PixelateStep, Resolution, Step, UploadStep, UpscaleStep)
+from ..chain.steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep,
+                           EdgeStep, GBufferStep, GeometryOutlineStep, LightingStep,
+                           OutlineStep, PaletteSelectStep, PixelateStep, Resolution, Step,
+                           UploadStep, UpscaleStep)
 from . import art_chain
 from .dither import dither
 from .edges import canny, geometry_edges, grayscale
@@ -188,7 +189,7 @@ def post_chain(C, params: ChainParams, coverage=None, geometry=None,
                plan: ChainPlan | None = None) -> dict:
     """Run the steps of ``plan`` on the display image ``C``.
 
-    ``plan`` (pixelview/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
+    ``plan`` (pixelview/chain/plan.py) is what the GPU ran (``Frame.plan``) or, by default, the plan
     of ``params`` for a rendered model (``chain_plan(params, 'gbuffer')``): the reference stands
     for the chain after a G-buffer, whose ``geometry`` a caller may give or leave out.
 
