@@ -436,7 +436,7 @@ def test_the_thinning_on_real_models_matches_and_keeps_the_topology(pipeline, na
     before the thinning every line's 8-connectivity, every region's 4-connectivity and the
     silhouette are kept, with fewer L-corners."""
     from loader_util import MODELS
-    from pixelview.scene.load import load_scene
+    from pixelview.scene.readers.load import load_scene
     from pixelview.styles import apply_style
 
     path = next((MODELS / "animated" / name).rglob("*.gl[tb]*"))
