@@ -206,7 +206,9 @@ def soak(seconds: float, load_every: int = 60, touch_every: int = 150, touch_at:
                         and n >= 37 * len(v.pipeline.stage_names)):   # every stage shown
                     next_sample = time.perf_counter()          # the warm-up is over
                 if (next_sample is not None and time.perf_counter() >= next_sample
-                        and core.fb_size == BASE):
+                        and core.fb_size == BASE and save is None):
+                    # not while a save waits for its reload: the sample's own load of the
+                    # watched file would read the saved bytes and so hide the save's reload
                     _load(v, watched, rep)
                     _sample(v, base, rep, n, time.perf_counter() - t0)
                     say(f"soak {rep.samples[-1][0]:.0f} s: frame {n}, gpu "
