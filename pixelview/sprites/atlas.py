@@ -291,6 +291,7 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                     job.pose()
                 clock("pose")
                 ctx = pipe.scene_context(job.params, request)
+                clock("frame_setup")      # plan, camera, lights (Python)
                 if placed and _lens(ctx.camera) != _lens(placed[0][2]):
                     alone.append(i)       # the page's geometry outlines see one lens
                     continue
