@@ -101,6 +101,42 @@ def _cases() -> dict:
     # ASCII PLY: what falls back to trimesh's path
     plain = ply_ascii(XYZ, v, f)
     files["a_blank_line.ply"] = plain.replace(b"\n3 ", b"\n\n3 ", 1)
+    # blank lines inside an element (issue 23 item 6): trimesh's path fails on them; the
+    # lean reader raises its error (a face row without a count: IndexError; vertex rows of
+    # different lengths: ValueError) or falls back where the outcome depends on more
+    body = plain.index(b"end_header\n") + 11
+
+    def line_at(data, k, text):           # ``text`` as data line ``k`` (0: the first)
+        at = data.index(b"end_header\n") + 11
+        for _ in range(k):
+            at = data.index(b"\n", at) + 1
+        return data[:at] + text + data[at:]
+
+    files["a_blank_vertex.ply"] = line_at(plain, n // 2, b"\n")
+    files["a_blank_first.ply"] = line_at(plain, 0, b"\n")
+    files["a_blank_faces.ply"] = line_at(plain, n + m // 2, b"\n")
+    files["a_blank_two.ply"] = line_at(line_at(plain, n + 5, b"\n"), 3, b"\n")
+    files["a_blank_spaces_vertex.ply"] = line_at(plain, 7, b"  \t\n")
+    files["a_blank_spaces_face.ply"] = line_at(plain, n + 4, b"  \n")      # the value -1
+    crlf = ply_ascii(XYZ, v, f, eol="\r\n")
+    files["a_blank_crlf.ply"] = crlf.replace(b"\r\n3 ", b"\r\n\r\n3 ", 3).replace(
+        b"\r\n\r\n3 ", b"\r\n3 ", 2)
+    files["a_blank_colors.ply"] = line_at(files["a_colors_u8.ply"], 9, b"\n")
+    files["a_blank_face_colors.ply"] = line_at(files["a_face_colors.ply"], n + 2, b"\n")
+    swapped = plain[:body].replace(b"element vertex", b"element xvertex")
+    swapped = re.sub(rb"(element xvertex \d+\n(?:property [^\n]*\n)+)"
+                     rb"(element face \d+\n(?:property [^\n]*\n)+)", rb"\2\1", swapped)
+    rows = plain[body:].split(b"\n")
+    swapped = swapped.replace(b"xvertex", b"vertex") + b"\n".join(rows[n:-1] + rows[:n]) + b"\n"
+    files["a_face_first.ply"] = swapped
+    files["a_blank_face_first.ply"] = (swapped[:swapped.index(b"end_header\n") + 11]
+                                       + b"\n".join(rows[n:-1] + rows[:5] + [b""] + rows[5:n])
+                                       + b"\n")
+    last = rows[n - 1]                    # the vertex line a blank one shifts into the faces
+    files["a_blank_nan_spill.ply"] = line_at(
+        plain.replace(b"\n" + last + b"\n", b"\nnan " + last.split(b" ", 1)[1] + b"\n"), 3,
+        b"\n")
+    files["a_blank_uv.ply"] = line_at(files["a_uv_u.ply"], 5, b"\n")
     files["a_nan.ply"] = plain.replace(b"\n0.000000 ", b"\nnan ", 2)
     files["a_nan_spelled.ply"] = plain.replace(b"\n0.000000 ", b"\nNaN ", 1).replace(
         b"\n1.000000 ", b"\n-inf ", 1).replace(b" 0.000000\n", b" Infinity\n", 1)
@@ -125,6 +161,7 @@ def _cases() -> dict:
     files["b_uv_half.ply"] = ply_bytes(XYZ + [("u", "f")], np.c_[v, v[:, 0]], f)
     files["b_texcoord_odd.ply"] = _with_texcoord(v, f, tc[:, :4])
     files["a_texcoord.ply"] = _ascii_texcoord(v, f, tc)
+    files["a_blank_texcoord.ply"] = files["a_texcoord.ply"].replace(b"\n3 ", b"\n\n3 ", 1)
     files["a_texcoord_colors.ply"] = _ascii_texcoord(v, f, tc, colors=rng.integers(0, 256, (m, 3)))
     files["a_texcoord_uv.ply"] = _ascii_texcoord(v, f, tc, uv=True)
     qt = rng.random((len(quads), 8)).astype(np.float32)

@@ -228,6 +228,19 @@ def test_peak_memory_under_4x_the_file(tmp_path, fmt):
     assert row["ratio"] < 4.0, row
 
 
+@pytest.mark.parametrize("fmt, error", [("ply-blank", "ValueError"),
+                                        ("ply-blankfaces", "IndexError")])
+def test_peak_memory_of_a_load_that_fails(tmp_path, fmt, error):
+    """A 16 MiB ASCII PLY with an empty line among the vertices / the faces: trimesh's path
+    fails on it (after 19x the file: a float64 array per line), the lean reader raises the
+    same error after one pass over the lines in blocks; under 4x the file until then."""
+    from pixelview.testing.loader_memory import measure, write
+
+    row = measure(write(tmp_path, 16, fmt))
+    assert row["error"] and f"({error}: " in row["error"], row
+    assert row["ratio"] < 4.0, row
+
+
 def test_peak_memory_of_triangle_strips(tmp_path):
     """A 16 MiB PLY whose faces are one ``tristrips`` row (as ``igea.ply``): about 4 bytes
     per triangle, a third of a face list's 13, so the mesh the loader must return (12 bytes of

@@ -20,7 +20,11 @@ LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double",
         "a_colors_u8", "a_colors_float", "a_face_colors", "a_face_colors_one", "a_quads",
         "a_uv_u", "a_uv_s", "a_uv_texture_u", "a_extra", "a_int_coords", "a_noeol",
         "a_unused", "a_bad_faces", "a_texcoord", "a_texcoord_colors", "a_texcoord_uv",
-        "a_texcoord_quads", "a_nan", "a_nan_spelled", "b_uv", "b_uv_double", "b_texcoord", "b_texcoord_be",
+        "a_texcoord_quads", "a_nan", "a_nan_spelled", "a_face_first",
+        # blank lines inside an element: the error trimesh's path raises, raised on the lean path
+        "a_blank_line", "a_blank_vertex", "a_blank_first", "a_blank_faces", "a_blank_two",
+        "a_blank_spaces_vertex", "a_blank_crlf", "a_blank_colors", "a_blank_face_colors",
+        "a_blank_face_first", "b_uv", "b_uv_double", "b_texcoord", "b_texcoord_be",
         "b_uv_half", "s_grid", "s_uint", "s_be_double", "s_short", "s_none", "s_oob",
         "s_colors", "t_grid", "t_upper", "t_crlf_tabs", "t_plain_fmt", "t_bad",
         "t_two_solids", "t_three_solids", "t_one_of_two", "t_empty_first", "t_solid_names",
@@ -45,7 +49,10 @@ def _lean(path) -> bool:
     data = path.read_bytes()
     if path.suffix == ".obj":
         return read_plain([data]) is not None
-    return (read_views(data) if path.suffix == ".ply" else read_soup(data)) is not None
+    try:
+        return (read_views(data) if path.suffix == ".ply" else read_soup(data)) is not None
+    except (IndexError, ValueError):
+        return True                      # trimesh's error for the file, raised on the lean path
 
 
 def test_generated_cases_match_the_old_readers(tmp_path):

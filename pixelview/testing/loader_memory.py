@@ -4,7 +4,9 @@
 
 Formats: ``ply``, ``stl``, ``obj`` (binary PLY / STL, plain OBJ) and the layouts
 ``ply-ascii``, ``ply-texcoord`` (ASCII, a face ``texcoord`` list), ``ply-nan``
-(ASCII, some z ``nan``), ``ply-uv`` (binary, u v per
+(ASCII, some z ``nan``), ``ply-blank`` / ``ply-blankfaces`` (ASCII, an empty line among the
+vertices / the faces: the load fails, as trimesh's path fails, and its memory until then is
+measured), ``ply-uv`` (binary, u v per
 vertex), ``ply-strips`` (one ``tristrips`` row), ``stl-ascii``, ``stl-solids`` (the ASCII
 sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors``
 (``v x y z r g b``), ``obj-neg`` (relative indices), ``obj-ws`` (tabs, indentation, a comment
@@ -40,18 +42,25 @@ def hwm():
         if line.startswith("VmHWM:"):
             return int(line.split()[1]) * 1024
 
+from pixelview.errors import LoadError
+
 base = hwm()
 t = time.perf_counter()
-s = load_scene(sys.argv[1])
+try:
+    s = load_scene(sys.argv[1])
+    counts, error = (s.triangle_count, s.vertex_count), ""
+except LoadError as e:      # a file whose load fails (ply-blank): its memory until it fails
+    counts, error = (0, 0), str(e)
 dt = time.perf_counter() - t
-print(s.triangle_count, s.vertex_count, dt, base, hwm())
+print(*counts, dt, base, hwm())
+print(error)
 """
 
 #: bytes per grid quad (two triangles, about one vertex) of each format as written here
 _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii": 70,
              "ply-uv": 2 * 13 + 20, "ply-strips": 2 * 4 + 12, "stl-ascii": 2 * 215,
              "stl-solids": 2 * 215, "ply-texcoord": 2 * 60 + 30,
-             "ply-nan": 70,
+             "ply-nan": 70, "ply-blank": 70, "ply-blankfaces": 70,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28,
              "obj-ws": 2 * 27 + 37}
 
@@ -126,6 +135,20 @@ def write_ply_nan(path: Path, v, f) -> None:
     v = v.copy()
     v[::1000, 2] = np.nan
     write_ply_ascii(path, v, f)
+
+
+def write_ply_blank(path: Path, v, f, at: float = 0.2) -> None:
+    """The ASCII PLY sheet with an empty line inside the vertex element (``at``: the fraction
+    of the file's bytes after which it goes; the vertices are about the first 40%)."""
+    write_ply_ascii(path, v, f)
+    data = path.read_bytes()
+    cut = data.index(b"\n", int(len(data) * at)) + 1
+    path.write_bytes(data[:cut] + b"\n" + data[cut:])
+
+
+def write_ply_blankfaces(path: Path, v, f) -> None:
+    """The ASCII PLY sheet with an empty line among the faces."""
+    write_ply_blank(path, v, f, at=0.9)
 
 
 def write_ply_texcoord(path: Path, v, f) -> None:
@@ -226,7 +249,8 @@ def write_obj_ws(path: Path, v, f) -> None:
 WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": write_ply_ascii,
            "ply-uv": write_ply_uv, "ply-strips": write_ply_strips, "stl-ascii": write_stl_ascii,
            "stl-solids": write_stl_solids, "ply-texcoord": write_ply_texcoord,
-           "ply-nan": write_ply_nan,
+           "ply-nan": write_ply_nan, "ply-blank": write_ply_blank,
+           "ply-blankfaces": write_ply_blankfaces,
            "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg,
            "obj-ws": write_obj_ws}
 
@@ -249,14 +273,16 @@ def measure(path: Path) -> dict:
                        text=True, timeout=1800)
     if r.returncode:
         raise RuntimeError(f"loading {path.name} failed: {r.stderr.strip()[-400:]}")
-    tris, verts, dt, base, peak = r.stdout.split()
+    head, _, error = r.stdout.partition("\n")
+    tris, verts, dt, base, peak = head.split()
     size = path.stat().st_size
     extra = int(peak) - int(base)
     variant = path.stem.partition("mb_")[2]
     fmt = path.suffix[1:] + (f"-{variant}" if variant else "")
     return {"file": path.name, "format": fmt, "bytes": size,
             "triangles": int(tris), "vertices": int(verts), "seconds": float(dt),
-            "base_bytes": int(base), "extra_bytes": extra, "ratio": extra / size}
+            "base_bytes": int(base), "extra_bytes": extra, "ratio": extra / size,
+            "error": error.strip() or None}
 
 
 def main(argv=None) -> None:
@@ -284,7 +310,9 @@ def main(argv=None) -> None:
     print("| file | size | triangles | load time | extra peak | x file size |")
     print("|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['format'].upper()} | {r['bytes'] / 2**20:.1f} MiB | {r['triangles']:,} | "
+        fmt = r["format"].upper() + (f" ({r['error'].split(': ', 1)[-1]})" if r["error"]
+                                      else "")
+        print(f"| {fmt} | {r['bytes'] / 2**20:.1f} MiB | {r['triangles']:,} | "
               f"{r['seconds']:.1f} s | {r['extra_bytes'] / 2**20:,.0f} MiB | "
               f"{r['ratio']:.2f} |")
 

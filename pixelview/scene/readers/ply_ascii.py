@@ -12,9 +12,10 @@ as trimesh's ``np.vstack`` requires), parsed by the same ``np.fromstring(sep=" "
 columns cast to the same types straight into preallocated arrays. :func:`read_ascii` returns
 what :func:`.ply_binary.read_views` returns for a binary file, or None for anything else
 (other elements, lists in the vertex element, another second list, one face with two lists,
-blank / short / long lines, NaN / inf in an integer property, a word ``np.fromstring`` cannot
+short / long lines, NaN / inf in an integer property, a word ``np.fromstring`` cannot
 read, too few lines, text after the last element, line breaks other than ``\n`` / ``\r\n``),
-which takes trimesh's path unchanged, errors included.
+which takes trimesh's path unchanged, errors included. Blank lines inside an element make
+trimesh's path fail: :func:`_blank_outcome` raises its error after one pass over the lines.
 """
 
 from __future__ import annotations
@@ -39,12 +40,23 @@ class _NotPlain(Exception):
     pass
 
 
+class _Blank(Exception):
+    """A blank line inside an element: trimesh's path fails (:func:`_blank_outcome`)."""
+
+
 def read_ascii(data: bytes, elements: list, offset: int):
-    """trimesh-``load_ply``-like keyword dict (see the module doc), or None."""
+    """trimesh-``load_ply``-like keyword dict (see the module doc), or None. A file with blank
+    lines inside an element raises the error trimesh's path raises for it
+    (:func:`_blank_outcome`)."""
     try:
-        return _read(data, elements, offset)
+        try:
+            return _read(data, elements, offset)
+        except _Blank:
+            pass                       # (outside the handler: _read's arrays are freed)
+        _blank_outcome(data, elements, offset)
     except _NotPlain:
-        return None
+        pass
+    return None
 
 
 def _read(data: bytes, elements: list, offset: int) -> dict:
@@ -95,6 +107,8 @@ def _layout(data: bytes, pos: int, props: list):
     length read from the element's first line as trimesh reads it."""
     end = data.find(b"\n", pos)
     first = _parse(data[pos:len(data) if end < 0 else end])
+    if not data[pos:len(data) if end < 0 else end].strip():
+        raise _Blank                   # a blank first line
     layout, col = {}, 0
     for p, t in props:
         if isinstance(t, tuple):
@@ -124,20 +138,16 @@ def _rows(data: bytes, pos: int, count: int, width: int, layout: dict, out: dict
         end = data.find(b"\n", pos + BLOCK)
         end = len(data) if end < 0 else end + 1
         block = data[pos:end]
-        a = np.frombuffer(block, dtype=np.uint8)
-        ends = np.flatnonzero(a == 10)
-        if end == len(data) and (not len(ends) or ends[-1] != len(a) - 1):
-            ends = np.append(ends, len(a))          # the last line, without its '\n'
+        ends, per_line = _lines(block, end == len(data))
         take = min(count - done, len(ends))
-        block, a = block[:ends[take - 1] + 1], a[:ends[take - 1] + 1]
+        block, per_line = block[:ends[take - 1] + 1], per_line[:take]
         spelled = block.translate(None, _KEEP)
         if spelled.translate(None, _WORDS):
             raise _NotPlain            # letters of no nan / inf, comments, other characters
-        word = a > 32
-        starts = np.flatnonzero(word & ~np.concatenate(([False], word[:-1])))
-        per_line = np.diff(np.searchsorted(starts, ends[:take]), prepend=0)
         if (per_line != width).any():
-            raise _NotPlain            # blank, short or long lines: trimesh's other loop
+            if not per_line.all():
+                raise _Blank           # a blank line inside the element
+            raise _NotPlain            # short or long lines: trimesh's other loop
         rows = _parse(block)
         if rows.size != take * width:
             raise _NotPlain
@@ -164,3 +174,94 @@ def _parse(text: bytes) -> np.ndarray:
             return np.fromstring(text.decode("ascii"), sep=" ")
         except (ValueError, DeprecationWarning, UnicodeDecodeError):
             raise _NotPlain from None
+
+
+def _lines(block: bytes, at_end: bool):
+    """(the offset of each line's ``\\n`` in ``block`` (the block's length for a last line
+    without one, when ``at_end``), the number of blank-separated words on each line)."""
+    a = np.frombuffer(block, dtype=np.uint8)
+    ends = np.flatnonzero(a == 10)
+    if at_end and len(a) and (not len(ends) or ends[-1] != len(a) - 1):
+        ends = np.append(ends, len(a))          # the last line, without its '\n'
+    word = a > 32
+    starts = np.flatnonzero(word & ~np.concatenate(([False], word[:-1])))
+    return ends, np.diff(np.searchsorted(starts, ends), prepend=0)
+
+
+def _blank_outcome(data: bytes, elements: list, offset: int) -> None:
+    """What trimesh's path does with blank lines inside an element, found by one pass over the
+    lines in blocks (no per-line arrays). Its ``_ply_ascii`` parses every line with
+    ``np.fromstring`` (an empty line gives no value, a line of only blanks the one value -1)
+    and gives each element the next ``count`` lines, so a blank vertex line shifts vertex
+    lines into the face element; an element whose rows differ in length is read row by row
+    (``_load_element_different``): the first face row too short to hold its list count
+    (an empty one) raises ``IndexError`` there; failing that, when the vertex rows differ in
+    length, the vertices come back as an object array of arrays and the reader's
+    ``astype(float64)`` of them raises ``ValueError``. Raises that error, or
+    :class:`_NotPlain` where the outcome depends on more than that (a face count NaN / inf
+    before it, a ``texcoord`` list, vertex UVs, too few lines, face rows all alike or vertex
+    rows all alike, a word ``np.fromstring`` fails on anywhere: trimesh parses every line
+    first)."""
+    regions, line = {}, 0
+    for name, count, props in elements:
+        regions[name] = (line, line + count, props)
+        line += count
+    v0, v1, vprops = regions["vertex"]
+    f0, f1, fprops = regions["face"]
+    if "texcoord" in {p for p, _ in fprops} or any(
+            set(pair) <= {p for p, _ in vprops} for pair in UV_PAIRS):
+        raise _NotPlain
+    cc = next(i for i, (p, t) in enumerate(fprops) if isinstance(t, tuple))  # the count column
+    first = None                        # the width of the first face row without a count
+    fwidth = None                       # the first face row's width
+    fragged = False                     # whether the face rows differ in width
+    xyz = [i for i, (p, _) in enumerate(vprops) if p in ("x", "y", "z")]
+    held = np.zeros((2, len(xyz)), dtype=bool)   # some vertex row lacks / holds x, y, z
+    line, pos = 0, offset
+    while pos < len(data):             # every line: trimesh parses each before any element
+        end = data.find(b"\n", pos + BLOCK)
+        end = len(data) if end < 0 else end + 1
+        block = data[pos:end]
+        if block.translate(None, _KEEP).translate(None, _WORDS):
+            raise _NotPlain            # a line np.fromstring fails on (or another break)
+        ends, words = _lines(block, end == len(data))
+        values = _parse(block)
+        if values.size != int(words.sum()):
+            raise _NotPlain
+        a = np.frombuffer(block, dtype=np.uint8)
+        starts = np.concatenate(([0], ends[:-1] + 1))
+        cr = (ends > starts) & (a[np.maximum(ends - 1, 0)] == 13)
+        blanks = (words == 0) & (ends - starts - cr > 0)    # only blanks: the value -1
+        width = np.where(blanks, 1, words)
+        rows = np.arange(line, line + len(ends))
+        vw = width[(rows >= v0) & (rows < v1)]
+        for k, col in enumerate(xyz):
+            held[:, k] |= (vw <= col).any(), (vw > col).any()
+        fr = np.flatnonzero((rows >= f0) & (rows < f1))
+        if fr.size:
+            fwidth = int(width[fr[0]]) if fwidth is None else fwidth
+            fragged = fragged or bool((width[fr] != fwidth).any())
+        if fr.size and first is None:
+            at = np.concatenate(([0], np.cumsum(words)[:-1]))[fr] + cc
+            short = width[fr] <= cc
+            count = np.where(blanks[fr] | short, -1.0, values[np.where(short, 0, at)
+                                                              if values.size else 0])
+            bad = short | ~np.isfinite(count)
+            if bad.any():
+                j = int(np.argmax(bad))
+                if not short[j]:
+                    raise _NotPlain    # int(NaN / inf): another error, not followed here
+                first = int(width[fr[j]])
+        line += len(ends)
+        pos = end
+    if first is not None and fragged:
+        np.empty(first)[cc]             # the IndexError trimesh's row loop raises
+    if (first is not None or line < max(v1, f1) or v1 - v0 < 2
+            or not (held[0] & held[1]).any()):
+        raise _NotPlain                 # rows all alike, too few lines, vertices read whole
+    # some vertex rows hold x (y, z) and some do not: trimesh's vertices are an object array
+    # of one- and no-value arrays, which numpy's astype does not convert
+    probe = np.empty(1, dtype=object)
+    probe[0] = np.zeros(1, np.dtype(dict(vprops)["x"]))
+    probe.astype(np.float64)
+    raise _NotPlain                     # not reached while that astype raises
