@@ -3,7 +3,9 @@ goal 2; docs/benchmarks.md, "The viewer playing a character"): ``ViewerCore`` dr
 offscreen framebuffer of the window's size (chain, panel, overlay, our ImGui renderer; only the
 window system's swap left out, as scripts/viewer_lod_fps.py), ``lighting.resolution = block``,
 ``lod.mode = auto`` (levels waited for first), the model's first clip playing at 60 Hz steps;
-the clip's time is checked to advance, so every timed frame poses the character anew.
+the clip's time is checked to advance, so every timed frame poses the character anew. Batches
+playing alternate with batches paused (the same frames, static: what the animation adds); the
+last line is the goal's number, the best playing batch's frame rate.
 
     PYTHONPATH=$PWD flock -x $LOCK python scripts/viewer_anim_fps.py [MODEL] [BATCHES]
 """
@@ -13,7 +15,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from viewer_lod_fps import WINDOW, batch
+from viewer_lod_fps import FRAMES, WINDOW, batch
 
 from pixelview.bench.scenes import testdata_dir
 from pixelview.gpu.context import GPU
@@ -38,19 +40,24 @@ def main(argv) -> None:
         core.render(target, 1 / 60)
         pipe.scene.levels().wait()
         assert core.player.playing, "the model's clip does not play"
-        best = None
-        for _ in range(batches):
-            t0 = core.player.time
-            r = batch(gpu, core, target)
-            assert core.player.time != t0, "the clip's time did not advance"
-            print(f"{1e3 / r['wall_ms']:.1f} FPS, {r['wall_ms']:.1f} ms wall, "
-                  f"{r['cpu_ms']:.1f} ms CPU, {r['triangles']:,} triangles", flush=True)
-            if best is None or r["wall_ms"] < best["wall_ms"]:
-                best = r
-        print(f"{model.name} playing '{core.player.names[core.player.clip]}', window "
-              f"{WINDOW[0]}x{WINDOW[1]}, render size {core.frame.size}, fast path, lod auto; "
-              f"best of {batches}: {1e3 / best['wall_ms']:.1f} FPS ({best['wall_ms']:.1f} ms "
-              f"wall, {best['cpu_ms']:.1f} ms CPU)")
+        best: dict = {}
+        for _ in range(batches):          # playing and paused (the same frame, static) in turn
+            for mode in ("playing", "paused"):
+                core.player.playing = mode == "playing"
+                t0 = core.player.time
+                r = batch(gpu, core, target)
+                assert (core.player.time != t0) == (mode == "playing"), "the clip's time"
+                print(f"{mode}: {1e3 / r['wall_ms']:.1f} FPS, {r['wall_ms']:.1f} ms wall, "
+                      f"{r['cpu_ms']:.1f} ms CPU, {r['triangles']:,} triangles", flush=True)
+                if mode not in best or r["wall_ms"] < best[mode]["wall_ms"]:
+                    best[mode] = r
+        play, still = best["playing"], best["paused"]
+        print(f"{model.name} '{core.player.names[core.player.clip]}', window "
+              f"{WINDOW[0]}x{WINDOW[1]}, render size {core.frame.size}, fast path, lod auto, "
+              f"best of {batches} batches of {FRAMES}; paused (static): "
+              f"{1e3 / still['wall_ms']:.1f} FPS ({still['wall_ms']:.1f} ms)")
+        print(f"FPS playing: {1e3 / play['wall_ms']:.1f} ({play['wall_ms']:.1f} ms wall, "
+              f"{play['cpu_ms']:.1f} ms CPU a frame; goal >= 40)")
     finally:
         core.release()
         pipe.release()

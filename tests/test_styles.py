@@ -95,3 +95,22 @@ def test_the_viewer_takes_a_style_and_its_default_is_paper():
     o = options_from_args(argument_parser().parse_args(["--style", "clean", "--levels", "3"]))
     assert o.params.art == styles.apply_style("clean").art and o.params.dither.levels == 3
     assert options_from_args(argument_parser().parse_args([])).params.art == ArtParams()
+
+
+def test_the_panel_finds_the_style_when_the_parameters_change_not_every_frame(
+        headless_viewer, monkeypatch):
+    from pixelview.viewer import panel as panel_module
+
+    calls = []
+    real = panel_module.matching_style
+    monkeypatch.setattr(panel_module, "matching_style",
+                        lambda p: calls.append(p) or real(p))
+    v = headless_viewer(size=(640, 400))
+    v.frame(3)
+    assert len(calls) == 1 and v.core.panel._style_of[1] == "paper"
+    v.core.apply(params=styles.switch_style(v.core.params, "clean"))
+    v.frame(2)
+    assert len(calls) == 2 and v.core.panel._style_of[1] == "clean"
+    v.core.apply(params=v.core.params.set("dither", levels=3))
+    v.frame()
+    assert len(calls) == 3 and v.core.panel._style_of[1] is None

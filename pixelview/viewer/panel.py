@@ -103,6 +103,10 @@ class Panel:
         self.expand_all = False  # open every stage group (tests, --expand-panel)
         self.watch = False       # the viewer's watch state, shown by the checkbox
         self.objects = ObjectsSection()
+        # (params, the style they match): ``matching_style`` reads and checks every style
+        # file, most of the panel's time in a profile of the playing viewer; asked again only when
+        # the parameters change
+        self._style_of: tuple = (None, None)
 
     def _record(self, key: str, label_right: bool = True) -> None:
         """The last widget's frame (without the label on its right), in window pixels."""
@@ -176,7 +180,9 @@ class Panel:
         """The named styles (docs/lines.md): choosing one sets its look, keeping the camera,
         the output, the sprite and LOD settings, the objects and where lighting runs."""
         known = list(style_names())
-        current = matching_style(params)
+        if self._style_of[0] is not params and self._style_of[0] != params:
+            self._style_of = (params, matching_style(params))
+        current = self._style_of[1]
         items = known + ([] if current else ["(custom)"])
         idx = known.index(current) if current else len(items) - 1
         changed, idx = imgui.combo("style##style", idx, items)
