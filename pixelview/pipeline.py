@@ -39,7 +39,6 @@ from .passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .pose import REST, Pose, PoseCache
 from .request import DEFAULT, RenderRequest
-from .scene.animation import clip_bounds
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
                     FillsStep, GBufferStep, GeometryOutlineStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
@@ -137,12 +136,8 @@ class Pipeline:
 
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
-        scene's clip ``animation``, computed once per clip."""
-        key = (animation, in_place)
-        cache = self.scene.clip_bounds
-        if key not in cache:
-            cache[key] = clip_bounds(self.scene.scene, animation, in_place)
-        return cache[key]
+        scene's clip ``animation``, computed once per clip (kept by ``self.poses``)."""
+        return self.poses.clip_bounds(self.scene, animation, in_place)
 
     def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
                  framing: np.ndarray | None = None) -> None:
@@ -155,7 +150,7 @@ class Pipeline:
         (docs/animation.md)."""
         self.pose = Pose(animation, t, in_place, framing)
         with self.gpu.activate():
-            self.poses.apply(self.scene, self.pose, self.clip_bounds)
+            self.poses.apply(self.scene, self.pose)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
@@ -222,7 +217,7 @@ class Pipeline:
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose
-        self.poses.apply(self.scene, pose, self.clip_bounds)
+        self.poses.apply(self.scene, pose)
         if self.scene is not None:
             center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background

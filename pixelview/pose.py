@@ -1,9 +1,10 @@
 """A pose of the loaded scene as a value (issue 25 item 2): which clip, at what time, with the
 root's motion kept or removed, and the world box the camera frames. It is passed with a render
 request (``RenderRequest.pose``, ``previous_pose`` for motion vectors); the loaded ``Scene`` is
-never changed by it: the pipeline resolves a pose to posed items (``scene.animation.pose``, new
-items sharing the loaded vertex arrays) and keeps the GPU copy of the last one it drew (a cache
-it owns: drawing the same pose again uploads nothing)."""
+never changed by it (its data classes are frozen): the pipeline's ``PoseCache`` owns a
+``scene.animation.Poser`` of the loaded scene (its pose tables and clip bounds), resolves a pose
+to posed items (new items sharing the loaded vertex arrays) and keeps the GPU copy of the last
+one it drew (drawing the same pose again uploads nothing)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene.animation import pose as posed
+from .scene.animation import Poser
 
 
 @dataclass(frozen=True)
@@ -45,37 +46,50 @@ REST = Pose()
 
 
 class PoseCache:
-    """What a pipeline keeps of poses (it owns this): which pose its ``SceneGPU`` holds, and the
-    posed items of the last few poses it resolved (a motion-vector frame needs the previous
-    one's too)."""
+    """What a pipeline keeps of poses (it owns this): the ``Poser`` of its loaded scene (the
+    pose tables and each clip's bounds), which pose its ``SceneGPU`` holds, and the posed items
+    of the last few poses it resolved (a motion-vector frame needs the previous one's too)."""
 
     KEEP = 4
 
     def __init__(self) -> None:
         self._applied = None          # (id of the SceneGPU, Pose) on the GPU
         self._items: dict = {}
+        self._poser: Poser | None = None
 
     def reset(self, sc=None) -> None:
         """A new scene ``sc``: its upload is the rest pose, framed by its bounds."""
         self._applied = None if sc is None else (id(sc), REST)
         self._items.clear()
+        self._poser = None if sc is None else Poser(sc.scene)
+
+    def poser(self, sc) -> Poser:
+        """The ``Poser`` of ``sc``'s loaded scene."""
+        if self._poser is None or self._poser.scene is not sc.scene:
+            self._poser = Poser(sc.scene)
+            self._items.clear()
+        return self._poser
+
+    def clip_bounds(self, sc, animation: int, in_place: bool = False):
+        """(world AABB over the whole clip, largest vertex displacement in it) of ``sc``'s
+        loaded scene's clip ``animation``, made once per clip (the ``Poser`` keeps them)."""
+        return self.poser(sc).clip_bounds(animation, in_place)
 
     def items(self, sc, pose: Pose) -> list:
         """The items of ``sc``'s loaded scene in ``pose`` (new items; the scene is unchanged)."""
+        poser = self.poser(sc)
         key = (id(sc), pose.animation, pose.t, pose.in_place)
         got = self._items.pop(key, None)
         if got is None:
-            got = posed(sc.scene, pose.animation, pose.t, in_place=pose.in_place,
-                        bounds=False).items
+            got = poser.pose(pose.animation, pose.t, in_place=pose.in_place, bounds=False).items
         self._items[key] = got
         while len(self._items) > self.KEEP:
             self._items.pop(next(iter(self._items)))
         return got
 
-    def apply(self, sc, pose: Pose, clip_bounds) -> None:
+    def apply(self, sc, pose: Pose) -> None:
         """Put ``pose`` on ``sc`` (transforms, joint matrices, morph weights and the framing;
-        no vertex data) unless it holds it already; ``clip_bounds(animation, in_place)``: the
-        clip's (AABB, displacement)."""
+        no vertex data) unless it holds it already."""
         if sc is None or self._applied == (id(sc), pose):
             return
         if pose.framing is not None:
@@ -83,6 +97,6 @@ class PoseCache:
         elif pose.rest:
             sc.frame(sc.scene.bounds())
         else:
-            sc.frame(clip_bounds(pose.animation, pose.in_place)[0])
+            sc.frame(self.clip_bounds(sc, pose.animation, pose.in_place)[0])
         sc.pose(self.items(sc, pose), rest=pose.rest)
         self._applied = (id(sc), pose)

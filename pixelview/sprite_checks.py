@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scene.animation import deform, pose
+from .scene.animation import Poser, deform
 from .scene.mesh import MAX_COORDINATE
 
 #: a posed mesh whose extent is below this fraction of its rest extent has collapsed
@@ -46,6 +46,7 @@ class SheetCheck:
 
     def __init__(self, scene) -> None:
         self.scene = scene
+        self.poser = Poser(scene) if scene is not None else None     # the sheet's poses
         self.rest = {id(it): float(np.max(it.positions.max(axis=0) - it.positions.min(axis=0)))
                      for it in (scene.items if scene is not None else []) if it.deforms
                      and it.positions.size}
@@ -60,7 +61,7 @@ class SheetCheck:
         if key in self.poses or self.scene is None or not self.rest:
             return
         self.names[clip.index] = clip.name
-        posed = pose(self.scene, clip.index, t, in_place=in_place, bounds=False)
+        posed = self.poser.pose(clip.index, t, in_place=in_place, bounds=False)
         found = {}
         for rest, it in zip(self.scene.items, posed.items):
             if id(rest) in self.rest:

@@ -41,7 +41,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         s = load_scene(chain_file(depth, Path(tmp)), LoadLimits(node_depth=depth + 10))
     anim = s.animations[0]
-    tab = A.tables(s)
+    tab = A.Poser(s).tables
     tab.world(anim, 0.0)
     t0 = time.perf_counter()
     for t in np.linspace(0, anim.duration, 20):

@@ -148,24 +148,27 @@ def _animated_scenes():
 
 
 def test_world_matrices_match_the_reference_node_by_node():
-    """The world matrices composed by pointer jumping over the per-scene tables
-    (``scene.animation.PoseTables``) equal the reference's node-by-node recursion
+    """The world matrices composed by pointer jumping over the scene's tables (a ``Poser``'s
+    ``pose_tables.PoseTables``, made once) equal the reference's node-by-node recursion
     (``reference.skinning.node_worlds``) to float64 round-off, on a 128-deep chain and on every
     animated test model, at several times, and stay valid when the scene is posed again."""
     from pixelview.reference.skinning import node_worlds
+    from pixelview.scene.animation import Poser
 
     for name, scene in _animated_scenes():
+        poser = Poser(scene)
         clips = scene.animations or [None]
         for anim in clips:
             d = 0.0 if anim is None else anim.duration
             for f in (0.0, 0.41, 1.0):
-                got = world_matrices(scene, anim, f * d)
+                got = poser.world_matrices(anim, f * d)
+                assert got.keys() == world_matrices(scene, anim, f * d).keys()
                 ref, _ = node_worlds(scene, anim, f * d)
                 assert got.keys() <= ref.keys(), name
                 for n, m in got.items():
                     scale = max(1.0, float(np.abs(ref[n]).max()))
                     assert np.abs(m - ref[n]).max() <= 1e-12 * scale, (name, n, f)
-        assert scene.pose_tables is not None and scene.pose_tables.valid_for(scene)
+        assert poser.tables.valid_for(scene)
 
 
 def _naive_world(scene, anim, t) -> dict:

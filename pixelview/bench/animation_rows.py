@@ -20,7 +20,7 @@ import numpy as np
 
 from ..pipeline import Pipeline
 from ..request import RenderRequest
-from ..scene.animation import pose, trs_matrix
+from ..scene.animation import Poser, pose, trs_matrix
 from ..scene.context import LoadContext
 from ..scene.load import load_scene
 from ..scene.mesh import MeshPart, finalize
@@ -239,7 +239,8 @@ def animation_rows(b) -> dict:
     for name, scene, clip in models:
         anim = scene.animations[clip]
         ts = iter(np.linspace(0.0, anim.duration, 10 * cs.frames + 10 * cs.warmup + 10))
-        st = measure(lambda: pose(scene, anim, float(next(ts)), bounds=False), lambda: None,
+        poser = Poser(scene)          # as a pipeline's PoseCache: the tables made once
+        st = measure(lambda: poser.pose(anim, float(next(ts)), bounds=False), lambda: None,
                      cs.warmup * 10, cs.frames * 10).to_dict()
         cpu.append({"model": name, "joints": len(scene.skins[0].joints),
                     "channels": len(anim.channels), "pose_ms": st})

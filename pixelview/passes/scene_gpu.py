@@ -63,8 +63,6 @@ class SceneGPU:
         self.anchors = None        # ModelAnchors, made when a posed frame first asks for them
         self.motion = None         # MotionVectors, made when a frame first asks for them
         self.variants = None       # GBufferVariants: the programs that write those
-        #: (animation, in_place) -> (clip AABB, largest displacement), filled by the pipeline
-        self.clip_bounds: dict = {}
         self.items: list[GPUItem] = []
         self.lod = None            # SceneLod, made when a frame first asks for levels
         self.last_triangles = 0    # triangles the last draw submitted

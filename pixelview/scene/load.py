@@ -17,6 +17,7 @@ See ``docs/robustness.md`` for every case and the test that covers it.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import os
 import stat
@@ -189,8 +190,7 @@ def load_scene(path: str | os.PathLike, limits: LoadLimits | None = None) -> Sce
     if not items:
         why = f" ({ctx.warnings[0]})" if ctx.warnings else ""
         raise LoadError(path, f"nothing to render: no triangles{why}")
-    for i, item in enumerate(items, start=1):
-        item.object_id = i
+    items = [dataclasses.replace(item, object_id=i) for i, item in enumerate(items, start=1)]
     errors: list[str] = []
     read_side_file(path, items, ctx.warn, errors.append)   # MODEL.pixelview.json
     scene = Scene(items=items, source=str(path), warnings=ctx.final_warnings(),

@@ -1,7 +1,9 @@
 """The scene as the renderer sees it: a flat list of draw items with world transforms.
 
 This is the contract between the loader (``pixelview.scene.load``) and the GPU upload
-(``pixelview.passes.scene_gpu``). Everything here is plain numpy, no GL.
+(``pixelview.passes.scene_gpu``). Everything here is plain numpy, no GL. The classes of a loaded
+scene are frozen (issue 25 item 2): rendering and posing never change a loaded scene; a pose is
+a new value (``scene.animation.Poser``) and caches live in the objects that use them.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ class Material:
     alpha_cutoff: float = 0.5
 
 
-@dataclass
+@dataclass(frozen=True)
 class DrawItem:
     """One mesh with one material and its world transform.
 
@@ -60,9 +62,11 @@ class DrawItem:
     # skinning and morph targets (glTF; docs/animation.md): the vertex data, fixed at load
     skin: "SkinWeights | None" = None
     morph: "MorphTargets | None" = None
-    # the pose (``scene.animation.pose``): joint matrices relative to ``transform`` (J + 1 x 4 x
-    # 4 float64, the last one the bind-space identity), morph weights (T,), and the item's world
-    # AABB in that pose (the transform alone does not give it once vertices move)
+    # the pose this item value is in (``scene.animation.Poser.pose`` makes a new item for each
+    # pose; the loaded scene's items are the rest pose): joint matrices relative to
+    # ``transform`` (J + 1 x 4 x 4 float64, the last one the bind-space identity), morph weights
+    # (T,), and the item's world AABB in that pose (the transform alone does not give it once
+    # vertices move)
     joint_matrices: np.ndarray | None = None
     morph_weights: np.ndarray | None = None
     posed_bounds: np.ndarray | None = None
@@ -97,7 +101,7 @@ class DrawItem:
         return np.stack([w[:, :3].min(axis=0), w[:, :3].max(axis=0)])
 
 
-@dataclass
+@dataclass(frozen=True)
 class SkinWeights:
     """A skinned item's vertex influences: ``joints`` (n x k uint16, k = 4 or 8) index the
     skin's joint list, where index ``J`` (one past the last joint) is the bind-space identity
@@ -113,7 +117,7 @@ class SkinWeights:
         return int(self.joints.shape[1])
 
 
-@dataclass
+@dataclass(frozen=True)
 class MorphTargets:
     """A mesh's morph targets: ``positions`` (T x n x 3 float32) and ``normals`` (T x n x 3 or
     None) are deltas added with the weights; ``weights`` (T,) float64 are the defaults
@@ -128,7 +132,7 @@ class MorphTargets:
         return int(self.positions.shape[0])
 
 
-@dataclass
+@dataclass(frozen=True)
 class Skin:
     """A glTF skin: ``joints`` (node indices), ``inverse_bind`` (J x 4 x 4 float64; identity
     when the file has none), ``skeleton`` (the common root node, informative)."""
@@ -139,7 +143,7 @@ class Skin:
     skeleton: int | None = None
 
 
-@dataclass
+@dataclass(frozen=True)
 class Node:
     """A glTF node, kept for re-posing: its parent and its local transform, as a matrix (not
     animatable, per the glTF spec) or as translation / rotation (quaternion x, y, z, w) /
@@ -153,7 +157,7 @@ class Node:
     weights: np.ndarray | None = None      # morph weights overriding mesh.weights
 
 
-@dataclass
+@dataclass(frozen=True)
 class AnimationChannel:
     """One animated property of one node: ``path`` is translation, rotation, scale or weights
     (k = the node's morph target count); ``times`` (n,) ascending seconds; ``values`` (n, k), or
@@ -167,13 +171,11 @@ class AnimationChannel:
     interpolation: str = "LINEAR"
 
 
-@dataclass
+@dataclass(frozen=True)
 class Animation:
     name: str
     channels: list
     duration: float
-    #: the channels grouped for vectorised sampling (``scene.animation``), made on first use
-    groups: list | None = field(default=None, init=False, repr=False, compare=False)
 
 
 @dataclass
@@ -188,7 +190,7 @@ class ReadResult:
     skins: list = field(default_factory=list)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Scene:
     """What a model file became. ``warnings`` lists what was dropped or repaired, one line each
     (missing texture, NaN vertices dropped, ...); the viewer and the CLI show them."""
@@ -206,9 +208,6 @@ class Scene:
     # problems that are errors but leave the model usable (a side file that is not JSON)
     errors: list = field(default_factory=list)
     skins: list = field(default_factory=list)          # Skin
-    #: what posing needs that does not change with time (``scene.animation.PoseTables``),
-    #: made on first use
-    pose_tables: object = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def triangle_count(self) -> int:

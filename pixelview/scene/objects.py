@@ -16,6 +16,7 @@ result is ``DrawItem.settings`` (the checked overrides, a dict of ObjectParams f
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -105,7 +106,7 @@ def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
                                                  base))
     nodes = tree.get("nodes") if isinstance(tree.get("nodes"), list) else []
     node_settings: dict[int, dict] = {}
-    for item in items:
+    for k, item in enumerate(items):
         s = dict(mats.get(item.material.name, {}))
         ni = item.node
         if isinstance(ni, int) and 0 <= ni < len(nodes) and isinstance(nodes[ni], dict):
@@ -117,7 +118,7 @@ def gltf_settings(tree: dict, items: list, warn, base=None) -> None:
                     node_settings[ni] = check_settings(ex[KEY], f"node '{name}'", warn, base)
                 s.update(node_settings[ni])
         if s:
-            item.settings = {**item.settings, **s}
+            items[k] = dataclasses.replace(item, settings={**item.settings, **s})
 
 
 def name_list(names, most: int = 12) -> str:
@@ -157,11 +158,11 @@ def read_side_file(model, items: list, warn, error) -> None:
             warn(f"{name}: no object or material named {k!r}; its settings are unused "
                  f"(the model has objects {name_list(items_by)}; materials "
                  f"{name_list(mats_by)})")
-    for item in items:
+    for k, item in enumerate(items):
         s = dict(item.settings)
         s.update(checked.get(item.material.name, {}))
         s.update(checked.get(item.name, {}))
-        item.settings = s
+        items[k] = dataclasses.replace(item, settings=s)
 
 
 def effective(item, override: ObjectParams | None = None) -> ObjectParams:
