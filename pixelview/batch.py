@@ -14,7 +14,6 @@ import atexit
 import multiprocessing as mp
 import os
 import sys
-import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -49,58 +48,102 @@ class JobResult:
     seconds: float = 0.0
 
 
-_LOCAL = threading.local()            # one context + pipeline per worker thread
+class JobRunner:
+    """Owns one headless GL context and one pipeline for the jobs run with it (made at the
+    first job, released by ``release`` or at the end of a ``with`` block): a serial batch owns
+    one for the batch, a worker process one for its life (``_init_worker``), a single job or a
+    Dask task one for that model. No pipeline lives in a module global of the calling
+    process (issue 25 item 2)."""
+
+    def __init__(self) -> None:
+        self.gpu = None
+        self.pipe = None
+        self._version = None
+
+    def pipeline(self, gl_version):
+        """The pipeline (made on first use; again for another ``gl_version``)."""
+        if self.pipe is not None and self._version != gl_version:
+            self.release()
+        if self.pipe is None:
+            from .gpu.context import GPU  # heavy: moderngl, numpy
+            from .pipeline import Pipeline  # heavy: moderngl, numpy
+
+            self.gpu = GPU.headless(max_version=gl_version)
+            self.pipe, self._version = Pipeline(self.gpu), gl_version
+        return self.pipe
+
+    def run(self, job: SpriteJob) -> JobResult:
+        """One model to its sheet files; every failure becomes ``JobResult.error`` (one
+        line)."""
+        from .sprites import sprite_model  # heavy: moderngl, numpy
+
+        res = JobResult(model=job.model)
+        t0 = time.perf_counter()
+        try:
+            load_limits = LoadLimits(**job.limits) if job.limits is not None else None
+            from .atlas import PAGE_PIXELS  # heavy: moderngl, numpy
+
+            pipe = self.pipeline(job.gl_version)
+            pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels
+            written = sprite_model(pipe, job.model, job.output,
+                                   ChainParams.from_dict(job.params), job.scale, job.formats,
+                                   job.trim, warn=res.warnings.append, limits=load_limits,
+                                   page_pixels=pages)
+            res.written = [str(w) for w in written]
+        except PixelviewError as e:
+            res.error = str(e)
+        except OSError as e:
+            where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+            res.error = f"{where}{e.strerror or e}"
+        except Exception as e:  # noqa: BLE001 - reported, and the batch goes on
+            res.error = f"internal error: {type(e).__name__}: {' '.join(str(e).split())}"
+        res.seconds = time.perf_counter() - t0
+        return res
+
+    def release(self) -> None:
+        if self.pipe is not None:
+            self.pipe.release()
+            self.gpu.release()
+        self.gpu = self.pipe = self._version = None
+
+    def __enter__(self) -> "JobRunner":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
 
-def _pipeline(gl_version):
-    if getattr(_LOCAL, "pipe", None) is None:
-        from .gpu.context import GPU  # heavy: moderngl, numpy
-        from .pipeline import Pipeline  # heavy: moderngl, numpy
-
-        gpu = GPU.headless(max_version=gl_version)
-        _LOCAL.gpu, _LOCAL.pipe = gpu, Pipeline(gpu)
-        atexit.register(_release, _LOCAL.gpu, _LOCAL.pipe)
-    return _LOCAL.pipe
+def run_job(job: SpriteJob) -> JobResult:
+    """One model to its sheet files with a runner of its own (released after it): a single
+    job, a Dask task (the job unit is a model: the context is made once per model)."""
+    with JobRunner() as runner:
+        return runner.run(job)
 
 
-def _release(gpu, pipe) -> None:
+#: a worker process's runner (``run_processes``): made by the pool's initializer, the one hook
+#: ``ProcessPoolExecutor`` gives a worker for its own state, and released when it exits; the
+#: process that runs the batch never has one
+_WORKER: JobRunner | None = None
+
+
+def _worker_job(job: SpriteJob) -> JobResult:
+    return _WORKER.run(job)
+
+
+def _release_worker() -> None:
     try:
-        pipe.release()
-        gpu.release()
+        _WORKER.release()
     except Exception:      # noqa: BLE001 - the process is ending
         pass
 
 
-def run_job(job: SpriteJob) -> JobResult:
-    """One model to its sheet files; every failure becomes ``JobResult.error`` (one line)."""
-    from .sprites import sprite_model  # heavy: moderngl, numpy
-
-    res = JobResult(model=job.model)
-    t0 = time.perf_counter()
-    try:
-        load_limits = LoadLimits(**job.limits) if job.limits is not None else None
-        from .atlas import PAGE_PIXELS  # heavy: moderngl, numpy
-
-        pipe = _pipeline(job.gl_version)
-        pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels
-        written = sprite_model(pipe, job.model, job.output, ChainParams.from_dict(job.params),
-                               job.scale, job.formats, job.trim, warn=res.warnings.append,
-                               limits=load_limits, page_pixels=pages)
-        res.written = [str(w) for w in written]
-    except PixelviewError as e:
-        res.error = str(e)
-    except OSError as e:
-        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
-        res.error = f"{where}{e.strerror or e}"
-    except Exception as e:  # noqa: BLE001 - reported, and the batch goes on
-        res.error = f"internal error: {type(e).__name__}: {' '.join(str(e).split())}"
-    res.seconds = time.perf_counter() - t0
-    return res
-
-
 def _init_worker(threads: int) -> None:
-    """A worker process: llvmpipe gets its share of the cores (unless the user chose)."""
+    """A worker process: llvmpipe gets its share of the cores (unless the user chose), and
+    the process's runner."""
+    global _WORKER
     os.environ.setdefault("LP_NUM_THREADS", str(threads))
+    _WORKER = JobRunner()
+    atexit.register(_release_worker)
 
 
 class Progress:
@@ -142,10 +185,11 @@ class Progress:
 
 def run_serial(jobs, on_result) -> list[JobResult]:
     out = []
-    for job in jobs:
-        res = run_job(job)
-        on_result(res)
-        out.append(res)
+    with JobRunner() as runner:        # one context and pipeline for the batch
+        for job in jobs:
+            res = runner.run(job)
+            on_result(res)
+            out.append(res)
     return out
 
 
@@ -181,7 +225,7 @@ def run_processes(jobs, n: int, on_result) -> list[JobResult]:
                              initializer=_init_worker, initargs=(threads,)) as pool:
         # the largest files first: the long jobs start early and the short ones fill the gaps
         order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i].model))
-        futures = {pool.submit(run_job, jobs[i]): i for i in order}
+        futures = {pool.submit(_worker_job, jobs[i]): i for i in order}
         for fut in as_completed(futures):
             i = futures[fut]
             try:

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from .atlas import PAGE_PIXELS
-from .batch import SpriteJob, _pipeline, run_batch, run_job
+from .batch import JobRunner, SpriteJob, run_batch, run_job
 from .errors import ParamError, PixelviewError
 from .export.formats import FORMATS, parse_formats
 from .export.images import check_output_folder, image_format
@@ -110,16 +110,22 @@ def plan_jobs(args, params: ChainParams, formats, limits=None) -> list:
 
 
 def _watch_job(job) -> int:
-    """``--watch``: the one sheet again after every change of the model's files."""
+    """``--watch``: the one sheet again after every change of the model's files (one runner,
+    its context and pipeline, for the whole watch)."""
+    runner = JobRunner()
+
     def once():
-        res = run_job(job)
+        res = runner.run(job)
         for w in res.warnings:
             print(f"pixelview: warning: {w}", file=sys.stderr)
         if res.error is not None:
             raise PixelviewError(res.error)
         print(f"wrote {', '.join(res.written)}", flush=True)
-        return _pipeline(job.gl_version).scene.scene      # its files are watched
-    return follow(job.model, once)
+        return runner.pipe.scene.scene      # its files are watched
+    try:
+        return follow(job.model, once)
+    finally:
+        runner.release()
 
 
 def main(argv=None) -> int:
