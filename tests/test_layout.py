@@ -23,7 +23,6 @@ KNOWN_LONG = {
     "pixelview.params": "one dataclass per stage; new stages are being added (issue 20)",
     "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
                                      "(issue 23)",
-    "pixelview.scene.animation": "the animation runtime, landed at 458 lines (issues 23, 24)",
 }
 
 
