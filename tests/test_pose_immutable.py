@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 
 from pixelview.bench.animation_rows import skinned_tube
+from pixelview.chain.pipeline import Pipeline
+from pixelview.chain.pose import Pose
+from pixelview.chain.request import RenderRequest
 from pixelview.params import ChainParams
-from pixelview.pipeline import Pipeline
-from pixelview.pose import Pose
-from pixelview.request import RenderRequest
 from pixelview.scene.animation import Poser, deform, pose
-from pixelview.scene.load import load_scene
 from pixelview.scene.model import Animation, AnimationChannel, MorphTargets
+from pixelview.scene.readers.load import load_scene
 
 from loader_util import MODELS
 

@@ -3,8 +3,9 @@ pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, two
-  subfields a pass (``lines_thin.frag``, exact: see there; two targets in turn);
+  ``art.pixel_perfect``, the thinning (the L-corner rule, and at outline width 1 the two-wide
+  rule): ``ROUNDS`` rounds of the four 2 x 2 subfields, two subfields a pass
+  (``lines_thin.frag``, exact: see there; two targets in turn);
 - ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
   (``fills.frag``: a pass for the shift and the colour indices, one for both flat passes).
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 import math
 
 from ..params_art import FLAT_PASSES, HUE_CHROMA, ROUNDS, SUBFIELDS, ArtParams
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .base import Pass, Target, mrt_framebuffer
 from .outputs import Output, read_float
 
@@ -55,7 +56,8 @@ class LinesPass(Pass):
         self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
         if art.pixel_perfect and outline is not None:
             b.ensure(block.size)
-            thin = self.fullscreen("lines_thin.frag")
+            # the two-wide rule only at width 1: a wider line was asked for
+            thin = self.fullscreen("lines_thin.frag", {"TWO_WIDE": outline_width <= 1})
             for _ in range(ROUNDS):
                 for first, second in zip(SUBFIELDS[0::2], SUBFIELDS[1::2]):
                     thin.draw(b.fbo, {"u_state": a.texture},
