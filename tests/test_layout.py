@@ -19,11 +19,7 @@ KNOWN_CYCLES: dict = {}
 #: modules over MAX_LINES today, each being split by the session that edits it (issue 25
 #: item 5); a module not named here fails, and so does one named here that is short again
 #: (take it off the list)
-KNOWN_LONG = {
-    "pixelview.params": "one dataclass per stage; new stages are being added (issue 20)",
-    "pixelview.testing.fuzz_render": "the render fuzzer, gaining the animation family "
-                                     "(issue 23)",
-}
+KNOWN_LONG: dict = {}
 
 
 def modules() -> dict[str, Path]:
