@@ -19,9 +19,7 @@ KNOWN_CYCLES: dict = {}
 #: modules over MAX_LINES today, each being split by the session that edits it (issue 25
 #: item 5); a module not named here fails, and so does one named here that is short again
 #: (take it off the list)
-KNOWN_LONG = {
-    "pixelview.scene.animation": "the animation runtime, landed at 458 lines (issues 23, 24)",
-}
+KNOWN_LONG: dict = {}
 
 
 def modules() -> dict[str, Path]:

@@ -47,6 +47,7 @@ from ..gpu.context import read_texture
 from ..params import ChainParams
 from ..passes.anchors import half_extent
 from ..passes.base import Pass, Target, depth_test, mrt_framebuffer
+from ..passes.lighting import background_gray
 from ..passes.objects import ObjectBinding
 from .atlas_rules import Layout, batch_refusal, layout, near_border, reach
 from ..chain.request import RenderRequest
@@ -207,7 +208,7 @@ def render_cells(pipe, jobs, request: RenderRequest, keep=("final_blocks",),
             and batch_refusal(p0, plan, request) is None and w % P == 0 \
             and h % P == 0 and pipe.scene is not None:
         align = 8 * p0.dither.dither_size * (1 if unit > 1 else P)
-        lay = layout((w // unit, h // unit), align, len(jobs), page_pixels)
+        lay = layout((w // unit, h // unit), align, len(jobs), page_pixels, unit)
     clock = _Clock(pipe.gpu, stats)
     if lay is None:
         if page_pixels <= 0:           # one at a time in the sheet's order, as before pages
@@ -267,7 +268,7 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                    or set(keep) & set(_GBUFFER_STAGES))
     bg = p0.output.background
     bg_codes = to_codes(np.asarray(bg, np.float64), np.float64) / 255.0
-    bg_gray = pipe.lighting.background_gray(bg)
+    bg_gray = background_gray(bg)
     first = _stage1(plan)
     cells: list = [None] * len(jobs)
     alone = []
@@ -293,9 +294,11 @@ def _render_pages(pipe, jobs, request, keep, plan, lay: Layout, page: AtlasPage,
                 if placed and _lens(ctx.camera) != _lens(placed[0][2]):
                     alone.append(i)       # the page's geometry outlines see one lens
                     continue
+                pipe.scene.deform()       # what the G-buffer pass does first (once per pose)
+                clock("deform")
                 for step in first:
                     pipe.runners[type(step)].run(step, ctx)
-                clock("gbuffer_lighting")
+                    clock("gbuffer" if isinstance(step, GBufferStep) else "lighting")
                 origin = lay.origin(len(placed))
                 page.copy(ctx, origin, lay.tile)
                 placed.append((i, origin, ctx.camera))
@@ -359,7 +362,7 @@ def _post_page(pipe, page: AtlasPage, params, plan, request, lay: Layout, unit: 
     if light is not None and light.maskable and request.skip_unused:
         ctx.region = pipe.lighting.coverage.region(
             page.depth, params.edge.blur_size // 2 + 1,
-            pipe.lighting.background_gray(params.output.background))
+            background_gray(params.output.background))
     for step in plan.steps:
         if not isinstance(step, (GBufferStep, LightingStep)):
             pipe.runners[type(step)].run(step, ctx)
