@@ -55,6 +55,73 @@ vec3 selout(vec3 fill) {
     return floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5) / 255.0;
 }
 #endif
+ivec2 g_nbl;
+bool in_grid(ivec2 q) { return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, g_nbl)); }
+bool line_block(ivec2 q) { return in_grid(q) && texelFetch(u_state, q, 0).r > 0.5; }
+// the colour of line block q: its class colour, or sel-out: the fill it borders (its first
+// non-line covered 4-neighbour of its own region, else of any), darkened and snapped
+vec3 line_color(ivec2 q) {
+    vec4 st = texelFetch(u_state, q, 0);
+    vec3 oc = st.g > 0.5 ? u_outer_color : u_inner_color;
+#ifdef SELOUT
+    int own = -1, other = -1;
+    for (int s = 0; s < 4; ++s) {
+        ivec2 r = q + N4[s];
+        if (!in_grid(r)) continue;
+        vec4 sr = texelFetch(u_state, r, 0);
+        if (sr.r > 0.5 || sr.a < 0.0) continue;
+        if (sr.a == st.a) { if (own < 0) own = s; }
+        else if (other < 0) other = s;
+    }
+    int f = own >= 0 ? own : other;
+    if (f >= 0) oc = selout(texelFetch(u_dithered, q + N4[f], 0).rgb);
+#endif
+    return oc;
+}
+#ifdef SELOUT
+ivec3 code(vec3 c) { return ivec3(floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5)); }
+// darker first: integer Rec. 709 luma, then the codes (reference/fills.py _darkness)
+bool darker(ivec3 a, ivec3 b) {
+    int la = 2126 * a.r + 7152 * a.g + 722 * a.b, lb = 2126 * b.r + 7152 * b.g + 722 * b.b;
+    if (la != lb) return la < lb;
+    if (a.r != b.r) return a.r < b.r;
+    if (a.g != b.g) return a.g < b.g;
+    return a.b < b.b;
+}
+// sel-out along a line (reference/fills.py uniform_runs): a line block none of whose line
+// 4-neighbours shares its colour takes the first line 4-neighbour's that keeps its own
+// (another of its line 4-neighbours shares it), else the darkest of it and them
+vec3 run_color(ivec2 b) {
+    vec3 c = line_color(b);
+    ivec3 k = code(c);
+    vec3 nc[4];
+    bool nl[4];
+    bool any_line = false;
+    for (int s = 0; s < 4; ++s) {
+        nl[s] = line_block(b + N4[s]);
+        if (!nl[s]) continue;
+        any_line = true;
+        nc[s] = line_color(b + N4[s]);
+        if (code(nc[s]) == k) return c;
+    }
+    if (!any_line) return c;
+    for (int s = 0; s < 4; ++s) {
+        if (!nl[s]) continue;
+        ivec2 q = b + N4[s];
+        ivec3 kq = code(nc[s]);
+        for (int t = 0; t < 4; ++t) {
+            ivec2 r = q + N4[t];
+            if (r != b && line_block(r) && code(line_color(r)) == kq) return nc[s];
+        }
+    }
+    vec3 best = c;
+    ivec3 kb = k;
+    for (int s = 0; s < 4; ++s) {
+        if (nl[s] && darker(code(nc[s]), kb)) { best = nc[s]; kb = code(nc[s]); }
+    }
+    return best;
+}
+#endif
 #endif
 #ifdef OBJECT_OUTLINE
 // per-object outlines (docs/objects.md). The object of an outline block: its centre sample's;
@@ -107,25 +174,16 @@ void main() {
 #endif
 #endif
 #ifdef LINE_STATE
-    ivec2 nbl = textureSize(u_dithered, 0);
+    g_nbl = textureSize(u_dithered, 0);
     vec4 st = texelFetch(u_state, b, 0);
     int take = int(floor(st.b + 0.5));
     if (take >= 0) c = texelFetch(u_dithered, b + N4[take], 0);
     if (st.r > 0.5) {
         outline = true;
-        oc = st.g > 0.5 ? u_outer_color : u_inner_color;
 #ifdef SELOUT
-        int own = -1, other = -1;
-        for (int s = 0; s < 4; ++s) {
-            ivec2 q = b + N4[s];
-            if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, nbl))) continue;
-            vec4 sq = texelFetch(u_state, q, 0);
-            if (sq.r > 0.5 || sq.a < 0.0) continue;
-            if (sq.a == st.a) { if (own < 0) own = s; }
-            else if (other < 0) other = s;
-        }
-        int f = own >= 0 ? own : other;
-        if (f >= 0) oc = selout(texelFetch(u_dithered, b + N4[f], 0).rgb);
+        oc = run_color(b);
+#else
+        oc = line_color(b);
 #endif
     }
 #endif

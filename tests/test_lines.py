@@ -263,6 +263,22 @@ def test_flat_fill_cleans_an_orphan_but_not_across_a_line_or_an_object():
                      )[1:4, 1:4].sum() == 0
 
 
+def test_selout_runs_take_one_colour_along_a_line():
+    """uniform_runs: a block whose colour no line 4-neighbour shares takes the colour of one
+    that keeps its own, a two-block run of two colours takes the darker, a diagonal line's
+    blocks (no line 4-neighbour) keep theirs."""
+    A, B, C = (0.2, 0.2, 0.4), (0.6, 0.3, 0.3), (0.1, 0.1, 0.1)
+    run = {(0, 0): A, (0, 1): A, (0, 2): B, (0, 3): A, (0, 4): C}
+    out = fills.uniform_runs(run)
+    # B's left neighbour keeps A (A beside it); A at (0, 3) and C share no colour with a
+    # neighbour that keeps its own: the darkest of each block and its neighbours, C
+    assert [out[(0, i)] for i in range(5)] == [A, A, A, C, C]
+    pair = fills.uniform_runs({(5, 5): A, (6, 5): B})
+    assert pair[(5, 5)] == pair[(6, 5)] == A         # the darker of the two
+    diag = {(i, i): (A, B, C)[i % 3] for i in range(6)}
+    assert fills.uniform_runs(diag) == diag
+
+
 def test_hue_shift_keeps_lightness_and_moves_toward_the_hues():
     art = ArtParams(hue_shift=1.0)
     grey = np.array([[[0.15, 0.15, 0.15], [0.95, 0.95, 0.95]]])

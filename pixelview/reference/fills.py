@@ -143,18 +143,51 @@ def fill_of(line, key, y, x):
     return (own[0] or own[1] or [None])[0]
 
 
+def _code(c) -> tuple:
+    return tuple(int(v) for v in np.floor(np.clip(np.asarray(c, np.float64), 0, 1) * 255 + 0.5))
+
+
+def _darkness(code: tuple) -> tuple:
+    """Sort key of an 8-bit colour, darkest first: integer Rec. 709 luma, then the codes."""
+    return (2126 * code[0] + 7152 * code[1] + 722 * code[2],) + code
+
+
+def uniform_runs(colors: dict) -> dict:
+    """Sel-out along a line (docs/lines.md): ``colors`` {(y, x): rgb} of the line blocks. A line
+    block none of whose line 4-neighbours shares its colour (8-bit codes) takes the colour of
+    the first line 4-neighbour (order N4) that keeps its own (another of its line 4-neighbours
+    shares it); where none does, the darkest colour among it and its line 4-neighbours
+    (integer luma, then the codes). Every block reads the colours before the rule."""
+    codes = {q: _code(c) for q, c in colors.items()}
+
+    def nbrs(y, x):
+        return [(y + dy, x + dx) for dy, dx in N4 if (y + dy, x + dx) in codes]
+
+    out = dict(colors)
+    for (y, x), c in codes.items():
+        nb = nbrs(y, x)
+        if not nb or any(codes[q] == c for q in nb):
+            continue
+        keep = [q for q in nb if any(codes[r] == codes[q] for r in nbrs(*q) if r != (y, x))]
+        q = keep[0] if keep else min(nb + [(y, x)], key=lambda q: _darkness(codes[q]))
+        out[(y, x)] = colors[q]
+    return out
+
+
 def composite_blocks(dithered, state, key, art, outline_color, palette=None,
                      levels: int = 6) -> np.ndarray:
     """The blocks of the line composite (nby x nbx x 4, sRGB + alpha): line blocks in their
-    class colour (``art.outer_color`` / ``inner_color``, else ``outline_color``) or sel-out,
-    alpha 1; a block the thinning removed into another region shows that side's block;
-    others their dithered colour."""
+    class colour (``art.outer_color`` / ``inner_color``, else ``outline_color``) or sel-out
+    (the bordering fill darkened, then one colour along a run: ``uniform_runs``), alpha 1; a
+    block the thinning removed into another region shows that side's block; others their
+    dithered colour."""
     D = np.asarray(dithered, np.float64)
     line, outer, take = state["line"], state["outer"], state["take"]
     out = D.copy()
     H, W = line.shape
     oc = np.asarray(art.outer_color or outline_color, np.float64)
     ic = np.asarray(art.inner_color or outline_color, np.float64)
+    colors = {}
     for y in range(H):
         for x in range(W):
             if take[y, x] >= 0:
@@ -167,6 +200,10 @@ def composite_blocks(dithered, state, key, art, outline_color, palette=None,
                 f = fill_of(line, key, y, x)
                 if f is not None:
                     c = snap(darken(D[f][:3], art.selout_darken), palette, levels)
-            out[y, x, :3] = c
-            out[y, x, 3] = 1.0
+            colors[(y, x)] = c
+    if art.line_color == "selout":
+        colors = uniform_runs(colors)
+    for (y, x), c in colors.items():
+        out[y, x, :3] = c
+        out[y, x, 3] = 1.0
     return out
