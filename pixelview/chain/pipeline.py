@@ -39,7 +39,6 @@ from ..passes.scene_gpu import SceneGPU
 from .plan import ChainPlan, chain_plan
 from .pose import REST, Pose, PoseCache
 from .request import DEFAULT, RenderRequest
-from ..scene.animation import clip_bounds
 from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep, EdgeStep,
                     FillsStep, GBufferStep, GeometryOutlineStep, LightingStep,
                     LinesStep, OutlineStep, PaletteSelectStep, PixelateStep, Resolution,
@@ -116,7 +115,7 @@ class Pipeline:
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
         self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
-        self.fills = FillsPass(gpu, self.dither)
+        self.fills = FillsPass(gpu, self.dither.ditherer)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)
@@ -137,12 +136,8 @@ class Pipeline:
 
     def clip_bounds(self, animation: int, in_place: bool = False) -> tuple[np.ndarray, float]:
         """(world AABB over the whole clip, largest vertex displacement in it) of the loaded
-        scene's clip ``animation``, computed once per clip."""
-        key = (animation, in_place)
-        cache = self.scene.clip_bounds
-        if key not in cache:
-            cache[key] = clip_bounds(self.scene.scene, animation, in_place)
-        return cache[key]
+        scene's clip ``animation``, computed once per clip (kept by ``self.poses``)."""
+        return self.poses.clip_bounds(self.scene, animation, in_place)
 
     def set_pose(self, animation: int | None, t: float = 0.0, in_place: bool = False,
                  framing: np.ndarray | None = None) -> None:
@@ -155,7 +150,7 @@ class Pipeline:
         (docs/animation.md)."""
         self.pose = Pose(animation, t, in_place, framing)
         with self.gpu.activate():
-            self.poses.apply(self.scene, self.pose, self.clip_bounds)
+            self.poses.apply(self.scene, self.pose)
 
     # -- frames -----------------------------------------------------------------------------
     def render(self, params: ChainParams, request: RenderRequest = DEFAULT) -> Frame:
@@ -177,7 +172,7 @@ class Pipeline:
 
     def _passes(self):
         return (self.gbuffer, self.lighting, self.pixelate, *self.outlines.passes,
-                self.dither, self.anchor, self.composite, self.upscale, self.image_input,
+                *self.dither.passes, self.anchor, self.composite, self.upscale, self.image_input,
                 self.objects, self.palette_select, self.coverage, *self.palette_select.dithers,
                 self.lines, self.fills,
                 *self.edges.passes, *self.block_edges.passes)
@@ -222,7 +217,7 @@ class Pipeline:
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose
-        self.poses.apply(self.scene, pose, self.clip_bounds)
+        self.poses.apply(self.scene, pose)
         if self.scene is not None:
             center, radius, bounds = self.scene.center, self.scene.radius, self.scene.bounds
         else:   # no model yet: a frame of background
@@ -277,12 +272,19 @@ class Pipeline:
     def _image_frame(self, img: np.ndarray | None, size: tuple[int, int], params: ChainParams,
                      request: RenderRequest) -> Frame:
         """The plan of an image of ``size`` (``img``: to upload; None: the one uploaded)."""
+        ctx = self.image_context(img, size, params, request)
+        execute(ctx.plan, self.runners, ctx)
+        return ctx.frame
+
+    def image_context(self, img: np.ndarray | None, size: tuple[int, int], params: ChainParams,
+                      request: RenderRequest = DEFAULT) -> StageContext:
+        """The plan and frame of an image of ``size`` (``img``: RGBA to upload; None: the one
+        uploaded before), as the context its steps run in."""
         plan = chain_plan(params, "image", request.keep, compute=self.gpu.compute)
         params = params.set("output", size=size)
         frame = Frame(size=size, pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
                       plan=plan, request=request)
-        execute(plan, self.runners, self._context(frame, params, plan, request, image=img))
-        return frame
+        return self._context(frame, params, plan, request, image=img)
 
     def _ticker(self, frame: Frame, on: bool):
         if not on:
