@@ -12,9 +12,7 @@ from .param_fields import P, Params
 # The stages' fixed constants, read by the GPU passes (passes/lines.py) and by their float64
 # twins (reference/lines.py, reference/fills.py) alike: production code never imports the
 # reference, so they live here beside the parameters.
-#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order; the GPU runs them
-#: in pairs, (0,0)+(1,0) and (0,1)+(1,1), a pass each (shaders/lines_thin.frag: a pair's second
-#: subfield reads only its left and right neighbours from the first)
+#: the four 2 x 2 subfields (x % 2, y % 2) of one thinning round, in order
 SUBFIELDS = ((0, 0), (1, 0), (0, 1), (1, 1))
 #: thinning rounds (each: the four subfields). A second round would remove the corners a first
 #: round's removals turn into L-corners (a T whose stem was cut); measured on the clean style's

@@ -74,7 +74,8 @@ class Pipeline:
         self.scene: SceneGPU | None = None
         # what the passes declare they produce, in chain order
         self.outputs = collect((self.gbuffer, self.lighting, self.image_input, self.edges,
-                                self.pixelate, self.outlines, self.lines, self.anchor,
+                                self.pixelate, self.outlines, self.lines, self.fills,
+                                self.anchor,
                                 self.dither,
                                 self.composite, self.upscale))
         # who runs each typed step (pixelview/steps.py)
@@ -115,8 +116,8 @@ class Pipeline:
         self.dither = DitherPass(gpu)
         self.anchor = DitherAnchorPass(gpu)
         self.composite = CompositePass(gpu)
-        self.lines = LinesPass(gpu)              # issue 20's stages (docs/lines.md)
-        self.fills = FillsPass(gpu, self.dither)
+        self.fills = FillsPass(gpu, self.dither)  # issue 20's stages (docs/lines.md)
+        self.lines = LinesPass(gpu, self.fills)
         self.upscale = UpscalePass(gpu)
         self.image_input = ImageInput(gpu)
         self.objects = ObjectTable(gpu)

@@ -63,9 +63,10 @@ class ChainPlan:
     - ``lines``: the line stage runs (issue 20, docs/lines.md: ``art.lines_active``, or a
       flat fill, which reads its lines and regions); ``line_draw``: the composite draws the
       lines from it; ``pixel_perfect``: its thinning runs.
-    - ``hue_shift``: the ramps' hue shift; ``flat_fill``: the orphan cleanup's threshold (0 =
-      off); both in the fills step before the dither (after an 'auto' palette's fit, which
-      so sees the unshifted colours).
+    - ``hue_shift``: the ramps' hue shift (in the line stage's first pass where it runs, else
+      the fills step), before an 'auto' palette's fit, which so holds the shifted colours;
+      ``flat_fill``: the orphan cleanup's threshold (0 = off), the fills step before the
+      dither (after the palette: its colour indices are the palette's).
     """
 
     source: Source
@@ -171,14 +172,20 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
                              not p.pre_pixelated))
     if p.geometry_outline:
         s.append(GeometryOutlineStep())
+    # the hue shift before an 'auto' palette (fitted to the shifted colours), in the line
+    # stage's first pass where it runs; the flat fill's indices there too unless an 'auto'
+    # palette, fitted after it, gives them (docs/lines.md)
     if p.lines:
-        s.append(LinesStep(perfect=p.pixel_perfect))
+        s.append(LinesStep(perfect=p.pixel_perfect, hue=p.hue_shift,
+                           index=p.flat_fill > 0 and not p.auto_palette))
+    elif p.hue_shift:
+        s.append(FillsStep(hue=True))
     if p.dither_anchor != Anchor.SCREEN:
         s.append(DitherAnchorStep(p.dither_anchor))
     if p.auto_palette:
         s.append(AutoPaletteStep(p.auto_colors))
-    if p.hue_shift or p.flat_fill:
-        s.append(FillsStep(hue=p.hue_shift, flat=p.flat_fill))
+    if p.flat_fill:             # the flat fill needs the line stage (ChainPlan.lines)
+        s.append(FillsStep(flat=p.flat_fill, index=p.auto_palette))
     object_dither = "dither" in p.objects
     s.append(DitherStep(object_dither=object_dither, object_palettes="palette" in p.objects))
     if "palette" in p.objects:

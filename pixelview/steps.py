@@ -206,27 +206,36 @@ class PaletteSelectStep(Step):
 @dataclass(frozen=True)
 class LinesStep(Step):
     """Issue 20's line stage (docs/lines.md): the outline blocks classified outer / inner and
-    kept per class, the blocks' regions; ``perfect``: the pixel-perfect thinning runs."""
+    kept per class, the blocks' regions; ``perfect``: the pixel-perfect thinning runs;
+    ``hue``: its first pass also makes the ramps' hue shift of the block colours (what the
+    steps after it read: the fills' own pass is saved); ``index``: and the flat fill's colour
+    indices (the palette is known: no 'auto' palette is fitted after it)."""
     name: ClassVar[str] = "lines"
     perfect: bool = False
+    hue: bool = False
+    index: bool = False
 
     @property
     def label(self) -> str:
-        return "perfect" if self.perfect else ""
+        return "+".join(m for m, on in (("perfect", self.perfect), ("hue", self.hue),
+                                        ("index", self.index)) if on)
 
 
 @dataclass(frozen=True)
 class FillsStep(Step):
-    """Issue 20's fills before the dither, in one pass (docs/lines.md): ``hue``: the ramps'
-    hue shift; ``flat``: the orphan cleanup on the plain quantisation's colour indices (blocks
-    with fewer than ``flat`` same-index neighbours; 0 = off)."""
+    """Issue 20's fills before the dither (docs/lines.md): ``hue``: the ramps' hue shift (where
+    the line stage did not make it); ``flat``: the orphan cleanup on the plain quantisation's
+    colour indices (blocks with fewer than ``flat`` same-index neighbours; 0 = off);
+    ``index``: the indices are made here (the line stage did not make them)."""
     name: ClassVar[str] = "fills"
     hue: bool = False
     flat: int = 0
+    index: bool = False
 
     @property
     def label(self) -> str:
-        return "+".join(m for m, on in (("hue", self.hue), ("flat", self.flat)) if on)
+        return "+".join(m for m, on in (("hue", self.hue), ("flat", self.flat),
+                                        ("index", self.index)) if on)
 
 
 @dataclass(frozen=True)

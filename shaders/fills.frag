@@ -1,11 +1,7 @@
 // The fills of issue 20 before the dither (docs/lines.md; reference/fills.py hue_shift,
 // flat_fill), two kinds of pass (passes/lines.py FillsPass):
-// PREP: per block, the ramps' hue shift (HUE) of the covered blocks: (a, b) += strength * w *
-// (cos h, sin h) in OKLab, w = (pivot - L) / pivot toward the shadow hue or (L - pivot) /
-// (1 - pivot) toward the highlight hue, clamped to 0..1; L kept; clipped into sRGB; and (INDEX)
-// the colour index of the (shifted) colour, packed r * 65536 + g * 256 + b (exact in a float).
-// The colour index is the dither's plain quantisation ('none', dither.frag): the nearest palette
-// colour (LUMA-weighted linear distance) or each channel's nearest level (u_lut.w).
+// PREP: per block, the hue shift (HUE) and the colour index (INDEX) of common/fills_prep.glsl,
+// where the line stage did not make them (no line stage, or an 'auto' palette fitted after it).
 // FLAT_MIN > 0: the flat fill, both of its passes (FLAT_PASSES = 2) in one, on PREP's colours
 // and indices. One pass: a covered, non-line block with fewer than FLAT_MIN 4-neighbours of its
 // own region (not line) sharing its colour index takes the colour and index of the first such
@@ -14,71 +10,18 @@
 // result at the block and its 4 neighbours: the first pass is evaluated there (each from its
 // own 4 neighbours), exact, and one pass of fixed cost instead of two.
 #include "common/line_state.glsl"
-#include "common/srgb.glsl"
-#include "common/oklab.glsl"
 #ifdef PREP
+#include "common/fills_prep.glsl"
 uniform sampler2D u_block;          // pixelated C, alpha = coverage
-#ifdef HUE
-uniform float u_strength;           // art.hue_shift * HUE_CHROMA
-uniform float u_pivot;
-uniform vec2 u_shadow_dir;          // (cos, sin) of the shadow hue
-uniform vec2 u_highlight_dir;
-#endif
-#ifdef INDEX
-uniform sampler2D u_lut;            // the dither's level table: w = the nearest level
-#ifdef PALETTE
-uniform sampler2D u_palette;        // n x 3: row 1 = linear
-uniform int u_palette_size;
-#endif
-#endif
 layout(location = 0) out vec4 o_color;
 #ifdef INDEX
 layout(location = 1) out vec4 o_index;
 #endif
 
-vec4 colour(ivec2 q) {
-    vec4 c = texelFetch(u_block, q, 0);
-#ifdef HUE
-    if (c.a > 0.0) {
-        vec3 lab = oklab(srgb_decode(c.rgb));
-        float ws = clamp((u_pivot - lab.x) / u_pivot, 0.0, 1.0);
-        float wh = clamp((lab.x - u_pivot) / (1.0 - u_pivot), 0.0, 1.0);
-        lab.yz += u_strength * (ws * u_shadow_dir + wh * u_highlight_dir);
-        c.rgb = srgb_encode(clamp(oklab_linear(lab), 0.0, 1.0));
-    }
-#endif
-    return c;
-}
-
-#ifdef INDEX
-const vec3 LUMA = vec3(0.299, 0.587, 0.114);
-ivec3 index_of(vec3 c) {
-    vec3 code = floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5);
-#ifdef PALETTE
-    vec3 lin = srgb_decode(code / 255.0);
-    int best = 0;
-    float bd = 1e30;
-    for (int i = 0; i < u_palette_size; ++i) {
-        vec3 d = lin - texelFetch(u_palette, ivec2(i, 1), 0).rgb;
-        float dd = dot(d * d, LUMA);
-        if (dd < bd) { bd = dd; best = i; }
-    }
-    return ivec3(texelFetch(u_palette, ivec2(best, 0), 0).rgb * 255.0 + 0.5);
-#else
-    vec3 lv = vec3(texelFetch(u_lut, ivec2(int(code.r), 0), 0).w,
-                   texelFetch(u_lut, ivec2(int(code.g), 0), 0).w,
-                   texelFetch(u_lut, ivec2(int(code.b), 0), 0).w);
-    return ivec3(floor(lv * 255.0 + 0.5));
-#endif
-}
-#endif
-
 void main() {
-    ivec2 b = ivec2(gl_FragCoord.xy);
-    o_color = colour(b);
+    o_color = hue_shifted(texelFetch(u_block, ivec2(gl_FragCoord.xy), 0));
 #ifdef INDEX
-    ivec3 i = index_of(o_color.rgb);
-    o_index = vec4(float(i.r * 65536 + i.g * 256 + i.b), 0.0, 0.0, 1.0);
+    o_index = packed_index(o_color.rgb);
 #endif
 }
 #endif

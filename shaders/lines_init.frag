@@ -1,7 +1,13 @@
 // Line stage, step 1 (issue 20; docs/lines.md; reference/lines.py classify / line_state): the
 // outline blocks (dilated by OUTLINE_R blocks, as the composite does) classified outer (on the
 // background, against it, or against a farther object) or inner, each class kept or not.
+// With HUE / INDEX it also writes the fills' preparation of each block (common/fills_prep.glsl:
+// the hue-shifted colour, the colour index), so that the fills need no pass of their own for
+// them (llvmpipe pays a fixed cost per pass on the small block grid).
 #include "common/line_state.glsl"
+#if defined(HUE) || defined(INDEX)
+#include "common/fills_prep.glsl"
+#endif
 uniform sampler2D u_block;          // pixelated C, alpha = coverage
 #ifdef HAS_OUTLINE
 uniform sampler2D u_outline;        // r > 0.5: outline block
@@ -18,7 +24,16 @@ uniform bool u_inner_on;
 // outline, .z = edges, texel (id, 2).y / .z = outer / inner lines (1 = on)
 uniform sampler2D u_objects;
 #endif
-out vec4 o_state;
+layout(location = 0) out vec4 o_state;
+#ifdef HUE
+layout(location = 1) out vec4 o_color;
+#define INDEX_LOCATION 2
+#else
+#define INDEX_LOCATION 1
+#endif
+#ifdef INDEX
+layout(location = INDEX_LOCATION) out vec4 o_index;
+#endif
 
 ivec2 g_nb;
 bool inside(ivec2 q) { return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, g_nb)); }
@@ -41,6 +56,15 @@ void main() {
     ivec2 b = ivec2(gl_FragCoord.xy);
     g_nb = textureSize(u_block, 0);
     float k = key_of(b);
+#if defined(HUE) || defined(INDEX)
+    vec4 c = hue_shifted(texelFetch(u_block, b, 0));
+#ifdef HUE
+    o_color = c;
+#endif
+#ifdef INDEX
+    o_index = packed_index(c.rgb);
+#endif
+#endif
     bool line = false;
 #ifdef HAS_OUTLINE
     for (int j = -OUTLINE_R; j <= OUTLINE_R; ++j)

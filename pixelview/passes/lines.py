@@ -3,8 +3,9 @@ pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, two
-  subfields a pass (``lines_thin.frag``, exact: see there; two targets in turn);
+  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass
+  each (``lines_thin.frag``, two targets in turn); with ``hue`` / ``index`` its first pass
+  also writes the fills' preparation (``Prep``);
 - ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
   (``fills.frag``: a pass for the shift and the colour indices, one for both flat passes).
 
@@ -28,16 +29,19 @@ class LinesPass(Pass):
     name = "lines"
     outputs = (Output("lines", read_float, view="when_run"),)
 
-    def __init__(self, gpu) -> None:
+    def __init__(self, gpu, fills) -> None:
         super().__init__(gpu)
         self.targets = (Target(self.res, 4, "f4"), Target(self.res, 4, "f4"))
+        self.fills = fills          # the fills pass: its preparation's targets (not owned)
+        self._fbo = None
 
     def render(self, block, outline, art: ArtParams, outline_width: int, ids=None,
-               normal_depth=None, ids_P: int = 1, objects=None):
+               normal_depth=None, ids_P: int = 1, objects=None, prep=None):
         """``block``: the pixelated colours (alpha = coverage) on the block grid;
         ``outline``: the outline blocks (None: no outlines); ``ids`` / ``normal_depth``: the
         G-buffer's (None for a 2-D image); ``objects``: the object table texture when objects
-        have their own line or outline keys (docs/objects.md)."""
+        have their own line or outline keys (docs/objects.md); ``prep``: the fills'
+        preparation the first pass also makes (``FillsPass.prep``: its targets hold them)."""
         a, b = self.targets
         a.ensure(block.size)
         tex = {"u_block": block}
@@ -45,6 +49,9 @@ class LinesPass(Pass):
         defines = {"HAS_OUTLINE": outline is not None, "OUTLINE_R": outline_width - 1,
                    "HAS_IDS": ids is not None,
                    "OBJECT_LINES": ids is not None and objects is not None}
+        atts = [a.texture]
+        if prep is not None:
+            atts += prep.bind(tex, uni, defines, block.size)
         if outline is not None:
             tex["u_outline"] = outline
         if ids is not None:
@@ -52,14 +59,14 @@ class LinesPass(Pass):
             uni["u_ids_P"] = int(ids_P)
             if objects is not None:
                 tex["u_objects"] = objects
-        self.fullscreen("lines_init.frag", defines).draw(a.fbo, tex, uni)
+        self._fbo = mrt_framebuffer(self.res, self._fbo, *atts)
+        self.fullscreen("lines_init.frag", defines).draw(self._fbo[0], tex, uni)
         if art.pixel_perfect and outline is not None:
             b.ensure(block.size)
             thin = self.fullscreen("lines_thin.frag")
             for _ in range(ROUNDS):
-                for first, second in zip(SUBFIELDS[0::2], SUBFIELDS[1::2]):
-                    thin.draw(b.fbo, {"u_state": a.texture},
-                              {"u_first": first, "u_second": second})
+                for sub in SUBFIELDS:
+                    thin.draw(b.fbo, {"u_state": a.texture}, {"u_subfield": sub})
                     a, b = b, a
         return a.texture
 
@@ -69,11 +76,56 @@ class LinesPass(Pass):
         if gb is not None:
             ids, nd = gb.ids, gb.normal_depth
         keyed = {"lines", "outline"} & ctx.plan.objects and ctx.objects is not None
+        prep = None
+        if step.hue or step.index:
+            prep = Prep(self.fills, p.art, step.hue, step.index, p.dither, ctx.palette)
         ctx.keep("lines", self.render(ctx.get("pixelated"), ctx.get("outline"), p.art,
                                       p.pixelate.outline_width, ids, nd,
                                       1 if ctx.plan.pre_pixelated else ctx.pixel_size,
-                                      ctx.objects.table if keyed else None))
+                                      ctx.objects.table if keyed else None, prep))
+        if prep is not None:
+            prep.publish(ctx)
         ctx.tick("lines")
+
+
+class Prep:
+    """The fills' preparation of the block colours (``common/fills_prep.glsl``): the hue shift
+    (``hue``) and the flat fill's colour indices (``index``: the plain quantisation of the
+    dither that follows, its level table and palette, ``DitherPass.prepare``), written by the
+    pass that binds it into the fills pass's targets."""
+
+    def __init__(self, fills, art: ArtParams, hue: bool, index: bool, dither, palette):
+        self.fills, self.art, self.hue, self.index = fills, art, hue, index
+        self.dither, self.palette = dither, palette
+
+    def bind(self, tex: dict, uni: dict, defines: dict, size) -> list:
+        """Its uniforms, textures and defines; the textures it writes (in order)."""
+        art, out = self.art, []
+        defines.update(HUE=self.hue, INDEX=self.index)
+        if self.hue:
+            uni.update({"u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
+                        "u_shadow_dir": _direction(art.shadow_hue),
+                        "u_highlight_dir": _direction(art.highlight_hue)})
+            out.append(self.fills.shifted.ensure(size))
+        if self.index:
+            lut, pal, n = self.fills.dither.prepare(self.dither, self.palette)
+            tex["u_lut"] = lut
+            defines["PALETTE"] = pal is not None
+            if pal is not None:
+                tex["u_palette"] = pal
+                uni["u_palette_size"] = n
+            out.append(self.fills.index.ensure(size))
+        return out
+
+    def publish(self, ctx) -> None:
+        """What the steps after it read: the shifted colours as ``pixelated`` (the frame keeps
+        the pixelation's own; ``shifted``: a stage of their own), the indices as
+        ``fill_index``."""
+        if self.hue:
+            ctx.put("pixelated", self.fills.shifted.texture)
+            ctx.keep("shifted", self.fills.shifted.texture)
+        if self.index:
+            ctx.put("fill_index", self.fills.index.texture)
 
 
 def _direction(deg: float) -> tuple[float, float]:
@@ -81,11 +133,12 @@ def _direction(deg: float) -> tuple[float, float]:
 
 
 class FillsPass(Pass):
-    """The fills step (``fills.frag``): one PREP pass (the hue shift, and for the flat fill each
-    block's colour index, the plain quantisation of the dither that follows: its level table and
-    palette, ``DitherPass.prepare``), then the flat fill's ``FLAT_PASSES`` = 2 passes as one."""
+    """The fills step (``fills.frag``): a PREP pass where the line stage did not make the
+    preparation (``Prep``: the hue shift, the colour indices), then the flat fill's
+    ``FLAT_PASSES`` = 2 passes as one."""
 
     name = "fills"
+    outputs = (Output("shifted", read_float, view="when_run"),)
 
     def __init__(self, gpu, dither) -> None:
         super().__init__(gpu)
@@ -95,43 +148,41 @@ class FillsPass(Pass):
         self._fbo = None
         self.dither = dither            # the chain's dither pass: its tables (not owned)
 
-    def render(self, block, art: ArtParams, hue: bool, flat: int, state=None, dither=None,
-               palette=None):
-        """``state``: the line stage's (regions and lines; needed with ``flat``);
-        ``dither``: the DitherParams whose quantisation gives the colour indices."""
-        if not hue and not flat:
-            return block
-        assert FLAT_PASSES == 2, "fills.frag runs the flat fill's two passes as one"
-        defines = {"PREP": True, "HUE": hue, "INDEX": bool(flat), "FLAT_MIN": 0}
-        tex, uni = {"u_block": block}, {}
-        if hue:
-            uni.update({"u_strength": art.hue_shift * HUE_CHROMA, "u_pivot": art.hue_pivot,
-                        "u_shadow_dir": _direction(art.shadow_hue),
-                        "u_highlight_dir": _direction(art.highlight_hue)})
-        out = [self.shifted.ensure(block.size)]
-        if flat:
-            lut, pal, n = self.dither.prepare(dither, palette)
-            tex["u_lut"] = lut
-            defines["PALETTE"] = pal is not None
-            if pal is not None:
-                tex["u_palette"] = pal
-                uni["u_palette_size"] = n
-            out.append(self.index.ensure(block.size))
-        self._fbo = mrt_framebuffer(self.res, self._fbo, *out)
-        self.fullscreen("fills.frag", defines).draw(self._fbo[0], tex, uni)
+    def render(self, block, flat: int, state=None, index=None, prep: Prep | None = None):
+        """``block``: the colours (shifted where the line stage shifted them); ``state``: the
+        line stage's (regions and lines; needed with ``flat``); ``index``: the colour indices
+        the line stage made (None: ``prep`` makes them). Returns (colours, shifted or None)."""
+        shifted = None
+        if prep is not None:
+            tex, uni, defines = {"u_block": block}, {}, {"PREP": True, "FLAT_MIN": 0}
+            out = prep.bind(tex, uni, defines, block.size)
+            if not prep.hue:            # location 0 is the colour: unshifted, a copy
+                out.insert(0, self.shifted.ensure(block.size))
+            self._fbo = mrt_framebuffer(self.res, self._fbo, *out)
+            self.fullscreen("fills.frag", defines).draw(self._fbo[0], tex, uni)
+            if prep.hue:
+                block = shifted = self.shifted.texture
+            if prep.index:
+                index = self.index.texture
         if not flat:
-            return self.shifted.texture
+            return block, shifted
+        assert FLAT_PASSES == 2, "fills.frag runs the flat fill's two passes as one"
         self.out.ensure(block.size)
         self.fullscreen("fills.frag", {"FLAT_MIN": int(flat)}).draw(
-            self.out.fbo, {"u_block": self.shifted.texture, "u_index": self.index.texture,
-                           "u_state": state})
-        return self.out.texture
+            self.out.fbo, {"u_block": block, "u_index": index, "u_state": state})
+        return self.out.texture, shifted
 
     def run(self, step: FillsStep, ctx) -> None:
         """The filled colours are what the dither reads as ``pixelated`` (the frame keeps the
         pixelation's own). Before the dither: its pattern, made after, is never taken for
         specks (docs/lines.md)."""
-        ctx.put("pixelated", self.render(ctx.get("pixelated"), ctx.params.art, step.hue,
-                                         step.flat, ctx.get("lines"), ctx.params.dither,
-                                         ctx.palette))
+        p = ctx.params
+        prep = None
+        if step.hue or step.index:
+            prep = Prep(self, p.art, step.hue, step.index, p.dither, ctx.palette)
+        out, shifted = self.render(ctx.get("pixelated"), step.flat, ctx.get("lines"),
+                                   ctx.get("fill_index"), prep)
+        ctx.put("pixelated", out)
+        if shifted is not None:
+            ctx.keep("shifted", shifted)
         ctx.tick("fills")

@@ -50,15 +50,23 @@ def lines_step(step: LinesStep, f) -> None:
         f.params.art.replace(pixel_perfect=step.perfect)
     f.out["key"] = key
     f.out["lines"] = line_state(outline, key, art, depth)
+    if step.hue:            # the GPU's first line pass makes the shift (steps.LinesStep)
+        _shift(f)
+
+
+def _shift(f) -> None:
+    """The hue shift of the covered blocks: the colours every later step reads."""
+    x = colors(f)
+    bg = ~_centre_coverage(f)
+    f.out["fill"] = np.where(bg[..., None], x, hue_shift(x, f.params.art))
 
 
 def fills_step(step: FillsStep, f) -> None:
-    """The hue shift of the covered blocks, then the flat fill on the plain quantisation's
-    indices of the shifted colours."""
-    x = colors(f)
+    """The hue shift of the covered blocks (where the line stage did not make it), then the
+    flat fill on the plain quantisation's indices of the (shifted) colours."""
     if step.hue:
-        bg = ~_centre_coverage(f)
-        x = np.where(bg[..., None], x, hue_shift(x, f.params.art))
+        _shift(f)
+    x = colors(f)
     if step.flat:
         index = dither(x, f.params.dither.replace(mode="none"))
         x = flat_fill(x, index, f.out["lines"]["line"], f.out["key"], step.flat)
