@@ -16,7 +16,7 @@ from ..color import block_grid
 from ..params import EdgeParams
 from ..gpu.context import read_texture
 from .base import Pass, Target, depth_test, mrt_framebuffer
-from ..steps import EdgeStep, Hysteresis
+from ..chain.steps import EdgeStep, Hysteresis
 from .coverage import Region
 from .hysteresis import HysteresisPass
 from .image_input import GrayPass
@@ -358,12 +358,13 @@ class EdgeDetector:
                     outline = self.hysteresis.outline_blocks
                     outline.ensure(block_grid(gray.size, P))
                 r.image_edges, r.subpixel = self.hysteresis.render_list(
-                    r.grad, r.magnitude, params, outline, P, step.keep_subpixel,
+                    r.grad, r.magnitude, step.refine, outline, P, step.keep_subpixel,
                     ctx.frame.tile)
                 if outline is not None:
                     r.outline = outline.texture
             else:
-                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture, params,
+                r.image_edges = self.hysteresis.render_grow(self.nms.cls.texture,
+                                                            step.grow_passes,
                                                             mask=self.nms.mask)
             tick("hysteresis")
             if step.subpixel_pass:

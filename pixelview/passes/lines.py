@@ -3,11 +3,13 @@ pixelview/reference/lines.py, reference/fills.py and reference/art_chain.py):
 
 - ``LinesPass``: the line stage's state (``shaders/common/line_state.glsl``): the outline blocks
   classified outer / inner and kept per class (``lines_init.frag``), then, with
-  ``art.pixel_perfect``, the thinning: ``ROUNDS`` rounds of the four 2 x 2 subfields, one pass
-  each (``lines_thin.frag``, two targets in turn); with ``hue`` / ``index`` its first pass
-  also writes the fills' preparation (``Prep``);
+  ``art.pixel_perfect``, the thinning (the L-corner rule, and at outline width 1 the two-wide
+  rule): ``ROUNDS`` rounds of the four 2 x 2 subfields, two subfields a pass
+  (``lines_thin.frag``, exact: see there; two targets in turn); with ``hue`` / ``index`` its
+  first pass also writes the fills' preparation (``Prep``: the hue shift, the colour indices);
 - ``FillsPass``: the ramps' hue shift and the flat fill's orphan cleanup before the dither
-  (``fills.frag``: a pass for the shift and the colour indices, one for both flat passes).
+  (``fills.frag``: a PREP pass where the line stage did not make the preparation, one pass for
+  both flat passes).
 
 The composite (passes/composite.py) draws the lines from the state.
 """
@@ -17,7 +19,7 @@ from __future__ import annotations
 import math
 
 from ..params_art import FLAT_PASSES, HUE_CHROMA, ROUNDS, SUBFIELDS, ArtParams
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .base import Pass, Target, mrt_framebuffer
 from .outputs import Output, read_float
 
@@ -35,13 +37,13 @@ class LinesPass(Pass):
         self.fills = fills          # the fills pass: its preparation's targets (not owned)
         self._fbo = None
 
-    def render(self, block, outline, art: ArtParams, outline_width: int, ids=None,
-               normal_depth=None, ids_P: int = 1, objects=None, prep=None):
+    def _draw(self, step: LinesStep, block, outline, art: ArtParams, outline_width: int,
+              ids=None, normal_depth=None, ids_P: int = 1, objects=None, prep=None):
         """``block``: the pixelated colours (alpha = coverage) on the block grid;
         ``outline``: the outline blocks (None: no outlines); ``ids`` / ``normal_depth``: the
         G-buffer's (None for a 2-D image); ``objects``: the object table texture when objects
         have their own line or outline keys (docs/objects.md); ``prep``: the fills'
-        preparation the first pass also makes (``FillsPass.prep``: its targets hold them)."""
+        preparation the first pass also makes (``Prep``: the fills pass's targets hold it)."""
         a, b = self.targets
         a.ensure(block.size)
         tex = {"u_block": block}
@@ -61,28 +63,29 @@ class LinesPass(Pass):
                 tex["u_objects"] = objects
         self._fbo = mrt_framebuffer(self.res, self._fbo, *atts)
         self.fullscreen("lines_init.frag", defines).draw(self._fbo[0], tex, uni)
-        if art.pixel_perfect and outline is not None:
+        if step.perfect and outline is not None:
             b.ensure(block.size)
-            thin = self.fullscreen("lines_thin.frag")
+            # the two-wide rule only at width 1: a wider line was asked for
+            thin = self.fullscreen("lines_thin.frag", {"TWO_WIDE": outline_width <= 1})
             for _ in range(ROUNDS):
-                for sub in SUBFIELDS:
-                    thin.draw(b.fbo, {"u_state": a.texture}, {"u_subfield": sub})
+                for first, second in zip(SUBFIELDS[0::2], SUBFIELDS[1::2]):
+                    thin.draw(b.fbo, {"u_state": a.texture},
+                              {"u_first": first, "u_second": second})
                     a, b = b, a
         return a.texture
 
     def run(self, step: LinesStep, ctx) -> None:
-        p, gb = ctx.params, ctx.gbuffer
+        p = ctx.params
         ids = nd = None
-        if gb is not None:
-            ids, nd = gb.ids, gb.normal_depth
-        keyed = {"lines", "outline"} & ctx.plan.objects and ctx.objects is not None
+        if step.ids:
+            ids, nd = ctx.get("ids"), ctx.get("normal")
         prep = None
         if step.hue or step.index:
             prep = Prep(self.fills, p.art, step.hue, step.index, p.dither, ctx.palette)
-        ctx.keep("lines", self.render(ctx.get("pixelated"), ctx.get("outline"), p.art,
-                                      p.pixelate.outline_width, ids, nd,
-                                      1 if ctx.plan.pre_pixelated else ctx.pixel_size,
-                                      ctx.objects.table if keyed else None, prep))
+        ctx.keep("lines", self._draw(step, ctx.get("pixelated"), ctx.get("outline"), p.art,
+                                     p.pixelate.outline_width, ids, nd,
+                                     1 if step.block_ids else ctx.pixel_size,
+                                     ctx.objects.table if step.objects else None, prep))
         if prep is not None:
             prep.publish(ctx)
         ctx.tick("lines")
@@ -91,7 +94,7 @@ class LinesPass(Pass):
 class Prep:
     """The fills' preparation of the block colours (``common/fills_prep.glsl``): the hue shift
     (``hue``) and the flat fill's colour indices (``index``: the plain quantisation of the
-    dither that follows, its level table and palette, ``DitherPass.prepare``), written by the
+    dither that follows, its level table and palette, ``Ditherer.prepare``), written by the
     pass that binds it into the fills pass's targets."""
 
     def __init__(self, fills, art: ArtParams, hue: bool, index: bool, dither, palette):
@@ -146,9 +149,9 @@ class FillsPass(Pass):
         self.index = Target(self.res, 1, "f4")
         self.out = Target(self.res, 4, "f4")
         self._fbo = None
-        self.dither = dither            # the chain's dither pass: its tables (not owned)
+        self.dither = dither            # the chain's Ditherer: its tables (not owned)
 
-    def render(self, block, flat: int, state=None, index=None, prep: Prep | None = None):
+    def _draw(self, block, flat: int, state=None, index=None, prep: Prep | None = None):
         """``block``: the colours (shifted where the line stage shifted them); ``state``: the
         line stage's (regions and lines; needed with ``flat``); ``index``: the colour indices
         the line stage made (None: ``prep`` makes them). Returns (colours, shifted or None)."""
@@ -180,7 +183,7 @@ class FillsPass(Pass):
         prep = None
         if step.hue or step.index:
             prep = Prep(self, p.art, step.hue, step.index, p.dither, ctx.palette)
-        out, shifted = self.render(ctx.get("pixelated"), step.flat, ctx.get("lines"),
+        out, shifted = self._draw(ctx.get("pixelated"), step.flat, ctx.get("lines"),
                                    ctx.get("fill_index"), prep)
         ctx.put("pixelated", out)
         if shifted is not None:

@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..palettes import load_palette
-from ..steps import FillsStep, LinesStep
+from ..chain.steps import FillsStep, LinesStep
 from .dither import dither
 from .fills import composite_blocks, flat_fill, hue_shift
 from .lines import line_state
-from .pixelate import block_grid, expand_blocks
+from .pixelate import block_grid
 
 
 def colors(f) -> np.ndarray:
@@ -49,7 +49,8 @@ def lines_step(step: LinesStep, f) -> None:
     art = f.params.art if step.perfect == f.params.art.pixel_perfect else \
         f.params.art.replace(pixel_perfect=step.perfect)
     f.out["key"] = key
-    f.out["lines"] = line_state(outline, key, art, depth)
+    f.out["lines"] = line_state(outline, key, art, depth,
+                                outline_width=f.params.pixelate.outline_width)
     if step.hue:            # the GPU's first line pass makes the shift (steps.LinesStep)
         _shift(f)
 
@@ -73,11 +74,10 @@ def fills_step(step: FillsStep, f) -> None:
     f.out["fill"] = x
 
 
-def final_lines(f) -> np.ndarray:
-    """``final`` with the line stage's composite (reference/fills.py composite_blocks)."""
+def line_blocks(f) -> np.ndarray:
+    """The composite's blocks (nby x nbx x 4 RGBA) with the line stage's lines
+    (reference/fills.py composite_blocks); alpha 1 unless ``output.transparent``."""
     p = f.params
-    W, H = f.size
-    g = block_grid(W, H, p.pixelate.pixel_size)
     dp = p.dither
     pal = np.asarray(load_palette(dp.palette), np.float64) \
         if dp.palette and dp.palette != "auto" else None
@@ -85,10 +85,10 @@ def final_lines(f) -> np.ndarray:
     D = np.concatenate([f.out["dithered"], cov[..., None]], axis=-1)
     blocks = composite_blocks(D, f.out["lines"], f.out["key"], p.art, p.pixelate.outline_color,
                               pal, dp.levels)
-    out = np.ones((H, W, 4), dtype=np.float64)
-    out[..., :3] = expand_blocks(blocks[..., :3], W, H, g.P)
+    out = np.ones(blocks.shape[:2] + (4,), dtype=np.float64)
+    out[..., :3] = blocks[..., :3]
     if p.output.transparent:
-        out[..., 3] = expand_blocks(blocks[..., 3], W, H, g.P)
+        out[..., 3] = blocks[..., 3]
     return out
 
 
