@@ -59,13 +59,22 @@ class DitherAnchorPass(Pass):
         super().__init__(gpu)
         self.out = Target(self.res, 1, "f4")
 
-    def render(self, params: DitherParams, camera: Camera, full_size: tuple[int, int], P: int,
-               normal_depth: moderngl.Texture | None = None,
-               model_anchor: moderngl.Texture | None = None,
-               anchor: Anchor = Anchor.BLOCK, fixed_cell: float = 0.0) -> moderngl.Texture:
-        """The entries of ``anchor``; ``model_anchor``: the G-buffer's model anchor where the
-        scene is posed (anchor 'surface'), else None; ``fixed_cell`` > 0: every cell of this
-        world size (the surface texels' dither, pixelview/chain/texels.py)."""
+    def run(self, step: DitherAnchorStep, ctx) -> None:
+        # surface texels: DitherSize texels a cell, of one world size (pixelview/chain/texels.py)
+        fixed = texel_cell(ctx.camera, ctx.params.dither.dither_size) if ctx.plan.texel else 0.0
+        ctx.keep("dither_index", self._draw(step, ctx.params.dither, ctx.camera, ctx.size,
+                                            ctx.pixel_size, ctx.get("normal"),
+                                            ctx.get("model_anchor"), fixed))
+        ctx.tick("dither_anchor")
+
+    def _draw(self, step: DitherAnchorStep, params: DitherParams, camera: Camera,
+              full_size: tuple[int, int], P: int, normal_depth: moderngl.Texture | None = None,
+              model_anchor: moderngl.Texture | None = None,
+              fixed_cell: float = 0.0) -> moderngl.Texture:
+        """The entries of ``step.anchor``; ``model_anchor``: the G-buffer's model anchor where
+        the scene is posed (anchor 'surface'), else None; ``fixed_cell`` > 0: every cell of
+        this world size (the surface texels' dither, pixelview/chain/texels.py)."""
+        anchor = step.anchor
         nbx, nby = block_grid(full_size, P)
         self.out.ensure((nbx, nby))
         if anchor == Anchor.BLOCK:
@@ -85,7 +94,7 @@ class DitherAnchorPass(Pass):
             self.out.fbo, textures, {
                 "u_dither_size": params.dither_size,
                 "u_P": P,
-                "u_block_gbuffer": normal_depth.size == (nbx, nby) and P > 1,
+                "u_block_gbuffer": step.block_gbuffer,
                 "u_full_size": tuple(int(v) for v in full_size),
                 "u_half_extent": half_extent(camera),
                 "u_ortho": camera.ortho,
@@ -98,11 +107,3 @@ class DitherAnchorPass(Pass):
                 "u_fixed_cell": float(fixed_cell),
             })
         return self.out.texture
-
-    def run(self, step: DitherAnchorStep, ctx) -> None:
-        # surface texels: DitherSize texels a cell, of one world size (pixelview/chain/texels.py)
-        fixed = texel_cell(ctx.camera, ctx.params.dither.dither_size) if ctx.plan.texel else 0.0
-        ctx.keep("dither_index", self.render(ctx.params.dither, ctx.camera, ctx.size,
-                                             ctx.pixel_size, ctx.get("normal"),
-                                             ctx.get("model_anchor"), step.anchor, fixed))
-        ctx.tick("dither_anchor")
