@@ -30,9 +30,9 @@ from ..scene.animation import fps_times
 from ..scene.readers.load import load_scene
 from .stability_motion import FPS, SETUPS, animated_models, clip_sequence
 
-#: (model folder, clip name) of the breakdown: a walk, a run, a rig, a skinned tube, a morph
+#: (model folder, clip name) of the breakdown: a walk, a run, a skinned rig, a morph
 CLIPS = (("lumberjack", "Walk"), ("greenman", "2_move"), ("RiggedSimple", None),
-         ("simple_skin", None), ("blender_morphed_cube", "KeyAction"))
+         ("blender_morphed_cube", "KeyAction"))
 
 _FLAT = {"lighting": {"I": 0.0, "ambient": 1.0}}
 _PLAIN = {"dither": {"mode": "none"}}
