@@ -17,6 +17,11 @@ out vec4 o_color;
 uniform sampler2D u_state;
 uniform vec3 u_outer_color;
 uniform vec3 u_inner_color;
+#ifdef OBJECT_LINE_COLOR
+// an object's own outline_color (docs/objects.md) colours its line blocks, both classes, over
+// the class colour and sel-out: the object table's texel (id, 1) = (colour, has colour)
+uniform sampler2D u_objects;
+#endif
 #ifdef SELOUT
 #include "common/srgb.glsl"
 #include "common/oklab.glsl"
@@ -126,6 +131,19 @@ void main() {
         }
         int f = own >= 0 ? own : other;
         if (f >= 0) oc = selout(texelFetch(u_dithered, b + N4[f], 0).rgb);
+#endif
+#ifdef OBJECT_LINE_COLOR
+        // the line's object, as the line stage keeps it: its own, or on the background the
+        // largest id among its 4 neighbours
+        float id = st.a;
+        for (int s = 0; s < 4; ++s) {
+            ivec2 q = b + N4[s];
+            if (st.a < 0.0 && all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, nbl)))
+                id = max(id, texelFetch(u_state, q, 0).a);
+        }
+        int obj = id > 0.0 && id < float(textureSize(u_objects, 0).x) ? int(id) : 0;
+        vec4 own_color = texelFetch(u_objects, ivec2(obj, 1), 0);
+        if (own_color.a > 0.5) oc = own_color.rgb;
 #endif
     }
 #endif

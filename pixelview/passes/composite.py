@@ -47,7 +47,8 @@ class CompositePass(Pass):
         lines = None
         if step.lines:
             lines = LineDraw(ctx.get("lines"), p.art, ctx.get("palette"), ctx.palette_size,
-                             p.dither.levels)
+                             p.dither.levels,
+                             ctx.objects.table if step.objects and ctx.objects else None)
         blocks = self._draw(ctx.get("dithered"), ctx.get("outline"), p.pixelate, p.output,
                             ctx.objects if step.objects else None, lines)
         ctx.keep("final_blocks", blocks)
@@ -59,17 +60,23 @@ class CompositePass(Pass):
 @dataclass
 class LineDraw:
     """What the composite draws the line stage with (issue 20; docs/lines.md): its state, the
-    art parameters, and for sel-out the dither's palette texture (n x 3) or its levels."""
+    art parameters, for sel-out the dither's palette texture (n x 3) or its levels, and the
+    object table when objects have their own outline settings (an object's ``outline_color``
+    colours its lines)."""
 
     state: object
     art: ArtParams
     palette: object = None
     palette_size: int = 0
     levels: int = 6
+    objects: object = None
 
     def bind(self, tex: dict, uni: dict, defines: dict, pix: PixelateParams) -> None:
         tex["u_state"] = self.state
         defines["LINE_STATE"] = True
+        if self.objects is not None:
+            defines["OBJECT_LINE_COLOR"] = True
+            tex["u_objects"] = self.objects
         uni["u_outer_color"] = tuple(self.art.outer_color or pix.outline_color)
         uni["u_inner_color"] = tuple(self.art.inner_color or pix.outline_color)
         if self.art.line_color == "selout":

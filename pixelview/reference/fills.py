@@ -11,7 +11,7 @@ import numpy as np
 
 from .color import srgb_decode, srgb_encode
 from ..params_art import FLAT_PASSES, HUE_CHROMA
-from .lines import N4
+from .lines import N4, line_object
 
 _M1 = np.array([[0.4122214708, 0.5363325363, 0.0514459929],
                 [0.2119034982, 0.6806995451, 0.1073969566],
@@ -144,11 +144,12 @@ def fill_of(line, key, y, x):
 
 
 def composite_blocks(dithered, state, key, art, outline_color, palette=None,
-                     levels: int = 6) -> np.ndarray:
+                     levels: int = 6, objects=None) -> np.ndarray:
     """The blocks of the line composite (nby x nbx x 4, sRGB + alpha): line blocks in their
     class colour (``art.outer_color`` / ``inner_color``, else ``outline_color``) or sel-out,
-    alpha 1; a block the thinning removed into another region shows that side's block;
-    others their dithered colour."""
+    or, where their object (``line_object``) has its own ``outline_color`` in ``objects``
+    ({id: ObjectParams}), that colour; alpha 1; a block the thinning removed into another
+    region shows that side's block; others their dithered colour."""
     D = np.asarray(dithered, np.float64)
     line, outer, take = state["line"], state["outer"], state["take"]
     out = D.copy()
@@ -167,6 +168,9 @@ def composite_blocks(dithered, state, key, art, outline_color, palette=None,
                 f = fill_of(line, key, y, x)
                 if f is not None:
                     c = snap(darken(D[f][:3], art.selout_darken), palette, levels)
+            o = objects.get(line_object(key, y, x)) if objects else None
+            if o is not None and o.outline_color:
+                c = np.asarray(o.outline_color, np.float64)
             out[y, x, :3] = c
             out[y, x, 3] = 1.0
     return out

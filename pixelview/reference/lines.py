@@ -176,6 +176,18 @@ def thin(line, key, rounds: int = ROUNDS, outer=None, two_wide: bool = False):
     return m, take
 
 
+def line_object(key, y, x) -> int:
+    """The object of line block (y, x), as the line stage keeps it: its own id, or on the
+    background (-1) the largest id among its 4-neighbours."""
+    H, W = key.shape
+    oid = int(key[y, x])
+    if oid < 0:
+        for dy, dx in N4:
+            if 0 <= y + dy < H and 0 <= x + dx < W:
+                oid = max(oid, int(key[y + dy, x + dx]))
+    return oid
+
+
 def object_keep(outline, key, outer, table) -> np.ndarray:
     """Per-object keys (docs/objects.md): a line block is kept where its object (its own, or on
     the background the largest id among its 4-neighbours) has its outline on, its edges on (for
@@ -184,13 +196,7 @@ def object_keep(outline, key, outer, table) -> np.ndarray:
     keep = np.ones((H, W), bool)
     for y, x in zip(*np.nonzero(outline)):
         k = key[y, x]
-        oid = k
-        if k < 0:
-            for dy, dx in N4:
-                n = _at(key, y + dy, x + dx, None)
-                if n is not None:
-                    oid = max(oid, n)
-        o = table.get(int(oid))
+        o = table.get(line_object(key, y, x))
         if o is not None:
             keep[y, x] = o.outline and (k < 0 or o.edges) and \
                 (o.outer_lines if outer[y, x] else o.inner_lines)

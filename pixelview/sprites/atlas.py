@@ -56,7 +56,8 @@ from ..chain.steps import GBufferStep, LightingStep
 #: default cap of one page, in pixels of the lighting's output (``--page-pixels``)
 PAGE_PIXELS = 1024 * 1024
 #: the stages a cell may keep; the G-buffer ones make the page copy the G-buffer too
-KEEP = ("final_blocks", "pixelated", "depth", "normal", "ids", "lines", "outline", "motion")
+KEEP = ("final_blocks", "pixelated", "shifted", "depth", "normal", "ids", "lines", "outline",
+        "motion")
 _GBUFFER_STAGES = ("depth", "normal", "ids")
 
 

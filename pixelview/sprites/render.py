@@ -163,14 +163,15 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
 
 def _auto_palette(pipe, params: ChainParams, cells, request, hex_path,
                   page_pixels: int = PAGE_PIXELS) -> np.ndarray:
-    """The first pass of an 'auto' sheet palette: fitted to the block colours of every view,
-    written to ``hex_path``."""
+    """The first pass of an 'auto' sheet palette: fitted to the block colours of every view
+    (after the ramps' hue shift where it runs: ``shifted``; docs/lines.md), written to
+    ``hex_path``."""
     cols = []
     probe = params.set("dither", palette="")
     for f in render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
                                  for _, _, pitch, yaw in cells], request,
-                          ("pixelated", "final_blocks"), page_pixels):
-        pix = f.read("pixelated").astype(np.float64)
+                          ("pixelated", "shifted", "final_blocks"), page_pixels):
+        pix = f.read("shifted" if "shifted" in f.stages else "pixelated").astype(np.float64)
         cov = f.read("final_blocks")[..., 3] > 0.5
         cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
     palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
