@@ -69,6 +69,7 @@ class Pipeline:
         self.gpu = gpu
         self.pose = REST             # drawn where a request names no pose (``set_pose``)
         self.poses = PoseCache()     # the pose on the GPU, the last few resolved
+        self._last_plan = None       # (params, inputs, plan) of the last frame (``_plan``)
         with gpu.activate():      # the passes create GPU objects (the lights' buffer)
             self._make_passes(gpu)
         self.scene: SceneGPU | None = None
@@ -217,8 +218,7 @@ class Pipeline:
         G-buffer and lighting steps of each frame and the rest once a page)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
-        plan = chain_plan(params, "gbuffer", request.keep, objects=feats,
-                          compute=self.gpu.compute)
+        plan = self._plan(params, "gbuffer", request.keep, feats)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose
@@ -249,6 +249,20 @@ class Pipeline:
         if waited:
             ctx.tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
         return ctx
+
+    def _plan(self, params: ChainParams, source: str, keep: frozenset,
+              objects: frozenset = frozenset()) -> ChainPlan:
+        """``chain_plan`` of this frame; the last one again where the parameters are the same
+        object (frozen: the viewer and the benchmarks render one object frame after frame) and
+        the rest is equal (a plan is a pure function of them: tens of microseconds a frame
+        saved, docs/architecture.md "What the executor costs")."""
+        key = (source, keep, objects, self.gpu.compute)
+        last = self._last_plan
+        if last is not None and last[0] is params and last[1] == key:
+            return last[2]
+        plan = chain_plan(params, source, keep, objects=objects, compute=self.gpu.compute)
+        self._last_plan = (params, key, plan)
+        return plan
 
     def _lod_view(self, params: ChainParams, request: RenderRequest, block_gbuffer: bool,
                   grid_height: float):
@@ -285,7 +299,7 @@ class Pipeline:
                       request: RenderRequest = DEFAULT) -> StageContext:
         """The plan and frame of an image of ``size`` (``img``: RGBA to upload; None: the one
         uploaded before), as the context its steps run in."""
-        plan = chain_plan(params, "image", request.keep, compute=self.gpu.compute)
+        plan = self._plan(params, "image", request.keep)
         params = params.set("output", size=size)
         frame = Frame(size=size, pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
                       plan=plan, request=request)
