@@ -218,7 +218,7 @@ class Pipeline:
         G-buffer and lighting steps of each frame and the rest once a page)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
-        plan = self._plan(params, "gbuffer", request.keep, feats)
+        plan = self._plan(params, "gbuffer", request, feats)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose
@@ -250,17 +250,18 @@ class Pipeline:
             ctx.tick("lod_build")     # the wait for a scene's levels, apart from the G-buffer
         return ctx
 
-    def _plan(self, params: ChainParams, source: str, keep: frozenset,
+    def _plan(self, params: ChainParams, source: str, request: RenderRequest,
               objects: frozenset = frozenset()) -> ChainPlan:
         """``chain_plan`` of this frame; the last one again where the parameters are the same
         object (frozen: the viewer and the benchmarks render one object frame after frame) and
         the rest is equal (a plan is a pure function of them: tens of microseconds a frame
         saved, docs/architecture.md "What the executor costs")."""
-        key = (source, keep, objects, self.gpu.compute)
+        key = (source, request.keep, objects, self.gpu.compute, request.present)
         last = self._last_plan
         if last is not None and last[0] is params and last[1] == key:
             return last[2]
-        plan = chain_plan(params, source, keep, objects=objects, compute=self.gpu.compute)
+        plan = chain_plan(params, source, request.keep, objects=objects,
+                          compute=self.gpu.compute, present=request.present)
         self._last_plan = (params, key, plan)
         return plan
 
@@ -299,7 +300,7 @@ class Pipeline:
                       request: RenderRequest = DEFAULT) -> StageContext:
         """The plan and frame of an image of ``size`` (``img``: RGBA to upload; None: the one
         uploaded before), as the context its steps run in."""
-        plan = self._plan(params, "image", request.keep)
+        plan = self._plan(params, "image", request)
         params = params.set("output", size=size)
         frame = Frame(size=size, pixel_size=params.pixelate.pixel_size, gpu=self.gpu,
                       plan=plan, request=request)

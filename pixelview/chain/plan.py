@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 from ..errors import ParamError
 from ..params import ChainParams
 from .steps import (Anchor, AutoPaletteStep, BlockColor, CompositeStep, DitherAnchorStep,
-                    DitherStep, EdgeStep, FillsStep, GBufferStep, GeometryOutlineStep,
-                    Hysteresis, LightingStep, LinesStep, OutlineStep,
+                    DitherStep, EdgeSource, EdgeStep, FillsStep, GBufferStep,
+                    GeometryOutlineStep, Hysteresis, LightingStep, LinesStep, OutlineStep,
                     PaletteSelectStep, PixelateStep, Resolution, Source, Step, UploadStep,
                     UpscaleStep)
 
@@ -57,7 +57,8 @@ class ChainPlan:
     - ``dither_anchor``: screen (no threshold texture), block, surface or world.
     - ``auto_palette``: fit a palette of ``auto_colors`` to this frame's blocks before the
       dither.
-    - ``upscale``: expand the block grid to the frame (PixelSize > 1).
+    - ``upscale``: expand the block grid to the frame (PixelSize > 1); ``upscale_on_demand``:
+      only when the W x H image is asked for (a request that presents the blocks).
     - ``objects``: the per-object stages the scene's objects ask for (docs/objects.md):
       'toon' (lighting), 'dither', 'palette' (a dither per object palette and the palette
       select), 'outline' (composite); empty for an image or a scene without settings.
@@ -73,7 +74,7 @@ class ChainPlan:
     lighting: Resolution | None
     keep_lit: bool
     edge_resolution: Resolution
-    edge_source: str
+    edge_source: EdgeSource
     canny: bool
     geometry_edges: Resolution | None
     keep_subpixel: bool
@@ -85,6 +86,7 @@ class ChainPlan:
     auto_palette: bool
     upscale: bool
     objects: frozenset = frozenset()
+    upscale_on_demand: bool = False
     hysteresis: Hysteresis | None = Hysteresis.LIST
     grow_passes: int = 0
     refine: bool = True
@@ -196,7 +198,7 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
     s.append(CompositeStep(objects="outline" in p.objects, final=not p.upscale,
                            lines=p.line_draw))
     if p.upscale:
-        s.append(UpscaleStep())
+        s.append(UpscaleStep(on_demand=p.upscale_on_demand))
     return tuple(s)
 
 
@@ -205,18 +207,20 @@ OBJECT_STAGES = ("toon", "dither", "palette", "outline", "lines")
 
 def chain_plan(params: ChainParams, source: str = "gbuffer",
                keep: frozenset | tuple = (), objects: frozenset | tuple = (),
-               compute: bool = True) -> ChainPlan:
+               compute: bool = True, present: str = "gpu") -> ChainPlan:
     """The plan of one frame of ``params`` on an input that offers ``source``; ``keep``: the
     optional stages (``KEEPABLE``) to read back; ``objects``: the per-object stages the scene's
     settings ask for (``passes.objects.features``; an image has no objects); ``compute``: the
-    GPU has compute shaders (``GPU.compute``: exact hysteresis over a candidate list)."""
+    GPU has compute shaders (``GPU.compute``: exact hysteresis over a candidate list);
+    ``present``: the request's (``RenderRequest.present``: 'blocks' draws the upscale on
+    demand)."""
     if source not in SOURCES:
         raise ValueError(f"plan source must be one of {SOURCES}, not {source!r}")
     ep, pp, dp = params.edge, params.pixelate, params.dither
     gbuffer = source == Source.GBUFFER
-    src = ep.source
+    src = EdgeSource(ep.source)
     if not gbuffer:
-        if src in ("geometry", "both"):
+        if src in (EdgeSource.GEOMETRY, EdgeSource.BOTH):
             raise ParamError("edge source 'geometry' needs a 3-D model: a 2-D image has no "
                              "depth or normals (use --edges image)")
         if pp.geometry_outline:
@@ -228,8 +232,8 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
     lighting = Resolution(params.lighting.resolution) if gbuffer else None
     pre_pixelated = lighting == Resolution.BLOCK
     block = pre_pixelated or ep.resolution == Resolution.BLOCK
-    wants_image = src in ("image", "both")
-    wants_geometry = src in ("geometry", "both") and gbuffer
+    wants_image = src in (EdgeSource.IMAGE, EdgeSource.BOTH)
+    wants_geometry = src in (EdgeSource.GEOMETRY, EdgeSource.BOTH) and gbuffer
     if block:
         geometry_edges = Resolution.BLOCK if pre_pixelated and wants_geometry else None
     else:
@@ -257,6 +261,7 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         dither_anchor=anchor if gbuffer or anchor != Anchor.BLOCK else Anchor.SCREEN,
         auto_palette=dp.palette == "auto",
         upscale=pp.pixel_size > 1,
+        upscale_on_demand=present == "blocks",
         objects=frozenset(o for o in objects if o in OBJECT_STAGES) if gbuffer
         else frozenset(),
         hysteresis=hysteresis,

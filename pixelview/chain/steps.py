@@ -42,6 +42,15 @@ class Anchor(StrEnum):
     WORLD = "world"
 
 
+class EdgeSource(StrEnum):
+    """Which edges ``edge.source`` asks for: the image's (Canny), the G-buffer's geometry
+    edges, both (their union) or none."""
+    IMAGE = "image"
+    GEOMETRY = "geometry"
+    BOTH = "both"
+    NONE = "none"
+
+
 class Hysteresis(StrEnum):
     """How stage 6 runs: ``LIST`` exact, union-find over the candidate list (compute shaders,
     GL 4.3); ``GROW`` exact, 3x3 growth passes until an occlusion query counts no change
@@ -263,5 +272,7 @@ class CompositeStep(Step):
 
 @dataclass(frozen=True)
 class UpscaleStep(Step):
-    """The block grid expanded to the frame (PixelSize > 1)."""
+    """The block grid expanded to the frame (PixelSize > 1); ``on_demand``: drawn the first
+    time the frame's W x H image is asked for (a request that presents the blocks)."""
     name: ClassVar[str] = "upscale"
+    on_demand: bool = False

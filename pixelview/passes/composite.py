@@ -100,9 +100,9 @@ class UpscalePass(Pass):
         return self.out.texture
 
     def run(self, step: UpscaleStep, ctx) -> None:
-        """The W x H final image; with ``present='blocks'`` it is made when first asked for."""
+        """The W x H final image; ``step.on_demand``: made when first asked for."""
         blocks, size, P = ctx.get("final_blocks"), ctx.size, ctx.pixel_size
-        if ctx.request.present == "blocks":
+        if step.on_demand:
             ctx.frame.defer(ctx.outputs["final"], lambda: self._draw(blocks, size, P))
         else:
             ctx.keep("final", self._draw(blocks, size, P))
