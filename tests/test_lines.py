@@ -279,6 +279,31 @@ def test_selout_runs_take_one_colour_along_a_line():
     assert fills.uniform_runs(diag) == diag
 
 
+def test_orphans_off_diagonal_lines_leave_out_only_one_pixel_diagonals():
+    """A diamond drawn with a one-pixel 45-degree outline around a flat fill: every outline
+    pixel is a 4-neighbour orphan and a diagonal line pixel, so the second column is 0; a speck
+    in the fill and a lone line pixel (no line neighbour at all) still count."""
+    n = 15
+    yy, xx = np.mgrid[0:n, 0:n]
+    d = np.abs(yy - 7) + np.abs(xx - 7)
+    rgba = np.zeros((n, n, 4), np.uint8)
+    rgba[d <= 6] = (200, 150, 100, 255)
+    lines_m = d == 6
+    rgba[lines_m] = (40, 30, 20, 255)
+    m = M.sprite_metrics(rgba, lines_m)
+    assert m["orphans"] == m["diagonal_orphans"] == lines_m.sum()
+    assert M.diagonal_line(lines_m).sum() == lines_m.sum()
+    rgba[7, 7] = (10, 200, 10, 255)                  # a speck in the fill
+    rgba[0, 0] = (40, 30, 20, 255)                   # a lone line pixel
+    lines_m[0, 0] = True
+    s = M.summary([M.sprite_metrics(rgba, lines_m)])
+    opaque = (rgba[..., 3] > 0).sum()
+    assert s["off_diagonal_pct"] == pytest.approx(100.0 * 2 / opaque)
+    straight = np.zeros((5, 5), bool)
+    straight[2, :] = True
+    assert not M.diagonal_line(straight).any()
+
+
 def test_hue_shift_keeps_lightness_and_moves_toward_the_hues():
     art = ArtParams(hue_shift=1.0)
     grey = np.array([[[0.15, 0.15, 0.15], [0.95, 0.95, 0.95]]])

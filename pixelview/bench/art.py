@@ -151,6 +151,8 @@ def by_style(res: dict) -> list[dict]:
         out.append({"style": style, "models": len(rs), "frames": n,
                     "orphans_pct": w("orphans_pct"), "orphans_per_frame": w("orphans_per_frame"),
                     "fill_orphans_pct": w("fill_orphans_pct"),
+                    "off_diagonal_pct": w("off_diagonal_pct"),
+                    "diagonal_share_pct": w("diagonal_share_pct"),
                     "l_corner_pct": w("l_corner_pct"), "one_pixel_pct": w("one_pixel_pct"),
                     "closure_pct": w("closure_pct"),
                     "colors_max": max(r["colors_max"] for r in rs),
@@ -162,23 +164,28 @@ def by_style(res: dict) -> list[dict]:
 
 def markdown(res: dict) -> str:
     head = ("| style | models | frames | orphans % | orphans / frame | fill orphans % | "
+            "orphans off diagonal lines % | diagonal share of orphans % | "
             "L-corners % | 1-px % | closure % | colours (max) | time ratio (median / max) |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r['style']} | {r['models']} | {r['frames']} | {r['orphans_pct']:.2f} | "
         f"{r['orphans_per_frame']:.1f} | {r['fill_orphans_pct']:.2f} | "
+        f"{r['off_diagonal_pct']:.2f} | {r['diagonal_share_pct']:.1f} | "
         f"{r['l_corner_pct']:.1f} | {r['one_pixel_pct']:.1f} | "
         f"{r['closure_pct']:.1f} | {r['colors_max']} | {r['time_ratio_median']:.2f} / "
         f"{r['time_ratio_max']:.2f} |\n" for r in by_style(res))
-    per = ("\n| model | style | frames | orphans % | fill orphans % | L-corners % | closure % | "
-           "ms / frame | time ratio |\n|---|---|---|---|---|---|---|---|---|\n")
+    per = ("\n| model | style | frames | orphans % | fill orphans % | off diagonal % | "
+           "diagonal share % | L-corners % | closure % | ms / frame | time ratio |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|\n")
     for r in res["rows"]:
         if "error" in r:
-            per += f"| {r['model']} | - | refused: {r['error']} | | | | | | |\n"
+            per += f"| {r['model']} | - | refused: {r['error']} | | | | | | | | |\n"
         else:
             per += (f"| {r['model']} | {r['style']} | {r.get('frames', '-')} | "
                     f"{r.get('orphans_pct', np.nan):.2f} | "
                     f"{r.get('fill_orphans_pct', np.nan):.2f} | "
+                    f"{r.get('off_diagonal_pct', np.nan):.2f} | "
+                    f"{r.get('diagonal_share_pct', np.nan):.1f} | "
                     f"{r.get('l_corner_pct', 0):.1f} | {r.get('closure_pct', 0):.1f} | "
                     f"{r.get('ms_per_frame', np.nan):.1f} | {r.get('time_ratio', np.nan):.2f} |\n")
     return head + body + per

@@ -5,6 +5,11 @@ numpy on an RGBA sprite (one pixel = one block) and, where the chain drew lines,
   pixel-art lint tools fail a sprite past about 15 of them); **fill orphans**: those that are
   not line pixels, of the opaque pixels that are not (a one-pixel diagonal line is made of
   4-neighbour orphans by construction: its pixels touch only diagonally);
+- **orphans off diagonal lines** (a second column beside the first, not a new definition):
+  the orphans that are not *diagonal line pixels*, line pixels with no line 4-neighbour and at
+  least one line 8-neighbour. Such a pixel is a 4-neighbour orphan unless it has a fill
+  colour, so the 4-neighbour count and a one-pixel 45-degree line conflict; the rest is what
+  the chain can still remove;
 - **L-corners**: line pixels with a line neighbour both horizontally and vertically (the line
   is locally two pixels thick; Aseprite's "pixel perfect" stroke removes them);
 - **one-pixel share**: line pixels whose shorter run (horizontal or vertical, along line
@@ -50,6 +55,19 @@ def orphans(rgba: np.ndarray) -> np.ndarray:
     for dy, dx in _SHIFTS:
         same |= _neighbour(key, dy, dx, -2) == key
     return op & ~same
+
+
+def _count4(m: np.ndarray) -> np.ndarray:
+    return sum(_neighbour(m, dy, dx, False).astype(np.int64) for dy, dx in _SHIFTS)
+
+
+def diagonal_line(lines: np.ndarray) -> np.ndarray:
+    """H x W bool: line pixels with no line 4-neighbour and a line diagonal neighbour (the
+    pixels of a one-pixel diagonal line: they touch the line only diagonally)."""
+    m = np.asarray(lines, bool)
+    diag = sum(_neighbour(m, dy, dx, False).astype(np.int64)
+               for dy, dx in ((1, 1), (1, -1), (-1, 1), (-1, -1)))
+    return m & (_count4(m) == 0) & (diag > 0)
 
 
 def l_corners(lines: np.ndarray) -> np.ndarray:
@@ -113,15 +131,19 @@ def sprite_metrics(rgba: np.ndarray, lines: np.ndarray | None = None) -> dict:
            "colors": distinct_colors(rgba), "silhouette": int(sil.sum())}
     if lines is not None:
         m = np.asarray(lines, bool) & op
+        orph = orphans(rgba)
         out.update(line=int(m.sum()), l_corners=int(l_corners(m).sum()),
-                   fill_orphans=int((orphans(rgba) & ~m).sum()),
+                   fill_orphans=int((orph & ~m).sum()),
+                   diagonal_orphans=int((orph & diagonal_line(m)).sum()),
                    one_pixel=int(one_pixel(m).sum()), closed=int((sil & m).sum()))
     return out
 
 
 def summary(rows: list[dict]) -> dict:
     """Shares over many sprites' ``sprite_metrics``: orphans % of opaque pixels and per frame,
-    L-corner % and one-pixel % of line pixels, silhouette closure %, distinct colours (max)."""
+    (with lines) fill orphans % of the fill pixels, orphans off diagonal lines % of the opaque
+    pixels and the diagonal line pixels' share of the orphans, L-corner % and one-pixel % of
+    line pixels, silhouette closure %, distinct colours (max)."""
     def tot(k):
         return sum(r.get(k, 0) for r in rows)
 
@@ -135,6 +157,9 @@ def summary(rows: list[dict]) -> dict:
            "colors_max": max((r["colors"] for r in rows), default=0)}
     if rows and "line" in rows[0]:
         out.update(fill_orphans_pct=pct(tot("fill_orphans"), tot("opaque") - tot("line")),
+                   off_diagonal_pct=pct(tot("orphans") - tot("diagonal_orphans"),
+                                        tot("opaque")),
+                   diagonal_share_pct=pct(tot("diagonal_orphans"), tot("orphans")),
                    l_corner_pct=pct(tot("l_corners"), tot("line")),
                    one_pixel_pct=pct(tot("one_pixel"), tot("line")),
                    closure_pct=pct(tot("closed"), tot("silhouette")))
