@@ -296,6 +296,29 @@ def _obj_layouts(v, f, vt, vn, body) -> dict:
     files["o_ws_cp1252.obj"] = body.replace("usemtl red", "usemtl caf\xe9\t\u20ac").encode(
         "cp1252")
     files["o_ws_nbsp.obj"] = body.replace("usemtl red", "usemtl caf\xa0e")
+    # MSVC's NaN / Inf spellings and nan / inf spelled out, a UTF-8 BOM (issue 23 item 6)
+    lines = body.split("\n")
+    vs = [i for i, ln in enumerate(lines) if ln.startswith("v ")]
+    for k, tok in zip(vs[3::7], ["1.#QNAN", "-1.#IND", "1.#INF", "-1.#INF00", "1.#SNAN",
+                                  "+1.#IND0", "1.#qnan", "0.#NAN"] * 20):
+        a = lines[k].split()
+        lines[k] = " ".join(a[:2] + [tok] + a[3:])
+    msvc = "\n".join(lines)
+    files["o_msvc.obj"] = msvc
+    files["o_msvc_comments.obj"] = ("# exported 1.#INF # 1.#IND\no part #IND\n"
+                                    + msvc.replace("usemtl blue", "usemtl blue # -1.#INF"))
+    files["o_msvc_tabs.obj"] = msvc.replace(" ", "\t")
+    files["o_msvc_latin1.obj"] = "o caf\xe9\n" + msvc
+    spelled = body.replace("\nv 0.000000 ", "\nv nan ", 3).replace(
+        "\nv 1.000000 ", "\nv -inf ", 2).replace(" 0.000000\n", " Infinity\n", 2).replace(
+        "\nv 2.000000 ", "\nv +NaN ", 1)
+    files["o_nan_spelled.obj"] = spelled
+    files["o_nan_word.obj"] = body.replace("\nv 0.000000 ", "\nv nana ", 1)
+    files["o_bom.obj"] = b"\xef\xbb\xbf" + body.encode("ascii")
+    files["o_bom_utf8.obj"] = b"\xef\xbb\xbf" + utf8.encode("utf-8")
+    files["o_bom_latin1.obj"] = b"\xef\xbb\xbf" + body.replace("usemtl red",
+                                                               "usemtl caf\xe9").encode("latin-1")
+    files["o_utf16.obj"] = body.encode("utf-16")
     return files
 
 

@@ -204,7 +204,8 @@ def test_loads_match_the_old_loader(tmp_path):
 MEMORY_FORMATS = {"ply": 300_000, "stl": 300_000, "obj": 300_000, "ply-ascii": 300_000,
                   "ply-uv": 300_000, "stl-ascii": 50_000, "stl-solids": 50_000,
                   "ply-texcoord": 150_000, "ply-nan": 300_000, "obj-mtl": 300_000,
-                  "obj-colors": 300_000, "obj-neg": 300_000, "obj-ws": 300_000}
+                  "obj-colors": 300_000, "obj-neg": 300_000, "obj-ws": 300_000,
+                  "obj-msvc": 300_000, "obj-bom": 300_000}
 
 
 @pytest.mark.parametrize("fmt", sorted(MEMORY_FORMATS))

@@ -38,7 +38,9 @@ LEAN = {"a_grid", "a_head", "a_crlf", "a_tabs", "a_spaces", "a_sci", "a_double",
         # names in UTF-8 or a one-byte code page (cleaned up block by block, obj_blocks.py)
         "o_mtl_latin1", "o_mtl_spaces", "o_mtl_tabs", "o_name_latin1", "o_ws_comments",
         "o_ws_crlf_mixed", "o_ws_indent", "o_ws_runs", "o_ws_tabs", "o_ws_utf8",
-        "o_ws_vtvn_tabs"}
+        "o_ws_vtvn_tabs",
+        # MSVC's 1.#IND / 1.#INF / 1.#QNAN and nan / inf spelled out, a UTF-8 BOM
+        "o_msvc", "o_msvc_comments", "o_msvc_tabs", "o_nan_spelled", "o_bom", "o_bom_utf8"}
 
 
 def _lean(path) -> bool:

@@ -10,7 +10,8 @@ measured), ``ply-uv`` (binary, u v per
 vertex), ``ply-strips`` (one ``tristrips`` row), ``stl-ascii``, ``stl-solids`` (the ASCII
 sheet, then an empty solid), ``obj-mtl`` (four ``usemtl`` runs), ``obj-colors``
 (``v x y z r g b``), ``obj-neg`` (relative indices), ``obj-ws`` (tabs, indentation, a comment
-after each statement, CRLF). Writes a subdivided sine sheet (the surface of
+after each statement, CRLF), ``obj-msvc`` (every 1000th y ``-1.#IND``), ``obj-bom`` (a UTF-8
+byte order mark). Writes a subdivided sine sheet (the surface of
 ``tests/loader_util.wavy_grid``: a real surface with a normal per vertex to compute, no zeros)
 of about ``--mb`` MiB in each format into a
 temporary folder, then loads each file in a fresh process and reports the extra peak resident
@@ -62,7 +63,7 @@ _PER_QUAD = {"ply": 2 * 13 + 12, "stl": 2 * 50, "obj": 2 * 24 + 28, "ply-ascii":
              "stl-solids": 2 * 215, "ply-texcoord": 2 * 60 + 30,
              "ply-nan": 70, "ply-blank": 70, "ply-blankfaces": 70,
              "obj-mtl": 2 * 24 + 28, "obj-colors": 2 * 24 + 50, "obj-neg": 2 * 27 + 28,
-             "obj-ws": 2 * 27 + 37}
+             "obj-ws": 2 * 27 + 37, "obj-msvc": 2 * 24 + 28, "obj-bom": 2 * 24 + 28}
 
 
 def surface(nx: int, ny: int):
@@ -238,6 +239,22 @@ def write_obj_neg(path: Path, v, f) -> None:
         _lines(out, "f %d %d %d\n", f.astype(np.int64) - len(v))
 
 
+def write_obj_msvc(path: Path, v, f) -> None:
+    """The plain OBJ with every 1000th vertex's y written as MSVC prints NaN (``-1.#IND``)."""
+    write_obj(path, v, f)
+    lines = path.read_bytes().split(b"\n")
+    for i in range(2, len(v) + 2, 1000):
+        a = lines[i].split(b" ")
+        lines[i] = b" ".join(a[:2] + [b"-1.#IND"] + a[3:])
+    path.write_bytes(b"\n".join(lines))
+
+
+def write_obj_bom(path: Path, v, f) -> None:
+    """The plain OBJ after a UTF-8 byte order mark."""
+    write_obj(path, v, f)
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+
+
 def write_obj_ws(path: Path, v, f) -> None:
     """Tabs between the numbers, indented lines, a comment after each statement, CRLF."""
     with open(path, "w", newline="") as out:
@@ -252,7 +269,7 @@ WRITERS = {"ply": write_ply, "stl": write_stl, "obj": write_obj, "ply-ascii": wr
            "ply-nan": write_ply_nan, "ply-blank": write_ply_blank,
            "ply-blankfaces": write_ply_blankfaces,
            "obj-mtl": write_obj_mtl, "obj-colors": write_obj_colors, "obj-neg": write_obj_neg,
-           "obj-ws": write_obj_ws}
+           "obj-ws": write_obj_ws, "obj-msvc": write_obj_msvc, "obj-bom": write_obj_bom}
 
 
 def write(folder: Path, mb: float, fmt: str) -> Path:

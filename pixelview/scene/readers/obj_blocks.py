@@ -19,6 +19,9 @@ _RUNS = re.compile(rb" {2,}")
 _LEADING = re.compile(rb"(?m)^ ")
 _TRAILING = re.compile(rb" +(?=\n|$)")
 _MSVC = re.compile(rb"(?i)#(?:IND|INF|QNAN|SNAN|NAN)")   # the old path's NaN spellings
+# its substitutions of them (``obj._MSVC_INF`` / ``_MSVC_NAN``), on ASCII bytes
+_MSVC_INF = re.compile(rb"(?i)(?<![\w.#+-])([-+]?)[\d.]*#INF\w*")
+_MSVC_NAN = re.compile(rb"(?i)(?<![\w.#+-])[-+]?[\d.]*#(?:IND|QNAN|SNAN|NAN)\w*")
 _LIBS = re.compile(rb"(?m)^[ \t]*mtllib[ \t]+([^\n#]*)")   # as the old path finds them
 
 
@@ -34,6 +37,8 @@ def regular(block: bytes) -> bytes:
     if b"\t" in block or b"\f" in block or b"\v" in block:
         block = block.translate(_BLANKS)
     if b"#" in block:
+        if _MSVC.search(block):        # MSVC's 1.#IND / -1.#INF / 1.#QNAN: nan / -inf / nan
+            block = _MSVC_NAN.sub(b"nan", _MSVC_INF.sub(rb"\1inf", block))
         block = _COMMENT.sub(b"", block)
     if b"  " in block:
         block = _RUNS.sub(b" ", block)
@@ -55,22 +60,29 @@ def libraries(block: bytes, encoding: str) -> list:
     return [m.decode(encoding, errors="replace") for m in _LIBS.findall(block)]
 
 
+def bom(data: bytes) -> int:
+    """The length of a UTF-8 byte order mark at the start of ``data`` (``decode_text`` drops
+    it and decodes the rest as UTF-8), else 0."""
+    return len(codecs.BOM_UTF8) if data.startswith(codecs.BOM_UTF8) else 0
+
+
 def encoding(data: bytes, block: int) -> str | None:
-    """``ascii``, or the ASCII-keeping encoding ``decode_text`` would use, or None (a BOM,
-    UTF-16, a multi-byte code page)."""
-    if data.isascii():
+    """``ascii``, or the ASCII-keeping encoding ``decode_text`` would use, or None (a UTF-16
+    BOM, UTF-16, a multi-byte code page). After a UTF-8 BOM: ``utf-8`` when the rest is."""
+    start = bom(data)
+    if not start and data.isascii():
         return "ascii"
-    if data[:2] in (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE) or data.startswith(
-            codecs.BOM_UTF8):
+    if data[:2] in (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE):
         return None
     check = codecs.getincrementaldecoder("utf-8")()
     try:
-        for pos in range(0, len(data), block):
+        for pos in range(start, len(data), block):
             check.decode(data[pos:pos + block])
         check.decode(b"", final=True)
         return "utf-8"
     except UnicodeDecodeError:
-        pass
+        if start:
+            return None                # decode_text: the rest with replacement characters
     name = guess_encoding(data)
     try:
         info = codecs.lookup(name)

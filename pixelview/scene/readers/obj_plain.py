@@ -19,7 +19,8 @@ unreferenced vertices removed as trimesh does. A v / f mesh keeps int32 faces an
 copy. Tabs, repeated blanks, indentation and comments after a statement are cleaned up block
 by block as the old path cleans the whole text (:mod:`.obj_blocks`); names are decoded as it
 decodes them (UTF-8 or a one-byte code page). Anything else (zero / out-of-range indices,
-polygons of mixed sizes, NaN spelled out, UTF-16 or a BOM, any other statement) returns None
+polygons of mixed sizes, a word other than a number or nan / inf (MSVC's ``1.#IND`` are made nan /
+inf first, as the old path does), UTF-16, any other statement) returns None
 and takes the old path, unchanged.
 """
 
@@ -39,6 +40,10 @@ _NUMBER = b"0123456789eE.+- "
 _INDEX = b"0123456789 /-"
 _DIGITS = b"0123456789"
 _LONG = re.compile(rb"\d{11}")     # an index past int32 (or an overflow of int64)
+#: nan / inf / infinity in any case, signed or not: the old path keeps them (``float`` reads
+#: them) and trimesh's ``np.fromstring`` reads them as this parser does
+#: (a whole word: anchored on both sides, so the scan stays linear in a long digit run)
+_SPELLED = re.compile(rb"(?i)(?<![^ ])[+-]?(?:nan|infinity|inf)(?![^ ])")
 
 
 class _NotPlain(Exception):
@@ -147,15 +152,17 @@ class _Lines:
 
 
 def _read(data: bytes):
-    if (b"\0" in data or b"\\" in data or data.count(b"\r") != data.count(b"\r\n")
-            or obj_blocks.msvc_numbers(data)):
+    if b"\0" in data or b"\\" in data or data.count(b"\r") != data.count(b"\r\n"):
         raise _NotPlain
+    if obj_blocks.msvc_numbers(data) and not data.isascii():
+        raise _NotPlain                # the old path's \w around 1.#IND is Unicode's
     encoding = obj_blocks.encoding(data, BLOCK)
     if encoding is None:
         raise _NotPlain
-    rough = obj_blocks.irregular(data)
+    start = obj_blocks.bom(data)       # a UTF-8 BOM: the text after it
+    rough = obj_blocks.irregular(data) or start > 0
     count = dict.fromkeys((b"v", b"vt", b"vn", b"f"), 0)
-    for _, block in (_blocks(data, True) if rough else [(None, data)]):
+    for _, block in (_blocks(data, True, start) if rough else [(None, data)]):
         for key in (b"mtllib", b"usemtl"):
             if block.count(key) != block.count(b"\n" + key + b" ") + block.startswith(key + b" "):
                 raise _NotPlain        # the word elsewhere than starting a statement
@@ -168,7 +175,7 @@ def _read(data: bytes):
     skeleton = sample = kinds = None   # every face line alike: digits apart, the same text
     state = _Lines(encoding)
     relative = forward = False         # '-' indices; an index past the vertices read so far
-    for raw, block in _blocks(data, rough):
+    for raw, block in _blocks(data, rough, start):
         state.libs += obj_blocks.libraries(raw, encoding)
         del raw
         if (b"  " in block or b" \n" in block or b"\n " in block or block.startswith(b" ")
@@ -230,10 +237,9 @@ def _read(data: bytes):
     return geometry, state.libs, used
 
 
-def _blocks(data: bytes, rough: bool):
-    """(raw, regular) blocks of about :data:`BLOCK` bytes cut at line ends, ``\\n`` line ends;
-    regular is the raw block itself unless ``rough``."""
-    pos = 0
+def _blocks(data: bytes, rough: bool, pos: int = 0):
+    """(raw, regular) blocks of about :data:`BLOCK` bytes cut at line ends, ``\\n`` line ends,
+    from ``pos``; regular is the raw block itself unless ``rough``."""
     while pos < len(data):
         end = data.find(b"\n", pos + BLOCK)
         end = len(data) if end < 0 else end + 1
@@ -332,8 +338,10 @@ def _numbers(lines: list, widths=(3,)) -> np.ndarray:
         raise _NotPlain                # not the same count of numbers on every line
     width = _spaces(lines[0]) + 1
     text = b" ".join(lines)
-    if text.translate(None, _NUMBER) or b"+e" in text or b"-e" in text:
-        raise _NotPlain                # nan / inf / other spellings: the clean-up path
+    if b"+e" in text or b"-e" in text:
+        raise _NotPlain                # trimesh's replace of them: the clean-up path
+    if text.translate(None, _NUMBER) and _SPELLED.sub(b"", text).translate(None, _NUMBER):
+        raise _NotPlain                # other words: the clean-up path makes them nan
     arr = _parse(text, np.float64)
     if arr.size != width * len(lines):
         raise _NotPlain
