@@ -11,7 +11,7 @@ import numpy as np
 
 from .color import srgb_decode, srgb_encode
 from ..params_art import FLAT_PASSES, HUE_CHROMA
-from .lines import N4
+from .lines import N4, line_object
 
 _M1 = np.array([[0.4122214708, 0.5363325363, 0.0514459929],
                 [0.2119034982, 0.6806995451, 0.1073969566],
@@ -175,12 +175,13 @@ def uniform_runs(colors: dict) -> dict:
 
 
 def composite_blocks(dithered, state, key, art, outline_color, palette=None,
-                     levels: int = 6) -> np.ndarray:
+                     levels: int = 6, objects=None) -> np.ndarray:
     """The blocks of the line composite (nby x nbx x 4, sRGB + alpha): line blocks in their
     class colour (``art.outer_color`` / ``inner_color``, else ``outline_color``) or sel-out
-    (the bordering fill darkened, then one colour along a run: ``uniform_runs``), alpha 1; a
-    block the thinning removed into another region shows that side's block; others their
-    dithered colour."""
+    (the bordering fill darkened, then one colour along a run: ``uniform_runs``), and then,
+    where their object (``line_object``) has its own ``outline_color`` in ``objects``
+    ({id: ObjectParams}), that colour; alpha 1; a block the thinning removed into another
+    region shows that side's block; others their dithered colour."""
     D = np.asarray(dithered, np.float64)
     line, outer, take = state["line"], state["outer"], state["take"]
     out = D.copy()
@@ -204,6 +205,9 @@ def composite_blocks(dithered, state, key, art, outline_color, palette=None,
     if art.line_color == "selout":
         colors = uniform_runs(colors)
     for (y, x), c in colors.items():
+        o = objects.get(line_object(key, y, x)) if objects else None
+        if o is not None and o.outline_color:
+            c = np.asarray(o.outline_color, np.float64)
         out[y, x, :3] = c
         out[y, x, 3] = 1.0
     return out
