@@ -18,6 +18,7 @@ import warnings
 import numpy as np
 import pytest
 
+from pixelview.gpu.context import GPU
 from pixelview.params import ChainParams
 from pixelview.passes.anchors import half_extent, surface_uniforms
 from pixelview.passes.model_anchor import AnchorWarning
@@ -59,6 +60,24 @@ def test_the_anchor_is_the_rest_pose_position(pipeline, path):
              - sg.rest_center)
         err = np.abs(got - ref).max() / radius if len(ref) else 0.0
         assert err <= POS_TOL, (it.name, err)
+
+
+def test_the_anchors_are_made_on_their_own_context_whatever_is_current(pipeline):
+    """Two GPUs in one process: a second one made current (as creating a context does) must
+    not receive the first scene's anchor buffers (the order test_gpu_parity's GL 3.3 test then
+    this file gave a GL error and anchors 0.9 of the radius off)."""
+    scene = load_scene(ANIMATED / "RiggedSimple" / "RiggedSimple.glb")
+    pipeline.set_scene(scene)
+    pipeline.set_pose(0, 0.37 * scene.animations[0].duration)
+    other = GPU.headless(max_version=330)      # current from now on
+    try:
+        sg = pipeline.scene
+        anchors = sg.model_anchors()
+        for i, it in enumerate(scene.items):
+            err = np.abs(anchors.capture(i) - rest_anchor(scene, it, sg.rest_center)).max()
+            assert err / sg.radius <= POS_TOL, (it.name, err)
+    finally:
+        other.release()
 
 
 def test_still_models_draw_the_same_bytes_as_the_world_anchor(pipeline):

@@ -227,13 +227,15 @@ class SceneGPU:
     def model_anchors(self):
         """The items' model anchors (``passes.model_anchor``), made on first use."""
         if self.anchors is None:
-            self.anchors = ModelAnchors(self)
+            with self.gpu.activate():     # its buffers belong to this GPU's context
+                self.anchors = ModelAnchors(self)
         return self.anchors
 
     def motion_vectors(self):
         """The items' previous-pose inputs (``passes.motion``), made on first use."""
         if self.motion is None:
-            self.motion = MotionVectors(self)
+            with self.gpu.activate():     # its buffers belong to this GPU's context
+                self.motion = MotionVectors(self)
         return self.motion
 
     def levels(self):
