@@ -104,13 +104,27 @@ def write_hex(path, palette) -> None:
     write_text(path, "".join(f"{r:02x}{g:02x}{b:02x}\n" for r, g, b in codes))
 
 
+def covered_colors(blocks, cover=None, threshold: float = 0.0) -> np.ndarray:
+    """The sRGB colours (n x 3, 0..1, float64) of the covered blocks of a block-colour image
+    (``pixelated``: H x W x RGBA, 0..1), the colours an auto palette is fitted to. The coverage
+    rule is the caller's: a block is covered where the alpha of ``cover`` (an RGBA image at
+    least as large, cut to the blocks' size; None: the blocks' own alpha) is above
+    ``threshold``. A frame's palette (the chain's step, the viewer's "freeze palette") takes
+    the blocks' own alpha > 0; a sprite sheet's the alpha of ``final_blocks`` > 0.5, the blocks
+    its sprites show."""
+    blocks = np.asarray(blocks).astype(np.float64)
+    h, w = blocks.shape[:2]
+    alpha = blocks[..., 3] if cover is None else np.asarray(cover)[:h, :w, 3]
+    return blocks[..., :3][alpha > threshold]
+
+
 def covered_blocks(texture) -> np.ndarray:
-    """The sRGB colours (n x 3, 0..1) of the covered blocks (alpha > 0) of a block-colour
-    texture (``pixelated``: RGBA, float or 8-bit codes), read back from the GPU."""
+    """:func:`covered_colors` of a block-colour texture (``pixelated``: RGBA, float or 8-bit
+    codes) read back from the GPU, covered where its own alpha > 0."""
     blocks = read_texture(texture).astype(np.float64)
     if texture.dtype == "f1":
         blocks /= 255.0
-    return blocks[..., :3][blocks[..., 3] > 0]
+    return covered_colors(blocks)
 
 
 class AutoPaletteStage:

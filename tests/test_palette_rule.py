@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pixelview.auto_palette import auto_palette, write_hex
+from pixelview.auto_palette import auto_palette, covered_blocks, covered_colors, write_hex
 from pixelview.palettes import BUILTIN, load_palette, palette_codes
 from pixelview.params import ChainParams, DitherParams
 from pixelview.reference import dither as rdither
@@ -168,3 +168,25 @@ def test_auto_palette_in_the_chain(prims):
     pal = {tuple(c) for c in palette_codes(f.palette)}
     bg = tuple(palette_codes(np.array([p.output.background]))[0])
     assert codes <= pal | {bg}
+
+
+def test_the_colours_an_auto_palette_is_fitted_to_follow_the_callers_coverage_rule(prims):
+    """One readback (``covered_colors``), the coverage rule a parameter: a frame's blocks by
+    their own alpha > 0, a sprite sheet's by final_blocks' alpha > 0.5, cut to the blocks."""
+    rng = np.random.default_rng(5)
+    blocks = np.concatenate([rng.uniform(0, 1, (4, 6, 3)), rng.choice([0.0, 0.25, 1.0],
+                                                                      (4, 6, 1))], axis=2)
+    own = covered_colors(blocks)
+    assert np.array_equal(own, blocks[..., :3][blocks[..., 3] > 0]) and own.dtype == np.float64
+    cover = np.zeros((5, 7, 4))                  # a larger stage: cut to the blocks' 4 x 6
+    cover[..., 3] = rng.choice([0.0, 0.5, 0.75], (5, 7))
+    shown = covered_colors(blocks, cover, 0.5)
+    assert np.array_equal(shown, blocks[..., :3][cover[:4, :6, 3] > 0.5])
+    # the GPU's texture read back: in the units of the frame's own read of it (0..1), the
+    # covered blocks only (the background's colour is not among them)
+    f = prims.render(ChainParams().set("output", size=(96, 64)))
+    with f.gpu.activate():
+        got = covered_blocks(f.stage_texture("pixelated"))
+    rgb = f.read("pixelated").reshape(-1, 3).astype(np.float64)
+    assert 0 < len(got) < len(rgb)
+    assert np.abs(got[:, None, :] - rgb[None, :, :]).max(-1).min(1).max() <= 1 / 510

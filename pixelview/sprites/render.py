@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .atlas import PAGE_PIXELS, FrameJob, render_cells
-from ..auto_palette import auto_palette, write_hex
+from ..auto_palette import auto_palette, covered_colors, write_hex
 from ..buffers import block_buffers, depth_range, encode
 from ..color import to_codes
 from ..errors import ParamError
@@ -170,9 +170,7 @@ def _auto_palette(pipe, params: ChainParams, cells, request, hex_path,
     for f in render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
                                  for _, _, pitch, yaw in cells], request,
                           ("pixelated", "final_blocks"), page_pixels):
-        pix = f.read("pixelated").astype(np.float64)
-        cov = f.read("final_blocks")[..., 3] > 0.5
-        cols.append(pix[..., :3][cov[:pix.shape[0], :pix.shape[1]]])
+        cols.append(covered_colors(f.read("pixelated"), f.read("final_blocks"), 0.5))
     palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
                            params.dither.auto_colors)
     if hex_path is None:
