@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .color import block_centres, block_grid
-from .image_files import atomic
+from .image_files import atomic, pil
 
 
 def block_buffers(frame) -> dict:
@@ -120,12 +120,12 @@ def encode_motion(m: np.ndarray) -> np.ndarray:
 
 
 def _save(path: Path, a: np.ndarray, text: dict | None = None, scale: int = 1) -> Path:
-    from PIL import Image, PngImagePlugin  # heavy: PIL
+    Image, PngInfo = pil()
 
     if scale > 1:
         a = np.repeat(np.repeat(a, scale, axis=0), scale, axis=1)
     img = Image.fromarray(np.ascontiguousarray(a))        # uint16 2-D: mode I;16
-    info = PngImagePlugin.PngInfo()
+    info = PngInfo()
     for k, v in (text or {}).items():
         info.add_text(k, v)
 

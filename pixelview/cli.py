@@ -17,10 +17,14 @@ from dataclasses import dataclass
 from importlib import import_module
 from typing import Sequence
 
-from . import __version__
+from . import __version__, headless
+from .buffers import write_frame_buffers
 from .errors import ParamError, PixelviewError
+from .gpu.context import GPU
+from .image_files import check_output_folder, image_format
 from .params import ChainParams
 from .params_cli import OneLineParser, add_param_arguments, params_from_args
+from .presets import load_preset, write_png
 from .scene.readers import limits
 from .styles import add_argument as add_style, apply_style
 from .watch import follow
@@ -119,8 +123,6 @@ def add_image_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _params(args) -> ChainParams:
-    from .presets import load_preset  # heavy: numpy
-
     base = load_preset(args.preset) if args.preset else ChainParams()
     if args.style:
         base = apply_style(args.style, base)
@@ -129,8 +131,6 @@ def _params(args) -> ChainParams:
 
 def run_chain(args) -> int:
     """``pixelview render`` / ``stylize`` with parsed ``args``."""
-    from .gpu.context import GPU  # heavy: moderngl, numpy
-    from .image_files import check_output_folder, image_format  # heavy: numpy
 
     image_format(args.output, args.lossy)          # a format we cannot write: before rendering
     check_output_folder(args.output)
@@ -152,8 +152,6 @@ def run_chain(args) -> int:
 def _write_one(args, params, gpu, load_limits=None):
     """Render or stylize ``args.input`` once and write the outputs; returns the Result (its
     ``files``: what the model read)."""
-    from . import headless  # heavy: moderngl, numpy, scipy
-    from .presets import write_png  # heavy: numpy
 
     dump = args.dump_stages is not None
     request = headless.dump_request(timing=args.timing, dump=dump)
@@ -173,7 +171,6 @@ def _write_one(args, params, gpu, load_limits=None):
         if params.output.buffers:
             if args.command != "render":
                 raise ParamError("--buffers needs a 3-D model (render): an image has no depth")
-            from .buffers import write_frame_buffers  # heavy: numpy
             h0, w0 = result.image.shape[:2]
             for b in write_frame_buffers(path, result.frame, (w0 * args.scale, h0 * args.scale)):
                 print(f"wrote {b}")

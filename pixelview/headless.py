@@ -12,6 +12,7 @@ import numpy as np
 from .color import srgb_encode, to_codes
 from .errors import LoadError
 from .gpu.context import GPU
+from .image_files import pil
 from .params import ChainParams
 from .chain.pipeline import Frame, Pipeline
 from .chain.request import RenderRequest
@@ -48,7 +49,7 @@ class Result:
 
 def load_image(path) -> np.ndarray:
     """An image file as H x W x 4 uint8 (sRGB), or LoadError with a one-line cause."""
-    from PIL import Image  # heavy: PIL
+    Image = pil()[0]
 
     path = Path(path)
     if not path.is_file():
@@ -153,7 +154,7 @@ DUMP_STAGES = ("lit", "depth", "normal", "color", "gray", "blur", "gx", "gy", "m
 
 def dump_stages(frame: Frame, directory) -> list[Path]:
     """Every stage the frame ran as float32 ``.npy`` and a ``.png`` picture of it."""
-    from PIL import Image  # heavy: PIL
+    Image = pil()[0]
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

@@ -95,19 +95,25 @@ def upscale(image: np.ndarray, scale: int) -> np.ndarray:
     return np.repeat(np.repeat(image, scale, axis=0), scale, axis=1)
 
 
+def pil():
+    """Pillow, imported on the first image file read or written (every reader and writer of
+    one takes it from here): the ``PIL.Image`` module and ``PngInfo`` (PNG text chunks)."""
+    from PIL import Image, PngImagePlugin  # heavy: PIL (~50 ms; parsing a command needs none)
+    return Image, PngImagePlugin.PngInfo
+
+
 def write_image(path, image: np.ndarray, params=None, scale: int = 1,
                 extra: dict | None = None, allow_lossy: bool = False) -> Path:
     """Write ``image`` (H x W x 3|4 uint8, row 0 = top) in the format of ``path``'s
     extension. PNG carries ``params`` as JSON under the text key ``pixelview`` (and ``extra``
     text chunks); WebP is lossless (exact colours, also under alpha 0) without the parameters;
     JPEG (``allow_lossy``) drops alpha."""
-    from PIL import Image, PngImagePlugin  # heavy: PIL
-
+    Image, PngInfo = pil()
     fmt = image_format(path, allow_lossy)
     img = Image.fromarray(np.ascontiguousarray(upscale(image, scale)))
     kw: dict = {}
     if fmt == "PNG":
-        info = PngImagePlugin.PngInfo()
+        info = PngInfo()
         if params is not None:
             info.add_text(PNG_KEY, json.dumps(params.to_dict(), sort_keys=True))
         for k, v in (extra or {}).items():

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LoadError, ParamError
-from .image_files import write_image
+from .image_files import pil, write_image
 from .palettes import BUILTIN
 from .params import STAGES, ChainParams
 from .params_objects import ObjectParams
@@ -54,7 +54,7 @@ def write_png(path, image: np.ndarray, params: ChainParams | None, scale: int = 
 
 
 def params_from_png(path, warn=None) -> ChainParams:
-    from PIL import Image  # heavy: PIL
+    Image = pil()[0]
 
     try:
         with Image.open(path) as img:

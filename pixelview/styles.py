@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .errors import ParamError
 from .params import ChainParams
+from .presets import load_preset
 
 STYLE_DIR = Path(__file__).parent / "style_presets"
 DEFAULT = "paper"
@@ -36,8 +37,6 @@ def style_path(name: str) -> Path:
 def style_changes(name: str) -> dict:
     """The ``{stage: {field: value}}`` a style sets, checked as any preset is
     (presets._from_json: types, ranges, unknown keys)."""
-    from .presets import load_preset  # heavy: numpy
-
     path = style_path(name)
     load_preset(path, warn=_refuse)          # validation: a bad style file is a packaging bug
     return json.loads(path.read_text(encoding="utf-8"))

@@ -13,6 +13,12 @@ import pixelview
 
 ROOT = Path(pixelview.__file__).resolve().parent
 MAX_LINES = 400
+#: imports inside functions, at most: 33 when this ceiling was set (issue 25 item 5; 105 before,
+#: 218 before that): the window toolkit, Pillow, trimesh, DracoPy, matplotlib, OpenCV, psutil,
+#: Dask, watchfiles and the library API kept off ``import pixelview`` and the command line's
+#: parse. A new one needs a module that is heavy or optional for its importer; else import it
+#: at the top
+MAX_INNER_IMPORTS = 36
 #: cycles landed while this test was written, each with the fix due (a cycle not named here
 #: fails, and so does one named here that is gone: take it off the list)
 KNOWN_CYCLES: dict = {}
@@ -146,6 +152,26 @@ def test_imports_inside_functions_say_why():
                         silent.append(f"{name}:{x.lineno}: {src[x.lineno - 1].strip()}")
     assert not silent, "imports inside functions without '# heavy: ...' or '# optional: " \
         "...' beside them (else import at the top):\n" + "\n".join(silent)
+
+
+def inner_imports() -> list[str]:
+    """Every import statement inside a function of the package (a nested function's once)."""
+    found = {}
+    for name, path in modules().items():
+        src = path.read_text().splitlines()
+        for f in ast.walk(ast.parse("\n".join(src))):
+            if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for x in ast.walk(f):
+                    if isinstance(x, (ast.Import, ast.ImportFrom)):
+                        found[(name, x.lineno)] = f"{name}:{x.lineno}: {src[x.lineno - 1].strip()}"
+    return sorted(found.values())
+
+
+def test_the_imports_inside_functions_stay_few():
+    found = inner_imports()
+    assert len(found) <= MAX_INNER_IMPORTS, (
+        f"{len(found)} imports inside functions (at most {MAX_INNER_IMPORTS}: hoist the ones "
+        "that are neither heavy nor optional):\n" + "\n".join(found))
 
 
 def test_no_module_over_400_lines():

@@ -25,8 +25,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
+from ..gpu.context import GPU
 from ..params_cli import OneLineParser
+from . import analysis, gpu, plots, report, stability_cli as stability
 from .cases import Cases
+from .machine import machine_info
+from .runner import SECTIONS, Bench, run_all
+from .timing import loadavg
 
 
 DESCRIPTION = __doc__.split("\n\n")[0]
@@ -40,14 +47,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``pixelview bench`` and its subcommand ``stability``."""
-    from . import stability_cli as stability  # heavy: moderngl, numpy
-    from .runner import SECTIONS  # heavy: moderngl, numpy, scipy
 
     sub = p.add_subparsers(dest="bench_command", metavar="STUDY", parser_class=OneLineParser)
     stability.add_arguments(sub.add_parser(
         "stability", help="crawl and flicker under camera moves (docs/stability.md)",
         description=stability.DESCRIPTION))
-    from . import gpu  # heavy: numpy
     gpu.add_arguments(sub.add_parser(
         "gpu", help="the first run on a real GPU: Table 2 with timer queries (issue 21)",
         description=gpu.DESCRIPTION))
@@ -87,11 +91,6 @@ def run(argv=None) -> dict:
 
 def run_args(args, argv=()) -> dict:
     """The benchmark of parsed ``args`` (``argv``: the command line, for the report)."""
-    from ..gpu.context import GPU  # heavy: moderngl, numpy
-    from . import analysis, plots, report  # heavy: numpy
-    from .machine import machine_info  # heavy: numpy
-    from .runner import Bench, run_all  # heavy: moderngl, numpy, scipy
-    from .timing import loadavg  # heavy: numpy
 
     cases = Cases.make(args.quick)
     if args.frames:
@@ -132,8 +131,6 @@ def run_args(args, argv=()) -> dict:
 
 
 def _json_default(o):
-    import numpy as np  # heavy: numpy
-
     if isinstance(o, (np.integer,)):
         return int(o)
     if isinstance(o, (np.floating,)):
@@ -149,12 +146,8 @@ def command(args) -> int:
     """``pixelview bench [STUDY]`` with parsed ``args`` (``args.argv``: the words after
     ``bench``, quoted in the report)."""
     if args.bench_command == "stability":
-        from . import stability_cli as stability  # heavy: moderngl, numpy
-
         return stability.command(args)
     if args.bench_command == "gpu":
-        from . import gpu  # heavy: numpy
-
         return gpu.command(args)
     run_args(args, getattr(args, "argv", ()))
     return 0

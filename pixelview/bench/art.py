@@ -17,8 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..chain.pipeline import Pipeline
+from ..gpu.context import GPU
 from ..params_art import ArtParams
 from ..scene.readers.load import load_scene
+from ..sprites.render import SPRITE_DEFAULTS, render_sheet
 from ..styles import apply_style, names
 from . import art_metrics as M
 from .scenes import testdata_dir
@@ -41,8 +44,6 @@ def animated_models(root: Path | None) -> list[Path]:
 
 def sheet_params(style: str, directions: int = DIRECTIONS, art_off: bool = False,
                  quick: bool = False):
-    from ..sprites.render import SPRITE_DEFAULTS  # heavy: moderngl
-
     p = apply_style(style).apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=PIXEL).set(
         "sprites", directions=directions, sprite_size=SPRITE, clips="all", fps=FPS)
     if quick:
@@ -69,8 +70,6 @@ def timing_params(p):
 def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
     """(ms per frame of ``p``, its ratio to ``base``): the two sheets alternately, the best
     of ``reps`` each (other processes only ever add time), no buffers read back."""
-    from ..sprites.render import render_sheet  # heavy: moderngl
-
     best = {"p": float("inf"), "b": float("inf")}
     n = 1
     for _ in range(reps):
@@ -84,8 +83,6 @@ def time_ratio(pipe, p, base, reps: int = 3) -> tuple[float, float, int]:
 
 def measure_model(pipe, path: Path, styles, directions: int, metrics: bool = True,
                   timing: bool = True, quick: bool = False) -> list[dict]:
-    from ..sprites.render import render_sheet  # heavy: moderngl
-
     pipe.set_scene(load_scene(path))
     out = []
     for style in styles:
@@ -107,8 +104,6 @@ def measure_model(pipe, path: Path, styles, directions: int, metrics: bool = Tru
 
 def art_rows(b=None, quick: bool = False, only=(), metrics: bool = True,
              timing: bool = True) -> dict:
-    from ..gpu.context import GPU  # heavy: moderngl
-    from ..chain.pipeline import Pipeline  # heavy: moderngl
 
     models = animated_models(testdata_dir())
     if only:

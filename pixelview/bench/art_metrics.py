@@ -20,6 +20,7 @@ numpy on an RGBA sprite (one pixel = one block) and, where the chain drew lines,
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
 _SHIFTS = ((0, 1), (0, -1), (1, 0), (-1, 0))     # (dy, dx): right, left, down, up
 
@@ -95,13 +96,11 @@ def distinct_colors(rgba: np.ndarray) -> int:
 
 def lines_8_components(lines: np.ndarray) -> int:
     """8-connected components of the line pixels."""
-    from scipy import ndimage  # heavy: scipy
     return int(ndimage.label(np.asarray(lines, bool), structure=np.ones((3, 3), bool))[1])
 
 
 def background_4_components(lines: np.ndarray) -> int:
     """4-connected components of the pixels that are not line pixels."""
-    from scipy import ndimage  # heavy: scipy
     return int(ndimage.label(~np.asarray(lines, bool))[1])
 
 

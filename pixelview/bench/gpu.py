@@ -27,8 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..chain.pipeline import Pipeline
+from ..gpu.context import GPU
 from ..params import ChainParams
 from ..scene.readers.load import load_scene
+from ..sprites.atlas import PAGE_PIXELS
+from ..sprites.render import SPRITE_DEFAULTS, render_sheet
 from . import cases as C, scenes
 from .machine import machine_info
 from .scenes import testdata_dir
@@ -81,8 +85,6 @@ def time_frames(gpu, render, warmup: int, frames: int) -> dict:
 
 
 def table2_rows(gpu, lights, frames: int, deadline: float) -> list:
-    from ..chain.pipeline import Pipeline  # heavy: moderngl
-
     scene = scenes.default_scene()
     rows = []
     for n in lights:
@@ -107,9 +109,6 @@ def sprite_rows(gpu, deadline: float) -> list:
     """The lumberjack's Walk, 8 directions at 64 px (PixelSize 4): frames per second one at a
     time and on atlas pages (wall clock around the whole sheet; no timer query: a sheet is
     many frames and reads back)."""
-    from ..chain.pipeline import Pipeline  # heavy: moderngl
-    from ..sprites.render import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl, scipy
-    from ..sprites.atlas import PAGE_PIXELS  # heavy: moderngl
 
     data = testdata_dir()
     model = None if data is None else data / "animated" / "lumberjack" / "lumberjack.glb"
@@ -138,8 +137,6 @@ def sprite_rows(gpu, deadline: float) -> list:
 
 
 def run(args) -> dict:
-    from ..gpu.context import GPU  # heavy: moderngl
-
     t_start = time.perf_counter()
     deadline = t_start + float(args.budget)
     frames = args.frames or (2 if args.quick else 20)

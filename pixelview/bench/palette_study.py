@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from ..chain.pipeline import headless_pipeline
 from ..color import to_codes
+from ..image_files import pil
 from ..palettes import load_palette
 from ..params import ChainParams, DitherParams
 from ..reference.color import srgb_decode
@@ -81,8 +83,6 @@ def renders_error(images, pal, rule: str) -> dict:
 def render_images(size=(480, 300)):
     """Block colours (and coverage) of the bundled scene and the test primitives, two views
     each, as the chain computes them (GPU)."""
-    from ..chain.pipeline import headless_pipeline  # heavy: moderngl
-
     out = []
     with headless_pipeline() as pipe:
         scenes = [load_default_scene()]
@@ -119,7 +119,7 @@ def table(images) -> str:
 
 def comparison_image(images, path, palette="pico8") -> None:
     """Rows: the input blocks, 'segment', 'pair' on a render, a grey ramp and a hue ramp."""
-    from PIL import Image  # heavy: PIL
+    Image = pil()[0]
 
     pal = load_palette(palette)
     img, cov = images[0]

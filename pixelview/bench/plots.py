@@ -31,15 +31,13 @@ def _plt():
 def _save(fig, path: Path) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt  # heavy: matplotlib
-    plt.close(fig)
+    _plt().close(fig)
     return path.name
 
 
 def _log_ticks(ax, values, axis: str = "x") -> None:
     """A log axis labelled at 1-2-5 steps inside the data's range, no minor labels."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter  # heavy: matplotlib
-
+    plt = _plt()             # pyplot's namespace holds matplotlib.ticker's locators
     v = [x for x in values if x and x > 0]
     (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
     if not v:
@@ -47,9 +45,9 @@ def _log_ticks(ax, values, axis: str = "x") -> None:
     lo, hi = min(v) / 1.5, max(v) * 1.5
     ticks = [m * 10 ** e for e in range(-3, 6) for m in (1, 2, 5) if lo <= m * 10 ** e <= hi]
     a = ax.xaxis if axis == "x" else ax.yaxis
-    a.set_major_locator(FixedLocator(ticks))
-    a.set_major_formatter(ScalarFormatter())
-    a.set_minor_formatter(NullFormatter())
+    a.set_major_locator(plt.FixedLocator(ticks))
+    a.set_major_formatter(plt.ScalarFormatter())
+    a.set_minor_formatter(plt.NullFormatter())
 
 
 def plot_passes(res: dict, out: Path) -> str | None:

@@ -4,6 +4,9 @@ page holds the tables, the plots and what they say)."""
 from __future__ import annotations
 
 from . import cases as C, report_needs
+from .animation_rows import animation_block
+from .art import art_block
+from .sprites import sprites_block
 
 
 def _ms(v) -> str:
@@ -241,21 +244,7 @@ def viewer_block(res: dict) -> str:
                    "load before / after"], rows)
 
 
-def animation_block(res: dict) -> str | None:
-    from .animation_rows import animation_block as block  # heavy: moderngl, numpy, scipy
-
-    return block(res)
-
-
-def art_block(res: dict) -> str | None:
-    from .art import art_block as block  # heavy: numpy
-
-    return block(res)
-
-
 def write(res: dict, plots: list[str], analysis: str) -> str:
-    from .sprites import sprites_block  # heavy: numpy
-
     cs = res["cases"]
     img = lambda n: f"![{n}](bench/{n})" if n in plots else ""  # noqa: E731
     parts = [

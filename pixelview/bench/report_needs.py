@@ -2,6 +2,7 @@
 and the level of detail. Plain functions of the results dict, as ``report``."""
 
 from __future__ import annotations
+from .unused import PASSES
 
 
 def _table(head: list, rows: list) -> str:
@@ -49,7 +50,6 @@ def unused_block(res: dict) -> str | None:
     rows = res.get("unused")
     if not rows:
         return None
-    from .unused import PASSES  # heavy: moderngl, numpy
 
     def passes(r, key):
         p = r[f"passes_{key}"]

@@ -21,8 +21,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..sprites.export.formats import write_formats
+from ..chain.pipeline import Pipeline
 from ..params import ChainParams
+from ..sprites.export.formats import write_formats
+from ..sprites.render import SPRITE_DEFAULTS, render_sheet
 from .scenes import testdata_dir
 from .timing import loadavg
 
@@ -35,8 +37,6 @@ BATCH_ARGS = ("--directions", "8", "--pitches", "20,45", "--size", "64", "--pixe
 
 
 def frame_time(b, directions: int = 8, size: int = 64, reps: int = 3) -> dict:
-    from ..chain.pipeline import Pipeline  # heavy: moderngl
-    from ..sprites.render import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
 
     p = (ChainParams().apply(SPRITE_DEFAULTS).set("pixelate", pixel_size=2)
          .set("dither", palette="pico8")

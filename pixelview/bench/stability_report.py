@@ -9,6 +9,7 @@ import numpy as np
 
 from ..params import ChainParams
 from ..chain.pipeline import headless_pipeline
+from ..image_files import pil
 from .stability import (BORDER_BLOCKS, DEPTH_TOLERANCE, ORBIT_STEP, PAN_STEP,
                         FrameData, _scene, bench_params, project, run_sequence,
                         world_points)
@@ -63,7 +64,7 @@ def change_map(a: FrameData, b: FrameData) -> np.ndarray:
 
 def write_images(folder, model, size, base: ChainParams) -> list[str]:
     """Filmstrips and change maps of a few sequences (docs/stability.md)."""
-    from PIL import Image  # heavy: PIL
+    Image = pil()[0]
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

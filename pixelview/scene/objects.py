@@ -20,6 +20,7 @@ import json
 from pathlib import Path
 
 from ..errors import ParamError
+from ..palettes import BUILTIN, load_palette
 from ..params_objects import ObjectParams
 
 KEY = "pixelview"
@@ -47,7 +48,6 @@ def _color(v):
 def _palette(v, base):
     """A palette key: a built-in name, else a file (relative to the model's folder), loaded
     once to check it. Raises ParamError."""
-    from ..palettes import BUILTIN, load_palette  # heavy: numpy
     if v.strip().lower() in BUILTIN or not v.strip():
         return v
     p = Path(v)

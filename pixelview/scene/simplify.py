@@ -11,7 +11,9 @@ from __future__ import annotations
 import ctypes
 from functools import lru_cache
 
+import meshoptimizer as mo
 import numpy as np
+from meshoptimizer._loader import lib
 
 _U = ctypes.POINTER(ctypes.c_uint)
 _F = ctypes.POINTER(ctypes.c_float)
@@ -19,8 +21,6 @@ _F = ctypes.POINTER(ctypes.c_float)
 
 @lru_cache(maxsize=1)
 def _with_attributes():
-    from meshoptimizer._loader import lib  # heavy: meshoptimizer
-
     fn = ctypes.CDLL(lib._name).meshopt_simplifyWithAttributes   # our own handle, our own types
     fn.argtypes = [_U, _U, ctypes.c_size_t,                       # destination, indices, count
                    _F, ctypes.c_size_t, ctypes.c_size_t,          # positions, count, stride
@@ -39,8 +39,6 @@ def simplify(indices: np.ndarray, positions: np.ndarray, bound: float,
     the same vertices) and the error it realised. With ``attributes`` (n x k float32) and
     ``weight`` > 0, an attribute deviation of 1 costs ``weight`` x the mesh's extent in the
     error (meshoptimizer scales positions to the unit cube for its metric)."""
-    import meshoptimizer as mo  # heavy: meshoptimizer
-
     src = np.ascontiguousarray(indices, np.uint32).ravel()
     pos = np.ascontiguousarray(positions, np.float32)
     dest = np.zeros(src.size, np.uint32)

@@ -20,9 +20,13 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..chain.pipeline import Pipeline
 from ..errors import PixelviewError
+from ..gpu.context import GPU
 from ..params import ChainParams
 from ..scene.readers.limits import LoadLimits
+from .atlas import PAGE_PIXELS
+from .render import sprite_model
 
 CONNECT_TIMEOUT_S = 5
 
@@ -54,8 +58,6 @@ _LOCAL = threading.local()            # one context + pipeline per worker thread
 
 def _pipeline(gl_version):
     if getattr(_LOCAL, "pipe", None) is None:
-        from ..gpu.context import GPU  # heavy: moderngl, numpy
-        from ..chain.pipeline import Pipeline  # heavy: moderngl, numpy
 
         gpu = GPU.headless(max_version=gl_version)
         _LOCAL.gpu, _LOCAL.pipe = gpu, Pipeline(gpu)
@@ -73,13 +75,10 @@ def _release(gpu, pipe) -> None:
 
 def run_job(job: SpriteJob) -> JobResult:
     """One model to its sheet files; every failure becomes ``JobResult.error`` (one line)."""
-    from .render import sprite_model  # heavy: moderngl, numpy
-
     res = JobResult(model=job.model)
     t0 = time.perf_counter()
     try:
         load_limits = LoadLimits(**job.limits) if job.limits is not None else None
-        from .atlas import PAGE_PIXELS  # heavy: moderngl, numpy
 
         pipe = _pipeline(job.gl_version)
         pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels

@@ -44,6 +44,9 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
+from ..image_files import pil
 from . import fuzz_animation
 from .fuzz_mutators import MUTATORS, mutate_gltf
 from .testdata import models_dir
@@ -206,8 +209,7 @@ def check_contract(o: Outcome, out: Path, report: Path, timeout: float) -> None:
         v.append("internal error: " + next(ln for ln in lines if "internal error" in ln)[:160])
     if o.rc == 0:
         try:
-            import numpy as np  # heavy: numpy
-            from PIL import Image  # heavy: PIL
+            Image = pil()[0]
             with Image.open(out) as im:
                 im.load()
                 px = np.asarray(im.convert("RGBA"))

@@ -4,18 +4,19 @@ drive instead of a window."""
 
 from __future__ import annotations
 
+import numpy as np
+
+from ..chain.pipeline import Pipeline
+from ..gpu.context import GPU
+from ..scene.readers.load import load_scene
+from ..viewer.core import ViewerCore, ViewerOptions
+
 
 class HeadlessViewer:
     """The viewer's ``ViewerCore`` (the code the window runs) on an EGL context, drawing into an
     offscreen framebuffer of the window's size instead of a window."""
 
     def __init__(self, size=(800, 500), **options) -> None:
-        from ..gpu.context import GPU  # heavy: moderngl, numpy
-        from ..chain.pipeline import Pipeline  # heavy: moderngl, numpy
-        from ..scene.readers.load import load_scene  # heavy: numpy
-        # heavy: imgui_bundle, moderngl, numpy, scipy
-        from ..viewer.core import ViewerCore, ViewerOptions
-
         self.gpu = GPU.headless()
         self._current = self.gpu.activate()   # a window's context is always current: so is this
         self._current.__enter__()
@@ -37,8 +38,6 @@ class HeadlessViewer:
 
     def pixels(self):
         """The 'window' as H x W x 3 uint8, row 0 = top (as an X screenshot would be)."""
-        import numpy as np  # heavy: numpy
-
         raw = self.target.read(components=3, alignment=1)
         return np.frombuffer(raw, np.uint8).reshape(self.size[1], self.size[0], 3)[::-1]
 

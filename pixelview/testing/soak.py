@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..viewer.core import rss_bytes
 from .headless_viewer import HeadlessViewer
 from .testdata import models_dir
 
@@ -249,8 +250,6 @@ def _sample(v, base, rep: Report, n: int, t: float) -> None:
     v.frame()
     gc.collect()
     trim_heap()
-    from ..viewer.core import rss_bytes  # heavy: imgui_bundle, moderngl, scipy
-
     rss = rss_bytes()                  # first: its first call imports psutil (6,000 blocks)
     rep.samples.append((t, n, _ui_chain_bytes(v.gpu), sys.getallocatedblocks(), rss))
     core.apply(params=current, stage=stage)

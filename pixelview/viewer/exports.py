@@ -10,9 +10,11 @@ import time
 from pathlib import Path
 
 from .. import presets
+from ..auto_palette import auto_palette, covered_blocks, write_hex
 from ..buffers import write_frame_buffers
 from ..errors import PixelviewError
 from ..sprites.export.formats import write_formats
+from ..sprites.render import SPRITE_DEFAULTS, render_sheet
 from ..sprites.trim import trimmed
 
 
@@ -48,8 +50,6 @@ def load_preset(core, path) -> dict | None:
 
 def freeze_palette(core) -> dict | None:
     """The automatic palette of this frame, saved as .hex and set as dither.palette."""
-    from ..auto_palette import auto_palette, covered_blocks, write_hex  # heavy: moderngl
-
     if core.frame is None or "pixelated" not in core.frame.stages:
         core.show_error("no frame to take a palette from")
         return None
@@ -71,8 +71,6 @@ def freeze_palette(core) -> dict | None:
 
 def export_sprites(core) -> dict | None:
     """A sprite sheet of the current model with the current parameters."""
-    from ..sprites.render import SPRITE_DEFAULTS, render_sheet  # heavy: moderngl
-
     if core.pipeline.scene is None:
         core.show_error("no model to make sprites of")
         return None

@@ -15,6 +15,7 @@ from ..param_fields import MAX_TOON_BANDS
 from ..params import ChainParams
 from ..params_objects import ObjectParams
 from ..scene.objects import effective
+from .blit import fit_rect
 
 
 def pick(frame, u: float, v: float) -> int:
@@ -29,8 +30,6 @@ def pick(frame, u: float, v: float) -> int:
 
 def image_uv(core, x, y) -> tuple[float, float] | None:
     """Window position -> (u, v) on the image the viewer shows (0..1 from its top-left)."""
-    from .blit import fit_rect  # heavy: moderngl
-
     if core.frame is None:
         return None
     sx = core.fb_size[0] / core.window_size[0]

@@ -8,6 +8,7 @@ import sys
 
 from ..errors import PixelviewError
 from ..params_cli import OneLineParser, add_param_arguments, params_from_args, size_type
+from ..presets import load_preset
 from ..scene.readers import limits
 from ..styles import add_argument as add_style, apply_style
 from .state import STATE_EVERY, ViewerOptions
@@ -53,8 +54,6 @@ def argument_parser() -> argparse.ArgumentParser:
 
 def options_from_args(a):
     """The ``ViewerOptions`` of parsed arguments (PixelviewError on a bad preset)."""
-    from ..presets import load_preset  # heavy: numpy
-
     load_limits = limits.from_args(a)      # every model the viewer loads
     base = load_preset(a.preset) if a.preset else None
     if a.style:
@@ -80,15 +79,18 @@ def parse_options(argv=None) -> ViewerOptions:
         raise SystemExit(f"pixelview: error: {e}") from None
 
 
-def run(args) -> int:
-    """``pixelview view``: open the window."""
+def open_window(options: ViewerOptions, backend=None) -> int:
+    """The window on ``options``, until it closes (``pixelview.viewer.app.run_viewer``)."""
     from .app import run_viewer     # the window toolkit (pyglet, moderngl-window): heavy
 
-    return run_viewer(options_from_args(args))
+    return run_viewer(options, backend=backend)
+
+
+def run(args) -> int:
+    """``pixelview view``: open the window."""
+    return open_window(options_from_args(args))
 
 
 def main(argv=None) -> int:
     """``python -m pixelview.viewer [MODEL] [options]``."""
-    from .app import run_viewer     # the window toolkit: heavy
-
-    return run_viewer(parse_options(list(sys.argv[1:] if argv is None else argv)))
+    return open_window(parse_options(list(sys.argv[1:] if argv is None else argv)))

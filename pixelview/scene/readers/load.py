@@ -27,10 +27,11 @@ import numpy as np
 
 from ...errors import LoadError
 from ..animation import pose
-from .context import LoadContext
-from .limits import LoadLimits, default as default_limits
+from ..mesh import MAX_COORDINATE, world_boxes
 from ..model import ReadResult, Scene
 from ..objects import read_side_file
+from .context import LoadContext
+from .limits import LoadLimits, default as default_limits
 
 #: The size limits (file, vertices, triangles, textures) live in :mod:`.limits`; referenced
 #: buffers are bounded by their byteLength.
@@ -109,8 +110,6 @@ def _in_range(ctx, items: list) -> list:
     """Items whose world bounds lie within :data:`~.mesh.MAX_COORDINATE` (a node transform can
     carry vertices that were in range far beyond it); the others are skipped, named. One pass
     over the arrays (instances share theirs) and one batched transform of the box corners."""
-    from ..mesh import MAX_COORDINATE, world_boxes  # heavy: scipy
-
     if not items:
         return items
     with np.errstate(all="ignore"):

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..normals import blocks
 from .ply_ascii import read_ascii
 from .ply_fields import COLORS as _COLORS, UV_PAIRS, uvs
 
@@ -179,8 +180,6 @@ def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
     alternating along each strip, degenerate (repeated-index) triangles dropped: the triangles
     of trimesh's path (strip by strip, in order), computed a block of strip positions at a
     time; int32 when every index fits (int64 otherwise)."""
-    from ..normals import blocks     # heavy: scipy (the normals' components)
-
     idx = np.asarray(idx).reshape(-1)
     n = idx.size
     big = n >= 3 and int(idx.max()) >= 2**31

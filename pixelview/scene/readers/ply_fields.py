@@ -4,6 +4,7 @@ vertex properties trimesh reads as UVs and colours, and the UVs it makes of them
 from __future__ import annotations
 
 import numpy as np
+from ..normals import blocks
 
 #: vertex property pairs trimesh reads as texture coordinates, in its order of preference
 UV_PAIRS = (("texture_u", "texture_v"), ("u", "v"), ("s", "t"))
@@ -16,8 +17,6 @@ def uvs(n: int, faces, texcoord, columns):
     face corner's coordinates written at its vertex, from the face's ``texcoord`` list or the
     vertex's (u, v) properties, in face order, a block of faces at a time. None when a face
     index is out of range (trimesh raises there: its path says so)."""
-    from ..normals import blocks     # heavy: scipy (the normals' components)
-
     m = len(faces)
     if m and (int(faces.min()) < 0 or int(faces.max()) >= n):
         return None

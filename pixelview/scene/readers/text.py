@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import codecs
 
+from charset_normalizer import from_bytes
+
 _BOMS = (
     (codecs.BOM_UTF32_LE, "utf-32-le"),
     (codecs.BOM_UTF32_BE, "utf-32-be"),
@@ -47,8 +49,6 @@ def guess_encoding(data: bytes) -> str:
         if even > 0.4 and odd < 0.1:
             return "utf-16-be"
     try:
-        from charset_normalizer import from_bytes  # heavy: charset_normalizer
-
         best = from_bytes(data[: 1 << 20]).best()
         if best is not None and best.encoding:
             codecs.lookup(best.encoding)

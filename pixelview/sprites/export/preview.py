@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ParamError
-from ...image_files import atomic, write_bytes
+from ...image_files import atomic, pil, write_bytes
 from ..sheet import Sheet, colour_table, indexed, safe_name, ticks
 
 U16 = 65535
@@ -93,8 +93,7 @@ def set_apng_delays(data: bytes, delays: list) -> bytes:
 
 
 def write_gifs(sheet: Sheet, stem) -> list[Path]:
-    from PIL import Image                 # Pillow: heavy, loaded when a preview is written
-
+    Image = pil()[0]
     table, transparent, index = check_gif(sheet)
     flat_pal = table[:, :3].reshape(-1).tolist()
     out = []
@@ -116,8 +115,7 @@ def write_gifs(sheet: Sheet, stem) -> list[Path]:
 
 
 def write_apngs(sheet: Sheet, stem) -> list[Path]:
-    from PIL import Image                 # Pillow: heavy, loaded when a preview is written
-
+    Image = pil()[0]
     out = []
     for tag, path in zip(sheet.tags, preview_paths(sheet, stem, "apng")):
         merged = runs(sheet, tag, [sheet.frame_image(i) for i in tag.frames])
