@@ -44,7 +44,8 @@ class ChainPlan:
     - ``edge_resolution``: full (Canny on screen pixels, then pixelate with the edges) or
       block (pixelate first, Canny on the block grid).
     - ``edge_source``: ``edge.source`` as given (image | geometry | both | none).
-    - ``canny``: the Canny stages (gray..hysteresis) run; ``hysteresis``: how stage 6 runs.
+    - ``canny``: the Canny stages (gray..hysteresis) run; ``hysteresis``: how stage 6 runs;
+      ``grow_passes``: its pass count where it is ``CAPPED``.
     - ``geometry_edges``: geometry edges inside the edge detector: full (full-resolution
       G-buffer), block (the block G-buffer of block lighting) or None.
     - ``keep_subpixel``: keep the sub-pixel offsets as a texture (else they may live only in
@@ -63,9 +64,10 @@ class ChainPlan:
     - ``lines``: the line stage runs (issue 20, docs/lines.md: ``art.lines_active``, or a
       flat fill, which reads its lines and regions); ``line_draw``: the composite draws the
       lines from it; ``pixel_perfect``: its thinning runs.
-    - ``hue_shift``: the ramps' hue shift; ``flat_fill``: the orphan cleanup's threshold (0 =
-      off); both in the fills step before the dither (after an 'auto' palette's fit, which
-      so sees the unshifted colours).
+    - ``hue_shift``: the ramps' hue shift (in the line stage's first pass where it runs, else
+      the fills step), before an 'auto' palette's fit, which so holds the shifted colours;
+      ``flat_fill``: the orphan cleanup's threshold (0 = off), the fills step before the
+      dither (after the palette: its colour indices are the palette's).
     """
 
     source: Source
@@ -85,6 +87,7 @@ class ChainPlan:
     upscale: bool
     objects: frozenset = frozenset()
     hysteresis: Hysteresis | None = Hysteresis.LIST
+    grow_passes: int = 0
     refine: bool = True
     auto_colors: int = 8
     lines: bool = False
@@ -141,6 +144,8 @@ def _edge_step(p: ChainPlan) -> EdgeStep:
     subpixel_pass = p.canny and grow and (p.refine or keep or codes)
     return EdgeStep(resolution=p.edge_resolution, canny=p.canny, geometry=geometry,
                     hysteresis=p.hysteresis if p.canny else None,
+                    grow_passes=p.grow_passes if p.canny and
+                    p.hysteresis == Hysteresis.CAPPED else 0,
                     subpixel_pass=subpixel_pass, refine=p.refine, keep_subpixel=keep,
                     scatter_outline=scatter and not grow, outline_codes=codes,
                     block_gray=block and not p.pre_pixelated,
@@ -168,17 +173,29 @@ def _steps(p: ChainPlan) -> tuple[Step, ...]:
         s.append(OutlineStep(p.edge_resolution, image=p.outline_image,
                              geometry=p.outline_geometry,
                              geometry_full=p.block_edges and p.outline_geometry and
-                             not p.pre_pixelated))
+                             not p.pre_pixelated,
+                             codes=edges.outline_codes, edges=edges.canny or edges.geometry))
+    # a G-buffer of one sample per block (block lighting) that is not the frame's pixels
+    block_gbuffer = p.pre_pixelated and p.upscale
     if p.geometry_outline:
-        s.append(GeometryOutlineStep())
+        s.append(GeometryOutlineStep(block_gbuffer=block_gbuffer))
+    # the hue shift before an 'auto' palette (fitted to the shifted colours), in the line
+    # stage's first pass where it runs; the flat fill's indices there too unless an 'auto'
+    # palette, fitted after it, gives them (docs/lines.md)
     if p.lines:
-        s.append(LinesStep(perfect=p.pixel_perfect))
+        gbuffer = p.source == Source.GBUFFER
+        s.append(LinesStep(perfect=p.pixel_perfect, ids=gbuffer,
+                           block_ids=gbuffer and p.pre_pixelated,
+                           objects=bool({"lines", "outline"} & p.objects), hue=p.hue_shift,
+                           index=p.flat_fill > 0 and not p.auto_palette))
+    elif p.hue_shift:
+        s.append(FillsStep(hue=True))
     if p.dither_anchor != Anchor.SCREEN:
-        s.append(DitherAnchorStep(p.dither_anchor))
+        s.append(DitherAnchorStep(p.dither_anchor, block_gbuffer=block_gbuffer))
     if p.auto_palette:
         s.append(AutoPaletteStep(p.auto_colors))
-    if p.hue_shift or p.flat_fill:
-        s.append(FillsStep(hue=p.hue_shift, flat=p.flat_fill))
+    if p.flat_fill:             # the flat fill needs the line stage (ChainPlan.lines)
+        s.append(FillsStep(flat=p.flat_fill, index=p.auto_palette))
     object_dither = "dither" in p.objects
     s.append(DitherStep(object_dither=object_dither, object_palettes="palette" in p.objects))
     if "palette" in p.objects:
@@ -250,6 +267,7 @@ def chain_plan(params: ChainParams, source: str = "gbuffer",
         objects=frozenset(o for o in objects if o in OBJECT_STAGES) if gbuffer
         else frozenset(),
         hysteresis=hysteresis,
+        grow_passes=int(ep.hysteresis_passes) if hysteresis == Hysteresis.CAPPED else 0,
         refine=ep.subpixel,
         auto_colors=dp.auto_colors,
         lines=params.art.lines_active or params.art.flat_fill > 0 or object_lines,
