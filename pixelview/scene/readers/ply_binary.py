@@ -178,18 +178,11 @@ def _columns(rec: np.ndarray, names) -> np.ndarray:
 def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
     """Triangle strips separated by negative indices (``-1``) -> m x 3 triangles, the winding
     alternating along each strip, degenerate (repeated-index) triangles dropped: the triangles
-<<<<<<< HEAD
-    of trimesh's path (strip by strip, in order), computed a block of strip positions at a
-    time; int32 when every index fits (int64 otherwise)."""
-=======
     of trimesh's path (strip by strip, in order), computed a block of :data:`pixelview.scene.normals.CHUNK`
     strip positions at a time straight into the output (allocated for the n - 2 triangles a
     strip of n positions can hold, then shrunk in place to those kept: no list of blocks and
     no concatenated copy, the file's strips of 4 bytes a triangle never held twice as 12);
     int32 when every index fits (int64 otherwise)."""
-    from ..normals import blocks     # heavy: scipy (the normals' components)
-
->>>>>>> main
     idx = np.asarray(idx).reshape(-1)
     n = idx.size
     if n < 3:
