@@ -163,14 +163,16 @@ def render_view(pipe, params: ChainParams, pitch: float, yaw: float) -> np.ndarr
 
 def _auto_palette(pipe, params: ChainParams, cells, request, hex_path,
                   page_pixels: int = PAGE_PIXELS) -> np.ndarray:
-    """The first pass of an 'auto' sheet palette: fitted to the block colours of every view,
-    written to ``hex_path``."""
+    """The first pass of an 'auto' sheet palette: fitted to the block colours of every view
+    (after the ramps' hue shift where it runs: ``shifted``; docs/lines.md), written to
+    ``hex_path``."""
     cols = []
     probe = params.set("dither", palette="")
     for f in render_cells(pipe, [FrameJob(_cell_params(probe, pitch, yaw))
                                  for _, _, pitch, yaw in cells], request,
-                          ("pixelated", "final_blocks"), page_pixels):
-        cols.append(covered_colors(f.read("pixelated"), f.read("final_blocks"), 0.5))
+                          ("pixelated", "shifted", "final_blocks"), page_pixels):
+        blocks = f.read("shifted" if "shifted" in f.stages else "pixelated")
+        cols.append(covered_colors(blocks, f.read("final_blocks"), 0.5))
     palette = auto_palette(np.concatenate(cols) if cols else np.zeros((0, 3)),
                            params.dither.auto_colors)
     if hex_path is None:
