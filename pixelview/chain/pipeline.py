@@ -46,6 +46,7 @@ from .steps import (AutoPaletteStep, CompositeStep, DitherAnchorStep, DitherStep
 from ..scene.camera import fit_camera
 from ..scene.lights import place_lights, turn_lights
 from ..scene.model import Scene
+from .texels import surface_grid
 
 __all__ = ["Frame", "Pipeline", "headless_pipeline"]
 
@@ -214,7 +215,9 @@ class Pipeline:
         G-buffer and lighting steps of each frame and the rest once a page)."""
         # per-object settings (docs/objects.md): what the scene's objects ask for, in the plan
         feats = self.objects.update(self.scene.scene if self.scene else None, params)
-        plan = self._plan(params, "gbuffer", request, feats)
+        # pixel grid 'surface': texels on the surfaces, the rest of the chain per pixel
+        params, texel = surface_grid(params)
+        plan = self._plan(params, "gbuffer", request, feats, texel)
         w, h = params.output.size
         P = params.pixelate.pixel_size
         pose = request.pose or self.pose
@@ -247,17 +250,17 @@ class Pipeline:
         return ctx
 
     def _plan(self, params: ChainParams, source: str, request: RenderRequest,
-              objects: frozenset = frozenset()) -> ChainPlan:
+              objects: frozenset = frozenset(), texel: int = 0) -> ChainPlan:
         """``chain_plan`` of this frame; the last one again where the parameters are the same
         object (frozen: the viewer and the benchmarks render one object frame after frame) and
         the rest is equal (a plan is a pure function of them: tens of microseconds a frame
         saved, docs/architecture.md "What the executor costs")."""
-        key = (source, request.keep, objects, self.gpu.compute, request.present)
+        key = (source, request.keep, objects, self.gpu.compute, request.present, texel)
         last = self._last_plan
         if last is not None and last[0] is params and last[1] == key:
             return last[2]
         plan = chain_plan(params, source, request.keep, objects=objects,
-                          compute=self.gpu.compute, present=request.present)
+                          compute=self.gpu.compute, present=request.present, texel=texel)
         self._last_plan = (params, key, plan)
         return plan
 
