@@ -19,9 +19,13 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..chain.pipeline import Pipeline
 from ..errors import PixelviewError
+from ..gpu.context import GPU
 from ..params import ChainParams
 from ..scene.readers.limits import LoadLimits
+from .atlas import PAGE_PIXELS
+from .render import sprite_model
 
 CONNECT_TIMEOUT_S = 5
 
@@ -65,9 +69,6 @@ class JobRunner:
         if self.pipe is not None and self._version != gl_version:
             self.release()
         if self.pipe is None:
-            from ..gpu.context import GPU  # heavy: moderngl, numpy
-            from ..chain.pipeline import Pipeline  # heavy: moderngl, numpy
-
             self.gpu = GPU.headless(max_version=gl_version)
             self.pipe, self._version = Pipeline(self.gpu), gl_version
         return self.pipe
@@ -75,14 +76,10 @@ class JobRunner:
     def run(self, job: SpriteJob) -> JobResult:
         """One model to its sheet files; every failure becomes ``JobResult.error`` (one
         line)."""
-        from .render import sprite_model  # heavy: moderngl, numpy
-
         res = JobResult(model=job.model)
         t0 = time.perf_counter()
         try:
             load_limits = LoadLimits(**job.limits) if job.limits is not None else None
-            from .atlas import PAGE_PIXELS  # heavy: moderngl, numpy
-
             pipe = self.pipeline(job.gl_version)
             pages = PAGE_PIXELS if job.page_pixels is None else job.page_pixels
             written = sprite_model(pipe, job.model, job.output,

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..normals import blocks
 from .ply_ascii import read_ascii
 from .ply_fields import COLORS as _COLORS, UV_PAIRS, uvs
 
@@ -182,8 +183,6 @@ def strips_to_triangles(idx: np.ndarray) -> np.ndarray:
     strip of n positions can hold, then shrunk in place to those kept: no list of blocks and
     no concatenated copy, the file's strips of 4 bytes a triangle never held twice as 12);
     int32 when every index fits (int64 otherwise)."""
-    from ..normals import blocks     # heavy: scipy (the normals' components)
-
     idx = np.asarray(idx).reshape(-1)
     n = idx.size
     if n < 3:
