@@ -40,8 +40,8 @@ try:                 # the layout of issue 25 item 5
     from pixelview.chain.pipeline import headless_pipeline
     from pixelview.chain.request import RenderRequest
 except ImportError:  # a checkout before it (d8e8426)
-    from pixelview.chain.pipeline import headless_pipeline
-    from pixelview.chain.request import RenderRequest
+    from pixelview.pipeline import headless_pipeline
+    from pixelview.request import RenderRequest
 BATCH, WARMUP = %d, %d
 with headless_pipeline(default_scene()) as pipe:
     params = {n: make(C.base_params((320, 180), 4))
