@@ -73,6 +73,11 @@ class Step:
         return f"{self.name}:{self.label}" if self.label else self.name
 
 
+def _flags(**on) -> str:
+    """A step label's part: the names of the choices that are on, joined by '+'."""
+    return "+".join(name for name, value in on.items() if value)
+
+
 @dataclass(frozen=True)
 class GBufferStep(Step):
     """Stage 1a: rasterise the scene, at full resolution or one sample per block;
@@ -139,8 +144,7 @@ class EdgeStep(Step):
 
     @property
     def label(self) -> str:
-        found = "+".join(m for m, on in (("canny", self.canny), ("geometry", self.geometry))
-                         if on) or "none"
+        found = _flags(canny=self.canny, geometry=self.geometry) or "none"
         return f"{self.resolution}:{found}"
 
 
@@ -174,8 +178,7 @@ class OutlineStep(Step):
 
     @property
     def label(self) -> str:
-        return "+".join(m for m, on in (("image", self.image), ("geometry", self.geometry))
-                        if on)
+        return _flags(image=self.image, geometry=self.geometry)
 
 
 @dataclass(frozen=True)
@@ -246,8 +249,7 @@ class LinesStep(Step):
 
     @property
     def label(self) -> str:
-        return "+".join(m for m, on in (("perfect", self.perfect), ("hue", self.hue),
-                                        ("index", self.index)) if on)
+        return _flags(perfect=self.perfect, hue=self.hue, index=self.index)
 
 
 @dataclass(frozen=True)
@@ -263,8 +265,7 @@ class FillsStep(Step):
 
     @property
     def label(self) -> str:
-        return "+".join(m for m, on in (("hue", self.hue), ("flat", self.flat),
-                                        ("index", self.index)) if on)
+        return _flags(hue=self.hue, flat=self.flat, index=self.index)
 
 
 @dataclass(frozen=True)
