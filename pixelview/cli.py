@@ -55,7 +55,7 @@ COMMANDS = (
     Command("sprites", "sprite sheets, .aseprite, Godot, GIF/APNG (docs/sprites.md)",
             ".sprites.cli",
             "pixelview sprites MODEL|DIR -o S.png sprite sheets, .aseprite, Godot, GIF/APNG"),
-    Command("bench", "speed and accuracy report (docs/benchmarks.md)", ".bench",
+    Command("bench", "speed and accuracy report (docs/benchmarks.md)", ".bench.command",
             "pixelview bench [--quick]            speed and accuracy report "
             "(docs/benchmarks.md)\n"
             "  pixelview bench stability            crawl and flicker under camera moves "

@@ -5,10 +5,12 @@ its times."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 
-from pixelview import bench
+from pixelview.bench import command as bench
 from pixelview.bench import cases, plots
 
 from tolerances import TOLERANCES
@@ -161,3 +163,14 @@ def test_the_only_used_work_rows_have_the_same_bytes_both_ways(quick):
     assert "coverage" in row["passes_on"] and "coverage" not in row["passes_off"]
     md = (out / "benchmarks.md").read_text(encoding="utf-8")
     assert "## Only used work (issue 13)" in md
+
+
+def test_the_package_imports_none_of_its_sections():
+    """``python -m pixelview.bench.art`` (and the other sections run as modules) must not be
+    imported by the package first: runpy then warns on stderr ("found in sys.modules after
+    import of package 'pixelview.bench'")."""
+    code = ("import sys, pixelview.bench; "
+            "print(sorted(m for m in sys.modules if m.startswith('pixelview.bench.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]", out.stdout
