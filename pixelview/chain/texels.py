@@ -19,6 +19,7 @@ squares (they are seen in perspective, like a texture drawn with nearest filteri
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 
 from ..params import ChainParams
@@ -43,3 +44,12 @@ def surface_grid(params: ChainParams) -> tuple[ChainParams, int]:
         run = run.set("edge", source="geometry")
     return run.set("dither", anchor="surface",
                    dither_size=_capped(dp, "dither_size", dp.dither_size * P)), P
+
+
+def texel_cell(camera, texel: int) -> float:
+    """The world size of a surface texel of ``texel`` pixels: the surface anchor's cell at any
+    depth in orthographic, ``radius 2^ceil(log2(texel s / radius))`` with ``s`` one pixel's
+    world size at the target depth (``camera.block_world`` of the per-pixel camera). The
+    float64 reference has its own (``reference.stable.texel_cell``)."""
+    r = camera.scene_radius
+    return r * 2.0 ** math.ceil(math.log2(texel * camera.block_world / r))

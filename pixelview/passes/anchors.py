@@ -13,7 +13,7 @@ import moderngl
 import numpy as np
 
 from ..params import DitherParams
-from ..reference.stable import texel_cell
+from ..chain.texels import texel_cell
 from ..scene.camera import Camera
 from ..chain.steps import Anchor, DitherAnchorStep
 from .base import Pass, Target

@@ -26,7 +26,7 @@ from .objects import ObjectBinding
 from .coverage import CoverageTiles
 from .scene_gpu import SceneGPU
 from ..chain.steps import GBufferStep, LightingStep, Resolution
-from ..reference.stable import texel_cell
+from ..chain.texels import texel_cell
 
 
 def toon_defines(params: LightingParams) -> dict:
@@ -69,7 +69,7 @@ def reaching_lights(lights: Lights, params: LightingParams) -> Lights:
 
 def texel_uniforms(camera: Camera, texel: int) -> dict:
     """The surface texels' uniforms (``gbuffer.frag``, ``TEXEL_SNAP``): the world size of the
-    dither anchor's orthographic cell (``reference.stable.texel_cell``) of ``texel`` pixels."""
+    dither anchor's orthographic cell (``chain.texels.texel_cell``) of ``texel`` pixels."""
     return {"u_texel_cell": float(texel_cell(camera, texel))}
 
 
